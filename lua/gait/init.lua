@@ -1,0 +1,5 @@
+-- gait's Lua layer, loaded by the C module (src/lgait.c) once its own
+-- functions are in the `gait` table.  Each area adds one require line here.
+local gait = require "gait"
+
+return gait

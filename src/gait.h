@@ -1,0 +1,259 @@
+/*
+ * gait.h: the public API of the gait core.
+ *
+ * The core simulates planar trees of rigid bodies (the virtual quadrupeds of
+ * Herr, Huang & McMahon 2002 among them), controls them, measures them and
+ * fits the results.  It knows nothing of Lua: the binding (lgait*.c) and the
+ * executable (main.c) sit on top of this header and nothing else.
+ *
+ * Conventions
+ *   - SI units; y points up, gravity acts along -y; angles are radians,
+ *     counter-clockwise.
+ *   - A gait_model is immutable once built; a gait_data holds everything a
+ *     run changes.  Many data may run on one model at once (one per thread).
+ *   - Functions that can fail return 0 on success and a nonzero GAIT_E* code
+ *     otherwise, with a message in a caller-supplied buffer (err, errlen).
+ *     Nothing in the core prints, exits or keeps global mutable state.
+ */
+#ifndef GAIT_H
+#define GAIT_H
+
+#include <signal.h>
+#include <stddef.h>
+
+#define GAIT_VERSION "0.1.0"
+
+/* Result codes. */
+enum {
+    GAIT_OK = 0,
+    GAIT_EINVAL,      /* a description or argument is out of its domain */
+    GAIT_ENOMEM,      /* an allocation failed */
+    GAIT_EDIVERGED,   /* the state became NaN or infinite */
+    GAIT_EINTERRUPTED,/* the caller's interrupt flag was raised */
+    GAIT_EIO          /* a file could not be read or written */
+};
+
+/* Longest body name, including the terminating NUL. */
+#define GAIT_NAME_MAX 48
+
+/* ------------------------------------------------------------------------
+ * Model: a planar tree of rigid bodies
+ * ---------------------------------------------------------------------- */
+
+typedef enum {
+    GAIT_JOINT_FREE,   /* x, y, angle of the body frame in the world (roots only) */
+    GAIT_JOINT_PIN,    /* angle relative to the parent */
+    GAIT_JOINT_SLIDE,  /* displacement along an axis fixed in the parent */
+    GAIT_JOINT_FIXED   /* welded to the parent */
+} gait_joint;
+
+/* Description of one body, as a caller fills it in.  Bodies are listed
+ * parents first.  The body frame's origin is the joint point. */
+typedef struct gait_body_def {
+    const char *name;
+    const char *parent;   /* NULL: attached to the world */
+    gait_joint joint;
+    double at[2];         /* joint point in the parent frame (world for roots);
+                             for a free joint, the default position */
+    double axis[2];       /* slide axis in the parent frame (normalised on build) */
+    double mass;          /* kg, > 0 */
+    double inertia;       /* kg m^2 about the centre of mass, > 0 */
+    double com[2];        /* centre of mass in the body frame */
+    double stiffness;     /* joint spring, N/m or N m/rad, >= 0 */
+    double rest;          /* spring rest value, m or rad */
+    double damping;       /* joint damper, N s/m or N m s/rad, >= 0 */
+} gait_body_def;
+
+/* A contact point fixed on a body. */
+typedef struct gait_foot_def {
+    const char *body;
+    double at[2];         /* in the body frame */
+} gait_foot_def;
+
+/* Ground: linear spring-damper per foot, vertical and horizontal; the
+ * horizontal spring is anchored where the foot touched down.  friction <= 0
+ * means no Coulomb limit. */
+typedef struct gait_ground {
+    int enabled;
+    double stiffness;         /* N/m, vertical */
+    double damping;           /* N s/m, vertical */
+    double stiffness_x;       /* N/m, horizontal */
+    double damping_x;         /* N s/m, horizontal */
+    double friction;          /* Coulomb coefficient; <= 0: unlimited */
+    double release;           /* lift-off hysteresis height, m (>= 0) */
+} gait_ground;
+
+typedef struct gait_model_def {
+    double gravity;           /* m/s^2, >= 0, acting along -y */
+    gait_ground ground;
+    int nbody;
+    const gait_body_def *bodies;
+    int nfoot;
+    const gait_foot_def *feet;
+} gait_model_def;
+
+/* A built body: the description resolved and normalised. */
+typedef struct gait_body {
+    char name[GAIT_NAME_MAX];
+    int parent;               /* index of the parent body, -1 for the world */
+    gait_joint joint;
+    int qadr;                 /* first coordinate of this joint in q */
+    int nq;                   /* number of coordinates: 3, 1 or 0 */
+    double at[2], axis[2];
+    double mass, inertia, com[2];
+    double stiffness, rest, damping;
+} gait_body;
+
+typedef struct gait_foot {
+    int body;
+    double at[2];
+} gait_foot;
+
+/* The immutable model.  Read it freely; change it only through the builder. */
+typedef struct gait_model {
+    int nbody, nq, nfoot;
+    double gravity;
+    gait_ground ground;       /* default ground of new data */
+    double total_mass;
+    gait_body *body;          /* nbody */
+    gait_foot *foot;          /* nfoot */
+    char (*qname)[GAIT_NAME_MAX + 8];  /* nq names such as "thigh.angle" */
+} gait_model;
+
+/* Builds and validates a model.  On failure returns NULL and writes a message
+ * naming the body and field at fault into err. */
+gait_model *gait_model_new(const gait_model_def *def, char *err, size_t errlen);
+void gait_model_free(gait_model *m);
+
+/* Index of a body by name, or -1. */
+int gait_model_body(const gait_model *m, const char *name);
+
+/* Default coordinates: free joints at their `at`, every other coordinate 0. */
+void gait_model_default_q(const gait_model *m, double *q);
+
+/* ------------------------------------------------------------------------
+ * Data: the mutable state of one run
+ * ---------------------------------------------------------------------- */
+
+/* Joint torques and forces applied at every derivative evaluation.  tau has
+ * nq entries, zeroed before the call; the callback adds to it.  It may read
+ * the discrete state of d (contacts, its own context) but must not change it:
+ * within one step the discrete state is frozen. */
+typedef void (*gait_force_fn)(void *ctx, const gait_model *m, const struct gait_data *d,
+                              double t, const double *q, const double *qd, double *tau);
+
+/* Event functions of a controller: fills g[0..nguard-1].  An event fires when
+ * g_i goes from negative to non-negative; the integrator locates the instant
+ * within the step.  Inactive guards return a negative constant. */
+typedef void (*gait_guard_fn)(void *ctx, const gait_model *m, const struct gait_data *d,
+                              double t, const double *q, const double *qd, double *g);
+
+/* Called at the located instant for each guard that fired. */
+typedef void (*gait_event_fn)(void *ctx, const gait_model *m, struct gait_data *d, int which);
+
+typedef struct gait_control {
+    void *ctx;
+    gait_force_fn force;      /* may be NULL: no actuation */
+    int nguard;
+    gait_guard_fn guard;
+    gait_event_fn event;
+} gait_control;
+
+typedef enum { GAIT_RK4, GAIT_ADAPTIVE } gait_integrator;
+
+/* Per-foot contact state. */
+typedef struct gait_contact {
+    int active;               /* in contact with the ground */
+    double anchor;            /* x of the horizontal spring's anchor */
+    double force[2];          /* ground reaction at the last evaluation, N */
+    double touchdown_time;    /* time of the last touchdown */
+    int events;               /* touchdowns so far */
+} gait_contact;
+
+typedef struct gait_data {
+    const gait_model *m;
+    double t;
+    double *q, *qd;           /* nq each: the state */
+    double *qdd;              /* nq: accelerations at the last evaluation */
+    double *tau;              /* nq: joint forces of the last evaluation (actuation + passive) */
+    gait_ground ground;       /* may be changed during a run */
+    gait_contact *contact;    /* nfoot */
+    gait_control control;
+    gait_integrator integrator;
+    double dt;                /* fixed step, or the adaptive integrator's largest step */
+    double tolerance;         /* adaptive integrator's relative and absolute tolerance */
+    const volatile sig_atomic_t *interrupt;  /* checked in long loops; may be NULL */
+    long steps, evaluations, events;         /* counters */
+    void *work;               /* private workspace of the dynamics and integrators */
+} gait_data;
+
+/* Allocates data on m with the default state, the model's ground, RK4 at
+ * 0.4 ms.  Returns NULL if memory runs out. */
+gait_data *gait_data_new(const gait_model *m);
+void gait_data_free(gait_data *d);
+
+/* Restores time 0, the default state, the model's ground, no contacts. */
+void gait_data_reset(gait_data *d);
+
+/* Copies the state (t, q, qd, contacts, ground) of src into dst (same model). */
+void gait_data_copy_state(gait_data *dst, const gait_data *src);
+
+/* ------------------------------------------------------------------------
+ * Dynamics
+ * ---------------------------------------------------------------------- */
+
+/* Forward dynamics at (t, q, qd) with the discrete state of d: fills qdd, the
+ * ground forces in d->contact[].force and d->tau.  Uses d's workspace only. */
+void gait_forward(const gait_model *m, gait_data *d, double t, const double *q,
+                  const double *qd, double *qdd);
+
+/* Forward dynamics with given joint forces tau and no ground, controller or
+ * passive elements: qdd = M^-1 (tau - h).  For tests. */
+void gait_forward_tau(const gait_model *m, gait_data *d, const double *q,
+                      const double *qd, const double *tau, double *qdd);
+
+/* Inverse dynamics (recursive Newton-Euler): the joint forces that produce qdd
+ * at (q, qd) with gravity and no ground or passive elements. */
+void gait_inverse(const gait_model *m, gait_data *d, const double *q,
+                  const double *qd, const double *qdd, double *tau);
+
+/* Joint-space mass matrix, nq x nq row-major (composite rigid bodies). */
+void gait_mass_matrix(const gait_model *m, gait_data *d, const double *q, double *M);
+
+/* ------------------------------------------------------------------------
+ * Kinematics and diagnostics
+ * ---------------------------------------------------------------------- */
+
+/* World pose of body b at q: origin (joint point) and angle. */
+void gait_body_pose(const gait_model *m, const double *q, int b, double pos[2], double *angle);
+
+/* World position and velocity of foot f. */
+void gait_foot_state(const gait_model *m, const double *q, const double *qd, int f,
+                     double pos[2], double vel[2]);
+
+/* Energies of the state of d, J. */
+typedef struct gait_energy {
+    double kinetic, gravity, springs, ground, total;
+} gait_energy;
+void gait_energy_of(const gait_model *m, const gait_data *d, gait_energy *e);
+
+/* Linear momentum (px, py) and angular momentum about the world origin. */
+void gait_momentum(const gait_model *m, const double *q, const double *qd, double p[3]);
+
+/* Centre of mass of the whole tree. */
+void gait_com(const gait_model *m, const double *q, double c[2]);
+
+/* ------------------------------------------------------------------------
+ * Integration
+ * ---------------------------------------------------------------------- */
+
+/* Advances d by one step of at most d->dt (RK4) or one adaptive step,
+ * locating contact and controller events within it.  Returns GAIT_OK or
+ * GAIT_EDIVERGED. */
+int gait_step(const gait_model *m, gait_data *d);
+
+/* Advances d to time t_end exactly.  Returns GAIT_OK, GAIT_EDIVERGED or
+ * GAIT_EINTERRUPTED (d->interrupt raised; d stays consistent). */
+int gait_advance(const gait_model *m, gait_data *d, double t_end);
+
+#endif /* GAIT_H */
