@@ -256,4 +256,65 @@ int gait_step(const gait_model *m, gait_data *d);
  * GAIT_EINTERRUPTED (d->interrupt raised; d stays consistent). */
 int gait_advance(const gait_model *m, gait_data *d, double t_end);
 
+/* ------------------------------------------------------------------------
+ * Statistics: power-law fits and trend tests (stats.c, on GSL)
+ *
+ * Messages name the offending array as "masses" or "values" with indices
+ * counted from 1, as the Lua binding shows them to users.
+ * ---------------------------------------------------------------------- */
+
+/* y = a M^b fitted by least squares on log-log axes (natural logarithms):
+ * ln y = ln a + b ln M. */
+typedef struct gait_powerfit {
+    double a, b;          /* prefactor (units of y) and exponent */
+    double log_a;         /* ln a, the fitted intercept */
+    double se_b;          /* standard error of b: sqrt of GSL's cov11 */
+    double se_log_a;      /* standard error of ln a: sqrt of cov00 */
+    double cov_log_a_b;   /* covariance of ln a and b (cov01) */
+    double r2;            /* coefficient of determination on log axes; 1 for
+                             a fit with zero residuals, also a constant y */
+    double sumsq;         /* residual sum of squares on log axes */
+    double level;         /* confidence level of ci_b, e.g. 0.95 */
+    double t_crit;        /* Student t quantile at (1 + level) / 2, n - 2 dof */
+    double ci_b[2];       /* b -/+ t_crit * se_b */
+    int n;                /* number of points */
+} gait_powerfit;
+
+/* Fits y = a M^b to n points.  mass[i] and y[i] must be positive and finite,
+ * n >= 3, not all masses equal, 0 < level < 1.  residuals (may be NULL)
+ * receives the n residuals ln y_i - (ln a + b ln M_i).  Returns GAIT_OK, or
+ * GAIT_EINVAL with a message such as "values[3]: expected a positive finite
+ * number, got -2" in err; out is then unspecified. */
+int gait_fit_power(const double *mass, const double *y, int n, double level,
+                   gait_powerfit *out, double *residuals, char *err, size_t errlen);
+
+/* Least-squares trend of a series against its index 0 .. n-1, the test of
+ * periodicity over a window of strides. */
+typedef struct gait_trend {
+    double slope;         /* change per index step */
+    double intercept;     /* fitted value at index 0 */
+    double se;            /* standard error of the slope */
+    double t;             /* slope / se, 0 or +-inf when se is 0 */
+    double p;             /* two-sided p-value of slope = 0, n - 2 dof */
+    double mean;          /* mean of the series */
+    double change;        /* slope * (n - 1): fitted change over the window */
+    double rel_change;    /* change / |mean|; 0 if change is 0, inf if only
+                             the mean is 0 */
+    int n;
+} gait_trend;
+
+/* Tests y[0..n-1] (finite, n >= 3) for a linear trend.  A series whose
+ * residuals and fitted change are both at rounding level (below 16 machine
+ * epsilons of its largest magnitude) has no trend: slope and change are
+ * reported as computed but p = 1 and t = 0.  Residuals at rounding level with
+ * a real slope (an exact ramp) give p = 0 and t = +-inf.  Returns GAIT_OK or
+ * GAIT_EINVAL with a message in err. */
+int gait_trend_test(const double *y, int n, gait_trend *out, char *err, size_t errlen);
+
+/* 1 if every one of the ntrend series shows no change: p >= alpha (the trend
+ * is not significant) or |rel_change| < rel_tol (significant but negligible,
+ * e.g. rel_tol = 1e-3 for 0.1 % of the mean over the window).  A NaN p counts
+ * as a change.  0 otherwise; 1 for ntrend = 0. */
+int gait_periodic(const gait_trend *tr, int ntrend, double alpha, double rel_tol);
+
 #endif /* GAIT_H */
