@@ -17,6 +17,7 @@ int luaopen_gait(lua_State *L)
     lua_pushliteral(L, GAIT_VERSION);
     lua_setfield(L, -2, "version");
     lgait_open_model(L);
+    lgait_open_stats(L);
 
     /* Publish the table before the Lua layer requires "gait" itself. */
     lua_getglobal(L, "package");

@@ -22,6 +22,8 @@ extern volatile sig_atomic_t lgait_interrupted;
 #define LGAIT_RUN   "gait.simulation"
 
 void lgait_open_model(lua_State *L);
+/* gait._stats: power-law fits and trend tests (lgait_stats.c). */
+void lgait_open_stats(lua_State *L);
 
 /* Reads t[key] as a finite number; `where` names the table for messages. */
 double lgait_number_field(lua_State *L, int t, const char *where, const char *key,
