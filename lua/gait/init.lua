@@ -1,5 +1,7 @@
 -- gait's Lua layer, loaded by the C module (src/lgait.c) once its own
 -- functions are in the `gait` table.  Each area adds one require line here.
 local gait = require "gait"
+require "gait.fit"
+require "gait.plot"
 
 return gait
