@@ -71,15 +71,16 @@ typedef struct gait_foot_def {
 } gait_foot_def;
 
 /* Ground: linear spring-damper per foot, vertical and horizontal; the
- * horizontal spring is anchored where the foot touched down.  friction <= 0
- * means no Coulomb limit. */
+ * horizontal spring is anchored where the foot touched down.  A finite
+ * friction coefficient bounds the horizontal force (Coulomb); INFINITY
+ * leaves it unbounded. */
 typedef struct gait_ground {
     int enabled;
     double stiffness;         /* N/m, vertical */
     double damping;           /* N s/m, vertical */
     double stiffness_x;       /* N/m, horizontal */
     double damping_x;         /* N s/m, horizontal */
-    double friction;          /* Coulomb coefficient; <= 0: unlimited */
+    double friction;          /* Coulomb coefficient >= 0, or INFINITY */
     double release;           /* lift-off hysteresis height, m (>= 0) */
 } gait_ground;
 
@@ -135,21 +136,23 @@ void gait_model_default_q(const gait_model *m, double *q);
  * Data: the mutable state of one run
  * ---------------------------------------------------------------------- */
 
+typedef struct gait_data gait_data;
+
 /* Joint torques and forces applied at every derivative evaluation.  tau has
  * nq entries, zeroed before the call; the callback adds to it.  It may read
  * the discrete state of d (contacts, its own context) but must not change it:
  * within one step the discrete state is frozen. */
-typedef void (*gait_force_fn)(void *ctx, const gait_model *m, const struct gait_data *d,
+typedef void (*gait_force_fn)(void *ctx, const gait_model *m, const gait_data *d,
                               double t, const double *q, const double *qd, double *tau);
 
 /* Event functions of a controller: fills g[0..nguard-1].  An event fires when
  * g_i goes from negative to non-negative; the integrator locates the instant
  * within the step.  Inactive guards return a negative constant. */
-typedef void (*gait_guard_fn)(void *ctx, const gait_model *m, const struct gait_data *d,
+typedef void (*gait_guard_fn)(void *ctx, const gait_model *m, const gait_data *d,
                               double t, const double *q, const double *qd, double *g);
 
 /* Called at the located instant for each guard that fired. */
-typedef void (*gait_event_fn)(void *ctx, const gait_model *m, struct gait_data *d, int which);
+typedef void (*gait_event_fn)(void *ctx, const gait_model *m, gait_data *d, int which);
 
 typedef struct gait_control {
     void *ctx;
@@ -170,7 +173,7 @@ typedef struct gait_contact {
     int events;               /* touchdowns so far */
 } gait_contact;
 
-typedef struct gait_data {
+struct gait_data {
     const gait_model *m;
     double t;
     double *q, *qd;           /* nq each: the state */
@@ -185,7 +188,7 @@ typedef struct gait_data {
     const volatile sig_atomic_t *interrupt;  /* checked in long loops; may be NULL */
     long steps, evaluations, events;         /* counters */
     void *work;               /* private workspace of the dynamics and integrators */
-} gait_data;
+};
 
 /* Allocates data on m with the default state, the model's ground, RK4 at
  * 0.4 ms.  Returns NULL if memory runs out. */
@@ -224,24 +227,28 @@ void gait_mass_matrix(const gait_model *m, gait_data *d, const double *q, double
  * Kinematics and diagnostics
  * ---------------------------------------------------------------------- */
 
-/* World pose of body b at q: origin (joint point) and angle. */
-void gait_body_pose(const gait_model *m, const double *q, int b, double pos[2], double *angle);
+/* Computes the kinematics of (q, qd) into d's workspace, for the
+ * gait_eval_* accessors below. */
+void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd);
 
-/* World position and velocity of foot f. */
-void gait_foot_state(const gait_model *m, const double *q, const double *qd, int f,
-                     double pos[2], double vel[2]);
-
-/* Energies of the state of d, J. */
+/* Energies of the state of d (t, q, qd, contacts, ground), J.  The
+ * diagnostics use d's workspace, hence the non-const d. */
 typedef struct gait_energy {
     double kinetic, gravity, springs, ground, total;
 } gait_energy;
-void gait_energy_of(const gait_model *m, const gait_data *d, gait_energy *e);
+void gait_energy_of(const gait_model *m, gait_data *d, gait_energy *e);
 
-/* Linear momentum (px, py) and angular momentum about the world origin. */
-void gait_momentum(const gait_model *m, const double *q, const double *qd, double p[3]);
+/* Linear momentum p[0], p[1] and angular momentum p[2] about the world origin. */
+void gait_momentum(const gait_model *m, gait_data *d, double p[3]);
 
-/* Centre of mass of the whole tree. */
-void gait_com(const gait_model *m, const double *q, double c[2]);
+/* Centre of mass of the whole tree, and its velocity (vel may be NULL). */
+void gait_com(const gait_model *m, gait_data *d, double pos[2], double vel[2]);
+
+/* Kinematics of the state being evaluated, valid inside a force or guard
+ * callback (and after gait_forward or any diagnostic): world pose of body b,
+ * and world position and velocity of foot f.  No recomputation. */
+void gait_eval_body(const gait_data *d, int b, double pos[2], double *cosa, double *sina);
+void gait_eval_foot(const gait_data *d, int f, double pos[2], double vel[2]);
 
 /* ------------------------------------------------------------------------
  * Integration

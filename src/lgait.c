@@ -1,7 +1,12 @@
 /*
  * lgait.c: the `gait` Lua module.  luaopen_gait builds the table of C
  * functions, then loads the Lua layer (lua/gait/init.lua) on top of it.
+ * Also the argument-reading helpers the binding files share.
  */
+#include <math.h>
+#include <stdio.h>
+
+#include <gsl/gsl_errno.h>
 #include <lua.h>
 #include <lauxlib.h>
 
@@ -11,13 +16,79 @@
  * reach nothing else. */
 volatile sig_atomic_t lgait_interrupted = 0;
 
+void lgait_consume_interrupt(lua_State *L)
+{
+    lgait_interrupted = 0;
+    lua_sethook(L, NULL, 0, 0);
+}
+
+int lgait_field_error(lua_State *L, const char *where, const char *key,
+                      const char *expected, int idx)
+{
+    idx = lua_absindex(L, idx);
+    const char *got;
+    switch (lua_type(L, idx)) {
+    case LUA_TNUMBER: got = lua_pushfstring(L, "%s", lua_tostring(L, idx)); break;
+    case LUA_TSTRING: got = lua_pushfstring(L, "string '%s'", lua_tostring(L, idx)); break;
+    case LUA_TNIL: got = "nothing"; break;
+    default: got = luaL_typename(L, idx); break;
+    }
+    return luaL_error(L, "%s: %s: expected %s, got %s", where, key, expected, got);
+}
+
+double lgait_number_field(lua_State *L, int t, const char *where, const char *key,
+                          int required, double dflt)
+{
+    lua_getfield(L, t, key);
+    if (lua_isnil(L, -1)) {
+        if (required) lgait_field_error(L, where, key, "a number", -1);
+        lua_pop(L, 1);
+        return dflt;
+    }
+    int isnum;
+    double v = lua_tonumberx(L, -1, &isnum);
+    if (lua_type(L, -1) != LUA_TNUMBER || !isnum) lgait_field_error(L, where, key, "a number", -1);
+    if (!isfinite(v)) lgait_field_error(L, where, key, "a finite number", -1);
+    lua_pop(L, 1);
+    return v;
+}
+
+void lgait_vec2_field(lua_State *L, int t, const char *where, const char *key,
+                      int required, double dflt[2])
+{
+    lua_getfield(L, t, key);
+    if (lua_isnil(L, -1)) {
+        if (required) lgait_field_error(L, where, key, "a vector {x, y}", -1);
+        lua_pop(L, 1);
+        return;
+    }
+    if (!lua_istable(L, -1) || luaL_len(L, -1) != 2) lgait_field_error(L, where, key, "a vector {x, y}", -1);
+    for (int k = 0; k < 2; k++) {
+        lua_geti(L, -1, k + 1);
+        int isnum;
+        double v = lua_tonumberx(L, -1, &isnum);
+        if (lua_type(L, -1) != LUA_TNUMBER || !isfinite(v)) {
+            char key2[64];
+            snprintf(key2, sizeof key2, "%s[%d]", key, k + 1);
+            lgait_field_error(L, where, key2, "a finite number", -1);
+        }
+        dflt[k] = v;
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+}
+
 int luaopen_gait(lua_State *L)
 {
+    /* GSL's default handler aborts the process; the core checks return
+     * codes instead.  Process-wide, hence here and not in the core. */
+    gsl_set_error_handler_off();
+
     lua_newtable(L);
     lua_pushliteral(L, GAIT_VERSION);
     lua_setfield(L, -2, "version");
     lgait_open_model(L);
-    lgait_open_stats(L);
+    lgait_open_sim(L);
 
     /* Publish the table before the Lua layer requires "gait" itself. */
     lua_getglobal(L, "package");
@@ -30,6 +101,11 @@ int luaopen_gait(lua_State *L)
     lua_pushliteral(L, "gait.init");
     if (lua_pcall(L, 1, 0, 0) != LUA_OK) {
         const char *msg = lua_tostring(L, -1);
+        lua_getglobal(L, "package");
+        lua_getfield(L, -1, "loaded");
+        lua_pushnil(L);
+        lua_setfield(L, -2, "gait");
+        lua_pop(L, 2);
         return luaL_error(L, "gait: cannot load its Lua layer (lua/gait/init.lua): %s\n"
                           "(set LUA_PATH to include the gait source tree's lua/?.lua)",
                           msg ? msg : "?");

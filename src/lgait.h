@@ -22,6 +22,18 @@ extern volatile sig_atomic_t lgait_interrupted;
 #define LGAIT_RUN   "gait.simulation"
 
 void lgait_open_model(lua_State *L);
+void lgait_open_sim(lua_State *L);
+
+/* Model userdata at idx (raises a Lua error if it is not one). */
+const gait_model *lgait_checkmodel(lua_State *L, int idx);
+/* Ground description table at t into g (raises on bad fields). */
+void lgait_read_ground(lua_State *L, int t, gait_ground *g);
+/* States are tables {q = {...}, qd = {...}} in coordinate order. */
+void lgait_push_state(lua_State *L, const gait_model *m, const double *q, const double *qd);
+void lgait_read_state(lua_State *L, int idx, const gait_model *m, double *q, double *qd);
+/* Called when a C loop stopped on the interrupt flag: clears the flag and
+ * the REPL's pending hook, so the partial result reaches the caller. */
+void lgait_consume_interrupt(lua_State *L);
 /* gait._stats: power-law fits and trend tests (lgait_stats.c). */
 void lgait_open_stats(lua_State *L);
 

@@ -1,0 +1,149 @@
+/*
+ * data.c: allocation and reset of the mutable state of one run.
+ *
+ * Everything a step needs is allocated here, once, so that stepping never
+ * allocates.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "gait.h"
+#include "internal.h"
+
+static int ode_rhs(double t, const double x[], double dxdt[], void *params);
+
+gait_data *gait_data_new(const gait_model *m)
+{
+    gait_data *d = calloc(1, sizeof *d);
+    gait__work *w = calloc(1, sizeof *w);
+    if (!d || !w) { free(d); free(w); return NULL; }
+    d->m = m;
+    d->work = w;
+    const size_t nq = (size_t)(m->nq ? m->nq : 1), nf = (size_t)(m->nfoot ? m->nfoot : 1);
+    d->q = calloc(nq, sizeof *d->q);
+    d->qd = calloc(nq, sizeof *d->qd);
+    d->qdd = calloc(nq, sizeof *d->qdd);
+    d->tau = calloc(nq, sizeof *d->tau);
+    d->contact = calloc(nf, sizeof *d->contact);
+    w->b = calloc((size_t)m->nbody, sizeof *w->b);
+    w->footp = calloc(2 * nf, sizeof *w->footp);
+    w->footv = calloc(2 * nf, sizeof *w->footv);
+    w->act = calloc(nq, sizeof *w->act);
+    double **bufs[] = {&w->x0, &w->x1, &w->xt, &w->k1, &w->k2, &w->k3, &w->k4};
+    int ok = d->q && d->qd && d->qdd && d->tau && d->contact && w->b && w->footp && w->footv && w->act;
+    for (size_t k = 0; k < sizeof bufs / sizeof bufs[0]; k++) {
+        *bufs[k] = calloc(2 * nq, sizeof **bufs[k]);
+        ok = ok && *bufs[k];
+    }
+    w->root = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    ok = ok && w->root;
+    if (!ok) { gait_data_free(d); return NULL; }
+    w->sys.function = ode_rhs;
+    w->sys.jacobian = NULL;
+    w->sys.dimension = 2 * (size_t)m->nq;
+    w->sys.params = d;
+    gait_data_reset(d);
+    return d;
+}
+
+/* The adaptive integrator's right-hand side: x = (q, qd). */
+static int ode_rhs(double t, const double x[], double dxdt[], void *params)
+{
+    gait_data *d = params;
+    const int nq = d->m->nq;
+    memcpy(dxdt, x + nq, (size_t)nq * sizeof *x);
+    gait_forward(d->m, d, t, x, x + nq, dxdt + nq);
+    return GSL_SUCCESS;
+}
+
+static void free_guards(gait__work *w)
+{
+    free(w->g0); free(w->g1); free(w->gs);
+    w->g0 = w->g1 = w->gs = NULL;
+    w->nguard = 0;
+}
+
+static void free_adaptive(gait__work *w)
+{
+    if (w->ode_evolve) gsl_odeiv2_evolve_free(w->ode_evolve);
+    if (w->ode_control) gsl_odeiv2_control_free(w->ode_control);
+    if (w->ode_step) gsl_odeiv2_step_free(w->ode_step);
+    w->ode_evolve = NULL; w->ode_control = NULL; w->ode_step = NULL;
+}
+
+void gait_data_free(gait_data *d)
+{
+    if (!d) return;
+    gait__work *w = d->work;
+    if (w) {
+        free(w->b); free(w->footp); free(w->footv); free(w->act);
+        free(w->x0); free(w->x1); free(w->xt);
+        free(w->k1); free(w->k2); free(w->k3); free(w->k4);
+        free_guards(w);
+        free_adaptive(w);
+        if (w->root) gsl_root_fsolver_free(w->root);
+        free(w);
+    }
+    free(d->q); free(d->qd); free(d->qdd); free(d->tau); free(d->contact);
+    free(d);
+}
+
+void gait_data_reset(gait_data *d)
+{
+    const gait_model *m = d->m;
+    d->t = 0;
+    gait_model_default_q(m, d->q);
+    memset(d->qd, 0, (size_t)m->nq * sizeof *d->qd);
+    memset(d->qdd, 0, (size_t)m->nq * sizeof *d->qdd);
+    memset(d->tau, 0, (size_t)m->nq * sizeof *d->tau);
+    memset(d->contact, 0, (size_t)m->nfoot * sizeof *d->contact);
+    d->ground = m->ground;
+    d->integrator = GAIT_RK4;
+    d->dt = 4e-4;
+    d->tolerance = 1e-10;
+    d->steps = d->evaluations = d->events = 0;
+    GAIT__W(d)->h_adaptive = 0;
+}
+
+void gait_data_copy_state(gait_data *dst, const gait_data *src)
+{
+    const gait_model *m = src->m;
+    dst->t = src->t;
+    memcpy(dst->q, src->q, (size_t)m->nq * sizeof *dst->q);
+    memcpy(dst->qd, src->qd, (size_t)m->nq * sizeof *dst->qd);
+    memcpy(dst->contact, src->contact, (size_t)m->nfoot * sizeof *dst->contact);
+    dst->ground = src->ground;
+}
+
+/* Sizes the guard buffers for the current controller; called by the
+ * integrator when the controller's guard count changes (rarely: once). */
+int gait__ensure_guards(gait_data *d)
+{
+    gait__work *w = GAIT__W(d);
+    int n = d->m->nfoot + (d->control.guard ? d->control.nguard : 0);
+    if (n == w->nguard && (n == 0 || w->g0)) return GAIT_OK;
+    free_guards(w);
+    size_t sz = (size_t)(n ? n : 1);
+    w->g0 = calloc(sz, sizeof *w->g0);
+    w->g1 = calloc(sz, sizeof *w->g1);
+    w->gs = calloc(sz, sizeof *w->gs);
+    if (!w->g0 || !w->g1 || !w->gs) { free_guards(w); return GAIT_ENOMEM; }
+    w->nguard = n;
+    return GAIT_OK;
+}
+
+/* Allocates (or re-tunes) the GSL adaptive stepper for d->tolerance. */
+int gait__ensure_adaptive(gait_data *d)
+{
+    gait__work *w = GAIT__W(d);
+    if (w->ode_step) {
+        gsl_odeiv2_control_init(w->ode_control, d->tolerance, d->tolerance, 1.0, 1.0);
+        return GAIT_OK;
+    }
+    const size_t n = 2 * (size_t)d->m->nq;
+    w->ode_step = gsl_odeiv2_step_alloc(gsl_odeiv2_step_rk8pd, n);
+    w->ode_control = gsl_odeiv2_control_standard_new(d->tolerance, d->tolerance, 1.0, 1.0);
+    w->ode_evolve = gsl_odeiv2_evolve_alloc(n);
+    if (!w->ode_step || !w->ode_control || !w->ode_evolve) { free_adaptive(w); return GAIT_ENOMEM; }
+    return GAIT_OK;
+}

@@ -1,0 +1,117 @@
+/*
+ * ground.c: foot contact with a compliant ground at y = 0.
+ *
+ * Each foot in contact feels a vertical spring-damper that never pulls and a
+ * horizontal spring-damper anchored where the foot touched down, optionally
+ * bounded by Coulomb friction (the anchor slides along when the bound is
+ * reached).  Touchdown and lift-off are events the integrator locates within
+ * the step, so the force law is smooth inside every step.
+ */
+#include <math.h>
+
+#include "gait.h"
+#include "internal.h"
+
+/* Ground force of foot f at the workspace state, before the friction bound. */
+static void contact_force(const gait_ground *g, const gait_contact *c, const double p[2],
+                          const double v[2], double F[2])
+{
+    double fy = -g->stiffness * p[1] - g->damping * v[1];
+    F[1] = fy > 0 ? fy : 0;
+    F[0] = -g->stiffness_x * (p[0] - c->anchor) - g->damping_x * v[0];
+}
+
+void gait__ground_forces(const gait_model *m, gait_data *d)
+{
+    gait__work *w = GAIT__W(d);
+    const gait_ground *g = &d->ground;
+    for (int f = 0; f < m->nfoot; f++) {
+        gait_contact *c = &d->contact[f];
+        if (!c->active || !g->enabled) {
+            c->force[0] = c->force[1] = 0;
+            continue;
+        }
+        const double *p = &w->footp[2 * f], *v = &w->footv[2 * f];
+        double F[2];
+        contact_force(g, c, p, v, F);
+        if (isfinite(g->friction)) {
+            double lim = g->friction * F[1];
+            if (F[0] > lim) F[0] = lim;
+            else if (F[0] < -lim) F[0] = -lim;
+        }
+        c->force[0] = F[0];
+        c->force[1] = F[1];
+        /* As a spatial force at o: moment of F about o, then F. */
+        gait__bodywork *bw = &w->b[m->foot[f].body];
+        double rx = p[0] - w->o[0], ry = p[1] - w->o[1];
+        bw->fext[0] += rx * F[1] - ry * F[0];
+        bw->fext[1] += F[0];
+        bw->fext[2] += F[1];
+    }
+}
+
+void gait__ground_guards(const gait_model *m, const gait_data *d, double *g)
+{
+    const gait__work *w = GAIT__W(d);
+    for (int f = 0; f < m->nfoot; f++) {
+        double y = w->footp[2 * f + 1];
+        if (!d->ground.enabled)
+            g[f] = -1;
+        else if (d->contact[f].active)
+            g[f] = y - d->ground.release;  /* lift-off once clear by the hysteresis */
+        else
+            g[f] = -y;                      /* touchdown at ground level */
+    }
+}
+
+void gait__ground_event(const gait_model *m, gait_data *d, int f)
+{
+    (void)m;
+    const gait__work *w = GAIT__W(d);
+    gait_contact *c = &d->contact[f];
+    if (c->active) {
+        c->active = 0;
+        c->force[0] = c->force[1] = 0;
+    } else {
+        c->active = 1;
+        c->anchor = w->footp[2 * f];
+        c->touchdown_time = d->t;
+        c->events++;
+    }
+}
+
+void gait__ground_slip(const gait_model *m, gait_data *d)
+{
+    const gait_ground *g = &d->ground;
+    if (!g->enabled || !isfinite(g->friction) || !(g->stiffness_x > 0)) return;
+    const gait__work *w = GAIT__W(d);
+    for (int f = 0; f < m->nfoot; f++) {
+        gait_contact *c = &d->contact[f];
+        if (!c->active) continue;
+        const double *p = &w->footp[2 * f], *v = &w->footv[2 * f];
+        double F[2];
+        contact_force(g, c, p, v, F);
+        double lim = g->friction * F[1];
+        if (fabs(F[0]) > lim) {
+            /* Move the anchor so the horizontal force sits on the bound. */
+            double target = F[0] > 0 ? lim : -lim;
+            c->anchor = p[0] + (target + g->damping_x * v[0]) / g->stiffness_x;
+        }
+    }
+}
+
+double gait__ground_energy(const gait_model *m, const gait_data *d)
+{
+    const gait__work *w = GAIT__W(d);
+    const gait_ground *g = &d->ground;
+    double e = 0;
+    if (!g->enabled) return 0;
+    for (int f = 0; f < m->nfoot; f++) {
+        const gait_contact *c = &d->contact[f];
+        if (!c->active) continue;
+        double y = w->footp[2 * f + 1], dx = w->footp[2 * f] - c->anchor;
+        if (y < 0) e += 0.5 * g->stiffness * y * y;
+        e += 0.5 * g->stiffness_x * dx * dx;
+    }
+    return e;
+}

@@ -1,0 +1,274 @@
+/*
+ * integrate.c: time stepping with events located inside the step.
+ *
+ * The state x = (q, qd) is advanced by fixed-step RK4 (the hot path) or by
+ * GSL's adaptive rk8pd.  Contacts and controller phases switch on events:
+ * scalar guards that fire when they go from negative to non-negative.  When
+ * a step crosses a guard, the crossing instant is found by Brent's method on
+ * the length of a single step from the step's start, the step is cut there,
+ * the event applied, and stepping goes on.  Inside every step the right-hand
+ * side is then smooth, which keeps RK4 at its order, makes measures
+ * independent of the step and the stride map differentiable
+ * (control-notes.md, second experiment).
+ */
+#include <math.h>
+#include <string.h>
+
+#include "gait.h"
+#include "internal.h"
+
+int gait__ensure_guards(gait_data *d);
+int gait__ensure_adaptive(gait_data *d);
+
+/* Events are located to this fraction of the step length. */
+#define EVENT_TOL 1e-9
+#define EVENT_ITER 100
+/* Interrupt flag polled every this many steps. */
+#define POLL_STEPS 256
+
+static void deriv(const gait_model *m, gait_data *d, double t, const double *x, double *dx)
+{
+    const int n = m->nq;
+    memcpy(dx, x + n, (size_t)n * sizeof *x);
+    gait_forward(m, d, t, x, x + n, dx + n);
+}
+
+/* One RK4 step of length h from (t, x0), with k1 = f(t, x0) given. */
+static void rk4(const gait_model *m, gait_data *d, double t, const double *x0,
+                const double *k1, double h, double *out)
+{
+    gait__work *w = GAIT__W(d);
+    const int n2 = 2 * m->nq;
+    double *xt = w->xt, *k2 = w->k2, *k3 = w->k3, *k4 = w->k4;
+    const double h2 = 0.5 * h;
+    for (int i = 0; i < n2; i++) xt[i] = x0[i] + h2 * k1[i];
+    deriv(m, d, t + h2, xt, k2);
+    for (int i = 0; i < n2; i++) xt[i] = x0[i] + h2 * k2[i];
+    deriv(m, d, t + h2, xt, k3);
+    for (int i = 0; i < n2; i++) xt[i] = x0[i] + h * k3[i];
+    deriv(m, d, t + h, xt, k4);
+    const double h6 = h / 6.0;
+    for (int i = 0; i < n2; i++)
+        out[i] = x0[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+}
+
+/* A single step of length h from (t, x0) with the chosen integrator. */
+static void trial_step(const gait_model *m, gait_data *d, double t, const double *x0,
+                       double h, double *out)
+{
+    gait__work *w = GAIT__W(d);
+    if (d->integrator == GAIT_RK4) {
+        rk4(m, d, t, x0, w->k1, h, out);
+    } else {
+        memcpy(out, x0, 2 * (size_t)m->nq * sizeof *out);
+        gsl_odeiv2_step_apply(w->ode_step, t, h, out, w->k2, w->k1, NULL, &w->sys);
+    }
+}
+
+/* All guards at state x (ground first, then the controller's). */
+static void guards(const gait_model *m, gait_data *d, double t, const double *x, double *g)
+{
+    gait__kinematics(m, d, x, x + m->nq);
+    gait__ground_guards(m, d, g);
+    if (d->control.guard && d->control.nguard > 0)
+        d->control.guard(d->control.ctx, m, d, t, x, x + m->nq, g + m->nfoot);
+}
+
+typedef struct {
+    const gait_model *m;
+    gait_data *d;
+    double t;
+    const double *x0;
+    int which;
+} locate_ctx;
+
+static double guard_after(double s, void *p)
+{
+    locate_ctx *c = p;
+    gait__work *w = GAIT__W(c->d);
+    double *x = w->x1;
+    trial_step(c->m, c->d, c->t, c->x0, s, x);
+    guards(c->m, c->d, c->t + s, x, w->gs);
+    return w->gs[c->which];
+}
+
+/* Smallest s in (0, hi] at which guard `which` is non-negative, given it is
+ * negative at 0 and non-negative at hi.  *lo_out gets the bracket's lower
+ * end (where the guard is still negative). */
+static double locate(locate_ctx *c, double hi, double *lo_out)
+{
+    gait__work *w = GAIT__W(c->d);
+    gsl_function F = {guard_after, c};
+    double lo = 0;
+    if (gsl_root_fsolver_set(w->root, &F, 0.0, hi) != GSL_SUCCESS) {
+        *lo_out = 0;
+        return hi;
+    }
+    const double tol = EVENT_TOL * hi;
+    for (int it = 0; it < EVENT_ITER; it++) {
+        if (gsl_root_fsolver_iterate(w->root) != GSL_SUCCESS) break;
+        lo = gsl_root_fsolver_x_lower(w->root);
+        hi = gsl_root_fsolver_x_upper(w->root);
+        if (hi - lo < tol) break;
+    }
+    /* Brent keeps a bracket; report its end where the guard has fired. */
+    if (guard_after(hi, c) < 0) {
+        double t = lo; lo = hi; hi = t;
+    }
+    *lo_out = lo < hi ? lo : 0;
+    return hi;
+}
+
+/* Feet found below ground with no contact (a start inside the ground, or
+ * the ground switched on) touch down at once; contacts end if the ground
+ * is switched off. */
+static void settle_contacts(const gait_model *m, gait_data *d)
+{
+    gait__work *w = GAIT__W(d);
+    for (int f = 0; f < m->nfoot; f++) {
+        gait_contact *c = &d->contact[f];
+        if (!d->ground.enabled) {
+            if (c->active) gait__ground_event(m, d, f);
+        } else if (!c->active && w->footp[2 * f + 1] < 0) {
+            gait__ground_event(m, d, f);
+            d->events++;
+        }
+    }
+}
+
+static int finite_state(const double *x, int n)
+{
+    double s = 0;
+    for (int i = 0; i < n; i++) s += x[i] * 0.0;
+    return s == 0.0;  /* 0 * inf and 0 * nan are nan */
+}
+
+static void fire(const gait_model *m, gait_data *d, const double *g0, const double *g1)
+{
+    gait__work *w = GAIT__W(d);
+    for (int i = 0; i < w->nguard; i++) {
+        if (!(g0[i] < 0 && g1[i] >= 0)) continue;
+        if (i < m->nfoot) gait__ground_event(m, d, i);
+        else d->control.event(d->control.ctx, m, d, i - m->nfoot);
+        d->events++;
+    }
+}
+
+/* Finds where the first of the guards that fired between x0 (at t) and the
+ * end of a step of length h crosses, and cuts the step there: returns the
+ * cut length, leaving the state in w->x1 and its guards in w->g1. */
+static double cut_at_event(const gait_model *m, gait_data *d, double t, double h)
+{
+    gait__work *w = GAIT__W(d);
+    locate_ctx c = {m, d, t, w->x0, -1};
+    double hi = h;
+    for (;;) {
+        /* Locate the crossing that a linear guess puts first. */
+        double best = INFINITY;
+        for (int i = 0; i < w->nguard; i++) {
+            if (!(w->g0[i] < 0 && w->g1[i] >= 0)) continue;
+            double est = hi * (-w->g0[i]) / (w->g1[i] - w->g0[i]);
+            if (est < best) { best = est; c.which = i; }
+        }
+        double lo;
+        hi = locate(&c, hi, &lo);
+        trial_step(m, d, t, w->x0, hi, w->x1);
+        guards(m, d, t + hi, w->x1, w->g1);
+        /* Any other guard already non-negative at lo crossed earlier:
+         * go back and locate that one (the bracket shrinks each time). */
+        int earlier = -1;
+        for (int i = 0; lo > 0 && i < w->nguard && earlier < 0; i++) {
+            if (i == c.which || !(w->g0[i] < 0 && w->g1[i] >= 0)) continue;
+            locate_ctx ci = {m, d, t, w->x0, i};
+            if (guard_after(lo, &ci) >= 0) earlier = i;
+        }
+        if (earlier < 0) break;
+        hi = lo;
+        trial_step(m, d, t, w->x0, hi, w->x1);
+        guards(m, d, t + hi, w->x1, w->g1);
+    }
+    trial_step(m, d, t, w->x0, hi, w->x1);
+    guards(m, d, t + hi, w->x1, w->g1);
+    return hi;
+}
+
+/* One step of at most h from d's state.  When the whole h is taken and
+ * t_stop is given (>= 0), time lands on t_stop exactly. */
+static int step(const gait_model *m, gait_data *d, double h, double t_stop)
+{
+    gait__work *w = GAIT__W(d);
+    const int nq = m->nq, n2 = 2 * nq;
+    if (gait__ensure_guards(d)) return GAIT_ENOMEM;
+    double *x0 = w->x0, *x1 = w->x1;
+    memcpy(x0, d->q, (size_t)nq * sizeof *x0);
+    memcpy(x0 + nq, d->qd, (size_t)nq * sizeof *x0);
+    const double t = d->t;
+
+    gait__kinematics(m, d, x0, x0 + nq);
+    settle_contacts(m, d);
+    guards(m, d, t, x0, w->g0);
+
+    /* k1 serves the full step and every trial step of event location. */
+    deriv(m, d, t, x0, w->k1);
+    if (d->integrator == GAIT_RK4) {
+        trial_step(m, d, t, x0, h, x1);
+    } else {
+        /* The adaptive controller decides how far this step may go. */
+        if (w->h_adaptive <= 0 || w->h_adaptive > h) w->h_adaptive = h;
+        double tt = t, hh = w->h_adaptive;
+        memcpy(x1, x0, (size_t)n2 * sizeof *x1);
+        gsl_odeiv2_evolve_reset(w->ode_evolve);
+        if (gsl_odeiv2_evolve_apply(w->ode_evolve, w->ode_control, w->ode_step, &w->sys,
+                                    &tt, t + h, &hh, x1) != GSL_SUCCESS)
+            return GAIT_EDIVERGED;
+        if (tt - t < h) { h = tt - t; t_stop = -1; }
+        w->h_adaptive = hh;
+    }
+    guards(m, d, t + h, x1, w->g1);
+
+    int nfired = 0;
+    for (int i = 0; i < w->nguard; i++) nfired += w->g0[i] < 0 && w->g1[i] >= 0;
+    if (nfired) {
+        double cut = cut_at_event(m, d, t, h);
+        if (cut < h) t_stop = -1;
+        h = cut;
+    }
+    if (!finite_state(x1, n2)) return GAIT_EDIVERGED;
+    memcpy(d->q, x1, (size_t)nq * sizeof *x1);
+    memcpy(d->qd, x1 + nq, (size_t)nq * sizeof *x1);
+    d->t = t_stop >= 0 ? t_stop : t + h;
+    d->steps++;
+    if (nfired) fire(m, d, w->g0, w->g1);
+    /* Slip is judged on the accepted state. */
+    gait__kinematics(m, d, d->q, d->qd);
+    gait__ground_slip(m, d);
+    return GAIT_OK;
+}
+
+static int prepare(gait_data *d)
+{
+    if (d->integrator == GAIT_ADAPTIVE) return gait__ensure_adaptive(d);
+    return GAIT_OK;
+}
+
+int gait_step(const gait_model *m, gait_data *d)
+{
+    int rc = prepare(d);
+    return rc ? rc : step(m, d, d->dt, -1);
+}
+
+int gait_advance(const gait_model *m, gait_data *d, double t_end)
+{
+    int rc = prepare(d);
+    if (rc) return rc;
+    long n = 0;
+    while (d->t < t_end) {
+        double h = t_end - d->t, stop = t_end;
+        /* Land exactly on t_end rather than leave a sliver step. */
+        if (h > d->dt * (1 + 1e-9)) { h = d->dt; stop = -1; }
+        rc = step(m, d, h, stop);
+        if (rc) return rc;
+        if (++n % POLL_STEPS == 0 && d->interrupt && *d->interrupt) return GAIT_EINTERRUPTED;
+    }
+    return GAIT_OK;
+}

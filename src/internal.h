@@ -1,0 +1,79 @@
+/*
+ * internal.h: private declarations shared by the core's files.
+ *
+ * Spatial vectors are planar (Featherstone's 3-vectors): a motion vector is
+ * (omega, vx, vy), a force vector (moment, fx, fy), both expressed in world
+ * axes at a reference point o that is fixed for one evaluation (the first
+ * root body's origin: keeping o near the animal keeps the inertia terms
+ * m |c|^2 small, so nothing is lost to cancellation far down the track).
+ */
+#ifndef GAIT_INTERNAL_H
+#define GAIT_INTERNAL_H
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+#include <gsl/gsl_roots.h>
+
+#include "gait.h"
+
+/* Symmetric 3x3 matrix, upper triangle: 00 01 02 11 12 22. */
+typedef double gait__sym3[6];
+
+/* Per-body workspace of one evaluation. */
+typedef struct gait__bodywork {
+    double cs[2];       /* cos, sin of the world angle */
+    double p[2];        /* frame origin relative to o */
+    double cw[2];       /* centre of mass relative to o */
+    double S[3][3];     /* motion subspace columns (nq of them) */
+    double v[3];        /* spatial velocity */
+    double c[3];        /* velocity-product acceleration */
+    gait__sym3 IA;      /* articulated inertia */
+    double pA[3];       /* articulated bias force */
+    double U[3][3];     /* IA S, per column */
+    gait__sym3 D;       /* S^T IA S (1x1 in D[0] for one-coordinate joints) */
+    double u[3];        /* tau - S^T pA */
+    double a[3];        /* spatial acceleration */
+    double fext[3];     /* external (ground) force */
+} gait__bodywork;
+
+typedef struct gait__work {
+    double o[2];                 /* reference point of the evaluation */
+    gait__bodywork *b;           /* nbody */
+    double *footp, *footv;       /* 2 nfoot: foot positions (absolute) and velocities */
+    double *act;                 /* nq: actuation from the controller */
+    /* integrator */
+    double *x0, *x1, *xt, *k1, *k2, *k3, *k4;   /* 2 nq each */
+    double *g0, *g1, *gs;        /* guards (nfoot + controller's) at step start, end, trial */
+    int nguard;
+    gsl_root_fsolver *root;
+    gsl_odeiv2_system sys;
+    gsl_odeiv2_step *ode_step;
+    gsl_odeiv2_control *ode_control;
+    gsl_odeiv2_evolve *ode_evolve;
+    double h_adaptive;           /* adaptive integrator's current step */
+} gait__work;
+
+#define GAIT__W(d) ((gait__work *)(d)->work)
+
+int gait__fail(char *err, size_t errlen, const char *fmt, ...);
+
+/* Positions and velocities of every body and foot into the workspace. */
+void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd);
+
+/* Ground reaction forces of the feet in contact, from the workspace
+ * kinematics; writes d->contact[].force and adds to the bodies' fext. */
+void gait__ground_forces(const gait_model *m, gait_data *d);
+
+/* Contact guards: 1 per foot (touchdown or lift-off), from the workspace. */
+void gait__ground_guards(const gait_model *m, const gait_data *d, double *g);
+
+/* Applies a contact event of foot f at the current state. */
+void gait__ground_event(const gait_model *m, gait_data *d, int f);
+
+/* Re-anchors slipping feet after a step (Coulomb limit). */
+void gait__ground_slip(const gait_model *m, gait_data *d);
+
+/* Elastic energy stored in the ground springs. */
+double gait__ground_energy(const gait_model *m, const gait_data *d);
+
+#endif
