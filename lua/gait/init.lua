@@ -1,6 +1,8 @@
 -- gait's Lua layer, loaded by the C module (src/lgait.c) once its own
 -- functions are in the `gait` table.  Each area adds one require line here.
 local gait = require "gait"
+require "gait.help"
+require "gait.path"
 require "gait.fit"
 require "gait.plot"
 
