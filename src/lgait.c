@@ -89,6 +89,7 @@ int luaopen_gait(lua_State *L)
     lua_setfield(L, -2, "version");
     lgait_open_model(L);
     lgait_open_sim(L);
+    lgait_open_stats(L);
 
     /* Publish the table before the Lua layer requires "gait" itself. */
     lua_getglobal(L, "package");
