@@ -112,7 +112,7 @@ T.test("predict evaluates a M^b for a number and an array", function()
   local p = f:predict { 1, 10, 100 }
   T.equal(#p, 3)
   for i, m in ipairs { 1, 10, 100 } do T.rel(p[i], f.a * m ^ f.b, 1e-15) end
-  T.errors(function() f:predict("heavy") end, "expected a mass")
+  T.errors(function() f:predict("heavy") end, "tests/fit%.lua:%d+: gait%.fit:predict: expected a mass")
 end)
 
 T.test("a fit prints as the paper writes it, with ± se on b", function()

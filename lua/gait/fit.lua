@@ -65,7 +65,8 @@ local function predict(self, m)
     for i = 1, #m do out[i] = predict_one(self.a, self.b, m[i], who) end
     return out
   end
-  return predict_one(self.a, self.b, m, who)
+  local y = predict_one(self.a, self.b, m, who)  -- not a tail call: error levels
+  return y
 end
 
 -- "k_vert = 3.2 M^(0.61 ± 0.10) kN/m (r2 = 0.98, n = 6)"
@@ -93,7 +94,8 @@ Fit.__index = {
   predict = predict,
   -- The fitted line over the data on log-log axes (lua/gait/plot.lua).
   plot = function(self, opts)
-    return require("gait.plot").fit(self, opts)
+    local result, msg = require("gait.plot").fit(self, opts)
+    return result, msg
   end,
 }
 Fit.__tostring = law_string

@@ -341,7 +341,11 @@ local function protected(spec, level)
   return result, msg
 end
 
-function M.plot(spec) return protected(spec, 3) end
+-- Not tail calls: the error levels count these frames.
+function M.plot(spec)
+  local result, msg = protected(spec, 3)
+  return result, msg
+end
 
 ---------------------------------------------------------------------------
 -- Fits
@@ -367,7 +371,8 @@ function M.fit(f, opts)
   for k, v in pairs(opts or {}) do spec[k] = v end
   spec.series = spec.series or M.fit_series(f)
   -- Errors at the line that called f:plot: protected, M.fit, the method, caller.
-  return protected(spec, 4)
+  local result, msg = protected(spec, 4)
+  return result, msg
 end
 
 gait.plot = M.plot
