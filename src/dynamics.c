@@ -41,8 +41,8 @@ static inline void crm(const double v[3], const double m[3], double out[3])
 static inline void crf(const double v[3], const double f[3], double out[3])
 {
     out[0] = v[1] * f[2] - v[2] * f[1];
-    out[1] = v[0] * f[2];
-    out[2] = -v[0] * f[1];
+    out[1] = -v[0] * f[2];
+    out[2] = v[0] * f[1];
 }
 
 /* Rigid-body inertia at o of a body of mass m, centre c (relative to o) and

@@ -170,6 +170,7 @@ typedef struct gait_contact {
     double anchor;            /* x of the horizontal spring's anchor */
     double force[2];          /* ground reaction at the last evaluation, N */
     double touchdown_time;    /* time of the last touchdown */
+    double liftoff_time;      /* time of the last lift-off */
     int events;               /* touchdowns so far */
 } gait_contact;
 

@@ -72,6 +72,7 @@ void gait__ground_event(const gait_model *m, gait_data *d, int f)
     if (c->active) {
         c->active = 0;
         c->force[0] = c->force[1] = 0;
+        c->liftoff_time = d->t;
     } else {
         c->active = 1;
         c->anchor = w->footp[2 * f];

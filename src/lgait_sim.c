@@ -200,6 +200,17 @@ int lgait_simulate(lua_State *L)
     lua_pushstring(L, integ); lua_setfield(L, -2, "integrator");
     lgait_push_state(L, m, d->q, d->qd);
     lua_setfield(L, -2, "state");
+    lua_createtable(L, m->nfoot, 0);
+    for (int f = 0; f < m->nfoot; f++) {
+        const gait_contact *c = &d->contact[f];
+        lua_createtable(L, 0, 4);
+        lua_pushboolean(L, c->active); lua_setfield(L, -2, "active");
+        lua_pushinteger(L, c->events); lua_setfield(L, -2, "touchdowns");
+        if (c->events) { lua_pushnumber(L, c->touchdown_time); lua_setfield(L, -2, "touchdown"); }
+        if (c->events && !c->active) { lua_pushnumber(L, c->liftoff_time); lua_setfield(L, -2, "liftoff"); }
+        lua_rawseti(L, -2, f + 1);
+    }
+    lua_setfield(L, -2, "contacts");
     push_trace(L, m, buf, nrow);
     lua_setfield(L, -2, "_trace");
     luaL_setmetatable(L, LGAIT_RUN);
