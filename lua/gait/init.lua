@@ -5,5 +5,7 @@ require "gait.help"
 require "gait.path"
 require "gait.fit"
 require "gait.plot"
+require "gait.quadruped"
+require "gait.animal"
 
 return gait
