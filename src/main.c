@@ -63,7 +63,10 @@ static void stop_hook(lua_State *L, lua_Debug *ar)
     (void)ar;
     lua_sethook(L, NULL, 0, 0);
     lgait_interrupted = 0;
-    luaL_error(L, "interrupted!");
+    /* No position prefix: luaL_error would name the interrupted code's
+     * caller; the traceback shows where it stopped. */
+    lua_pushliteral(L, "interrupted!");
+    lua_error(L);
 }
 
 /* SIGINT while Lua code runs.  Only async-signal-safe work here: lua_sethook
@@ -188,11 +191,13 @@ static int l_readline(lua_State *L)
         if (prompt_sigint) {
             prompt_sigint = 0;
             interrupted = 1;
+            /* Show the abandoned line as the shell does, then drop it. */
+            FILE *out = rl_outstream ? rl_outstream : stdout;
+            fputs("^C\n", out);
+            fflush(out);
             rl_free_line_state();
             rl_callback_sigcleanup();
-            rl_cleanup_after_signal();
             rl_callback_handler_remove();
-            fputs("^C\n", rl_outstream ? rl_outstream : stdout);
             break;
         }
         if (n < 0 && errno != EINTR) {

@@ -1,0 +1,87 @@
+-- gait.complete: Tab completion at the prompt.
+--
+--   complete.candidates(text, env) -> { "gait.model", ... }
+--
+-- `text` is the word readline hands over (it does not break at "." or ":").
+-- Its trailing name chain a.b.c or a.b:c is completed: the part before the
+-- last separator is evaluated by indexing (no calls), then the keys of the
+-- result are offered: its own string keys and, through metatables, the keys
+-- of __index tables (so userdata methods appear); after ":" only functions.
+-- With no separator, the names visible at the prompt and Lua's keywords.
+-- A lone candidate gets a suffix telling what it is: "(" a function, "."
+-- a table.  (File names inside strings are completed in C by readline.)
+
+local M = {}
+
+local keywords = {}
+for w in ([[and break do else elseif end false for function goto if in
+  local nil not or repeat return then true until while]]):gmatch("%a+") do keywords[#keywords + 1] = w end
+
+local function index(v, k)
+  local ok, r = pcall(function() return v[k] end)
+  if ok then return r end
+  return nil
+end
+
+-- Adds the string keys of t, and of its __index chain, to set.
+local function collect(v, set, depth)
+  if depth > 8 or v == nil then return end
+  if type(v) == "table" then
+    for k in pairs(v) do
+      if type(k) == "string" and k:match("^[%a_][%w_]*$") then set[k] = true end
+    end
+  end
+  local mt = getmetatable(v)
+  if type(mt) == "table" then
+    local ix = rawget(mt, "__index")
+    if type(ix) == "table" then collect(ix, set, depth + 1) end
+  end
+end
+
+function M.candidates(text, env)
+  env = env or _G
+  local before, chain = text:match("^(.-)([%a_][%w_%.:]*)$")
+  if not chain then
+    before, chain = text, ""
+  end
+  local base, sep, partial = chain:match("^(.*)([.:])([%w_]*)$")
+  local names = {}
+  local subject
+  if base then
+    if base:find(":") or base == "" then return {} end
+    for part in base:gmatch("[^.]+") do
+      subject = (subject == nil) and index(env, part) or index(subject, part)
+      if subject == nil then return {} end
+    end
+    collect(subject, names, 0)
+  else
+    partial, base, sep = chain, "", ""
+    collect(env, names, 0)
+    local vars = getmetatable(env) and getmetatable(env).__names
+    if vars then for k in pairs(vars()) do names[k] = true end end
+    for _, w in ipairs(keywords) do names[w] = true end
+  end
+
+  local out = {}
+  for k in pairs(names) do
+    if k:sub(1, #partial) == partial then
+      local v = subject ~= nil and index(subject, k) or (base == "" and index(env, k))
+      if sep ~= ":" or type(v) == "function" then out[#out + 1] = { k = k, v = v } end
+    end
+  end
+  table.sort(out, function(a, b) return a.k < b.k end)
+  local list = {}
+  for i, c in ipairs(out) do list[i] = before .. base .. sep .. c.k end
+  if #out == 1 then
+    local v = out[1].v
+    local mt = getmetatable(v)
+    if type(v) == "function" or (type(mt) == "table" and rawget(mt, "__call")) then
+      list[1] = list[1] .. "("
+    elseif type(v) == "table" and not (type(mt) == "table" and rawget(mt, "__tostring")) then
+      list[1] = list[1] .. "."
+    end
+  end
+  return list
+end
+
+return M
