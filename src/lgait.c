@@ -4,6 +4,7 @@
  * Also the argument-reading helpers the binding files share.
  */
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 
 #include <gsl/gsl_errno.h>
@@ -20,6 +21,17 @@ void lgait_consume_interrupt(lua_State *L)
 {
     lgait_interrupted = 0;
     lua_sethook(L, NULL, 0, 0);
+}
+
+int lgait_error(lua_State *L, const char *fmt, ...)
+{
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    lua_pushstring(L, buf);
+    return lua_error(L);
 }
 
 int lgait_field_error(lua_State *L, const char *where, const char *key,

@@ -43,6 +43,8 @@ double lgait_number_field(lua_State *L, int t, const char *where, const char *ke
 /* Reads t[key] as a 2-vector {x, y}. */
 void lgait_vec2_field(lua_State *L, int t, const char *where, const char *key,
                       int required, double dflt[2]);
+/* luaL_error with the whole of C's printf formats (Lua's own lacks %g). */
+int lgait_error(lua_State *L, const char *fmt, ...);
 /* Raises "where.key: expected what, got <type or value>". */
 int lgait_field_error(lua_State *L, const char *where, const char *key,
                       const char *expected, int idx);

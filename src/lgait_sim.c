@@ -134,7 +134,7 @@ int lgait_simulate(lua_State *L)
 
     double duration = lgait_number_field(L, opt, "simulate", "duration", 1, 0);
     if (!(duration > 0) || duration > 1e6)
-        return luaL_error(L, "simulate: duration: expected a positive number of seconds (at most 1e6), got %g", duration);
+        return lgait_error(L, "simulate: duration: expected a positive number of seconds (at most 1e6), got %g", duration);
     lua_getfield(L, opt, "integrator");
     const char *integ = luaL_optstring(L, -1, "rk4");
     if (strcmp(integ, "rk4") == 0) d->integrator = GAIT_RK4;
@@ -144,20 +144,20 @@ int lgait_simulate(lua_State *L)
     double dflt_dt = d->integrator == GAIT_RK4 ? 4e-4 : fmin(0.01, duration);
     d->dt = lgait_number_field(L, opt, "simulate", "dt", 0, dflt_dt);
     if (!(d->dt > 0) || d->dt > duration)
-        return luaL_error(L, "simulate: dt: expected a step in (0, duration = %g], got %g", duration, d->dt);
+        return lgait_error(L, "simulate: dt: expected a step in (0, duration = %g], got %g", duration, d->dt);
     if (duration / d->dt > 1e9)
-        return luaL_error(L, "simulate: dt: expected at most 1e9 steps, got %g s / %g s", duration, d->dt);
+        return lgait_error(L, "simulate: dt: expected at most 1e9 steps, got %g s / %g s", duration, d->dt);
     d->tolerance = lgait_number_field(L, opt, "simulate", "tolerance", 0, 1e-10);
     if (!(d->tolerance > 0) || d->tolerance >= 1)
-        return luaL_error(L, "simulate: tolerance: expected a number in (0, 1), got %g", d->tolerance);
+        return lgait_error(L, "simulate: tolerance: expected a number in (0, 1), got %g", d->tolerance);
     double sample = lgait_number_field(L, opt, "simulate", "sample", 0, fmax(d->dt, duration / 1000));
     if (!(sample > 0))
-        return luaL_error(L, "simulate: sample: expected a positive interval, got %g", sample);
+        return lgait_error(L, "simulate: sample: expected a positive interval, got %g", sample);
     if (sample < d->dt) sample = d->dt;
 
     long nsample = (long)floor(duration / sample + 1e-9);
     if (nsample > 10000000)
-        return luaL_error(L, "simulate: sample: expected at most 1e7 samples, got %ld", nsample);
+        return lgait_error(L, "simulate: sample: expected at most 1e7 samples, got %ld", nsample);
     const int nc = ncols(m);
     double *buf = lua_newuserdatauv(L, (size_t)(nsample + 2) * (size_t)nc * sizeof *buf, 0);
 

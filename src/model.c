@@ -35,10 +35,18 @@ static const char *joint_name(gait_joint j)
     return "?";
 }
 
-/* Messages name the body by index and name, as a user sees it in a file. */
-#define BODY_FAIL(i, def, field, ...) \
-    gait__fail(err, errlen, "bodies[%d] (%s): " field ": " __VA_ARGS__, (i) + 1, \
-               (def)->name ? (def)->name : "?")
+/* Messages name the body by index (from 1, as a user counts) and name. */
+static int body_fail(char *err, size_t errlen, int i, const gait_body_def *b,
+                     const char *field, const char *fmt, ...)
+{
+    char what[200];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(what, sizeof what, fmt, ap);
+    va_end(ap);
+    return gait__fail(err, errlen, "bodies[%d] (%s): %s: %s", i + 1, b->name ? b->name : "?", field, what);
+}
+#define BODY_FAIL(i, def, field, ...) body_fail(err, errlen, (i), (def), field, __VA_ARGS__)
 
 static int check_finite(const double *v, int n)
 {
