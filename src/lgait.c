@@ -102,6 +102,7 @@ int luaopen_gait(lua_State *L)
     lgait_open_model(L);
     lgait_open_sim(L);
     lgait_open_stats(L);
+    lgait_open_bench(L);
 
     /* Publish the table before the Lua layer requires "gait" itself. */
     lua_getglobal(L, "package");

@@ -36,6 +36,8 @@ void lgait_read_state(lua_State *L, int idx, const gait_model *m, double *q, dou
 void lgait_consume_interrupt(lua_State *L);
 /* gait._stats: power-law fits and trend tests (lgait_stats.c). */
 void lgait_open_stats(lua_State *L);
+/* gait._bench: timing loops of scripts/bench.lua (lgait_bench.c). */
+void lgait_open_bench(lua_State *L);
 
 /* Reads t[key] as a finite number; `where` names the table for messages. */
 double lgait_number_field(lua_State *L, int t, const char *where, const char *key,

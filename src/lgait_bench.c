@@ -1,0 +1,204 @@
+/*
+ * lgait_bench.c: gait._bench, the timing loops of scripts/bench.lua.
+ *
+ * The loops run in C so that what is timed is the core, not the Lua calls
+ * around it.  One call is one timed repetition; the script repeats calls and
+ * takes medians.  Nothing here is part of the user-facing surface.
+ *
+ *   gait._bench.forward(m, state, n [, ground]) -> seconds
+ *       n evaluations of gait_forward at one state (no controller).
+ *   gait._bench.run(m, opts) -> { seconds =, steps =, evaluations =, events =,
+ *                                 t =, status =, hash =, state = }
+ *       opts: state (default: the model's), steps (number of gait_step
+ *       calls), dt (default 4e-4), ground (false: switched off; a table:
+ *       replaces the model's; nil: the model's).  A passive run (no
+ *       controller).  hash is FNV-1a (64 bit, hex) over the bytes of the
+ *       final t, q, qd and each foot's contact flag and anchor.
+ *   gait._bench.hash(state) -> hex FNV-1a of the bytes of q then qd.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "lgait.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+#define FNV_OFFSET UINT64_C(14695981039346656037)
+#define FNV_PRIME UINT64_C(1099511628211)
+
+static uint64_t fnv1a(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *c = p;
+    for (size_t i = 0; i < n; i++) {
+        h ^= c[i];
+        h *= FNV_PRIME;
+    }
+    return h;
+}
+
+static void push_hash(lua_State *L, uint64_t h)
+{
+    char buf[17];
+    snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
+    lua_pushstring(L, buf);
+}
+
+/* The benchmark's data, freed by __gc even when a call raises. */
+typedef struct { gait_data *d; } lbdata;
+
+static int lbdata_gc(lua_State *L)
+{
+    lbdata *b = luaL_checkudata(L, 1, "gait.bench_data");
+    gait_data_free(b->d);
+    b->d = NULL;
+    return 0;
+}
+
+static gait_data *new_data(lua_State *L, const gait_model *m)
+{
+    lbdata *b = lua_newuserdatauv(L, sizeof *b, 0);
+    b->d = NULL;
+    if (luaL_newmetatable(L, "gait.bench_data")) {
+        lua_pushcfunction(L, lbdata_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    b->d = gait_data_new(m);
+    if (!b->d) luaL_error(L, "gait._bench: out of memory");
+    return b->d;
+}
+
+/* Loads state (index si, may be nil) and ground (index gi) into a reset d. */
+static void load(lua_State *L, const gait_model *m, gait_data *d, int si, int gi)
+{
+    gait_data_reset(d);
+    if (!lua_isnoneornil(L, si)) lgait_read_state(L, si, m, d->q, d->qd);
+    if (lua_istable(L, gi)) lgait_read_ground(L, gi, &d->ground);
+    else if (lua_isboolean(L, gi) && !lua_toboolean(L, gi)) d->ground.enabled = 0;
+    else if (!lua_isnoneornil(L, gi)) luaL_error(L, "gait._bench: ground: expected a table or false");
+}
+
+static int b_forward(lua_State *L)
+{
+    const gait_model *m = lgait_checkmodel(L, 1);
+    lua_Integer n = luaL_checkinteger(L, 3);
+    luaL_argcheck(L, n > 0, 3, "expected a positive number of evaluations");
+    gait_data *d = new_data(L, m);
+    load(L, m, d, 2, 4);
+    /* Separate input and output buffers, as the integrator has them. */
+    double *q = d->q, *qd = d->qd, *qdd = d->qdd;
+    gait_forward(m, d, d->t, q, qd, qdd);   /* warm the caches */
+    double t0 = now();
+    for (lua_Integer i = 0; i < n; i++) gait_forward(m, d, d->t, q, qd, qdd);
+    double s = now() - t0;
+    if (!isfinite(qdd[0])) return luaL_error(L, "gait._bench.forward: accelerations not finite");
+    lua_pushnumber(L, s);
+    return 1;
+}
+
+static uint64_t state_hash(const gait_model *m, const gait_data *d)
+{
+    uint64_t h = FNV_OFFSET;
+    h = fnv1a(h, &d->t, sizeof d->t);
+    h = fnv1a(h, d->q, (size_t)m->nq * sizeof *d->q);
+    h = fnv1a(h, d->qd, (size_t)m->nq * sizeof *d->qd);
+    for (int f = 0; f < m->nfoot; f++) {
+        int32_t a = d->contact[f].active;
+        h = fnv1a(h, &a, sizeof a);
+        h = fnv1a(h, &d->contact[f].anchor, sizeof d->contact[f].anchor);
+    }
+    return h;
+}
+
+static int b_run(lua_State *L)
+{
+    const gait_model *m = lgait_checkmodel(L, 1);
+    luaL_checktype(L, 2, LUA_TTABLE);
+    lua_getfield(L, 2, "state");   /* 3 */
+    lua_getfield(L, 2, "ground");  /* 4 */
+    lua_Integer nstep = 0;
+    lua_getfield(L, 2, "steps");
+    nstep = luaL_checkinteger(L, -1);
+    lua_pop(L, 1);
+    luaL_argcheck(L, nstep > 0, 2, "steps: expected a positive integer");
+    double dt = lgait_number_field(L, 2, "run", "dt", 0, 4e-4);
+    luaL_argcheck(L, dt > 0, 2, "dt: expected a positive step");
+
+    gait_data *d = new_data(L, m);
+    /* One untimed step sizes the integrator's buffers; then start over. */
+    load(L, m, d, 3, 4);
+    d->dt = dt;
+    gait_step(m, d);
+    load(L, m, d, 3, 4);
+    d->dt = dt;
+
+    int rc = GAIT_OK;
+    lua_Integer k = 0;
+    double t0 = now();
+    while (k < nstep) {
+        lua_Integer end = k + 4096 < nstep ? k + 4096 : nstep;
+        for (; k < end && rc == GAIT_OK; k++) rc = gait_step(m, d);
+        if (rc != GAIT_OK || lgait_interrupted) break;
+    }
+    double s = now() - t0;
+
+    const char *status = "ok";
+    if (rc == GAIT_EDIVERGED) status = "diverged";
+    else if (rc != GAIT_OK) status = "failed";
+    else if (k < nstep) { status = "interrupted"; lgait_consume_interrupt(L); }
+
+    lua_createtable(L, 0, 8);
+    lua_pushstring(L, status); lua_setfield(L, -2, "status");
+    lua_pushnumber(L, s); lua_setfield(L, -2, "seconds");
+    lua_pushinteger(L, d->steps); lua_setfield(L, -2, "steps");
+    lua_pushinteger(L, d->evaluations); lua_setfield(L, -2, "evaluations");
+    lua_pushinteger(L, d->events); lua_setfield(L, -2, "events");
+    lua_pushnumber(L, d->t); lua_setfield(L, -2, "t");
+    push_hash(L, state_hash(m, d)); lua_setfield(L, -2, "hash");
+    lgait_push_state(L, m, d->q, d->qd); lua_setfield(L, -2, "state");
+    int touching = 0;
+    for (int f = 0; f < m->nfoot; f++) touching += d->contact[f].active != 0;
+    lua_pushinteger(L, touching); lua_setfield(L, -2, "contacts");
+    return 1;
+}
+
+static int b_hash(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    uint64_t h = FNV_OFFSET;
+    const char *keys[2] = {"q", "qd"};
+    for (int g = 0; g < 2; g++) {
+        lua_getfield(L, 1, keys[g]);
+        luaL_checktype(L, -1, LUA_TTABLE);
+        lua_Integer n = luaL_len(L, -1);
+        for (lua_Integer i = 1; i <= n; i++) {
+            lua_geti(L, -1, i);
+            double x = luaL_checknumber(L, -1);
+            h = fnv1a(h, &x, sizeof x);
+            lua_pop(L, 1);
+        }
+        lua_pop(L, 1);
+    }
+    push_hash(L, h);
+    return 1;
+}
+
+void lgait_open_bench(lua_State *L)
+{
+    static const luaL_Reg fns[] = {
+        {"forward", b_forward},
+        {"run", b_run},
+        {"hash", b_hash},
+        {NULL, NULL}
+    };
+    luaL_newlib(L, fns);
+    lua_setfield(L, -2, "_bench");
+}
