@@ -29,7 +29,7 @@ local function number_text(x)
   if x == -huge then return "-inf" end
   if math.type(x) == "integer" then return tostring(x) end
   for p = 1, 17 do
-    local s = fmt("%." .. p .. "g", x)
+    local s = fmt("%." .. p .. "g", x):gsub("e%+0*", "e"):gsub("e%-0+", "e-")
     if tonumber(s) == x then
       -- keep a float a float when it reads back (526000.0, not 526000)
       if not s:find("[%.eEn]") then s = s .. ".0" end
@@ -302,19 +302,9 @@ local function check(spec, v, path, ctx, only)
   if spec.kind == "table" then
     if type(v) ~= "table" then expected(ctx, path, "a table", v) end
     local out, known = {}, {}
-    for _, x in ipairs(spec.fields) do
-      known[x.name] = true
-      if not only or only[x.name] then
-        local p = { table.unpack(path) }
-        p[#p + 1] = x.name
-        local val = rawget(v, x.name)
-        if val == nil then
-          if not x.optional then expected(ctx, p, x.spec.kind == "table" and "a table" or x.spec.expect, nil) end
-        else
-          out[x.name] = check(x.spec, val, p, ctx)
-        end
-      end
-    end
+    for _, x in ipairs(spec.fields) do known[x.name] = true end
+    -- Unknown fields first: a misspelt field is reported as such, with a
+    -- suggestion, rather than as the missing field it was meant to be.
     if not only then
       local unknown = {}
       for k in next, v do
@@ -330,6 +320,18 @@ local function check(spec, v, path, ctx, only)
         end
         p[#p + 1] = k
         fail(ctx, p, "unknown field" .. suggestion(k, spec.fields))
+      end
+    end
+    for _, x in ipairs(spec.fields) do
+      if not only or only[x.name] then
+        local p = { table.unpack(path) }
+        p[#p + 1] = x.name
+        local val = rawget(v, x.name)
+        if val == nil then
+          if not x.optional then expected(ctx, p, x.spec.kind == "table" and "a table" or x.spec.expect, nil) end
+        else
+          out[x.name] = check(x.spec, val, p, ctx)
+        end
       end
     end
     return out
@@ -481,7 +483,14 @@ local function run_sandboxed(chunk, path)
   smt.__index = safe_string
   local ok, res = coroutine.resume(co)
   smt.__index = saved
-  if not ok then error(res, 0) end
+  if not ok then
+    res = tostring(res)
+    if res:find("nil value %(global '[%w_]+'%)") or res:find("nil value %((%a+) 'dump'%)") then
+      res = res .. " (animal files run in a sandbox: math, string and table only; no io, os, " ..
+        "require, load, dofile, debug or string.dump)"
+    end
+    error(res, 0)
+  end
   if coroutine.status(co) ~= "dead" then error(path .. ": the file did not finish", 0) end
   return res
 end
@@ -668,7 +677,9 @@ local function emit(out, spec, t, path, indent, ctx)
           local w = v[y.name]
           if w ~= nil then
             parts[#parts + 1] = y.name .. " = " .. value_text(w)
-            local old = get(ctx.original, { table.unpack(p), y.name })
+            local q = { table.unpack(p) }
+            q[#q + 1] = y.name
+            local old = get(ctx.original, q)
             if ctx.original and old ~= w then
               notes[#notes + 1] = fmt("%s was %s", y.name, old == nil and "absent" or value_text(old))
             end
@@ -718,9 +729,12 @@ function A.text(a, comment)
   for _, l in ipairs(i.header or header_of(i.src)) do out[#out + 1] = l end
   local prov = fmt("-- saved %s by gait.animal:save%s", os.date("!%Y-%m-%d %H:%M UTC"),
     i.source and (" from " .. i.source) or "")
-  if comment and comment ~= "" then
+  comment = comment ~= nil and tostring(comment) or ""
+  if comment:find("\n") then
     out[#out + 1] = prov .. ":"
-    for l in (tostring(comment) .. "\n"):gmatch("([^\n]*)\n") do out[#out + 1] = "--   " .. l end
+    for l in (comment .. "\n"):gmatch("([^\n]*)\n") do out[#out + 1] = "--   " .. l end
+  elseif comment ~= "" then
+    out[#out + 1] = prov .. ": " .. comment
   else
     out[#out + 1] = prov
   end
@@ -807,11 +821,16 @@ end)
 
 local ok, help = pcall(require, "gait.help")
 if ok and type(help) == "table" and help.register then
-  pcall(help.register, "animal", "a = gait.animal(name | path | table)",
-    "Loads a virtual animal (animals/<name>.lua) in a sandbox and checks every field. " ..
-    "Fields are editable (a.fore.stiffness = 40e3); a:trot(opts), a:gallop(opts) run it " ..
-    "(gait.run), a:model(gait) builds the quadruped, a:copy(), a:save(path, comment) " ..
-    "writes a readable file.")
+  pcall(help.register, "gait.animal", "a = gait.animal(name | path | table)",
+    "loads a virtual animal (animals/<name>.lua) in a sandbox and checks every field",
+    "Fields are plain editable data (a.fore.stiffness = 40e3).  Methods: a:trot(opts),\n" ..
+    "a:gallop(opts) (gait.run), a:model(gait) (gait.quadruped), a:copy(), a:check(),\n" ..
+    "a:save(path [, comment]) (a readable file, written atomically).")
+  pcall(help.register, "a:trot", "r = a:trot(opts)", "runs the animal's trot: gait.run(a, \"trot\", opts)")
+  pcall(help.register, "a:gallop", "r = a:gallop(opts)", "runs the animal's gallop: gait.run(a, \"gallop\", opts)")
+  pcall(help.register, "a:model", "m, layout = a:model([gait])", "the quadruped model of the animal (gait.quadruped)")
+  pcall(help.register, "a:save", "a:save(path [, comment])",
+    "writes the animal as a readable file (temp file, then rename), keeping the source's comments")
 end
 
 return A

@@ -350,10 +350,15 @@ gait.quadruped_def = Q.def
 
 local ok, help = pcall(require, "gait.help")
 if ok and type(help) == "table" and help.register then
-  pcall(help.register, "quadruped", "m, layout = gait.quadruped(animal [, { gait = \"trot\", height = L0 }])",
-    "Builds the 11-body, 13-coordinate planar quadruped of an animal: the engine model and a " ..
-    "layout table (body, foot and coordinate indices by role, lengths, masses, inertias, " ..
-    "static forelimb weight share).")
+  pcall(help.register, "gait.quadruped",
+    "m, layout = gait.quadruped(animal [, { gait = \"trot\", height = L0, gravity = 9.81 }])",
+    "builds the 11-body, 13-coordinate quadruped model of an animal, and its layout",
+    "layout: body, foot, q (coordinate indices by role), legs[1..4] (hind_left, hind_right,\n" ..
+    "fore_left, fore_right: body, foot and coordinate indices, stiffness, hip_inertia),\n" ..
+    "hip, shoulder, back_pin, neck_pin, length, mass, inertia, thickness (m),\n" ..
+    "static_fore_share, height, def (the gait.model description).")
+  pcall(help.register, "gait.quadruped_def", "def, layout = gait.quadruped_def(animal [, opts])",
+    "the gait.model description and layout of an animal, without building the model")
 end
 
 return Q
