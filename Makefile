@@ -84,8 +84,25 @@ build-san/gait: $(SAN_OBJ) build-san/main.o
 test: $(if $(LUA),,$(EXE)) gait.so
 	$(TEST_CMD)
 
-bench: gait
-	@if [ -f scripts/bench.lua ]; then ./gait scripts/bench.lua; \
+# The MuJoCo peer of the benchmark (bench/mujoco_chain.c) is built only when
+# MuJoCo's headers are installed (Debian: libmujoco-dev); it is no dependency
+# of gait.  Without it the chain comparison prints that the peer is skipped.
+MUJOCO_H := $(wildcard /usr/include/mujoco/mujoco.h /usr/local/include/mujoco/mujoco.h)
+MUJOCO_CFLAGS = $(eval MUJOCO_CFLAGS := $(shell pkg-config --cflags mujoco 2>/dev/null))$(MUJOCO_CFLAGS)
+MUJOCO_LIBS = $(eval MUJOCO_LIBS := $(or $(shell pkg-config --libs mujoco 2>/dev/null),-lmujoco))$(MUJOCO_LIBS)
+ifneq ($(MUJOCO_H),)
+BENCH_PEER := build/mujoco_chain
+BENCH_ARGS := --mujoco build/mujoco_chain
+else
+BENCH_PEER :=
+BENCH_ARGS := --no-mujoco "MuJoCo headers not found: install libmujoco-dev (Debian) to compare"
+endif
+
+build/mujoco_chain: bench/mujoco_chain.c | build
+	$(CC) $(WARN) $(OPT) $(MUJOCO_CFLAGS) -o $@ $< $(MUJOCO_LIBS)
+
+bench: gait $(BENCH_PEER)
+	@if [ -f scripts/bench.lua ]; then ./gait scripts/bench.lua $(BENCH_ARGS); \
 	else echo "make bench: scripts/bench.lua comes with the engine issue"; fi
 
 paper: gait

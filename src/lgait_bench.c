@@ -10,7 +10,7 @@
  *   gait._bench.run(m, opts) -> { seconds =, steps =, evaluations =, events =,
  *                                 t =, status =, hash =, state = }
  *       opts: state (default: the model's), steps (number of gait_step
- *       calls), dt (default 4e-4), ground (false: switched off; a table:
+ *       calls) or duration (gait_advance to that time), dt (default 4e-4), ground (false: switched off; a table:
  *       replaces the model's; nil: the model's).  A passive run (no
  *       controller).  hash is FNV-1a (64 bit, hex) over the bytes of the
  *       final t, q, qd and each foot's contact flag and anchor.
@@ -124,13 +124,18 @@ static int b_run(lua_State *L)
     luaL_checktype(L, 2, LUA_TTABLE);
     lua_getfield(L, 2, "state");   /* 3 */
     lua_getfield(L, 2, "ground");  /* 4 */
-    lua_Integer nstep = 0;
-    lua_getfield(L, 2, "steps");
-    nstep = luaL_checkinteger(L, -1);
-    lua_pop(L, 1);
-    luaL_argcheck(L, nstep > 0, 2, "steps: expected a positive integer");
     double dt = lgait_number_field(L, 2, "run", "dt", 0, 4e-4);
     luaL_argcheck(L, dt > 0, 2, "dt: expected a positive step");
+    double duration = lgait_number_field(L, 2, "run", "duration", 0, 0);
+    lua_Integer nstep = 0;
+    if (duration > 0) {
+        luaL_argcheck(L, duration / dt < 1e10, 2, "duration: too many steps");
+    } else {
+        lua_getfield(L, 2, "steps");
+        nstep = luaL_checkinteger(L, -1);
+        lua_pop(L, 1);
+        luaL_argcheck(L, nstep > 0, 2, "steps or duration: expected a positive number");
+    }
 
     gait_data *d = new_data(L, m);
     /* One untimed step sizes the integrator's buffers; then start over. */
@@ -140,20 +145,30 @@ static int b_run(lua_State *L)
     load(L, m, d, 3, 4);
     d->dt = dt;
 
-    int rc = GAIT_OK;
-    lua_Integer k = 0;
+    int rc = GAIT_OK, done = 0;
     double t0 = now();
-    while (k < nstep) {
-        lua_Integer end = k + 4096 < nstep ? k + 4096 : nstep;
-        for (; k < end && rc == GAIT_OK; k++) rc = gait_step(m, d);
-        if (rc != GAIT_OK || lgait_interrupted) break;
+    if (duration > 0) {
+        /* gait_advance lands on the end exactly and polls the interrupt. */
+        d->interrupt = &lgait_interrupted;
+        rc = gait_advance(m, d, duration);
+        done = rc == GAIT_OK;
+    } else {
+        lua_Integer k = 0;
+        while (k < nstep) {
+            lua_Integer end = k + 4096 < nstep ? k + 4096 : nstep;
+            for (; k < end && rc == GAIT_OK; k++) rc = gait_step(m, d);
+            if (rc != GAIT_OK || lgait_interrupted) break;
+        }
+        done = k == nstep && rc == GAIT_OK;
     }
     double s = now() - t0;
 
     const char *status = "ok";
     if (rc == GAIT_EDIVERGED) status = "diverged";
-    else if (rc != GAIT_OK) status = "failed";
-    else if (k < nstep) { status = "interrupted"; lgait_consume_interrupt(L); }
+    else if (rc == GAIT_EINTERRUPTED || (rc == GAIT_OK && !done)) {
+        status = "interrupted";
+        lgait_consume_interrupt(L);
+    } else if (rc != GAIT_OK) status = "failed";
 
     lua_createtable(L, 0, 8);
     lua_pushstring(L, status); lua_setfield(L, -2, "status");

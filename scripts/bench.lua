@@ -1,0 +1,274 @@
+-- scripts/bench.lua: gait's benchmark (`make bench`).
+--
+--   gait scripts/bench.lua [--reps N] [--mujoco PATH | --no-mujoco REASON]
+--
+-- Every timing is the median of N repetitions (default 7); each repetition
+-- is one timed loop in C (gait._bench), so Lua's overhead is not measured.
+-- The machine may be shared (other builds and tests running): medians, not
+-- means, and the spread (min..max) is printed next to each median.
+--
+-- Sections run in order; a later issue appends its own with section(...).
+-- Each section function returns rows {label, value, unit, note} and may set
+-- summary lines; the report is printed as one table per section.
+
+local gait = require "gait"
+local B = gait._bench
+
+local opts = { reps = 7, mujoco = nil, no_mujoco = nil }
+do
+  local i = 1
+  while arg and arg[i] do
+    local a = arg[i]
+    if a == "--reps" then opts.reps = assert(tonumber(arg[i + 1]), "--reps: expected a number"); i = i + 1
+    elseif a == "--mujoco" then opts.mujoco = arg[i + 1]; i = i + 1
+    elseif a == "--no-mujoco" then opts.no_mujoco = arg[i + 1] or "not built"; i = i + 1
+    else error("bench.lua: unknown argument '" .. a .. "'") end
+    i = i + 1
+  end
+end
+
+-- ---- helpers ------------------------------------------------------------
+
+local function median(xs)
+  local t = {}
+  for i, x in ipairs(xs) do t[i] = x end
+  table.sort(t)
+  local n = #t
+  if n % 2 == 1 then return t[(n + 1) // 2] end
+  return 0.5 * (t[n // 2] + t[n // 2 + 1])
+end
+
+local function minmax(xs)
+  local lo, hi = math.huge, -math.huge
+  for _, x in ipairs(xs) do lo = math.min(lo, x); hi = math.max(hi, x) end
+  return lo, hi
+end
+
+-- Runs f() reps times; f returns seconds (and anything else, kept from the
+-- last call).  Returns the median seconds, the list, and the last extras.
+local function repeat_timed(reps, f)
+  local times, extra = {}, nil
+  for r = 1, reps do
+    local s, e = f(r)
+    times[r] = s
+    extra = e
+  end
+  return median(times), times, extra
+end
+
+local function fmt_si(x, digits)
+  return string.format("%." .. (digits or 4) .. "g", x)
+end
+
+local function spread(times, scale)
+  local lo, hi = minmax(times)
+  return string.format("%s..%s", fmt_si(lo * scale, 4), fmt_si(hi * scale, 4))
+end
+
+local sections = {}
+local function section(title, fn) sections[#sections + 1] = { title = title, fn = fn } end
+
+local function print_table(title, rows)
+  local w1, w2, w3 = 1, 1, 1
+  for _, r in ipairs(rows) do
+    w1 = math.max(w1, #r[1]); w2 = math.max(w2, #r[2]); w3 = math.max(w3, #(r[3] or ""))
+  end
+  print(title)
+  print(string.rep("-", #title))
+  for _, r in ipairs(rows) do
+    local line = string.format("  %-" .. w1 .. "s  %" .. w2 .. "s  %-" .. w3 .. "s", r[1], r[2], r[3] or "")
+    if r[4] and r[4] ~= "" then line = line .. "  " .. r[4] end
+    print((line:gsub("%s+$", "")))
+  end
+  print()
+end
+
+-- ---- models -------------------------------------------------------------
+
+-- The 13-coordinate quadruped of the paper, the 676 kg horse.
+local function horse()
+  local m, L = gait.quadruped(gait.animal "horse_large")
+  local s = m:state()
+  local q, qd, Q = s.q, s.qd, L.q
+  -- A state in motion: every coordinate away from rest, every rate nonzero.
+  q[Q.y] = L.height + 0.05
+  q[Q.pitch] = 0.05; q[Q.back] = 0.1; q[Q.neck] = -0.1
+  q[Q.hind_left] = 0.3; q[Q.hind_right] = -0.2; q[Q.fore_left] = -0.25; q[Q.fore_right] = 0.35
+  q[Q.hind_left_slide] = -0.02; q[Q.hind_right_slide] = 0.01
+  q[Q.fore_left_slide] = -0.01; q[Q.fore_right_slide] = 0.02
+  qd[Q.x] = 5; qd[Q.y] = 0.3; qd[Q.pitch] = 0.2; qd[Q.back] = 0.5; qd[Q.neck] = -0.4
+  qd[Q.hind_left] = 2; qd[Q.hind_right] = -1.5; qd[Q.fore_left] = 1; qd[Q.fore_right] = -2
+  qd[Q.hind_left_slide] = 0.1; qd[Q.hind_right_slide] = -0.1
+  qd[Q.fore_left_slide] = 0.05; qd[Q.fore_right_slide] = -0.05
+  return m, s, L
+end
+
+-- The planar chain of the MuJoCo comparison: n uniform rods of length l and
+-- mass mr on pin joints, hanging from a fixed pivot at the origin.  Each rod
+-- hangs along its local -y (angle 0: straight down); released horizontal
+-- means the first angle at pi/2 (the chain along +x), the others 0, at rest.
+local ROD = { n = 11, l = 0.1, m = 1.0 }
+local function chain()
+  local bodies = {}
+  for i = 1, ROD.n do
+    bodies[i] = {
+      name = "rod" .. i,
+      parent = i > 1 and ("rod" .. (i - 1)) or nil,
+      joint = "pin",
+      at = i > 1 and { 0, -ROD.l } or { 0, 0 },
+      mass = ROD.m,
+      inertia = ROD.m * ROD.l ^ 2 / 12,
+      com = { 0, -ROD.l / 2 },
+    }
+  end
+  local m = gait.model { gravity = 9.81, bodies = bodies }
+  local s = m:state()
+  s.q[1] = math.pi / 2
+  return m, s
+end
+
+-- Tip of the last rod in the world at state s.
+local function chain_tip(m, s)
+  local p = m:poses(s)[ROD.n]
+  local ang = p.angle
+  -- local point {0, -l} rotated by the body's angle
+  return p.x + ROD.l * math.sin(ang), p.y - ROD.l * math.cos(ang)
+end
+
+local DT = 4e-4
+local reps = opts.reps
+
+-- ---- 1. quadruped: forward dynamics, RK4 step, 10 s run ------------------
+
+local results = {}   -- numbers later sections and the summary read
+
+section("1. Quadruped (horse_large, 11 bodies, 13 coordinates), passive, in the air (ground off)", function()
+  local m, s = horse()
+  local nf = 200000
+  local tf, tfl = repeat_timed(reps, function() return B.forward(m, s, nf, false) end)
+  local ns_eval = tf / nf * 1e9
+  local nstep = math.floor(10 / DT + 0.5)
+  local ts, tsl, r = repeat_timed(reps, function()
+    local r = B.run(m, { state = s, duration = 10, dt = DT, ground = false })
+    assert(r.status == "ok", "quadruped air run: " .. r.status)
+    return r.seconds, r
+  end)
+  assert(r.steps == nstep, "quadruped air run: expected one step per 0.4 ms")
+  local ns_step = ts / nstep * 1e9
+  results.ns_eval, results.ns_step = ns_eval, ns_step
+  results.rtf_air = 10 / ts
+  return {
+    { "gait_forward", fmt_si(ns_eval), "ns/eval", "spread " .. spread(tfl, 1e9 / nf) },
+    { "gait_step (RK4, dt = 0.4 ms)", fmt_si(ns_step), "ns/step", "spread " .. spread(tsl, 1e9 / nstep) },
+    { "evaluations per step", fmt_si(r.evaluations / r.steps), "", "4 RK4 stages" },
+    { "10 s run", fmt_si(ts * 1e3), "ms wall", string.format("%d steps", nstep) },
+    { "real-time factor", fmt_si(10 / ts), "x", "simulated s per wall s" },
+    { "target: step <= 1 us (2500x)", ns_step <= 1000 and "met" or "NOT met", "",
+      string.format("%.2fx the budget", ns_step / 1000) },
+  }
+end)
+
+section("1b. Quadruped, passive, dropped on the ground (contacts and located events)", function()
+  local m, s = horse()
+  local nstep = math.floor(10 / DT + 0.5)
+  local ts, tsl, r = repeat_timed(reps, function()
+    local r = B.run(m, { state = s, duration = 10, dt = DT })
+    return r.seconds, r
+  end)
+  results.ground_run = r
+  results.rtf_ground = 10 / ts
+  return {
+    { "wall time per 0.4 ms simulated", fmt_si(ts / nstep * 1e9), "ns", "spread " .. spread(tsl, 1e9 / nstep) },
+    { "steps taken", string.format("%d", r.steps), "", string.format("%d more than 10 s / 0.4 ms: steps cut at events", r.steps - nstep) },
+    { "evaluations per step", fmt_si(r.evaluations / r.steps), "", string.format("%d events", r.events) },
+    { "10 s run", fmt_si(ts * 1e3), "ms wall", "status " .. r.status .. string.format(", %d feet down at the end", r.contacts) },
+    { "real-time factor", fmt_si(10 / ts), "x", "" },
+  }
+end)
+
+-- ---- 2. the chain against MuJoCo -----------------------------------------
+
+local function read_peer(path, n)
+  local p = io.popen(string.format("%q %d 2>&1", path, n))
+  local out = p:read("a")
+  local ok = p:close()
+  local t = {}
+  for k, v in out:gmatch("([%w_]+) = ([^\n]*)") do t[k] = tonumber(v) or v end
+  if not ok or not t.steps_per_second then return nil, out end
+  return t
+end
+
+section("2. Chain of 11 rods (0.1 m, 1 kg), released horizontal, 10 s, RK4 at 0.4 ms, vs MuJoCo", function()
+  local m, s = chain()
+  local nstep = math.floor(10 / DT + 0.5)
+  local at1 = B.run(m, { state = s, duration = 1, dt = DT })
+  local gx, gy = chain_tip(m, at1.state)
+  -- gait and the peer take turns, so both see the same load on a shared
+  -- machine; the ratio is the median of the per-turn ratios.
+  local gt, pt, ratios, peer, err = {}, {}, {}, nil, nil
+  for r = 1, reps do
+    local g = B.run(m, { state = s, duration = 10, dt = DT })
+    assert(g.status == "ok" and g.steps == nstep, "chain run: " .. g.status)
+    gt[r] = g.seconds
+    if opts.mujoco then
+      peer, err = read_peer(opts.mujoco, 1)
+      if not peer then break end
+      pt[r] = peer.median_s
+      ratios[r] = (nstep / gt[r]) / peer.steps_per_second
+    end
+  end
+  local ts = median(gt)
+  local g_sps = nstep / ts
+  local rows = {
+    { "gait steps per second", fmt_si(g_sps), "steps/s", string.format("%.4g ns/step, spread %s", ts / nstep * 1e9, spread(gt, 1e9 / nstep)) },
+    { "gait tip at t = 1 s (x, y)", string.format("%.12f, %.12f", gx, gy), "m", "" },
+  }
+  results.chain_sps = g_sps
+  if opts.mujoco and not peer then
+    rows[#rows + 1] = { "MuJoCo peer", "failed", "", ((err or ""):gsub("\n", " ")) }
+  elseif opts.mujoco then
+    local p_s = median(pt)
+    local p_sps = peer.steps / p_s
+    local dx, dz = gx - peer.tip_x, gy - peer.tip_z
+    local ratio = median(ratios)
+    results.mujoco_sps, results.ratio = p_sps, ratio
+    rows[#rows + 1] = { "MuJoCo " .. tostring(peer.version) .. " steps per second", fmt_si(p_sps), "steps/s",
+      string.format("%.4g ns/step, spread %s; mj_step, integrator RK4", p_s / peer.steps * 1e9, spread(pt, 1e9 / peer.steps)) }
+    rows[#rows + 1] = { "MuJoCo tip at t = 1 s (x, z)", string.format("%.12f, %.12f", peer.tip_x, peer.tip_z), "m", "" }
+    rows[#rows + 1] = { "tip distance gait - MuJoCo", fmt_si(math.sqrt(dx * dx + dz * dz), 3), "m", "" }
+    rows[#rows + 1] = { "ratio gait / MuJoCo", fmt_si(ratio, 3), "x", "median of " .. #ratios .. " alternating turns" }
+    rows[#rows + 1] = { "target: gait >= 10x MuJoCo", ratio >= 10 and "met" or "NOT met", "", "" }
+  else
+    rows[#rows + 1] = { "MuJoCo peer", "skipped", "", opts.no_mujoco or
+      "MuJoCo not found (Debian package libmujoco-dev; make bench builds build/mujoco_chain when it is installed)" }
+  end
+  return rows
+end)
+
+-- ---- 3. determinism --------------------------------------------------------
+
+section("3. Determinism: FNV-1a of the final state of the 10 s passive quadruped run on the ground", function()
+  local m, s = horse()
+  local nstep = math.floor(10 / DT + 0.5)
+  local a = B.run(m, { state = s, duration = 10, dt = DT })
+  local b = B.run(m, { state = s, duration = 10, dt = DT })
+  local same = a.hash == b.hash
+  local prev = results.ground_run and results.ground_run.hash
+  if prev then same = same and prev == a.hash end
+  results.hash, results.deterministic = a.hash, same
+  return {
+    { "hash (t, q, qd, contacts)", a.hash, "", string.format("t = %.6g s, %d steps, %d events", a.t, a.steps, a.events) },
+    { "runs agree", same and "yes" or "NO", "", prev and "3 runs: section 1b's and two more" or "2 runs" },
+  }
+end)
+
+-- ---- report ---------------------------------------------------------------
+
+print(string.format("gait %s benchmark: median of %d repetitions; %s; machine may be shared",
+  gait.version, reps, "one thread"))
+print()
+for _, sec in ipairs(sections) do
+  local rows = sec.fn()
+  print_table(sec.title, rows)
+end
+if results.deterministic == false then os.exit(1) end
