@@ -1,0 +1,274 @@
+-- tests/repl.lua: the prompt.  The compiler of typed lines is tested
+-- directly; the real REPL through a pseudo-terminal driven by tmux (each
+-- run on its own tmux socket, every session killed afterwards).
+
+local T = require "gait.test"
+local repl = require "gait.repl"
+
+local exe = rawget(_G, "GAIT_EXECUTABLE")
+
+local function sh(cmd)
+  local p = io.popen(cmd .. " 2>&1")
+  local out = p:read("a")
+  local ok, _, code = p:close()
+  return out, ok, code
+end
+
+local function quote(s) return "'" .. s:gsub("'", "'\\''") .. "'" end
+
+-- ------------------------------------------------------------------------
+-- Compiling typed lines, without a terminal.
+
+local function run(env, text)
+  local fn, err, mode = repl.compile(text, env)
+  if not fn then return nil, err, mode end
+  local r = table.pack(pcall(fn))
+  getmetatable(env).__pending.x = nil
+  return r, nil, mode
+end
+
+T.test("an expression compiles as such and returns its values", function()
+  local env = repl.newenv()
+  local r, _, mode = run(env, "1 + 1, 'a'")
+  T.equal(mode, "expr")
+  T.equal(r[2], 2); T.equal(r[3], "a")
+  T.equal(select(3, repl.compile("= 2 * 3", env)), "expr")
+  T.equal(select(3, repl.compile("2 * 3;", env)), "quiet")
+end)
+
+T.test("statements cut short ask for more, syntax errors do not", function()
+  local env = repl.newenv()
+  T.equal(select(3, repl.compile("function f(x)", env)), "incomplete")
+  T.equal(select(3, repl.compile("t = {", env)), "incomplete")
+  T.equal(select(3, repl.compile("s = [[abc", env)), "incomplete")
+  local fn, err, mode = repl.compile("x = = 1", env)
+  T.equal(fn, nil); T.equal(mode, "error"); T.truthy(err:find("unexpected symbol"), err)
+end)
+
+T.test("top-level locals become REPL variables, nested ones stay local", function()
+  local src, names = repl.rewrite("local a, b <const> = 1, 2 do local c = 3 end local function f() local d end local e")
+  T.equal(src, " a, b  = 1, 2 do local c = 3 end  function f() local d end  e = nil;")
+  T.same(names, { "a", "b", "f", "e" })
+  -- Strings and comments are not code; line numbers are kept.
+  src = repl.rewrite("x = 'local y'  -- local z\nlocal w = [[\nlocal v]]")
+  T.equal(src, "x = 'local y'  -- local z\n w = [[\nlocal v]]")
+  T.equal(select(2, repl.rewrite("local f <close> = nil"))[1], nil)
+end)
+
+T.test("locals persist, shadow globals and see the old value while declared", function()
+  local G = setmetatable({}, { __index = _G })
+  local env = repl.newenv(G)
+  run(env, "local a = 41")
+  T.equal(run(env, "a + 1")[2], 42)
+  T.equal(rawget(G, "a"), nil, "a REPL local is not a global")
+  run(env, "g = 5")
+  T.equal(rawget(G, "g"), 5, "an assignment to an undeclared name is a global")
+  run(env, "local print = print")
+  T.equal(run(env, "print")[2], print)
+  run(env, "local type")
+  T.equal(run(env, "type")[2], nil, "a local declared without value is nil, not the global")
+  run(env, "local n = 0 function bump() n = n + 1 end")
+  run(env, "bump() bump()")
+  T.equal(run(env, "n")[2], 2)
+end)
+
+-- ------------------------------------------------------------------------
+-- The real prompt, through tmux.
+
+local socket = ("gait-test-%d-%d"):format(os.time(), math.random(1, 1e9))
+local counter = 0
+
+local function need_tmux()
+  if not exe then T.skip("needs the gait executable (running under " .. tostring(arg and arg[-1]) .. ")") end
+  if not os.execute("command -v tmux >/dev/null 2>&1") then T.skip("tmux is not installed") end
+end
+
+local Session = {}
+Session.__index = Session
+
+local function start(history)
+  counter = counter + 1
+  local s = setmetatable({ name = "s" .. counter }, Session)
+  -- The shell lingers after gait exits so that its last words stay visible.
+  local cmd = ("env GAIT_HISTORY=%s %s; sleep 30"):format(quote(history), quote(exe))
+  local out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 50 %s"):format(socket, s.name, quote(cmd)))
+  if not ok then error("tmux new-session failed: " .. out) end
+  -- capture-pane drops trailing blanks: the prompt shows as "gait>".
+  s:wait("gait>")
+  return s
+end
+
+function Session:keys(...)
+  sh(("tmux -L %s send-keys -t %s %s"):format(socket, self.name, table.concat({ ... }, " ")))
+end
+
+-- Types text literally, then presses Enter unless told not to.
+function Session:type(text, noenter)
+  -- tmux reads an argument's final ";" as a command separator.
+  text = text:gsub(";$", "\\;")
+  sh(("tmux -L %s send-keys -t %s -l %s"):format(socket, self.name, quote(text)))
+  if not noenter then self:keys("Enter") end
+end
+
+function Session:screen()
+  return (sh(("tmux -L %s capture-pane -p -t %s"):format(socket, self.name)))
+end
+
+-- Waits until the screen shows `text` (plain) `count` times; fails with
+-- the screen after a few seconds.
+function Session:wait(text, count)
+  count = count or 1
+  local screen
+  for _ = 1, 160 do
+    screen = self:screen()
+    local n, at = 0, 1
+    while true do
+      local s, e = screen:find(text, at, true)
+      if not s then break end
+      n, at = n + 1, e + 1
+    end
+    if n >= count then return screen end
+    os.execute("sleep 0.05")
+  end
+  T.fail(("screen never showed %q (x%d); it shows:\n%s"):format(text, count, screen))
+end
+
+-- A line of output exactly equal to text.
+function Session:wait_line(text)
+  for _ = 1, 160 do
+    local screen = self:screen()
+    for line in screen:gmatch("[^\n]*") do
+      if line:gsub("%s+$", "") == text then return screen end
+    end
+    os.execute("sleep 0.05")
+  end
+  T.fail(("no line %q on screen:\n%s"):format(text, self:screen()))
+end
+
+function Session:kill()
+  sh(("tmux -L %s kill-session -t %s"):format(socket, self.name))
+end
+
+local function with_repl(fn, history)
+  need_tmux()
+  local hist = history or os.tmpname()
+  local s = start(hist)
+  local ok, err = pcall(fn, s)
+  s:kill()
+  if not history then os.remove(hist) end
+  if not ok then error(err, 0) end
+end
+
+T.test("a function typed over three lines, then called", function()
+  with_repl(function(s)
+    s:type("function sq(x)")
+    s:wait("...>")
+    s:type("  local y = x * x")
+    s:type("  return y end")
+    s:type("sq(7)")
+    s:wait_line("49")
+  end)
+end)
+
+T.test("expressions print, = too, a trailing ; does not", function()
+  with_repl(function(s)
+    s:type("'ab' .. 'cd'")
+    s:wait_line("abcd")
+    s:type("= 1+1")
+    s:wait_line("2")
+    s:type("5 * 5;")
+    s:type("= 6 * 6")
+    local screen = s:wait_line("36")
+    T.truthy(not screen:find("\n25\n"), "5 * 5; printed:\n" .. screen)
+    s:type("{1, 2, x = {y = 'z'}}")
+    s:wait_line('{1, 2, x = {y = "z"}}')
+  end)
+end)
+
+T.test("a local stays visible to later lines", function()
+  with_repl(function(s)
+    s:type("local a = 41")
+    s:type("a + 1")
+    s:wait_line("42")
+  end)
+end)
+
+T.test("Tab completes gait.mo to gait.model", function()
+  with_repl(function(s)
+    s:type("gait.mo", true)
+    s:keys("Tab")
+    s:wait("gait> gait.model")
+  end)
+end)
+
+T.test("history reaches a second REPL started afterwards", function()
+  local hist = os.tmpname()
+  with_repl(function(s)
+    s:type("history_marker = 12345")
+    s:keys("C-d")
+    s:wait("gait> history_marker = 12345\ngait>")
+  end, hist)
+  local f = io.open(hist)
+  local text = f and f:read("a") or ""
+  if f then f:close() end
+  T.truthy(text:find("history_marker = 12345", 1, true), "history file holds: " .. text)
+  with_repl(function(s)
+    s:keys("Up")
+    s:wait("gait> history_marker = 12345")
+  end, hist)
+  os.remove(hist)
+end)
+
+T.test("Ctrl-C interrupts a loop, the prompt returns with variables intact", function()
+  with_repl(function(s)
+    s:type("keep = 7")
+    s:type("while true do end")
+    os.execute("sleep 0.3")
+    s:keys("C-c")
+    s:wait("interrupted!")
+    s:type("keep * 6")
+    s:wait_line("42")
+  end)
+end)
+
+T.test("Ctrl-C at the prompt drops the line being typed", function()
+  with_repl(function(s)
+    s:type("this is not lua", true)
+    s:keys("C-c")
+    s:type("= 2 + 3")
+    s:wait_line("5")
+  end)
+end)
+
+T.test("syntax and runtime errors are reported and the REPL goes on", function()
+  with_repl(function(s)
+    s:type("x = = 1")
+    s:wait("unexpected symbol near '='")
+    s:type("error('boom')")
+    s:wait("stdin:1: boom")
+    s:type("= 3 * 3")
+    s:wait_line("9")
+  end)
+end)
+
+T.test("help() lists, ?name shows usage", function()
+  with_repl(function(s)
+    s:type("?gait.model")
+    s:wait("gait.model{")
+    s:type("help()")
+    s:wait("gait.version")
+  end)
+end)
+
+-- ------------------------------------------------------------------------
+-- Stock lua5.4 loads gait.so as README says.
+
+T.test("lua5.4 loads gait.so with README's LUA_CPATH and LUA_PATH", function()
+  if not os.execute("command -v lua5.4 >/dev/null 2>&1") then T.skip("lua5.4 is not installed") end
+  local f = io.open("gait.so")
+  if not f then T.skip("no ./gait.so (run from the source tree after make)") end
+  f:close()
+  local out, ok = sh([[LUA_CPATH='./?.so;;' LUA_PATH='./lua/?.lua;;' lua5.4 -e 'print(require("gait").version)']])
+  T.truthy(ok, out)
+  T.equal(out, gait.version .. "\n")
+end)
