@@ -47,8 +47,9 @@ int luaopen_gait(lua_State *L);
  * handler and readline's callbacks can reach nothing else.  globalL is the
  * state the SIGINT hook is set on and completion calls into. */
 static lua_State *globalL = NULL;
-/* Set while a script (not the REPL) runs: a second Ctrl-C then exits. */
-static volatile sig_atomic_t exit_on_second = 0;
+/* Cleared while the REPL runs: elsewhere (scripts, -e, stdin) a second
+ * Ctrl-C before the first was taken exits. */
+static volatile sig_atomic_t exit_on_second = 1;
 /* Raised by SIGINT while readline waits for a key. */
 static volatile sig_atomic_t prompt_sigint = 0;
 
@@ -353,6 +354,7 @@ static void do_repl(lua_State *L)
         {NULL, NULL}
     };
     init_readline();
+    exit_on_second = 0;
     lua_getglobal(L, "require");
     lua_pushliteral(L, "gait.repl");
     if (!report(L, lua_pcall(L, 1, 1, 0)))
@@ -604,9 +606,7 @@ static int run_script(lua_State *L, char **argv, int argc, int script)
         luaL_checkstack(L, n, "too many arguments to script");
         for (int i = script + 1; i < argc; i++)
             lua_pushstring(L, argv[i]);
-        exit_on_second = 1;
         status = docall(L, n, 0);
-        exit_on_second = 0;
     }
     return report(L, status);
 }
@@ -649,10 +649,8 @@ static int pmain(lua_State *L)
             do_repl(L);
         } else {
             int status = luaL_loadfile(L, NULL);
-            if (status == LUA_OK) {
-                exit_on_second = 1;
+            if (status == LUA_OK)
                 status = docall(L, 0, 0);
-            }
             if (!report(L, status))
                 return 0;
         }
