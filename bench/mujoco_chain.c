@@ -10,8 +10,9 @@
  * gait's side of the comparison (scripts/bench.lua) builds the same chain.
  *
  * Prints key = value lines for the script:
- *   version, steps (per run), repetitions, run_s (each run's wall time),
- *   median_s, steps_per_second, tip_x, tip_z (tip of the last rod at 1 s).
+ *   version, steps (per run), repetitions, run_s and cpu_s (each run's wall
+ *   and thread CPU time), median_s, median_cpu_s, steps_per_second (from
+ *   the median wall time), tip_x, tip_z (tip of the last rod at 1 s).
  *
  * Not part of gait: compiled by `make bench` only when MuJoCo's headers are
  * present (Debian: libmujoco-dev).  Usage: mujoco_chain [repetitions]
@@ -32,10 +33,10 @@
 #define DURATION 10.0
 #define TIP_TIME 1.0
 
-static double now(void)
+static double clock_s(clockid_t id)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(id, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -43,6 +44,12 @@ static int cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
+}
+
+static double median(double *x, int n)
+{
+    qsort(x, (size_t)n, sizeof *x, cmp_double);
+    return n % 2 ? x[n / 2] : 0.5 * (x[n / 2 - 1] + x[n / 2]);
 }
 
 /* Appends formatted text to buf (capacity cap, length *len). */
@@ -132,10 +139,10 @@ int main(int argc, char **argv)
 
     /* The released state is qpos = qvel = 0 (the chain lies along +x). */
     double tip_x = 0, tip_z = 0;
-    double *run = malloc((size_t)reps * sizeof *run);
+    double *run = malloc(2 * (size_t)reps * sizeof *run), *cpu = run + reps;
     for (int r = -1; r < reps; r++) {   /* r = -1: untimed warm-up */
         mj_resetData(m, d);
-        double t0 = now();
+        double c0 = clock_s(CLOCK_THREAD_CPUTIME_ID), t0 = clock_s(CLOCK_MONOTONIC);
         for (long k = 0; k < nstep; k++) {
             mj_step(m, d);
             if (r == -1 && k + 1 == ntip) {
@@ -144,8 +151,8 @@ int main(int argc, char **argv)
                 tip_z = d->site_xpos[3 * tip + 2];
             }
         }
-        double dt = now() - t0;
-        if (r >= 0) run[r] = dt;
+        double dt = clock_s(CLOCK_MONOTONIC) - t0, dc = clock_s(CLOCK_THREAD_CPUTIME_ID) - c0;
+        if (r >= 0) { run[r] = dt; cpu[r] = dc; }
     }
     printf("version = %s\n", mj_versionString());
     printf("steps = %ld\n", nstep);
@@ -154,9 +161,12 @@ int main(int argc, char **argv)
     printf("run_s =");
     for (int r = 0; r < reps; r++) printf(" %.6g", run[r]);
     printf("\n");
-    qsort(run, (size_t)reps, sizeof *run, cmp_double);
-    double med = reps % 2 ? run[reps / 2] : 0.5 * (run[reps / 2 - 1] + run[reps / 2]);
+    printf("cpu_s =");
+    for (int r = 0; r < reps; r++) printf(" %.6g", cpu[r]);
+    printf("\n");
+    double med = median(run, reps);
     printf("median_s = %.9g\n", med);
+    printf("median_cpu_s = %.9g\n", median(cpu, reps));
     printf("steps_per_second = %.9g\n", (double)nstep / med);
     printf("tip_x = %.17g\n", tip_x);
     printf("tip_z = %.17g\n", tip_z);

@@ -5,7 +5,8 @@
 -- Every timing is the median of N repetitions (default 7); each repetition
 -- is one timed loop in C (gait._bench), so Lua's overhead is not measured.
 -- The machine may be shared (other builds and tests running): medians, not
--- means, and the spread (min..max) is printed next to each median.
+-- means, of the thread's CPU time (which leaves out time spent waiting for
+-- a core), with the spread (min..max) and the wall-time median noted.
 --
 -- Sections run in order; a later issue appends its own with section(...).
 -- Each section function returns rows {label, value, unit, note} and may set
@@ -44,25 +45,31 @@ local function minmax(xs)
   return lo, hi
 end
 
--- Runs f() reps times; f returns seconds (and anything else, kept from the
--- last call).  Returns the median seconds, the list, and the last extras.
-local function repeat_timed(reps, f)
-  local times, extra = {}, nil
-  for r = 1, reps do
-    local s, e = f(r)
-    times[r] = s
-    extra = e
+-- Runs f(r) for r = 1..reps; f returns wall seconds, CPU seconds and
+-- anything else (kept from the last call).  Returns
+-- { wall = median, cpu = median, walls = {...}, cpus = {...} } and the extra.
+local function repeat_timed(n, f)
+  local walls, cpus, extra = {}, {}, nil
+  for r = 1, n do
+    walls[r], cpus[r], extra = f(r)
   end
-  return median(times), times, extra
+  return { wall = median(walls), cpu = median(cpus), walls = walls, cpus = cpus }, extra
 end
 
 local function fmt_si(x, digits)
   return string.format("%." .. (digits or 4) .. "g", x)
 end
 
+-- "lo..hi" of a list of seconds, scaled (e.g. to ns per step).
 local function spread(times, scale)
   local lo, hi = minmax(times)
   return string.format("%s..%s", fmt_si(lo * scale, 4), fmt_si(hi * scale, 4))
+end
+
+-- A timing row: CPU median as the value, wall median and CPU spread noted.
+local function time_row(label, T, scale, unit)
+  return { label, fmt_si(T.cpu * scale), unit,
+    string.format("CPU spread %s; wall median %s", spread(T.cpus, scale), fmt_si(T.wall * scale)) }
 end
 
 local sections = {}
@@ -145,44 +152,43 @@ local results = {}   -- numbers later sections and the summary read
 section("1. Quadruped (horse_large, 11 bodies, 13 coordinates), passive, in the air (ground off)", function()
   local m, s = horse()
   local nf = 200000
-  local tf, tfl = repeat_timed(reps, function() return B.forward(m, s, nf, false) end)
-  local ns_eval = tf / nf * 1e9
+  local TF = repeat_timed(reps, function() return B.forward(m, s, nf, false) end)
   local nstep = math.floor(10 / DT + 0.5)
-  local ts, tsl, r = repeat_timed(reps, function()
+  local TS, r = repeat_timed(reps, function()
     local r = B.run(m, { state = s, duration = 10, dt = DT, ground = false })
     assert(r.status == "ok", "quadruped air run: " .. r.status)
-    return r.seconds, r
+    return r.seconds, r.cpu_seconds, r
   end)
   assert(r.steps == nstep, "quadruped air run: expected one step per 0.4 ms")
-  local ns_step = ts / nstep * 1e9
-  results.ns_eval, results.ns_step = ns_eval, ns_step
-  results.rtf_air = 10 / ts
+  local ns_step = TS.cpu / nstep * 1e9
+  results.ns_eval, results.ns_step = TF.cpu / nf * 1e9, ns_step
+  results.rtf_air = 10 / TS.wall
   return {
-    { "gait_forward", fmt_si(ns_eval), "ns/eval", "spread " .. spread(tfl, 1e9 / nf) },
-    { "gait_step (RK4, dt = 0.4 ms)", fmt_si(ns_step), "ns/step", "spread " .. spread(tsl, 1e9 / nstep) },
-    { "evaluations per step", fmt_si(r.evaluations / r.steps), "", "4 RK4 stages" },
-    { "10 s run", fmt_si(ts * 1e3), "ms wall", string.format("%d steps", nstep) },
-    { "real-time factor", fmt_si(10 / ts), "x", "simulated s per wall s" },
+    time_row("gait_forward", TF, 1e9 / nf, "ns/eval"),
+    time_row("gait_step (RK4, dt = 0.4 ms)", TS, 1e9 / nstep, "ns/step"),
+    { "evaluations per step", fmt_si(r.evaluations / r.steps), "", "the 4 RK4 stages" },
+    { "10 s run", fmt_si(TS.wall * 1e3), "ms wall", string.format("%d steps; CPU %.4g ms", nstep, TS.cpu * 1e3) },
+    { "real-time factor", fmt_si(10 / TS.wall), "x", string.format("simulated s per wall s (per CPU s: %.4g)", 10 / TS.cpu) },
     { "target: step <= 1 us (2500x)", ns_step <= 1000 and "met" or "NOT met", "",
-      string.format("%.2fx the budget", ns_step / 1000) },
+      string.format("%.2fx the budget (CPU time)", ns_step / 1000) },
   }
 end)
 
 section("1b. Quadruped, passive, dropped on the ground (contacts and located events)", function()
   local m, s = horse()
   local nstep = math.floor(10 / DT + 0.5)
-  local ts, tsl, r = repeat_timed(reps, function()
+  local TS, r = repeat_timed(reps, function()
     local r = B.run(m, { state = s, duration = 10, dt = DT })
-    return r.seconds, r
+    return r.seconds, r.cpu_seconds, r
   end)
   results.ground_run = r
-  results.rtf_ground = 10 / ts
+  results.rtf_ground = 10 / TS.wall
   return {
-    { "wall time per 0.4 ms simulated", fmt_si(ts / nstep * 1e9), "ns", "spread " .. spread(tsl, 1e9 / nstep) },
+    time_row("time per 0.4 ms simulated", TS, 1e9 / nstep, "ns"),
     { "steps taken", string.format("%d", r.steps), "", string.format("%d more than 10 s / 0.4 ms: steps cut at events", r.steps - nstep) },
-    { "evaluations per step", fmt_si(r.evaluations / r.steps), "", string.format("%d events", r.events) },
-    { "10 s run", fmt_si(ts * 1e3), "ms wall", "status " .. r.status .. string.format(", %d feet down at the end", r.contacts) },
-    { "real-time factor", fmt_si(10 / ts), "x", "" },
+    { "evaluations per step", fmt_si(r.evaluations / r.steps), "", string.format("%d contact events", r.events) },
+    { "10 s run", fmt_si(TS.wall * 1e3), "ms wall", string.format("status %s, %d feet down at the end; CPU %.4g ms", r.status, r.contacts, TS.cpu * 1e3) },
+    { "real-time factor", fmt_si(10 / TS.wall), "x", string.format("per CPU s: %.4g", 10 / TS.cpu) },
   }
 end)
 
@@ -204,39 +210,41 @@ section("2. Chain of 11 rods (0.1 m, 1 kg), released horizontal, 10 s, RK4 at 0.
   local at1 = B.run(m, { state = s, duration = 1, dt = DT })
   local gx, gy = chain_tip(m, at1.state)
   -- gait and the peer take turns, so both see the same load on a shared
-  -- machine; the ratio is the median of the per-turn ratios.
-  local gt, pt, ratios, peer, err = {}, {}, {}, nil, nil
+  -- machine; the ratio is the median of the per-turn ratios of CPU times.
+  local gw, gc, pw, pc, ratios, peer, err = {}, {}, {}, {}, {}, nil, nil
   for r = 1, reps do
     local g = B.run(m, { state = s, duration = 10, dt = DT })
     assert(g.status == "ok" and g.steps == nstep, "chain run: " .. g.status)
-    gt[r] = g.seconds
+    gw[r], gc[r] = g.seconds, g.cpu_seconds
     if opts.mujoco then
       peer, err = read_peer(opts.mujoco, 1)
       if not peer then break end
-      pt[r] = peer.median_s
-      ratios[r] = (nstep / gt[r]) / peer.steps_per_second
+      pw[r], pc[r] = peer.median_s, peer.median_cpu_s
+      ratios[r] = pc[r] / gc[r]   -- equal step counts: time ratio = speed ratio
     end
   end
-  local ts = median(gt)
-  local g_sps = nstep / ts
+  local G = { wall = median(gw), cpu = median(gc), walls = gw, cpus = gc }
+  local g_sps = nstep / G.cpu
   local rows = {
-    { "gait steps per second", fmt_si(g_sps), "steps/s", string.format("%.4g ns/step, spread %s", ts / nstep * 1e9, spread(gt, 1e9 / nstep)) },
+    { "gait steps per second", fmt_si(g_sps), "steps/s", string.format("%.4g ns/step", G.cpu / nstep * 1e9) },
+    time_row("gait step", G, 1e9 / nstep, "ns"),
     { "gait tip at t = 1 s (x, y)", string.format("%.12f, %.12f", gx, gy), "m", "" },
   }
   results.chain_sps = g_sps
   if opts.mujoco and not peer then
     rows[#rows + 1] = { "MuJoCo peer", "failed", "", ((err or ""):gsub("\n", " ")) }
   elseif opts.mujoco then
-    local p_s = median(pt)
-    local p_sps = peer.steps / p_s
+    local P = { wall = median(pw), cpu = median(pc), walls = pw, cpus = pc }
+    local p_sps = peer.steps / P.cpu
     local dx, dz = gx - peer.tip_x, gy - peer.tip_z
     local ratio = median(ratios)
     results.mujoco_sps, results.ratio = p_sps, ratio
     rows[#rows + 1] = { "MuJoCo " .. tostring(peer.version) .. " steps per second", fmt_si(p_sps), "steps/s",
-      string.format("%.4g ns/step, spread %s; mj_step, integrator RK4", p_s / peer.steps * 1e9, spread(pt, 1e9 / peer.steps)) }
+      string.format("%.4g ns/step; mj_step, integrator RK4", P.cpu / peer.steps * 1e9) }
+    rows[#rows + 1] = time_row("MuJoCo step", P, 1e9 / peer.steps, "ns")
     rows[#rows + 1] = { "MuJoCo tip at t = 1 s (x, z)", string.format("%.12f, %.12f", peer.tip_x, peer.tip_z), "m", "" }
     rows[#rows + 1] = { "tip distance gait - MuJoCo", fmt_si(math.sqrt(dx * dx + dz * dz), 3), "m", "" }
-    rows[#rows + 1] = { "ratio gait / MuJoCo", fmt_si(ratio, 3), "x", "median of " .. #ratios .. " alternating turns" }
+    rows[#rows + 1] = { "speed ratio gait / MuJoCo", fmt_si(ratio, 3), "x", "median of " .. #ratios .. " alternating turns, CPU time" }
     rows[#rows + 1] = { "target: gait >= 10x MuJoCo", ratio >= 10 and "met" or "NOT met", "", "" }
   else
     rows[#rows + 1] = { "MuJoCo peer", "skipped", "", opts.no_mujoco or
@@ -264,8 +272,8 @@ end)
 
 -- ---- report ---------------------------------------------------------------
 
-print(string.format("gait %s benchmark: median of %d repetitions; %s; machine may be shared",
-  gait.version, reps, "one thread"))
+print(string.format("gait %s benchmark: medians of %d repetitions, one thread.", gait.version, reps))
+print("Times are CPU time of the benchmark thread (wall time noted): the machine may be shared.")
 print()
 for _, sec in ipairs(sections) do
   local rows = sec.fn()

@@ -5,10 +5,11 @@
  * around it.  One call is one timed repetition; the script repeats calls and
  * takes medians.  Nothing here is part of the user-facing surface.
  *
- *   gait._bench.forward(m, state, n [, ground]) -> seconds
+ *   gait._bench.forward(m, state, n [, ground]) -> wall s, CPU s
  *       n evaluations of gait_forward at one state (no controller).
- *   gait._bench.run(m, opts) -> { seconds =, steps =, evaluations =, events =,
- *                                 t =, status =, hash =, state = }
+ *   gait._bench.run(m, opts) -> { seconds =, cpu_seconds =, steps =,
+ *                                 evaluations =, events =, t =, status =,
+ *                                 hash =, state =, contacts = }
  *       opts: state (default: the model's), steps (number of gait_step
  *       calls) or duration (gait_advance to that time), dt (default 4e-4), ground (false: switched off; a table:
  *       replaces the model's; nil: the model's).  A passive run (no
@@ -24,12 +25,17 @@
 
 #include "lgait.h"
 
-static double now(void)
+static double clock_s(clockid_t id)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(id, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
+
+/* Wall time, and the CPU time of this thread: on a shared machine the
+ * latter leaves out the time the thread waited for a core. */
+static double now(void) { return clock_s(CLOCK_MONOTONIC); }
+static double cpu(void) { return clock_s(CLOCK_THREAD_CPUTIME_ID); }
 
 #define FNV_OFFSET UINT64_C(14695981039346656037)
 #define FNV_PRIME UINT64_C(1099511628211)
@@ -96,12 +102,13 @@ static int b_forward(lua_State *L)
     /* Separate input and output buffers, as the integrator has them. */
     double *q = d->q, *qd = d->qd, *qdd = d->qdd;
     gait_forward(m, d, d->t, q, qd, qdd);   /* warm the caches */
-    double t0 = now();
+    double c0 = cpu(), t0 = now();
     for (lua_Integer i = 0; i < n; i++) gait_forward(m, d, d->t, q, qd, qdd);
-    double s = now() - t0;
+    double s = now() - t0, c = cpu() - c0;
     if (!isfinite(qdd[0])) return luaL_error(L, "gait._bench.forward: accelerations not finite");
     lua_pushnumber(L, s);
-    return 1;
+    lua_pushnumber(L, c);
+    return 2;
 }
 
 static uint64_t state_hash(const gait_model *m, const gait_data *d)
@@ -146,7 +153,7 @@ static int b_run(lua_State *L)
     d->dt = dt;
 
     int rc = GAIT_OK, done = 0;
-    double t0 = now();
+    double c0 = cpu(), t0 = now();
     if (duration > 0) {
         /* gait_advance lands on the end exactly and polls the interrupt. */
         d->interrupt = &lgait_interrupted;
@@ -161,7 +168,7 @@ static int b_run(lua_State *L)
         }
         done = k == nstep && rc == GAIT_OK;
     }
-    double s = now() - t0;
+    double s = now() - t0, c = cpu() - c0;
 
     const char *status = "ok";
     if (rc == GAIT_EDIVERGED) status = "diverged";
@@ -173,6 +180,7 @@ static int b_run(lua_State *L)
     lua_createtable(L, 0, 8);
     lua_pushstring(L, status); lua_setfield(L, -2, "status");
     lua_pushnumber(L, s); lua_setfield(L, -2, "seconds");
+    lua_pushnumber(L, c); lua_setfield(L, -2, "cpu_seconds");
     lua_pushinteger(L, d->steps); lua_setfield(L, -2, "steps");
     lua_pushinteger(L, d->evaluations); lua_setfield(L, -2, "evaluations");
     lua_pushinteger(L, d->events); lua_setfield(L, -2, "events");
