@@ -1,6 +1,6 @@
 -- dog_small: a virtual animal of gait (Herr, Huang & McMahon 2002 re-implementation).
--- Sources: Table 1 (data/table1.csv), data/morphology.md ([V] read in a published source,
--- [D] derived, [E] estimate), data/control-notes.md (parameter sets D5, C1, G1, G3).
+-- Sources: Table 1 (shared/data/table1.csv), shared/data/morphology.md ([V] read in a published source,
+-- [D] derived, [E] estimate), shared/data/control-notes.md (parameter sets D5, C1, G1, G3).
 -- Units: SI.  Scales of this animal: L0 = 0.2 m, M = 5.09 kg, g = 9.81 m/s^2,
 -- time unit sqrt(L0/g) = 0.14278 s, speed unit sqrt(g L0) = 1.4007 m/s, gain unit M sqrt(g L0) = 7.1296 N s,
 -- frequency unit sqrt(g/L0) = 7.0036 rad/s.
@@ -8,7 +8,7 @@
 -- tuned by simulation (a guess where marked so).
 return {
   name = "dog_small",
-  description = "Small dog (Farley et al. 1993 'Dog 1'), 5.09 kg",
+  description = "Small dog (Table 1 'Dog 1'), 5.09 kg",
   mass = 5.09,            -- kg, Table 1 (Dog 1)
   leg_length = 0.2,      -- m, L0, morphology.md [V] (Farley et al. 1993 protocol)
   shape = {            -- units of L0; angles in rad relative to the trunk line

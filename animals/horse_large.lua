@@ -1,6 +1,6 @@
 -- horse_large: a virtual animal of gait (Herr, Huang & McMahon 2002 re-implementation).
--- Sources: Table 1 (data/table1.csv), data/morphology.md ([V] read in a published source,
--- [D] derived, [E] estimate), data/control-notes.md (parameter sets D5, C1, G1, G3).
+-- Sources: Table 1 (shared/data/table1.csv), shared/data/morphology.md ([V] read in a published source,
+-- [D] derived, [E] estimate), shared/data/control-notes.md (parameter sets D5, C1, G1, G3).
 -- Units: SI.  Scales of this animal: L0 = 1.53 m, M = 676 kg, g = 9.81 m/s^2,
 -- time unit sqrt(L0/g) = 0.39492 s, speed unit sqrt(g L0) = 3.8742 m/s, gain unit M sqrt(g L0) = 2618.9 N s,
 -- frequency unit sqrt(g/L0) = 2.5321 rad/s.
@@ -8,7 +8,7 @@
 -- tuned by simulation (a guess where marked so).
 return {
   name = "horse_large",
-  description = "Large horse (Herr et al. 2002 'Horse 2', leg measured for the study), 676 kg",
+  description = "Large horse (Table 1 'Horse 2', leg length measured for the paper), 676 kg",
   mass = 676,            -- kg, Table 1 (Horse 2)
   leg_length = 1.53,      -- m, L0, morphology.md [V] (Farley et al. 1993 protocol)
   shape = {            -- units of L0; angles in rad relative to the trunk line

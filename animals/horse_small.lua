@@ -1,6 +1,6 @@
 -- horse_small: a virtual animal of gait (Herr, Huang & McMahon 2002 re-implementation).
--- Sources: Table 1 (data/table1.csv), data/morphology.md ([V] read in a published source,
--- [D] derived, [E] estimate), data/control-notes.md (parameter sets D5, C1, G1, G3).
+-- Sources: Table 1 (shared/data/table1.csv), shared/data/morphology.md ([V] read in a published source,
+-- [D] derived, [E] estimate), shared/data/control-notes.md (parameter sets D5, C1, G1, G3).
 -- Units: SI.  Scales of this animal: L0 = 0.75 m, M = 134 kg, g = 9.81 m/s^2,
 -- time unit sqrt(L0/g) = 0.2765 s, speed unit sqrt(g L0) = 2.7125 m/s, gain unit M sqrt(g L0) = 363.47 N s,
 -- frequency unit sqrt(g/L0) = 3.6166 rad/s.
@@ -8,7 +8,7 @@
 -- tuned by simulation (a guess where marked so).
 return {
   name = "horse_small",
-  description = "Small horse (Farley et al. 1993 'Horse 1'), 134 kg",
+  description = "Small horse (Table 1 'Horse 1'), 134 kg",
   mass = 134,            -- kg, Table 1 (Horse 1)
   leg_length = 0.75,      -- m, L0, morphology.md [V] (Farley et al. 1993 protocol)
   shape = {            -- units of L0; angles in rad relative to the trunk line

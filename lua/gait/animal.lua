@@ -441,20 +441,22 @@ local function safe_copy(lib, drop)
   return t
 end
 
-local safe_string = safe_copy(string, { dump = true })
 -- A file is data: no string large enough to exhaust memory in one call.
 local rep = string.rep
-safe_string.rep = function(s, n, sep)
+local function safe_rep(s, n, sep)
   if type(n) == "number" and n * (#tostring(s) + #tostring(sep or "")) > 1e6 then
     error("string.rep: result above 1e6 bytes in an animal file", 2)
   end
   return rep(s, n, sep)
 end
 
+-- A fresh environment per file, so one file cannot change what the next sees.
 local function sandbox()
+  local str = safe_copy(string, { dump = true })
+  str.rep = safe_rep
   return {
     math = safe_copy(math, { random = true, randomseed = true }),  -- files must be deterministic
-    string = safe_string, table = safe_copy(table, {}),
+    string = str, table = safe_copy(table, {}),
     pairs = pairs, ipairs = ipairs, next = next, select = select, type = type,
     tostring = tostring, tonumber = tonumber, error = error, assert = assert,
   }
@@ -463,7 +465,7 @@ end
 -- Runs chunk in a coroutine with a count hook (the file cannot reach the
 -- hook: no debug, no coroutine in its environment), and with the string
 -- metatable pointing at the safe string table, so ("").dump is nil too.
-local function run_sandboxed(chunk, path)
+local function run_sandboxed(chunk, path, safe_string)
   local co = coroutine.create(chunk)
   local limit, count = A.instruction_limit, 0
   local step = 1000
@@ -539,9 +541,10 @@ function A.load_file(path)
   if #src > A.max_file_size then
     error(fmt("%s: an animal file is small data, this one is above %d bytes", path, A.max_file_size), 0)
   end
-  local chunk, lerr = load(src, "@" .. path, "t", sandbox())
+  local env = sandbox()
+  local chunk, lerr = load(src, "@" .. path, "t", env)
   if not chunk then error(lerr, 0) end
-  local t = run_sandboxed(chunk, path)
+  local t = run_sandboxed(chunk, path, env.string)
   local clean, comments = scan(src)
   local src_info = { text = src, clean = clean, comments = comments, path = path }
   return check_animal(t, { where = path, src = src_info }), src_info

@@ -167,7 +167,8 @@ function Q.def(desc, opts)
   local L0, M = desc.leg_length, desc.mass
   local sh, mf, den = desc.shape, desc.mass_fraction, desc.density
   local com = desc.com or {}
-  local kind = setmetatable(sh.kind or {}, { __index = Q.defaults.kind })
+  local kind = {}
+  for k, v in pairs(Q.defaults.kind) do kind[k] = (sh.kind and sh.kind[k]) or v end
   local dcom = Q.defaults.com
 
   -- Lengths (m).
