@@ -6,6 +6,8 @@
 -- frequency unit sqrt(g/L0) = 14.296 rad/s.
 -- Controller values are starting points converted from the dimensionless sets; they are to be
 -- tuned by simulation (a guess where marked so).
+-- Standing on vertical legs the forelimbs carry 57.3 % of the weight (gait.quadruped's
+-- layout.static_fore_share; morphology.md asks 57-60 %).
 return {
   name = "chipmunk",
   description = "Chipmunk (Tamias), 0.115 kg: the smallest virtual animal; crouched trot (control-notes third experiment)",

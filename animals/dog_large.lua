@@ -6,6 +6,8 @@
 -- frequency unit sqrt(g/L0) = 4.4294 rad/s.
 -- Controller values are starting points converted from the dimensionless sets; they are to be
 -- tuned by simulation (a guess where marked so).
+-- Standing on vertical legs the forelimbs carry 57.6 % of the weight (gait.quadruped's
+-- layout.static_fore_share; morphology.md asks 57-60 %).
 return {
   name = "dog_large",
   description = "Large dog (Table 1 'Dog 2'), 23.9 kg",

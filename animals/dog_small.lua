@@ -6,6 +6,8 @@
 -- frequency unit sqrt(g/L0) = 7.0036 rad/s.
 -- Controller values are starting points converted from the dimensionless sets; they are to be
 -- tuned by simulation (a guess where marked so).
+-- Standing on vertical legs the forelimbs carry 57.6 % of the weight (gait.quadruped's
+-- layout.static_fore_share; morphology.md asks 57-60 %).
 return {
   name = "dog_small",
   description = "Small dog (Table 1 'Dog 1'), 5.09 kg",

@@ -6,6 +6,8 @@
 -- frequency unit sqrt(g/L0) = 4.5208 rad/s.
 -- Controller values are starting points converted from the dimensionless sets; they are to be
 -- tuned by simulation (a guess where marked so).
+-- Standing on vertical legs the forelimbs carry 58.1 % of the weight (gait.quadruped's
+-- layout.static_fore_share; morphology.md asks 57-60 %).
 return {
   name = "goat",
   description = "Goat, 25.2 kg",

@@ -6,6 +6,8 @@
 -- frequency unit sqrt(g/L0) = 2.5321 rad/s.
 -- Controller values are starting points converted from the dimensionless sets; they are to be
 -- tuned by simulation (a guess where marked so).
+-- Standing on vertical legs the forelimbs carry 58.9 % of the weight (gait.quadruped's
+-- layout.static_fore_share; morphology.md asks 57-60 %).
 return {
   name = "horse_large",
   description = "Large horse (Table 1 'Horse 2', leg length measured for the paper), 676 kg",

@@ -58,7 +58,9 @@ local SRC = root .. "/animals/horse_small.lua"
 local function variant(from, to, n)
   local text, count = read(SRC):gsub(from, to, n or 1)
   assert(count >= 1, "variant: pattern not found: " .. from)
-  local p = os.tmpname() .. ".lua"
+  local base = os.tmpname()   -- created by mkstemp: remove it, use a .lua beside it
+  os.remove(base)
+  local p = base .. ".lua"
   write(p, text)
   return p, text
 end
@@ -281,7 +283,10 @@ T.test("fields are editable and edits are checked before use", function()
   a.trot.gain = -1
   T.errors(function() a:check() end, "^animal 'horse_small': trot%.gain: expected a positive number, got %-1$")
   T.errors(function() a:trot{ strides = 1 } end, "trot%.gain: expected a positive number, got %-1")
-  T.errors(function() a:save(os.tmpname()) end, "trot%.gain: expected a positive number")
+  local dir = tmpdir()
+  T.errors(function() a:save(dir .. "/h.lua") end, "trot%.gain: expected a positive number")
+  T.same(listdir(dir), {}, "an invalid animal writes nothing")
+  rmdir_all(dir)
   a.trot.gain = 171
   a.mass = "heavy"
   T.errors(function() a:model() end, "mass: expected a positive number, got \"heavy\"")
