@@ -154,12 +154,16 @@ typedef void (*gait_guard_fn)(void *ctx, const gait_model *m, const gait_data *d
 /* Called at the located instant for each guard that fired. */
 typedef void (*gait_event_fn)(void *ctx, const gait_model *m, gait_data *d, int which);
 
+/* Called when foot f touches down (down = 1) or lifts off (down = 0). */
+typedef void (*gait_contact_fn)(void *ctx, const gait_model *m, gait_data *d, int foot, int down);
+
 typedef struct gait_control {
     void *ctx;
     gait_force_fn force;      /* may be NULL: no actuation */
     int nguard;
     gait_guard_fn guard;
     gait_event_fn event;
+    gait_contact_fn contact;  /* may be NULL */
 } gait_control;
 
 typedef enum { GAIT_RK4, GAIT_ADAPTIVE } gait_integrator;
@@ -263,6 +267,211 @@ int gait_step(const gait_model *m, gait_data *d);
 /* Advances d to time t_end exactly.  Returns GAIT_OK, GAIT_EDIVERGED or
  * GAIT_EINTERRUPTED (d->interrupt raised; d stays consistent). */
 int gait_advance(const gait_model *m, gait_data *d, double t_end);
+
+/* ------------------------------------------------------------------------
+ * Quadruped control (control.c): the scheme of Herr, Huang & McMahon 2002
+ *
+ * A state machine per leg: stance (passive leg spring; hip torque drives the
+ * foot's tangential speed toward its target), swing (PD of the hip angle
+ * and the leg length: shorten for clearance, then lengthen), retraction
+ * (started by an internal clock: the leg swings back at a set foot speed
+ * until it lands).  Back and neck are passive springs while any foot is on
+ * the ground and PD-positioned in the air.  The controller senses joint
+ * angles and rates relative to the trunk and foot contact, never pitch.
+ * ---------------------------------------------------------------------- */
+
+typedef enum { GAIT_TROT, GAIT_GALLOP } gait_gait;
+
+/* Legs, in the order of the quadruped's feet. */
+enum { GAIT_HIND_LEFT, GAIT_HIND_RIGHT, GAIT_FORE_LEFT, GAIT_FORE_RIGHT, GAIT_NLEG };
+
+typedef struct gait_ctrl_params {
+    gait_gait gait;
+    double fore_target, hind_target;   /* m/s: stance tangential foot speeds */
+    double gain;                       /* N s: stance hip and shoulder torque per m/s */
+    int foot_speed_rest;               /* measured foot speed from L0 (1) or the current r (0) */
+    double hip_target, shoulder_target;/* rad: swing targets relative to the trunk, + forward */
+    double back_target, neck_target;   /* rad: aerial targets of the back and neck */
+    double swing_length;               /* fraction of L0 held during early swing */
+    double lengthen_at;                /* fraction of the hip's way to its target at which
+                                          the leg lengthens again (then holds) */
+    double lengthen_at_fore;           /* the same for forelegs (gallop); >= 1: at retraction */
+    double retract_speed;              /* aerial retraction foot speed / stance target */
+    double delay;                      /* s: trot, retraction after the aerial phase begins;
+                                          gallop, first hind retraction after the start */
+    double period;                     /* s: gallop clock period of the first hind leg */
+    double fore_delay;                 /* s: gallop, first fore after first hind retraction */
+    double pd_hip, pd_shoulder, pd_back, pd_neck, pd_leg;  /* rad/s natural frequencies */
+} gait_ctrl_params;
+
+typedef enum { GAIT_LEG_STANCE, GAIT_LEG_SWING, GAIT_LEG_RETRACT } gait_leg_phase;
+
+typedef struct gait_leg_state {
+    gait_leg_phase phase;
+    int lengthening;          /* swing: lengthening has been triggered */
+    double liftoff_angle;     /* hip angle at the last lift-off */
+    int touchdowns;           /* accepted touchdowns (while retracting) */
+    int scuffs;               /* contacts outside retraction */
+} gait_leg_state;
+
+/* The indices a controller needs, found by name in a quadruped model. */
+typedef struct gait_quad_layout {
+    int trunk, front, head;               /* bodies */
+    int back_q, neck_q;                   /* coordinates */
+    int hip_q[GAIT_NLEG], slide_q[GAIT_NLEG], upper[GAIT_NLEG], lower[GAIT_NLEG];
+    double hip_at[GAIT_NLEG][2];          /* hip joint in its trunk's frame */
+    double leg_length;                    /* L0: hip to foot at slide 0 */
+    double leg_inertia[GAIT_NLEG];        /* leg about its hip at full length, kg m^2 */
+    double lower_mass[GAIT_NLEG];
+    double back_inertia, neck_inertia;    /* parts beyond the joint, about it */
+} gait_quad_layout;
+
+/* A controller: parameters, layout and the state of one run. */
+typedef struct gait_controller {
+    gait_ctrl_params p;
+    gait_quad_layout lay;
+    gait_leg_state leg[GAIT_NLEG];
+    double t_retract[GAIT_NLEG];  /* scheduled retraction starts, or -1 */
+    double t_clock;               /* gallop: next first-hind retraction */
+    int armed[GAIT_NLEG];         /* gallop: second leg of a pair waits for the first's crossing */
+    int next_pair;                /* trot: pair (0: HL+FR, 1: HR+FL) to retract next */
+    long stride_events;           /* touchdowns of the reference leg (hind left) */
+    double aerial_start;          /* start of the last aerial phase */
+} gait_controller;
+
+/* Finds the quadruped's bodies and coordinates in m (the bodies of
+ * gait.quadruped) and computes its gains' inertias.  Returns GAIT_EINVAL with
+ * a message naming the missing body or bad parameter. */
+int gait_controller_init(gait_controller *c, const gait_model *m, const gait_ctrl_params *p,
+                         char *err, size_t errlen);
+
+/* The controller's callbacks (see gait_control); ctx is the controller. */
+void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, double t,
+                           const double *q, const double *qd, double *tau);
+void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, double t,
+                           const double *q, const double *qd, double *g);
+void gait_controller_event(void *ctx, const gait_model *m, gait_data *d, int which);
+void gait_controller_contact(void *ctx, const gait_model *m, gait_data *d, int foot, int down);
+int gait_controller_nguard(const gait_controller *c);
+/* Installs c's callbacks as d's control. */
+void gait_controller_hook(gait_controller *c, gait_data *d);
+
+/* Puts d in the starting state of a run (in the air, trunk level, the first
+ * legs to land at their targets) and hooks the controller into d. */
+typedef struct gait_start {
+    double speed;     /* m/s forward */
+    double vy;        /* m/s vertical */
+    double height;    /* m: clearance of the lowest foot */
+} gait_start;
+void gait_controller_start(gait_controller *c, const gait_model *m, gait_data *d,
+                           const gait_start *s);
+
+/* ------------------------------------------------------------------------
+ * Runs (run.c) and measures (metrics.c)
+ * ---------------------------------------------------------------------- */
+
+/* What happened to one leg during one stride (its stance that began in
+ * the stride). */
+typedef struct gait_leg_record {
+    int landed;               /* 1 if it touched down in this stride */
+    double touchdown, liftoff;/* s; liftoff < 0 if still on the ground at stride end */
+    double contact_time;      /* s */
+    double peak_force;        /* N, vertical, this leg */
+    double dy;                /* m: centre of mass at touchdown minus its lowest in this stance */
+    double angle_touchdown;   /* rad: hip-to-toe line from vertical at touchdown, + forward */
+    double excursion;         /* rad: angle swept by the hip-to-toe line during stance */
+    double length_touchdown;  /* m: hip-to-foot length at touchdown */
+    int retracting;           /* 1 if it landed while retracting (a valid touchdown) */
+} gait_leg_record;
+
+/* One stride: from one touchdown of the reference leg to the next. */
+typedef struct gait_stride {
+    double t0, t1;            /* s */
+    double x0, x1;            /* m: centre of mass */
+    double speed;             /* m/s: (x1 - x0) / (t1 - t0) */
+    double height;            /* m: highest centre of mass in the stride */
+    double pitch;             /* rad: trunk angle at the stride's start */
+    double peak_force;        /* N: highest total vertical ground force */
+    double aerial_time;       /* s: time with no foot on the ground */
+    gait_leg_record leg[GAIT_NLEG];
+} gait_stride;
+
+typedef enum { GAIT_RUN_OK, GAIT_RUN_FELL, GAIT_RUN_DIVERGED, GAIT_RUN_INTERRUPTED } gait_run_status;
+
+typedef struct gait_run_opts {
+    int strides;              /* strides measured (after settling) */
+    int settle;               /* strides run first and not measured */
+    double max_time;          /* s: stop (fell: no progress) past this */
+    int disturb_stride;       /* from this stride on (1-based; 0: none) ... */
+    double disturb_time;      /* ... or from this time (< 0: none) ... */
+    double disturb_ground;    /* ... the ground stiffness is multiplied by this */
+    double pitch_limit;       /* rad: |trunk pitch| beyond this is a fall */
+    /* Optional sampler, called at the start and then every sample_dt s
+     * (at the first step end past each sample time). */
+    void (*sample)(void *ctx, const gait_model *m, gait_data *d);
+    void *sample_ctx;
+    double sample_dt;
+} gait_run_opts;
+
+/* Fills o with the defaults: 20 strides after 10 settling, 0.8 rad pitch. */
+void gait_run_defaults(gait_run_opts *o);
+
+typedef struct gait_run_result {
+    gait_run_status status;
+    char reason[160];
+    double time;              /* s simulated */
+    int nstride;              /* complete strides recorded (settling included) */
+    int cap;                  /* capacity of strides[] */
+    gait_stride *strides;     /* caller-allocated, cap entries */
+} gait_run_result;
+
+/* Runs the controlled quadruped from d's current state (see
+ * gait_controller_start) until opts->settle + opts->strides strides are
+ * complete or it falls, diverges or is interrupted.  Strides beyond cap are
+ * not recorded but still run.  Returns GAIT_OK (the outcome is in r->status)
+ * or GAIT_ENOMEM. */
+int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
+             const gait_run_opts *opts, gait_run_result *r);
+
+/* The paper's measures over strides[first .. first + n - 1]. */
+typedef struct gait_measures {
+    int n;                    /* strides used */
+    double speed;             /* m/s, mean */
+    double stride_time, stride_frequency;   /* s, Hz */
+    double contact_time;      /* s: mean stance time over all legs */
+    double peak_force;        /* N: mean of the strides' peak total vertical force */
+    double dy;                /* m: mean stance drop of the centre of mass */
+    double theta;             /* rad: asin(u t_c / (2 L0)) */
+    double dl;                /* m: dy + L0 (1 - cos theta) */
+    double k_leg, k_vert;     /* N/m: F / dl, F / dy */
+    double cot;               /* J/(kg m): C0 / (u t_c), C0 = 1.8 J/kg */
+    double hind_excursion;    /* rad: mean over hind legs */
+    double fore_duty_factor;  /* fraction */
+    double force_per_weight;  /* mean single-leg peak vertical force / (M g) */
+    double duty_factor[GAIT_NLEG];
+    double stance_time[GAIT_NLEG], swing_time[GAIT_NLEG];
+    double touchdown_angle[GAIT_NLEG];      /* rad: measured hip-to-toe angle at touchdown */
+    double footfall_phase[GAIT_NLEG];       /* touchdown time / stride time, in [0, 1) */
+    double aerial_fraction;   /* fraction of the stride with no foot down */
+    /* validity */
+    int valid;                /* all checks below pass */
+    int touchdowns_retracting;/* 1: every touchdown came while retracting */
+    int full_length;          /* 1: every leg within 2 % of L0 at touchdown */
+    double pair_phase;        /* trot: phase of pair B's touchdown in the stride */
+    int distinct_footfalls;   /* gallop: all four touchdowns at least 3 % of the stride apart */
+} gait_measures;
+
+int gait_measure(const gait_stride *s, int n, gait_gait gait, double leg_length, double mass,
+                 double gravity, gait_measures *out, char *err, size_t errlen);
+
+/* The paper's periodicity test over n strides: no significant trend
+ * (P < alpha, t-test on the slope against stride number) in maximum height,
+ * speed or pitch; a significant trend whose change over the window is below
+ * rel_tol of the series' scale (mean height, mean speed, 1 rad for pitch)
+ * counts as none.  Fills p[3] and change[3] (height, speed, pitch); returns
+ * 1 when periodic, 0 when not, -1 when n < 3. */
+int gait_periodicity(const gait_stride *s, int n, double alpha, double rel_tol,
+                     double p[3], double change[3]);
 
 /* ------------------------------------------------------------------------
  * Statistics: power-law fits and trend tests (stats.c, on GSL)

@@ -66,7 +66,6 @@ void gait__ground_guards(const gait_model *m, const gait_data *d, double *g)
 
 void gait__ground_event(const gait_model *m, gait_data *d, int f)
 {
-    (void)m;
     const gait__work *w = GAIT__W(d);
     gait_contact *c = &d->contact[f];
     if (c->active) {
@@ -79,6 +78,7 @@ void gait__ground_event(const gait_model *m, gait_data *d, int f)
         c->touchdown_time = d->t;
         c->events++;
     }
+    if (d->control.contact) d->control.contact(d->control.ctx, m, d, f, c->active);
 }
 
 void gait__ground_slip(const gait_model *m, gait_data *d)

@@ -239,9 +239,11 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
     d->t = t_stop >= 0 ? t_stop : t + h;
     d->steps++;
     if (nfired) fire(m, d, w->g0, w->g1);
-    /* Slip is judged on the accepted state. */
+    /* Slip is judged on the accepted state, and the foot forces left in
+     * d->contact are those of the accepted state, not of a trial stage. */
     gait__kinematics(m, d, d->q, d->qd);
     gait__ground_slip(m, d);
+    gait__ground_forces(m, d);
     return GAIT_OK;
 }
 

@@ -101,6 +101,7 @@ int luaopen_gait(lua_State *L)
     lua_setfield(L, -2, "version");
     lgait_open_model(L);
     lgait_open_sim(L);
+    lgait_open_run(L);
     lgait_open_stats(L);
     lgait_open_bench(L);
 

@@ -23,6 +23,7 @@ extern volatile sig_atomic_t lgait_interrupted;
 
 void lgait_open_model(lua_State *L);
 void lgait_open_sim(lua_State *L);
+void lgait_open_run(lua_State *L);
 
 /* Model userdata at idx (raises a Lua error if it is not one). */
 const gait_model *lgait_checkmodel(lua_State *L, int idx);

@@ -7,5 +7,6 @@ require "gait.fit"
 require "gait.plot"
 require "gait.quadruped"
 require "gait.animal"
+require "gait.run"
 
 return gait

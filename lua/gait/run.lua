@@ -1,0 +1,143 @@
+-- gait.run: a controlled run of an animal, and the run result object.
+--
+--   r = gait.run(a, "trot" | "gallop", opts)     -- also a:trot(opts), a:gallop(opts)
+--
+-- opts: strides (measured, default 20), settle (strides run first, default 10),
+-- dt (default the animal's), integrator ("rk4" | "adaptive"), tolerance,
+-- speed (overrides the start speed), trace (true: every step; or an interval
+-- in s), disturb = { at_stride = 10 | at_time = s, ground_stiffness = 0.8 },
+-- max_time (s), pitch_limit (rad).
+--
+-- The result: status ("ok" | "fell" | "diverged" | "interrupted"), reason,
+-- strides (per-stride records), the measures in SI (speed, k_leg, k_vert,
+-- touchdown_angle, peak_force, contact_time, cot, stride_frequency,
+-- hind_excursion, fore_duty_factor, force_per_weight, duty_factor[leg], ...),
+-- periodic and p_values, validity; r:trace(), r:csv(path), r:plot(what).
+local gait = require "gait"
+
+local Run = { __name = "gait.run" }
+Run.__index = Run
+
+local known_opts = {
+  strides = true, settle = true, dt = true, integrator = true, tolerance = true, speed = true,
+  trace = true, disturb = true, max_time = true, pitch_limit = true,
+}
+
+function gait.run(a, g, opts)
+  if getmetatable(a) == nil or type(a) ~= "table" or a.leg_length == nil then
+    error("gait.run: expected an animal (gait.animal), got " .. type(a), 2)
+  end
+  if g ~= "trot" and g ~= "gallop" then
+    error(string.format("gait.run: gait: expected \"trot\" or \"gallop\", got %s", tostring(g)), 2)
+  end
+  opts = opts or {}
+  if type(opts) ~= "table" then error("gait.run: opts: expected a table, got " .. type(opts), 2) end
+  for k in pairs(opts) do
+    if not known_opts[k] then error("gait.run: opts: unknown option '" .. tostring(k) .. "'", 2) end
+  end
+  local params = a[g]
+  if type(params) ~= "table" then
+    error(string.format("gait.run: %s: the animal %s has no %s parameters", g, tostring(a.name), g), 2)
+  end
+  local m = gait.quadruped(a, { gait = g })
+  local o = {}
+  for k, v in pairs(opts) do o[k] = v end
+  o.dt = o.dt or a.dt
+  o.start_speed, o.speed = opts.speed, nil
+  local r = gait._run(m, g, params, o)
+  r.animal = a.name
+  r.mass = a.mass
+  r.leg_length = a.leg_length
+  r.target_speed = opts.speed or params.speed
+  r.model = m
+  return setmetatable(r, Run)
+end
+
+-- The sampled time series of the run (ask for it with trace = true).
+function Run:trace()
+  if not self._trace then
+    error("r:trace(): this run kept no trace; run it with trace = true (or an interval in s)", 2)
+  end
+  return self._trace
+end
+
+-- Writes the trace as CSV, atomically (a temporary file, then a rename).
+function Run:csv(path)
+  local tr = self:trace()
+  local cols, names = { tr.t, tr.com_x, tr.com_y }, { "t", "com_x", "com_y" }
+  for i, n in ipairs(tr.names) do cols[#cols + 1] = tr.q[i]; names[#names + 1] = n end
+  for i, n in ipairs(tr.names) do cols[#cols + 1] = tr.qd[i]; names[#names + 1] = n .. "_rate" end
+  for f = 1, #tr.force_x do
+    cols[#cols + 1] = tr.force_x[f]; names[#names + 1] = "foot" .. f .. "_fx"
+    cols[#cols + 1] = tr.force_y[f]; names[#names + 1] = "foot" .. f .. "_fy"
+  end
+  local tmp = path .. ".tmp"
+  local fh, err = io.open(tmp, "w")
+  if not fh then error("r:csv: " .. path .. ": cannot write: " .. tostring(err), 2) end
+  fh:write(table.concat(names, ","), "\n")
+  local row = {}
+  for i = 1, tr.n do
+    for c = 1, #cols do row[c] = string.format("%.17g", cols[c][i]) end
+    fh:write(table.concat(row, ","), "\n")
+  end
+  local ok, werr = fh:close()
+  if not ok then os.remove(tmp); error("r:csv: " .. path .. ": " .. tostring(werr), 2) end
+  local rok, rerr = os.rename(tmp, path)
+  if not rok then os.remove(tmp); error("r:csv: " .. path .. ": " .. tostring(rerr), 2) end
+  return path
+end
+
+local function fmt(v, scale, digits)
+  if v == nil or v ~= v then return "-" end
+  return string.format("%." .. (digits or 3) .. "g", v * (scale or 1))
+end
+
+-- One screen, in the paper's units.
+function Run:__tostring()
+  local lines = {}
+  local head = string.format("gait.run: %s %s, %s", tostring(self.animal), self.gait, self.status)
+  if self.reason then head = head .. " (" .. self.reason .. ")" end
+  lines[1] = head
+  lines[#lines + 1] = string.format("  %d strides measured after %d settling, %.3g s simulated, dt %.3g ms",
+    self.measured or 0, self.settle or 0, self.time or 0, (self.dt or 0) * 1e3)
+  if self.speed then
+    lines[#lines + 1] = string.format("  speed %s m/s (target %s), stride %s Hz, contact %s s, cot %s J/(kg m)",
+      fmt(self.speed), fmt(self.target_speed), fmt(self.stride_frequency), fmt(self.contact_time), fmt(self.cot))
+    if self.gait == "trot" then
+      lines[#lines + 1] = string.format("  k_leg %s kN/m, k_vert %s kN/m, touchdown angle %s deg, peak force %s N (%s Mg)",
+        fmt(self.k_leg, 1e-3), fmt(self.k_vert, 1e-3), fmt(self.touchdown_angle, 180 / math.pi),
+        fmt(self.peak_force), fmt(self.peak_force and self.peak_force / (self.mass * 9.81)))
+    else
+      lines[#lines + 1] = string.format("  hind excursion %s deg, fore duty factor %s %%, force/weight %s",
+        fmt(self.hind_excursion, 180 / math.pi), fmt(self.fore_duty_factor, 100), fmt(self.force_per_weight))
+    end
+  end
+  local pv = self.p_values or {}
+  lines[#lines + 1] = string.format("  periodic %s (p: height %s, speed %s, pitch %s), valid gait %s",
+    tostring(self.periodic), fmt(pv.height), fmt(pv.speed), fmt(pv.pitch), tostring(self.valid))
+  return table.concat(lines, "\n")
+end
+
+-- Per-stride series as arrays: r:series("height") etc.
+function Run:series(what)
+  local out = {}
+  for i, s in ipairs(self.strides) do
+    local v = s[what]
+    if v == nil then error("r:series: unknown per-stride field '" .. tostring(what) .. "'", 2) end
+    out[i] = v
+  end
+  return out
+end
+
+gait.Run = Run
+
+local ok, help = pcall(require, "gait.help")
+if ok and help.register then
+  pcall(help.register, "gait.run", "r = gait.run(animal, \"trot\"|\"gallop\", opts)",
+    "runs an animal under the paper's controller; returns a result with status, strides and the paper's measures",
+    "opts: strides, settle, dt, integrator, tolerance, speed, trace, disturb = {at_stride=, ground_stiffness=}, max_time, pitch_limit")
+  pcall(help.register, "gait.measure", "m = gait.measure(strides, {gait=, leg_length=, mass=, gravity=})",
+    "the paper's measures (k_leg, k_vert, cot, duty factors, ...) of stride records")
+end
+
+return gait

@@ -1,0 +1,163 @@
+/*
+ * metrics.c: the paper's measures from recorded strides, and the checks
+ * that a run is the gait it claims to be.
+ *
+ * Definitions (Herr, Huang & McMahon 2002, "Model outputs"; Farley et al.
+ * 1993): F peak vertical ground force, dy stance drop of the centre of mass,
+ * t_c contact time of a foot, u mean speed, theta = asin(u t_c / (2 L0)),
+ * dl = dy + L0 (1 - cos theta), k_leg = F / dl, k_vert = F / dy,
+ * COT = C0 / (u t_c) with C0 = 1.8 J/kg (Kram & Taylor 1990).
+ */
+#include <math.h>
+#include <string.h>
+
+#include "gait.h"
+
+int gait__fail(char *err, size_t errlen, const char *fmt, ...);
+
+#define C0_COST 1.8          /* J/kg, Kram & Taylor (1990) */
+#define TWO_PI 6.283185307179586
+#define FULL_LENGTH_TOL 0.02 /* a leg within 2 % of L0 at touchdown is at full length */
+#define PAIR_PHASE_TOL 0.1   /* trot: pair B lands within 0.1 of half a stride */
+#define FOOTFALL_GAP 0.03    /* gallop: footfalls at least 3 % of a stride apart */
+
+/* Circular distance between two phases in [0, 1). */
+static double phase_gap(double a, double b)
+{
+    double d = fabs(a - b);
+    d -= floor(d);
+    return d > 0.5 ? 1 - d : d;
+}
+
+int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double mass,
+                 double gravity, gait_measures *out, char *err, size_t errlen)
+{
+    memset(out, 0, sizeof *out);
+    if (n < 1) return gait__fail(err, errlen, "strides: expected at least 1, got %d", n);
+    if (!(L0 > 0) || !(mass > 0) || !(gravity > 0))
+        return gait__fail(err, errlen, "measures: expected positive leg length, mass and gravity, got %g, %g, %g",
+                          L0, mass, gravity);
+    double speed = 0, T = 0, F = 0, air = 0;
+    double stance[GAIT_NLEG] = {0}, angle[GAIT_NLEG] = {0}, exc[GAIT_NLEG] = {0}, peak[GAIT_NLEG] = {0};
+    double ps[GAIT_NLEG] = {0}, pc[GAIT_NLEG] = {0};
+    int nst[GAIT_NLEG] = {0}, nland[GAIT_NLEG] = {0};
+    double dy = 0;
+    int ndy = 0;
+    out->touchdowns_retracting = 1;
+    out->full_length = 1;
+    for (int i = 0; i < n; i++) {
+        const gait_stride *st = &s[i];
+        double dur = st->t1 - st->t0;
+        if (!(dur > 0)) return gait__fail(err, errlen, "strides[%d]: expected t1 > t0, got %g and %g", i + 1, st->t0, st->t1);
+        speed += st->speed;
+        T += dur;
+        F += st->peak_force;
+        air += st->aerial_time / dur;
+        for (int l = 0; l < GAIT_NLEG; l++) {
+            const gait_leg_record *lr = &st->leg[l];
+            if (!lr->landed) continue;
+            nland[l]++;
+            angle[l] += lr->angle_touchdown;
+            double ph = TWO_PI * (lr->touchdown - st->t0) / dur;
+            ps[l] += sin(ph);
+            pc[l] += cos(ph);
+            if (!lr->retracting) out->touchdowns_retracting = 0;
+            if (fabs(lr->length_touchdown - L0) > FULL_LENGTH_TOL * L0) out->full_length = 0;
+            if (lr->liftoff >= 0) {
+                stance[l] += lr->contact_time;
+                exc[l] += lr->excursion;
+                peak[l] += lr->peak_force;
+                dy += lr->dy;
+                ndy++;
+                nst[l]++;
+            }
+        }
+    }
+    out->n = n;
+    out->speed = speed / n;
+    out->stride_time = T / n;
+    out->stride_frequency = 1 / out->stride_time;
+    out->peak_force = F / n;
+    out->aerial_fraction = air / n;
+    int every_leg = 1;
+    double tc = 0, fpw = 0;
+    int ntc = 0;
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        if (nland[l] < n || nst[l] == 0) every_leg = 0;
+        out->stance_time[l] = nst[l] ? stance[l] / nst[l] : NAN;
+        out->swing_time[l] = out->stride_time - out->stance_time[l];
+        out->duty_factor[l] = out->stance_time[l] / out->stride_time;
+        out->touchdown_angle[l] = nland[l] ? angle[l] / nland[l] : NAN;
+        double ph = atan2(ps[l], pc[l]) / (TWO_PI);
+        out->footfall_phase[l] = nland[l] ? ph - floor(ph) : NAN;
+        if (nst[l]) {
+            tc += stance[l];
+            fpw += peak[l];
+            ntc += nst[l];
+        }
+    }
+    out->contact_time = ntc ? tc / ntc : NAN;
+    out->force_per_weight = ntc ? fpw / ntc / (mass * gravity) : NAN;
+    out->dy = ndy ? dy / ndy : NAN;
+    double u = out->speed;
+    double arg = u * out->contact_time / (2 * L0);
+    out->theta = arg <= 1 ? asin(arg) : NAN;
+    out->dl = out->dy + L0 * (1 - cos(out->theta));
+    out->k_leg = out->peak_force / out->dl;
+    out->k_vert = out->peak_force / out->dy;
+    out->cot = C0_COST / (u * out->contact_time);
+    out->hind_excursion = 0.5 * ((nst[GAIT_HIND_LEFT] ? exc[GAIT_HIND_LEFT] / nst[GAIT_HIND_LEFT] : NAN) +
+                                 (nst[GAIT_HIND_RIGHT] ? exc[GAIT_HIND_RIGHT] / nst[GAIT_HIND_RIGHT] : NAN));
+    out->fore_duty_factor = 0.5 * (out->duty_factor[GAIT_FORE_LEFT] + out->duty_factor[GAIT_FORE_RIGHT]);
+
+    const double *ph = out->footfall_phase;
+    if (gait == GAIT_TROT) {
+        /* Pair B's phase: the circular mean of its two legs. */
+        double a = TWO_PI * ph[GAIT_HIND_RIGHT], b = TWO_PI * ph[GAIT_FORE_LEFT];
+        double pb = atan2(sin(a) + sin(b), cos(a) + cos(b)) / (TWO_PI);
+        out->pair_phase = pb - floor(pb);
+        out->distinct_footfalls = 0;
+        out->valid = every_leg && out->touchdowns_retracting && out->full_length &&
+                     fabs(out->pair_phase - 0.5) < PAIR_PHASE_TOL &&
+                     phase_gap(ph[GAIT_HIND_LEFT], ph[GAIT_FORE_RIGHT]) < PAIR_PHASE_TOL &&
+                     phase_gap(ph[GAIT_HIND_RIGHT], ph[GAIT_FORE_LEFT]) < PAIR_PHASE_TOL;
+    } else {
+        int distinct = every_leg;
+        for (int a = 0; a < GAIT_NLEG; a++)
+            for (int b = a + 1; b < GAIT_NLEG; b++)
+                if (!(phase_gap(ph[a], ph[b]) >= FOOTFALL_GAP)) distinct = 0;
+        out->distinct_footfalls = distinct;
+        out->pair_phase = NAN;
+        out->valid = every_leg && distinct && out->touchdowns_retracting && out->full_length;
+    }
+    return GAIT_OK;
+}
+
+int gait_periodicity(const gait_stride *s, int n, double alpha, double rel_tol,
+                     double p[3], double change[3])
+{
+    double y[3][256];
+    if (n < 3) return -1;
+    if (n > 256) { s += n - 256; n = 256; }
+    for (int i = 0; i < n; i++) {
+        y[0][i] = s[i].height;
+        y[1][i] = s[i].speed;
+        y[2][i] = s[i].pitch;
+    }
+    int periodic = 1;
+    for (int k = 0; k < 3; k++) {
+        gait_trend tr;
+        char err[64];
+        if (gait_trend_test(y[k], n, &tr, err, sizeof err)) {
+            p[k] = NAN;
+            change[k] = NAN;
+            periodic = 0;
+            continue;
+        }
+        p[k] = tr.p;
+        change[k] = tr.change;
+        double scale = k == 2 ? 1.0 : fabs(tr.mean);
+        if (!(tr.p >= alpha || fabs(tr.change) < rel_tol * scale)) periodic = 0;
+    }
+    return periodic;
+}
