@@ -47,6 +47,11 @@ T.test("completion walks tables, metatables' __index and keywords", function()
   T.same(complete.candidates("whil", env), { "while" })
   T.same(complete.candidates("nosuch.x", env), {})
   T.same(complete.candidates("str", env), { "string." })
+  local mt = { size = function() end }
+  mt.__index = function(_, k) return mt[k] or (k == "hidden" and 1 or nil) end
+  mt.__complete = function() return { "hidden" } end
+  env.u = setmetatable({}, mt)
+  T.same(complete.candidates("u.", env), { "u.hidden", "u.size" })
   T.same(complete.candidates("1+gait.mo", env), { "1+gait.mode", "1+gait.model" })
 end)
 

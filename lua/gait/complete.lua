@@ -6,7 +6,9 @@
 -- Its trailing name chain a.b.c or a.b:c is completed: the part before the
 -- last separator is evaluated by indexing (no calls), then the keys of the
 -- result are offered: its own string keys and, through metatables, the keys
--- of __index tables (so userdata methods appear); after ":" only functions.
+-- of __index tables (so userdata methods appear), or with an __index
+-- function the metatable's own keys and the names a __complete(obj)
+-- metamethod returns; after ":" only functions.
 -- With no separator, the names visible at the prompt and Lua's keywords.
 -- A lone candidate gets a suffix telling what it is: "(" a function, "."
 -- a table.  (File names inside strings are completed in C by readline.)
@@ -34,7 +36,23 @@ local function collect(v, set, depth)
   local mt = getmetatable(v)
   if type(mt) == "table" then
     local ix = rawget(mt, "__index")
-    if type(ix) == "table" then collect(ix, set, depth + 1) end
+    if type(ix) == "table" then
+      collect(ix, set, depth + 1)
+    elseif type(ix) == "function" then
+      -- A lookup function cannot be enumerated: offer the metatable's own
+      -- non-metamethod keys (where such methods usually live) ...
+      for k in pairs(mt) do
+        if type(k) == "string" and k:match("^[%a_][%w_]*$") and k:sub(1, 2) ~= "__" then set[k] = true end
+      end
+    end
+    -- ... and whatever the object lists itself: __complete(obj) -> names.
+    local lister = rawget(mt, "__complete")
+    if type(lister) == "function" then
+      local ok, names = pcall(lister, v)
+      if ok and type(names) == "table" then
+        for _, k in ipairs(names) do if type(k) == "string" then set[k] = true end end
+      end
+    end
   end
 end
 
