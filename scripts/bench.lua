@@ -9,8 +9,8 @@
 -- a core), with the spread (min..max) and the wall-time median noted.
 --
 -- Sections run in order; a later issue appends its own with section(...).
--- Each section function returns rows {label, value, unit, note} and may set
--- summary lines; the report is printed as one table per section.
+-- Each section function returns rows {label, value, unit, note}, printed as
+-- one table per section; numbers other sections may use go into `results`.
 
 local gait = require "gait"
 local B = gait._bench
@@ -257,9 +257,9 @@ end)
 
 section("3. Determinism: FNV-1a of the final state of the 10 s passive quadruped run on the ground", function()
   local m, s = horse()
-  local nstep = math.floor(10 / DT + 0.5)
+  local m2, s2 = horse()   -- a second model and data built from scratch
   local a = B.run(m, { state = s, duration = 10, dt = DT })
-  local b = B.run(m, { state = s, duration = 10, dt = DT })
+  local b = B.run(m2, { state = s2, duration = 10, dt = DT })
   local same = a.hash == b.hash
   local prev = results.ground_run and results.ground_run.hash
   if prev then same = same and prev == a.hash end
@@ -278,5 +278,6 @@ print()
 for _, sec in ipairs(sections) do
   local rows = sec.fn()
   print_table(sec.title, rows)
+  io.stdout:flush()
 end
 if results.deterministic == false then os.exit(1) end
