@@ -75,6 +75,7 @@ function M.candidates(text, env)
   else
     partial, base, sep = chain, "", ""
     collect(env, names, 0)
+    collect(_G, names, 0)   -- the REPL's env reaches _G through a function
     local vars = getmetatable(env) and getmetatable(env).__names
     if vars then for k in pairs(vars()) do names[k] = true end end
     for _, w in ipairs(keywords) do names[w] = true end
