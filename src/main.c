@@ -480,6 +480,7 @@ static void print_usage(FILE *f, const char *badoption)
         "  -l mod    require library 'mod' into global 'mod'\n"
         "  -v        show version information\n"
         "  -W        turn warnings on\n"
+        "  -E        ignore environment variables (LUA_INIT, LUA_PATH, LUA_CPATH)\n"
         "  -h        show this help\n"
         "  --        stop handling options\n"
         "  -         stop handling options and execute stdin\n"
@@ -494,7 +495,7 @@ static void print_version(void)
     fflush(stdout);
 }
 
-enum { HAS_ERROR = 1, HAS_I = 2, HAS_V = 4, HAS_E = 8, HAS_H = 16, HAS_W = 32 };
+enum { HAS_ERROR = 1, HAS_I = 2, HAS_V = 4, HAS_E = 8, HAS_H = 16, HAS_W = 32, HAS_NOENV = 64 };
 
 /* Scans options; returns the HAS_ bits and sets *script to the index of the
  * script (argc if none).  On a bad option *script is its index. */
@@ -530,6 +531,11 @@ static int collect_args(char **argv, int argc, int *script)
                 goto bad;
             flags |= HAS_W;
             break;
+        case 'E':
+            if (a[2] != '\0')
+                goto bad;
+            flags |= HAS_NOENV;
+            break;
         case 'h':
             if (a[2] != '\0')
                 goto bad;
@@ -553,6 +559,25 @@ static int collect_args(char **argv, int argc, int *script)
 bad:
     *script = i;
     return flags | HAS_ERROR;
+}
+
+/* LUA_INIT_5_4 or LUA_INIT, as lua runs it: "@file" runs the file, anything
+ * else is code.  It runs after gait is loaded, so it can use it. */
+static int run_init(lua_State *L)
+{
+    const char *name = "=LUA_INIT_5_4";
+    const char *init = getenv(name + 1);
+    if (init == NULL) {
+        name = "=LUA_INIT";
+        init = getenv(name + 1);
+    }
+    if (init == NULL)
+        return 1;
+    int status = init[0] == '@' ? luaL_loadfile(L, init + 1)
+                                : luaL_loadbuffer(L, init, strlen(init), name);
+    if (status == LUA_OK)
+        status = docall(L, 0, 0);
+    return report(L, status);
 }
 
 /* Runs -e and -l in the order given. */
@@ -629,6 +654,11 @@ static int pmain(lua_State *L)
         lua_pushboolean(L, 1);
         return 1;
     }
+    if (flags & HAS_NOENV) {
+        /* Read by the package library: ignore LUA_PATH and LUA_CPATH. */
+        lua_pushboolean(L, 1);
+        lua_setfield(L, LUA_REGISTRYINDEX, "LUA_NOENV");
+    }
     luaL_openlibs(L);
     create_arg(L, argv, argc, script < argc ? script : 0);
     if (flags & HAS_V)
@@ -636,6 +666,8 @@ static int pmain(lua_State *L)
     if (flags & HAS_W)
         lua_warning(L, "@on", 0);
     if (!open_gait(L))
+        return 0;
+    if (!(flags & HAS_NOENV) && !run_init(L))
         return 0;
     if (!run_args(L, argv, script))
         return 0;

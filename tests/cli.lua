@@ -88,6 +88,15 @@ T.test("stdin runs as a script when it is not a terminal, and with -", function(
   T.equal(code, 1); T.truthy(out:find("stdin:1: e"), out)
 end)
 
+T.test("LUA_INIT runs first unless -E", function()
+  if not exe then T.skip("needs the gait executable") end
+  local p = io.popen("LUA_INIT='init_ran = gait.version' " .. quote(exe) ..
+    " -e 'print(init_ran)' 2>&1; LUA_INIT='init_ran = 1' " .. quote(exe) .. " -E -e 'print(init_ran)' 2>&1")
+  local out = p:read("a")
+  p:close()
+  T.equal(out, gait.version .. "\nnil\n")
+end)
+
 T.test("-- ends options", function()
   local f = script("print(arg[1])")
   local out, code = gait_run({ "--", f, "-v" })

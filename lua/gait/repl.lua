@@ -268,7 +268,11 @@ function M.execute(C, env, fn, err, mode)
   if not fn then return report(err) end
   local r = table.pack(C.call(fn))
   clear_pending(env)
-  if not r[1] then return report(r[2]) end
+  if not r[1] then
+    -- The terminal echoed ^C without a newline.
+    if C.tty and tostring(r[2]):find("^interrupted!") then io.write("\n") end
+    return report(r[2])
+  end
   if mode == "expr" and r.n > 1 then
     local ok, e = C.call(pretty.print, table.unpack(r, 2, r.n))
     if not ok then report("error while printing the result: " .. tostring(e)) end
