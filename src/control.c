@@ -233,10 +233,9 @@ void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, d
         double th = lengthen_threshold(c, l);
         g[G_LENGTHEN + l] = -1;
         if (s->phase != GAIT_LEG_SWING || s->lengthening || th >= 1) continue;
+        /* The hip passes this fraction of its target (control-notes.md). */
         double target = is_fore(l) ? c->p.shoulder_target : c->p.hip_target;
-        double way = target - s->liftoff_angle;
-        /* Progress along the way from lift-off to the target. */
-        g[G_LENGTHEN + l] = fabs(way) < 1e-12 ? 1 : (q[c->lay.hip_q[l]] - s->liftoff_angle) / way - th;
+        g[G_LENGTHEN + l] = q[c->lay.hip_q[l]] - th * target;
     }
     if (c->p.gait == GAIT_TROT) {
         for (int p = 0; p < 2; p++)
@@ -276,7 +275,9 @@ static void retract(gait_controller *c, const gait_model *m, gait_data *d, int l
     if (s->phase != GAIT_LEG_SWING) return;
     s->phase = GAIT_LEG_RETRACT;
     s->lengthening = 1;
-    if (d->contact[l].active) gait_controller_contact(c, m, d, l, 1);
+    /* From now on the foot meets the ground; one already below it lands at
+     * the start of the next step. */
+    d->contact[l].ghost = 0;
     if (c->p.gait == GAIT_GALLOP) {
         if (l == H1) arm_second(c, m, d, H1, H2);
         if (l == F1) arm_second(c, m, d, F1, F2);
@@ -328,13 +329,19 @@ void gait_controller_contact(void *ctx, const gait_model *m, gait_data *d, int f
             s->phase = GAIT_LEG_STANCE;
             s->touchdowns++;
             if (foot == GAIT_HIND_LEFT) c->stride_events++;
-        } else if (s->phase == GAIT_LEG_SWING) {
-            s->scuffs++;
         }
         return;
     }
     if (s->phase != GAIT_LEG_STANCE) return;
+    /* A foot that leaves the ground while its leg is still ahead of the
+     * perpendicular has bounced off the stiff ground (the lower leg's mass
+     * on the soft leg spring): the stance goes on and the foot comes back. */
+    if (d->q[c->lay.hip_q[foot]] > 0) {
+        s->bounces++;
+        return;
+    }
     s->phase = GAIT_LEG_SWING;
+    d->contact[foot].ghost = 1;
     s->lengthening = 0;
     s->liftoff_angle = d->q[c->lay.hip_q[foot]];
     if (c->p.gait != GAIT_TROT) return;
@@ -383,7 +390,8 @@ void gait_controller_start(gait_controller *c, const gait_model *m, gait_data *d
         s->phase = GAIT_LEG_SWING;
         s->lengthening = first;
         s->liftoff_angle = first ? target : -target;
-        s->touchdowns = s->scuffs = 0;
+        s->touchdowns = s->bounces = 0;
+        d->contact[l].ghost = 1;
         q[L->hip_q[l]] = first ? target : 0;
         q[L->slide_q[l]] = first ? 0 : swing;
         c->t_retract[l] = -1;

@@ -176,6 +176,8 @@ typedef struct gait_contact {
     double touchdown_time;    /* time of the last touchdown */
     double liftoff_time;      /* time of the last lift-off */
     int events;               /* touchdowns so far */
+    int ghost;                /* 1: the foot passes through the ground (set by a
+                                 controller for swinging feet) */
 } gait_contact;
 
 struct gait_data {
@@ -310,8 +312,9 @@ typedef struct gait_leg_state {
     gait_leg_phase phase;
     int lengthening;          /* swing: lengthening has been triggered */
     double liftoff_angle;     /* hip angle at the last lift-off */
-    int touchdowns;           /* accepted touchdowns (while retracting) */
-    int scuffs;               /* contacts outside retraction */
+    int touchdowns;           /* touchdowns (while retracting) */
+    int bounces;              /* lift-offs ahead of the perpendicular: the foot
+                                 bounced and the stance went on */
 } gait_leg_state;
 
 /* The indices a controller needs, found by name in a quadruped model. */
@@ -382,6 +385,8 @@ typedef struct gait_leg_record {
     double excursion;         /* rad: angle swept by the hip-to-toe line during stance */
     double length_touchdown;  /* m: hip-to-foot length at touchdown */
     int retracting;           /* 1 if it landed while retracting (a valid touchdown) */
+    double swing_depth;       /* m: deepest the swinging foot passed below ground before it */
+    int bounces;              /* lift-offs ahead of the perpendicular during the stance */
 } gait_leg_record;
 
 /* One stride: from one touchdown of the reference leg to the next. */

@@ -55,7 +55,7 @@ void gait__ground_guards(const gait_model *m, const gait_data *d, double *g)
     const gait__work *w = GAIT__W(d);
     for (int f = 0; f < m->nfoot; f++) {
         double y = w->footp[2 * f + 1];
-        if (!d->ground.enabled)
+        if (!d->ground.enabled || (d->contact[f].ghost && !d->contact[f].active))
             g[f] = -1;
         else if (d->contact[f].active)
             g[f] = y - d->ground.release;  /* lift-off once clear by the hysteresis */

@@ -129,7 +129,7 @@ static void settle_contacts(const gait_model *m, gait_data *d)
         gait_contact *c = &d->contact[f];
         if (!d->ground.enabled) {
             if (c->active) gait__ground_event(m, d, f);
-        } else if (!c->active && w->footp[2 * f + 1] < 0) {
+        } else if (!c->active && !c->ghost && w->footp[2 * f + 1] < 0) {
             gait__ground_event(m, d, f);
             d->events++;
         }

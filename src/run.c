@@ -29,6 +29,7 @@ typedef struct {
     const gait_model *m;
     int current;             /* stride being recorded, -1 before the first */
     stance_track st[GAIT_NLEG];
+    double swing_depth[GAIT_NLEG];  /* deepest below ground of each swinging foot */
     double t_air;            /* start of the current aerial phase, -1 if on the ground */
     double t_last_stride;
 } run_ctx;
@@ -135,12 +136,20 @@ static void run_contact(void *ctx, const gait_model *m, gait_data *d, int foot, 
             lr->angle_touchdown = a;
             lr->length_touchdown = len;
             lr->retracting = before == GAIT_LEG_RETRACT;
+            lr->swing_depth = x->swing_depth[foot];
         }
+        x->swing_depth[foot] = 0;
     } else {
         int any = 0;
         for (int f = 0; f < m->nfoot; f++) any |= d->contact[f].active;
         if (!any) x->t_air = d->t;
         if (!st->active) return;
+        if (c->leg[foot].phase == GAIT_LEG_STANCE) {
+            /* A bounce: the stance goes on. */
+            gait_stride *s = stride_at(x, st->stride);
+            if (s) s->leg[foot].bounces++;
+            return;
+        }
         st->active = 0;
         gait_stride *s = stride_at(x, st->stride);
         if (s && s->leg[foot].landed && s->leg[foot].liftoff < 0) {
@@ -184,6 +193,11 @@ static void watch(run_ctx *x, const gait_data *d)
         if (fy > s->peak_force) s->peak_force = fy;
     }
     for (int l = 0; l < GAIT_NLEG; l++) {
+        if (x->c->leg[l].phase == GAIT_LEG_SWING) {
+            double foot[2];
+            gait_eval_foot(d, l, foot, NULL);
+            if (-foot[1] > x->swing_depth[l]) x->swing_depth[l] = -foot[1];
+        }
         stance_track *st = &x->st[l];
         if (!st->active) continue;
         if (com[1] < st->com_min) st->com_min = com[1];
