@@ -411,8 +411,13 @@ static void set_path(lua_State *L)
         const char *tree = NULL;
         if (has_lua_tree(L, dir))
             tree = dir;
-        else if (has_lua_tree(L, lua_pushfstring(L, "%s/..", dir)))
-            tree = lua_tostring(L, -1);
+        else {
+            /* The parent, spelled without "..": it shows in messages. */
+            const char *slash = strrchr(dir, '/');
+            lua_pushlstring(L, dir, slash ? (size_t)(slash - dir) : 0);
+            if (has_lua_tree(L, lua_tostring(L, -1)))
+                tree = lua_tostring(L, -1);
+        }
         if (tree) {
             lua_pushfstring(L, "%s/lua/?.lua;", tree);
             luaL_addvalue(&b);
