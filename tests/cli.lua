@@ -88,6 +88,22 @@ T.test("stdin runs as a script when it is not a terminal, and with -", function(
   T.equal(code, 1); T.truthy(out:find("stdin:1: e"), out)
 end)
 
+T.test("REPL history is private and bounded to 1000 lines", function()
+  if not exe then T.skip("needs the gait executable") end
+  local hist = os.tmpname()
+  os.remove(hist)
+  local lines = {}
+  for i = 1, 1010 do lines[i] = "v = " .. i end
+  local input = os.tmpname()
+  local f = assert(io.open(input, "w")); f:write(table.concat(lines, "\n"), "\n"); f:close()
+  local p = io.popen(("GAIT_HISTORY=%s %s -i < %s >/dev/null 2>&1; stat -c %%a %s; wc -l < %s; tail -n 1 %s")
+    :format(quote(hist), quote(exe), quote(input), quote(hist), quote(hist), quote(hist)))
+  local out = p:read("a")
+  p:close()
+  os.remove(input); os.remove(hist)
+  T.equal(out, "600\n1000\nv = 1010\n")
+end)
+
 T.test("LUA_INIT runs first unless -E", function()
   if not exe then T.skip("needs the gait executable") end
   local p = io.popen("LUA_INIT='init_ran = gait.version' " .. quote(exe) ..
