@@ -4,6 +4,7 @@
  * Everything a step needs is allocated here, once, so that stepping never
  * allocates.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -35,6 +36,7 @@ gait_data *gait_data_new(const gait_model *m)
         *bufs[k] = calloc(2 * nq, sizeof **bufs[k]);
         ok = ok && *bufs[k];
     }
+    for (int i = 0; ok && i < m->nbody; i++) w->b[i].jq = NAN;  /* no angle cached yet */
     w->root = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
     ok = ok && w->root;
     if (!ok) { gait_data_free(d); return NULL; }

@@ -45,6 +45,18 @@ static inline void crf(const double v[3], const double f[3], double out[3])
     out[2] = v[0] * f[1];
 }
 
+/* cos and sin of a joint angle, from the body's one-entry cache. */
+static inline void joint_sincos(gait__bodywork *bw, double q, double *c, double *s)
+{
+    if (q != bw->jq) {
+        bw->jq = q;
+        bw->jc = cos(q);
+        bw->js = sin(q);
+    }
+    *c = bw->jc;
+    *s = bw->js;
+}
+
 /* Rigid-body inertia at o of a body of mass m, centre c (relative to o) and
  * rotational inertia ic about the centre. */
 static inline void body_inertia(double m, double ic, const double c[2], gait__sym3 I)
@@ -99,8 +111,7 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
         const int a = b->qadr;
         switch (b->joint) {
         case GAIT_JOINT_FREE: {
-            double th = q[a + 2];
-            bw->cs[0] = cos(th); bw->cs[1] = sin(th);
+            joint_sincos(bw, q[a + 2], &bw->cs[0], &bw->cs[1]);
             bw->p[0] = q[a] - w->o[0];
             bw->p[1] = q[a + 1] - w->o[1];
             /* Columns for x, y, angle; the angle column turns about the origin. */
@@ -117,7 +128,8 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
             break;
         }
         case GAIT_JOINT_PIN: {
-            double cq = cos(q[a]), sq = sin(q[a]);
+            double cq, sq;
+            joint_sincos(bw, q[a], &cq, &sq);
             bw->cs[0] = pc * cq - ps * sq;
             bw->cs[1] = ps * cq + pc * sq;
             bw->p[0] = px + pc * b->at[0] - ps * b->at[1];
@@ -268,11 +280,11 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
     }
 }
 
-void gait_forward(const gait_model *m, gait_data *d, double t, const double *q,
-                  const double *qd, double *qdd)
+/* Forward dynamics given the workspace kinematics of (q, qd). */
+void gait__forward_at(const gait_model *m, gait_data *d, double t, const double *q,
+                      const double *qd, double *qdd)
 {
     gait__work *w = GAIT__W(d);
-    gait__kinematics(m, d, q, qd);
     gait__ground_forces(m, d);
     memset(w->act, 0, (size_t)m->nq * sizeof *w->act);
     if (d->control.force)
@@ -288,6 +300,13 @@ void gait_forward(const gait_model *m, gait_data *d, double t, const double *q,
     }
     aba(m, w, d->tau, m->gravity, qdd);
     d->evaluations++;
+}
+
+void gait_forward(const gait_model *m, gait_data *d, double t, const double *q,
+                  const double *qd, double *qdd)
+{
+    gait__kinematics(m, d, q, qd);
+    gait__forward_at(m, d, t, q, qd, qdd);
 }
 
 void gait_forward_tau(const gait_model *m, gait_data *d, const double *q,

@@ -65,7 +65,16 @@ static void trial_step(const gait_model *m, gait_data *d, double t, const double
     }
 }
 
-/* All guards at state x (ground first, then the controller's). */
+/* All guards at state x (ground first, then the controller's), from the
+ * workspace kinematics, which must be those of x. */
+static void guards_at(const gait_model *m, gait_data *d, double t, const double *x, double *g)
+{
+    gait__ground_guards(m, d, g);
+    if (d->control.guard && d->control.nguard > 0)
+        d->control.guard(d->control.ctx, m, d, t, x, x + m->nq, g + m->nfoot);
+}
+
+/* All guards at state x. */
 static void guards(const gait_model *m, gait_data *d, double t, const double *x, double *g)
 {
     gait__kinematics(m, d, x, x + m->nq);
@@ -204,12 +213,14 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
     memcpy(x0 + nq, d->qd, (size_t)nq * sizeof *x0);
     const double t = d->t;
 
+    /* One kinematics pass serves the contacts, the guards and k1 at x0. */
     gait__kinematics(m, d, x0, x0 + nq);
     settle_contacts(m, d);
-    guards(m, d, t, x0, w->g0);
+    guards_at(m, d, t, x0, w->g0);
 
     /* k1 serves the full step and every trial step of event location. */
-    deriv(m, d, t, x0, w->k1);
+    memcpy(w->k1, x0 + nq, (size_t)nq * sizeof *x0);
+    gait__forward_at(m, d, t, x0, x0 + nq, w->k1 + nq);
     if (d->integrator == GAIT_RK4) {
         trial_step(m, d, t, x0, h, x1);
     } else {
@@ -239,9 +250,9 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
     d->t = t_stop >= 0 ? t_stop : t + h;
     d->steps++;
     if (nfired) fire(m, d, w->g0, w->g1);
-    /* Slip is judged on the accepted state, and the foot forces left in
-     * d->contact are those of the accepted state, not of a trial stage. */
-    gait__kinematics(m, d, d->q, d->qd);
+    /* The workspace holds the accepted state's kinematics (from its guards).
+     * Slip is judged there, and the foot forces left in d->contact are
+     * those of the accepted state, not of a trial stage. */
     gait__ground_slip(m, d);
     gait__ground_forces(m, d);
     return GAIT_OK;

@@ -34,6 +34,10 @@ typedef struct gait__bodywork {
     double u[3];        /* tau - S^T pA */
     double a[3];        /* spatial acceleration */
     double fext[3];     /* external (ground) force */
+    /* cos and sin of the joint angle jq last seen: steps evaluate the same
+     * angles more than once (a step's end is the next one's start), and
+     * the sine-cosine pairs are a large share of an evaluation. */
+    double jq, jc, js;
 } gait__bodywork;
 
 typedef struct gait__work {
@@ -59,6 +63,11 @@ int gait__fail(char *err, size_t errlen, const char *fmt, ...);
 
 /* Positions and velocities of every body and foot into the workspace. */
 void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd);
+
+/* gait_forward without the kinematics pass: the workspace already holds
+ * the kinematics of (q, qd). */
+void gait__forward_at(const gait_model *m, gait_data *d, double t, const double *q,
+                      const double *qd, double *qdd);
 
 /* Ground reaction forces of the feet in contact, from the workspace
  * kinematics; writes d->contact[].force and adds to the bodies' fext. */
