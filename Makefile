@@ -105,9 +105,12 @@ bench: gait $(BENCH_PEER)
 	@if [ -f scripts/bench.lua ]; then ./gait scripts/bench.lua $(BENCH_ARGS); \
 	else echo "make bench: scripts/bench.lua comes with the engine issue"; fi
 
+# The paper's experiments; OUT= names the output directory (default out/),
+# PAPER_ARGS= passes more options (e.g. --quick, --jobs 1).
+OUT        ?= out
+PAPER_ARGS ?=
 paper: gait
-	@if [ -f scripts/paper.lua ]; then ./gait scripts/paper.lua; \
-	else echo "make paper: scripts/paper.lua comes with a later issue"; fi
+	./gait scripts/paper.lua --out '$(OUT)' $(PAPER_ARGS)
 
 BINDIR   = $(DESTDIR)$(PREFIX)/bin
 LMODDIR  = $(DESTDIR)$(PREFIX)/lib/lua/5.4
@@ -135,7 +138,7 @@ help:
 	@echo 'make test LUA=lua5.4 the same suites under stock lua5.4 loading ./gait.so'
 	@echo 'make test SAN=1      the suites with an ASan/UBSan build (clang, build-san/)'
 	@echo 'make bench           run scripts/bench.lua'
-	@echo 'make paper           reproduce the paper (scripts/paper.lua)'
+	@echo 'make paper           reproduce the paper (scripts/paper.lua; OUT=dir, default out/)'
 	@echo 'make install         install under PREFIX=$(PREFIX) (DESTDIR= for staging)'
 	@echo 'make uninstall       remove what make install installed'
 	@echo 'make clean           remove build products'
