@@ -153,8 +153,13 @@ A.schema = tbl{
 local function scan(src)
   local out, comments = {}, {}
   local i, n, line = 1, #src, 1
+  local bol = 1   -- where the current line begins (no rescan of the prefix per comment)
   local function blank(s) return (s:gsub("[^\n]", " ")) end
-  local function lines_in(s) local _, k = s:gsub("\n", ""); return k end
+  local function lines_in(s, start)
+    local _, k = s:gsub("\n", "")
+    if k > 0 then bol = start + s:match("^.*()\n") end
+    return k
+  end
   while i <= n do
     local c = src:sub(i, i)
     if c == "-" and src:sub(i + 1, i + 1) == "-" then
@@ -168,12 +173,12 @@ local function scan(src)
         j = (src:find("\n", i, true) or n + 1) - 1
         text = src:sub(i + 2, j)
       end
-      local before = src:sub(1, i - 1):match("[^\n]*$")
+      local before = src:sub(bol, i - 1)
       comments[line] = comments[line] or { text = text:match("^%s*(.-)%s*$"),
                                            full = before:match("^%s*$") ~= nil }
       local s = src:sub(i, j)
       out[#out + 1] = blank(s)
-      line = line + lines_in(s)
+      line = line + lines_in(s, i)
       i = j + 1
     elseif c == '"' or c == "'" then
       local j = i + 1
@@ -185,7 +190,7 @@ local function scan(src)
       end
       local s = src:sub(i + 1, j - 1)
       out[#out + 1] = c .. blank(s) .. c
-      line = line + lines_in(s)
+      line = line + lines_in(s, i + 1)
       i = j + 1
     elseif c == "[" and src:match("^%[=*%[", i) then
       local eq = src:match("^%[(=*)%[", i)
@@ -193,13 +198,13 @@ local function scan(src)
       e = e or n
       local s = src:sub(i, e)
       out[#out + 1] = blank(s)
-      line = line + lines_in(s)
+      line = line + lines_in(s, i)
       i = e + 1
     else
       local j = src:find("[%-\"'%[\n]", i + 1) or n + 1
       local s = src:sub(i, j - 1)
       out[#out + 1] = s
-      line = line + lines_in(s)
+      line = line + lines_in(s, i)
       i = j
     end
   end
