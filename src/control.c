@@ -157,13 +157,13 @@ static double speed_radius(const gait_controller *c, const double *q, int l)
 
 /* Leg-length PD that cancels the passive leg spring: in the air the leg is
  * positioned, not springy. */
-static double slide_force(const gait_controller *c, const gait_model *m, const double *q,
-                          const double *qd, int l, double target)
+static double slide_force(const gait_controller *c, const gait_model *m, const gait_data *d,
+                          const double *q, const double *qd, int l, double target)
 {
     const int s = c->lay.slide_q[l];
     const gait_body *lo = &m->body[c->lay.lower[l]];
     const double w = c->p.pd_leg, ml = c->lay.lower_mass[l];
-    return lo->stiffness * (q[s] - lo->rest) + ml * (w * w * (target - q[s]) - 2 * w * qd[s]);
+    return d->stiffness[c->lay.lower[l]] * (q[s] - lo->rest) + ml * (w * w * (target - q[s]) - 2 * w * qd[s]);
 }
 
 void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, double t,
@@ -191,13 +191,13 @@ void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, d
             double target = is_fore(l) ? p->shoulder_target : p->hip_target;
             tau[h] += I * (w * w * (target - q[h]) - 2 * w * qd[h]);
             double len = c->leg[l].lengthening ? 0 : (p->swing_length - 1) * L->leg_length;
-            tau[L->slide_q[l]] += slide_force(c, m, q, qd, l, len);
+            tau[L->slide_q[l]] += slide_force(c, m, d, q, qd, l, len);
             break;
         }
         case GAIT_LEG_RETRACT: {
             double omega = -p->retract_speed * vt / r;
             tau[h] += 2 * w * I * (omega - qd[h]);
-            tau[L->slide_q[l]] += slide_force(c, m, q, qd, l, 0);
+            tau[L->slide_q[l]] += slide_force(c, m, d, q, qd, l, 0);
             break;
         }
         }
@@ -210,7 +210,7 @@ void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, d
         for (int k = 0; k < 2; k++) {
             const gait_body *b = &m->body[j[k].body];
             const int i = j[k].q;
-            tau[i] += b->stiffness * (q[i] - b->rest) +
+            tau[i] += d->stiffness[j[k].body] * (q[i] - b->rest) +
                       j[k].I * (j[k].w * j[k].w * (j[k].target - q[i]) - 2 * j[k].w * qd[i]);
         }
     }

@@ -26,12 +26,13 @@ gait_data *gait_data_new(const gait_model *m)
     d->qdd = calloc(nq, sizeof *d->qdd);
     d->tau = calloc(nq, sizeof *d->tau);
     d->contact = calloc(nf, sizeof *d->contact);
+    d->stiffness = calloc((size_t)m->nbody, sizeof *d->stiffness);
     w->b = calloc((size_t)m->nbody, sizeof *w->b);
     w->footp = calloc(2 * nf, sizeof *w->footp);
     w->footv = calloc(2 * nf, sizeof *w->footv);
     w->act = calloc(nq, sizeof *w->act);
     double **bufs[] = {&w->x0, &w->x1, &w->xt, &w->k1, &w->k2, &w->k3, &w->k4};
-    int ok = d->q && d->qd && d->qdd && d->tau && d->contact && w->b && w->footp && w->footv && w->act;
+    int ok = d->q && d->qd && d->qdd && d->tau && d->contact && d->stiffness && w->b && w->footp && w->footv && w->act;
     for (size_t k = 0; k < sizeof bufs / sizeof bufs[0]; k++) {
         *bufs[k] = calloc(2 * nq, sizeof **bufs[k]);
         ok = ok && *bufs[k];
@@ -86,7 +87,7 @@ void gait_data_free(gait_data *d)
         if (w->root) gsl_root_fsolver_free(w->root);
         free(w);
     }
-    free(d->q); free(d->qd); free(d->qdd); free(d->tau); free(d->contact);
+    free(d->q); free(d->qd); free(d->qdd); free(d->tau); free(d->contact); free(d->stiffness);
     free(d);
 }
 
@@ -100,6 +101,7 @@ void gait_data_reset(gait_data *d)
     memset(d->tau, 0, (size_t)m->nq * sizeof *d->tau);
     memset(d->contact, 0, (size_t)m->nfoot * sizeof *d->contact);
     d->ground = m->ground;
+    for (int i = 0; i < m->nbody; i++) d->stiffness[i] = m->body[i].stiffness;
     d->integrator = GAIT_RK4;
     d->dt = 4e-4;
     d->tolerance = 1e-10;

@@ -293,7 +293,7 @@ void gait__forward_at(const gait_model *m, gait_data *d, double t, const double 
         const gait_body *b = &m->body[i];
         if (b->nq == 1) {
             const int a = b->qadr;
-            d->tau[a] = w->act[a] - b->stiffness * (q[a] - b->rest) - b->damping * qd[a];
+            d->tau[a] = w->act[a] - d->stiffness[i] * (q[a] - b->rest) - b->damping * qd[a];
         } else {
             for (int k = 0; k < b->nq; k++) d->tau[b->qadr + k] = w->act[b->qadr + k];
         }

@@ -21,9 +21,9 @@ void gait_energy_of(const gait_model *m, gait_data *d, gait_energy *e)
         double vy = bw->v[2] + bw->v[0] * bw->cw[0];
         kin += 0.5 * (b->mass * (vx * vx + vy * vy) + b->inertia * bw->v[0] * bw->v[0]);
         pot += b->mass * m->gravity * (bw->cw[1] + w->o[1]);
-        if (b->nq == 1 && b->stiffness > 0) {
+        if (b->nq == 1 && d->stiffness[i] > 0) {
             double x = d->q[b->qadr] - b->rest;
-            spr += 0.5 * b->stiffness * x * x;
+            spr += 0.5 * d->stiffness[i] * x * x;
         }
     }
     e->kinetic = kin;

@@ -187,6 +187,9 @@ struct gait_data {
     double *qdd;              /* nq: accelerations at the last evaluation */
     double *tau;              /* nq: joint forces of the last evaluation (actuation + passive) */
     gait_ground ground;       /* may be changed during a run */
+    double *stiffness;        /* nbody: joint spring stiffness in force, the
+                                 model's after a reset; a search varies limb
+                                 stiffness here without rebuilding the model */
     gait_contact *contact;    /* nfoot */
     gait_control control;
     gait_integrator integrator;
@@ -477,6 +480,121 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double leg_length,
  * 1 when periodic, 0 when not, -1 when n < 3. */
 int gait_periodicity(const gait_stride *s, int n, double alpha, double rel_tol,
                      double p[3], double change[3]);
+
+/* ------------------------------------------------------------------------
+ * Search (search.c): a real-coded genetic algorithm on POSIX threads
+ * ---------------------------------------------------------------------- */
+
+/* Cost of the parameter vector x (n entries, physical units).  ctx is the
+ * calling thread's own context: evaluations run in parallel. */
+typedef double (*gait_cost_fn)(void *ctx, const double *x, int n);
+
+typedef struct gait_ga_progress {
+    int generation, generations;
+    double best, mean;
+    long evaluations;
+    double elapsed;           /* s */
+} gait_ga_progress;
+
+typedef struct gait_ga_opts {
+    int n;                    /* parameters */
+    const double *lo, *hi;    /* ranges, lo < hi */
+    const double *start;      /* optional: individual 1 of generation 1 */
+    int population, generations, elite, tournament;
+    double crossover;         /* probability a child is a crossover */
+    double eta;               /* SBX distribution index */
+    double mutation;          /* probability per gene */
+    double sigma;             /* mutation s.d., fraction of the range */
+    unsigned long seed;
+    int threads;              /* evaluation threads (contexts given) */
+    double target;            /* stop once the best cost is <= this */
+    int stall;                /* stop after this many generations without progress (0: never) */
+    const char *checkpoint;   /* file rewritten atomically after each generation, or NULL */
+    int resume;               /* continue from the checkpoint */
+    const char *tag;          /* identifies the problem; a checkpoint of another is refused */
+    const volatile sig_atomic_t *interrupt;
+    void (*progress)(void *ctx, const gait_ga_progress *p);
+    void *progress_ctx;
+} gait_ga_opts;
+
+void gait_ga_defaults(gait_ga_opts *o);
+
+typedef enum { GAIT_GA_DONE, GAIT_GA_TARGET, GAIT_GA_STALLED, GAIT_GA_INTERRUPTED } gait_ga_status;
+
+typedef struct gait_ga_result {
+    gait_ga_status status;
+    double best_cost;
+    double *best;             /* caller-allocated, n */
+    double *history;          /* caller-allocated, 3 per generation (best, mean, s.d.), or NULL */
+    int history_len;
+    int generations;          /* generations complete */
+    int resumed_from;         /* first generation run here (0: fresh) */
+    long evaluations;
+    double wall;              /* s */
+} gait_ga_result;
+
+/* Runs the search; ctx[t] is thread t's context for cost.  Returns GAIT_OK
+ * (the outcome in res->status), GAIT_EINVAL (bad options, unreadable or
+ * foreign checkpoint), GAIT_EIO or GAIT_ENOMEM, with a message in err. */
+int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_result *res,
+                char *err, size_t errlen);
+
+/* ------------------------------------------------------------------------
+ * The quadruped objective (objective.c): what the search minimises
+ * ---------------------------------------------------------------------- */
+
+/* Where a named parameter lives ("gain", "pd.hip", "start.speed",
+ * "fore.stiffness", ...). */
+typedef enum {
+    GAIT_PARAM_CONTROL, GAIT_PARAM_START, GAIT_PARAM_FORE_STIFFNESS, GAIT_PARAM_HIND_STIFFNESS
+} gait_param_kind;
+typedef struct gait_param_ref { gait_param_kind kind; size_t offset; } gait_param_ref;
+
+/* GAIT_OK and the reference of a known name, GAIT_EINVAL otherwise. */
+int gait_param_lookup(const char *name, gait_param_ref *ref);
+/* The k-th known name (from 0), NULL past the last: for listings. */
+const char *gait_param_name(int k);
+
+#define GAIT_MAX_PARAMS 32
+
+typedef struct gait_objective {
+    const gait_model *m;              /* the quadruped, shared by all evaluators */
+    gait_ctrl_params base;            /* parameters not searched */
+    gait_start start;
+    double fore_stiffness, hind_stiffness;  /* N/m, limb springs not searched */
+    int n;                            /* searched parameters */
+    gait_param_ref ref[GAIT_MAX_PARAMS];
+    gait_run_opts run;                /* strides, settle, ... */
+    double dt;                        /* s */
+    double target_speed;              /* m/s; 0: no speed term */
+    double target_k_leg;              /* N/m; 0: no k_leg term (always none in the gallop) */
+    double w_speed, w_k_leg;          /* weights of the squared relative errors */
+    const volatile sig_atomic_t *interrupt;
+} gait_objective;
+
+/* The parameter set x applied to the objective's base. */
+void gait_objective_apply(const gait_objective *o, const double *x, gait_ctrl_params *p,
+                          gait_start *s, double *fore_k, double *hind_k);
+
+/* One evaluator per thread: its own data and controller on the shared model. */
+typedef struct gait_evaluator gait_evaluator;
+gait_evaluator *gait_evaluator_new(const gait_objective *o);
+void gait_evaluator_free(gait_evaluator *e);
+
+typedef struct gait_evaluation {
+    double cost;
+    gait_run_status status;
+    int strides;              /* completed */
+    int periodic, valid;
+    double speed, k_leg, variation;
+} gait_evaluation;
+
+/* Runs x and scores it.  GAIT_EINVAL (cost 1e6) for a parameter outside its
+ * domain, e.g. a negative gain. */
+int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out);
+
+/* gait_cost_fn over an evaluator (ctx). */
+double gait_objective_cost(void *ctx, const double *x, int n);
 
 /* ------------------------------------------------------------------------
  * Statistics: power-law fits and trend tests (stats.c, on GSL)

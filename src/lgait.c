@@ -102,6 +102,7 @@ int luaopen_gait(lua_State *L)
     lgait_open_model(L);
     lgait_open_sim(L);
     lgait_open_run(L);
+    lgait_open_search(L);
     lgait_open_stats(L);
     lgait_open_bench(L);
 

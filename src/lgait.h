@@ -24,6 +24,10 @@ extern volatile sig_atomic_t lgait_interrupted;
 void lgait_open_model(lua_State *L);
 void lgait_open_sim(lua_State *L);
 void lgait_open_run(lua_State *L);
+void lgait_open_search(lua_State *L);
+/* An animal's gait table at t: controller parameters and start. */
+void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_params *p);
+void lgait_read_start(lua_State *L, int t, const char *gname, gait_start *st);
 
 /* Model userdata at idx (raises a Lua error if it is not one). */
 const gait_model *lgait_checkmodel(lua_State *L, int idx);

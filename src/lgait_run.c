@@ -17,7 +17,7 @@ static double num(lua_State *L, int t, const char *where, const char *key, int r
 }
 
 /* Reads the gait's parameter table (an animal's `trot` or `gallop`). */
-static void read_params(lua_State *L, int t, const char *gname, gait_ctrl_params *p)
+void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_params *p)
 {
     memset(p, 0, sizeof *p);
     p->gait = strcmp(gname, "gallop") == 0 ? GAIT_GALLOP : GAIT_TROT;
@@ -51,6 +51,19 @@ static void read_params(lua_State *L, int t, const char *gname, gait_ctrl_params
     p->pd_back = num(L, pd, where, "back", 1, 0);
     p->pd_neck = num(L, pd, where, "neck", 1, 0);
     p->pd_leg = num(L, pd, where, "leg", 1, 0);
+    lua_pop(L, 1);
+}
+
+void lgait_read_start(lua_State *L, int t, const char *gname, gait_start *st)
+{
+    lua_getfield(L, t, "start");
+    if (!lua_istable(L, -1)) lgait_field_error(L, gname, "start", "a table {speed=, vy=, height=}", -1);
+    int s = lua_gettop(L);
+    char where[64];
+    snprintf(where, sizeof where, "%s.start", gname);
+    st->speed = num(L, s, where, "speed", 1, 0);
+    st->vy = num(L, s, where, "vy", 0, 0);
+    st->height = num(L, s, where, "height", 1, 0);
     lua_pop(L, 1);
 }
 
@@ -265,7 +278,7 @@ static int l_run(lua_State *L)
     const int P = 3, O = 4;
 
     gait_ctrl_params p;
-    read_params(L, P, gname, &p);
+    lgait_read_ctrl_params(L, P, gname, &p);
     gait_controller *c = lua_newuserdatauv(L, sizeof *c, 0);  /* freed by Lua */
     char err[200];
     if (gait_controller_init(c, m, &p, err, sizeof err)) return lgait_error(L, "%s: %s", gname, err);
@@ -304,18 +317,8 @@ static int l_run(lua_State *L)
     if (!rr->d || !rr->strides) return luaL_error(L, "run: out of memory");
     gait_data *d = rr->d;
 
-    gait_start st = {0, 0, 0};
-    lua_getfield(L, P, "start");
-    if (!lua_istable(L, -1)) lgait_field_error(L, gname, "start", "a table {speed=, vy=, height=}", -1);
-    {
-        int t = lua_gettop(L);
-        char where[64];
-        snprintf(where, sizeof where, "%s.start", gname);
-        st.speed = num(L, t, where, "speed", 1, 0);
-        st.vy = num(L, t, where, "vy", 0, 0);
-        st.height = num(L, t, where, "height", 1, 0);
-    }
-    lua_pop(L, 1);
+    gait_start st;
+    lgait_read_start(L, P, gname, &st);
     st.speed = num(L, O, "run", "start_speed", 0, st.speed);
     gait_controller_start(c, m, d, &st);
 

@@ -8,5 +8,6 @@ require "gait.plot"
 require "gait.quadruped"
 require "gait.animal"
 require "gait.run"
+require "gait.search"
 
 return gait

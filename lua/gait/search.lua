@@ -1,0 +1,165 @@
+-- gait.search: the paper's genetic-algorithm search for periodic running.
+--
+--   s = gait.search(animal, "trot" | "gallop", opts)
+--
+-- opts: params = { ["gain"] = {lo, hi}, ["fore.stiffness"] = {lo, hi}, ... }
+--       (default: gait.search_defaults(animal, gait)), population (24),
+--       generations (20), seed (1), threads (all cores), strides (20),
+--       settle (10), speed (target mean speed; default the gait's Table 1
+--       speed), k_leg (target N/m in the trot; default Farley et al. 1993,
+--       0.715 M^0.67 kN/m; false: none), w_speed, w_k_leg, target (stop at
+--       this cost), stall (stop after this many generations without
+--       progress), checkpoint (file), resume (true: continue it), quiet.
+-- The cost: fell or diverged >= 20 (graded by the strides survived), not a
+-- valid gait +5, not periodic +2..3 (by the size of the stride-to-stride
+-- variation), plus 10 e_speed^2 + e_k_leg^2 (relative errors).  See
+-- src/objective.c.
+--
+-- The result: s.params (best values by name), s.cost, s.status ("done",
+-- "target", "stalled", "interrupted"), s.history (best, mean, spread per
+-- generation), s.run (the best parameters' run), s:apply(animal).
+local gait = require "gait"
+
+local Search = { __name = "gait.search" }
+Search.__index = Search
+
+local sqrt = math.sqrt
+
+-- Ranges around the animal's present values, in the paper's list: limb
+-- stiffness within a biological band, target speeds, touchdown (swing
+-- target) angles, retraction timing, gains.  Scaled by the present values
+-- (or by sqrt(L0/g) where a present value may be zero), so one set of
+-- relative ranges serves all six animals.
+function gait.search_defaults(a, g)
+  local p = a[g]
+  local T = sqrt(a.leg_length / 9.81)
+  local d = {
+    ["fore.stiffness"] = { 0.8 * a.fore.stiffness, 1.25 * a.fore.stiffness },
+    ["hind.stiffness"] = { 0.8 * a.hind.stiffness, 1.25 * a.hind.stiffness },
+    fore_target = { 0.9 * p.fore_target, 1.1 * p.fore_target },
+    hind_target = { 0.9 * p.hind_target, 1.1 * p.hind_target },
+    hip_target = { p.hip_target - 0.15, p.hip_target + 0.15 },
+    shoulder_target = { p.shoulder_target - 0.15, p.shoulder_target + 0.15 },
+    gain = { 0.6 * p.gain, 1.6 * p.gain },
+    retract_speed = { 0.7 * p.retract_speed, 1.3 * p.retract_speed },
+  }
+  if g == "trot" then
+    d.delay = { 0, math.max(2 * p.delay, 0.1 * T) }
+  else
+    d.period = { 0.8 * p.period, 1.25 * p.period }
+    d.fore_delay = { 0.7 * p.fore_delay, 1.4 * p.fore_delay }
+  end
+  return d
+end
+
+-- The animal's field that a parameter name stands for.
+local function locate(a, g, name)
+  local top, rest = name:match("^(%a+)%.(.+)$")
+  if top == "fore" or top == "hind" then return a[top], rest end
+  local t = a[g]
+  if top == "pd" or top == "start" then return t[top], rest end
+  return t, name
+end
+
+local known = {
+  params = true, population = true, generations = true, seed = true, threads = true, strides = true,
+  settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, target = true, stall = true,
+  checkpoint = true, resume = true, quiet = true, elite = true, tournament = true, crossover = true,
+  mutation = true, sigma = true,
+}
+
+function gait.search(a, g, opts)
+  if type(a) ~= "table" or a.leg_length == nil then
+    error("gait.search: expected an animal (gait.animal), got " .. type(a), 2)
+  end
+  if g ~= "trot" and g ~= "gallop" then
+    error(string.format("gait.search: gait: expected \"trot\" or \"gallop\", got %s", tostring(g)), 2)
+  end
+  if type(a[g]) ~= "table" then error("gait.search: the animal has no " .. g .. " parameters", 2) end
+  opts = opts or {}
+  for k in pairs(opts) do
+    if not known[k] then error("gait.search: opts: unknown option '" .. tostring(k) .. "'", 2) end
+  end
+  local ranges = opts.params or gait.search_defaults(a, g)
+  local names = {}
+  for name in pairs(ranges) do names[#names + 1] = name end
+  table.sort(names)
+  if #names == 0 then error("gait.search: params: expected at least one parameter, got none", 2) end
+  local lo, hi, start = {}, {}, {}
+  for i, name in ipairs(names) do
+    local r = ranges[name]
+    if type(r) ~= "table" or type(r[1]) ~= "number" or type(r[2]) ~= "number" then
+      error(string.format("gait.search: params[%q]: expected a range {lo, hi}, got %s", name, type(r)), 2)
+    end
+    if not (r[1] < r[2]) then
+      error(string.format("gait.search: params[%q]: expected lo < hi, got {%g, %g}", name, r[1], r[2]), 2)
+    end
+    lo[i], hi[i] = r[1], r[2]
+    local t, k = locate(a, g, name)
+    local v = t and t[k]
+    if type(v) == "number" then start[i] = math.min(math.max(v, r[1]), r[2]) end
+  end
+  if #start ~= #names then start = nil end
+  local m = gait.quadruped(a, { gait = g })
+  local k_leg = opts.k_leg
+  if k_leg == nil and g == "trot" then k_leg = 715 * a.mass ^ 0.67 end
+  local tag = { a.name or "?", g, tostring(opts.strides or 20), tostring(opts.settle or 10) }
+  for i, name in ipairs(names) do tag[#tag + 1] = string.format("%s[%.17g,%.17g]", name, lo[i], hi[i]) end
+  local o = {
+    population = opts.population or 24, generations = opts.generations or 20, seed = opts.seed or 1,
+    threads = opts.threads, strides = opts.strides, settle = opts.settle, dt = a.dt,
+    fore_stiffness = a.fore.stiffness, hind_stiffness = a.hind.stiffness,
+    target_speed = opts.speed or a[g].speed, target_k_leg = k_leg or 0,
+    w_speed = opts.w_speed, w_k_leg = opts.w_k_leg, target = opts.target, stall = opts.stall,
+    checkpoint = opts.checkpoint, resume = opts.resume, quiet = opts.quiet, start = start,
+    elite = opts.elite, tournament = opts.tournament, crossover = opts.crossover,
+    mutation = opts.mutation, sigma = opts.sigma, tag = table.concat(tag, " "),
+  }
+  local r = gait._search(m, g, a[g], names, lo, hi, o)
+  local s = setmetatable({
+    animal = a.name, gait = g, names = names, ranges = ranges, params = {}, seed = o.seed,
+    cost = r.cost, status = r.status, history = r.history, generations = r.generations,
+    evaluations = r.evaluations, wall_time = r.wall_time, resumed_from = r.resumed_from,
+    population = o.population,
+  }, Search)
+  for i, name in ipairs(names) do s.params[name] = r.best[i] end
+  if r.best[1] == r.best[1] and r.cost < math.huge then
+    local b = s:apply(a:copy())
+    s.run = gait.run(b, g, { strides = opts.strides, settle = opts.settle })
+  end
+  return s
+end
+
+-- Writes the best parameters into the animal (in place); returns it.
+function Search:apply(a)
+  for name, v in pairs(self.params) do
+    local t, k = locate(a, self.gait, name)
+    t[k] = v
+  end
+  return a
+end
+
+function Search:__tostring()
+  local lines = { string.format("gait.search: %s %s, %s after %d generations (%d evaluations, %.1f s, seed %d), cost %.6g",
+    tostring(self.animal), self.gait, self.status, self.generations, self.evaluations, self.wall_time,
+    self.seed, self.cost) }
+  for _, name in ipairs(self.names) do
+    local r = self.ranges[name]
+    lines[#lines + 1] = string.format("  %-16s %.6g   in [%.4g, %.4g]", name, self.params[name], r[1], r[2])
+  end
+  if self.run then lines[#lines + 1] = (tostring(self.run):gsub("\n", "\n  ")) end
+  return table.concat(lines, "\n")
+end
+
+gait.Search = Search
+
+local ok, help = pcall(require, "gait.help")
+if ok and help.register then
+  pcall(help.register, "gait.search", "s = gait.search(animal, \"trot\"|\"gallop\", opts)",
+    "genetic-algorithm search for periodic running (seeded, threaded, checkpointed)",
+    "opts: params = {name = {lo, hi}}, population, generations, seed, threads, strides, settle, speed, k_leg, checkpoint, resume, quiet")
+  pcall(help.register, "gait.search_defaults", "ranges = gait.search_defaults(animal, gait)",
+    "the default parameter ranges of a search around the animal's present values")
+end
+
+return gait

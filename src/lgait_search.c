@@ -1,0 +1,296 @@
+/*
+ * lgait_search.c: gait._search (the genetic algorithm over a quadruped's
+ * parameters, driven by lua/gait/search.lua) and gait._ga_test (the same
+ * algorithm on known test functions, for its own tests).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "lgait.h"
+
+static double opt_num(lua_State *L, int t, const char *key, double dflt)
+{
+    return lgait_number_field(L, t, "search", key, 0, dflt);
+}
+
+static int opt_int(lua_State *L, int t, const char *key, int dflt, int lo, int hi)
+{
+    double v = opt_num(L, t, key, dflt);
+    if (v != floor(v) || v < lo || v > hi)
+        return lgait_error(L, "search: %s: expected a whole number from %d to %d, got %g", key, lo, hi, v);
+    return (int)v;
+}
+
+static void read_vector(lua_State *L, int idx, const char *name, double *v, int n)
+{
+    luaL_checktype(L, idx, LUA_TTABLE);
+    if ((int)luaL_len(L, idx) != n) lgait_error(L, "search: %s: expected %d numbers, got %d", name, n, (int)luaL_len(L, idx));
+    for (int i = 0; i < n; i++) {
+        lua_geti(L, idx, i + 1);
+        int ok;
+        v[i] = lua_tonumberx(L, -1, &ok);
+        if (!ok || !isfinite(v[i])) lgait_error(L, "search: %s[%d]: expected a finite number", name, i + 1);
+        lua_pop(L, 1);
+    }
+}
+
+/* Common GA options from the table at t. */
+static void read_ga(lua_State *L, int t, gait_ga_opts *o)
+{
+    gait_ga_defaults(o);
+    o->population = opt_int(L, t, "population", o->population, 2, 100000);
+    o->generations = opt_int(L, t, "generations", o->generations, 1, 1000000);
+    o->elite = opt_int(L, t, "elite", o->elite, 0, o->population);
+    o->tournament = opt_int(L, t, "tournament", o->tournament, 1, o->population);
+    o->crossover = opt_num(L, t, "crossover", o->crossover);
+    o->mutation = opt_num(L, t, "mutation", o->mutation);
+    o->sigma = opt_num(L, t, "sigma", o->sigma);
+    o->seed = (unsigned long)opt_int(L, t, "seed", 1, 0, 2147483647);
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    o->threads = opt_int(L, t, "threads", cores > 0 ? (int)cores : 1, 1, 64);
+    o->target = opt_num(L, t, "target", -INFINITY);
+    o->stall = opt_int(L, t, "stall", 0, 0, 1000000);
+    if (!(o->crossover >= 0 && o->crossover <= 1)) lgait_error(L, "search: crossover: expected a probability, got %g", o->crossover);
+    if (!(o->mutation >= 0 && o->mutation <= 1)) lgait_error(L, "search: mutation: expected a probability, got %g", o->mutation);
+    if (!(o->sigma > 0 && o->sigma <= 1)) lgait_error(L, "search: sigma: expected a fraction of the range in (0, 1], got %g", o->sigma);
+}
+
+/* Progress on stderr, one updating line, when stderr is a terminal. */
+static void progress_line(void *ctx, const gait_ga_progress *p)
+{
+    (void)ctx;
+    double rate = p->elapsed > 0 ? p->evaluations / p->elapsed : 0;
+    double left = p->generation > 0 ? p->elapsed / p->generation * (p->generations - p->generation) : 0;
+    fprintf(stderr, "\rsearch: generation %d/%d  best %.6g  mean %.4g  %.1f eval/s  %.0f s left   ",
+            p->generation, p->generations, p->best, p->mean, rate, left);
+    if (p->generation == p->generations) fputc('\n', stderr);
+    fflush(stderr);
+}
+
+static void push_history(lua_State *L, const gait_ga_result *r)
+{
+    static const char *const names[3] = {"best", "mean", "spread"};
+    lua_createtable(L, 0, 3);
+    for (int k = 0; k < 3; k++) {
+        lua_createtable(L, r->history_len, 0);
+        for (int g = 0; g < r->history_len; g++) {
+            lua_pushnumber(L, r->history[3 * g + k]);
+            lua_rawseti(L, -2, g + 1);
+        }
+        lua_setfield(L, -2, names[k]);
+    }
+}
+
+static const char *const status_names[] = {"done", "target", "stalled", "interrupted"};
+
+static void push_result(lua_State *L, const gait_ga_result *r, int n)
+{
+    lua_createtable(L, 0, 10);
+    lua_pushstring(L, status_names[r->status]); lua_setfield(L, -2, "status");
+    lua_pushnumber(L, r->best_cost); lua_setfield(L, -2, "cost");
+    lua_createtable(L, n, 0);
+    for (int k = 0; k < n; k++) { lua_pushnumber(L, r->best[k]); lua_rawseti(L, -2, k + 1); }
+    lua_setfield(L, -2, "best");
+    lua_pushinteger(L, r->generations); lua_setfield(L, -2, "generations");
+    lua_pushinteger(L, r->resumed_from); lua_setfield(L, -2, "resumed_from");
+    lua_pushinteger(L, r->evaluations); lua_setfield(L, -2, "evaluations");
+    lua_pushnumber(L, r->wall); lua_setfield(L, -2, "wall_time");
+    push_history(L, r);
+    lua_setfield(L, -2, "history");
+}
+
+/* Scratch owned by a userdata, so an error anywhere frees it. */
+typedef struct {
+    gait_evaluator *ev[64];
+    int nev;
+    double *buf;
+} search_scratch;
+
+static int scratch_gc(lua_State *L)
+{
+    search_scratch *s = luaL_checkudata(L, 1, "gait.searchbuf");
+    for (int i = 0; i < s->nev; i++) gait_evaluator_free(s->ev[i]);
+    s->nev = 0;
+    free(s->buf);
+    s->buf = NULL;
+    return 0;
+}
+
+static search_scratch *new_scratch(lua_State *L)
+{
+    search_scratch *s = lua_newuserdatauv(L, sizeof *s, 0);
+    memset(s, 0, sizeof *s);
+    if (luaL_newmetatable(L, "gait.searchbuf")) {
+        lua_pushcfunction(L, scratch_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    return s;
+}
+
+/* gait._search(model, gait, params, names, lo, hi, opts) */
+static int l_search(lua_State *L)
+{
+    const gait_model *m = lgait_checkmodel(L, 1);
+    const char *gname = luaL_checkstring(L, 2);
+    if (strcmp(gname, "trot") && strcmp(gname, "gallop"))
+        return luaL_error(L, "search: gait: expected \"trot\" or \"gallop\", got '%s'", gname);
+    luaL_checktype(L, 3, LUA_TTABLE);
+    luaL_checktype(L, 4, LUA_TTABLE);
+    luaL_checktype(L, 7, LUA_TTABLE);
+    const int O = 7;
+    int n = (int)luaL_len(L, 4);
+    if (n < 1 || n > GAIT_MAX_PARAMS)
+        return lgait_error(L, "search: params: expected 1 to %d parameters, got %d", GAIT_MAX_PARAMS, n);
+
+    gait_objective obj;
+    memset(&obj, 0, sizeof obj);
+    obj.m = m;
+    lgait_read_ctrl_params(L, 3, gname, &obj.base);
+    lgait_read_start(L, 3, gname, &obj.start);
+    for (int k = 0; k < n; k++) {
+        lua_geti(L, 4, k + 1);
+        const char *name = lua_tostring(L, -1);
+        if (!name || gait_param_lookup(name, &obj.ref[k]) != GAIT_OK)
+            return lgait_error(L, "search: params: unknown parameter '%s'", name ? name : "?");
+        lua_pop(L, 1);
+    }
+    obj.n = n;
+    gait_run_defaults(&obj.run);
+    obj.run.strides = opt_int(L, O, "strides", 20, 3, 100000);
+    obj.run.settle = opt_int(L, O, "settle", 10, 0, 100000);
+    obj.dt = opt_num(L, O, "dt", 4e-4);
+    if (!(obj.dt > 0 && obj.dt <= 0.05)) return lgait_error(L, "search: dt: expected a step in (0, 0.05] s, got %g", obj.dt);
+    obj.fore_stiffness = lgait_number_field(L, O, "search", "fore_stiffness", 1, 0);
+    obj.hind_stiffness = lgait_number_field(L, O, "search", "hind_stiffness", 1, 0);
+    obj.target_speed = opt_num(L, O, "target_speed", 0);
+    obj.target_k_leg = opt_num(L, O, "target_k_leg", 0);
+    obj.w_speed = opt_num(L, O, "w_speed", 10);
+    obj.w_k_leg = opt_num(L, O, "w_k_leg", 1);
+    obj.interrupt = &lgait_interrupted;
+
+    gait_ga_opts o;
+    read_ga(L, O, &o);
+    search_scratch *sc = new_scratch(L);
+    sc->buf = malloc((size_t)(4 * n + 3 * o.generations) * sizeof *sc->buf);
+    if (!sc->buf) return luaL_error(L, "search: out of memory");
+    double *lo = sc->buf, *hi = lo + n, *start = hi + n, *best = start + n, *hist = best + n;
+    read_vector(L, 5, "lo", lo, n);
+    read_vector(L, 6, "hi", hi, n);
+    lua_getfield(L, O, "start");
+    if (lua_istable(L, -1)) { read_vector(L, lua_gettop(L), "start", start, n); o.start = start; }
+    lua_pop(L, 1);
+    o.n = n;
+    o.lo = lo;
+    o.hi = hi;
+    lua_getfield(L, O, "checkpoint");
+    o.checkpoint = lua_isstring(L, -1) ? lua_tostring(L, -1) : NULL;  /* kept by opts */
+    lua_pop(L, 1);
+    lua_getfield(L, O, "resume");
+    o.resume = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    if (o.resume && !o.checkpoint) return luaL_error(L, "search: resume: expected a checkpoint file to resume from, got none");
+    lua_getfield(L, O, "tag");
+    o.tag = lua_isstring(L, -1) ? lua_tostring(L, -1) : "";
+    lua_pop(L, 1);
+    lua_getfield(L, O, "quiet");
+    int quiet = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    if (!quiet && isatty(STDERR_FILENO)) o.progress = progress_line;
+    o.interrupt = &lgait_interrupted;
+
+    for (int t = 0; t < o.threads; t++) {
+        sc->ev[t] = gait_evaluator_new(&obj);
+        if (!sc->ev[t]) return luaL_error(L, "search: out of memory");
+        sc->nev = t + 1;
+    }
+    gait_ga_result r;
+    memset(&r, 0, sizeof r);
+    r.best = best;
+    r.history = hist;
+    char err[256];
+    lgait_interrupted = 0;
+    int rc = gait_ga_run(&o, gait_objective_cost, (void **)sc->ev, &r, err, sizeof err);
+    if (r.status == GAIT_GA_INTERRUPTED) lgait_consume_interrupt(L);
+    if (rc != GAIT_OK) return lgait_error(L, "search: %s", err);
+    push_result(L, &r, n);
+    return 1;
+}
+
+/* ---- known test functions -------------------------------------------------- */
+
+typedef struct { int fn; const double *shift; } testfn;
+
+static double test_cost(void *ctx, const double *x, int n)
+{
+    const testfn *f = ctx;
+    double c = 0;
+    if (f->fn == 0) {
+        for (int k = 0; k < n; k++) c += (x[k] - f->shift[k]) * (x[k] - f->shift[k]);
+    } else {
+        for (int k = 0; k + 1 < n; k++) {
+            double a = x[k] - f->shift[k] + 1, b = x[k + 1] - f->shift[k + 1] + 1;
+            c += 100 * (b - a * a) * (b - a * a) + (1 - a) * (1 - a);
+        }
+    }
+    return c;
+}
+
+/* gait._ga_test{fn = "sphere"|"rosenbrock", shift = {...}, lo = {...}, hi = {...}, ...}:
+ * minimum 0 at x = shift. */
+static int l_ga_test(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    lua_getfield(L, 1, "fn");
+    const char *fn = luaL_checkstring(L, -1);
+    int which = strcmp(fn, "sphere") == 0 ? 0 : strcmp(fn, "rosenbrock") == 0 ? 1 : -1;
+    if (which < 0) return luaL_error(L, "ga_test: fn: expected \"sphere\" or \"rosenbrock\", got '%s'", fn);
+    lua_pop(L, 1);
+    lua_getfield(L, 1, "shift");
+    int n = lua_istable(L, -1) ? (int)luaL_len(L, -1) : 0;
+    if (n < 1 || n > 64) return luaL_error(L, "ga_test: shift: expected 1 to 64 numbers");
+    int sh = lua_gettop(L);
+    gait_ga_opts o;
+    read_ga(L, 1, &o);
+    search_scratch *sc = new_scratch(L);
+    sc->buf = malloc((size_t)(4 * n + 3 * o.generations) * sizeof *sc->buf);
+    if (!sc->buf) return luaL_error(L, "ga_test: out of memory");
+    double *shift = sc->buf, *lo = shift + n, *hi = lo + n, *best = hi + n, *hist = best + n;
+    read_vector(L, sh, "shift", shift, n);
+    lua_getfield(L, 1, "lo"); read_vector(L, lua_gettop(L), "lo", lo, n); lua_pop(L, 1);
+    lua_getfield(L, 1, "hi"); read_vector(L, lua_gettop(L), "hi", hi, n); lua_pop(L, 1);
+    lua_getfield(L, 1, "checkpoint");
+    o.checkpoint = lua_isstring(L, -1) ? lua_tostring(L, -1) : NULL;
+    lua_pop(L, 1);
+    lua_getfield(L, 1, "resume");
+    o.resume = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    lua_getfield(L, 1, "tag");
+    o.tag = lua_isstring(L, -1) ? lua_tostring(L, -1) : fn;
+    lua_pop(L, 1);
+    o.n = n;
+    o.lo = lo;
+    o.hi = hi;
+    testfn f = {which, shift};
+    void *ctx[64];
+    for (int t = 0; t < 64; t++) ctx[t] = &f;
+    gait_ga_result r;
+    memset(&r, 0, sizeof r);
+    r.best = best;
+    r.history = hist;
+    char err[256];
+    if (gait_ga_run(&o, test_cost, ctx, &r, err, sizeof err) != GAIT_OK) return lgait_error(L, "ga_test: %s", err);
+    push_result(L, &r, n);
+    return 1;
+}
+
+void lgait_open_search(lua_State *L)
+{
+    lua_pushcfunction(L, l_search);
+    lua_setfield(L, -2, "_search");
+    lua_pushcfunction(L, l_ga_test);
+    lua_setfield(L, -2, "_ga_test");
+}

@@ -1,0 +1,195 @@
+/*
+ * objective.c: the cost of a quadruped parameter set, as the paper's search
+ * scored it: stride-to-stride variation of maximum height, speed and pitch
+ * over the measured strides, a graded penalty for falling, the speed error
+ * against the gait's target speed, and, in the trot, the leg stiffness
+ * k_leg against Farley et al.'s (1993) 0.715 M^0.67 kN/m.
+ *
+ * Cost bands, so that a candidate of a better band always wins:
+ *   fell or diverged       >= 20  (less the further it got)
+ *   not a valid gait        +5
+ *   not periodic            +2 .. 3 (by the size of the variation)
+ *   speed and k_leg errors  10 e_u^2 + e_k^2 (5 % speed error: 0.025)
+ * Among periodic valid gaits the one nearest the targets wins, the paper's
+ * "closest agreement between the computed k_leg and experimental k_leg".
+ */
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "gait.h"
+
+int gait__fail(char *err, size_t errlen, const char *fmt, ...);
+
+static const struct { const char *name; gait_param_kind kind; size_t off; } param_table[] = {
+#define CTRL(f, n) {n, GAIT_PARAM_CONTROL, offsetof(gait_ctrl_params, f)}
+    CTRL(fore_target, "fore_target"), CTRL(hind_target, "hind_target"), CTRL(gain, "gain"),
+    CTRL(hip_target, "hip_target"), CTRL(shoulder_target, "shoulder_target"),
+    CTRL(back_target, "back_target"), CTRL(neck_target, "neck_target"),
+    CTRL(swing_length, "swing_length"), CTRL(lengthen_at, "lengthen_at"),
+    CTRL(lengthen_at_fore, "lengthen_at_fore"), CTRL(retract_speed, "retract_speed"),
+    CTRL(delay, "delay"), CTRL(period, "period"), CTRL(fore_delay, "fore_delay"),
+    CTRL(pd_hip, "pd.hip"), CTRL(pd_shoulder, "pd.shoulder"), CTRL(pd_back, "pd.back"),
+    CTRL(pd_neck, "pd.neck"), CTRL(pd_leg, "pd.leg"),
+#undef CTRL
+    {"start.speed", GAIT_PARAM_START, offsetof(gait_start, speed)},
+    {"start.vy", GAIT_PARAM_START, offsetof(gait_start, vy)},
+    {"start.height", GAIT_PARAM_START, offsetof(gait_start, height)},
+    {"fore.stiffness", GAIT_PARAM_FORE_STIFFNESS, 0},
+    {"hind.stiffness", GAIT_PARAM_HIND_STIFFNESS, 0},
+};
+
+int gait_param_lookup(const char *name, gait_param_ref *ref)
+{
+    for (size_t k = 0; k < sizeof param_table / sizeof param_table[0]; k++) {
+        if (strcmp(name, param_table[k].name) == 0) {
+            ref->kind = param_table[k].kind;
+            ref->offset = param_table[k].off;
+            return GAIT_OK;
+        }
+    }
+    return GAIT_EINVAL;
+}
+
+const char *gait_param_name(int k)
+{
+    return k >= 0 && (size_t)k < sizeof param_table / sizeof param_table[0] ? param_table[k].name : NULL;
+}
+
+void gait_objective_apply(const gait_objective *o, const double *x, gait_ctrl_params *p,
+                          gait_start *s, double *fore_k, double *hind_k)
+{
+    *p = o->base;
+    *s = o->start;
+    *fore_k = o->fore_stiffness;
+    *hind_k = o->hind_stiffness;
+    for (int k = 0; k < o->n; k++) {
+        switch (o->ref[k].kind) {
+        case GAIT_PARAM_CONTROL: *(double *)((char *)p + o->ref[k].offset) = x[k]; break;
+        case GAIT_PARAM_START: *(double *)((char *)s + o->ref[k].offset) = x[k]; break;
+        case GAIT_PARAM_FORE_STIFFNESS: *fore_k = x[k]; break;
+        case GAIT_PARAM_HIND_STIFFNESS: *hind_k = x[k]; break;
+        }
+    }
+}
+
+struct gait_evaluator {
+    const gait_objective *o;
+    gait_data *d;
+    gait_controller c;
+    gait_stride *strides;
+    int cap;
+    gait_run_result last;
+};
+
+gait_evaluator *gait_evaluator_new(const gait_objective *o)
+{
+    gait_evaluator *e = calloc(1, sizeof *e);
+    if (!e) return NULL;
+    e->o = o;
+    e->d = gait_data_new(o->m);
+    e->cap = o->run.settle + o->run.strides + 1;
+    e->strides = calloc((size_t)e->cap, sizeof *e->strides);
+    if (!e->d || !e->strides) { gait_evaluator_free(e); return NULL; }
+    return e;
+}
+
+void gait_evaluator_free(gait_evaluator *e)
+{
+    if (!e) return;
+    gait_data_free(e->d);
+    free(e->strides);
+    free(e);
+}
+
+/* Sets the legs' spring stiffness in d (fore legs: bodies fore_*_lower). */
+static void set_limb_stiffness(const gait_controller *c, gait_data *d, double fore_k, double hind_k)
+{
+    for (int l = 0; l < GAIT_NLEG; l++)
+        d->stiffness[c->lay.lower[l]] = l >= GAIT_FORE_LEFT ? fore_k : hind_k;
+}
+
+int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
+{
+    const gait_objective *o = e->o;
+    gait_ctrl_params p;
+    gait_start s;
+    double fk, hk;
+    memset(out, 0, sizeof *out);
+    gait_objective_apply(o, x, &p, &s, &fk, &hk);
+    char err[160];
+    if (gait_controller_init(&e->c, o->m, &p, err, sizeof err) != GAIT_OK || !(fk > 0) || !(hk > 0)) {
+        out->cost = 1e6;  /* a parameter outside its domain: the worst finite cost */
+        return GAIT_EINVAL;
+    }
+    gait_controller_start(&e->c, o->m, e->d, &s);
+    set_limb_stiffness(&e->c, e->d, fk, hk);
+    e->d->dt = o->dt;
+    e->d->integrator = GAIT_RK4;
+    e->d->interrupt = o->interrupt;
+    gait_run_result *r = &e->last;
+    memset(r, 0, sizeof *r);
+    r->cap = e->cap;
+    r->strides = e->strides;
+    if (gait_run(o->m, e->d, &e->c, &o->run, r) != GAIT_OK) {
+        out->cost = 1e6;
+        return GAIT_ENOMEM;
+    }
+    const int want = o->run.settle + o->run.strides;
+    out->status = r->status;
+    out->strides = r->nstride;
+    if (r->status != GAIT_RUN_OK || r->nstride < want) {
+        out->cost = 20 + 10 * (1 - (double)r->nstride / want);
+        return GAIT_OK;
+    }
+    const gait_stride *st = r->strides + o->run.settle;
+    const int n = o->run.strides;
+    gait_measures me;
+    double L0 = e->c.lay.leg_length;
+    if (gait_measure(st, n, p.gait, L0, o->m->total_mass, o->m->gravity, &me, err, sizeof err) != GAIT_OK) {
+        out->cost = 20;
+        return GAIT_OK;
+    }
+    double pv[3], ch[3];
+    out->periodic = gait_periodicity(st, n, 0.05, 1e-3, pv, ch) == 1;
+    out->valid = me.valid;
+    out->speed = me.speed;
+    out->k_leg = me.k_leg;
+    /* Stride-to-stride variation, each series on its own scale. */
+    double var = 0;
+    const double scale[3] = {L0, fabs(me.speed) > 1e-9 ? fabs(me.speed) : 1, 1};
+    for (int k = 0; k < 3; k++) {
+        double mean = 0, m2 = 0;
+        for (int i = 0; i < n; i++) mean += (k == 0 ? st[i].height : k == 1 ? st[i].speed : st[i].pitch);
+        mean /= n;
+        for (int i = 0; i < n; i++) {
+            double v = (k == 0 ? st[i].height : k == 1 ? st[i].speed : st[i].pitch) - mean;
+            m2 += v * v;
+        }
+        var += m2 / (n - 1) / (scale[k] * scale[k]);
+    }
+    out->variation = var;
+    double cost = 0;
+    if (!me.valid) cost += 5;
+    if (!out->periodic) {
+        double lv = log10(var + 1e-16) + 10;  /* 1e-10 -> 0, 1 -> 10 */
+        cost += 2 + fmin(fmax(lv, 0), 10) / 10;
+    }
+    double eu = o->target_speed > 0 ? (me.speed - o->target_speed) / o->target_speed : 0;
+    cost += o->w_speed * eu * eu;
+    if (p.gait == GAIT_TROT && o->target_k_leg > 0) {
+        double ek = (me.k_leg - o->target_k_leg) / o->target_k_leg;
+        cost += o->w_k_leg * (isfinite(ek) ? ek * ek : 1);
+    }
+    out->cost = cost;
+    return GAIT_OK;
+}
+
+double gait_objective_cost(void *ctx, const double *x, int n)
+{
+    (void)n;
+    gait_evaluation ev;
+    gait_evaluate(ctx, x, &ev);
+    return ev.cost;
+}
