@@ -112,6 +112,66 @@ PAPER_ARGS ?=
 paper: gait
 	./gait scripts/paper.lua --out '$(OUT)' $(PAPER_ARGS)
 
+# Fuzzing (fuzz/, tests/fuzz/): libFuzzer harnesses over the model builder
+# and animal loading, built with clang and ASan/UBSan in build-fuzz/.
+# `make fuzz` runs each for FUZZ_TIME seconds from the seed corpus in
+# tests/fuzz/seed_* (the grown corpus stays in build-fuzz/corpus_*), after
+# replaying the regression inputs tests/fuzz/regress_*; `make fuzz-regress`
+# only replays them.  A finding is written to build-fuzz/ (crash-*, leak-*,
+# timeout-*) and fails the target.
+FUZZ_CC    ?= clang
+FUZZ_TIME  ?= 60
+FUZZ_SAN   := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+FUZZ_OPTS  ?= -timeout=10 -rss_limit_mb=2048
+FUZZ_OBJ   := $(CORE_SRC:src/%.c=build-fuzz/%.o)
+FUZZ_BOBJ  := $(BIND_SRC:src/%.c=build-fuzz/%.o)
+FUZZ_BIN   := build-fuzz/fuzz_model build-fuzz/fuzz_animal
+
+build-fuzz:
+	mkdir -p $@
+
+build-fuzz/%.o: src/%.c src/gait.h src/lgait.h | build-fuzz build-san/.deps
+	$(FUZZ_CC) $(CPPFLAGS) $(WARN) $(CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
+
+build-fuzz/fuzz_model: fuzz/fuzz_model.c $(FUZZ_OBJ)
+	$(FUZZ_CC) $(CPPFLAGS) -Isrc $(WARN) $(CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer -o $@ $^ $(LIBS)
+
+build-fuzz/fuzz_animal: fuzz/fuzz_animal.c $(FUZZ_OBJ) $(FUZZ_BOBJ)
+	$(FUZZ_CC) $(CPPFLAGS) -Isrc -DGAIT_SRCDIR='"$(CURDIR)"' $(WARN) $(CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer \
+	    -o $@ $^ $(LUA_LIBS) $(LIBS)
+
+fuzz-regress: $(FUZZ_BIN)
+	@for h in model animal; do \
+	    set -- tests/fuzz/regress_$$h/*; [ -e "$$1" ] || continue; \
+	    echo "fuzz-regress: $$h: $$# inputs"; \
+	    build-fuzz/fuzz_$$h $(FUZZ_OPTS) -artifact_prefix=build-fuzz/ "$$@" >build-fuzz/regress_$$h.log 2>&1 || \
+	        { tail -40 build-fuzz/regress_$$h.log; exit 1; }; \
+	done
+
+fuzz: $(FUZZ_BIN) fuzz-regress
+	@for h in model animal; do \
+	    mkdir -p build-fuzz/corpus_$$h; \
+	    echo "fuzz: $$h for $(FUZZ_TIME) s (log: build-fuzz/fuzz_$$h.log)"; \
+	    build-fuzz/fuzz_$$h $(FUZZ_OPTS) -max_total_time=$(FUZZ_TIME) -print_final_stats=1 \
+	        $$([ -f fuzz/$$h.dict ] && echo -dict=fuzz/$$h.dict) -max_len=$$([ $$h = animal ] && echo 8192 || echo 1024) \
+	        -artifact_prefix=build-fuzz/ build-fuzz/corpus_$$h tests/fuzz/seed_$$h \
+	        >build-fuzz/fuzz_$$h.log 2>&1 || { tail -40 build-fuzz/fuzz_$$h.log; exit 1; }; \
+	    grep -E '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' build-fuzz/fuzz_$$h.log; \
+	    echo "corpus: $$(ls build-fuzz/corpus_$$h | wc -l) inputs"; \
+	done
+
+# Every suite under valgrind (memcheck): leaks and memory errors fail it.
+# Child processes the suites start (./gait -e ..., lua5.4) are followed too.
+# fuzz/valgrind.supp holds suppressions for third-party noise only, each
+# with the reason.
+VALGRIND ?= valgrind
+VG_FLAGS := --error-exitcode=1 --leak-check=full --show-leak-kinds=definite,indirect \
+	--errors-for-leak-kinds=definite,indirect --suppressions=fuzz/valgrind.supp \
+	--trace-children=yes --trace-children-skip='*/sh,*/bash,*/tmux,*/ls,*/rm,*/mkdir,*/gnuplot*,*/cat,*/sleep,*/kill' \
+	--child-silent-after-fork=yes -q
+memcheck: gait gait.so
+	$(VALGRIND) $(VG_FLAGS) ./gait tests/run.lua $(TESTS)
+
 BINDIR   = $(DESTDIR)$(PREFIX)/bin
 LMODDIR  = $(DESTDIR)$(PREFIX)/lib/lua/5.4
 SHAREDIR = $(DESTDIR)$(PREFIX)/share/gait
@@ -130,20 +190,22 @@ uninstall:
 	rm -rf $(SHAREDIR)
 
 clean:
-	rm -rf build build-san gait gait.so
+	rm -rf build build-san build-fuzz gait gait.so
 
 help:
 	@echo 'make                 build ./gait (executable) and gait.so (module for lua5.4)'
 	@echo 'make test            run every tests/*.lua suite with ./gait (TESTS=tests/x.lua: one)'
 	@echo 'make test LUA=lua5.4 the same suites under stock lua5.4 loading ./gait.so'
 	@echo 'make test SAN=1      the suites with an ASan/UBSan build (clang, build-san/)'
+	@echo 'make fuzz            run the libFuzzer harnesses FUZZ_TIME=$(FUZZ_TIME) s each (clang)'
+	@echo 'make memcheck        run the suites under valgrind (leaks and errors fail)'
 	@echo 'make bench           run scripts/bench.lua'
 	@echo 'make paper           reproduce the paper (scripts/paper.lua; OUT=dir, default out/)'
 	@echo 'make install         install under PREFIX=$(PREFIX) (DESTDIR= for staging)'
 	@echo 'make uninstall       remove what make install installed'
 	@echo 'make clean           remove build products'
 
--include $(wildcard build/*.d build-san/*.d)
+-include $(wildcard build/*.d build-san/*.d build-fuzz/*.d)
 
 FORCE:
-.PHONY: all test bench paper install uninstall clean help FORCE
+.PHONY: all test bench paper install uninstall clean help fuzz fuzz-regress memcheck FORCE
