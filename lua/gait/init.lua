@@ -8,6 +8,8 @@ require "gait.plot"
 require "gait.quadruped"
 require "gait.animal"
 require "gait.run"
+require "gait.figures"
+require "gait.draw"
 require "gait.search"
 
 return gait
