@@ -657,4 +657,163 @@ int gait_trend_test(const double *y, int n, gait_trend *out, char *err, size_t e
  * as a change.  0 otherwise; 1 for ntrend = 0. */
 int gait_periodic(const gait_trend *tr, int ntrend, double alpha, double rel_tol);
 
+/* ------------------------------------------------------------------------
+ * Limit cycles and stability (cycle.c)
+ *
+ * A Poincare section cuts every stride once; the stride return map P takes
+ * the section state x to the next stride's.  A periodic gait is a fixed
+ * point x* = P(x*), found by Newton's method on x - P(x) = 0 with a
+ * central-difference Jacobian whose columns are evaluated in parallel; the
+ * eigenvalues of DP(x*) are the gait's Floquet multipliers.
+ * ---------------------------------------------------------------------- */
+
+/* Largest section state and largest nq a snapshot holds. */
+#define GAIT_CYCLE_NMAX 64
+#define GAIT_SNAP_NQ 32
+
+/* A return map evaluated by one worker: ctx is that worker's own state, so
+ * workers run in parallel on a shared const model.  Writes P(x) into px and
+ * the return time into *period; returns 0, or nonzero when P is undefined at
+ * x (a fall, no return, another discrete state), with a reason. */
+typedef int (*gait_map_fn)(void *ctx, const double *x, double *px, double *period,
+                           char *reason, size_t reasonlen);
+
+typedef struct gait_shoot_opts {
+    int max_iter;             /* Newton iterations (default 30) */
+    double tol;               /* relative residual accepted (default 1e-10) */
+    double fd_step;           /* central-difference step, in units of scale (default 1e-5) */
+    int threads;              /* workers for the Jacobian, at most the contexts given (default 2) */
+    const volatile sig_atomic_t *interrupt;  /* may be NULL */
+} gait_shoot_opts;
+
+void gait_shoot_defaults(gait_shoot_opts *o);
+
+typedef struct gait_cycle_result {
+    int found;                /* converged: residual <= tol */
+    char reason[200];         /* why not ("" when found) */
+    int n;                    /* section state dimension */
+    int iterations;           /* Newton iterations taken */
+    int jacobians;            /* Jacobians evaluated */
+    long evaluations;         /* return map evaluations */
+    double residual;          /* |W (P(x) - x)| / |W x|, W = diag(1 / scale) */
+    double period;            /* s: return time at x */
+    double x[GAIT_CYCLE_NMAX];        /* the fixed point (the last iterate if not found) */
+    double scale[GAIT_CYCLE_NMAX];    /* natural unit of each component */
+    double jacobian[GAIT_CYCLE_NMAX * GAIT_CYCLE_NMAX];  /* DP(x), n x n row-major */
+    int have_multipliers;     /* the Jacobian at x was evaluated */
+    double mult_re[GAIT_CYCLE_NMAX], mult_im[GAIT_CYCLE_NMAX], mult_abs[GAIT_CYCLE_NMAX];
+                              /* eigenvalues of DP(x), largest modulus first */
+    double max_multiplier;    /* largest modulus */
+    int stable;               /* every modulus < 1 */
+    double wall;              /* s */
+} gait_cycle_result;
+
+/* Newton's method on x - P(x) = 0 from x0 (n <= GAIT_CYCLE_NMAX); ctx[0 ..
+ * nctx-1] are the workers' contexts, scale[i] > 0 the unit of x[i] (steps
+ * and residuals are measured in these units).  Failure to converge is a
+ * result (found = 0, a reason), not an error: returns GAIT_OK, or
+ * GAIT_EINVAL / GAIT_ENOMEM with a message. */
+int gait_shoot(int n, gait_map_fn map, void *const *ctx, int nctx, const double *x0,
+               const double *scale, const gait_shoot_opts *o, gait_cycle_result *out,
+               char *err, size_t errlen);
+
+/* Eigenvalues of the n x n row-major matrix J into out's multipliers
+ * (GSL's nonsymmetric solver), largest modulus first. */
+int gait_cycle_multipliers(int n, const double *J, gait_cycle_result *out);
+
+/* Sections of the quadruped's stride. */
+typedef enum {
+    GAIT_SECTION_DEFAULT,     /* touchdown for the trot, clock for the gallop */
+    GAIT_SECTION_TOUCHDOWN,   /* the reference leg (hind left) lands while retracting */
+    GAIT_SECTION_AERIAL,      /* trot: the lift-off that starts the aerial phase after the
+                                 reference pair's stance */
+    GAIT_SECTION_CLOCK        /* gallop: the first hind leg's retraction starts (clock) */
+} gait_section;
+
+/* Everything a run needs to go on from a section: time, continuous state,
+ * contacts, ground and the controller (parameters, discrete state and
+ * schedule).  The section state x is taken relative to it. */
+typedef struct gait_snapshot {
+    gait_section section;
+    double t;
+    int nq;
+    double q[GAIT_SNAP_NQ], qd[GAIT_SNAP_NQ];
+    gait_contact contact[GAIT_NLEG];
+    gait_ground ground;
+    gait_controller c;
+    int stretch[GAIT_NLEG];   /* 1: this foot's ground-spring stretch is in x */
+    int n;                    /* section state dimension */
+    double period;            /* s: last return time seen (0 if none) */
+} gait_snapshot;
+
+/* The section a gait uses by default, and the name of a section. */
+gait_section gait_section_resolve(gait_section s, gait_gait g);
+const char *gait_section_name(gait_section s);
+
+/* Takes a snapshot of d and c, which must be at the section (just after the
+ * event).  Returns GAIT_EINVAL if the model is too large. */
+int gait_snapshot_take(gait_snapshot *s, const gait_model *m, const gait_data *d,
+                       const gait_controller *c, gait_section section, char *err, size_t errlen);
+/* Puts d and c in the snapshot's state and hooks c into d. */
+void gait_snapshot_restore(const gait_snapshot *s, const gait_model *m, gait_data *d, gait_controller *c);
+/* Section state of the snapshot, and a snapshot with its continuous state
+ * replaced by x (the forward position is kept). */
+void gait_snapshot_pack(const gait_snapshot *s, const gait_model *m, double *x);
+void gait_snapshot_unpack(gait_snapshot *s, const gait_model *m, const double *x);
+/* Natural units of the components of x: L0, 1 rad, sqrt(g L0), sqrt(g/L0). */
+void gait_snapshot_scale(const gait_snapshot *s, const gait_model *m, double *scale);
+/* Label of component i of x ("rear_trunk.y", "rate hind_left.angle", ...). */
+void gait_snapshot_label(const gait_snapshot *s, const gait_model *m, int i, char *buf, size_t n);
+/* Shifts every time of the snapshot (the state's, the contacts', the
+ * controller's schedule) by dt, and moves it forward by dx. */
+void gait_snapshot_shift(gait_snapshot *s, const gait_model *m, double dt, double dx);
+
+/* Runs d, c (hooked) to the returns-th next crossing of the section.
+ * Returns 0, or nonzero with a reason when the animal falls, the state
+ * diverges, no crossing comes within max_time, or *interrupt is raised. */
+int gait_run_to_section(const gait_model *m, gait_data *d, gait_controller *c, gait_section s,
+                        int returns, double max_time, double pitch_limit,
+                        char *reason, size_t reasonlen);
+
+typedef struct gait_cycle_opts {
+    gait_section section;
+    int settle;               /* returns run from the start before Newton (default 10) */
+    int returns;              /* returns per map: 2 finds a period-2 cycle (default 1) */
+    double dt;                /* s (default 4e-4) */
+    double pitch_limit;       /* rad (default 0.8) */
+    int check_strides;        /* strides run from the fixed point for the validity checks (default 4) */
+    gait_shoot_opts shoot;
+} gait_cycle_opts;
+
+void gait_cycle_defaults(gait_cycle_opts *o);
+
+/* What gait_cycle_find returns beyond the shooting result. */
+typedef struct gait_cycle_orbit {
+    gait_snapshot fixed;      /* the fixed point as a full state (time and position 0) */
+    int measured;             /* strides run from it for the checks (0: none) */
+    gait_measures measures;   /* over those strides: validity, speed, ... */
+    char run_reason[160];     /* why the check run stopped early, or "" */
+} gait_cycle_orbit;
+
+/* Finds the limit cycle of the quadruped m under parameters p: from start
+ * (a snapshot at the section) if given, else from gait_controller_start(st)
+ * after o->settle returns.  Threads get their own data and controller. */
+int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_start *st,
+                    const gait_snapshot *start, const gait_cycle_opts *o,
+                    gait_cycle_result *out, gait_cycle_orbit *orbit, char *err, size_t errlen);
+
+/* The quadruped's return map at x from snapshot s, on data d and controller
+ * c (scratch): P(x) into px.  For checks and tests. */
+int gait_cycle_map(const gait_model *m, const gait_snapshot *s, int returns, double dt,
+                   gait_data *d, gait_controller *c, const double *x, double *px,
+                   double *period, char *reason, size_t reasonlen);
+
+/* A reference system whose return map is known in closed form: a point mass
+ * on a vertical slide under gravity g, bouncing off y = 0 by the rule
+ * v+ = sqrt(e^2 v-^2 + 2 g c) (restitution e, then a lift c of energy per
+ * weight).  Its apex map is h' = e^2 h + c: fixed point c / (1 - e^2),
+ * multipliers e^2 and 0 on the section state (y, vy) at the apex. */
+int gait_cycle_hopper(double e, double c, double g, double dt, double h0,
+                      const gait_shoot_opts *o, gait_cycle_result *out, char *err, size_t errlen);
+
 #endif /* GAIT_H */
