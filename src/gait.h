@@ -509,6 +509,8 @@ typedef struct gait_ga_opts {
     int threads;              /* evaluation threads (contexts given) */
     double target;            /* stop once the best cost is <= this */
     int stall;                /* stop after this many generations without progress (0: never) */
+    int stop_after;           /* stop after running this many generations in this call
+                                 (0: no limit); with a checkpoint, resume later */
     const char *checkpoint;   /* file rewritten atomically after each generation, or NULL */
     int resume;               /* continue from the checkpoint */
     const char *tag;          /* identifies the problem; a checkpoint of another is refused */
@@ -519,7 +521,7 @@ typedef struct gait_ga_opts {
 
 void gait_ga_defaults(gait_ga_opts *o);
 
-typedef enum { GAIT_GA_DONE, GAIT_GA_TARGET, GAIT_GA_STALLED, GAIT_GA_INTERRUPTED } gait_ga_status;
+typedef enum { GAIT_GA_DONE, GAIT_GA_TARGET, GAIT_GA_STALLED, GAIT_GA_INTERRUPTED, GAIT_GA_PAUSED } gait_ga_status;
 
 typedef struct gait_ga_result {
     gait_ga_status status;

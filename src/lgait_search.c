@@ -53,6 +53,7 @@ static void read_ga(lua_State *L, int t, gait_ga_opts *o)
     o->threads = opt_int(L, t, "threads", cores > 0 ? (int)cores : 1, 1, 64);
     o->target = opt_num(L, t, "target", -INFINITY);
     o->stall = opt_int(L, t, "stall", 0, 0, 1000000);
+    o->stop_after = opt_int(L, t, "stop_after", 0, 0, 1000000);
     if (!(o->crossover >= 0 && o->crossover <= 1)) lgait_error(L, "search: crossover: expected a probability, got %g", o->crossover);
     if (!(o->mutation >= 0 && o->mutation <= 1)) lgait_error(L, "search: mutation: expected a probability, got %g", o->mutation);
     if (!(o->sigma > 0 && o->sigma <= 1)) lgait_error(L, "search: sigma: expected a fraction of the range in (0, 1], got %g", o->sigma);
@@ -84,7 +85,7 @@ static void push_history(lua_State *L, const gait_ga_result *r)
     }
 }
 
-static const char *const status_names[] = {"done", "target", "stalled", "interrupted"};
+static const char *const status_names[] = {"done", "target", "stalled", "interrupted", "paused"};
 
 static void push_result(lua_State *L, const gait_ga_result *r, int n)
 {

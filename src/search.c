@@ -341,9 +341,11 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
         initial_population(o, pop);
         res->resumed_from = 0;
     }
-    int stall = 0;
+    int stall = 0, ran = 0;
     double last_best = INFINITY;
     for (; gen < o->generations; gen++) {
+        if (o->stop_after > 0 && ran == o->stop_after) { res->status = GAIT_GA_PAUSED; break; }
+        ran++;
         evaluate(o, cost, ctx, pop, costs, P, xbuf);
         if (o->interrupt && *o->interrupt) {
             /* This generation's costs may come from cut-short runs: the

@@ -65,7 +65,7 @@ local known = {
   params = true, population = true, generations = true, seed = true, threads = true, strides = true,
   settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, target = true, stall = true,
   checkpoint = true, resume = true, quiet = true, elite = true, tournament = true, crossover = true,
-  mutation = true, sigma = true,
+  mutation = true, sigma = true, stop_after = true,
 }
 
 function gait.search(a, g, opts)
@@ -113,7 +113,7 @@ function gait.search(a, g, opts)
     w_speed = opts.w_speed, w_k_leg = opts.w_k_leg, target = opts.target, stall = opts.stall,
     checkpoint = opts.checkpoint, resume = opts.resume, quiet = opts.quiet, start = start,
     elite = opts.elite, tournament = opts.tournament, crossover = opts.crossover,
-    mutation = opts.mutation, sigma = opts.sigma, tag = table.concat(tag, " "),
+    mutation = opts.mutation, sigma = opts.sigma, stop_after = opts.stop_after, tag = table.concat(tag, " "),
   }
   local r = gait._search(m, g, a[g], names, lo, hi, o)
   local s = setmetatable({

@@ -1,0 +1,153 @@
+-- The genetic algorithm: it minimises known functions, is deterministic
+-- whatever the thread count, resumes exactly, and scores falls finitely.
+local T = require "gait.test"
+
+local function shifted(n)
+  local sh, lo, hi = {}, {}, {}
+  for i = 1, n do sh[i] = 0.37 * i - 1; lo[i] = -5; hi[i] = 5 end
+  return sh, lo, hi
+end
+
+local function max_dist(x, y)
+  local d = 0
+  for i = 1, #x do d = math.max(d, math.abs(x[i] - y[i])) end
+  return d
+end
+
+for _, n in ipairs{ 4, 6 } do
+  T.test("GA minimises a shifted sphere in " .. n .. " dimensions to 1e-5", function()
+    local sh, lo, hi = shifted(n)
+    local r = gait._ga_test{ fn = "sphere", shift = sh, lo = lo, hi = hi, population = 60,
+                             generations = 200, seed = 3, threads = 1 }
+    T.less(r.cost, 1e-5)
+    T.less(max_dist(r.best, sh), 1e-2)
+    -- Elitism: the best never gets worse from one generation to the next.
+    for g = 2, #r.history.best do T.truthy(r.history.best[g] <= r.history.best[g - 1]) end
+  end)
+end
+
+T.test("GA minimises a shifted Rosenbrock function in 4 dimensions to 0.05", function()
+  local sh, lo, hi = shifted(4)
+  local r = gait._ga_test{ fn = "rosenbrock", shift = sh, lo = lo, hi = hi, population = 60,
+                           generations = 200, seed = 3, threads = 1 }
+  T.less(r.cost, 0.05)
+  T.less(max_dist(r.best, sh), 0.3)
+end)
+
+T.test("GA: same seed on 1 and 2 threads gives identical results, bit for bit", function()
+  local sh, lo, hi = shifted(5)
+  local a = gait._ga_test{ fn = "rosenbrock", shift = sh, lo = lo, hi = hi, population = 30, generations = 30, seed = 9, threads = 1 }
+  local b = gait._ga_test{ fn = "rosenbrock", shift = sh, lo = lo, hi = hi, population = 30, generations = 30, seed = 9, threads = 2 }
+  T.equal(a.cost, b.cost)
+  T.same(a.best, b.best)
+  T.same(a.history, b.history)
+  local c = gait._ga_test{ fn = "rosenbrock", shift = sh, lo = lo, hi = hi, population = 30, generations = 30, seed = 10, threads = 2 }
+  T.truthy(c.cost ~= a.cost, "another seed searches differently")
+end)
+
+local function tmpname()
+  local p = os.tmpname()
+  os.remove(p)
+  return p
+end
+
+T.test("GA: a search stopped after k generations and resumed ends identical to an uninterrupted one", function()
+  local sh, lo, hi = shifted(4)
+  local ck = tmpname()
+  local base = { fn = "rosenbrock", shift = sh, lo = lo, hi = hi, population = 20, seed = 5, threads = 2 }
+  local function with(t) local o = {} for k, v in pairs(base) do o[k] = v end for k, v in pairs(t) do o[k] = v end return o end
+  local whole = gait._ga_test(with{ generations = 12 })
+  -- Stopped after 5 of the 12 generations, then resumed.
+  local part = gait._ga_test(with{ generations = 12, checkpoint = ck, stop_after = 5 })
+  T.equal(part.status, "paused")
+  T.equal(part.generations, 5)
+  T.truthy(part.cost >= whole.cost)
+  local resumed = gait._ga_test(with{ generations = 12, checkpoint = ck, resume = true })
+  T.equal(resumed.resumed_from, 5)
+  T.equal(resumed.cost, whole.cost)
+  T.same(resumed.best, whole.best)
+  T.same(resumed.history, whole.history)
+  os.remove(ck)
+end)
+
+T.test("GA: a corrupt, truncated or foreign checkpoint is a clear error", function()
+  local sh, lo, hi = shifted(3)
+  local ck = tmpname()
+  local o = { fn = "sphere", shift = sh, lo = lo, hi = hi, population = 8, generations = 3, seed = 1, checkpoint = ck }
+  gait._ga_test(o)
+  local fh = io.open(ck)
+  local text = fh:read("a")
+  fh:close()
+  local function write(s) local f = io.open(ck, "w"); f:write(s); f:close() end
+  o.resume = true
+  o.generations = 6
+  local cut = text:sub(1, #text // 2):match("^(.*\n)")
+  write(cut)
+  T.errors(function() gait._ga_test(o) end, "checkpoint: .*: .*expected .*, got a truncated file")
+  write(text:sub(1, #cut + 6))
+  T.errors(function() gait._ga_test(o) end, "checkpoint: .*: individual %d+.*got a corrupt value")
+  write("hello\n")
+  T.errors(function() gait._ga_test(o) end, "expected a gait checkpoint")
+  write(text)
+  o.tag = "another problem"
+  T.errors(function() gait._ga_test(o) end, "tag: expected 'another problem', got 'sphere'")
+  o.tag = nil
+  o.population = 9
+  T.errors(function() gait._ga_test(o) end, "expected n 3, population 9, seed 1, got n 3, population 8")
+  os.remove(ck)
+  o.population = 8
+  T.errors(function() gait._ga_test(o) end, "cannot read")
+end)
+
+T.test("GA: bad ranges and options are errors", function()
+  T.errors(function() gait._ga_test{ fn = "sphere", shift = {0}, lo = {1}, hi = {1} } end,
+    "params%[1%]: expected a range {lo, hi} with lo < hi, got {1, 1}")
+  T.errors(function() gait._ga_test{ fn = "sphere", shift = {0}, lo = {0}, hi = {1}, population = 1 } end,
+    "population: expected a whole number from 2")
+  T.errors(function() gait._ga_test{ fn = "sphere", shift = {0}, lo = {0}, hi = {1}, mutation = 2 } end,
+    "mutation: expected a probability, got 2")
+end)
+
+-- The quadruped objective, on few short strides to keep the suite fast.
+local function small_search(a, threads, extra)
+  local o = {
+    params = { gain = { 0.8 * a.trot.gain, 1.2 * a.trot.gain },
+               hip_target = { a.trot.hip_target - 0.05, a.trot.hip_target + 0.05 } },
+    population = 4, generations = 2, seed = 2, threads = threads, strides = 3, settle = 1, quiet = true,
+  }
+  for k, v in pairs(extra or {}) do o[k] = v end
+  return gait.search(a, "trot", o)
+end
+
+T.test("search on the quadruped: 1 and 2 threads give identical best parameters and cost", function()
+  local a = gait.animal "horse_small"
+  local s1, s2 = small_search(a, 1), small_search(a, 2)
+  T.equal(s1.cost, s2.cost)
+  T.same(s1.params, s2.params)
+  T.same(s1.history, s2.history)
+end)
+
+T.test("search: candidates that fall cost a finite penalty and never stop the search", function()
+  local a = gait.animal "horse_small"
+  -- No stance torque at all, and far too little: the animal cannot run.
+  local s = gait.search(a, "trot", { params = { gain = { 0, 1 } }, population = 4, generations = 2,
+                                     seed = 1, strides = 3, settle = 1, quiet = true })
+  T.equal(s.status, "done")
+  T.equal(s.generations, 2)
+  T.less(20 - 1e-9, s.cost, "a fall costs at least 20")
+  T.less(s.cost, 30 + 1e-9, "and at most 30")
+  T.equal(s.run.status, "fell")
+end)
+
+T.test("search: apply writes the best values into the animal's fields", function()
+  local a = gait.animal "horse_small"
+  local s = small_search(a, 2)
+  local b = s:apply(a:copy())
+  T.equal(b.trot.gain, s.params.gain)
+  T.equal(b.trot.hip_target, s.params.hip_target)
+  T.errors(function() gait.search(a, "trot", { params = { nonsense = { 0, 1 } }, quiet = true }) end,
+    "unknown parameter 'nonsense'")
+  T.errors(function() gait.search(a, "trot", { params = { gain = { 2, 1 } } }) end,
+    'params%["gain"%]: expected lo < hi, got {2, 1}')
+  T.errors(function() gait.search(a, "trot", { params = {} }) end, "expected at least one parameter")
+end)
