@@ -1,0 +1,334 @@
+-- scripts/disturb.lua: the paper's disturbance experiment.  Herr, Huang &
+-- McMahon (2002) showed the small horse recovering from a sudden 20 %
+-- reduction in ground stiffness; this runs it for every animal and gait.
+--
+--   gait scripts/disturb.lua [--out DIR] [--strides N] [--at N] [--factor F]
+--                            [--tol F] [--animals a,b,...] [--gaits trot,gallop]
+--
+-- Each run: gait.run(a, gait, {settle = 0, strides = N (default 40),
+-- disturb = {at_stride = 10, ground_stiffness = 0.8}}): the ground's
+-- stiffness is multiplied by 0.8 from stride 10 on (strides counted from the
+-- first, src/run.c).  Settle is 0 so that stride numbers are the run's own;
+-- the first strides are the settling from the initial conditions, so the
+-- "before" values (mean of the 5 strides before the disturbance) are only
+-- indicative; --at 30 --strides 60 disturbs a settled gait.
+--
+-- Per run it reports:
+--   new steady values: mean height, speed and pitch of the last 5 strides;
+--   recovered at: the first stride from the disturbance on after which every
+--     stride is within the band of the new steady values: --tol (1 %) of
+--     each, and for pitch, which is near zero, at least 0.001 rad (0.057 deg);
+--     "strides to recover" counts from the disturbed stride;
+--   periodic: gait.periodic (no significant trend, P < 0.05) over the last
+--     20 strides;
+--   returns: yes when the run stayed up, the band held for at least the last
+--     10 strides and the last 20 are periodic.
+-- Writes DIR (default out/disturb/): disturb.txt (the table), disturb.csv
+-- (one row per run), strides.csv (every stride), and per gait
+-- disturb_GAIT.png/.svg: height, speed and pitch per stride across the
+-- disturbance, as deviations from each run's new steady values.
+local gait = gait or require "gait"
+local plot = require "gait.plot"
+
+local format = string.format
+
+local ANIMALS = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
+local GAITS = { "trot", "gallop" }
+local PITCH_FLOOR = 0.001  -- rad: the band's half-width for pitch at least
+local TAIL = 5             -- strides whose mean is the new steady state
+local HOLD = 10            -- strides the band must hold at the end
+local WINDOW = 20          -- strides of the periodicity test
+
+local usage = [==[
+usage: gait scripts/disturb.lua [--out DIR] [--strides N] [--at N] [--factor F]
+                                [--tol F] [--animals a,b,...] [--gaits trot,gallop]]==]
+
+local function die(msg)
+  io.stderr:write("disturb.lua: ", msg, "\n")
+  os.exit(2)
+end
+
+local function parse_args(argv)
+  local o = { out = "out/disturb", strides = 40, at = 10, factor = 0.8, tol = 0.01,
+              animals = ANIMALS, gaits = GAITS }
+  local i = 1
+  local function value(name)
+    local v = argv[i + 1]
+    if v == nil then die(name .. ": expected a value\n" .. usage) end
+    i = i + 1
+    return v
+  end
+  local function number(name, lo, hi, integer)
+    local s = value(name)
+    local n = tonumber(s)
+    if integer then n = math.tointeger(n) end
+    if not n or n < lo or n > hi then
+      die(format("%s: expected %s from %s to %s, got %q", name, integer and "a whole number" or "a number",
+        lo, hi, s))
+    end
+    return n
+  end
+  while argv[i] do
+    local a = argv[i]
+    if a == "--out" then o.out = value(a)
+    elseif a == "--strides" then o.strides = number(a, 3, 100000, true)
+    elseif a == "--at" then o.at = number(a, 1, 100000, true)
+    elseif a == "--factor" then o.factor = number(a, 1e-6, 1e6)
+    elseif a == "--tol" then o.tol = number(a, 1e-9, 1)
+    elseif a == "--animals" or a == "--gaits" then
+      local list = {}
+      for w in value(a):gmatch("[^,]+") do list[#list + 1] = w end
+      if #list == 0 then die(a .. ": expected a comma-separated list") end
+      if a == "--gaits" then
+        for _, g in ipairs(list) do
+          if g ~= "trot" and g ~= "gallop" then die(format("--gaits: unknown gait %q (trot, gallop)", g)) end
+        end
+        o.gaits = list
+      else
+        o.animals = list
+      end
+    elseif a == "-h" or a == "--help" then print(usage); os.exit(0)
+    else die(format("unknown argument %q\n%s", a, usage)) end
+    i = i + 1
+  end
+  if o.out == "" then die("--out: expected a directory name, got an empty string") end
+  if o.strides < o.at + WINDOW then
+    die(format("--strides %d: expected at least --at + %d = %d, so that %d strides follow the disturbance",
+      o.strides, WINDOW, o.at + WINDOW, WINDOW))
+  end
+  return o
+end
+
+---------------------------------------------------------------------------
+-- Files
+---------------------------------------------------------------------------
+
+local function shq(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
+
+local function write_atomic(path, text)
+  local tmp = format("%s.tmp%d", path, math.random(1, 1 << 30))
+  local f, err = io.open(tmp, "wb")
+  if not f then error(format("disturb.lua: cannot write %s: %s", path, err), 0) end
+  f:write(text)
+  local ok, cerr = f:close()
+  if not ok then os.remove(tmp); error(format("disturb.lua: cannot write %s: %s", path, tostring(cerr)), 0) end
+  local rok, rerr = os.rename(tmp, path)
+  if not rok then os.remove(tmp); error(format("disturb.lua: cannot write %s: %s", path, rerr), 0) end
+end
+
+local function csv_field(v)
+  if v == nil then return "" end
+  if type(v) == "number" then
+    if v ~= v then return "nan" end
+    if math.type(v) == "integer" then return tostring(v) end
+    return format("%.17g", v)
+  end
+  if type(v) == "boolean" then return tostring(v) end
+  local s = tostring(v)
+  if s:find('[,"\r\n]') then s = '"' .. s:gsub('"', '""') .. '"' end
+  return s
+end
+
+local function csv_text(header, rows)
+  local lines = { table.concat(header, ",") }
+  for _, row in ipairs(rows) do
+    local c = {}
+    for i, h in ipairs(header) do c[i] = csv_field(row[h]) end
+    lines[#lines + 1] = table.concat(c, ",")
+  end
+  return table.concat(lines, "\n") .. "\n"
+end
+
+---------------------------------------------------------------------------
+-- The analysis of one run
+---------------------------------------------------------------------------
+
+local SERIES = { "height", "speed", "pitch" }
+
+local function mean(xs, i, j)
+  local s = 0
+  for k = i, j do s = s + xs[k] end
+  return s / (j - i + 1)
+end
+
+-- Recovery of the per-stride series after the disturbance (see the top).
+local function analyse(o, r)
+  local res = { status = r.status, reason = r.reason, strides = #r.strides }
+  local n = #r.strides
+  local at = o.at
+  local series = {}
+  for _, k in ipairs(SERIES) do
+    series[k] = {}
+    for i, s in ipairs(r.strides) do series[k][i] = s[k] end
+  end
+  res.series = series
+  if n < at then
+    res.note = format("fell before the disturbance (%d strides done, disturbance at stride %d)", n, at)
+    return res
+  end
+  if n >= at - 1 and at > 1 then
+    local lo = math.max(1, at - TAIL)
+    res.before = {}
+    for _, k in ipairs(SERIES) do res.before[k] = mean(series[k], lo, at - 1) end
+  end
+  if n < at + TAIL then
+    res.note = format("fell %d strides after the disturbance", n - at + 1)
+    return res
+  end
+  res.steady, res.tol = {}, {}
+  for _, k in ipairs(SERIES) do
+    local m = mean(series[k], n - TAIL + 1, n)
+    res.steady[k] = m
+    res.tol[k] = o.tol * math.abs(m)
+    if k == "pitch" then res.tol[k] = math.max(res.tol[k], PITCH_FLOOR) end
+  end
+  -- The last stride outside the band; recovery is the stride after it.
+  local last_out = at - 1
+  for i = at, n do
+    for _, k in ipairs(SERIES) do
+      if math.abs(series[k][i] - res.steady[k]) > res.tol[k] then last_out = i end
+    end
+  end
+  res.held = n - last_out
+  if last_out < n then
+    res.recovered_at = last_out + 1
+    res.to_recover = res.recovered_at - at
+  else
+    res.note = "never within the band (the last stride is outside it: not a fixed point)"
+  end
+  if n - at + 1 >= WINDOW then
+    local w = {}
+    for _, k in ipairs(SERIES) do
+      w[k] = {}
+      for i = n - WINDOW + 1, n do w[k][#w[k] + 1] = series[k][i] end
+    end
+    local ok, per = pcall(gait.periodic, w)
+    res.periodic = ok and per or false
+  end
+  res.returns = r.status == "ok" and res.held >= HOLD and res.periodic == true
+  return res
+end
+
+---------------------------------------------------------------------------
+-- Main
+---------------------------------------------------------------------------
+
+local function cell(v, d)
+  if type(v) ~= "number" or v ~= v then return "-" end
+  return format("%." .. (d or 3) .. "g", v)
+end
+
+local function pct(new, old)
+  if type(new) ~= "number" or type(old) ~= "number" or old == 0 then return "-" end
+  return format("%+.2g%%", 100 * (new - old) / math.abs(old))
+end
+
+local function main(argv)
+  local o = parse_args(argv)
+  math.randomseed(os.time())
+  assert(os.execute("mkdir -p " .. shq(o.out)), "disturb.lua: cannot create " .. o.out)
+  local lines = {}
+  local function line(fmt_, ...)
+    local s = select("#", ...) > 0 and format(fmt_, ...) or fmt_
+    lines[#lines + 1] = s
+    print(s)
+  end
+  line("Disturbance: ground stiffness x %g from stride %d, %d strides, settle 0; band: %g %% of the new",
+    o.factor, o.at, o.strides, 100 * o.tol)
+  line("steady values (pitch at least %g rad); returns: upright, band held >= %d strides, last %d periodic", PITCH_FLOOR,
+    HOLD, WINDOW)
+  line("")
+  local head = format("%-12s %-6s %-8s %7s %9s %9s %9s %8s %8s %8s %8s %s", "animal", "gait", "status",
+    "strides", "recovered", "to_recov", "periodic", "returns", "dh", "du", "dpitch", "note")
+  line(head)
+  local rows, srows, runs = {}, {}, {}
+  for _, g in ipairs(o.gaits) do
+    for _, animal in ipairs(o.animals) do
+      local res
+      local ok, err = pcall(function()
+        local a = gait.animal(animal)
+        if type(a[g]) ~= "table" then error(format("the animal %s has no %s parameters", animal, g), 0) end
+        local r = gait.run(a, g, { settle = 0, strides = o.strides, max_time = 600,
+                                   disturb = { at_stride = o.at, ground_stiffness = o.factor } })
+        res = analyse(o, r)
+      end)
+      if not ok then res = { status = "error", reason = tostring(err):gsub("\n.*", ""), strides = 0, series = {} } end
+      res.animal, res.gait = animal, g
+      runs[#runs + 1] = res
+      local b, s = res.before or {}, res.steady or {}
+      local note = res.note or ""
+      if res.status ~= "ok" and res.reason then note = (note ~= "" and (note .. "; ") or "") .. res.reason end
+      line("%-12s %-6s %-8s %7d %9s %9s %9s %8s %8s %8s %8s %s", animal, g, res.status, res.strides,
+        res.recovered_at and tostring(res.recovered_at) or "-", res.to_recover and tostring(res.to_recover) or "-",
+        res.periodic == nil and "-" or (res.periodic and "yes" or "no"), res.returns and "yes" or "no",
+        pct(s.height, b.height), pct(s.speed, b.speed),
+        (s.pitch and b.pitch) and format("%+.2g", (s.pitch - b.pitch) * 180 / math.pi) or "-", note)
+      rows[#rows + 1] = { animal = animal, gait = g, status = res.status, reason = res.reason,
+        strides = res.strides, disturbed_at = o.at, factor = o.factor, recovered_at = res.recovered_at,
+        strides_to_recover = res.to_recover, periodic_after = res.periodic, returns = res.returns or false,
+        before_height_m = b.height, before_speed_m_s = b.speed, before_pitch_rad = b.pitch,
+        steady_height_m = s.height, steady_speed_m_s = s.speed, steady_pitch_rad = s.pitch, note = res.note }
+      for i = 1, res.strides do
+        srows[#srows + 1] = { animal = animal, gait = g, stride = i, disturbed = i >= o.at,
+          height_m = res.series.height[i], speed_m_s = res.series.speed[i], pitch_rad = res.series.pitch[i] }
+      end
+    end
+  end
+  line("")
+  line("dh, du: change of the new steady height and speed from the 5 strides before the disturbance;")
+  line("dpitch: the same for pitch, in degrees")
+
+  write_atomic(o.out .. "/disturb.csv", csv_text({ "animal", "gait", "status", "reason", "strides",
+    "disturbed_at", "factor", "recovered_at", "strides_to_recover", "periodic_after", "returns",
+    "before_height_m", "before_speed_m_s", "before_pitch_rad", "steady_height_m", "steady_speed_m_s",
+    "steady_pitch_rad", "note" }, rows))
+  write_atomic(o.out .. "/strides.csv", csv_text({ "animal", "gait", "stride", "disturbed", "height_m",
+    "speed_m_s", "pitch_rad" }, srows))
+
+  -- Figures: deviation from each run's new steady value, stride by stride.
+  local written = { "disturb.txt", "disturb.csv", "strides.csv" }
+  for _, g in ipairs(o.gaits) do
+    local panels = {}
+    for _, k in ipairs(SERIES) do
+      local series = {}
+      for _, res in ipairs(runs) do
+        if res.gait == g and res.steady then
+          local x, y = {}, {}
+          for i, v in ipairs(res.series[k]) do
+            x[i] = i
+            y[i] = k == "pitch" and (v - res.steady[k]) * 180 / math.pi
+                   or 100 * (v - res.steady[k]) / math.abs(res.steady[k])
+          end
+          series[#series + 1] = { x = x, y = y, with = "linespoints pt 7 ps 0.6", title = res.animal }
+        end
+      end
+      -- With no run to show, a flat line keeps gnuplot's ranges valid.
+      if #series == 0 then
+        series[1] = { x = { 1, o.strides }, y = { 0, 0 }, with = "lines", title = "no run lasted past the disturbance" }
+      end
+      local band = k == "pitch" and PITCH_FLOOR * 180 / math.pi or 100 * o.tol
+      panels[#panels + 1] = { series = series, xlabel = "stride",
+        ylabel = k == "pitch" and "pitch - steady (deg)" or (k .. " - steady (% of steady)"),
+        title = format("%s per stride (ground stiffness x %g from stride %d)", k, o.factor, o.at),
+        key = "outside right",
+        -- gait.plot resets logscale, labels and ranges per panel, not
+        -- arrows: each panel removes the previous one's first.
+        commands = { "unset arrow",
+                     format("set arrow from %d, graph 0 to %d, graph 1 nohead dt 2 lc rgb '#888888'", o.at, o.at),
+                     format("set arrow from graph 0, first %g to graph 1, first %g nohead dt 3 lc rgb '#bbbbbb'", band, band),
+                     format("set arrow from graph 0, first %g to graph 1, first %g nohead dt 3 lc rgb '#bbbbbb'", -band, -band) } }
+    end
+    for _, ext in ipairs { "png", "svg" } do
+      local path = format("%s/disturb_%s.%s", o.out, g, ext)
+      local ok, p, msg = pcall(plot.plot, { panels = panels, layout = { 3, 1 }, size = { 1000, 1100 },
+                               output = path, title = format("Disturbance experiment: %s", g) })
+      if not ok then line("figures: %s not drawn: %s", path, tostring(p)); break end
+      if not p then line("figures: not drawn: %s", msg); break end
+      written[#written + 1] = path:match("[^/]*$")
+    end
+  end
+  line("wrote %s/: %s", o.out, table.concat(written, ", "))
+  write_atomic(o.out .. "/disturb.txt", table.concat(lines, "\n") .. "\n")
+end
+
+main(arg)
