@@ -34,14 +34,17 @@ function gait.search_defaults(a, g)
   local p = a[g]
   local T = sqrt(a.leg_length / 9.81)
   local d = {
-    ["fore.stiffness"] = { 0.8 * a.fore.stiffness, 1.25 * a.fore.stiffness },
-    ["hind.stiffness"] = { 0.8 * a.hind.stiffness, 1.25 * a.hind.stiffness },
+    -- Farley et al. (1993) report k_leg within about +-30 % of their fit
+    -- at a given mass; the limb springs may range as widely.
+    ["fore.stiffness"] = { 0.65 * a.fore.stiffness, 1.3 * a.fore.stiffness },
+    ["hind.stiffness"] = { 0.65 * a.hind.stiffness, 1.3 * a.hind.stiffness },
     fore_target = { 0.9 * p.fore_target, 1.1 * p.fore_target },
     hind_target = { 0.9 * p.hind_target, 1.1 * p.hind_target },
     hip_target = { p.hip_target - 0.15, p.hip_target + 0.15 },
     shoulder_target = { p.shoulder_target - 0.15, p.shoulder_target + 0.15 },
     gain = { 0.6 * p.gain, 1.6 * p.gain },
     retract_speed = { 0.7 * p.retract_speed, 1.3 * p.retract_speed },
+    lengthen_at = { math.max(0, p.lengthen_at - 0.1), math.min(1, p.lengthen_at + 0.1) },
   }
   if g == "trot" then
     d.delay = { 0, math.max(2 * p.delay, 0.1 * T) }

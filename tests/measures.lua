@@ -1,0 +1,120 @@
+-- The paper's measures on constructed strides whose answers are worked out
+-- by hand here, and the stride recorder against a run's own trace.
+local T = require "gait.test"
+
+local L0, M, g = 1.0, 100, 9.81
+
+-- Strides of period Tst with each leg landing at its phase and standing tc.
+local function strides(n, Tst, u, phases, tc, extra)
+  extra = extra or {}
+  local out = {}
+  for i = 1, n do
+    local t0 = (i - 1) * Tst
+    local legs = {}
+    for l = 1, 4 do
+      local td = t0 + phases[l] * Tst
+      legs[l] = {
+        touchdown = td, liftoff = td + (type(tc) == "table" and tc[l] or tc),
+        peak_force = extra.leg_force or 1000, dy = extra.dy or 0.05,
+        angle_touchdown = extra.angle or 0.3, excursion = extra.excursion or 0.6,
+        length_touchdown = extra.length or L0, retracting = extra.retracting ~= false,
+      }
+    end
+    out[i] = { t0 = t0, t1 = t0 + Tst, speed = u, height = 1.1, pitch = 0.01,
+               peak_force = extra.force or 2000, aerial_time = extra.aerial or 0.05, legs = legs }
+  end
+  return out
+end
+
+T.test("trot measures: k_leg, k_vert, theta, COT, duty factor and frequency by hand", function()
+  local u, tc, Tst = 2.0, 0.2, 0.5
+  local s = strides(6, Tst, u, { 0, 0.5, 0.5, 0 }, tc)
+  local m = gait.measure(s, { gait = "trot", leg_length = L0, mass = M, gravity = g })
+  local theta = math.asin(u * tc / (2 * L0))            -- 0.2013579 rad
+  local dl = 0.05 + L0 * (1 - math.cos(theta))          -- 0.0702 m
+  T.rel(m.speed, u, 1e-12)
+  T.rel(m.contact_time, tc, 1e-12)
+  T.rel(m.touchdown_angle, theta, 1e-12)
+  T.rel(m.dl, dl, 1e-12)
+  T.rel(m.k_leg, 2000 / dl, 1e-12)
+  T.rel(m.k_vert, 2000 / 0.05, 1e-12)
+  T.rel(m.cot, 1.8 / (u * tc), 1e-12)
+  T.rel(m.stride_frequency, 1 / Tst, 1e-12)
+  for l = 1, 4 do T.rel(m.duty_factor[l], tc / Tst, 1e-12) end
+  T.rel(m.validity.pair_phase, 0.5, 1e-9)
+  T.truthy(m.valid)
+  T.truthy(m.periodic, "constant series are periodic")
+  T.equal(m.hind_excursion, nil, "gallop measures are nil in the trot")
+end)
+
+T.test("trot validity: pairs out of phase, short legs or touchdowns outside retraction are invalid", function()
+  local s = strides(4, 0.5, 2, { 0, 0.3, 0.3, 0 }, 0.2)
+  local m = gait.measure(s, { gait = "trot", leg_length = L0, mass = M })
+  T.rel(m.validity.pair_phase, 0.3, 1e-9)
+  T.equal(m.valid, false)
+  m = gait.measure(strides(4, 0.5, 2, { 0, 0.5, 0.5, 0 }, 0.2, { length = 0.97 }),
+    { gait = "trot", leg_length = L0, mass = M })
+  T.equal(m.validity.full_length, false)
+  T.equal(m.valid, false)
+  m = gait.measure(strides(4, 0.5, 2, { 0, 0.5, 0.5, 0 }, 0.2, { retracting = false }),
+    { gait = "trot", leg_length = L0, mass = M })
+  T.equal(m.validity.touchdowns_retracting, false)
+  T.equal(m.valid, false)
+end)
+
+T.test("gallop measures: excursion, fore duty factor, force per weight, footfalls by hand", function()
+  local Tst = 0.4
+  local tc = { 0.12, 0.12, 0.15, 0.15 }
+  local s = strides(5, Tst, 5.0, { 0.02, 0.28, 0.37, 0.66 }, tc, { excursion = 0.9, leg_force = 1.5 * M * g })
+  local m = gait.measure(s, { gait = "gallop", leg_length = L0, mass = M, gravity = g })
+  T.rel(m.stride_frequency, 2.5, 1e-12)
+  T.rel(m.hind_excursion, 0.9, 1e-12)
+  T.rel(m.fore_duty_factor, 0.15 / Tst, 1e-12)
+  T.rel(m.force_per_weight, 1.5, 1e-12)
+  T.rel(m.contact_time, (0.12 + 0.12 + 0.15 + 0.15) / 4, 1e-12)
+  T.rel(m.cot, 1.8 / (5.0 * m.contact_time), 1e-12)
+  T.same(m.footfall_order, { 1, 2, 3, 4 })
+  T.truthy(m.validity.distinct_footfalls)
+  T.truthy(m.valid)
+  T.equal(m.k_leg, nil, "trot measures are nil in the gallop")
+  -- Two footfalls 1 % of a stride apart are not distinct.
+  m = gait.measure(strides(5, Tst, 5.0, { 0.02, 0.03, 0.37, 0.66 }, tc), { gait = "gallop", leg_length = L0, mass = M })
+  T.equal(m.validity.distinct_footfalls, false)
+end)
+
+T.test("periodicity: a drifting speed over the strides is not periodic", function()
+  local s = strides(20, 0.5, 2, { 0, 0.5, 0.5, 0 }, 0.2)
+  for i, st in ipairs(s) do st.speed = 2 + 0.01 * i + 0.001 * math.sin(i) end
+  local m = gait.measure(s, { gait = "trot", leg_length = L0, mass = M })
+  T.equal(m.periodic, false)
+  T.less(m.p_values.speed, 0.05)
+end)
+
+-- The recorder against the trace of the same run: stance drop, contact
+-- time and peak force of the hind left leg, recomputed from the samples.
+T.test("stride records agree with the run's own trace", function()
+  local a = gait.animal "horse_small"
+  local r = a:trot{ strides = 3, settle = 2, trace = true }
+  T.equal(r.status, "ok")
+  local tr = r:trace()
+  local st = r.strides[4]
+  local leg = st.legs[1]
+  T.truthy(leg.landed and leg.liftoff, "hind left stood in stride 4")
+  local y_td, y_min, f_max, first, last = nil, math.huge, 0, nil, nil
+  for i = 1, tr.n do
+    local t = tr.t[i]
+    if t >= leg.touchdown and t <= leg.liftoff then
+      y_td = y_td or tr.com_y[i]
+      y_min = math.min(y_min, tr.com_y[i])
+      f_max = math.max(f_max, tr.force_y[1][i])
+      first = first or t
+      last = t
+    end
+  end
+  local dt = r.dt
+  T.near(leg.contact_time, last - first, 2 * dt)
+  -- One step of motion at most separates an event from the sample after it.
+  T.near(leg.dy, y_td - y_min, 2e-3 * leg.dy + 1e-4)
+  T.rel(leg.peak_force, f_max, 1e-9)
+  T.less(0, leg.dy)
+end)
