@@ -105,6 +105,7 @@ int luaopen_gait(lua_State *L)
     lgait_open_search(L);
     lgait_open_stats(L);
     lgait_open_bench(L);
+    lgait_open_cycle(L);
 
     /* Publish the table before the Lua layer requires "gait" itself. */
     lua_getglobal(L, "package");

@@ -43,6 +43,11 @@ void lgait_consume_interrupt(lua_State *L);
 void lgait_open_stats(lua_State *L);
 /* gait._bench: timing loops of scripts/bench.lua (lgait_bench.c). */
 void lgait_open_bench(lua_State *L);
+/* gait._cycle, gait._cycle_hopper: limit cycles (lgait_cycle.c). */
+void lgait_open_cycle(lua_State *L);
+/* Starts d and c (initialised with the run's parameters) from the run state
+ * table at idx (a gait.cycle result's run_state): lgait_cycle.c. */
+void lgait_apply_run_state(lua_State *L, int idx, const gait_model *m, gait_controller *c, gait_data *d);
 
 /* Reads t[key] as a finite number; `where` names the table for messages. */
 double lgait_number_field(lua_State *L, int t, const char *where, const char *key,

@@ -321,6 +321,10 @@ static int l_run(lua_State *L)
     lgait_read_start(L, P, gname, &st);
     st.speed = num(L, O, "run", "start_speed", 0, st.speed);
     gait_controller_start(c, m, d, &st);
+    /* A full starting state (a limit cycle's run_state) replaces the start. */
+    lua_getfield(L, O, "state");
+    if (!lua_isnil(L, -1)) lgait_apply_run_state(L, lua_gettop(L), m, c, d);
+    lua_pop(L, 1);
 
     lua_getfield(L, O, "integrator");
     const char *integ = luaL_optstring(L, -1, "rk4");

@@ -21,6 +21,7 @@ Run.__index = Run
 local known_opts = {
   strides = true, settle = true, dt = true, integrator = true, tolerance = true, speed = true,
   trace = true, disturb = true, max_time = true, pitch_limit = true,
+  state = true,  -- a full starting state: a limit cycle's run_state (gait.cycle)
 }
 
 function gait.run(a, g, opts)
@@ -44,6 +45,8 @@ function gait.run(a, g, opts)
   for k, v in pairs(opts) do o[k] = v end
   o.dt = o.dt or a.dt
   o.start_speed, o.speed = opts.speed, nil
+  -- c:apply(a) of gait.cycle made the cycle this animal's start.
+  if o.state == nil and gait._cycle_start then o.state = gait._cycle_start(a, g) end
   local r = gait._run(m, g, params, o)
   r.animal = a.name
   r.mass = a.mass
