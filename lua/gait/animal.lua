@@ -439,6 +439,7 @@ end
 
 A.instruction_limit = 1e7
 A.max_file_size = 1e6
+A.memory_limit = 64 * 2^20   -- bytes a file may allocate while it runs
 
 local function safe_copy(lib, drop)
   local t = {}
@@ -488,10 +489,24 @@ local function run_sandboxed(chunk, path, safe_string)
   local smt = getmetatable("")
   local saved = smt.__index
   smt.__index = safe_string
-  local ok, res = coroutine.resume(co)
+  local ok, res
+  if gait._resume_limited then
+    ok, res = gait._resume_limited(co, A.memory_limit)
+  else
+    ok, res = coroutine.resume(co)
+  end
   smt.__index = saved
   if not ok then
+    if res == "not enough memory" then
+      error(fmt("%s: memory limit (%.0f MB) exceeded: an animal file must be plain data, " ..
+        "not a large computation", path, A.memory_limit / 2^20), 0)
+    end
+    if type(res) ~= "string" and type(res) ~= "number" then
+      error(fmt("%s: the file raised an error with no message (a %s value)", path, type(res)), 0)
+    end
     res = tostring(res)
+    -- error("...", 0), or an error in a tail call, carries no position
+    if res:sub(1, #path + 1) ~= path .. ":" then res = path .. ": " .. res end
     if res:find("nil value %(global '[%w_]+'%)") or res:find("nil value %((%a+) 'dump'%)") then
       res = res .. " (animal files run in a sandbox: math, string and table only; no io, os, " ..
         "require, load, dofile, debug or string.dump)"
@@ -548,7 +563,14 @@ function A.load_file(path)
   end
   local env = sandbox()
   local chunk, lerr = load(src, "@" .. path, "t", env)
-  if not chunk then error(lerr, 0) end
+  if not chunk then
+    lerr = tostring(lerr)
+    if lerr:find("binary chunk", 1, true) then
+      error(fmt("%s: expected a text file of Lua data, got a precompiled (binary) chunk", path), 0)
+    end
+    if lerr:sub(1, #path + 1) ~= path .. ":" then lerr = path .. ": " .. lerr end
+    error(lerr, 0)
+  end
   local t = run_sandboxed(chunk, path, env.string)
   local clean, comments = scan(src)
   local src_info = { text = src, clean = clean, comments = comments, path = path }
