@@ -225,6 +225,14 @@ static const char *fallen(run_ctx *x, const gait_data *d, const gait_run_opts *o
     if (sy < 0) return "the shoulder touched the ground";
     const gait__work *w = GAIT__W(d);
     if (w->b[L->head].cw[1] + w->o[1] < 0) return "the head touched the ground";
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        /* A telescoping leg has no stop: one squeezed below half its length
+         * has collapsed under the animal. */
+        if (d->q[L->slide_q[l]] < -0.5 * L0) {
+            snprintf(buf, n, "leg %d collapsed to %.2g of its length", l + 1, 1 + d->q[L->slide_q[l]] / L0);
+            return buf;
+        }
+    }
     double pitch = d->q[m->body[L->trunk].qadr + 2];
     if (fabs(pitch) > o->pitch_limit) {
         snprintf(buf, n, "the trunk pitched to %.3g rad (limit %.3g)", pitch, o->pitch_limit);

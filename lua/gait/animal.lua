@@ -90,7 +90,7 @@ local GAIT_FIELDS = {
   f("hind_target", POS),
   f("neck_stiffness", NONNEG),-- N m/rad, Table 1
   f("back_stiffness", NONNEG),
-  f("gain", POS),             -- N s
+  f("gain", NONNEG),          -- N s (0: the stance torque off)
   f("foot_speed", enum("current", "rest")),
   f("hip_target", ANGLE),     -- rad, relative to the trunk
   f("shoulder_target", ANGLE),

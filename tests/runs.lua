@@ -1,0 +1,57 @@
+-- Controlled runs: outcomes, step-size independence of the measures, and
+-- what a run reports when it fails.
+local T = require "gait.test"
+
+T.test("the small horse's stance torque off: it falls, with a reason", function()
+  local a = gait.animal "horse_small"
+  a.trot.gain = 0
+  local r = a:trot{ strides = 20 }
+  T.equal(r.status, "fell")
+  T.truthy(r.reason and #r.reason > 0, "a reason")
+  T.equal(r.periodic, false)
+end)
+
+T.test("the small horse at half its leg stiffness falls, with a reason", function()
+  local a = gait.animal "horse_small"
+  a.fore.stiffness = a.fore.stiffness / 2
+  a.hind.stiffness = a.hind.stiffness / 2
+  local r = a:trot{ strides = 20 }
+  T.equal(r.status, "fell")
+  T.truthy(r.reason:find("at t = "), r.reason)
+end)
+
+T.test("horse trot at 0.4 ms and at 0.2 ms: every measure within 1 %", function()
+  local a = gait.animal "horse_small"
+  local coarse = a:trot{ strides = 20, settle = 20, dt = 4e-4 }
+  local fine = a:trot{ strides = 20, settle = 20, dt = 2e-4 }
+  T.equal(coarse.status, "ok")
+  T.equal(fine.status, "ok")
+  for _, k in ipairs{ "speed", "stride_frequency", "contact_time", "peak_force", "dy", "k_leg", "k_vert",
+                      "touchdown_angle", "cot", "aerial_fraction" } do
+    T.rel(coarse[k], fine[k], 1e-2, k)
+  end
+  for l = 1, 4 do T.rel(coarse.duty_factor[l], fine.duty_factor[l], 1e-2, "duty factor " .. l) end
+end)
+
+T.test("a run reports its strides, settling and measures in SI", function()
+  local a = gait.animal "horse_small"
+  local r = a:trot{ strides = 5, settle = 3 }
+  T.equal(r.status, "ok")
+  T.equal(#r.strides, 8)
+  T.equal(r.settle, 3)
+  T.equal(r.measured, 5)
+  T.truthy(r.speed > 0 and r.k_leg > 0 and r.cot > 0)
+  T.equal(r.hind_excursion, nil)
+  for _, s in ipairs(r.strides) do T.less(s.t0, s.t1) end
+  T.truthy(tostring(r):find("kN/m"), "the printer shows paper units")
+end)
+
+T.test("bad run options are errors naming the option", function()
+  local a = gait.animal "horse_small"
+  T.errors(function() a:trot{ strides = 0 } end, "strides: expected a whole number from 3 to 100000, got 0")
+  T.errors(function() a:trot{ strides = 1e9 } end, "strides: expected a whole number from 3 to 100000")
+  T.errors(function() a:trot{ dt = 0 } end, "dt: expected a step in %(0, 0.05%] s, got 0")
+  T.errors(function() a:trot{ dt = 1 } end, "dt: expected a step in %(0, 0.05%] s, got 1")
+  T.errors(function() a:trot{ stides = 3 } end, "unknown option 'stides'")
+  T.errors(function() gait.run(a, "canter") end, 'gait: expected "trot" or "gallop", got canter')
+end)
