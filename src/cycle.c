@@ -55,8 +55,9 @@ typedef struct {
     gait_map_fn map;
     void *ctx;
     int n, first, stride;
-    const double *x, *scale;
+    const double *x, *px, *scale;   /* px: P(x), for one-sided differences */
     double h;
+    int central;
     double *J;                /* shared n x n; each worker writes its own columns */
     double *xp, *pp, *pm;     /* n each, this worker's */
     long evaluations;
@@ -75,13 +76,16 @@ static void *jac_run(void *arg)
         w->xp[j] = w->x[j] + hj;
         int rc = w->map(w->ctx, w->xp, w->pp, &per, w->reason, sizeof w->reason);
         w->evaluations++;
-        if (!rc) {
+        if (!rc && w->central) {
             w->xp[j] = w->x[j] - hj;
             rc = w->map(w->ctx, w->xp, w->pm, &per, w->reason, sizeof w->reason);
             w->evaluations++;
         }
         if (rc) { w->failed = 1; break; }
-        for (int i = 0; i < n; i++) w->J[i * n + j] = (w->pp[i] - w->pm[i]) / (2 * hj);
+        if (w->central)
+            for (int i = 0; i < n; i++) w->J[i * n + j] = (w->pp[i] - w->pm[i]) / (2 * hj);
+        else
+            for (int i = 0; i < n; i++) w->J[i * n + j] = (w->pp[i] - w->px[i]) / hj;
     }
     return NULL;
 }
@@ -93,14 +97,19 @@ typedef struct {
     double *bufs;
 } jac_pool;
 
-/* Central differences, columns spread over the workers.  Returns 0, or 1
- * with the failing worker's reason in reason. */
-static int jacobian(jac_pool *P, const double *x, double *J, char *reason, size_t rn, long *evals)
+/* Finite differences, columns spread over the workers: central (2n maps)
+ * for the multipliers, one-sided from px = P(x) (n maps) for Newton's
+ * iterations, which need a Jacobian only good enough to contract.  Returns
+ * 0, or 1 with the failing worker's reason in reason. */
+static int jacobian(jac_pool *P, const double *x, const double *px, double *J,
+                    char *reason, size_t rn, long *evals)
 {
     int started[16] = {0};
     for (int k = 0; k < P->nthreads; k++) {
         jac_worker *w = &P->w[k];
         w->x = x;
+        w->px = px;
+        w->central = px == NULL;
         w->J = J;
         w->failed = 0;
         w->evaluations = 0;
@@ -285,7 +294,7 @@ int gait_shoot(int n, gait_map_fn map, void *const *ctx, int nctx, const double 
         }
         if (o->interrupt && *o->interrupt) { snprintf(out->reason, sizeof out->reason, "interrupted"); break; }
         if (!have_J) {
-            if (jacobian(&P, x, J, why, sizeof why, &out->evaluations)) {
+            if (jacobian(&P, x, px, J, why, sizeof why, &out->evaluations)) {
                 snprintf(out->reason, sizeof out->reason, "the return map failed near x (Jacobian): %s", why);
                 break;
             }
@@ -316,21 +325,34 @@ int gait_shoot(int n, gait_map_fn map, void *const *ctx, int nctx, const double 
                      res, rc ? ": " : "", rc ? why : "");
             break;
         }
-        /* Keep the Jacobian while it contracts well (a chord method: each
-         * Jacobian costs 2n maps, a step one). */
+        /* Keep the Jacobian while it contracts well, with Broyden's rank-one
+         * update from the step just taken (a Jacobian costs 2n maps, the
+         * update none); a fresh one when convergence slows. */
         double ratio = res_t / res;
+        {
+            double ss = 0;
+            for (int i = 0; i < n; i++) {
+                dx[i] = xt[i] - x[i];
+                ss += dx[i] * dx[i] / (scale[i] * scale[i]);
+            }
+            for (int i = 0; i < n && ss > 0; i++) {
+                double u = pt[i] - px[i];
+                for (int j = 0; j < n; j++) u -= J[i * n + j] * dx[j];
+                for (int j = 0; j < n; j++) J[i * n + j] += u * dx[j] / (scale[j] * scale[j] * ss);
+            }
+        }
         memcpy(x, xt, nn * sizeof *x);
         memcpy(px, pt, nn * sizeof *px);
         per = per_t;
         res = res_t;
         fresh_J = 0;
-        if (ratio > 0.25) have_J = 0;
+        if (ratio > 0.5) have_J = 0;
     }
     out->residual = res;
     out->period = per;
     /* The multipliers, at the fixed point (or the last iterate). */
     if (!(o->interrupt && *o->interrupt)) {
-        if (jacobian(&P, x, J, why, sizeof why, &out->evaluations) == 0) {
+        if (jacobian(&P, x, NULL, J, why, sizeof why, &out->evaluations) == 0) {
             out->jacobians++;
             memcpy(out->jacobian, J, nn * nn * sizeof *J);
             if (gait_cycle_multipliers(n, J, out) && out->found) {
