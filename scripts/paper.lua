@@ -720,8 +720,11 @@ local function main(argv)
   write_csvs(o, results, fits, kfit)
   local written = { "table.txt", "params.csv", "measures.csv", "strides.csv", "fits.csv" }
   if o.figures then
+    -- The numbers are written already; a figure that fails is reported,
+    -- not allowed to take the rest down.
     local F = require "gait.figures"
-    local files, msg = F.paper(o.out, fits)
+    local ok, files, msg = pcall(F.paper, o.out, fits)
+    if not ok then files, msg = nil, tostring(files) end
     if files then
       for _, f in ipairs(files) do written[#written + 1] = f:match("[^/]*$") end
     else
