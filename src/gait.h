@@ -467,6 +467,10 @@ typedef struct gait_measures {
     int full_length;          /* 1: every leg within 2 % of L0 at touchdown */
     double pair_phase;        /* trot: phase of pair B's touchdown in the stride */
     int distinct_footfalls;   /* gallop: all four touchdowns at least 3 % of the stride apart */
+    double alternation[3];    /* period-2 amplitude of height, speed and pitch over the
+                                 second half of the strides, per mean height, mean speed, 1 rad */
+    int period2;              /* 1: an alternation above 0.1 %: a period-2 gait (not valid) */
+    int valid_period2;        /* valid but for period2: the verdict when period 2 is asked for */
 } gait_measures;
 
 int gait_measure(const gait_stride *s, int n, gait_gait gait, double leg_length, double mass,
@@ -683,7 +687,7 @@ typedef int (*gait_map_fn)(void *ctx, const double *x, double *px, double *perio
 typedef struct gait_shoot_opts {
     int max_iter;             /* Newton iterations (default 30) */
     double tol;               /* relative residual accepted (default 1e-10) */
-    double fd_step;           /* central-difference step, in units of scale (default 1e-5) */
+    double fd_step;           /* finite-difference step, in units of scale (default 1e-6) */
     int threads;              /* workers for the Jacobian, at most the contexts given (default 2) */
     const volatile sig_atomic_t *interrupt;  /* may be NULL */
 } gait_shoot_opts;

@@ -19,8 +19,10 @@ typedef struct {
 
 static lmodel *checkmodel(lua_State *L, int idx)
 {
-    lmodel *lm = luaL_checkudata(L, idx, LGAIT_MODEL);
-    if (!lm->m) luaL_argerror(L, idx, "model has been freed");
+    lmodel *lm = luaL_testudata(L, idx, LGAIT_MODEL);
+    if (!lm) lgait_field_error(L, "gait.model", idx == 1 ? "self" : "model",
+                               "a gait.model (methods take a colon: m:simulate{...})", idx);
+    if (!lm->m) luaL_error(L, "gait.model: self: expected a live model, got one that has been closed");
     return lm;
 }
 
@@ -129,7 +131,8 @@ void lgait_read_ground(lua_State *L, int t, gait_ground *g)
 
 static int l_model(lua_State *L)
 {
-    luaL_checktype(L, 1, LUA_TTABLE);
+    if (!lua_istable(L, 1))
+        lgait_field_error(L, "gait.model", "description", "a table {gravity=, ground=, bodies=, feet=}", 1);
     static const char *const known[] = {"gravity", "ground", "bodies", "feet", NULL};
     check_keys(L, 1, "model", known);
     gait_model_def def;
@@ -273,7 +276,7 @@ static void read_array(lua_State *L, int t, const char *name, double *v, int n)
 void lgait_read_state(lua_State *L, int idx, const gait_model *m, double *q, double *qd)
 {
     idx = lua_absindex(L, idx);
-    luaL_checktype(L, idx, LUA_TTABLE);
+    if (!lua_istable(L, idx)) lgait_field_error(L, "state", "argument", "a table {q = {...}, qd = {...}}", idx);
     read_array(L, idx, "q", q, m->nq);
     read_array(L, idx, "qd", qd, m->nq);
 }

@@ -285,18 +285,23 @@ static int l_run(lua_State *L)
 
     gait_run_opts o;
     gait_run_defaults(&o);
-    o.strides = (int)num(L, O, "run", "strides", 0, 20);
-    o.settle = (int)num(L, O, "run", "settle", 0, 10);
-    if (o.strides < 3 || o.strides > 100000)
-        return lgait_error(L, "run: strides: expected a whole number from 3 to 100000, got %d", o.strides);
-    if (o.settle < 0 || o.settle > 100000)
-        return lgait_error(L, "run: settle: expected a whole number from 0 to 100000, got %d", o.settle);
+    /* Range checks before the cast: (int)1e10 is undefined behaviour. */
+    double ns = num(L, O, "run", "strides", 0, 20), nst = num(L, O, "run", "settle", 0, 10);
+    if (!(ns >= 3 && ns <= 100000 && ns == floor(ns)))
+        return lgait_error(L, "run: strides: expected a whole number from 3 to 100000, got %.15g", ns);
+    if (!(nst >= 0 && nst <= 100000 && nst == floor(nst)))
+        return lgait_error(L, "run: settle: expected a whole number from 0 to 100000, got %.15g", nst);
+    o.strides = (int)ns;
+    o.settle = (int)nst;
     o.max_time = num(L, O, "run", "max_time", 0, INFINITY);
     o.pitch_limit = num(L, O, "run", "pitch_limit", 0, 0.8);
     lua_getfield(L, O, "disturb");
     if (lua_istable(L, -1)) {
         int t = lua_gettop(L);
-        o.disturb_stride = (int)num(L, t, "disturb", "at_stride", 0, 0);
+        double at = num(L, t, "disturb", "at_stride", 0, 0);
+        if (!(at >= 0 && at <= 1e6 && at == floor(at)))
+            return lgait_error(L, "disturb: at_stride: expected a whole number from 0 to 1000000, got %.15g", at);
+        o.disturb_stride = (int)at;
         o.disturb_time = num(L, t, "disturb", "at_time", 0, -1);
         o.disturb_ground = num(L, t, "disturb", "ground_stiffness", 1, 1);
         if (!(o.disturb_ground > 0))
@@ -415,8 +420,9 @@ static double fld(lua_State *L, int t, const char *where, const char *k, int req
 /* gait.measure(strides, {gait=, leg_length=, mass=, gravity=}) -> measures */
 static int l_measure(lua_State *L)
 {
-    luaL_checktype(L, 1, LUA_TTABLE);
-    luaL_checktype(L, 2, LUA_TTABLE);
+    if (!lua_istable(L, 1)) lgait_field_error(L, "gait.measure", "strides", "a list of stride records", 1);
+    if (!lua_istable(L, 2))
+        lgait_field_error(L, "gait.measure", "options", "a table {gait=, leg_length=, mass=, gravity=}", 2);
     lua_getfield(L, 2, "gait");
     const char *gname = luaL_optstring(L, -1, "trot");
     lua_pop(L, 1);
@@ -432,7 +438,7 @@ static int l_measure(lua_State *L)
         int t = lua_gettop(L);
         char where[48];
         snprintf(where, sizeof where, "strides[%d]", i + 1);
-        if (!lua_istable(L, t)) return lgait_error(L, "%s: expected a table", where);
+        if (!lua_istable(L, t)) lgait_field_error(L, "measure", where, "a stride record (table)", t);
         gait_stride *st = &s[i];
         st->t0 = fld(L, t, where, "t0", 1);
         st->t1 = fld(L, t, where, "t1", 1);

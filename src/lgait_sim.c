@@ -110,7 +110,8 @@ static int ldata_gc(lua_State *L)
 int lgait_simulate(lua_State *L)
 {
     const gait_model *m = lgait_checkmodel(L, 1);
-    luaL_checktype(L, 2, LUA_TTABLE);
+    if (!lua_istable(L, 2))
+        lgait_field_error(L, "m:simulate", "options", "a table {duration=, dt=, state=, ...}", 2);
     const int opt = 2;
 
     ldata *ld = lua_newuserdatauv(L, sizeof *ld, 0);

@@ -20,6 +20,7 @@ int gait__fail(char *err, size_t errlen, const char *fmt, ...);
 #define FULL_LENGTH_TOL 0.02 /* a leg within 2 % of L0 at touchdown is at full length */
 #define PAIR_PHASE_TOL 0.1   /* trot: pair B lands within 0.1 of half a stride */
 #define FOOTFALL_GAP 0.03    /* gallop: footfalls at least 3 % of a stride apart */
+#define ALTERNATION_TOL 1e-3 /* odd and even strides within 0.1 %: no period 2 */
 
 /* Circular distance between two phases in [0, 1). */
 static double phase_gap(double a, double b)
@@ -130,6 +131,28 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
         out->pair_phase = NAN;
         out->valid = every_leg && distinct && out->touchdowns_retracting && out->full_length;
     }
+    /* Period 2: odd and even strides differ (a search loophole, and what a
+     * multiplier near -1 leaves behind).  The second difference removes
+     * any trend; a stable cycle's decaying alternation is judged on the
+     * second half of the strides, when it has had time to die out. */
+    out->valid_period2 = out->valid;
+    if (n >= 4) {
+        double scale[3] = {0, fabs(out->speed), 1}, sum[3] = {0, 0, 0};
+        for (int i = 0; i < n; i++) scale[0] += s[i].height / n;
+        scale[0] = fabs(scale[0]);
+        int from = n / 2 > 1 ? n / 2 : 1, cnt = 0;
+        for (int i = from; i < n - 1; i++, cnt++) {
+            const double y[3][3] = {{s[i - 1].height, s[i].height, s[i + 1].height},
+                                    {s[i - 1].speed, s[i].speed, s[i + 1].speed},
+                                    {s[i - 1].pitch, s[i].pitch, s[i + 1].pitch}};
+            for (int k = 0; k < 3; k++) sum[k] += 0.5 * fabs(y[k][1] - 0.5 * (y[k][0] + y[k][2]));
+        }
+        for (int k = 0; k < 3; k++) {
+            out->alternation[k] = cnt && scale[k] > 0 ? sum[k] / cnt / scale[k] : 0;
+            if (out->alternation[k] > ALTERNATION_TOL) out->period2 = 1;
+        }
+    }
+    out->valid = out->valid && !out->period2;
     return GAIT_OK;
 }
 
