@@ -1,0 +1,41 @@
+-- The acceptance test of the stored gaits: every animal trots and gallops
+-- 20 strides, upright and periodic by the paper's test, at its Table 1
+-- speed (within 5 %); in the trot its k_leg lies within 15 % of Farley et
+-- al.'s (1993) 0.715 M^0.67 kN/m; every run is a valid gait (touchdowns
+-- while retracting, full legs at touchdown, diagonal pairs half a stride
+-- apart in the trot, four distinct footfalls in the gallop).
+--
+-- Gaits listed in `pending` have no stored parameter set that passes yet;
+-- they are skipped with that reason, so the count of skips in `make test`
+-- says how many of the twelve are still to be found (see README, "The
+-- stored gaits").
+local T = require "gait.test"
+
+local animals = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
+
+local pending = {
+  dog_small = { trot = true, gallop = true },
+  goat = { trot = true, gallop = true },
+  horse_large = { trot = true, gallop = true },
+  chipmunk = { gallop = true },
+  dog_large = { gallop = true },
+  horse_small = { gallop = true },
+}
+
+local function farley(mass) return 715 * mass ^ 0.67 end  -- N/m
+
+for _, name in ipairs(animals) do
+  for _, g in ipairs{ "trot", "gallop" } do
+    T.test(name .. " " .. g .. ": 20 periodic strides at the Table 1 speed", function()
+      if pending[name] and pending[name][g] then T.skip(name .. " " .. g .. ": no stored parameters pass yet") end
+      local a = gait.animal(name)
+      local r = gait.run(a, g, { strides = 20 })
+      T.equal(r.status, "ok", r.reason)
+      T.truthy(r.periodic, "periodic (p: height " .. tostring(r.p_values.height) .. ", speed " ..
+        tostring(r.p_values.speed) .. ", pitch " .. tostring(r.p_values.pitch) .. ")")
+      T.rel(r.speed, a[g].speed, 0.05, "mean speed against Table 1")
+      T.truthy(r.valid, "a valid gait")
+      if g == "trot" then T.rel(r.k_leg, farley(a.mass), 0.15, "k_leg against Farley et al. 1993") end
+    end)
+  end
+end
