@@ -46,7 +46,7 @@ void gait_shoot_defaults(gait_shoot_opts *o)
     memset(o, 0, sizeof *o);
     o->max_iter = 30;
     o->tol = 1e-10;
-    o->fd_step = 1e-5;
+    o->fd_step = 1e-6;
     o->threads = 2;
 }
 
