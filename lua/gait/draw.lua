@@ -294,8 +294,8 @@ local function svg_body(sc, v, mp)
     for _, s in ipairs(sc.segments) do
       if (pass == 1) == (s.far == true) then
         local st = STYLE[s.kind] or STYLE.upper
-        add(format('<line class="segment %s" x1="%s" y1="%s" x2="%s" y2="%s" stroke="%s" stroke-width="%s" '
-          .. 'stroke-linecap="round"%s/>', s.kind, n3(X(s.x1)), n3(Y(s.y1)), n3(X(s.x2)), n3(Y(s.y2)),
+        add(format('<line class="segment %s" data-body="%s" x1="%s" y1="%s" x2="%s" y2="%s" stroke="%s" '
+          .. 'stroke-width="%s" stroke-linecap="round"%s/>', s.kind, s.body or "", n3(X(s.x1)), n3(Y(s.y1)), n3(X(s.x2)), n3(Y(s.y2)),
           st[1], st[2], s.far and ' stroke-opacity="0.45"' or ""))
       end
     end
