@@ -270,6 +270,38 @@ section("3. Determinism: FNV-1a of the final state of the 10 s passive quadruped
   }
 end)
 
+-- ---- 4. the search ----------------------------------------------------------
+
+-- Evaluations per second of 20-stride (plus 10 settling) trots of the small
+-- horse, through gait.search itself, on 1 and on 2 threads; wall time, as a
+-- user waits for it.  One generation of a population of 8 each.
+section("4. Search: 30-stride horse_small trots per second, 1 and 2 threads", function()
+  local a = gait.animal "horse_small"
+  local params = { gain = { 0.9 * a.trot.gain, 1.1 * a.trot.gain } }
+  local function rate(threads)
+    local T = repeat_timed(math.max(1, reps // 2), function()
+      local t0 = B.now()
+      local s = gait.search(a, "trot", { params = params, population = 8, generations = 1, seed = 1,
+                                         threads = threads, quiet = true })
+      return B.now() - t0, B.now() - t0, s
+    end)
+    return 8 / T.wall, T
+  end
+  local r1 = rate(1)
+  local r2 = rate(2)
+  local t0 = B.now()
+  local s = gait.search(a, "trot", { params = params, population = 16, generations = 3, seed = 1, threads = 2, quiet = true })
+  local wall = B.now() - t0
+  results.search_rate1, results.search_rate2 = r1, r2
+  return {
+    { "evaluations per second, 1 thread", fmt_si(r1, 3), "eval/s", "wall; each a 30-stride run, about 22 s simulated" },
+    { "evaluations per second, 2 threads", fmt_si(r2, 3), "eval/s", "" },
+    { "scaling 2 / 1 threads", fmt_si(r2 / r1, 3), "x", "target >= 1.9" },
+    { "one search, 16 x 3 generations", fmt_si(wall, 3), "s", string.format("%d evaluations, best cost %.4g", s.evaluations, s.cost) },
+    { "12 gaits x 20 x 12 evaluations at this rate", fmt_si(12 * 240 / r2 / 60, 3), "min", "target <= 10 min" },
+  }
+end)
+
 -- ---- report ---------------------------------------------------------------
 
 print(string.format("gait %s benchmark: medians of %d repetitions, one thread.", gait.version, reps))

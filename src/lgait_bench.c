@@ -214,9 +214,17 @@ static int b_hash(lua_State *L)
     return 1;
 }
 
+/* Monotonic wall clock, s: for timing what runs in Lua (searches). */
+static int b_now(lua_State *L)
+{
+    lua_pushnumber(L, now());
+    return 1;
+}
+
 void lgait_open_bench(lua_State *L)
 {
     static const luaL_Reg fns[] = {
+        {"now", b_now},
         {"forward", b_forward},
         {"run", b_run},
         {"hash", b_hash},
