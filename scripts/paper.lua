@@ -19,6 +19,7 @@
 --   strides.csv     the per-stride height, speed and pitch of every run
 --   fits.csv        one row per quantity: our fit, the paper's and the data's
 --   fig2.png/.svg, fig3.png/.svg and fig2A ... fig3C (.png, .svg): the figures
+--   fig1_ANIMAL.svg  each animal standing, as a stick figure (the paper's Fig. 1)
 --   runs/ANIMAL-GAIT.lua  each worker's raw result (a Lua table)
 --
 -- --quick runs 5 strides after 2 settling ones: a smoke test of the pipeline
@@ -296,7 +297,7 @@ end
 -- run at the same time, so `jobs` processes keep the cores busy.  io.popen
 -- blocks only the reading side: reading queue 1 to its end while queue 2
 -- runs is what makes them parallel.
-local function run_all(o, jobs)
+local function run_queues(o, jobs)
   local exe, script = executable(), arg[0]
   local queues = {}
   for q = 1, math.min(o.jobs, #jobs) do queues[q] = {} end
@@ -313,6 +314,28 @@ local function run_all(o, jobs)
   for _, h in ipairs(handles) do
     h:read("a")
     h:close()
+  end
+end
+
+local function run_all(o, jobs)
+  -- Results of an earlier run in the same directory must not pass for
+  -- this run's.
+  for _, job in ipairs(jobs) do os.remove(result_path(o.out, job.animal, job.gait)) end
+  run_queues(o, jobs)
+  -- A worker that wrote nothing did not run at all (its executable was
+  -- being rebuilt, say: every run records even its own errors): try those
+  -- twice more, a second apart, before calling them failed.
+  for _ = 1, 2 do
+    local missing = {}
+    for _, job in ipairs(jobs) do
+      local f = io.open(result_path(o.out, job.animal, job.gait), "rb")
+      if f then f:close() else missing[#missing + 1] = job end
+    end
+    if #missing == 0 then break end
+    io.stderr:write(format("paper.lua: %d worker%s wrote no result; trying again\n", #missing,
+      #missing > 1 and "s" or ""))
+    os.execute("sleep 1")
+    run_queues(o, missing)
   end
   local results = {}
   for _, job in ipairs(jobs) do
@@ -429,7 +452,8 @@ local function yesno(v) if v == nil then return "-" end return v and "yes" or "n
 
 local function print_measures(out, o, results)
   out:line("2. Runs: %d strides measured after %d settling; measures in the paper's units", o.strides, o.settle)
-  out:line("   (periodic: no significant trend, P < 0.05, in height, speed and pitch over the measured strides;")
+  out:line("   (periodic: no significant trend, P < 0.05, or a change under 0.1 % of the mean, in height, speed")
+  out:line("    and pitch over the measured strides;")
   out:line("    p: the trend tests' p-values; a fallen run's measures cover the strides it completed)")
   out:line("")
   for _, g in ipairs(o.gaits) do
@@ -730,6 +754,17 @@ local function main(argv)
     else
       out:line("figures: not drawn: %s", msg)
     end
+  end
+  -- Fig. 1, the model structure: each animal standing, as stick figures
+  -- (SVG needs no gnuplot).  An animal file that no longer loads was
+  -- reported with its runs already.
+  for _, animal in ipairs(o.animals) do
+    local ok = pcall(function()
+      local a = gait.animal(animal)
+      local m = gait.quadruped(a)
+      gait.draw(m, m:state(), format("%s/fig1_%s.svg", o.out, animal), { animal = a, label = animal })
+    end)
+    if ok then written[#written + 1] = format("fig1_%s.svg", animal) end
   end
   local now = tonumber(io.popen("date +%s.%N"):read("l"))
   local wall = now and tonumber(clock_wall) and (now - tonumber(clock_wall)) or (os.time() - wall0)

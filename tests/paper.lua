@@ -246,6 +246,11 @@ local function check_outputs(dir, out, strides)
     end
   end
 
+  -- Fig. 1: each animal standing (SVG, no gnuplot needed).
+  for _, animal in ipairs(ANIMALS) do
+    local svg = slurp(dir .. "/fig1_" .. animal .. ".svg")
+    T.truthy(svg and svg:find("<svg", 1, true), "fig1_" .. animal .. ".svg is SVG")
+  end
   -- The figures: seven panels and the two composite figures, PNG and SVG.
   if have_gnuplot then
     for _, name in ipairs { "2A", "2B", "2C", "2D", "3A", "3B", "3C", "2", "3" } do
