@@ -153,6 +153,11 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     lua_createtable(L, 0, 5);
     lua_pushboolean(L, me->valid); lua_setfield(L, -2, "valid");
     lua_pushboolean(L, me->touchdowns_retracting); lua_setfield(L, -2, "touchdowns_retracting");
+    lua_pushboolean(L, me->period2); lua_setfield(L, -2, "period2");
+    lua_createtable(L, 0, 3);
+    setnum(L, "height", me->alternation[0]); setnum(L, "speed", me->alternation[1]);
+    setnum(L, "pitch", me->alternation[2]);
+    lua_setfield(L, -2, "alternation");
     lua_pushboolean(L, me->full_length); lua_setfield(L, -2, "full_length");
     if (g == GAIT_TROT) setnum(L, "pair_phase", me->pair_phase);
     else { lua_pushboolean(L, me->distinct_footfalls); lua_setfield(L, -2, "distinct_footfalls"); }
