@@ -399,7 +399,13 @@ static int l_cycle(lua_State *L)
         setbool(L, "full_length", me->full_length);
         if (p.gait == GAIT_TROT) setnum(L, "pair_phase", me->pair_phase);
         else setbool(L, "distinct_footfalls", me->distinct_footfalls);
-        setbool(L, "valid", me->valid);
+        /* Period 2 is no fault when it was asked for (returns = 2). */
+        setbool(L, "period2", me->period2);
+        lua_createtable(L, 0, 3);
+        setnum(L, "height", me->alternation[0]); setnum(L, "speed", me->alternation[1]);
+        setnum(L, "pitch", me->alternation[2]);
+        lua_setfield(L, -2, "alternation");
+        setbool(L, "valid", o.returns == 2 ? me->valid_period2 : me->valid);
         lua_setfield(L, -2, "validity");
     }
     return 1;
