@@ -8,12 +8,13 @@
 -- tuned by simulation (a guess where marked so).
 -- Standing on vertical legs the forelimbs carry 57.6 % of the weight (gait.quadruped's
 -- layout.static_fore_share; morphology.md asks 57-60 %).
+-- saved 2026-12-13 18:03 UTC by gait.animal:save from ./animals/dog_small.lua: search trot: seed 1, 12 generations x 20, cost 0.2395, 52 s; speed 1.722 m/s, periodic true, k_leg 3.0 kN/m
 return {
   name = "dog_small",
   description = "Small dog (Table 1 'Dog 1'), 5.09 kg",
-  mass = 5.09,            -- kg, Table 1 (Dog 1)
-  leg_length = 0.2,      -- m, L0, morphology.md [V] (Farley et al. 1993 protocol)
-  shape = {            -- units of L0; angles in rad relative to the trunk line
+  mass = 5.09,  -- kg, Table 1 (Dog 1)
+  leg_length = 0.2,  -- m, L0, morphology.md [V] (Farley et al. 1993 protocol)
+  shape = {  -- units of L0; angles in rad relative to the trunk line
     shoulder_hip = 1.0,  -- [E] morphology.md (dogs)
     back_pin = 0.3,  -- [E] morphology.md
     neck = 0.4,  -- [E] morphology.md
@@ -28,43 +29,43 @@ return {
     head_angle = -0.3,  -- [E] ours: 17 deg nose down
     kind = { trunk = "cylinder", neck = "cylinder", head = "box", leg = "cylinder" },  -- [E] shapes for inertia
   },
-  mass_fraction = {    -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
-    head_neck = 0.13,  -- [E] morphology.md
-    front_trunk = 0.47,  -- [E] morphology.md
-    rear_trunk = 0.34,  -- [E] morphology.md
-    fore_leg = 0.014,  -- [E] morphology.md
-    hind_leg = 0.016,  -- [E] morphology.md
-    upper_leg = 0.65,  -- [V] morphology.md (Buchner et al. 1997)
-    head = 0.5,  -- [E] ours
-  },
+  mass_fraction = { head_neck = 0.13, front_trunk = 0.47, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.5 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 1900 },  -- N/m, Table 1
-  hind = { stiffness = 1200 },  -- N/m, Table 1
+  fore = { stiffness = 1854.244345250301 },  -- stiffness was 1900; N/m, Table 1
+  hind = { stiffness = 1196.8875402553876 },  -- stiffness was 1200; N/m, Table 1
   ground = { stiffness = 7.49e4, damping = 69.1, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 7.492e+04 N/m, c = 940 sqrt(k/5.26e5 M/134) = 69.14 N s/m
   dt = 0.0002,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1733 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00021 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the dog_small: not tried)
-    speed = 1.9,            -- m/s, Table 1: the speed the run is judged at
-    fore_target = 1.5, hind_target = 1.8,  -- m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    neck_stiffness = 30, back_stiffness = 13,  -- N m/rad, Table 1 (trot)
-    gain = 3.354,  -- N s: 0.4705 x M sqrt(g L0)
+    speed = 1.9,  -- m/s, Table 1: the speed the run is judged at
+    fore_target = 1.5,  -- m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 1.8,
+    neck_stiffness = 30,  -- N m/rad, Table 1 (trot)
+    back_stiffness = 13,
+    gain = 3.221758154078964,  -- was 3.354; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.717, shoulder_target = 0.589,  -- rad, aerial targets relative to the trunk (D5)
-    back_target = 0, neck_target = 0,  -- rad
+    hip_target = 0.6060245613470338,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.5210699805158465,  -- was 0.589
+    back_target = 0,  -- rad
+    neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.695,  -- lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.6,  -- aerial retraction foot speed, fraction of the stance target
-    delay = 0.0029,  -- s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    lengthen_at = 0.6023913516092932,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.5049557608990085,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.010269457726434665,  -- was 0.0029; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
     pd = { hip = 123, shoulder = 153, back = 94.2, neck = 94.2, leg = 281 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 1.6, vy = -0.084, height = 0.0082 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the dog_small: not tried)
-    speed = 2.8,            -- m/s, Table 1: the speed the run is judged at
-    fore_target = 2.65, hind_target = 3.28,  -- m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
-    neck_stiffness = 5, back_stiffness = 25,  -- N m/rad, Table 1 (gallop)
+    speed = 2.8,  -- m/s, Table 1: the speed the run is judged at
+    fore_target = 2.65,  -- m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
+    hind_target = 3.28,
+    neck_stiffness = 5,  -- N m/rad, Table 1 (gallop)
+    back_stiffness = 25,
     gain = 4.064,  -- N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.504, shoulder_target = 0.505,  -- rad, aerial targets relative to the trunk (G3)
-    back_target = 0, neck_target = 0,  -- rad
+    hip_target = 0.504,  -- rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.505,
+    back_target = 0,  -- rad
+    neck_target = 0,
     swing_length = 0.736,  -- fraction of L0 during swing (G3)
     lengthen_at = 0.731,  -- lengthen once the hip has covered this fraction of the way to its target, then hold
     retract_speed = 0.66,  -- aerial retraction foot speed, fraction of the stance target

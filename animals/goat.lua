@@ -8,12 +8,13 @@
 -- tuned by simulation (a guess where marked so).
 -- Standing on vertical legs the forelimbs carry 58.1 % of the weight (gait.quadruped's
 -- layout.static_fore_share; morphology.md asks 57-60 %).
+-- saved 2026-12-13 18:01 UTC by gait.animal:save from ./animals/goat.lua: search trot: seed 1, 12 generations x 20, cost 0.0298, 27 s; speed 2.752 m/s, periodic true, k_leg 7.2 kN/m
 return {
   name = "goat",
   description = "Goat, 25.2 kg",
-  mass = 25.2,            -- kg, Table 1 (Goat)
-  leg_length = 0.48,      -- m, L0, morphology.md [V] (Farley et al. 1993 protocol)
-  shape = {            -- units of L0; angles in rad relative to the trunk line
+  mass = 25.2,  -- kg, Table 1 (Goat)
+  leg_length = 0.48,  -- m, L0, morphology.md [V] (Farley et al. 1993 protocol)
+  shape = {  -- units of L0; angles in rad relative to the trunk line
     shoulder_hip = 0.9,  -- [E] morphology.md (goat)
     back_pin = 0.3,  -- [E] morphology.md
     neck = 0.4,  -- [E] morphology.md
@@ -28,43 +29,43 @@ return {
     head_angle = -0.6,  -- [E] ours: 34 deg nose down
     kind = { trunk = "cylinder", neck = "cylinder", head = "box", leg = "cylinder" },  -- [E] shapes for inertia
   },
-  mass_fraction = {    -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
-    head_neck = 0.14,  -- [E] morphology.md
-    front_trunk = 0.46,  -- [E] morphology.md
-    rear_trunk = 0.34,  -- [E] morphology.md
-    fore_leg = 0.014,  -- [E] morphology.md
-    hind_leg = 0.016,  -- [E] morphology.md
-    upper_leg = 0.65,  -- [V] morphology.md (Buchner et al. 1997)
-    head = 0.45,  -- [E] ours
-  },
+  mass_fraction = { head_neck = 0.14, front_trunk = 0.46, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.45 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 4900 },  -- N/m, Table 1
-  hind = { stiffness = 2700 },  -- N/m, Table 1
+  fore = { stiffness = 4841.425999011861 },  -- stiffness was 4900; N/m, Table 1
+  hind = { stiffness = 2437.1882808153064 },  -- stiffness was 2700; N/m, Table 1
   ground = { stiffness = 1.55e5, damping = 221, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 1.546e+05 N/m, c = 940 sqrt(k/5.26e5 M/134) = 221 N s/m
   dt = 0.0003,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1120 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00032 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the goat: not tried)
-    speed = 2.8,            -- m/s, Table 1: the speed the run is judged at
-    fore_target = 2.3, hind_target = 3.1,  -- m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    neck_stiffness = 190, back_stiffness = 15,  -- N m/rad, Table 1 (trot)
-    gain = 25.73,  -- N s: 0.4705 x M sqrt(g L0)
+    speed = 2.8,  -- m/s, Table 1: the speed the run is judged at
+    fore_target = 2.3,  -- m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 3.1,
+    neck_stiffness = 190,  -- N m/rad, Table 1 (trot)
+    back_stiffness = 15,
+    gain = 32.63681174148904,  -- was 25.73; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.717, shoulder_target = 0.589,  -- rad, aerial targets relative to the trunk (D5)
-    back_target = 0, neck_target = 0,  -- rad
+    hip_target = 0.5739170978232885,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.457354540245372,  -- was 0.589
+    back_target = 0,  -- rad
+    neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.695,  -- lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.6,  -- aerial retraction foot speed, fraction of the stance target
-    delay = 0.00449,  -- s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    lengthen_at = 0.6040267890095619,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.6676924029676075,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.0075993590166124345,  -- was 0.00449; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
     pd = { hip = 79.7, shoulder = 98.5, back = 60.8, neck = 60.8, leg = 182 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 2.48, vy = -0.13, height = 0.0197 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the goat: not tried)
-    speed = 3.2,            -- m/s, Table 1: the speed the run is judged at
-    fore_target = 2.97, hind_target = 3.81,  -- m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
-    neck_stiffness = 200, back_stiffness = 100,  -- N m/rad, Table 1 (gallop)
+    speed = 3.2,  -- m/s, Table 1: the speed the run is judged at
+    fore_target = 2.97,  -- m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
+    hind_target = 3.81,
+    neck_stiffness = 200,  -- N m/rad, Table 1 (gallop)
+    back_stiffness = 100,
     gain = 31.17,  -- N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.504, shoulder_target = 0.505,  -- rad, aerial targets relative to the trunk (G3)
-    back_target = 0, neck_target = 0,  -- rad
+    hip_target = 0.504,  -- rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.505,
+    back_target = 0,  -- rad
+    neck_target = 0,
     swing_length = 0.736,  -- fraction of L0 during swing (G3)
     lengthen_at = 0.731,  -- lengthen once the hip has covered this fraction of the way to its target, then hold
     retract_speed = 0.66,  -- aerial retraction foot speed, fraction of the stance target

@@ -9,6 +9,7 @@
 -- Standing on vertical legs the forelimbs carry 58.9 % of the weight (gait.quadruped's
 -- layout.static_fore_share; morphology.md asks 57-60 %).
 -- saved 2026-12-13 17:57 UTC by gait.animal:save from ./animals/horse_small.lua: search trot: seed 1, 12 generations x 20, cost 0.005372, 38 s; speed 2.756 m/s, periodic true, k_leg 19.7 kN/m
+-- saved 2026-12-13 18:03 UTC by gait.animal:save from ./animals/horse_small.lua: search gallop (two stages: seed 1, 10 x 30 on 6 strides; seed 2, 10 x 24 on 30): cost 5.024; speed 4.946 m/s, periodic true
 return {
   name = "horse_small",
   description = "Small horse (Table 1 'Horse 1'), 134 kg",
@@ -60,20 +61,20 @@ return {
     hind_target = 6.62,
     neck_stiffness = 1000,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 1700,
-    gain = 231.2,  -- N s: 0.636 x M sqrt(g L0)
+    gain = 300.7653950499327,  -- was 231.2; N s: 0.636 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.558,  -- rad, aerial targets relative to the trunk (G1)
-    shoulder_target = 0.492,
+    hip_target = 0.7818646054875089,  -- was 0.558; rad, aerial targets relative to the trunk (G1)
+    shoulder_target = 0.5208528864636798,  -- was 0.492
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.689,  -- fraction of L0 during swing (G1)
-    lengthen_at = 0.775,  -- lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.68,  -- aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6198810855134078,  -- was 0.689; fraction of L0 during swing (G1)
+    lengthen_at = 0.5684281248030969,  -- was 0.775; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.9285722213932877,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
     pd = { hip = 44.1, shoulder = 74.1, back = 62.6, neck = 62.6, leg = 211 },  -- rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
-    start = { speed = 5.2, vy = -0.163, height = 0.0307 },  -- [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.268,  -- s: clock period, 0.969 x sqrt(L0/g)
-    fore_delay = 0.0774,  -- s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
+    start = { speed = 5.2, vy = 0.5373088308818018, height = 0.011516842658840539 },  -- vy was -0.163; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    period = 0.2061524785155837,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
+    fore_delay = 0.053572632441088855,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
     lengthen_at_fore = 1.0,  -- forelegs lengthen at this fraction (1: only at retraction)
   },
 }
