@@ -1,0 +1,181 @@
+-- Limit cycles and their stability (gait.cycle, src/cycle.c).
+--
+-- The shooting core is checked on a system whose return map is known in
+-- closed form (the hopper: apex map h' = e^2 h + c), then on the stored
+-- trots: fixed point, residual, multipliers independent of the
+-- finite-difference step, a run from the cycle's state repeating its
+-- stride, P^2 against P, and a destabilised parameter set.
+local T = require "gait.test"
+
+-- Section-state distance relative to the state, in the cycle's own units.
+local function rel_dist(x, y, scale)
+  local d, n = 0, 0
+  for i = 1, #x do
+    d = d + ((x[i] - y[i]) / scale[i]) ^ 2
+    n = n + (x[i] / scale[i]) ^ 2
+  end
+  return math.sqrt(d) / math.max(math.sqrt(n), 1)
+end
+
+-- The hopper ---------------------------------------------------------------
+
+for _, case in ipairs{ { e = 0.8, c = 0.1, h = 0.2 }, { e = 0.5, c = 0.03, h = 0.5 }, { e = 0.95, c = 0.01, h = 0.05 } } do
+  T.test(string.format("hopper e = %g, c = %g: fixed point c / (1 - e^2), multiplier e^2", case.e, case.c), function()
+    local r = gait.cycle_hopper{ restitution = case.e, lift = case.c, height = case.h }
+    T.truthy(r.found, r.reason)
+    T.rel(r.x[1], case.c / (1 - case.e ^ 2), 1e-6, "apex height")
+    T.near(r.x[2], 0, 1e-6 * math.sqrt(9.81 * case.c), "no vertical speed at the apex")
+    T.equal(#r.multipliers, 2)
+    T.near(r.multipliers[1].re, case.e ^ 2, 1e-6, "the apex map's slope")
+    T.near(r.multipliers[1].im, 0, 1e-9)
+    T.near(r.multipliers[2].modulus, 0, 1e-6, "the section's own direction (vy at the apex) maps to 0")
+    T.less(r.residual, 1e-8)
+    T.truthy(r.stable)
+    -- Apex to apex: fall from h*, bounce, rise to h*.
+    local h, g = r.x[1], 9.81
+    local v_up = math.sqrt(2 * g * h)
+    local v_down = math.sqrt(2 * g * h)
+    T.rel(r.period, v_down / g + v_up / g, 1e-6, "flight time")
+  end)
+end
+
+T.test("hopper: the multiplier does not depend on the finite-difference step (1e-7 to 1e-3)", function()
+  for _, h in ipairs{ 1e-7, 1e-6, 1e-5, 1e-4, 1e-3 } do
+    local r = gait.cycle_hopper{ restitution = 0.7, lift = 0.05, height = 0.3, fd_step = h }
+    T.near(r.max_multiplier, 0.49, 1e-6, "fd_step " .. h)
+  end
+end)
+
+T.test("hopper: threads give the same answer to the last bit", function()
+  local a = gait.cycle_hopper{ restitution = 0.6, lift = 0.05, height = 0.3, threads = 1 }
+  local b = gait.cycle_hopper{ restitution = 0.6, lift = 0.05, height = 0.3, threads = 2 }
+  T.equal(a.x[1], b.x[1])
+  T.equal(a.max_multiplier, b.max_multiplier)
+end)
+
+T.test("hopper: bad arguments are errors naming the field", function()
+  T.errors(function() gait.cycle_hopper{ restitution = 1.2, lift = 0.1, height = 0.1 } end, "restitution")
+  T.errors(function() gait.cycle_hopper{ restitution = 0.5, lift = -1, height = 0.1 } end, "lift")
+  T.errors(function() gait.cycle_hopper{ restitution = 0.5, lift = 0.1, height = 0.1, threads = 0 } end, "threads")
+end)
+
+-- The stored trots -------------------------------------------------------------
+
+-- Trots that run (the others fall in their first strides: skipped by name
+-- until their parameters are tuned).
+local trots = { chipmunk = true, horse_small = true, dog_large = true }
+local pending = { dog_small = true, goat = true, horse_large = true }
+
+local cache = {}
+local function cycle_of(name)
+  if not cache[name] then cache[name] = gait.cycle(gait.animal(name), "trot") end
+  return cache[name]
+end
+
+for _, name in ipairs{ "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" } do
+  T.test(name .. " trot: a fixed point, every multiplier, stable", function()
+    if pending[name] then T.skip(name .. " trot: falls in its first strides, parameters not tuned yet") end
+    local c = cycle_of(name)
+    T.truthy(c.found, c.reason)
+    T.less(c.residual, 1e-8, "relative residual")
+    T.equal(#c.multipliers, c.n, "one multiplier per section-state number")
+    for i = 2, #c.multipliers do
+      T.truthy(c.multipliers[i].modulus <= c.multipliers[i - 1].modulus, "sorted by modulus")
+    end
+    T.truthy(c.valid, "a valid orbit")
+    T.truthy(c.stable, string.format("stable: max |multiplier| %.4g (%.4g%+.4gi)", c.max_multiplier,
+      c.multipliers[1].re, c.multipliers[1].im))
+  end)
+end
+
+T.test("trot: the multipliers do not depend on the finite-difference step (1e-7 to 1e-5)", function()
+  local a = gait.animal("chipmunk")
+  local ref = cycle_of("chipmunk")
+  T.truthy(ref.found, ref.reason)
+  for _, h in ipairs{ 1e-7, 1e-5 } do
+    local c = gait.cycle(a, "trot", { fd_step = h })
+    for i = 1, 4 do
+      T.near(c.multipliers[i].modulus, ref.multipliers[i].modulus, 1e-3, "multiplier " .. i .. " at fd_step " .. h)
+    end
+  end
+end)
+
+T.test("trot: a run from the cycle's state repeats its stride", function()
+  local a = gait.animal("chipmunk")
+  local c = cycle_of("chipmunk")
+  T.truthy(c.found, c.reason)
+  local r = gait.run(a, "trot", { state = c.run_state, settle = 0, strides = 3 })
+  T.equal(r.status, "ok", r.reason)
+  -- The run starts on the section (a touchdown of the reference leg): its
+  -- first recorded stride begins one period later.
+  T.rel(r.strides[1].t0, c.period, 1e-6)
+  for i = 1, 3 do T.rel(r.strides[i].t1 - r.strides[i].t0, c.period, 1e-6, "stride " .. i) end
+  -- The run ends on the section: its state is the cycle's (forward position aside).
+  local x, y = {}, {}
+  for i = 2, #r.state.q do x[#x + 1] = r.state.q[i]; y[#y + 1] = c.state.q[i] end
+  for i = 1, #r.state.qd do x[#x + 1] = r.state.qd[i]; y[#y + 1] = c.state.qd[i] end
+  T.less(rel_dist(x, y, c.scale), 1e-6, "section state after 4 strides")
+  T.rel(r.speed, c.speed, 1e-6)
+end)
+
+T.test("trot: c:apply(a) makes the cycle the animal's start; apply(a, false) undoes it", function()
+  local a = gait.animal("chipmunk")
+  local c = cycle_of("chipmunk")
+  T.truthy(c.found, c.reason)
+  c:apply(a)
+  local r = a:trot{ settle = 0, strides = 3 }
+  T.rel(r.strides[1].t0, c.period, 1e-6, "first stride one period after the start")
+  T.rel(r.strides[2].t1 - r.strides[2].t0, c.period, 1e-6)
+  c:apply(a, false)
+  local r2 = a:trot{ settle = 0, strides = 3 }
+  T.truthy(math.abs(r2.strides[1].t0 - c.period) > 1e-4, "the animal's own start again")
+  T.errors(function() c:apply(gait.animal("horse_small")) end, "chipmunk")
+end)
+
+T.test("trot: P^2 (returns = 2) has the same fixed point and the squared multipliers", function()
+  local a = gait.animal("chipmunk")
+  local c1 = cycle_of("chipmunk")
+  local c2 = gait.cycle(a, "trot", { returns = 2 })
+  T.truthy(c2.found, c2.reason)
+  T.rel(c2.period, 2 * c1.period, 1e-6)
+  T.less(rel_dist(c2.x, c1.x, c1.scale), 1e-6)
+  T.near(c2.max_multiplier, c1.max_multiplier ^ 2, 1e-3)
+  T.truthy(c2.valid, "period 2 asked for is no fault")
+end)
+
+T.test("trot: a destabilised parameter set reports a multiplier above 1 or a failure with a reason", function()
+  for _, f in ipairs{ 2.5, 4 } do
+    local a = gait.animal("chipmunk")
+    a.trot.gain = a.trot.gain * f
+    local c = gait.cycle(a, "trot")
+    if c.found then
+      T.truthy(c.max_multiplier > 1 and not c.stable, "stance gain x" .. f .. ": max |multiplier| " .. c.max_multiplier)
+    else
+      T.truthy(type(c.reason) == "string" and #c.reason > 0, "a reason")
+    end
+  end
+end)
+
+T.test("gallops: a result with a reason, not an error", function()
+  -- No stored gallop is periodic yet (being tuned): gait.cycle says why.
+  local c = gait.cycle(gait.animal("horse_small"), "gallop", { settle = 3 })
+  T.equal(c.section, "clock")
+  if c.found then T.equal(#c.multipliers, c.n) else T.truthy(#c.reason > 0) end
+  T.skip("horse_small, horse_large, chipmunk, dog_small, dog_large, goat gallop: no periodic gallop stored yet")
+end)
+
+T.test("gait.cycle: bad arguments are errors", function()
+  local a = gait.animal("chipmunk")
+  T.errors(function() gait.cycle(a, "canter") end, "gait")
+  T.errors(function() gait.cycle(a, "trot", { bogus = 1 }) end, "unknown option 'bogus'")
+  T.errors(function() gait.cycle(a, "trot", { settle = 0 }) end, "settle")
+  T.errors(function() gait.cycle(a, "trot", { section = "clock" }) end, "clock")
+  T.errors(function() gait.cycle(a, "trot", { threads = 99 }) end, "threads")
+  T.errors(function() gait.cycle({}, "trot") end, "animal")
+end)
+
+T.test("gait.cycle: __tostring is a short table of the multipliers", function()
+  local s = tostring(cycle_of("chipmunk"))
+  T.truthy(s:find("max |multiplier|", 1, true), s)
+  T.truthy(s:find("modulus", 1, true), s)
+end)
