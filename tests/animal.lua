@@ -52,9 +52,10 @@ local function listdir(p)
   return out
 end
 
--- The small horse's file with one textual change: a bad variant in a temp
--- file, so every case stays in step with the real schema.
-local SRC = root .. "/animals/horse_small.lua"
+-- The small horse's file as first written (the D5 set of control-notes.md,
+-- frozen in tests/animal_bad/ because searches rewrite animals/), with one
+-- textual change: a bad variant in a temp file, in step with the schema.
+local SRC = root .. "/tests/animal_bad/horse_small_d5.lua"
 local function variant(from, to, n)
   local text, count = read(SRC):gsub(from, to, n or 1)
   assert(count >= 1, "variant: pattern not found: " .. from)
@@ -93,8 +94,10 @@ T.test("all six animal files load with their Table 1 values", function()
     T.equal(a.name, n)
     T.equal(a.mass, t1[1], n .. " mass")
     T.equal(a.leg_length, t1[2], n .. " L0")
-    T.equal(a.fore.stiffness, t1[3], n .. " fore stiffness")
-    T.equal(a.hind.stiffness, t1[4], n .. " hind stiffness")
+    -- Searches may move the limb springs (scripts/search.lua, README "The
+    -- stored gaits"): within a band about Table 1's, never far from it.
+    T.rel(a.fore.stiffness, t1[3], 0.6, n .. " fore stiffness")
+    T.rel(a.hind.stiffness, t1[4], 0.6, n .. " hind stiffness")
     T.truthy(type(a.trot) == "table" and type(a.gallop) == "table", n .. " has both gaits")
     T.equal(getmetatable(a).__name, "gait.animal")
     T.truthy(a:check())
@@ -104,12 +107,12 @@ end)
 T.test("the files' dimensionless control sets convert to SI as stated", function()
   -- D5 gain 0.4705 M sqrt(g L0) = 171 N s and delay 0.0203 sqrt(L0/g) = 5.6 ms
   -- for the small horse (control-notes.md); C1's 0.0395 N s for the chipmunk.
-  local h = gait.animal "horse_small"
+  local h = gait.animal(root .. "/tests/animal_bad/horse_small_d5.lua")
   T.rel(h.trot.gain, 0.4705 * 134 * math.sqrt(9.81 * 0.75), 1e-3)
   T.rel(h.trot.delay, 0.0056, 0.01)
   T.rel(h.trot.pd.hip, 63.8, 1e-3)
   T.rel(h.gallop.period, 0.268, 1e-2)
-  local c = gait.animal "chipmunk"
+  local c = gait.animal(root .. "/tests/animal_bad/chipmunk_c1.lua")
   T.rel(c.trot.gain, 0.0395, 1e-2)
   T.equal(c.dt, 1e-4)
   T.rel(c.trot.delay, 0.0136, 1e-2)
@@ -126,7 +129,8 @@ T.test("tostring is a compact summary with units", function()
   T.truthy(s:find("horse_large", 1, true), s)
   T.truthy(s:find("676 kg", 1, true), s)
   T.truthy(s:find("L0 1.53 m", 1, true), s)
-  T.truthy(s:find("37 / hind 22 kN/m", 1, true), s)
+  local a = gait.animal "horse_large"
+  T.truthy(s:find(string.format("fore %.3g / hind %.3g kN/m", a.fore.stiffness / 1e3, a.hind.stiffness / 1e3), 1, true), s)
   T.truthy(s:find("trot 3.9 m/s", 1, true) and s:find("gallop 5.8 m/s", 1, true), s)
 end)
 
@@ -267,8 +271,9 @@ T.test("a table is checked like a file", function()
   local t = plain(a)
   local b = gait.animal(t)
   T.same(plain(b), t)
+  local k = t.fore.stiffness
   b.fore.stiffness = 1
-  T.equal(t.fore.stiffness, 4900, "the animal does not alias the table it was made from")
+  T.equal(t.fore.stiffness, k, "the animal does not alias the table it was made from")
   t.mass = -1
   T.errors(function() gait.animal(t) end, "^gait%.animal: mass: expected a positive number, got %-1$")
   t.mass, t.gallop, t.trot = 25.2, nil, nil
@@ -281,10 +286,10 @@ T.test("fields are editable and edits are checked before use", function()
   local _, L = a:model()
   T.equal(L.legs[3].stiffness, 40e3)
   a.trot.gain = -1
-  T.errors(function() a:check() end, "^animal 'horse_small': trot%.gain: expected a positive number, got %-1$")
-  T.errors(function() a:trot{ strides = 1 } end, "trot%.gain: expected a positive number, got %-1")
+  T.errors(function() a:check() end, "^animal 'horse_small': trot%.gain: expected a number >= 0, got %-1$")
+  T.errors(function() a:trot{ strides = 1 } end, "trot%.gain: expected a number >= 0, got %-1")
   local dir = tmpdir()
-  T.errors(function() a:save(dir .. "/h.lua") end, "trot%.gain: expected a positive number")
+  T.errors(function() a:save(dir .. "/h.lua") end, "trot%.gain: expected a number >= 0")
   T.same(listdir(dir), {}, "an invalid animal writes nothing")
   rmdir_all(dir)
   a.trot.gain = 171
