@@ -302,6 +302,37 @@ section("4. Search: 30-stride horse_small trots per second, 1 and 2 threads", fu
   }
 end)
 
+-- ---- 5. limit cycles (issue 7: tests/cycle.lua, src/cycle.c) ---------------
+--
+-- Finding and certifying one cycle of the 134 kg horse trot: settle 10
+-- strides, Newton on the stride return map (Broyden between Jacobians),
+-- then the central-difference Jacobian at the fixed point and its
+-- eigenvalues; wall time, as a user waits for it.  Target under 2 s on 2
+-- threads.
+section("5. Limit cycle: find and certify the horse_small trot (gait.cycle)", function()
+  local a = gait.animal "horse_small"
+  local function timed(threads)
+    return repeat_timed(math.max(1, math.min(reps, 3)), function()
+      local t0 = B.now()
+      local c = gait.cycle(a, "trot", { threads = threads })
+      local w = B.now() - t0
+      return w, w, c
+    end)
+  end
+  local T1 = timed(1)
+  local T2, c = timed(2)
+  local per_map = c.evaluations > 0 and T1.wall / c.evaluations or 0
+  return {
+    { "find and certify, 2 threads", fmt_si(T2.wall, 3), "s",
+      string.format("target < 2 s; %s, residual %.2g, max |multiplier| %.4g", c.found and "found" or "NOT found",
+        c.residual or 0, c.max_multiplier or 0 / 0) },
+    { "find and certify, 1 thread", fmt_si(T1.wall, 3), "s", string.format("scaling %.3g x", T1.wall / T2.wall) },
+    { "return maps evaluated", tostring(c.evaluations), "", string.format("%d iterations, %d Jacobians of %d columns",
+      c.iterations, c.jacobians, c.n) },
+    { "one stride map (1 thread, settling included)", fmt_si(per_map * 1e3, 3), "ms", string.format("period %.4g s, dt %g ms", c.period, c.dt * 1e3) },
+  }
+end)
+
 -- ---- report ---------------------------------------------------------------
 
 print(string.format("gait %s benchmark: medians of %d repetitions, one thread.", gait.version, reps))
