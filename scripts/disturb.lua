@@ -22,7 +22,9 @@
 --   periodic: gait.periodic (no significant trend, P < 0.05) over the last
 --     20 strides;
 --   returns: yes when the run stayed up, the band held for at least the last
---     10 strides and the last 20 are periodic.
+--     10 strides and the last 20 are periodic;
+--   control: the same run without the disturbance, judged by the same band
+--     (a gait whose strides vary by more than the band never "recovers").
 -- Writes DIR (default out/disturb/): disturb.txt (the table), disturb.csv
 -- (one row per run), strides.csv (every stride), and per gait
 -- disturb_GAIT.png/.svg: height, speed and pitch per stride across the
@@ -238,8 +240,8 @@ local function main(argv)
   line("steady values (pitch at least %g rad); returns: upright, band held >= %d strides, last %d periodic", PITCH_FLOOR,
     HOLD, WINDOW)
   line("")
-  local head = format("%-12s %-6s %-8s %7s %9s %9s %9s %8s %8s %8s %8s %s", "animal", "gait", "status",
-    "strides", "recovered", "to_recov", "periodic", "returns", "dh", "du", "dpitch", "note")
+  local head = format("%-12s %-6s %-8s %7s %9s %9s %9s %8s %8s %8s %8s %8s %s", "animal", "gait", "status",
+    "strides", "recovered", "to_recov", "periodic", "returns", "dh", "du", "dpitch", "control", "note")
   line(head)
   local rows, srows, runs = {}, {}, {}
   for _, g in ipairs(o.gaits) do
@@ -251,6 +253,12 @@ local function main(argv)
         local r = gait.run(a, g, { settle = 0, strides = o.strides, max_time = 600,
                                    disturb = { at_stride = o.at, ground_stiffness = o.factor } })
         res = analyse(o, r)
+        -- The same run undisturbed: a gait that does not settle into the
+        -- band by itself (a limit cycle of period > 1, a slow drift) says
+        -- so here, and its "never" is not the disturbance's doing.
+        local c = gait.run(a, g, { settle = 0, strides = o.strides, max_time = 600 })
+        local cres = analyse(o, c)
+        res.control = { status = c.status, recovered_at = cres.recovered_at, returns = cres.returns }
       end)
       if not ok then res = { status = "error", reason = tostring(err):gsub("\n.*", ""), strides = 0, series = {} } end
       res.animal, res.gait = animal, g
@@ -258,16 +266,22 @@ local function main(argv)
       local b, s = res.before or {}, res.steady or {}
       local note = res.note or ""
       if res.status ~= "ok" and res.reason then note = (note ~= "" and (note .. "; ") or "") .. res.reason end
-      line("%-12s %-6s %-8s %7d %9s %9s %9s %8s %8s %8s %8s %s", animal, g, res.status, res.strides,
+      local ctl = res.control
+      local control = not ctl and "-" or (ctl.status ~= "ok" and ctl.status)
+        or (ctl.recovered_at and ("in@" .. ctl.recovered_at) or "never")
+      line("%-12s %-6s %-8s %7d %9s %9s %9s %8s %8s %8s %8s %8s %s", animal, g, res.status, res.strides,
         res.recovered_at and tostring(res.recovered_at) or "-", res.to_recover and tostring(res.to_recover) or "-",
         res.periodic == nil and "-" or (res.periodic and "yes" or "no"), res.returns and "yes" or "no",
         pct(s.height, b.height), pct(s.speed, b.speed),
-        (s.pitch and b.pitch) and format("%+.2g", (s.pitch - b.pitch) * 180 / math.pi) or "-", note)
+        (s.pitch and b.pitch) and format("%+.2g", (s.pitch - b.pitch) * 180 / math.pi) or "-", control, note)
       rows[#rows + 1] = { animal = animal, gait = g, status = res.status, reason = res.reason,
         strides = res.strides, disturbed_at = o.at, factor = o.factor, recovered_at = res.recovered_at,
         strides_to_recover = res.to_recover, periodic_after = res.periodic, returns = res.returns or false,
         before_height_m = b.height, before_speed_m_s = b.speed, before_pitch_rad = b.pitch,
-        steady_height_m = s.height, steady_speed_m_s = s.speed, steady_pitch_rad = s.pitch, note = res.note }
+        steady_height_m = s.height, steady_speed_m_s = s.speed, steady_pitch_rad = s.pitch, note = res.note,
+        control_status = res.control and res.control.status,
+        control_in_band_from = res.control and res.control.recovered_at,
+        control_returns = res.control and res.control.returns }
       for i = 1, res.strides do
         srows[#srows + 1] = { animal = animal, gait = g, stride = i, disturbed = i >= o.at,
           height_m = res.series.height[i], speed_m_s = res.series.speed[i], pitch_rad = res.series.pitch[i] }
@@ -276,12 +290,13 @@ local function main(argv)
   end
   line("")
   line("dh, du: change of the new steady height and speed from the 5 strides before the disturbance;")
-  line("dpitch: the same for pitch, in degrees")
+  line("dpitch: the same for pitch, in degrees; control: the same run undisturbed, the stride from which")
+  line("it stays in its own band (in@k), or never")
 
   write_atomic(o.out .. "/disturb.csv", csv_text({ "animal", "gait", "status", "reason", "strides",
     "disturbed_at", "factor", "recovered_at", "strides_to_recover", "periodic_after", "returns",
     "before_height_m", "before_speed_m_s", "before_pitch_rad", "steady_height_m", "steady_speed_m_s",
-    "steady_pitch_rad", "note" }, rows))
+    "steady_pitch_rad", "control_status", "control_in_band_from", "control_returns", "note" }, rows))
   write_atomic(o.out .. "/strides.csv", csv_text({ "animal", "gait", "stride", "disturbed", "height_m",
     "speed_m_s", "pitch_rad" }, srows))
 

@@ -539,7 +539,7 @@ local function print_fits(out, o, fits, results)
   out:line("")
   local cols = { { "quantity", 26, "l" }, { "units", 8, "l" }, { "n", 2 }, { "a", 7 }, { "b ± se", 16 },
                  { "r2", 5 }, { "model a", 7 }, { "model b", 7 }, { "data a", 7 }, { "data b ± se", 16 },
-                 { "dev", 5 }, { "1se", 3 }, { "2se", 3 } }
+                 { "dev", 6 }, { "1se", 3 }, { "2se", 3 } }
   local rows = {}
   for _, f in ipairs(fits) do
     local m, d = f.ref.model, f.ref.data
