@@ -14,12 +14,14 @@
 --   --checkpoint FILE   checkpoint after every generation; --resume continues
 --   --write             write the best parameters back into the animal file
 --                       (atomically, with a comment recording seed and cost)
+--   --stability         certify candidates by their limit cycle's Floquet
+--                       multipliers (slower: a Newton solve per periodic one)
 --   --quiet             no progress line
 local gait = rawget(_G, "gait") or require "gait"
 
 local usage = "usage: gait scripts/search.lua ANIMAL trot|gallop [--seed N] [--generations N] " ..
   "[--population N] [--threads N] [--strides N] [--settle N] [--params a,b] [--fixed-table1] " ..
-  "[--checkpoint FILE] [--resume] [--write] [--quiet]"
+  "[--checkpoint FILE] [--resume] [--stability] [--write] [--quiet]"
 
 local function die(msg)
   io.stderr:write("search.lua: ", msg, "\n", usage, "\n")
@@ -54,6 +56,7 @@ while arg[i] do
   elseif key == "resume" then opts.resume = true; i = i + 1
   elseif key == "write" then write = true; i = i + 1
   elseif key == "quiet" then opts.quiet = true; i = i + 1
+  elseif key == "stability" then opts.stability = true; i = i + 1
   elseif key == "fixed-table1" then fixed = true; i = i + 1
   else die("unknown option --" .. key) end
 end

@@ -772,6 +772,15 @@ static int check_orbit(const gait_model *m, const gait_snapshot *fixed, const ga
     return rc;
 }
 
+/* The limb springs a search has put in force, in place of the model's. */
+static void set_limb_stiffness(const gait_cycle_opts *o, const gait_controller *c, gait_data *d)
+{
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        double k = l >= GAIT_FORE_LEFT ? o->fore_stiffness : o->hind_stiffness;
+        if (k > 0) d->stiffness[c->lay.lower[l]] = k;
+    }
+}
+
 int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_start *st,
                     const gait_snapshot *start, const gait_cycle_opts *o,
                     gait_cycle_result *out, gait_cycle_orbit *orbit, char *err, size_t errlen)
@@ -804,6 +813,7 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
         if (!w[k].d) { rc = gait__fail(err, errlen, "cycle: out of memory"); goto out_free; }
         w[k].d->interrupt = o->shoot.interrupt;
         if (gait_controller_init(&w[k].c, m, p, err, errlen)) { rc = GAIT_EINVAL; goto out_free; }
+        set_limb_stiffness(o, &w[k].c, w[k].d);
     }
     gait_snapshot *s = &orbit->fixed;
     gait_section sec = gait_section_resolve(start ? start->section : o->section, p->gait);
@@ -837,6 +847,7 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
             gait_controller_hook(c, d);
         } else {
             gait_controller_start(c, m, d, st);
+            set_limb_stiffness(o, c, d);  /* the start reset them to the model's */
         }
         d->dt = o->dt;
         char why[140];

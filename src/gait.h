@@ -575,6 +575,8 @@ typedef struct gait_objective {
     double target_speed;              /* m/s; 0: no speed term */
     double target_k_leg;              /* N/m; 0: no k_leg term (always none in the gallop) */
     double w_speed, w_k_leg;          /* weights of the squared relative errors */
+    int stability;                    /* 1: certify periodic valid candidates by their
+                                         limit cycle's Floquet multipliers (gait_cycle_find) */
     const volatile sig_atomic_t *interrupt;
 } gait_objective;
 
@@ -593,6 +595,7 @@ typedef struct gait_evaluation {
     int strides;              /* completed */
     int periodic, valid;
     double speed, k_leg, variation;
+    double max_multiplier;    /* with stability: largest |Floquet multiplier|, NAN if none */
 } gait_evaluation;
 
 /* Runs x and scores it.  GAIT_EINVAL (cost 1e6) for a parameter outside its
@@ -788,6 +791,8 @@ typedef struct gait_cycle_opts {
     double dt;                /* s (default 4e-4) */
     double pitch_limit;       /* rad (default 0.8) */
     int check_strides;        /* strides run from the fixed point for the validity checks (default 4) */
+    double fore_stiffness, hind_stiffness;  /* N/m: limb springs in force (0: the model's),
+                                               as a search varies them (gait_data.stiffness) */
     gait_shoot_opts shoot;
 } gait_cycle_opts;
 

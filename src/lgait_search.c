@@ -172,6 +172,9 @@ static int l_search(lua_State *L)
     obj.w_speed = opt_num(L, O, "w_speed", 10);
     obj.w_k_leg = opt_num(L, O, "w_k_leg", 1);
     obj.interrupt = &lgait_interrupted;
+    lua_getfield(L, O, "stability");
+    obj.stability = lua_toboolean(L, -1);
+    lua_pop(L, 1);
 
     gait_ga_opts o;
     read_ga(L, O, &o);

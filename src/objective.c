@@ -81,6 +81,8 @@ struct gait_evaluator {
     gait_stride *strides;
     int cap;
     gait_run_result last;
+    gait_cycle_result cycle;     /* scratch of the stability check (large: kept off the stack) */
+    gait_cycle_orbit orbit;
 };
 
 gait_evaluator *gait_evaluator_new(const gait_objective *o)
@@ -181,6 +183,32 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     if (p.gait == GAIT_TROT && o->target_k_leg > 0) {
         double ek = (me.k_leg - o->target_k_leg) / o->target_k_leg;
         cost += o->w_k_leg * (isfinite(ek) ? ek * ek : 1);
+    }
+    out->max_multiplier = NAN;
+    if (o->stability && out->valid && out->periodic) {
+        /* Certify: a candidate that passes the 20-stride test can still be a
+         * transient about an unstable orbit (control-notes.md, pitfall 4).
+         * Stable cycles stay in their band, mildly preferring the more
+         * stable; unstable ones, or no fixed point, drop a band. */
+        gait_cycle_opts co;
+        gait_cycle_defaults(&co);
+        co.settle = o->run.settle > 0 ? o->run.settle : 1;
+        co.dt = o->dt;
+        co.check_strides = 0;
+        co.fore_stiffness = fk;
+        co.hind_stiffness = hk;
+        co.shoot.threads = 1;
+        co.shoot.max_iter = 12;
+        co.shoot.interrupt = o->interrupt;
+        gait_cycle_result *cr = &e->cycle;
+        gait_cycle_orbit *orb = &e->orbit;
+        if (gait_cycle_find(o->m, &p, &s, NULL, &co, cr, orb, err, sizeof err) == GAIT_OK && cr->found &&
+            cr->have_multipliers) {
+            out->max_multiplier = cr->max_multiplier;
+            cost += cr->max_multiplier < 1 ? 0.1 * cr->max_multiplier : 1 + fmin(cr->max_multiplier - 1, 1);
+        } else {
+            cost += 2;
+        }
     }
     out->cost = cost;
     return GAIT_OK;

@@ -9,7 +9,10 @@
 --       speed), k_leg (target N/m in the trot; default Farley et al. 1993,
 --       0.715 M^0.67 kN/m; false: none), w_speed, w_k_leg, target (stop at
 --       this cost), stall (stop after this many generations without
---       progress), checkpoint (file), resume (true: continue it), quiet.
+--       progress), checkpoint (file), resume (true: continue it), quiet,
+--       stability (true: certify periodic valid candidates by the Floquet
+--       multipliers of their limit cycle, gait.cycle's; an unstable or missing
+--       cycle costs +1..2, a stable one +0.1 max|multiplier|).
 -- The cost: fell or diverged >= 20 (graded by the strides survived), not a
 -- valid gait +5, not periodic +2..3 (by the size of the stride-to-stride
 -- variation), plus 10 e_speed^2 + e_k_leg^2 (relative errors).  See
@@ -68,7 +71,7 @@ local known = {
   params = true, population = true, generations = true, seed = true, threads = true, strides = true,
   settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, target = true, stall = true,
   checkpoint = true, resume = true, quiet = true, elite = true, tournament = true, crossover = true,
-  mutation = true, sigma = true, stop_after = true,
+  mutation = true, sigma = true, stop_after = true, stability = true,
 }
 
 function gait.search(a, g, opts)
@@ -116,7 +119,8 @@ function gait.search(a, g, opts)
     w_speed = opts.w_speed, w_k_leg = opts.w_k_leg, target = opts.target, stall = opts.stall,
     checkpoint = opts.checkpoint, resume = opts.resume, quiet = opts.quiet, start = start,
     elite = opts.elite, tournament = opts.tournament, crossover = opts.crossover,
-    mutation = opts.mutation, sigma = opts.sigma, stop_after = opts.stop_after, tag = table.concat(tag, " "),
+    mutation = opts.mutation, sigma = opts.sigma, stop_after = opts.stop_after, stability = opts.stability,
+    tag = table.concat(tag, " ") .. (opts.stability and " stability" or ""),
   }
   local r = gait._search(m, g, a[g], names, lo, hi, o)
   local s = setmetatable({
