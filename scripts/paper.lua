@@ -381,10 +381,14 @@ local function cell(v, digits)
 end
 
 -- Why a run is not used in the fits (nil: it is used).
+-- A run enters the fits if it stayed upright and is the gait it claims to
+-- be (src/metrics.c: touchdowns while retracting, full legs, the pairs' or
+-- the four footfalls' phases, no period-2 alternation).
 local function left_out_reason(res)
   if res.status ~= "ok" then
     return res.status .. (res.reason and (": " .. res.reason) or "")
   end
+  if res.valid == false then return "not a valid gait (see validity in measures.csv)" end
   return nil
 end
 
@@ -533,7 +537,7 @@ end
 
 local function print_fits(out, o, fits, results)
   out:line("3. Regressions y = a M^b (M in kg, units as plotted in the paper)")
-  out:line("   ours: gait.fit over the runs with status ok; model: the paper's fit on its six animals;")
+  out:line("   ours: gait.fit over the runs with status ok and a valid gait; model: the paper's fit on its six animals;")
   out:line("   data: the experimental fit; dev: |b - b_data| / se_data (se_data: the data's standard error")
   out:line("   of the exponent; for the gallop COT, its 95 % half-width / 1.96)")
   out:line("")
