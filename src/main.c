@@ -70,14 +70,18 @@ static void stop_hook(lua_State *L, lua_Debug *ar)
     lua_error(L);
 }
 
+/* SIGINTs a script has received: the first stops what runs (a simulation
+ * keeps its partial result and the script goes on), a second exits. */
+static volatile sig_atomic_t script_sigints = 0;
+
 /* SIGINT while Lua code runs.  Only async-signal-safe work here: lua_sethook
- * is designed to be called from a handler (lua.c does the same).  When the
- * previous interrupt has not been taken yet (the flag is still up: a C loop
- * that does not poll, or a script that ignores it), a script exits. */
+ * is designed to be called from a handler (lua.c does the same).  A script
+ * exits at its second Ctrl-C, whether or not the first was taken (by a C
+ * loop that returned a partial result, or by the hook's error). */
 static void on_sigint_run(int sig)
 {
     (void)sig;
-    if (exit_on_second && lgait_interrupted)
+    if (exit_on_second && (lgait_interrupted || ++script_sigints >= 2))
         _exit(128 + SIGINT);
     lgait_interrupted = 1;
     lua_sethook(globalL, stop_hook, LUA_MASKCALL | LUA_MASKRET | LUA_MASKCOUNT, 1);

@@ -96,3 +96,26 @@ end)
 -- hook) exits at once with 130: tests/cli.lua.  Once a simulation has taken
 -- the first one, the next SIGINT interrupts the next simulation (a script
 -- looping over runs needs one Ctrl-C per run): see the issue 6 report.
+
+T.test("a second SIGINT in a script exits at once, even after a simulation took the first", function()
+  if not exe then T.skip("needs the gait executable") end
+  -- The first signal stops the first simulation (its partial result is
+  -- printed); the second, sent half a second later, ends the script.
+  local base = os.tmpname()
+  local script, out, info = base .. ".lua", base .. ".out", base .. ".info"
+  write(script, PENDULUM .. [[
+local r = m:simulate{ duration = 1e4, dt = 1e-4, sample = 1 }
+print(r.status)
+io.stdout:flush()
+local r2 = m:simulate{ duration = 1e4, dt = 1e-4, sample = 1 }
+print("not reached", r2.status)
+]])
+  local sh = string.format("%s %s >%s 2>/dev/null </dev/null & pid=$!; sleep 1; kill -INT $pid; sleep 0.5; " ..
+    "kill -INT $pid; wait $pid; echo $? >%s", quote(exe), quote(script), quote(out), quote(info))
+  os.execute("sh -c " .. quote(sh))
+  local o, rc = read(out), tonumber(read(info):match("%d+"))
+  for _, p in ipairs{ base, script, out, info } do os.remove(p) end
+  T.equal(rc, 130, "exit status 128 + SIGINT")
+  T.truthy(o:find("^interrupted\n"), "the first simulation was interrupted: " .. o)
+  T.truthy(not o:find("not reached", 1, true), "the script ended at the second signal")
+end)
