@@ -109,8 +109,14 @@ function gait.search(a, g, opts)
   local m = gait.quadruped(a, { gait = g })
   local k_leg = opts.k_leg
   if k_leg == nil and g == "trot" then k_leg = 715 * a.mass ^ 0.67 end
-  local tag = { a.name or "?", g, tostring(opts.strides or 20), tostring(opts.settle or 10) }
-  for i, name in ipairs(names) do tag[#tag + 1] = string.format("%s[%.17g,%.17g]", name, lo[i], hi[i]) end
+  -- The checkpoint's tag: the animal, the gait and a hash of everything
+  -- else that defines the problem, so a foreign checkpoint is refused with
+  -- a message short enough to read.
+  local spec = { tostring(opts.strides or 20), tostring(opts.settle or 10), tostring(opts.stability) }
+  for i, name in ipairs(names) do spec[#spec + 1] = string.format("%s[%.17g,%.17g]", name, lo[i], hi[i]) end
+  local h = 0xcbf29ce484222325
+  for c in table.concat(spec, " "):gmatch(".") do h = ((h ~ c:byte()) * 0x100000001b3) & 0xffffffffffffffff end
+  local tag = { a.name or "?", g, string.format("%016x", h) }
   local o = {
     population = opts.population or 24, generations = opts.generations or 20, seed = opts.seed or 1,
     threads = opts.threads, strides = opts.strides, settle = opts.settle, dt = a.dt,
@@ -120,7 +126,7 @@ function gait.search(a, g, opts)
     checkpoint = opts.checkpoint, resume = opts.resume, quiet = opts.quiet, start = start,
     elite = opts.elite, tournament = opts.tournament, crossover = opts.crossover,
     mutation = opts.mutation, sigma = opts.sigma, stop_after = opts.stop_after, stability = opts.stability,
-    tag = table.concat(tag, " ") .. (opts.stability and " stability" or ""),
+    tag = table.concat(tag, " "),
   }
   local r = gait._search(m, g, a[g], names, lo, hi, o)
   local s = setmetatable({
