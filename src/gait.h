@@ -415,7 +415,8 @@ typedef struct gait_run_opts {
     double disturb_ground;    /* ... the ground stiffness is multiplied by this */
     double pitch_limit;       /* rad: |trunk pitch| beyond this is a fall */
     /* Optional sampler, called at the start and then every sample_dt s
-     * (at the first step end past each sample time). */
+     * (at the first step end past each sample time); sample_dt = 0: at
+     * every step end, event-cut steps included. */
     void (*sample)(void *ctx, const gait_model *m, gait_data *d);
     void *sample_ctx;
     double sample_dt;

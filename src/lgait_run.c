@@ -350,17 +350,22 @@ static int l_run(lua_State *L)
         return lgait_error(L, "run: tolerance: expected a number in (0, 1), got %g", d->tolerance);
 
     lua_getfield(L, O, "trace");
-    double sample = 0;
+    /* trace = true: every step end (event-cut steps too); a number: that
+     * interval, at least a step. */
+    double sample = -1;
+    int every_step = 0;
     if (lua_isnumber(L, -1)) sample = lua_tonumber(L, -1);
-    else if (lua_toboolean(L, -1)) sample = d->dt;
+    else if (lua_toboolean(L, -1)) { sample = 0; every_step = 1; }
+    else if (!lua_isnil(L, -1) && !lua_isboolean(L, -1)) return lgait_error(L, "run: trace: expected true or an interval in s, got %s", luaL_typename(L, -1));
     lua_pop(L, 1);
-    if (sample < 0 || !isfinite(sample)) return lgait_error(L, "run: trace: expected true or a positive interval, got %g", sample);
-    if (sample > 0) {
+    if (!every_step && sample != -1 && !(sample > 0 && isfinite(sample)))
+        return lgait_error(L, "run: trace: expected true or a positive interval in s, got %g", sample);
+    if (every_step || sample > 0) {
         rr->tb.ncol = trace_cols(m);
         rr->tb.c = c;
         o.sample = sample_row;
         o.sample_ctx = &rr->tb;
-        o.sample_dt = fmax(sample, d->dt);
+        o.sample_dt = every_step ? 0 : fmax(sample, d->dt);
     }
 
     d->interrupt = &lgait_interrupted;
@@ -408,7 +413,7 @@ static int l_run(lua_State *L)
     lua_setfield(L, -2, "changes");
     lgait_push_state(L, m, d->q, d->qd);
     lua_setfield(L, -2, "state");
-    if (sample > 0) {
+    if (every_step || sample > 0) {
         push_run_trace(L, m, &rr->tb);
         lua_setfield(L, -2, "_trace");
     }

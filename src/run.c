@@ -295,7 +295,7 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
     int disturbed = 0;
     long n = 0;
     double next_sample = d->t;
-    if (o->sample && o->sample_dt > 0) { o->sample(o->sample_ctx, m, d); next_sample += o->sample_dt; }
+    if (o->sample) { o->sample(o->sample_ctx, m, d); next_sample += o->sample_dt; }
     while (x.current < want) {
         int rc = gait_step(m, d);
         if (rc == GAIT_ENOMEM) return rc;
@@ -306,7 +306,7 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
             break;
         }
         watch(&x, d);
-        if (o->sample && o->sample_dt > 0 && d->t >= next_sample) {
+        if (o->sample && d->t >= next_sample) {
             o->sample(o->sample_ctx, m, d);
             next_sample += o->sample_dt;
         }

@@ -19,7 +19,7 @@ local pending = {
   horse_large = { gallop = true },
   chipmunk = { gallop = true },
   dog_large = { gallop = true },
-  horse_small = { trot = true, gallop = true },   -- trot: stable, but k_leg 20 % high
+  horse_small = { gallop = true },
 }
 
 local function farley(mass) return 715 * mass ^ 0.67 end  -- N/m

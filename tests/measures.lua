@@ -113,8 +113,11 @@ T.test("stride records agree with the run's own trace", function()
   end
   local dt = r.dt
   T.near(leg.contact_time, last - first, 2 * dt)
-  -- One step of motion at most separates an event from the sample after it.
-  T.near(leg.dy, y_td - y_min, 2e-3 * leg.dy + 1e-4)
+  -- One step of motion at most separates an event from the sample after
+  -- it: the centre of mass moves at most its largest change per sample.
+  local step = 0
+  for i = 2, tr.n do step = math.max(step, math.abs(tr.com_y[i] - tr.com_y[i - 1])) end
+  T.near(leg.dy, y_td - y_min, 2 * step)
   T.rel(leg.peak_force, f_max, 1e-9)
   T.less(0, leg.dy)
 end)
