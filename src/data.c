@@ -31,7 +31,7 @@ gait_data *gait_data_new(const gait_model *m)
     w->footp = calloc(2 * nf, sizeof *w->footp);
     w->footv = calloc(2 * nf, sizeof *w->footv);
     w->act = calloc(nq, sizeof *w->act);
-    double **bufs[] = {&w->x0, &w->x1, &w->xt, &w->k1, &w->k2, &w->k3, &w->k4};
+    double **bufs[] = {&w->x0, &w->x1, &w->xt, &w->k1, &w->k2, &w->k3, &w->k4, &w->kq};
     int ok = d->q && d->qd && d->qdd && d->tau && d->contact && d->stiffness && w->b && w->footp && w->footv && w->act;
     for (size_t k = 0; k < sizeof bufs / sizeof bufs[0]; k++) {
         *bufs[k] = calloc(2 * nq, sizeof **bufs[k]);
@@ -81,7 +81,7 @@ void gait_data_free(gait_data *d)
     if (w) {
         free(w->b); free(w->footp); free(w->footv); free(w->act);
         free(w->x0); free(w->x1); free(w->xt);
-        free(w->k1); free(w->k2); free(w->k3); free(w->k4);
+        free(w->k1); free(w->k2); free(w->k3); free(w->k4); free(w->kq);
         free_guards(w);
         free_adaptive(w);
         if (w->root) gsl_root_fsolver_free(w->root);

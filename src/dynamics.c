@@ -88,6 +88,7 @@ static void sym_solve(const gait__sym3 A, const double b[3], double x[3])
 void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd)
 {
     gait__work *w = GAIT__W(d);
+    w->kin_valid = 0;
     const gait_body *b0 = &m->body[0];
     if (b0->joint == GAIT_JOINT_FREE) {
         w->o[0] = q[b0->qadr];

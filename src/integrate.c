@@ -213,8 +213,10 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
     memcpy(x0 + nq, d->qd, (size_t)nq * sizeof *x0);
     const double t = d->t;
 
-    /* One kinematics pass serves the contacts, the guards and k1 at x0. */
-    gait__kinematics(m, d, x0, x0 + nq);
+    /* One kinematics pass serves the contacts, the guards and k1 at x0;
+     * the previous step usually left it in the workspace already. */
+    if (!(w->kin_valid && memcmp(w->kq, x0, (size_t)n2 * sizeof *x0) == 0))
+        gait__kinematics(m, d, x0, x0 + nq);
     settle_contacts(m, d);
     guards_at(m, d, t, x0, w->g0);
 
@@ -255,6 +257,8 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
      * those of the accepted state, not of a trial stage. */
     gait__ground_slip(m, d);
     gait__ground_forces(m, d);
+    memcpy(w->kq, x1, (size_t)n2 * sizeof *x1);
+    w->kin_valid = 1;
     return GAIT_OK;
 }
 

@@ -55,6 +55,11 @@ typedef struct gait__work {
     gsl_odeiv2_control *ode_control;
     gsl_odeiv2_evolve *ode_evolve;
     double h_adaptive;           /* adaptive integrator's current step */
+    /* The state (q, qd) whose kinematics the workspace holds, when a step
+     * left them there: the next step starts from that state and need not
+     * compute them again.  Any other kinematics pass clears kin_valid. */
+    double *kq;                  /* 2 nq */
+    int kin_valid;
 } gait__work;
 
 #define GAIT__W(d) ((gait__work *)(d)->work)
