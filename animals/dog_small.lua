@@ -33,8 +33,8 @@ return {
   },
   mass_fraction = { head_neck = 0.13, front_trunk = 0.47, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.5 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 1498.1509085877456 },  -- stiffness was 1480.7478026432655; stiffness was 1854.244345250301; stiffness was 1900; N/m, Table 1
-  hind = { stiffness = 907.4789711394328 },  -- stiffness was 923.9956355547887; stiffness was 1196.8875402553876; stiffness was 1200; N/m, Table 1
+  fore = { stiffness = 1498.1509085877456 },  -- stiffness was 1900; N/m, Table 1
+  hind = { stiffness = 907.4789711394328 },  -- stiffness was 1200; N/m, Table 1
   ground = { stiffness = 7.49e4, damping = 69.1, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 7.492e+04 N/m, c = 940 sqrt(k/5.26e5 M/134) = 69.14 N s/m
   dt = 0.0002,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1733 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00021 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the dog_small: not tried)
@@ -43,16 +43,16 @@ return {
     hind_target = 1.8,
     neck_stiffness = 30,  -- N m/rad, Table 1 (trot)
     back_stiffness = 13,
-    gain = 3.324957473872023,  -- was 3.158634593021437; was 3.221758154078964; was 3.354; N s: 0.4705 x M sqrt(g L0)
+    gain = 3.324957473872023,  -- was 3.354; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.565445099577092,  -- was 0.562692140796092; was 0.6060245613470338; was 0.717; rad, aerial targets relative to the trunk (D5)
+    hip_target = 0.565445099577092,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
     shoulder_target = 0.5555243147534423,  -- was 0.5210699805158465; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.621523982413437,  -- was 0.6261074788798041; was 0.6023913516092932; was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.4651652519320926,  -- was 0.48820768884001353; was 0.5049557608990085; was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.00015433582492217817,  -- was 0.0003182248585063812; was 0.010269457726434665; was 0.0029; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    lengthen_at = 0.621523982413437,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.4651652519320926,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.00015433582492217817,  -- was 0.0029; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
     pd = { hip = 123, shoulder = 153, back = 94.2, neck = 94.2, leg = 281 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 1.6, vy = -0.084, height = 0.0082 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },

@@ -33,8 +33,8 @@ return {
   },
   mass_fraction = { head_neck = 0.12, front_trunk = 0.48, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.46 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 41192.52391225411 },  -- stiffness was 40557.347722613194; stiffness was 38830.83533193007; stiffness was 37000; N/m, Table 1
-  hind = { stiffness = 18536.251220084636 },  -- stiffness was 18382.819674491777; stiffness was 23511.906542836557; stiffness was 22000; N/m, Table 1
+  fore = { stiffness = 41192.52391225411 },  -- stiffness was 37000; N/m, Table 1
+  hind = { stiffness = 18536.251220084636 },  -- stiffness was 22000; N/m, Table 1
   ground = { stiffness = 5.26e5, damping = 940, friction = false },  -- per foot; control-notes second experiment (both horses)
   dt = 0.0004,  -- s, RK4 step: the paper's 0.4 ms
   trot = {  -- control-notes.md, second experiment, set D5
@@ -43,16 +43,16 @@ return {
     hind_target = 4.6,
     neck_stiffness = 11000,  -- N m/rad, Table 1 (trot)
     back_stiffness = 8000,
-    gain = 1739.1864168080665,  -- was 1172.506692085673; was 1232; N s: 0.4705 x M sqrt(g L0)
+    gain = 1739.1864168080665,  -- was 1232; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7828841215011227,  -- was 0.7902877016798379; was 0.6124330217242714; was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.43639252962233266,  -- was 0.43899999999999995; was 0.48704604470939883; was 0.589
+    hip_target = 0.7828841215011227,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.43639252962233266,  -- was 0.48704604470939883; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.6928842879609348,  -- was 0.6937986950412867; was 0.6194565850914262; was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.6218020058897594,  -- was 0.6138451141806505; was 0.5105507761865501; was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.002523982665363787,  -- was 0.0024976610627878383; was 0.028944868114649122; was 0.00802; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    lengthen_at = 0.6928842879609348,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.6218020058897594,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.002523982665363787,  -- was 0.00802; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
     pd = { hip = 44.6, shoulder = 55.2, back = 34.1, neck = 34.1, leg = 102 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 4.43, vy = -0.232, height = 0.0627 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },

@@ -34,8 +34,8 @@ return {
   },
   mass_fraction = { head_neck = 0.12, front_trunk = 0.48, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.46 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 12326.422334633164 },  -- stiffness was 15820.108288786705; stiffness was 1.17e4; stiffness was 18000; N/m, Table 1
-  hind = { stiffness = 7134.808314309635 },  -- stiffness was 8789.928960148725; stiffness was 8712.905745607568; stiffness was 9100; N/m, Table 1
+  fore = { stiffness = 12326.422334633164 },  -- stiffness was 18000; N/m, Table 1
+  hind = { stiffness = 7134.808314309635 },  -- stiffness was 9100; N/m, Table 1
   ground = { stiffness = 5.26e5, damping = 940, friction = false },  -- per foot; control-notes second experiment (both horses)
   dt = 0.0004,  -- s, RK4 step: the paper's 0.4 ms
   trot = {  -- control-notes.md, second experiment, set D5
@@ -44,16 +44,16 @@ return {
     hind_target = 3,
     neck_stiffness = 1000,  -- N m/rad, Table 1 (trot)
     back_stiffness = 1700,
-    gain = 150.89226859925242,  -- was 192.93793791486394; was 207.77423078285972; was 171; N s: 0.4705 x M sqrt(g L0)
+    gain = 150.89226859925242,  -- was 171; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7242334743978929,  -- was 0.736405318085965; was 0.7570801440524435; was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.5463539592752402,  -- was 0.5613252054922195; was 0.5702608064786576; was 0.589
+    hip_target = 0.7242334743978929,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.5463539592752402,  -- was 0.5702608064786576; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.7230017027980381,  -- was 0.7336145528602742; was 0.6014356152190953; was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.7357459163223459,  -- was 0.6671310972569693; was 0.5298271770058782; was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.010595722519555782,  -- was 0.003988670772994383; was 0.013341642191991132; was 0.00561; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    lengthen_at = 0.7230017027980381,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.7357459163223459,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.010595722519555782,  -- was 0.00561; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
     pd = { hip = 63.8, shoulder = 78.8, back = 48.6, neck = 48.6, leg = 145 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 3.1, vy = -0.163, height = 0.0307 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
@@ -74,7 +74,7 @@ return {
     retract_speed = 0.9285722213932877,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
     pd = { hip = 44.1, shoulder = 74.1, back = 62.6, neck = 62.6, leg = 211 },  -- rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
-    start = { speed = 5.2, vy = 0.5373088308818018, height = 0.011516842658840539 },  -- vy was -0.163; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    start = { speed = 5.2, vy = 0.5373088308818018, height = 0.011516842658840539 },  -- height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
     period = 0.2061524785155837,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
     fore_delay = 0.053572632441088855,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
     lengthen_at_fore = 1.0,  -- forelegs lengthen at this fraction (1: only at retraction)

@@ -710,7 +710,9 @@ local function emit(out, spec, t, path, indent, ctx)
             local q = { table.unpack(p) }
             q[#q + 1] = y.name
             local old = get(ctx.original, q)
-            if ctx.original and old ~= w then
+            -- The first value a field had is kept in its comment; later
+            -- saves do not stack their own "was".
+            if ctx.original and old ~= w and not (trail and trail:find(y.name .. " was ", 1, true)) then
               notes[#notes + 1] = fmt("%s was %s", y.name, old == nil and "absent" or value_text(old))
             end
           end
@@ -724,7 +726,7 @@ local function emit(out, spec, t, path, indent, ctx)
         out[#out + 1] = indent .. "},"
       else
         local old = get(ctx.original, p)
-        if ctx.original and old ~= v then
+        if ctx.original and old ~= v and not (trail and trail:find("^was ")) then
           notes[#notes + 1] = "was " .. (old == nil and "absent" or value_text(old))
         end
         if trail then notes[#notes + 1] = trail end
