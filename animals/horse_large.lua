@@ -11,6 +11,7 @@
 -- saved 2026-12-13 18:02 UTC by gait.animal:save from ./animals/horse_large.lua: search trot: seed 1, 12 generations x 20, cost 0.006644, 67 s; speed 3.999 m/s, periodic true, k_leg 57.0 kN/m
 -- saved 2026-12-13 18:15 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability from horse_large_d5.lua: seed 6, 12 x 24, w_k_leg 1, cost 0.1109; speed 4.046 m/s, k_leg 47.0 kN/m, max |multiplier| 0.695
 -- saved 2026-12-13 18:18 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability from horse_large.lua: seed 8, 10 x 24, w_k_leg 6, cost 0.2304; speed 4.060 m/s, k_leg 47.6 kN/m, max |multiplier| 0.713
+-- saved 2026-12-13 18:24 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability from horse_large.lua: seed 12, 12 x 24, w_k_leg 25, cost 0.5312; speed 4.087 m/s, k_leg 49.0 kN/m, max |multiplier| 0.840
 return {
   name = "horse_large",
   description = "Large horse (Table 1 'Horse 2', leg length measured for the paper), 676 kg",
@@ -33,8 +34,8 @@ return {
   },
   mass_fraction = { head_neck = 0.12, front_trunk = 0.48, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.46 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 41192.52391225411 },  -- stiffness was 37000; N/m, Table 1
-  hind = { stiffness = 18536.251220084636 },  -- stiffness was 22000; N/m, Table 1
+  fore = { stiffness = 42237.92749672259 },  -- stiffness was 37000; N/m, Table 1
+  hind = { stiffness = 18675.196839035118 },  -- stiffness was 22000; N/m, Table 1
   ground = { stiffness = 5.26e5, damping = 940, friction = false },  -- per foot; control-notes second experiment (both horses)
   dt = 0.0004,  -- s, RK4 step: the paper's 0.4 ms
   trot = {  -- control-notes.md, second experiment, set D5
@@ -43,16 +44,16 @@ return {
     hind_target = 4.6,
     neck_stiffness = 11000,  -- N m/rad, Table 1 (trot)
     back_stiffness = 8000,
-    gain = 1739.1864168080665,  -- was 1232; N s: 0.4705 x M sqrt(g L0)
+    gain = 1664.1747177760344,  -- was 1232; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7828841215011227,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.43639252962233266,  -- was 0.48704604470939883; was 0.589
+    hip_target = 0.7693152526867562,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.43755796778926315,  -- was 0.48704604470939883; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.6928842879609348,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.6218020058897594,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.002523982665363787,  -- was 0.00802; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    lengthen_at = 0.6870714776719161,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.6471256878017457,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.0022107470751397663,  -- was 0.00802; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
     pd = { hip = 44.6, shoulder = 55.2, back = 34.1, neck = 34.1, leg = 102 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 4.43, vy = -0.232, height = 0.0627 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },

@@ -16,7 +16,7 @@ local animals = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "
 local pending = {
   dog_small = { trot = true, gallop = true },     -- trot: 9 % slow, k_leg 39 % high
   goat = { trot = true, gallop = true },          -- trot: period 2, k_leg 16 % high
-  horse_large = { trot = true, gallop = true },   -- trot: stable (0.71), k_leg 15.4 % low
+  horse_large = { gallop = true },
   chipmunk = { gallop = true },
   dog_large = { gallop = true },
   horse_small = { gallop = true },
