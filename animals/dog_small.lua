@@ -11,6 +11,7 @@
 -- saved 2026-12-13 18:03 UTC by gait.animal:save from ./animals/dog_small.lua: search trot: seed 1, 12 generations x 20, cost 0.2395, 52 s; speed 1.722 m/s, periodic true, k_leg 3.0 kN/m
 -- saved 2026-12-13 18:06 UTC by gait.animal:save from ./animals/dog_small.lua: search trot: seed 2, 12 generations x 20, cost 0.06057, 65 s; speed 1.758 m/s, periodic true, k_leg 2.3 kN/m
 -- saved 2026-12-13 18:19 UTC by gait.animal:save from ./animals/dog_small.lua: search trot with stability from dog_small.lua: seed 10, 10 x 24, w_k_leg 1, cost 0.09852; speed 1.761 m/s, k_leg 2.3 kN/m, max |multiplier| 0.401
+-- saved 2026-12-13 18:25 UTC by gait.animal:save from ./animals/dog_small.lua: search trot with stability from dog_small.lua: seed 13, 12 x 24, w_k_leg 1, cost 0.05972; speed 1.931 m/s, k_leg 1.9 kN/m, max |multiplier| 0.472
 return {
   name = "dog_small",
   description = "Small dog (Table 1 'Dog 1'), 5.09 kg",
@@ -33,26 +34,26 @@ return {
   },
   mass_fraction = { head_neck = 0.13, front_trunk = 0.47, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.5 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 1498.1509085877456 },  -- stiffness was 1900; N/m, Table 1
-  hind = { stiffness = 907.4789711394328 },  -- stiffness was 1200; N/m, Table 1
+  fore = { stiffness = 1206.5429897407923 },  -- stiffness was 1900; N/m, Table 1
+  hind = { stiffness = 751.6155668481941 },  -- stiffness was 1200; N/m, Table 1
   ground = { stiffness = 7.49e4, damping = 69.1, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 7.492e+04 N/m, c = 940 sqrt(k/5.26e5 M/134) = 69.14 N s/m
   dt = 0.0002,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1733 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00021 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the dog_small: not tried)
     speed = 1.9,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 1.5,  -- m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 1.8,
+    fore_target = 1.587899348054566,  -- was 1.5; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 1.9455054537358771,  -- was 1.8
     neck_stiffness = 30,  -- N m/rad, Table 1 (trot)
     back_stiffness = 13,
-    gain = 3.324957473872023,  -- was 3.354; N s: 0.4705 x M sqrt(g L0)
+    gain = 4.714967454580616,  -- was 3.354; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.565445099577092,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.5555243147534423,  -- was 0.5210699805158465; was 0.589
+    hip_target = 0.6389232931476879,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.6231095390678535,  -- was 0.5210699805158465; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.621523982413437,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.4651652519320926,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.00015433582492217817,  -- was 0.0029; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    lengthen_at = 0.6583816435586177,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.5083555678337116,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.012315026158064535,  -- was 0.0029; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
     pd = { hip = 123, shoulder = 153, back = 94.2, neck = 94.2, leg = 281 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 1.6, vy = -0.084, height = 0.0082 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
