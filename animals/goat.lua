@@ -9,6 +9,7 @@
 -- Standing on vertical legs the forelimbs carry 58.1 % of the weight (gait.quadruped's
 -- layout.static_fore_share; morphology.md asks 57-60 %).
 -- saved 2026-12-13 18:01 UTC by gait.animal:save from ./animals/goat.lua: search trot: seed 1, 12 generations x 20, cost 0.0298, 27 s; speed 2.752 m/s, periodic true, k_leg 7.2 kN/m
+-- saved 2026-12-13 18:27 UTC by gait.animal:save from ./animals/goat.lua: search trot with stability from goat.lua: seed 15, 12 x 24, w_k_leg 3, cost 0.1151; speed 2.748 m/s, k_leg 7.0 kN/m, max |multiplier| 0.674
 return {
   name = "goat",
   description = "Goat, 25.2 kg",
@@ -31,8 +32,8 @@ return {
   },
   mass_fraction = { head_neck = 0.14, front_trunk = 0.46, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.45 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 4841.425999011861 },  -- stiffness was 4900; N/m, Table 1
-  hind = { stiffness = 2437.1882808153064 },  -- stiffness was 2700; N/m, Table 1
+  fore = { stiffness = 5578.157181106299 },  -- stiffness was 4900; N/m, Table 1
+  hind = { stiffness = 2550.7243449195757 },  -- stiffness was 2700; N/m, Table 1
   ground = { stiffness = 1.55e5, damping = 221, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 1.546e+05 N/m, c = 940 sqrt(k/5.26e5 M/134) = 221 N s/m
   dt = 0.0003,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1120 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00032 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the goat: not tried)
@@ -41,16 +42,16 @@ return {
     hind_target = 3.1,
     neck_stiffness = 190,  -- N m/rad, Table 1 (trot)
     back_stiffness = 15,
-    gain = 32.63681174148904,  -- was 25.73; N s: 0.4705 x M sqrt(g L0)
+    gain = 21.640923383731224,  -- was 25.73; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.5739170978232885,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.457354540245372,  -- was 0.589
+    hip_target = 0.7090429236005823,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.4566110128859794,  -- was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.6040267890095619,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.6676924029676075,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.0075993590166124345,  -- was 0.00449; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    lengthen_at = 0.5445766675360297,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.6117887774623442,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.014208039263942212,  -- was 0.00449; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
     pd = { hip = 79.7, shoulder = 98.5, back = 60.8, neck = 60.8, leg = 182 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 2.48, vy = -0.13, height = 0.0197 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },

@@ -66,7 +66,7 @@ end)
 -- its stored parameters give an orbit that is not (yet) a stable limit
 -- cycle.  The skip reason carries the measured largest multiplier, so the
 -- report shows how far each is from stable.
-local uncertified = { goat = true }
+local uncertified = {}
 
 local cache = {}
 local function cycle_of(name)

@@ -15,10 +15,10 @@ local animals = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "
 
 local pending = {
   dog_small = { gallop = true },
-  goat = { trot = true, gallop = true },          -- trot: period 2, k_leg 16 % high
+  goat = { gallop = true },
   horse_large = { gallop = true },
   chipmunk = { gallop = true },
-  dog_large = { trot = true, gallop = true },     -- trot: stable (0.52), 5.6 % fast
+  dog_large = { trot = true, gallop = true },     -- trot: stable (0.46), 5.4 % fast
   horse_small = { gallop = true },
 }
 
