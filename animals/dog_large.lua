@@ -11,6 +11,7 @@
 -- saved 2026-12-13 18:00 UTC by gait.animal:save from ./animals/dog_large.lua: search trot: seed 1, 12 generations x 20, cost 0.001718, 42 s; speed 2.886 m/s, periodic true, k_leg 6.2 kN/m
 -- saved 2026-12-13 18:26 UTC by gait.animal:save from ./animals/dog_large.lua: search trot with stability from dog_large_d5.lua: seed 14, 12 x 24, w_k_leg 3, cost 0.08372; speed 3.064 m/s, k_leg 6.0 kN/m, max |multiplier| 0.517
 -- saved 2026-12-13 18:28 UTC by gait.animal:save from ./animals/dog_large.lua: search trot with stability from dog_large.lua: seed 16, 10 x 24, w_k_leg 3, cost 0.2226; speed 3.057 m/s, k_leg 6.0 kN/m, max |multiplier| 0.461
+-- saved 2026-12-13 18:30 UTC by gait.animal:save from ./animals/dog_large.lua: search trot with stability from dog_large.lua: seed 17, 10 x 24, w_k_leg 3, cost 0.06613; speed 3.033 m/s, k_leg 6.0 kN/m, max |multiplier| 0.448
 return {
   name = "dog_large",
   description = "Large dog (Table 1 'Dog 2'), 23.9 kg",
@@ -33,26 +34,26 @@ return {
   },
   mass_fraction = { head_neck = 0.13, front_trunk = 0.47, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.5 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 1966.089663105955 },  -- stiffness was 2900; N/m, Table 1
-  hind = { stiffness = 1305.5732686524132 },  -- stiffness was 1.9e3; N/m, Table 1
+  fore = { stiffness = 1970.5350503088039 },  -- stiffness was 2900; N/m, Table 1
+  hind = { stiffness = 1316.2575042646333 },  -- stiffness was 1.9e3; N/m, Table 1
   ground = { stiffness = 1.41e5, damping = 205, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 1.407e+05 N/m, c = 940 sqrt(k/5.26e5 M/134) = 205.3 N s/m
   dt = 0.0003,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1097 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00033 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the dog_large: not tried)
     speed = 2.9,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 2.4,  -- m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 3.2,
+    fore_target = 2.3793588936777175,  -- was 2.4; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 3.1927614040301773,  -- was 3.2
     neck_stiffness = 150,  -- N m/rad, Table 1 (trot)
     back_stiffness = 10,
-    gain = 17.402735603033054,  -- was 24.9; N s: 0.4705 x M sqrt(g L0)
+    gain = 17.995558544413544,  -- was 24.9; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7072486264717179,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.6777780644292078,  -- was 0.589
+    hip_target = 0.7026675367426387,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.6778352820055888,  -- was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
     lengthen_at = 0.6632897252983498,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.7129899042169986,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.014167434468652703,  -- was 0.00458; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    retract_speed = 0.7315402832277119,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.01350115735536548,  -- was 0.00458; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
     pd = { hip = 78.1, shoulder = 96.5, back = 59.6, neck = 59.6, leg = 178 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 2.53, vy = -0.133, height = 0.0205 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },

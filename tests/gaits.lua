@@ -18,7 +18,7 @@ local pending = {
   goat = { gallop = true },
   horse_large = { gallop = true },
   chipmunk = { gallop = true },
-  dog_large = { trot = true, gallop = true },     -- trot: stable (0.46), 5.4 % fast
+  dog_large = { gallop = true },
   horse_small = { gallop = true },
 }
 
