@@ -173,7 +173,13 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     }
     out->variation = var;
     double cost = 0;
-    if (!me.valid) cost += 5;
+    if (!me.valid) {
+        /* Graded by the checks that fail, so a search has a slope toward
+         * valid gaits; any invalid gait stays above every valid one. */
+        int failed = !me.touchdowns_retracting + !me.full_length + me.period2 +
+                     (p.gait == GAIT_GALLOP ? !me.distinct_footfalls : fabs(me.pair_phase - 0.5) >= 0.1);
+        cost += 4 + 0.5 * (failed > 0 ? failed : 1);
+    }
     if (!out->periodic) {
         double lv = log10(var + 1e-16) + 10;  /* 1e-10 -> 0, 1 -> 10 */
         cost += 2 + fmin(fmax(lv, 0), 10) / 10;
