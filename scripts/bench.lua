@@ -274,18 +274,19 @@ end)
 
 -- Evaluations per second of 20-stride (plus 10 settling) trots of the small
 -- horse, through gait.search itself, on 1 and on 2 threads; wall time, as a
--- user waits for it.  One generation of a population of 8 each.
+-- user waits for it.  One generation of a population of 24 each (a real
+-- search's: with fewer, uneven evaluation times leave a thread idle).
 section("4. Search: 30-stride horse_small trots per second, 1 and 2 threads", function()
   local a = gait.animal "horse_small"
   local params = { gain = { 0.9 * a.trot.gain, 1.1 * a.trot.gain } }
   local function rate(threads)
     local T = repeat_timed(math.max(1, reps // 2), function()
       local t0 = B.now()
-      local s = gait.search(a, "trot", { params = params, population = 8, generations = 1, seed = 1,
+      local s = gait.search(a, "trot", { params = params, population = 24, generations = 1, seed = 1,
                                          threads = threads, quiet = true })
       return B.now() - t0, B.now() - t0, s
     end)
-    return 8 / T.wall, T
+    return 24 / T.wall, T
   end
   local r1 = rate(1)
   local r2 = rate(2)
