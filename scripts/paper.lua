@@ -263,6 +263,13 @@ local function run_worker(o)
     res.p_values, res.changes = r.p_values, r.changes
     res.measures = {}
     for _, k in ipairs(MEASURES) do res.measures[k] = r[k] end
+    -- The stronger test than periodicity: the limit cycle's Floquet
+    -- multipliers (gait.cycle), for runs that are valid gaits.
+    if r.status == "ok" and r.valid then
+      local c = gait.cycle(a, g)
+      res.cycle_found, res.max_multiplier, res.stable = c.found, c.max_multiplier, c.stable
+      if not c.found then res.cycle_reason = c.reason end
+    end
     res.strides = {}
     for i, s in ipairs(r.strides) do
       res.strides[i] = { t0 = s.t0, t1 = s.t1, height = s.height, speed = s.speed, pitch = s.pitch,
@@ -458,12 +465,13 @@ local function print_measures(out, o, results)
   out:line("2. Runs: %d strides measured after %d settling; measures in the paper's units", o.strides, o.settle)
   out:line("   (periodic: no significant trend, P < 0.05, or a change under 0.1 % of the mean, in height, speed")
   out:line("    and pitch over the measured strides;")
+  out:line("    max|mu|: the largest Floquet multiplier of the limit cycle (gait.cycle), for valid gaits;")
   out:line("    p: the trend tests' p-values; a fallen run's measures cover the strides it completed)")
   out:line("")
   for _, g in ipairs(o.gaits) do
     out:line("%s", g == "trot" and "Trotting" or "Galloping")
     local cols = { { "animal", 12, "l" }, { "status", 8, "l" }, { "strides", 7 }, { "periodic", 8 },
-                   { "p(h,u,pitch)", 20, "l" }, { "u m/s", 6 } }
+                   { "max|mu|", 7 }, { "stable", 6 }, { "p(h,u,pitch)", 20, "l" }, { "u m/s", 6 } }
     local qs = {}
     if g == "trot" then
       qs = { { "k_leg", "kN/m", 1e-3, "k_leg" }, { "k_vert", "kN/m", 1e-3, "k_vert" },
@@ -479,7 +487,8 @@ local function print_measures(out, o, results)
     for _, animal in ipairs(o.animals) do
       local r = find(results, animal, g)
       local pv = r.p_values or {}
-      local row = { animal, r.status, tostring(r.strides and #r.strides or 0), yesno(r.periodic),
+      local mu = r.max_multiplier and format("%.3f", r.max_multiplier) or (r.cycle_found == false and "none" or "-")
+      local row = { animal, r.status, tostring(r.strides and #r.strides or 0), yesno(r.periodic), mu, yesno(r.stable),
                     r.p_values and format("%s,%s,%s", cell(pv.height, 2), cell(pv.speed, 2), cell(pv.pitch, 2)) or "-",
                     cell(r.measures and r.measures.speed) }
       for _, q in ipairs(qs) do
@@ -651,15 +660,16 @@ local function write_csvs(o, results, fits, kfit)
 
   -- Measures.
   local mh = { "animal", "gait", "mass_kg", "status", "reason", "strides_completed", "settle", "measured",
-               "periodic", "valid", "p_height", "p_speed", "p_pitch", "change_height", "change_speed",
-               "change_pitch", "used_in_fits" }
+               "periodic", "valid", "max_multiplier", "stable", "p_height", "p_speed", "p_pitch",
+               "change_height", "change_speed", "change_pitch", "used_in_fits" }
   for _, c in ipairs(MEASURE_COLUMNS) do mh[#mh + 1] = c[1] end
   local mrow = {}
   for _, r in ipairs(results) do
     local pv, ch = r.p_values or {}, r.changes or {}
     local row = { animal = r.animal, gait = r.gait, mass_kg = r.mass, status = r.status, reason = r.reason,
       strides_completed = r.strides and #r.strides or 0, settle = r.settle, measured = r.measured,
-      periodic = r.periodic, valid = r.valid, p_height = pv.height, p_speed = pv.speed, p_pitch = pv.pitch,
+      periodic = r.periodic, valid = r.valid, max_multiplier = r.max_multiplier, stable = r.stable,
+      p_height = pv.height, p_speed = pv.speed, p_pitch = pv.pitch,
       change_height = ch.height, change_speed = ch.speed, change_pitch = ch.pitch,
       used_in_fits = left_out_reason(r) == nil }
     for _, c in ipairs(MEASURE_COLUMNS) do

@@ -178,8 +178,11 @@ local function check_outputs(dir, out, strides)
         T.equal(w[2], row.status, row.animal .. " " .. g .. " status")
         T.equal(w[3], row.strides_completed, row.animal .. " " .. g .. " strides")
         T.equal(w[4], row.periodic == "true" and "yes" or "no", row.animal .. " " .. g .. " periodic")
+        local mu = tonumber(row.max_multiplier)
+        T.equal(w[5], mu and string.format("%.3f", mu) or w[5] == "none" and "none" or "-", row.animal .. " " .. g .. " max|mu|")
+        T.equal(w[6], row.stable == "true" and "yes" or row.stable == "false" and "no" or "-", row.animal .. " " .. g .. " stable")
         for i, col in ipairs(COLUMNS[g]) do
-          T.equal(w[5 + i], cell(row[col]), string.format("%s %s %s", row.animal, g, col))
+          T.equal(w[7 + i], cell(row[col]), string.format("%s %s %s", row.animal, g, col))
         end
         if row.status == "ok" then
           T.equal(row.measured, tostring(strides), row.animal .. " " .. g .. " measured strides")
