@@ -74,13 +74,11 @@ static void guards_at(const gait_model *m, gait_data *d, double t, const double 
         d->control.guard(d->control.ctx, m, d, t, x, x + m->nq, g + m->nfoot);
 }
 
-/* All guards at state x. */
+/* All guards at state x, its kinematics computed first. */
 static void guards(const gait_model *m, gait_data *d, double t, const double *x, double *g)
 {
     gait__kinematics(m, d, x, x + m->nq);
-    gait__ground_guards(m, d, g);
-    if (d->control.guard && d->control.nguard > 0)
-        d->control.guard(d->control.ctx, m, d, t, x, x + m->nq, g + m->nfoot);
+    guards_at(m, d, t, x, g);
 }
 
 typedef struct {
