@@ -30,6 +30,10 @@
 -- disturb_GAIT.png/.svg: height, speed and pitch per stride across the
 -- disturbance, as deviations from each run's new steady values.
 local gait = gait or require "gait"
+local files = require "gait.files"
+local shq, csv_field, csv_text = files.shq, files.csv_field, files.csv_text
+local function write_atomic(path, text) return files.write_atomic(path, text, "disturb.lua") end
+local function mkdir_p(dir) return files.mkdir_p(dir, "disturb.lua") end
 local plot = require "gait.plot"
 
 local format = string.format
@@ -105,41 +109,9 @@ end
 -- Files
 ---------------------------------------------------------------------------
 
-local function shq(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
 
-local function write_atomic(path, text)
-  local tmp = format("%s.tmp%d", path, math.random(1, 1 << 30))
-  local f, err = io.open(tmp, "wb")
-  if not f then error(format("disturb.lua: cannot write %s: %s", path, err), 0) end
-  f:write(text)
-  local ok, cerr = f:close()
-  if not ok then os.remove(tmp); error(format("disturb.lua: cannot write %s: %s", path, tostring(cerr)), 0) end
-  local rok, rerr = os.rename(tmp, path)
-  if not rok then os.remove(tmp); error(format("disturb.lua: cannot write %s: %s", path, rerr), 0) end
-end
 
-local function csv_field(v)
-  if v == nil then return "" end
-  if type(v) == "number" then
-    if v ~= v then return "nan" end
-    if math.type(v) == "integer" then return tostring(v) end
-    return format("%.17g", v)
-  end
-  if type(v) == "boolean" then return tostring(v) end
-  local s = tostring(v)
-  if s:find('[,"\r\n]') then s = '"' .. s:gsub('"', '""') .. '"' end
-  return s
-end
 
-local function csv_text(header, rows)
-  local lines = { table.concat(header, ",") }
-  for _, row in ipairs(rows) do
-    local c = {}
-    for i, h in ipairs(header) do c[i] = csv_field(row[h]) end
-    lines[#lines + 1] = table.concat(c, ",")
-  end
-  return table.concat(lines, "\n") .. "\n"
-end
 
 ---------------------------------------------------------------------------
 -- The analysis of one run
@@ -228,7 +200,7 @@ end
 local function main(argv)
   local o = parse_args(argv)
   math.randomseed(os.time())
-  assert(os.execute("mkdir -p " .. shq(o.out)), "disturb.lua: cannot create " .. o.out)
+  mkdir_p(o.out)
   local lines = {}
   local function line(fmt_, ...)
     local s = select("#", ...) > 0 and format(fmt_, ...) or fmt_

@@ -31,6 +31,10 @@
 -- run is recorded as a result with status "error" and the message.
 
 local gait = gait or require "gait"
+local files = require "gait.files"
+local shq, csv_field, csv_text = files.shq, files.csv_field, files.csv_text
+local function write_atomic(path, text) return files.write_atomic(path, text, "paper.lua") end
+local function mkdir_p(dir) return files.mkdir_p(dir, "paper.lua") end
 local reference = require "gait.reference"
 
 local format = string.format
@@ -123,30 +127,8 @@ end
 -- reader (or a second run) never sees half a file.
 ---------------------------------------------------------------------------
 
-local function shq(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
 
-local function write_atomic(path, text)
-  local tmp = format("%s.tmp%d", path, math.random(1, 1 << 30))
-  local f, err = io.open(tmp, "wb")
-  if not f then error(format("paper.lua: cannot write %s: %s", path, err), 0) end
-  local ok, werr = f:write(text)
-  local cok, cerr = f:close()
-  if not ok or not cok then
-    os.remove(tmp)
-    error(format("paper.lua: cannot write %s: %s", path, tostring(werr or cerr)), 0)
-  end
-  local rok, rerr = os.rename(tmp, path)
-  if not rok then
-    os.remove(tmp)
-    error(format("paper.lua: cannot rename %s to %s: %s", tmp, path, rerr), 0)
-  end
-  return path
-end
 
-local function mkdir_p(dir)
-  local ok = os.execute("mkdir -p " .. shq(dir))
-  if not ok then error(format("paper.lua: cannot create the directory %s", dir), 0) end
-end
 
 local function slurp(path)
   local f = io.open(path, "rb")
@@ -190,29 +172,7 @@ local function serialize(v, indent)
   return "nil"
 end
 
--- A CSV field: quoted when it holds a comma, a quote or a line break.
-local function csv_field(v)
-  if v == nil then return "" end
-  if type(v) == "number" then
-    if v ~= v then return "nan" end
-    if math.type(v) == "integer" then return tostring(v) end
-    return format("%.17g", v)
-  end
-  if type(v) == "boolean" then return v and "true" or "false" end
-  local s = tostring(v)
-  if s:find('[,"\r\n]') then s = '"' .. s:gsub('"', '""') .. '"' end
-  return s
-end
 
-local function csv_text(header, rows)
-  local lines = { table.concat(header, ",") }
-  for _, row in ipairs(rows) do
-    local cells = {}
-    for i, h in ipairs(header) do cells[i] = csv_field(row[h]) end
-    lines[#lines + 1] = table.concat(cells, ",")
-  end
-  return table.concat(lines, "\n") .. "\n"
-end
 
 ---------------------------------------------------------------------------
 -- The worker: one animal, one gait

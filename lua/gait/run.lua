@@ -14,6 +14,7 @@
 -- hind_excursion, fore_duty_factor, force_per_weight, duty_factor[leg], ...),
 -- periodic and p_values, validity; r:trace(), r:csv(path), r:plot(what).
 local gait = require "gait"
+local files = require "gait.files"
 
 local Run = { __name = "gait.run" }
 Run.__index = Run
@@ -74,19 +75,14 @@ function Run:csv(path)
     cols[#cols + 1] = tr.force_x[f]; names[#names + 1] = "foot" .. f .. "_fx"
     cols[#cols + 1] = tr.force_y[f]; names[#names + 1] = "foot" .. f .. "_fy"
   end
-  local tmp = path .. ".tmp"
-  local fh, err = io.open(tmp, "w")
-  if not fh then error("r:csv: " .. path .. ": cannot write: " .. tostring(err), 2) end
-  fh:write(table.concat(names, ","), "\n")
+  local lines = { table.concat(names, ",") }
   local row = {}
   for i = 1, tr.n do
     for c = 1, #cols do row[c] = string.format("%.17g", cols[c][i]) end
-    fh:write(table.concat(row, ","), "\n")
+    lines[#lines + 1] = table.concat(row, ",")
   end
-  local ok, werr = fh:close()
-  if not ok then os.remove(tmp); error("r:csv: " .. path .. ": " .. tostring(werr), 2) end
-  local rok, rerr = os.rename(tmp, path)
-  if not rok then os.remove(tmp); error("r:csv: " .. path .. ": " .. tostring(rerr), 2) end
+  local ok, err = pcall(files.write_atomic, path, table.concat(lines, "\n") .. "\n", "r:csv")
+  if not ok then error(err, 2) end
   return path
 end
 
