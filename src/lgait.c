@@ -151,6 +151,47 @@ static int l_resume_limited(lua_State *L)
     return 2;
 }
 
+void lgait_push_column(lua_State *L, const double *buf, size_t nrow, size_t ncol, size_t col)
+{
+    lua_createtable(L, (int)nrow, 0);
+    for (size_t i = 0; i < nrow; i++) {
+        lua_pushnumber(L, buf[i * ncol + col]);
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+}
+
+void lgait_set_state_columns(lua_State *L, const gait_model *m, const double *buf, size_t nrow,
+                             size_t ncol, size_t qcol, size_t fcol)
+{
+    const size_t nq = (size_t)m->nq, nf = (size_t)m->nfoot;
+    const char *groups[2] = {"q", "qd"};
+    for (size_t g = 0; g < 2; g++) {
+        lua_createtable(L, (int)nq, 0);
+        for (size_t i = 0; i < nq; i++) {
+            lgait_push_column(L, buf, nrow, ncol, qcol + g * nq + i);
+            lua_rawseti(L, -2, (lua_Integer)i + 1);
+        }
+        lua_setfield(L, -2, groups[g]);
+    }
+    const char *forces[2] = {"force_x", "force_y"};
+    for (size_t g = 0; g < 2; g++) {
+        lua_createtable(L, (int)nf, 0);
+        for (size_t f = 0; f < nf; f++) {
+            lgait_push_column(L, buf, nrow, ncol, fcol + 2 * f + g);
+            lua_rawseti(L, -2, (lua_Integer)f + 1);
+        }
+        lua_setfield(L, -2, forces[g]);
+    }
+    lua_createtable(L, (int)nq, 0);
+    for (size_t i = 0; i < nq; i++) {
+        lua_pushstring(L, m->qname[i]);
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+    lua_setfield(L, -2, "names");
+    lua_pushinteger(L, (lua_Integer)nrow);
+    lua_setfield(L, -2, "n");
+}
+
 int luaopen_gait(lua_State *L)
 {
     /* GSL's default handler aborts the process; the core checks return

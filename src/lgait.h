@@ -36,6 +36,12 @@ void lgait_read_ground(lua_State *L, int t, gait_ground *g);
 /* States are tables {q = {...}, qd = {...}} in coordinate order. */
 void lgait_push_state(lua_State *L, const gait_model *m, const double *q, const double *qd);
 void lgait_read_state(lua_State *L, int idx, const gait_model *m, double *q, double *qd);
+/* Traces are row-major buffers of ncol doubles per row.  Pushes column col
+ * as an array; sets q, qd (nq columns each from qcol), force_x and force_y
+ * (per foot, interleaved from fcol), names and n in the table on top. */
+void lgait_push_column(lua_State *L, const double *buf, size_t nrow, size_t ncol, size_t col);
+void lgait_set_state_columns(lua_State *L, const gait_model *m, const double *buf, size_t nrow,
+                             size_t ncol, size_t qcol, size_t fcol);
 /* Called when a C loop stopped on the interrupt flag: clears the flag and
  * the REPL's pending hook, so the partial result reaches the caller. */
 void lgait_consume_interrupt(lua_State *L);

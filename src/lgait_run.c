@@ -204,11 +204,7 @@ static void sample_row(void *ctx, const gait_model *m, gait_data *d)
 
 static void push_col(lua_State *L, const trace_buf *tb, size_t col)
 {
-    lua_createtable(L, (int)tb->rows, 0);
-    for (size_t i = 0; i < tb->rows; i++) {
-        lua_pushnumber(L, tb->buf[i * tb->ncol + col]);
-        lua_rawseti(L, -2, (lua_Integer)i + 1);
-    }
+    lgait_push_column(L, tb->buf, tb->rows, tb->ncol, col);
 }
 
 static void push_run_trace(lua_State *L, const gait_model *m, const trace_buf *tb)
@@ -217,38 +213,13 @@ static void push_run_trace(lua_State *L, const gait_model *m, const trace_buf *t
     push_col(L, tb, 0); lua_setfield(L, -2, "t");
     push_col(L, tb, 1); lua_setfield(L, -2, "com_x");
     push_col(L, tb, 2); lua_setfield(L, -2, "com_y");
-    const char *groups[2] = {"q", "qd"};
-    for (int g = 0; g < 2; g++) {
-        lua_createtable(L, m->nq, 0);
-        for (int i = 0; i < m->nq; i++) {
-            push_col(L, tb, 3 + (size_t)(g * m->nq + i));
-            lua_rawseti(L, -2, i + 1);
-        }
-        lua_setfield(L, -2, groups[g]);
-    }
-    const char *forces[2] = {"force_x", "force_y"};
-    for (int g = 0; g < 2; g++) {
-        lua_createtable(L, m->nfoot, 0);
-        for (int f = 0; f < m->nfoot; f++) {
-            push_col(L, tb, 3 + 2 * (size_t)m->nq + 2 * (size_t)f + (size_t)g);
-            lua_rawseti(L, -2, f + 1);
-        }
-        lua_setfield(L, -2, forces[g]);
-    }
+    lgait_set_state_columns(L, m, tb->buf, tb->rows, tb->ncol, 3, 3 + 2 * (size_t)m->nq);
     lua_createtable(L, GAIT_NLEG, 0);
     for (int l = 0; l < GAIT_NLEG; l++) {
         push_col(L, tb, 3 + 2 * (size_t)m->nq + 2 * (size_t)m->nfoot + (size_t)l);
         lua_rawseti(L, -2, l + 1);
     }
     lua_setfield(L, -2, "phase");
-    lua_createtable(L, m->nq, 0);
-    for (int i = 0; i < m->nq; i++) {
-        lua_pushstring(L, m->qname[i]);
-        lua_rawseti(L, -2, i + 1);
-    }
-    lua_setfield(L, -2, "names");
-    lua_pushinteger(L, (lua_Integer)tb->rows);
-    lua_setfield(L, -2, "n");
 }
 
 /* ---- gait._run ------------------------------------------------------------- */

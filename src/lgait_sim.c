@@ -46,15 +46,6 @@ static void record(const gait_model *m, gait_data *d, double *row)
     }
 }
 
-static void push_column(lua_State *L, const double *buf, int nrow, int ncol, int col)
-{
-    lua_createtable(L, nrow, 0);
-    for (int i = 0; i < nrow; i++) {
-        lua_pushnumber(L, buf[(size_t)i * (size_t)ncol + (size_t)col]);
-        lua_rawseti(L, -2, i + 1);
-    }
-}
-
 static void push_trace(lua_State *L, const gait_model *m, const double *buf, int nrow)
 {
     const int nc = ncols(m);
@@ -65,35 +56,10 @@ static void push_trace(lua_State *L, const gait_model *m, const double *buf, int
     };
     lua_createtable(L, 0, 16);
     for (size_t k = 0; k < sizeof fixed / sizeof fixed[0]; k++) {
-        push_column(L, buf, nrow, nc, fixed[k].col);
+        lgait_push_column(L, buf, (size_t)nrow, (size_t)nc, (size_t)fixed[k].col);
         lua_setfield(L, -2, fixed[k].name);
     }
-    const char *groups[2] = {"q", "qd"};
-    for (int g = 0; g < 2; g++) {
-        lua_createtable(L, m->nq, 0);
-        for (int i = 0; i < m->nq; i++) {
-            push_column(L, buf, nrow, nc, C_FIXED + g * m->nq + i);
-            lua_rawseti(L, -2, i + 1);
-        }
-        lua_setfield(L, -2, groups[g]);
-    }
-    const char *forces[2] = {"force_x", "force_y"};
-    for (int g = 0; g < 2; g++) {
-        lua_createtable(L, m->nfoot, 0);
-        for (int f = 0; f < m->nfoot; f++) {
-            push_column(L, buf, nrow, nc, C_FIXED + 2 * m->nq + 2 * f + g);
-            lua_rawseti(L, -2, f + 1);
-        }
-        lua_setfield(L, -2, forces[g]);
-    }
-    lua_createtable(L, m->nq, 0);
-    for (int i = 0; i < m->nq; i++) {
-        lua_pushstring(L, m->qname[i]);
-        lua_rawseti(L, -2, i + 1);
-    }
-    lua_setfield(L, -2, "names");
-    lua_pushinteger(L, nrow);
-    lua_setfield(L, -2, "n");
+    lgait_set_state_columns(L, m, buf, (size_t)nrow, (size_t)nc, C_FIXED, C_FIXED + 2 * (size_t)m->nq);
 }
 
 /* The data of a run, freed by __gc even when the run raises. */
