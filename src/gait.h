@@ -468,6 +468,8 @@ typedef struct gait_measures {
     int full_length;          /* 1: every leg within 2 % of L0 at touchdown */
     double pair_phase;        /* trot: phase of pair B's touchdown in the stride */
     int distinct_footfalls;   /* gallop: all four touchdowns at least 3 % of the stride apart */
+    int gallop_order;         /* gallop: footfalls in the order first hind, second hind, first
+                                 fore, second fore (a trot, pace or lateral sequence is not) */
     double alternation[3];    /* period-2 amplitude of height, speed and pitch over the
                                  second half of the strides, per mean height, mean speed, 1 rad */
     int period2;              /* 1: an alternation above 0.1 %: a period-2 gait (not valid) */

@@ -398,7 +398,7 @@ static int l_cycle(lua_State *L)
         setbool(L, "touchdowns_retracting", me->touchdowns_retracting);
         setbool(L, "full_length", me->full_length);
         if (p.gait == GAIT_TROT) setnum(L, "pair_phase", me->pair_phase);
-        else setbool(L, "distinct_footfalls", me->distinct_footfalls);
+        else { setbool(L, "distinct_footfalls", me->distinct_footfalls); setbool(L, "gallop_order", me->gallop_order); }
         /* Period 2 is no fault when it was asked for (returns = 2). */
         setbool(L, "period2", me->period2);
         lua_createtable(L, 0, 3);

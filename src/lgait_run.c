@@ -160,7 +160,10 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     lua_setfield(L, -2, "alternation");
     lua_pushboolean(L, me->full_length); lua_setfield(L, -2, "full_length");
     if (g == GAIT_TROT) setnum(L, "pair_phase", me->pair_phase);
-    else { lua_pushboolean(L, me->distinct_footfalls); lua_setfield(L, -2, "distinct_footfalls"); }
+    else {
+        lua_pushboolean(L, me->distinct_footfalls); lua_setfield(L, -2, "distinct_footfalls");
+        lua_pushboolean(L, me->gallop_order); lua_setfield(L, -2, "gallop_order");
+    }
     lua_setfield(L, -2, "validity");
     lua_pushboolean(L, me->valid);
     lua_setfield(L, -2, "valid");

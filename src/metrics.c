@@ -128,8 +128,13 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
             for (int b = a + 1; b < GAIT_NLEG; b++)
                 if (!(phase_gap(ph[a], ph[b]) >= FOOTFALL_GAP)) distinct = 0;
         out->distinct_footfalls = distinct;
+        /* Phases are measured from the first hind's touchdown, so the
+         * gallop's sequence H1 H2 F1 F2 is increasing phase (control-notes,
+         * fourth experiment: without this check a search drifts to trot
+         * orders, shuffles and lateral sequences). */
+        out->gallop_order = ph[GAIT_HIND_RIGHT] < ph[GAIT_FORE_LEFT] && ph[GAIT_FORE_LEFT] < ph[GAIT_FORE_RIGHT];
         out->pair_phase = NAN;
-        out->valid = every_leg && distinct && out->touchdowns_retracting && out->full_length;
+        out->valid = every_leg && distinct && out->gallop_order && out->touchdowns_retracting && out->full_length;
     }
     /* Period 2: odd and even strides differ (a search loophole, and what a
      * multiplier near -1 leaves behind).  The second difference removes

@@ -177,7 +177,7 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
         /* Graded by the checks that fail, so a search has a slope toward
          * valid gaits; any invalid gait stays above every valid one. */
         int failed = !me.touchdowns_retracting + !me.full_length + me.period2 +
-                     (p.gait == GAIT_GALLOP ? !me.distinct_footfalls : fabs(me.pair_phase - 0.5) >= 0.1);
+                     (p.gait == GAIT_GALLOP ? !me.distinct_footfalls + !me.gallop_order : fabs(me.pair_phase - 0.5) >= 0.1);
         cost += 4 + 0.5 * (failed > 0 ? failed : 1);
     }
     if (!out->periodic) {

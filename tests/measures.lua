@@ -77,6 +77,12 @@ T.test("gallop measures: excursion, fore duty factor, force per weight, footfall
   T.truthy(m.validity.distinct_footfalls)
   T.truthy(m.valid)
   T.equal(m.k_leg, nil, "trot measures are nil in the gallop")
+  T.truthy(m.validity.gallop_order)
+  -- Hind, fore, hind, fore (a lateral sequence) is no gallop.
+  m = gait.measure(strides(5, Tst, 5.0, { 0.0, 0.30, 0.23, 0.52 }, tc), { gait = "gallop", leg_length = L0, mass = M })
+  T.truthy(m.validity.distinct_footfalls)
+  T.equal(m.validity.gallop_order, false)
+  T.equal(m.valid, false)
   -- Two footfalls 1 % of a stride apart are not distinct.
   m = gait.measure(strides(5, Tst, 5.0, { 0.02, 0.03, 0.37, 0.66 }, tc), { gait = "gallop", leg_length = L0, mass = M })
   T.equal(m.validity.distinct_footfalls, false)
