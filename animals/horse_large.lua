@@ -12,6 +12,7 @@
 -- saved 2026-12-13 18:15 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability from horse_large_d5.lua: seed 6, 12 x 24, w_k_leg 1, cost 0.1109; speed 4.046 m/s, k_leg 47.0 kN/m, max |multiplier| 0.695
 -- saved 2026-12-13 18:18 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability from horse_large.lua: seed 8, 10 x 24, w_k_leg 6, cost 0.2304; speed 4.060 m/s, k_leg 47.6 kN/m, max |multiplier| 0.713
 -- saved 2026-12-13 18:24 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability from horse_large.lua: seed 12, 12 x 24, w_k_leg 25, cost 0.5312; speed 4.087 m/s, k_leg 49.0 kN/m, max |multiplier| 0.840
+-- saved 2026-12-13 18:51 UTC by gait.animal:save from ./animals/horse_large.lua: search gallop in two stages (seed 61, 30 generations x 80 on 8 strides; seed 62, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.02261; speed 5.524 m/s
 return {
   name = "horse_large",
   description = "Large horse (Table 1 'Horse 2', leg length measured for the paper), 676 kg",
@@ -63,20 +64,20 @@ return {
     hind_target = 7.1,
     neck_stiffness = 9000,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 17000,
-    gain = 1493,  -- N s: 0.57 x M sqrt(g L0)
+    gain = 1838.8253240173412,  -- was 1493; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.504,  -- rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.505,
+    hip_target = 0.5498183565302198,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.6676919494448964,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.736,  -- fraction of L0 during swing (G3)
-    lengthen_at = 0.731,  -- lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.66,  -- aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6518846512486883,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.6352390030177999,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.8639233245900403,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 29.6, shoulder = 58, back = 41, neck = 41, leg = 139 },  -- rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 5.8, vy = -0.232, height = 0.0627 },  -- [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.404,  -- s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.101,  -- s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.996,  -- forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 29.6, shoulder = 58, back = 41, neck = 41, leg = 212.65996333648752 },  -- leg was 139; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    start = { speed = 5.8, vy = 0.8638559953509812, height = 0.03369765011625005 },  -- vy was -0.232; height was 0.0627; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    period = 0.4912741730091582,  -- was 0.404; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.0939686957883686,  -- was 0.101; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.6659258917145141,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
   },
 }

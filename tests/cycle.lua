@@ -165,12 +165,26 @@ T.test("trot: a destabilised parameter set reports a multiplier above 1 or a fai
 end)
 
 T.test("gallops: a result with a reason, not an error", function()
-  -- No stored gallop is periodic yet (being tuned): gait.cycle says why.
+  -- A gallop that falls while settling: gait.cycle says why, or finds a cycle.
   local c = gait.cycle(gait.animal("horse_small"), "gallop", { settle = 3 })
   T.equal(c.section, "clock")
   if c.found then T.equal(#c.multipliers, c.n) else T.truthy(#c.reason > 0) end
-  T.skip("horse_small, horse_large, chipmunk, dog_small, dog_large, goat gallop: no periodic gallop stored yet")
 end)
+
+-- The stored gallops that run: certified like the trots.  The others fall
+-- (tests/gaits.lua lists them as pending) and are skipped by name.
+local galloping = { horse_large = true }
+for _, name in ipairs{ "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" } do
+  T.test(name .. " gallop: a fixed point, every multiplier, stable", function()
+    if not galloping[name] then T.skip(name .. " gallop: no stored gallop runs yet") end
+    local c = gait.cycle(gait.animal(name), "gallop")
+    T.truthy(c.found, c.reason)
+    T.less(c.residual, 1e-8, "relative residual")
+    T.equal(#c.multipliers, c.n, "one multiplier per section-state number")
+    T.truthy(c.valid, "a valid orbit")
+    T.truthy(c.stable, string.format("stable: max |multiplier| %.4g", c.max_multiplier))
+  end)
+end
 
 T.test("gait.cycle: bad arguments are errors", function()
   local a = gait.animal("chipmunk")
