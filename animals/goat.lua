@@ -10,6 +10,7 @@
 -- layout.static_fore_share; morphology.md asks 57-60 %).
 -- saved 2026-12-13 18:01 UTC by gait.animal:save from ./animals/goat.lua: search trot: seed 1, 12 generations x 20, cost 0.0298, 27 s; speed 2.752 m/s, periodic true, k_leg 7.2 kN/m
 -- saved 2026-12-13 18:27 UTC by gait.animal:save from ./animals/goat.lua: search trot with stability from goat.lua: seed 15, 12 x 24, w_k_leg 3, cost 0.1151; speed 2.748 m/s, k_leg 7.0 kN/m, max |multiplier| 0.674
+-- saved 2026-12-13 19:05 UTC by gait.animal:save from ./animals/goat.lua: search gallop in two stages (seed 91, 30 generations x 80 on 8 strides; seed 92, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.003538; speed 3.140 m/s
 return {
   name = "goat",
   description = "Goat, 25.2 kg",
@@ -61,20 +62,20 @@ return {
     hind_target = 3.81,
     neck_stiffness = 200,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 100,
-    gain = 31.17,  -- N s: 0.57 x M sqrt(g L0)
+    gain = 39.6581759251139,  -- was 31.17; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.504,  -- rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.505,
+    hip_target = 0.5200137609177607,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.7020376091266591,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.736,  -- fraction of L0 during swing (G3)
-    lengthen_at = 0.731,  -- lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.66,  -- aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.7541117170990632,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.6686046763931672,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.8481018108643769,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 52.9, shoulder = 104, back = 73.2, neck = 73.2, leg = 247 },  -- rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 3.2, vy = -0.13, height = 0.0197 },  -- [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.226,  -- s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.0568,  -- s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.996,  -- forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 52.9, shoulder = 104, back = 73.2, neck = 73.2, leg = 313.82396219847726 },  -- leg was 247; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    start = { speed = 3.2, vy = 0.46171291060927633, height = 0.006262610385286977 },  -- vy was -0.13; height was 0.0197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    period = 0.2512941791740988,  -- was 0.226; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.03653101903073683,  -- was 0.0568; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.6066227312739835,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
   },
 }

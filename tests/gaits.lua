@@ -15,7 +15,6 @@ local animals = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "
 
 local pending = {
   dog_small = { gallop = true },
-  goat = { gallop = true },
   chipmunk = { gallop = true },
   dog_large = { gallop = true },
   horse_small = { gallop = true },
