@@ -12,6 +12,7 @@
 -- saved 2026-12-13 18:06 UTC by gait.animal:save from ./animals/dog_small.lua: search trot: seed 2, 12 generations x 20, cost 0.06057, 65 s; speed 1.758 m/s, periodic true, k_leg 2.3 kN/m
 -- saved 2026-12-13 18:19 UTC by gait.animal:save from ./animals/dog_small.lua: search trot with stability from dog_small.lua: seed 10, 10 x 24, w_k_leg 1, cost 0.09852; speed 1.761 m/s, k_leg 2.3 kN/m, max |multiplier| 0.401
 -- saved 2026-12-13 18:25 UTC by gait.animal:save from ./animals/dog_small.lua: search trot with stability from dog_small.lua: seed 13, 12 x 24, w_k_leg 1, cost 0.05972; speed 1.931 m/s, k_leg 1.9 kN/m, max |multiplier| 0.472
+-- saved 2026-12-13 19:27 UTC by gait.animal:save from ./animals/dog_small.lua: search gallop in two stages (seed 171, 30 generations x 80 on 8 strides; seed 172, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.02298; speed 2.666 m/s
 return {
   name = "dog_small",
   description = "Small dog (Table 1 'Dog 1'), 5.09 kg",
@@ -63,20 +64,20 @@ return {
     hind_target = 3.28,
     neck_stiffness = 5,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 25,
-    gain = 4.064,  -- N s: 0.57 x M sqrt(g L0)
+    gain = 5.997802255542084,  -- was 4.064; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.504,  -- rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.505,
+    hip_target = 0.4882061754574072,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.7388693993162083,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.736,  -- fraction of L0 during swing (G3)
-    lengthen_at = 0.731,  -- lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.66,  -- aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6702317059869828,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.5515691094152257,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.4324511139944316,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 81.9, shoulder = 160, back = 113, neck = 113, leg = 383 },  -- rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 2.8, vy = -0.084, height = 0.0082 },  -- [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.146,  -- s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.0367,  -- s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.996,  -- forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 81.9, shoulder = 160, back = 113, neck = 113, leg = 1256.3327288905853 },  -- leg was 383; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    start = { speed = 2.8, vy = 0.026323719007505852, height = 0.009248401561008378 },  -- vy was -0.084; height was 0.0082; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    period = 0.18779840568439946,  -- was 0.146; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.03825455134311785,  -- was 0.0367; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.5898735564657871,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
   },
 }
