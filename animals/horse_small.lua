@@ -12,6 +12,7 @@
 -- saved 2026-12-13 18:03 UTC by gait.animal:save from ./animals/horse_small.lua: search gallop (two stages: seed 1, 10 x 30 on 6 strides; seed 2, 10 x 24 on 30): cost 5.024; speed 4.946 m/s, periodic true
 -- saved 2026-12-13 18:11 UTC by gait.animal:save from ./animals/horse_small.lua: search trot from D5 with stability: seed 4, 12 x 24, cost 0.1326; speed 2.805 m/s, k_leg 22.9 kN/m
 -- saved 2026-12-13 18:13 UTC by gait.animal:save from ./animals/horse_small.lua: search trot with stability from horse_small.lua: seed 5, 10 x 24, w_k_leg 6, cost 0.05816; speed 2.792 m/s, k_leg 18.4 kN/m, max |multiplier| 0.395
+-- saved 2026-12-13 19:31 UTC by gait.animal:save from ./animals/horse_small.lua: search gallop in two stages (seed 181, 30 generations x 80 on 8 strides; seed 182, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.002957; speed 5.111 m/s
 return {
   name = "horse_small",
   description = "Small horse (Table 1 'Horse 1'), 134 kg",
@@ -63,20 +64,20 @@ return {
     hind_target = 6.62,
     neck_stiffness = 1000,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 1700,
-    gain = 300.7653950499327,  -- was 231.2; N s: 0.636 x M sqrt(g L0)
+    gain = 272.96536772498985,  -- was 231.2; N s: 0.636 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7818646054875089,  -- was 0.558; rad, aerial targets relative to the trunk (G1)
-    shoulder_target = 0.5208528864636798,  -- was 0.492
+    hip_target = 0.636321988427295,  -- was 0.558; rad, aerial targets relative to the trunk (G1)
+    shoulder_target = 0.6602304380351643,  -- was 0.492
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6198810855134078,  -- was 0.689; fraction of L0 during swing (G1)
-    lengthen_at = 0.5684281248030969,  -- was 0.775; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.9285722213932877,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6612285152859312,  -- was 0.689; fraction of L0 during swing (G1)
+    lengthen_at = 0.5603136438715326,  -- was 0.775; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.7010706719366162,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 44.1, shoulder = 74.1, back = 62.6, neck = 62.6, leg = 211 },  -- rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
-    start = { speed = 5.2, vy = 0.5373088308818018, height = 0.011516842658840539 },  -- height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.2061524785155837,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
-    fore_delay = 0.053572632441088855,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
-    lengthen_at_fore = 1.0,  -- forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 44.1, shoulder = 74.1, back = 62.6, neck = 62.6, leg = 374.7778697799497 },  -- leg was 211; rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
+    start = { speed = 5.2, vy = 0.31109543377940774, height = 0.03701427706216459 },  -- vy was 0.5373088308818018; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    period = 0.15967568782732156,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
+    fore_delay = 0.09008956231503673,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
+    lengthen_at_fore = 0.6009059100051569,  -- was 1.0; forelegs lengthen at this fraction (1: only at retraction)
   },
 }

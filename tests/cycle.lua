@@ -174,8 +174,15 @@ end)
 -- The stored gallops that run: certified like the trots.  The others fall
 -- (tests/gaits.lua lists them as pending) and are skipped by name.
 local galloping = { horse_large = true, goat = true, dog_small = true }
+-- Stored gallops that run but cannot be certified on the clock section:
+-- horse_small's clock ticks twice a stride and every other tick falls while
+-- the first hind leg stands (the controller ignores it), so the discrete
+-- state at the section alternates.  A section at the first hind's
+-- touchdown would serve it.
+local uncertified_gallop = { horse_small = "its clock section alternates between two discrete states" }
 for _, name in ipairs{ "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" } do
   T.test(name .. " gallop: a fixed point, every multiplier, stable", function()
+    if uncertified_gallop[name] then T.skip(name .. " gallop: not certified: " .. uncertified_gallop[name]) end
     if not galloping[name] then T.skip(name .. " gallop: no stored gallop runs yet") end
     local c = gait.cycle(gait.animal(name), "gallop")
     T.truthy(c.found, c.reason)

@@ -16,7 +16,6 @@ local animals = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "
 local pending = {
   chipmunk = { gallop = true },
   dog_large = { gallop = true },
-  horse_small = { gallop = true },
 }
 
 local function farley(mass) return 715 * mass ^ 0.67 end  -- N/m
