@@ -28,6 +28,11 @@ void lgait_open_search(lua_State *L);
 /* An animal's gait table at t: controller parameters and start. */
 void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_params *p);
 void lgait_read_start(lua_State *L, int t, const char *gname, gait_start *st);
+/* The arguments (model, "trot"|"gallop", params, opts) of a controlled call:
+ * checks the gait name and the tables at 2..4, reads the parameters and
+ * returns an initialised controller in a userdata Lua frees (pushed). */
+gait_controller *lgait_controller_args(lua_State *L, const char *where, const gait_model *m,
+                                       const char **gname, gait_ctrl_params *p);
 
 /* Model userdata at idx (raises a Lua error if it is not one). */
 const gait_model *lgait_checkmodel(lua_State *L, int idx);

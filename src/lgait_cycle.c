@@ -290,17 +290,11 @@ static void read_shoot(lua_State *L, int O, gait_shoot_opts *s)
 static int l_cycle(lua_State *L)
 {
     const gait_model *m = lgait_checkmodel(L, 1);
-    const char *gname = luaL_checkstring(L, 2);
-    if (strcmp(gname, "trot") && strcmp(gname, "gallop"))
-        return luaL_error(L, "cycle: gait: expected \"trot\" or \"gallop\", got '%s'", gname);
-    luaL_checktype(L, 3, LUA_TTABLE);
-    luaL_checktype(L, 4, LUA_TTABLE);
-    const int P = 3, O = 4;
+    const char *gname;
     gait_ctrl_params p;
-    lgait_read_ctrl_params(L, P, gname, &p);
-    gait_controller *c = lua_newuserdatauv(L, sizeof *c, 0);
+    gait_controller *c = lgait_controller_args(L, "cycle", m, &gname, &p);
+    const int P = 3, O = 4;
     char err[200];
-    if (gait_controller_init(c, m, &p, err, sizeof err)) return lgait_error(L, "%s: %s", gname, err);
 
     gait_cycle_opts o;
     gait_cycle_defaults(&o);

@@ -54,6 +54,21 @@ void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_pa
     lua_pop(L, 1);
 }
 
+gait_controller *lgait_controller_args(lua_State *L, const char *where, const gait_model *m,
+                                       const char **gname, gait_ctrl_params *p)
+{
+    *gname = luaL_checkstring(L, 2);
+    if (strcmp(*gname, "trot") && strcmp(*gname, "gallop"))
+        lgait_error(L, "%s: gait: expected \"trot\" or \"gallop\", got '%s'", where, *gname);
+    luaL_checktype(L, 3, LUA_TTABLE);
+    luaL_checktype(L, 4, LUA_TTABLE);
+    lgait_read_ctrl_params(L, 3, *gname, p);
+    gait_controller *c = lua_newuserdatauv(L, sizeof *c, 0);  /* freed by Lua */
+    char err[200];
+    if (gait_controller_init(c, m, p, err, sizeof err)) lgait_error(L, "%s: %s", *gname, err);
+    return c;
+}
+
 void lgait_read_start(lua_State *L, int t, const char *gname, gait_start *st)
 {
     lua_getfield(L, t, "start");
@@ -249,18 +264,11 @@ static const char *const status_names[] = {"ok", "fell", "diverged", "interrupte
 static int l_run(lua_State *L)
 {
     const gait_model *m = lgait_checkmodel(L, 1);
-    const char *gname = luaL_checkstring(L, 2);
-    if (strcmp(gname, "trot") && strcmp(gname, "gallop"))
-        return luaL_error(L, "run: gait: expected \"trot\" or \"gallop\", got '%s'", gname);
-    luaL_checktype(L, 3, LUA_TTABLE);
-    luaL_checktype(L, 4, LUA_TTABLE);
-    const int P = 3, O = 4;
-
+    const char *gname;
     gait_ctrl_params p;
-    lgait_read_ctrl_params(L, P, gname, &p);
-    gait_controller *c = lua_newuserdatauv(L, sizeof *c, 0);  /* freed by Lua */
+    gait_controller *c = lgait_controller_args(L, "run", m, &gname, &p);
+    const int P = 3, O = 4;
     char err[200];
-    if (gait_controller_init(c, m, &p, err, sizeof err)) return lgait_error(L, "%s: %s", gname, err);
 
     gait_run_opts o;
     gait_run_defaults(&o);
