@@ -11,7 +11,14 @@
  * and velocity but the forward position (the ground is flat: P does not
  * depend on it) plus the horizontal ground-spring stretch of each foot that
  * is on the ground at the section and did not land there (the landing
- * foot's stretch is zero by construction).
+ * foot's stretch is zero by construction), plus the time left on each of
+ * the controller's pending timers (scheduled retractions, the gallop's
+ * clock).  The timers are state like any other: at a touchdown section
+ * the gallop's clock phase varies from stride to stride, and leaving it out
+ * would give the map of another system, whose fixed point drifts against
+ * the clock.  A timer the section itself sets (the clock at a clock tick)
+ * has a constant row in DP, which adds a zero multiplier and leaves the
+ * others as they are.
  *
  * Time: a map evaluation always starts at the snapshot's time, so the
  * controller's scheduled times (absolute) stay consistent with it; a
@@ -375,10 +382,14 @@ done:
 
 /* ---- sections and snapshots of the quadruped ---------------------------------- */
 
+/* Both gaits default to the reference leg's touchdown, the stride boundary
+ * of a run: one return is one stride whatever the gait's clock does (the
+ * small horse's gallop clock ticks twice a stride, and every other tick
+ * falls while the first hind leg stands). */
 gait_section gait_section_resolve(gait_section s, gait_gait g)
 {
-    if (s != GAIT_SECTION_DEFAULT) return s;
-    return g == GAIT_GALLOP ? GAIT_SECTION_CLOCK : GAIT_SECTION_TOUCHDOWN;
+    (void)g;
+    return s != GAIT_SECTION_DEFAULT ? s : GAIT_SECTION_TOUCHDOWN;
 }
 
 const char *gait_section_name(gait_section s)
@@ -449,6 +460,8 @@ int gait_snapshot_take(gait_snapshot *s, const gait_model *m, const gait_data *d
         s->stretch[f] = s->contact[f].active && s->contact[f].touchdown_time != d->t;
         n += s->stretch[f];
     }
+    for (int l = 0; l < GAIT_NLEG; l++) n += s->timer[l] = c->t_retract[l] >= 0;
+    n += s->timer[GAIT_NLEG] = c->p.gait == GAIT_GALLOP;
     s->n = n;
     if (n > GAIT_CYCLE_NMAX) return gait__fail(err, errlen, "cycle: section state of %d numbers is too large", n);
     return GAIT_OK;
@@ -465,6 +478,32 @@ void gait_snapshot_restore(const gait_snapshot *s, const gait_model *m, gait_dat
     gait_controller_hook(c, d);
 }
 
+/* The controller's pending timer i (see gait_snapshot.timer). */
+static double *timer_slot(gait_controller *c, int i)
+{
+    return i < GAIT_NLEG ? &c->t_retract[i] : &c->t_clock;
+}
+
+/* The timers' part of a section state, as time left after t. */
+static void pack_timers(const gait_snapshot *s, const gait_controller *c, double t, double *x)
+{
+    for (int i = 0; i <= GAIT_NLEG; i++)
+        if (s->timer[i]) *x++ = (i < GAIT_NLEG ? c->t_retract[i] : c->t_clock) - t;
+}
+
+static void unpack_timers(const gait_snapshot *s, gait_controller *c, double t, const double *x)
+{
+    for (int i = 0; i <= GAIT_NLEG; i++)
+        if (s->timer[i]) *timer_slot(c, i) = t + *x++;
+}
+
+static int ntimers(const gait_snapshot *s)
+{
+    int n = 0;
+    for (int i = 0; i <= GAIT_NLEG; i++) n += s->timer[i];
+    return n;
+}
+
 void gait_snapshot_pack(const gait_snapshot *s, const gait_model *m, double *x)
 {
     const int fx = forward_q(&s->c, m);
@@ -472,15 +511,13 @@ void gait_snapshot_pack(const gait_snapshot *s, const gait_model *m, double *x)
     for (int i = 0; i < m->nq; i++)
         if (i != fx) x[k++] = s->q[i];
     for (int i = 0; i < m->nq; i++) x[k++] = s->qd[i];
-    for (int f = 0; f < GAIT_NLEG; f++)
-        if (s->stretch[f]) x[k++] = s->contact[f].anchor;  /* replaced below */
-    if (k == 2 * m->nq - 1) return;
+    pack_timers(s, &s->c, s->t, x + s->n - ntimers(s));
+    if (k == s->n - ntimers(s)) return;
     /* Stretches need the feet's positions. */
     gait_data *d = gait_data_new(m);
     if (!d) return;
     memcpy(d->q, s->q, (size_t)m->nq * sizeof *d->q);
     gait_kinematics(m, d, d->q, d->qd);
-    k = 2 * m->nq - 1;
     for (int f = 0; f < GAIT_NLEG; f++) {
         if (!s->stretch[f]) continue;
         double p[2];
@@ -490,8 +527,10 @@ void gait_snapshot_pack(const gait_snapshot *s, const gait_model *m, double *x)
     gait_data_free(d);
 }
 
-/* x into d's state (forward position from s), anchors from the stretches. */
-static void unpack_into(const gait_snapshot *s, const gait_model *m, const double *x, gait_data *d)
+/* x into d's state (forward position from s), anchors from the stretches,
+ * and c's timers. */
+static void unpack_into(const gait_snapshot *s, const gait_model *m, const double *x, gait_data *d,
+                        gait_controller *c)
 {
     const int fx = forward_q(&s->c, m);
     int k = 0;
@@ -504,17 +543,19 @@ static void unpack_into(const gait_snapshot *s, const gait_model *m, const doubl
         gait_eval_foot(d, f, p, NULL);
         d->contact[f].anchor = p[0] - (s->stretch[f] ? x[k++] : 0);
     }
+    unpack_timers(s, c, s->t, x + k);
 }
 
-/* The section state of d (at the section). */
-static void pack_from(const gait_snapshot *s, const gait_model *m, gait_data *d, double *x)
+/* The section state of d and c (at the section). */
+static void pack_from(const gait_snapshot *s, const gait_model *m, gait_data *d, gait_controller *c, double *x)
 {
     const int fx = forward_q(&s->c, m);
     int k = 0;
     for (int i = 0; i < m->nq; i++)
         if (i != fx) x[k++] = d->q[i];
     for (int i = 0; i < m->nq; i++) x[k++] = d->qd[i];
-    if (k == s->n) return;
+    pack_timers(s, c, d->t, x + s->n - ntimers(s));
+    if (k == s->n - ntimers(s)) return;
     gait_kinematics(m, d, d->q, d->qd);
     for (int f = 0; f < GAIT_NLEG; f++) {
         if (!s->stretch[f]) continue;
@@ -529,7 +570,7 @@ void gait_snapshot_unpack(gait_snapshot *s, const gait_model *m, const double *x
     gait_data *d = gait_data_new(m);
     if (!d) return;
     memcpy(d->contact, s->contact, GAIT_NLEG * sizeof *d->contact);
-    unpack_into(s, m, x, d);
+    unpack_into(s, m, x, d, &s->c);
     memcpy(s->q, d->q, (size_t)m->nq * sizeof *s->q);
     memcpy(s->qd, d->qd, (size_t)m->nq * sizeof *s->qd);
     memcpy(s->contact, d->contact, GAIT_NLEG * sizeof *s->contact);
@@ -555,7 +596,8 @@ void gait_snapshot_scale(const gait_snapshot *s, const gait_model *m, double *sc
     for (int i = 0; i < m->nq; i++)
         if (i != fx) scale[k++] = is_angular(m, i) ? 1 : L0;
     for (int i = 0; i < m->nq; i++) scale[k++] = is_angular(m, i) ? w : v;
-    for (; k < s->n; k++) scale[k] = L0;
+    for (; k < s->n - ntimers(s); k++) scale[k] = L0;
+    for (; k < s->n; k++) scale[k] = 1 / w;
 }
 
 void gait_snapshot_label(const gait_snapshot *s, const gait_model *m, int i, char *buf, size_t n)
@@ -571,6 +613,13 @@ void gait_snapshot_label(const gait_snapshot *s, const gait_model *m, int i, cha
         for (int f = 0; f < GAIT_NLEG; f++) {
             if (!s->stretch[f]) continue;
             if (k++ == i) { snprintf(buf, n, "stretch %s", legs[f]); return; }
+        }
+        for (int t = 0; t <= GAIT_NLEG; t++) {
+            if (!s->timer[t]) continue;
+            if (k++ != i) continue;
+            if (t < GAIT_NLEG) snprintf(buf, n, "time to retraction %s", legs[t]);
+            else snprintf(buf, n, "time to clock tick");
+            return;
         }
         snprintf(buf, n, "?");
     }
@@ -700,7 +749,7 @@ int gait_cycle_map(const gait_model *m, const gait_snapshot *s, int returns, dou
     gait_snapshot_restore(s, m, d, c);
     d->dt = dt;
     d->integrator = GAIT_RK4;
-    unpack_into(s, m, x, d);
+    unpack_into(s, m, x, d, c);
     /* A foot pushed below the ground by the perturbation touches down at
      * the next step's start as in any run. */
     double tmax = 20 * time_unit(m, c) * returns;
@@ -708,7 +757,7 @@ int gait_cycle_map(const gait_model *m, const gait_snapshot *s, int returns, dou
     if (gait_run_to_section(m, d, c, s->section, returns, tmax, 0.8, reason, reasonlen)) return 1;
     *period = d->t - s->t;
     if (!same_discrete(s, d, c, reason, reasonlen)) return 1;
-    pack_from(s, m, d, px);
+    pack_from(s, m, d, c, px);
     return 0;
 }
 

@@ -754,6 +754,8 @@ typedef struct gait_snapshot {
     gait_ground ground;
     gait_controller c;
     int stretch[GAIT_NLEG];   /* 1: this foot's ground-spring stretch is in x */
+    int timer[GAIT_NLEG + 1]; /* 1: this pending controller time is in x (legs'
+                                 retractions, then the gallop's clock) */
     int n;                    /* section state dimension */
     double period;            /* s: last return time seen (0 if none) */
 } gait_snapshot;

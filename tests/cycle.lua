@@ -167,22 +167,55 @@ end)
 T.test("gallops: a result with a reason, not an error", function()
   -- A gallop that falls while settling: gait.cycle says why, or finds a cycle.
   local c = gait.cycle(gait.animal("horse_small"), "gallop", { settle = 3 })
-  T.equal(c.section, "clock")
+  T.equal(c.section, "touchdown")
   if c.found then T.equal(#c.multipliers, c.n) else T.truthy(#c.reason > 0) end
+end)
+
+-- Multipliers are a property of the orbit, not of the section that cuts it:
+-- the return maps on two sections are conjugate.  For the gallop this holds
+-- only if the clock's phase is part of the section state (at a touchdown it
+-- varies from stride to stride); and an orbit of a clock-driven gait must
+-- take a whole number of clock periods.
+T.test("the multipliers do not depend on the section (trot: touchdown, aerial)", function()
+  local a = gait.animal("goat")
+  local td, ae = gait.cycle(a, "trot", { section = "touchdown" }), gait.cycle(a, "trot", { section = "aerial" })
+  T.truthy(td.found and ae.found, tostring(td.reason or ae.reason))
+  T.rel(ae.period, td.period, 1e-9, "one stride")
+  for i = 1, 4 do
+    T.near(ae.multipliers[i].modulus, td.multipliers[i].modulus, 1e-4, "multiplier " .. i)
+  end
+end)
+
+T.test("the multipliers do not depend on the section (gallop: touchdown, clock tick)", function()
+  local a = gait.animal("goat")
+  local td, ck = gait.cycle(a, "gallop", { section = "touchdown" }), gait.cycle(a, "gallop", { section = "clock" })
+  T.truthy(td.found and ck.found, tostring(td.reason or ck.reason))
+  T.rel(td.period, a.gallop.period, 1e-9, "the stride is the clock's period")
+  T.rel(ck.period, a.gallop.period, 1e-9, "the stride is the clock's period")
+  for i = 1, 4 do
+    T.near(ck.multipliers[i].modulus, td.multipliers[i].modulus, 1e-4, "multiplier " .. i)
+  end
+  T.truthy(td.labels[#td.labels]:find("clock", 1, true), "the clock's phase is in the section state: " .. td.labels[#td.labels])
+end)
+
+T.test("a clock ticking twice a stride: two clock returns, one touchdown return", function()
+  -- horse_small's gallop clock ticks every half stride; the tick that falls
+  -- while the first hind leg stands is ignored, so on the clock section the
+  -- gait is a fixed point of two returns.
+  local a = gait.animal("horse_small")
+  local td = gait.cycle(a, "gallop")
+  local ck = gait.cycle(a, "gallop", { section = "clock", returns = 2 })
+  T.truthy(td.found and ck.found, tostring(td.reason or ck.reason))
+  T.rel(td.period, 2 * a.gallop.period, 1e-9, "a stride of two clock periods")
+  T.rel(ck.period, td.period, 1e-9)
+  T.near(ck.max_multiplier, td.max_multiplier, 1e-4)
 end)
 
 -- The stored gallops that run: certified like the trots.  The others fall
 -- (tests/gaits.lua lists them as pending) and are skipped by name.
-local galloping = { horse_large = true, goat = true, dog_small = true }
--- Stored gallops that run but cannot be certified on the clock section:
--- horse_small's clock ticks twice a stride and every other tick falls while
--- the first hind leg stands (the controller ignores it), so the discrete
--- state at the section alternates.  A section at the first hind's
--- touchdown would serve it.
-local uncertified_gallop = { horse_small = "its clock section alternates between two discrete states" }
+local galloping = { horse_large = true, horse_small = true, goat = true, dog_small = true }
 for _, name in ipairs{ "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" } do
   T.test(name .. " gallop: a fixed point, every multiplier, stable", function()
-    if uncertified_gallop[name] then T.skip(name .. " gallop: not certified: " .. uncertified_gallop[name]) end
     if not galloping[name] then T.skip(name .. " gallop: no stored gallop runs yet") end
     local c = gait.cycle(gait.animal(name), "gallop")
     T.truthy(c.found, c.reason)

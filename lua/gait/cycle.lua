@@ -7,12 +7,15 @@
 --   c.run_state                                       -- gait.run(a, g, { state = c.run_state })
 --   c:apply(a)                                        -- a:trot{} now starts on the cycle
 --
--- The section: trot, the touchdown of the reference leg (hind left) while it
--- retracts ("touchdown", the stride boundary of gait.run), or the lift-off
--- that starts the aerial phase after the reference pair's stance ("aerial");
--- gallop, the first hind leg's retraction start ("clock").  One return is a
+-- The section: by default, for both gaits, the touchdown of the reference leg
+-- (hind left) while it retracts ("touchdown", the stride boundary of
+-- gait.run); trot, also the lift-off that starts the aerial phase after the
+-- reference pair's stance ("aerial"); gallop, also the first hind leg's
+-- retraction start ("clock", a tick of the internal clock).  One return is a
 -- full stride, so a period-2 gait shows as a multiplier near -1 (or, asked
--- for with returns = 2, as the fixed point of two strides).
+-- for with returns = 2, as the fixed point of two strides).  The section
+-- state includes the time left on the controller's pending timers, so the
+-- multipliers do not depend on the section.
 --
 -- opts: settle (strides from the start before Newton, default 10; 0 from a
 -- given state), state (a run_state to start from; default the state c:apply
