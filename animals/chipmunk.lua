@@ -9,6 +9,8 @@
 -- Standing on vertical legs the forelimbs carry 57.3 % of the weight (gait.quadruped's
 -- layout.static_fore_share; morphology.md asks 57-60 %).
 -- saved 2026-12-13 17:59 UTC by gait.animal:save from ./animals/chipmunk.lua: search trot: seed 1, 12 generations x 20, cost 0.01215, 50 s; speed 1.158 m/s, periodic true, k_leg 0.2 kN/m
+-- saved 2026-12-13 19:57 UTC by gait.animal:save from ./animals/chipmunk.lua: gallop controller moved from dog_small by the animals' units
+-- saved 2026-12-13 20:06 UTC by gait.animal:save from /tmp/chipmunk_from_dog_small.lua: search gallop in two stages (seed 401, 40 generations x 120 on 8 strides, hip and shoulder targets +-0.3 rad, period 0.6-1.6 x; seed 402, 15 x 30 on 30 strides; stance targets free in [0.8, 1.3] x the present): cost 1.385e-10; speed 1.800 m/s
 return {
   name = "chipmunk",
   description = "Chipmunk (Tamias), 0.115 kg: the smallest virtual animal; crouched trot (control-notes third experiment)",
@@ -57,24 +59,24 @@ return {
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the chipmunk: not tried)
     speed = 1.8,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 1.59,  -- m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
-    hind_target = 2.01,
+    fore_target = 2.2983156891755887,  -- was 1.59; m/s, from the search: 1.53 x Table 1 (1.5); L0 x omega (foot_speed = "rest")
+    hind_target = 1.87584543765468,  -- was 2.01; 0.99 x Table 1 (1.9)
     neck_stiffness = 1,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 2,
-    gain = 0.04498,  -- N s: 0.57 x M sqrt(g L0)
+    gain = 0.057108570758013275,  -- was 0.04498; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.504,  -- rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.505,
+    hip_target = 0.7170544077225303,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.8322510770102656,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.736,  -- fraction of L0 during swing (G3)
-    lengthen_at = 0.731,  -- lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.66,  -- aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.5718714041061382,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.6384892795762098,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.2918433603793264,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 167, shoulder = 327, back = 232, neck = 232, leg = 782 },  -- rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 1.8, vy = -0.0412, height = 0.00197 },  -- [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.0716,  -- s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.018,  -- s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.996,  -- forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 167.17767494495192, shoulder = 326.5986323710904, back = 230.6602841120826, neck = 230.6602841120826, leg = 1822.9118648243225 },  -- hip was 167; shoulder was 327; back was 232; neck was 232; leg was 782; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    start = { speed = 1.8, vy = -0.14813030881979686, height = 0.0038385797682477726 },  -- vy was -0.0412; height was 0.00197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    period = 0.11587976634819568,  -- was 0.0716; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.02405774598921062,  -- was 0.018; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.8941386798560981,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
   },
 }

@@ -14,7 +14,6 @@ local T = require "gait.test"
 local animals = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
 
 local pending = {
-  chipmunk = { gallop = true },
   dog_large = { gallop = true },
 }
 
