@@ -1,6 +1,9 @@
 -- scripts/bench.lua: gait's benchmark (`make bench`).
 --
---   gait scripts/bench.lua [--reps N] [--mujoco PATH | --no-mujoco REASON]
+--   gait scripts/bench.lua [--reps N] [--only LIST] [--mujoco PATH | --no-mujoco REASON]
+--
+-- --only runs just the sections whose number is in LIST (e.g. "1,2"): the
+-- dynamics figures take seconds, the search and cycle sections minutes.
 --
 -- Every timing is the median of N repetitions (default 7); each repetition
 -- is one timed loop in C (gait._bench), so Lua's overhead is not measured.
@@ -15,12 +18,16 @@
 local gait = require "gait"
 local B = gait._bench
 
-local opts = { reps = 7, mujoco = nil, no_mujoco = nil }
+local opts = { reps = 7, mujoco = nil, no_mujoco = nil, only = nil }
 do
   local i = 1
   while arg and arg[i] do
     local a = arg[i]
     if a == "--reps" then opts.reps = assert(tonumber(arg[i + 1]), "--reps: expected a number"); i = i + 1
+    elseif a == "--only" then
+      opts.only = {}
+      for n in assert(arg[i + 1], "--only: expected a list such as 1,2"):gmatch("[^,]+") do opts.only[n] = true end
+      i = i + 1
     elseif a == "--mujoco" then opts.mujoco = arg[i + 1]; i = i + 1
     elseif a == "--no-mujoco" then opts.no_mujoco = arg[i + 1] or "not built"; i = i + 1
     else error("bench.lua: unknown argument '" .. a .. "'") end
@@ -340,8 +347,10 @@ print(string.format("gait %s benchmark: medians of %d repetitions, one thread.",
 print("Times are CPU time of the benchmark thread (wall time noted): the machine may be shared.")
 print()
 for _, sec in ipairs(sections) do
-  local rows = sec.fn()
-  print_table(sec.title, rows)
-  io.stdout:flush()
+  if not opts.only or opts.only[sec.title:match("^(%w+)%.")] then
+    local rows = sec.fn()
+    print_table(sec.title, rows)
+    io.stdout:flush()
+  end
 end
 if results.deterministic == false then os.exit(1) end

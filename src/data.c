@@ -28,16 +28,27 @@ gait_data *gait_data_new(const gait_model *m)
     d->contact = calloc(nf, sizeof *d->contact);
     d->stiffness = calloc((size_t)m->nbody, sizeof *d->stiffness);
     w->b = calloc((size_t)m->nbody, sizeof *w->b);
+    w->child = malloc(2 * (size_t)(m->nbody ? m->nbody : 1) * sizeof *w->child);
     w->footp = calloc(2 * nf, sizeof *w->footp);
     w->footv = calloc(2 * nf, sizeof *w->footv);
     w->act = calloc(nq, sizeof *w->act);
     double **bufs[] = {&w->x0, &w->x1, &w->xt, &w->k1, &w->k2, &w->k3, &w->k4, &w->kq};
-    int ok = d->q && d->qd && d->qdd && d->tau && d->contact && d->stiffness && w->b && w->footp && w->footv && w->act;
+    int ok = d->q && d->qd && d->qdd && d->tau && d->contact && d->stiffness && w->b && w->child && w->footp && w->footv && w->act;
     for (size_t k = 0; k < sizeof bufs / sizeof bufs[0]; k++) {
         *bufs[k] = calloc(2 * nq, sizeof **bufs[k]);
         ok = ok && *bufs[k];
     }
-    for (int i = 0; ok && i < m->nbody; i++) w->b[i].jq = NAN;  /* no angle cached yet */
+    for (int i = 0; ok && i < m->nbody; i++) w->b[i].jk = NAN;  /* no angle cached yet */
+    if (ok) {
+        /* Children listed in descending order, as the inward pass meets them. */
+        for (int i = 0; i < 2 * m->nbody; i++) w->child[i] = -1;
+        for (int k = 0; k < m->nbody; k++) {
+            int p = m->body[k].parent;
+            if (p < 0) continue;
+            w->child[m->nbody + k] = w->child[p];
+            w->child[p] = k;
+        }
+    }
     w->root = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
     ok = ok && w->root;
     if (!ok) { gait_data_free(d); return NULL; }
@@ -79,7 +90,7 @@ void gait_data_free(gait_data *d)
     if (!d) return;
     gait__work *w = d->work;
     if (w) {
-        free(w->b); free(w->footp); free(w->footv); free(w->act);
+        free(w->b); free(w->child); free(w->footp); free(w->footv); free(w->act);
         free(w->x0); free(w->x1); free(w->xt);
         free(w->k1); free(w->k2); free(w->k3); free(w->k4); free(w->kq);
         free_guards(w);

@@ -45,16 +45,32 @@ static inline void crf(const double v[3], const double f[3], double out[3])
     out[2] = v[0] * f[1];
 }
 
-/* cos and sin of a joint angle, from the body's one-entry cache. */
+/* cos and sin of a joint angle q, without a call to sin and cos for most
+ * evaluations: the body keeps those of q0, the multiple of 1/64 rad nearest
+ * to q (joints move far less than 1/64 rad between evaluations, so q0
+ * seldom changes), and the rest d = q - q0 (exact: |d| <= 1/128) enters
+ * through the addition formulas, with Taylor series of sin d and cos d - 1
+ * to below an ulp.  The result depends on q alone, not on the angles seen
+ * before, and is within about an ulp of the libm values. */
 static inline void joint_sincos(gait__bodywork *bw, double q, double *c, double *s)
 {
-    if (q != bw->jq) {
-        bw->jq = q;
-        bw->jc = cos(q);
-        bw->js = sin(q);
+    if (!(fabs(q) < 1e6)) {  /* also NaN and inf: let libm decide */
+        *c = cos(q);
+        *s = sin(q);
+        return;
     }
-    *c = bw->jc;
-    *s = bw->js;
+    const double k = (q * 64.0 + 0x1.8p52) - 0x1.8p52;  /* q * 64 to the nearest integer */
+    if (k != bw->jk) {
+        bw->jk = k;
+        bw->jc = cos(k * 0.015625);
+        bw->js = sin(k * 0.015625);
+    }
+    const double d = q - k * 0.015625, z = d * d;
+    const double sd = d + d * z * (-1.0 / 6 + z * (1.0 / 120 - z * (1.0 / 5040)));
+    const double cm = z * (-0.5 + z * (1.0 / 24 - z * (1.0 / 720)));
+    const double c0 = bw->jc, s0 = bw->js;
+    *c = c0 + (c0 * cm - s0 * sd);
+    *s = s0 + (s0 * cm + c0 * sd);
 }
 
 /* Rigid-body inertia at o of a body of mass m, centre c (relative to o) and
@@ -69,114 +85,136 @@ static inline void body_inertia(double m, double ic, const double c[2], gait__sy
     I[5] = m;
 }
 
-/* Solves A x = b for a symmetric positive definite 3x3 A (Cholesky). */
-static void sym_solve(const gait__sym3 A, const double b[3], double x[3])
+/* Inverse of a symmetric positive definite 3x3 A by cofactors: one
+ * division, and no chain of square roots in the way of the outward pass. */
+static inline void sym_inverse(const gait__sym3 A, gait__sym3 X)
 {
-    double l00 = sqrt(A[0]);
-    double l10 = A[1] / l00, l20 = A[2] / l00;
-    double l11 = sqrt(A[3] - l10 * l10);
-    double l21 = (A[4] - l20 * l10) / l11;
-    double l22 = sqrt(A[5] - l20 * l20 - l21 * l21);
-    double y0 = b[0] / l00;
-    double y1 = (b[1] - l10 * y0) / l11;
-    double y2 = (b[2] - l20 * y0 - l21 * y1) / l22;
-    x[2] = y2 / l22;
-    x[1] = (y1 - l21 * x[2]) / l11;
-    x[0] = (y0 - l10 * x[1] - l20 * x[2]) / l00;
+    const double c00 = A[3] * A[5] - A[4] * A[4];
+    const double c01 = A[2] * A[4] - A[1] * A[5];
+    const double c02 = A[1] * A[4] - A[2] * A[3];
+    const double r = 1.0 / (A[0] * c00 + A[1] * c01 + A[2] * c02);
+    X[0] = c00 * r;
+    X[1] = c01 * r;
+    X[2] = c02 * r;
+    X[3] = (A[0] * A[5] - A[2] * A[2]) * r;
+    X[4] = (A[1] * A[2] - A[0] * A[4]) * r;
+    X[5] = (A[0] * A[3] - A[1] * A[1]) * r;
 }
 
+/* Every value a body needs from its parent is read into locals before the
+ * body's own results are stored, so the compiler need not reload them
+ * after each store (the workspace, q and qd could alias, as far as it
+ * knows). */
 void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd)
 {
     gait__work *w = GAIT__W(d);
     w->kin_valid = 0;
     const gait_body *b0 = &m->body[0];
+    double o0, o1;
     if (b0->joint == GAIT_JOINT_FREE) {
-        w->o[0] = q[b0->qadr];
-        w->o[1] = q[b0->qadr + 1];
+        o0 = q[b0->qadr];
+        o1 = q[b0->qadr + 1];
     } else {
-        w->o[0] = b0->at[0];
-        w->o[1] = b0->at[1];
+        o0 = b0->at[0];
+        o1 = b0->at[1];
     }
+    w->o[0] = o0;
+    w->o[1] = o1;
+    gait__bodywork *wb = w->b;
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
-        gait__bodywork *bw = &w->b[i];
-        double pc = 1, ps = 0, px = -w->o[0], py = -w->o[1];
-        static const double zero[3] = {0, 0, 0};
-        const double *vp = zero;
+        gait__bodywork *bw = &wb[i];
+        double pc = 1, ps = 0, px = -o0, py = -o1, vp0 = 0, vp1 = 0, vp2 = 0;
         if (b->parent >= 0) {
-            const gait__bodywork *pw = &w->b[b->parent];
+            const gait__bodywork *pw = &wb[b->parent];
             pc = pw->cs[0]; ps = pw->cs[1];
             px = pw->p[0]; py = pw->p[1];
-            vp = pw->v;
+            vp0 = pw->v[0]; vp1 = pw->v[1]; vp2 = pw->v[2];
         }
         const int a = b->qadr;
+        const double at0 = b->at[0], at1 = b->at[1];
+        double ca, sa, x, y, v0, v1, v2, c0 = 0, c1 = 0, c2 = 0;
         switch (b->joint) {
         case GAIT_JOINT_FREE: {
-            joint_sincos(bw, q[a + 2], &bw->cs[0], &bw->cs[1]);
-            bw->p[0] = q[a] - w->o[0];
-            bw->p[1] = q[a + 1] - w->o[1];
+            const double qx = q[a], qy = q[a + 1], w0 = qd[a + 2], vx = qd[a], vy = qd[a + 1];
+            joint_sincos(bw, q[a + 2], &ca, &sa);
+            x = qx - o0;
+            y = qy - o1;
             /* Columns for x, y, angle; the angle column turns about the origin. */
             double (*S)[3] = bw->S;
             S[0][0] = 0; S[0][1] = 1; S[0][2] = 0;
             S[1][0] = 0; S[1][1] = 0; S[1][2] = 1;
-            S[2][0] = 1; S[2][1] = bw->p[1]; S[2][2] = -bw->p[0];
-            for (int k = 0; k < 3; k++)
-                bw->v[k] = S[0][k] * qd[a] + S[1][k] * qd[a + 1] + S[2][k] * qd[a + 2];
+            S[2][0] = 1; S[2][1] = y; S[2][2] = -x;
+            v0 = w0;
+            v1 = vx + y * w0;
+            v2 = vy - x * w0;
             /* d/dt of the angle column, times the angle rate. */
-            bw->c[0] = 0;
-            bw->c[1] = qd[a + 2] * qd[a + 1];
-            bw->c[2] = -qd[a + 2] * qd[a];
+            c1 = w0 * vy;
+            c2 = -w0 * vx;
             break;
         }
         case GAIT_JOINT_PIN: {
+            const double w0 = qd[a];
             double cq, sq;
             joint_sincos(bw, q[a], &cq, &sq);
-            bw->cs[0] = pc * cq - ps * sq;
-            bw->cs[1] = ps * cq + pc * sq;
-            bw->p[0] = px + pc * b->at[0] - ps * b->at[1];
-            bw->p[1] = py + ps * b->at[0] + pc * b->at[1];
-            double *S = bw->S[0];
-            S[0] = 1; S[1] = bw->p[1]; S[2] = -bw->p[0];
-            double sv[3] = {S[0] * qd[a], S[1] * qd[a], S[2] * qd[a]};
-            bw->v[0] = vp[0] + sv[0]; bw->v[1] = vp[1] + sv[1]; bw->v[2] = vp[2] + sv[2];
-            crm(vp, sv, bw->c);
+            ca = pc * cq - ps * sq;
+            sa = ps * cq + pc * sq;
+            x = px + pc * at0 - ps * at1;
+            y = py + ps * at0 + pc * at1;
+            /* S = (1, y, -x); the joint's twist S qd and its product with
+             * the parent's twist (c = vp x S qd, whose moment part is 0). */
+            bw->S[0][0] = 1; bw->S[0][1] = y; bw->S[0][2] = -x;
+            const double s1 = y * w0, s2 = -x * w0;
+            v0 = vp0 + w0;
+            v1 = vp1 + s1;
+            v2 = vp2 + s2;
+            c1 = vp2 * w0 - vp0 * s2;
+            c2 = vp0 * s1 - vp1 * w0;
             break;
         }
         case GAIT_JOINT_SLIDE: {
-            bw->cs[0] = pc; bw->cs[1] = ps;
-            double rx = b->at[0] + q[a] * b->axis[0], ry = b->at[1] + q[a] * b->axis[1];
-            bw->p[0] = px + pc * rx - ps * ry;
-            bw->p[1] = py + ps * rx + pc * ry;
-            double *S = bw->S[0];
-            S[0] = 0;
-            S[1] = pc * b->axis[0] - ps * b->axis[1];
-            S[2] = ps * b->axis[0] + pc * b->axis[1];
-            double sv[3] = {0, S[1] * qd[a], S[2] * qd[a]};
-            bw->v[0] = vp[0]; bw->v[1] = vp[1] + sv[1]; bw->v[2] = vp[2] + sv[2];
-            crm(vp, sv, bw->c);
+            const double ax = b->axis[0], ay = b->axis[1], qa = q[a], w0 = qd[a];
+            ca = pc; sa = ps;
+            const double rx = at0 + qa * ax, ry = at1 + qa * ay;
+            x = px + pc * rx - ps * ry;
+            y = py + ps * rx + pc * ry;
+            const double e1 = pc * ax - ps * ay, e2 = ps * ax + pc * ay;
+            bw->S[0][0] = 0; bw->S[0][1] = e1; bw->S[0][2] = e2;
+            const double s1 = e1 * w0, s2 = e2 * w0;
+            v0 = vp0;
+            v1 = vp1 + s1;
+            v2 = vp2 + s2;
+            c1 = -vp0 * s2;
+            c2 = vp0 * s1;
             break;
         }
         case GAIT_JOINT_FIXED:
-            bw->cs[0] = pc; bw->cs[1] = ps;
-            bw->p[0] = px + pc * b->at[0] - ps * b->at[1];
-            bw->p[1] = py + ps * b->at[0] + pc * b->at[1];
-            memcpy(bw->v, vp, sizeof bw->v);
-            bw->c[0] = bw->c[1] = bw->c[2] = 0;
+        default:
+            ca = pc; sa = ps;
+            x = px + pc * at0 - ps * at1;
+            y = py + ps * at0 + pc * at1;
+            v0 = vp0; v1 = vp1; v2 = vp2;
             break;
         }
-        bw->cw[0] = bw->p[0] + bw->cs[0] * b->com[0] - bw->cs[1] * b->com[1];
-        bw->cw[1] = bw->p[1] + bw->cs[1] * b->com[0] + bw->cs[0] * b->com[1];
+        const double cx = b->com[0], cy = b->com[1];
+        bw->cs[0] = ca; bw->cs[1] = sa;
+        bw->p[0] = x; bw->p[1] = y;
+        bw->cw[0] = x + ca * cx - sa * cy;
+        bw->cw[1] = y + sa * cx + ca * cy;
+        bw->v[0] = v0; bw->v[1] = v1; bw->v[2] = v2;
+        bw->c[0] = c0; bw->c[1] = c1; bw->c[2] = c2;
         bw->fext[0] = bw->fext[1] = bw->fext[2] = 0;
     }
     for (int f = 0; f < m->nfoot; f++) {
         const gait_foot *ft = &m->foot[f];
-        const gait__bodywork *bw = &w->b[ft->body];
-        double rx = bw->p[0] + bw->cs[0] * ft->at[0] - bw->cs[1] * ft->at[1];
-        double ry = bw->p[1] + bw->cs[1] * ft->at[0] + bw->cs[0] * ft->at[1];
-        w->footp[2 * f] = rx + w->o[0];
-        w->footp[2 * f + 1] = ry + w->o[1];
-        w->footv[2 * f] = bw->v[1] - bw->v[0] * ry;
-        w->footv[2 * f + 1] = bw->v[2] + bw->v[0] * rx;
+        const gait__bodywork *bw = &wb[ft->body];
+        const double ca = bw->cs[0], sa = bw->cs[1], v0 = bw->v[0];
+        double rx = bw->p[0] + ca * ft->at[0] - sa * ft->at[1];
+        double ry = bw->p[1] + sa * ft->at[0] + ca * ft->at[1];
+        w->footp[2 * f] = rx + o0;
+        w->footp[2 * f + 1] = ry + o1;
+        w->footv[2 * f] = bw->v[1] - v0 * ry;
+        w->footv[2 * f + 1] = bw->v[2] + v0 * rx;
     }
 }
 
@@ -186,98 +224,136 @@ void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const d
 }
 
 /* The articulated-body passes, given the workspace kinematics, external
- * forces and the joint forces tau. */
+ * forces and the joint forces tau.
+ *
+ * Inward: each body starts from its rigid inertia and velocity-product
+ * force (written out for a planar body: I = [ic + m|c|^2, -m cy, m cx;
+ * m, 0; m], and v x* I v, whose moment is m w (cx vx + cy vy)), adds what
+ * its children hand it, and projects through its joint.  A pin's S is
+ * (1, y, -x) and a slide's (0, e), so the projections are written out
+ * rather than multiplied by the zeros and ones.  Outward: accelerations,
+ * one joint at a time, multiplying by the stored inverses. */
 static void aba(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
 {
-    for (int i = 0; i < m->nbody; i++) {
+    gait__bodywork *wb = w->b;
+    const int nb = m->nbody;
+    const int *child = w->child, *sibling = w->child + nb;
+    for (int i = nb - 1; i >= 0; i--) {
         const gait_body *b = &m->body[i];
-        gait__bodywork *bw = &w->b[i];
-        body_inertia(b->mass, b->inertia, bw->cw, bw->IA);
-        double h[3];
-        sym_mul(bw->IA, bw->v, h);
-        crf(bw->v, h, bw->pA);
-        bw->pA[0] -= bw->fext[0]; bw->pA[1] -= bw->fext[1]; bw->pA[2] -= bw->fext[2];
-    }
-    for (int i = m->nbody - 1; i >= 0; i--) {
-        const gait_body *b = &m->body[i];
-        gait__bodywork *bw = &w->b[i];
-        double Ia[6], pa[3];
+        gait__bodywork *bw = &wb[i];
+        const double mass = b->mass, cx = bw->cw[0], cy = bw->cw[1];
+        const double v0 = bw->v[0], v1 = bw->v[1], v2 = bw->v[2], mw = mass * v0;
+        double I0 = b->inertia + mass * (cx * cx + cy * cy), I1 = -mass * cy, I2 = mass * cx;
+        double I3 = mass, I4 = 0, I5 = mass;
+        double p0 = mw * (cx * v1 + cy * v2) - bw->fext[0];
+        double p1 = -mw * (v2 + cx * v0) - bw->fext[1];
+        double p2 = mw * (v1 - cy * v0) - bw->fext[2];
+        for (int k = child[i]; k >= 0; k = sibling[k]) {
+            const gait__bodywork *cw = &wb[k];
+            I0 += cw->Ia[0]; I1 += cw->Ia[1]; I2 += cw->Ia[2];
+            I3 += cw->Ia[3]; I4 += cw->Ia[4]; I5 += cw->Ia[5];
+            p0 += cw->pa[0]; p1 += cw->pa[1]; p2 += cw->pa[2];
+        }
+        const int a = b->qadr;
+        double U0, U1, U2, u;
         switch (b->joint) {
-        case GAIT_JOINT_PIN:
-        case GAIT_JOINT_SLIDE: {
-            double *U = bw->U[0];
-            sym_mul(bw->IA, bw->S[0], U);
-            double D = dot3(bw->S[0], U);
-            bw->D[0] = D;
-            bw->u[0] = tau[b->qadr] - dot3(bw->S[0], bw->pA);
-            if (b->parent < 0) continue;
-            double inv = 1.0 / D;
-            Ia[0] = bw->IA[0] - U[0] * U[0] * inv;
-            Ia[1] = bw->IA[1] - U[0] * U[1] * inv;
-            Ia[2] = bw->IA[2] - U[0] * U[2] * inv;
-            Ia[3] = bw->IA[3] - U[1] * U[1] * inv;
-            Ia[4] = bw->IA[4] - U[1] * U[2] * inv;
-            Ia[5] = bw->IA[5] - U[2] * U[2] * inv;
-            double Iac[3];
-            sym_mul(Ia, bw->c, Iac);
-            double s = bw->u[0] * inv;
-            pa[0] = bw->pA[0] + Iac[0] + U[0] * s;
-            pa[1] = bw->pA[1] + Iac[1] + U[1] * s;
-            pa[2] = bw->pA[2] + Iac[2] + U[2] * s;
+        case GAIT_JOINT_PIN: {
+            const double s1 = bw->S[0][1], s2 = bw->S[0][2];
+            U0 = I0 + I1 * s1 + I2 * s2;
+            U1 = I1 + I3 * s1 + I4 * s2;
+            U2 = I2 + I4 * s1 + I5 * s2;
+            bw->D[0] = 1.0 / (U0 + U1 * s1 + U2 * s2);
+            u = tau[a] - (p0 + p1 * s1 + p2 * s2);
             break;
         }
-        case GAIT_JOINT_FREE:
-            for (int k = 0; k < 3; k++) {
-                sym_mul(bw->IA, bw->S[k], bw->U[k]);
-                bw->u[k] = tau[b->qadr + k] - dot3(bw->S[k], bw->pA);
-            }
-            bw->D[0] = dot3(bw->S[0], bw->U[0]);
-            bw->D[1] = dot3(bw->S[0], bw->U[1]);
-            bw->D[2] = dot3(bw->S[0], bw->U[2]);
-            bw->D[3] = dot3(bw->S[1], bw->U[1]);
-            bw->D[4] = dot3(bw->S[1], bw->U[2]);
-            bw->D[5] = dot3(bw->S[2], bw->U[2]);
-            continue;  /* free joints are roots */
-        case GAIT_JOINT_FIXED:
-        default:
-            if (b->parent < 0) continue;
-            memcpy(Ia, bw->IA, sizeof Ia);
-            memcpy(pa, bw->pA, sizeof pa);
-            break;
-        }
-        gait__bodywork *pw = &w->b[b->parent];
-        for (int k = 0; k < 6; k++) pw->IA[k] += Ia[k];
-        pw->pA[0] += pa[0]; pw->pA[1] += pa[1]; pw->pA[2] += pa[2];
-    }
-    const double a0[3] = {0, 0, g};
-    for (int i = 0; i < m->nbody; i++) {
-        const gait_body *b = &m->body[i];
-        gait__bodywork *bw = &w->b[i];
-        const double *ap = b->parent >= 0 ? w->b[b->parent].a : a0;
-        double a1[3] = {ap[0] + bw->c[0], ap[1] + bw->c[1], ap[2] + bw->c[2]};
-        switch (b->joint) {
-        case GAIT_JOINT_PIN:
         case GAIT_JOINT_SLIDE: {
-            double x = (bw->u[0] - dot3(bw->U[0], a1)) / bw->D[0];
-            qdd[b->qadr] = x;
-            for (int k = 0; k < 3; k++) bw->a[k] = a1[k] + bw->S[0][k] * x;
+            const double s1 = bw->S[0][1], s2 = bw->S[0][2];
+            U0 = I1 * s1 + I2 * s2;
+            U1 = I3 * s1 + I4 * s2;
+            U2 = I4 * s1 + I5 * s2;
+            bw->D[0] = 1.0 / (U1 * s1 + U2 * s2);
+            u = tau[a] - (p1 * s1 + p2 * s2);
             break;
         }
         case GAIT_JOINT_FREE: {
-            double r[3], x[3];
-            for (int k = 0; k < 3; k++) r[k] = bw->u[k] - dot3(bw->U[k], a1);
-            sym_solve(bw->D, r, x);
-            for (int k = 0; k < 3; k++) {
-                qdd[b->qadr + k] = x[k];
-                bw->a[k] = a1[k] + bw->S[0][k] * x[0] + bw->S[1][k] * x[1] + bw->S[2][k] * x[2];
-            }
+            /* Columns (0, 1, 0), (0, 0, 1), (1, s1, s2); free joints are roots. */
+            const double s1 = bw->S[2][1], s2 = bw->S[2][2];
+            double (*Uf)[3] = bw->U;
+            Uf[0][0] = I1; Uf[0][1] = I3; Uf[0][2] = I4;
+            Uf[1][0] = I2; Uf[1][1] = I4; Uf[1][2] = I5;
+            const double W0 = I0 + I1 * s1 + I2 * s2;
+            const double W1 = I1 + I3 * s1 + I4 * s2;
+            const double W2 = I2 + I4 * s1 + I5 * s2;
+            Uf[2][0] = W0; Uf[2][1] = W1; Uf[2][2] = W2;
+            const gait__sym3 Df = {I3, I4, W1, I5, W2, W0 + W1 * s1 + W2 * s2};
+            sym_inverse(Df, bw->D);
+            bw->u[0] = tau[a] - p1;
+            bw->u[1] = tau[a + 1] - p2;
+            bw->u[2] = tau[a + 2] - (p0 + p1 * s1 + p2 * s2);
+            continue;
+        }
+        case GAIT_JOINT_FIXED:
+        default:
+            if (b->parent < 0) continue;
+            bw->Ia[0] = I0; bw->Ia[1] = I1; bw->Ia[2] = I2;
+            bw->Ia[3] = I3; bw->Ia[4] = I4; bw->Ia[5] = I5;
+            bw->pa[0] = p0; bw->pa[1] = p1; bw->pa[2] = p2;
+            continue;
+        }
+        bw->U[0][0] = U0; bw->U[0][1] = U1; bw->U[0][2] = U2;
+        bw->u[0] = u;
+        if (b->parent < 0) continue;
+        /* Ia = IA - U U^T / D, pa = pA + Ia c + U u / D, with c = (0, c1, c2). */
+        const double r = bw->D[0], W0 = U0 * r, W1 = U1 * r, W2 = U2 * r, ur = u * r;
+        const double J0 = I0 - W0 * U0, J1 = I1 - W0 * U1, J2 = I2 - W0 * U2;
+        const double J3 = I3 - W1 * U1, J4 = I4 - W1 * U2, J5 = I5 - W2 * U2;
+        const double c1 = bw->c[1], c2 = bw->c[2];
+        bw->Ia[0] = J0; bw->Ia[1] = J1; bw->Ia[2] = J2;
+        bw->Ia[3] = J3; bw->Ia[4] = J4; bw->Ia[5] = J5;
+        bw->pa[0] = p0 + J1 * c1 + J2 * c2 + U0 * ur;
+        bw->pa[1] = p1 + J3 * c1 + J4 * c2 + U1 * ur;
+        bw->pa[2] = p2 + J4 * c1 + J5 * c2 + U2 * ur;
+    }
+    for (int i = 0; i < nb; i++) {
+        const gait_body *b = &m->body[i];
+        gait__bodywork *bw = &wb[i];
+        double a0 = 0, a1 = 0, a2 = g;
+        if (b->parent >= 0) {
+            const gait__bodywork *pw = &wb[b->parent];
+            a0 = pw->a[0]; a1 = pw->a[1]; a2 = pw->a[2];
+        }
+        a0 += bw->c[0]; a1 += bw->c[1]; a2 += bw->c[2];
+        const int qa = b->qadr;
+        switch (b->joint) {
+        case GAIT_JOINT_PIN:
+        case GAIT_JOINT_SLIDE: {
+            const double x = (bw->u[0] - (bw->U[0][0] * a0 + bw->U[0][1] * a1 + bw->U[0][2] * a2)) * bw->D[0];
+            qdd[qa] = x;
+            a0 += bw->S[0][0] * x;
+            a1 += bw->S[0][1] * x;
+            a2 += bw->S[0][2] * x;
+            break;
+        }
+        case GAIT_JOINT_FREE: {
+            const double (*U)[3] = (const double (*)[3])bw->U;
+            const double *Di = bw->D;
+            const double r0 = bw->u[0] - (U[0][0] * a0 + U[0][1] * a1 + U[0][2] * a2);
+            const double r1 = bw->u[1] - (U[1][0] * a0 + U[1][1] * a1 + U[1][2] * a2);
+            const double r2 = bw->u[2] - (U[2][0] * a0 + U[2][1] * a1 + U[2][2] * a2);
+            const double x0 = Di[0] * r0 + Di[1] * r1 + Di[2] * r2;
+            const double x1 = Di[1] * r0 + Di[3] * r1 + Di[4] * r2;
+            const double x2 = Di[2] * r0 + Di[4] * r1 + Di[5] * r2;
+            qdd[qa] = x0; qdd[qa + 1] = x1; qdd[qa + 2] = x2;
+            a0 += x2;
+            a1 += x0 + bw->S[2][1] * x2;
+            a2 += x1 + bw->S[2][2] * x2;
             break;
         }
         case GAIT_JOINT_FIXED:
         default:
-            memcpy(bw->a, ap, sizeof bw->a);
             break;
         }
+        bw->a[0] = a0; bw->a[1] = a1; bw->a[2] = a2;
     }
 }
 

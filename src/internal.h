@@ -27,22 +27,35 @@ typedef struct gait__bodywork {
     double S[3][3];     /* motion subspace columns (nq of them) */
     double v[3];        /* spatial velocity */
     double c[3];        /* velocity-product acceleration */
-    gait__sym3 IA;      /* articulated inertia */
-    double pA[3];       /* articulated bias force */
+    gait__sym3 IA;      /* scratch of the mass matrix */
+    double pA[3];       /* scratch of inverse dynamics */
     double U[3][3];     /* IA S, per column */
-    gait__sym3 D;       /* S^T IA S (1x1 in D[0] for one-coordinate joints) */
+    /* The inverse of S^T IA S: 1/D in D[0] for one-coordinate joints, the
+     * symmetric 3x3 inverse for free joints.  Kept inverted because the
+     * outward pass only multiplies by it. */
+    gait__sym3 D;
     double u[3];        /* tau - S^T pA */
     double a[3];        /* spatial acceleration */
     double fext[3];     /* external (ground) force */
-    /* cos and sin of the joint angle jq last seen: steps evaluate the same
-     * angles more than once (a step's end is the next one's start), and
-     * the sine-cosine pairs are a large share of an evaluation. */
-    double jq, jc, js;
+    /* What the body hands its parent in the inward pass: its articulated
+     * inertia and bias seen through the joint.  The parent reads them (its
+     * children are listed in gait__work), so nothing has to be zeroed
+     * before a pass and sums stay in registers. */
+    gait__sym3 Ia;
+    double pa[3];
+    /* cos and sin of jk / 64 rad, the joint angle to the nearest 1/64 rad
+     * (see joint_sincos): sine-cosine pairs were a large share of an
+     * evaluation. */
+    double jk, jc, js;
 } gait__bodywork;
 
 typedef struct gait__work {
     double o[2];                 /* reference point of the evaluation */
     gait__bodywork *b;           /* nbody */
+    /* The tree's children: body i's first child is child[i], the next
+     * sibling of body k is child[nbody + k]; -1 ends a list.  Built from
+     * the model when the data is made (the model never changes). */
+    int *child;
     double *footp, *footv;       /* 2 nfoot: foot positions (absolute) and velocities */
     double *act;                 /* nq: actuation from the controller */
     /* integrator */
