@@ -12,6 +12,12 @@
 -- saved 2026-12-13 18:26 UTC by gait.animal:save from ./animals/dog_large.lua: search trot with stability from dog_large_d5.lua: seed 14, 12 x 24, w_k_leg 3, cost 0.08372; speed 3.064 m/s, k_leg 6.0 kN/m, max |multiplier| 0.517
 -- saved 2026-12-13 18:28 UTC by gait.animal:save from ./animals/dog_large.lua: search trot with stability from dog_large.lua: seed 16, 10 x 24, w_k_leg 3, cost 0.2226; speed 3.057 m/s, k_leg 6.0 kN/m, max |multiplier| 0.461
 -- saved 2026-12-13 18:30 UTC by gait.animal:save from ./animals/dog_large.lua: search trot with stability from dog_large.lua: seed 17, 10 x 24, w_k_leg 3, cost 0.06613; speed 3.033 m/s, k_leg 6.0 kN/m, max |multiplier| 0.448
+-- saved 2026-12-13 19:57 UTC by gait.animal:save from ./animals/dog_large.lua: gallop controller moved from dog_small by the animals' units
+-- saved 2026-12-13 20:06 UTC by gait.animal:save from /tmp/dog_large_from_dog_small.lua: gallop search stage 1, seed 301 (30 generations x 80 on 8 strides): cost 4.544
+-- saved 2026-12-13 20:07 UTC by gait.animal:save from /tmp/dog_large_s1_301.lua: gallop continued from /tmp/dog_large_s1_301.lua: stance targets x 1.0400 (cycle speed 3.7761 m/s, max |multiplier| 0.9625)
+-- saved 2026-12-13 20:10 UTC by gait.animal:save from /tmp/dog_large_cont.lua: gallop from /tmp/dog_large_cont.lua by a pattern search on its limit cycle (max |multiplier| + 5 x speed shortfall below 3.86 m/s): cycle speed 3.7781 m/s, max |multiplier| 0.6912
+-- saved 2026-12-13 20:11 UTC by gait.animal:save from /tmp/dog_large_ps.lua: search gallop with stability from /tmp/dog_large_ps.lua (seed 501, 12 generations x 24, w_speed 30): cost 0.1146; speed 3.854 m/s
+-- saved 2026-12-13 20:13 UTC by gait.animal:save from /tmp/dog_large_stab_501.lua: search gallop with stability from /tmp/dog_large_stab_501.lua (seed 511, 12 generations x 24, w_speed 30): cost 0.1084; speed 3.863 m/s
 return {
   name = "dog_large",
   description = "Large dog (Table 1 'Dog 2'), 23.9 kg",
@@ -59,24 +65,24 @@ return {
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the dog_large: not tried)
     speed = 4.0,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 3.71,  -- m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
-    hind_target = 4.77,
+    fore_target = 3.8934217866106566,  -- was 3.71; m/s, from the searches: 1.11 x Table 1 (3.5); L0 x omega (foot_speed = "rest")
+    hind_target = 5.174176403039726,  -- was 4.77; 1.15 x Table 1 (4.5)
     neck_stiffness = 200,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 100,
-    gain = 30.17,  -- N s: 0.57 x M sqrt(g L0)
+    gain = 31.062863644472,  -- was 30.17; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.504,  -- rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.505,
+    hip_target = 0.6103445082796278,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.9222044342339917,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.736,  -- fraction of L0 during swing (G3)
-    lengthen_at = 0.731,  -- lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.66,  -- aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6418744137659421,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.43422109665555925,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.5786680707267857,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 51.8, shoulder = 101, back = 71.8, neck = 71.8, leg = 242 },  -- rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 4.0, vy = -0.133, height = 0.0205 },  -- [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.231,  -- s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.058,  -- s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.996,  -- forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 51.798108073558055, shoulder = 101.19288512538813, back = 71.46747511980537, neck = 71.46747511980537, leg = 557.6879781370045 },  -- hip was 51.8; shoulder was 101; back was 71.8; neck was 71.8; leg was 242; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    start = { speed = 4.0, vy = 0.4530697605882551, height = 0.019887455241409533 },  -- vy was -0.133; height was 0.0205; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    period = 0.3147716884133406,  -- was 0.231; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.02484805120154064,  -- was 0.058; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.5854337453431738,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
   },
 }

@@ -213,7 +213,7 @@ end)
 
 -- The stored gallops that run: certified like the trots.  The others fall
 -- (tests/gaits.lua lists them as pending) and are skipped by name.
-local galloping = { chipmunk = true, horse_large = true, horse_small = true, goat = true, dog_small = true }
+local galloping = { chipmunk = true, dog_small = true, dog_large = true, goat = true, horse_small = true, horse_large = true }
 for _, name in ipairs{ "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" } do
   T.test(name .. " gallop: a fixed point, every multiplier, stable", function()
     if not galloping[name] then T.skip(name .. " gallop: no stored gallop runs yet") end

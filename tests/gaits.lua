@@ -13,9 +13,7 @@ local T = require "gait.test"
 
 local animals = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
 
-local pending = {
-  dog_large = { gallop = true },
-}
+local pending = {}
 
 local function farley(mass) return 715 * mass ^ 0.67 end  -- N/m
 
