@@ -19,7 +19,8 @@ int gait__fail(char *err, size_t errlen, const char *fmt, ...);
 #define TWO_PI 6.283185307179586
 #define FULL_LENGTH_TOL 0.02 /* a leg within 2 % of L0 at touchdown is at full length */
 #define PAIR_PHASE_TOL 0.1   /* trot: pair B lands within 0.1 of half a stride */
-#define FOOTFALL_GAP 0.03    /* gallop: footfalls at least 3 % of a stride apart */
+#define FOOTFALL_GAP 0.03    /* gallop: footfalls at least 3 % of a stride apart (mean phases) */
+#define FOOTFALL_TOGETHER 0.01 /* gallop: two feet landing within 1 % of one stride land together */
 #define ALTERNATION_TOL 1e-3 /* odd and even strides within 0.1 %: no period 2 */
 
 /* Circular distance between two phases in [0, 1). */
@@ -46,10 +47,21 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
     int ndy = 0;
     out->touchdowns_retracting = 1;
     out->full_length = 1;
+    /* The gallop's four footfalls must be distinct in every stride, not
+     * only on average: mean phases can stay apart while two legs land
+     * together now and then.  A single stride is held to a looser gap than
+     * the mean phases: the stored gallops' closest pair (second hind, first
+     * fore) comes within 2.7 % of a stride while settling. */
+    int distinct_each = 1;
     for (int i = 0; i < n; i++) {
         const gait_stride *st = &s[i];
         double dur = st->t1 - st->t0;
         if (!(dur > 0)) return gait__fail(err, errlen, "strides[%d]: expected t1 > t0, got %g and %g", i + 1, st->t0, st->t1);
+        for (int a = 0; a < GAIT_NLEG; a++)
+            for (int b = a + 1; b < GAIT_NLEG; b++)
+                if (st->leg[a].landed && st->leg[b].landed &&
+                    !(phase_gap((st->leg[a].touchdown - st->t0) / dur, (st->leg[b].touchdown - st->t0) / dur) >= FOOTFALL_TOGETHER))
+                    distinct_each = 0;
         speed += st->speed;
         T += dur;
         F += st->peak_force;
@@ -123,7 +135,7 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
                      phase_gap(ph[GAIT_HIND_LEFT], ph[GAIT_FORE_RIGHT]) < PAIR_PHASE_TOL &&
                      phase_gap(ph[GAIT_HIND_RIGHT], ph[GAIT_FORE_LEFT]) < PAIR_PHASE_TOL;
     } else {
-        int distinct = every_leg;
+        int distinct = every_leg && distinct_each;
         for (int a = 0; a < GAIT_NLEG; a++)
             for (int b = a + 1; b < GAIT_NLEG; b++)
                 if (!(phase_gap(ph[a], ph[b]) >= FOOTFALL_GAP)) distinct = 0;

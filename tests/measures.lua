@@ -86,6 +86,14 @@ T.test("gallop measures: excursion, fore duty factor, force per weight, footfall
   -- Two footfalls 1 % of a stride apart are not distinct.
   m = gait.measure(strides(5, Tst, 5.0, { 0.02, 0.03, 0.37, 0.66 }, tc), { gait = "gallop", leg_length = L0, mass = M })
   T.equal(m.validity.distinct_footfalls, false)
+  -- Distinct on average but not in every stride: in stride 3 the first fore
+  -- lands with the second hind (mean phases 0.02, 0.28, 0.35, 0.66).
+  s = strides(5, Tst, 5.0, { 0.02, 0.28, 0.37, 0.66 }, tc)
+  s[3].legs[3].touchdown = s[3].t0 + 0.28 * Tst
+  m = gait.measure(s, { gait = "gallop", leg_length = L0, mass = M })
+  T.truthy(m.validity.gallop_order, "the mean order is still H1 H2 F1 F2")
+  T.equal(m.validity.distinct_footfalls, false)
+  T.equal(m.valid, false)
 end)
 
 T.test("periodicity: a drifting speed over the strides is not periodic", function()
