@@ -27,6 +27,8 @@ gait_data *gait_data_new(const gait_model *m)
     d->tau = calloc(nq, sizeof *d->tau);
     d->contact = calloc(nf, sizeof *d->contact);
     d->stiffness = calloc((size_t)m->nbody, sizeof *d->stiffness);
+    /* Zeroed: the kinematics never write the moment part c[0] of the
+     * velocity-product accelerations, which is 0 for every joint. */
     w->b = calloc((size_t)m->nbody, sizeof *w->b);
     w->child = malloc(2 * (size_t)(m->nbody ? m->nbody : 1) * sizeof *w->child);
     w->footp = calloc(2 * nf, sizeof *w->footp);

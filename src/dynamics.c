@@ -45,29 +45,30 @@ static inline void crf(const double v[3], const double f[3], double out[3])
     out[2] = v[0] * f[1];
 }
 
-/* cos and sin of a joint angle q, without a call to sin and cos for most
- * evaluations: the body keeps those of q0, the multiple of 1/64 rad nearest
- * to q (joints move far less than 1/64 rad between evaluations, so q0
- * seldom changes), and the rest d = q - q0 (exact: |d| <= 1/128) enters
+/* cos and sin of a body's world angle q, without a call to sin and cos for
+ * most evaluations: the body keeps those of q0, the multiple of 1/16 rad
+ * nearest to q (a body turns far less than that between evaluations, so
+ * q0 seldom changes), and the rest d = q - q0 (exact: |d| <= 1/32) enters
  * through the addition formulas, with Taylor series of sin d and cos d - 1
- * to below an ulp.  The result depends on q alone, not on the angles seen
- * before, and is within about an ulp of the libm values. */
-static inline void joint_sincos(gait__bodywork *bw, double q, double *c, double *s)
+ * to below an ulp (the first terms left out are under 1e-17 of the
+ * result).  The result depends on q alone, not on the angles seen before,
+ * and is within about an ulp of libm's. */
+static inline void angle_sincos(gait__bodywork *bw, double q, double *c, double *s)
 {
     if (!(fabs(q) < 1e6)) {  /* also NaN and inf: let libm decide */
         *c = cos(q);
         *s = sin(q);
         return;
     }
-    const double k = (q * 64.0 + 0x1.8p52) - 0x1.8p52;  /* q * 64 to the nearest integer */
+    const double k = (q * 16.0 + 0x1.8p52) - 0x1.8p52;  /* q * 16 to the nearest integer */
     if (k != bw->jk) {
         bw->jk = k;
-        bw->jc = cos(k * 0.015625);
-        bw->js = sin(k * 0.015625);
+        bw->jc = cos(k * 0.0625);
+        bw->js = sin(k * 0.0625);
     }
-    const double d = q - k * 0.015625, z = d * d;
-    const double sd = d + d * z * (-1.0 / 6 + z * (1.0 / 120 - z * (1.0 / 5040)));
-    const double cm = z * (-0.5 + z * (1.0 / 24 - z * (1.0 / 720)));
+    const double d = q - k * 0.0625, z = d * d;
+    const double sd = d + d * z * (-1.0 / 6 + z * (1.0 / 120 + z * (-1.0 / 5040)));
+    const double cm = z * (-0.5 + z * (1.0 / 24 + z * (-1.0 / 720 + z * (1.0 / 40320))));
     const double c0 = bw->jc, s0 = bw->js;
     *c = c0 + (c0 * cm - s0 * sd);
     *s = s0 + (s0 * cm + c0 * sd);
@@ -104,7 +105,9 @@ static inline void sym_inverse(const gait__sym3 A, gait__sym3 X)
 /* Every value a body needs from its parent is read into locals before the
  * body's own results are stored, so the compiler need not reload them
  * after each store (the workspace, q and qd could alias, as far as it
- * knows). */
+ * knows); a parent listed just before its child (a chain, a leg) hands
+ * them over in registers, keeping the store-to-load round trip off the
+ * path from the root to the tip. */
 void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd)
 {
     gait__work *w = GAIT__W(d);
@@ -121,23 +124,30 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
     w->o[0] = o0;
     w->o[1] = o1;
     gait__bodywork *wb = w->b;
+    /* the previous body's results */
+    double lt = 0, lc = 1, ls = 0, lx = 0, ly = 0, lv0 = 0, lv1 = 0, lv2 = 0;
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
         gait__bodywork *bw = &wb[i];
-        double pc = 1, ps = 0, px = -o0, py = -o1, vp0 = 0, vp1 = 0, vp2 = 0;
-        if (b->parent >= 0) {
-            const gait__bodywork *pw = &wb[b->parent];
+        const int par = b->parent;
+        double pt = 0, pc = 1, ps = 0, px = -o0, py = -o1, vp0 = 0, vp1 = 0, vp2 = 0;
+        if (par >= 0 && par == i - 1) {
+            pt = lt; pc = lc; ps = ls; px = lx; py = ly; vp0 = lv0; vp1 = lv1; vp2 = lv2;
+        } else if (par >= 0) {
+            const gait__bodywork *pw = &wb[par];
+            pt = pw->th;
             pc = pw->cs[0]; ps = pw->cs[1];
             px = pw->p[0]; py = pw->p[1];
             vp0 = pw->v[0]; vp1 = pw->v[1]; vp2 = pw->v[2];
         }
         const int a = b->qadr;
         const double at0 = b->at[0], at1 = b->at[1];
-        double ca, sa, x, y, v0, v1, v2, c0 = 0, c1 = 0, c2 = 0;
+        double th, ca, sa, x, y, v0, v1, v2, c1 = 0, c2 = 0;
         switch (b->joint) {
         case GAIT_JOINT_FREE: {
             const double qx = q[a], qy = q[a + 1], w0 = qd[a + 2], vx = qd[a], vy = qd[a + 1];
-            joint_sincos(bw, q[a + 2], &ca, &sa);
+            th = q[a + 2];
+            angle_sincos(bw, th, &ca, &sa);
             x = qx - o0;
             y = qy - o1;
             /* Columns for x, y, angle; the angle column turns about the origin. */
@@ -154,13 +164,14 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
             break;
         }
         case GAIT_JOINT_PIN: {
+            /* The world angle is summed, and its sine and cosine taken,
+             * rather than rotations composed: fewer operations, and no
+             * drift of cos^2 + sin^2 from 1 down a long chain. */
             const double w0 = qd[a];
-            double cq, sq;
-            joint_sincos(bw, q[a], &cq, &sq);
-            ca = pc * cq - ps * sq;
-            sa = ps * cq + pc * sq;
-            x = px + pc * at0 - ps * at1;
-            y = py + ps * at0 + pc * at1;
+            th = pt + q[a];
+            angle_sincos(bw, th, &ca, &sa);
+            x = px + (pc * at0 - ps * at1);
+            y = py + (ps * at0 + pc * at1);
             /* S = (1, y, -x); the joint's twist S qd and its product with
              * the parent's twist (c = vp x S qd, whose moment part is 0). */
             bw->S[0][0] = 1; bw->S[0][1] = y; bw->S[0][2] = -x;
@@ -174,10 +185,10 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
         }
         case GAIT_JOINT_SLIDE: {
             const double ax = b->axis[0], ay = b->axis[1], qa = q[a], w0 = qd[a];
-            ca = pc; sa = ps;
+            th = pt; ca = pc; sa = ps;
             const double rx = at0 + qa * ax, ry = at1 + qa * ay;
-            x = px + pc * rx - ps * ry;
-            y = py + ps * rx + pc * ry;
+            x = px + (pc * rx - ps * ry);
+            y = py + (ps * rx + pc * ry);
             const double e1 = pc * ax - ps * ay, e2 = ps * ax + pc * ay;
             bw->S[0][0] = 0; bw->S[0][1] = e1; bw->S[0][2] = e2;
             const double s1 = e1 * w0, s2 = e2 * w0;
@@ -190,27 +201,29 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
         }
         case GAIT_JOINT_FIXED:
         default:
-            ca = pc; sa = ps;
-            x = px + pc * at0 - ps * at1;
-            y = py + ps * at0 + pc * at1;
+            th = pt; ca = pc; sa = ps;
+            x = px + (pc * at0 - ps * at1);
+            y = py + (ps * at0 + pc * at1);
             v0 = vp0; v1 = vp1; v2 = vp2;
             break;
         }
         const double cx = b->com[0], cy = b->com[1];
+        bw->th = th;
         bw->cs[0] = ca; bw->cs[1] = sa;
         bw->p[0] = x; bw->p[1] = y;
-        bw->cw[0] = x + ca * cx - sa * cy;
-        bw->cw[1] = y + sa * cx + ca * cy;
+        bw->cw[0] = x + (ca * cx - sa * cy);
+        bw->cw[1] = y + (sa * cx + ca * cy);
         bw->v[0] = v0; bw->v[1] = v1; bw->v[2] = v2;
-        bw->c[0] = c0; bw->c[1] = c1; bw->c[2] = c2;
-        bw->fext[0] = bw->fext[1] = bw->fext[2] = 0;
+        /* c[0] is 0 for every joint type and never written (see data.c) */
+        bw->c[1] = c1; bw->c[2] = c2;
+        lt = th; lc = ca; ls = sa; lx = x; ly = y; lv0 = v0; lv1 = v1; lv2 = v2;
     }
     for (int f = 0; f < m->nfoot; f++) {
         const gait_foot *ft = &m->foot[f];
         const gait__bodywork *bw = &wb[ft->body];
         const double ca = bw->cs[0], sa = bw->cs[1], v0 = bw->v[0];
-        double rx = bw->p[0] + ca * ft->at[0] - sa * ft->at[1];
-        double ry = bw->p[1] + sa * ft->at[0] + ca * ft->at[1];
+        double rx = bw->p[0] + (ca * ft->at[0] - sa * ft->at[1]);
+        double ry = bw->p[1] + (sa * ft->at[0] + ca * ft->at[1]);
         w->footp[2 * f] = rx + o0;
         w->footp[2 * f + 1] = ry + o1;
         w->footv[2 * f] = bw->v[1] - v0 * ry;
@@ -231,13 +244,19 @@ void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const d
  * m, 0; m], and v x* I v, whose moment is m w (cx vx + cy vy)), adds what
  * its children hand it, and projects through its joint.  A pin's S is
  * (1, y, -x) and a slide's (0, e), so the projections are written out
- * rather than multiplied by the zeros and ones.  Outward: accelerations,
- * one joint at a time, multiplying by the stored inverses. */
+ * rather than multiplied by the zeros and ones.  What the outward pass
+ * needs of a one-coordinate joint is folded into W = U / D and
+ * ue = (u - U.c) / D, so that there qdd = ue - W.a_parent: one dot
+ * product per joint on the path from the root to the tip.  As in the
+ * kinematics, a child processed just before its parent (the next body in
+ * the list) hands over in registers. */
 static void aba(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
 {
     gait__bodywork *wb = w->b;
     const int nb = m->nbody;
     const int *child = w->child, *sibling = w->child + nb;
+    /* body i + 1's Ia and pa */
+    double l0 = 0, l1 = 0, l2 = 0, l3 = 0, l4 = 0, l5 = 0, lp0 = 0, lp1 = 0, lp2 = 0;
     for (int i = nb - 1; i >= 0; i--) {
         const gait_body *b = &m->body[i];
         gait__bodywork *bw = &wb[i];
@@ -248,21 +267,27 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
         double p0 = mw * (cx * v1 + cy * v2) - bw->fext[0];
         double p1 = -mw * (v2 + cx * v0) - bw->fext[1];
         double p2 = mw * (v1 - cy * v0) - bw->fext[2];
-        for (int k = child[i]; k >= 0; k = sibling[k]) {
+        int k = child[i];
+        if (k == i + 1) {
+            I0 += l0; I1 += l1; I2 += l2; I3 += l3; I4 += l4; I5 += l5;
+            p0 += lp0; p1 += lp1; p2 += lp2;
+            k = sibling[k];
+        }
+        for (; k >= 0; k = sibling[k]) {
             const gait__bodywork *cw = &wb[k];
             I0 += cw->Ia[0]; I1 += cw->Ia[1]; I2 += cw->Ia[2];
             I3 += cw->Ia[3]; I4 += cw->Ia[4]; I5 += cw->Ia[5];
             p0 += cw->pa[0]; p1 += cw->pa[1]; p2 += cw->pa[2];
         }
         const int a = b->qadr;
-        double U0, U1, U2, u;
+        double U0, U1, U2, r, u;
         switch (b->joint) {
         case GAIT_JOINT_PIN: {
             const double s1 = bw->S[0][1], s2 = bw->S[0][2];
             U0 = I0 + I1 * s1 + I2 * s2;
             U1 = I1 + I3 * s1 + I4 * s2;
             U2 = I2 + I4 * s1 + I5 * s2;
-            bw->D[0] = 1.0 / (U0 + U1 * s1 + U2 * s2);
+            r = 1.0 / (U0 + U1 * s1 + U2 * s2);
             u = tau[a] - (p0 + p1 * s1 + p2 * s2);
             break;
         }
@@ -271,7 +296,7 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
             U0 = I1 * s1 + I2 * s2;
             U1 = I3 * s1 + I4 * s2;
             U2 = I4 * s1 + I5 * s2;
-            bw->D[0] = 1.0 / (U1 * s1 + U2 * s2);
+            r = 1.0 / (U1 * s1 + U2 * s2);
             u = tau[a] - (p1 * s1 + p2 * s2);
             break;
         }
@@ -295,48 +320,54 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
         case GAIT_JOINT_FIXED:
         default:
             if (b->parent < 0) continue;
-            bw->Ia[0] = I0; bw->Ia[1] = I1; bw->Ia[2] = I2;
-            bw->Ia[3] = I3; bw->Ia[4] = I4; bw->Ia[5] = I5;
-            bw->pa[0] = p0; bw->pa[1] = p1; bw->pa[2] = p2;
+            bw->Ia[0] = l0 = I0; bw->Ia[1] = l1 = I1; bw->Ia[2] = l2 = I2;
+            bw->Ia[3] = l3 = I3; bw->Ia[4] = l4 = I4; bw->Ia[5] = l5 = I5;
+            bw->pa[0] = lp0 = p0; bw->pa[1] = lp1 = p1; bw->pa[2] = lp2 = p2;
             continue;
         }
-        bw->U[0][0] = U0; bw->U[0][1] = U1; bw->U[0][2] = U2;
-        bw->u[0] = u;
+        const double c1 = bw->c[1], c2 = bw->c[2];
+        const double W0 = U0 * r, W1 = U1 * r, W2 = U2 * r, ur = u * r;
+        bw->U[0][0] = W0; bw->U[0][1] = W1; bw->U[0][2] = W2;
+        bw->u[0] = ur - (W1 * c1 + W2 * c2);
         if (b->parent < 0) continue;
         /* Ia = IA - U U^T / D, pa = pA + Ia c + U u / D, with c = (0, c1, c2). */
-        const double r = bw->D[0], W0 = U0 * r, W1 = U1 * r, W2 = U2 * r, ur = u * r;
         const double J0 = I0 - W0 * U0, J1 = I1 - W0 * U1, J2 = I2 - W0 * U2;
         const double J3 = I3 - W1 * U1, J4 = I4 - W1 * U2, J5 = I5 - W2 * U2;
-        const double c1 = bw->c[1], c2 = bw->c[2];
-        bw->Ia[0] = J0; bw->Ia[1] = J1; bw->Ia[2] = J2;
-        bw->Ia[3] = J3; bw->Ia[4] = J4; bw->Ia[5] = J5;
-        bw->pa[0] = p0 + J1 * c1 + J2 * c2 + U0 * ur;
-        bw->pa[1] = p1 + J3 * c1 + J4 * c2 + U1 * ur;
-        bw->pa[2] = p2 + J4 * c1 + J5 * c2 + U2 * ur;
+        bw->Ia[0] = l0 = J0; bw->Ia[1] = l1 = J1; bw->Ia[2] = l2 = J2;
+        bw->Ia[3] = l3 = J3; bw->Ia[4] = l4 = J4; bw->Ia[5] = l5 = J5;
+        bw->pa[0] = lp0 = p0 + (J1 * c1 + J2 * c2) + U0 * ur;
+        bw->pa[1] = lp1 = p1 + (J3 * c1 + J4 * c2) + U1 * ur;
+        bw->pa[2] = lp2 = p2 + (J4 * c1 + J5 * c2) + U2 * ur;
     }
+    /* body i - 1's acceleration */
+    double la0 = 0, la1 = 0, la2 = 0;
     for (int i = 0; i < nb; i++) {
         const gait_body *b = &m->body[i];
         gait__bodywork *bw = &wb[i];
+        const int par = b->parent;
         double a0 = 0, a1 = 0, a2 = g;
-        if (b->parent >= 0) {
-            const gait__bodywork *pw = &wb[b->parent];
+        if (par >= 0 && par == i - 1) {
+            a0 = la0; a1 = la1; a2 = la2;
+        } else if (par >= 0) {
+            const gait__bodywork *pw = &wb[par];
             a0 = pw->a[0]; a1 = pw->a[1]; a2 = pw->a[2];
         }
-        a0 += bw->c[0]; a1 += bw->c[1]; a2 += bw->c[2];
         const int qa = b->qadr;
         switch (b->joint) {
         case GAIT_JOINT_PIN:
         case GAIT_JOINT_SLIDE: {
-            const double x = (bw->u[0] - (bw->U[0][0] * a0 + bw->U[0][1] * a1 + bw->U[0][2] * a2)) * bw->D[0];
+            const double x = bw->u[0] - (bw->U[0][0] * a0 + bw->U[0][1] * a1 + bw->U[0][2] * a2);
             qdd[qa] = x;
-            a0 += bw->S[0][0] * x;
-            a1 += bw->S[0][1] * x;
-            a2 += bw->S[0][2] * x;
+            a0 = a0 + bw->S[0][0] * x;
+            a1 = (a1 + bw->c[1]) + bw->S[0][1] * x;
+            a2 = (a2 + bw->c[2]) + bw->S[0][2] * x;
             break;
         }
         case GAIT_JOINT_FREE: {
             const double (*U)[3] = (const double (*)[3])bw->U;
             const double *Di = bw->D;
+            a1 += bw->c[1];
+            a2 += bw->c[2];
             const double r0 = bw->u[0] - (U[0][0] * a0 + U[0][1] * a1 + U[0][2] * a2);
             const double r1 = bw->u[1] - (U[1][0] * a0 + U[1][1] * a1 + U[1][2] * a2);
             const double r2 = bw->u[2] - (U[2][0] * a0 + U[2][1] * a1 + U[2][2] * a2);
@@ -353,7 +384,7 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
         default:
             break;
         }
-        bw->a[0] = a0; bw->a[1] = a1; bw->a[2] = a2;
+        bw->a[0] = la0 = a0; bw->a[1] = la1 = a1; bw->a[2] = la2 = a2;
     }
 }
 
@@ -389,8 +420,11 @@ void gait_forward(const gait_model *m, gait_data *d, double t, const double *q,
 void gait_forward_tau(const gait_model *m, gait_data *d, const double *q,
                       const double *qd, const double *tau, double *qdd)
 {
+    gait__work *w = GAIT__W(d);
     gait__kinematics(m, d, q, qd);
-    aba(m, GAIT__W(d), tau, m->gravity, qdd);
+    /* Without the ground: clear what gait__ground_forces may have left. */
+    for (int i = 0; i < m->nbody; i++) w->b[i].fext[0] = w->b[i].fext[1] = w->b[i].fext[2] = 0;
+    aba(m, w, tau, m->gravity, qdd);
 }
 
 void gait_inverse(const gait_model *m, gait_data *d, const double *q,

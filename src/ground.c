@@ -26,8 +26,13 @@ void gait__ground_forces(const gait_model *m, gait_data *d)
     gait__work *w = GAIT__W(d);
     const gait_ground *g = &d->ground;
     /* Ground forces are the only external forces: start from none, so
-     * evaluating twice at one state never counts them twice. */
-    for (int i = 0; i < m->nbody; i++) w->b[i].fext[0] = w->b[i].fext[1] = w->b[i].fext[2] = 0;
+     * evaluating twice at one state never counts them twice.  Only bodies
+     * with feet ever get one (the rest stay 0 from the allocation), so
+     * only theirs are cleared. */
+    for (int f = 0; f < m->nfoot; f++) {
+        double *fe = w->b[m->foot[f].body].fext;
+        fe[0] = fe[1] = fe[2] = 0;
+    }
     for (int f = 0; f < m->nfoot; f++) {
         gait_contact *c = &d->contact[f];
         if (!c->active || !g->enabled) {

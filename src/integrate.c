@@ -34,12 +34,13 @@ static void deriv(const gait_model *m, gait_data *d, double t, const double *x, 
 }
 
 /* One RK4 step of length h from (t, x0), with k1 = f(t, x0) given. */
-static void rk4(const gait_model *m, gait_data *d, double t, const double *x0,
-                const double *k1, double h, double *out)
+static void rk4(const gait_model *m, gait_data *d, double t, const double *restrict x0,
+                const double *restrict k1, double h, double *restrict out)
 {
     gait__work *w = GAIT__W(d);
     const int n2 = 2 * m->nq;
-    double *xt = w->xt, *k2 = w->k2, *k3 = w->k3, *k4 = w->k4;
+    /* Separate buffers (data.c), so the loops may be vectorised. */
+    double *restrict xt = w->xt, *restrict k2 = w->k2, *restrict k3 = w->k3, *restrict k4 = w->k4;
     const double h2 = 0.5 * h;
     for (int i = 0; i < n2; i++) xt[i] = x0[i] + h2 * k1[i];
     deriv(m, d, t + h2, xt, k2);

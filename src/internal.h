@@ -21,20 +21,21 @@ typedef double gait__sym3[6];
 
 /* Per-body workspace of one evaluation. */
 typedef struct gait__bodywork {
+    double th;          /* world angle */
     double cs[2];       /* cos, sin of the world angle */
     double p[2];        /* frame origin relative to o */
     double cw[2];       /* centre of mass relative to o */
     double S[3][3];     /* motion subspace columns (nq of them) */
     double v[3];        /* spatial velocity */
-    double c[3];        /* velocity-product acceleration */
+    double c[3];        /* velocity-product acceleration (c[0] is always 0) */
     gait__sym3 IA;      /* scratch of the mass matrix */
     double pA[3];       /* scratch of inverse dynamics */
-    double U[3][3];     /* IA S, per column */
-    /* The inverse of S^T IA S: 1/D in D[0] for one-coordinate joints, the
-     * symmetric 3x3 inverse for free joints.  Kept inverted because the
-     * outward pass only multiplies by it. */
+    /* For free joints: U = IA S per column, D the inverse of S^T IA S,
+     * u = tau - S^T pA.  For one-coordinate joints what the outward pass
+     * needs: U[0] = IA S / D and u[0] = (tau - S^T pA - U.c) / D. */
+    double U[3][3];
     gait__sym3 D;
-    double u[3];        /* tau - S^T pA */
+    double u[3];
     double a[3];        /* spatial acceleration */
     double fext[3];     /* external (ground) force */
     /* What the body hands its parent in the inward pass: its articulated
@@ -43,9 +44,9 @@ typedef struct gait__bodywork {
      * before a pass and sums stay in registers. */
     gait__sym3 Ia;
     double pa[3];
-    /* cos and sin of jk / 64 rad, the joint angle to the nearest 1/64 rad
-     * (see joint_sincos): sine-cosine pairs were a large share of an
-     * evaluation. */
+    /* cos and sin of jk / 16 rad, the world angle to the nearest 1/16 rad
+     * (see angle_sincos in dynamics.c): sine-cosine pairs were a large
+     * share of an evaluation. */
     double jk, jc, js;
 } gait__bodywork;
 
