@@ -255,8 +255,6 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
     gait__bodywork *wb = w->b;
     const int nb = m->nbody;
     const int *child = w->child, *sibling = w->child + nb;
-    /* body i + 1's Ia and pa */
-    double l0 = 0, l1 = 0, l2 = 0, l3 = 0, l4 = 0, l5 = 0, lp0 = 0, lp1 = 0, lp2 = 0;
     for (int i = nb - 1; i >= 0; i--) {
         const gait_body *b = &m->body[i];
         gait__bodywork *bw = &wb[i];
@@ -267,13 +265,7 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
         double p0 = mw * (cx * v1 + cy * v2) - bw->fext[0];
         double p1 = -mw * (v2 + cx * v0) - bw->fext[1];
         double p2 = mw * (v1 - cy * v0) - bw->fext[2];
-        int k = child[i];
-        if (k == i + 1) {
-            I0 += l0; I1 += l1; I2 += l2; I3 += l3; I4 += l4; I5 += l5;
-            p0 += lp0; p1 += lp1; p2 += lp2;
-            k = sibling[k];
-        }
-        for (; k >= 0; k = sibling[k]) {
+        for (int k = child[i]; k >= 0; k = sibling[k]) {
             const gait__bodywork *cw = &wb[k];
             I0 += cw->Ia[0]; I1 += cw->Ia[1]; I2 += cw->Ia[2];
             I3 += cw->Ia[3]; I4 += cw->Ia[4]; I5 += cw->Ia[5];
@@ -320,9 +312,9 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
         case GAIT_JOINT_FIXED:
         default:
             if (b->parent < 0) continue;
-            bw->Ia[0] = l0 = I0; bw->Ia[1] = l1 = I1; bw->Ia[2] = l2 = I2;
-            bw->Ia[3] = l3 = I3; bw->Ia[4] = l4 = I4; bw->Ia[5] = l5 = I5;
-            bw->pa[0] = lp0 = p0; bw->pa[1] = lp1 = p1; bw->pa[2] = lp2 = p2;
+            bw->Ia[0] = I0; bw->Ia[1] = I1; bw->Ia[2] = I2;
+            bw->Ia[3] = I3; bw->Ia[4] = I4; bw->Ia[5] = I5;
+            bw->pa[0] = p0; bw->pa[1] = p1; bw->pa[2] = p2;
             continue;
         }
         const double c1 = bw->c[1], c2 = bw->c[2];
@@ -333,11 +325,11 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
         /* Ia = IA - U U^T / D, pa = pA + Ia c + U u / D, with c = (0, c1, c2). */
         const double J0 = I0 - W0 * U0, J1 = I1 - W0 * U1, J2 = I2 - W0 * U2;
         const double J3 = I3 - W1 * U1, J4 = I4 - W1 * U2, J5 = I5 - W2 * U2;
-        bw->Ia[0] = l0 = J0; bw->Ia[1] = l1 = J1; bw->Ia[2] = l2 = J2;
-        bw->Ia[3] = l3 = J3; bw->Ia[4] = l4 = J4; bw->Ia[5] = l5 = J5;
-        bw->pa[0] = lp0 = p0 + (J1 * c1 + J2 * c2) + U0 * ur;
-        bw->pa[1] = lp1 = p1 + (J3 * c1 + J4 * c2) + U1 * ur;
-        bw->pa[2] = lp2 = p2 + (J4 * c1 + J5 * c2) + U2 * ur;
+        bw->Ia[0] = J0; bw->Ia[1] = J1; bw->Ia[2] = J2;
+        bw->Ia[3] = J3; bw->Ia[4] = J4; bw->Ia[5] = J5;
+        bw->pa[0] = p0 + (J1 * c1 + J2 * c2) + U0 * ur;
+        bw->pa[1] = p1 + (J3 * c1 + J4 * c2) + U1 * ur;
+        bw->pa[2] = p2 + (J4 * c1 + J5 * c2) + U2 * ur;
     }
     /* body i - 1's acceleration */
     double la0 = 0, la1 = 0, la2 = 0;

@@ -42,15 +42,28 @@ static void rk4(const gait_model *m, gait_data *d, double t, const double *restr
     /* Separate buffers (data.c), so the loops may be vectorised. */
     double *restrict xt = w->xt, *restrict k2 = w->k2, *restrict k3 = w->k3, *restrict k4 = w->k4;
     const double h2 = 0.5 * h;
-    for (int i = 0; i < n2; i++) xt[i] = x0[i] + h2 * k1[i];
+    /* n2 is even: two at a time, which the compiler turns into one
+     * two-wide operation (at -O2 it leaves loops of unknown length scalar). */
+    for (int i = 0; i < n2; i += 2) {
+        xt[i] = x0[i] + h2 * k1[i];
+        xt[i + 1] = x0[i + 1] + h2 * k1[i + 1];
+    }
     deriv(m, d, t + h2, xt, k2);
-    for (int i = 0; i < n2; i++) xt[i] = x0[i] + h2 * k2[i];
+    for (int i = 0; i < n2; i += 2) {
+        xt[i] = x0[i] + h2 * k2[i];
+        xt[i + 1] = x0[i + 1] + h2 * k2[i + 1];
+    }
     deriv(m, d, t + h2, xt, k3);
-    for (int i = 0; i < n2; i++) xt[i] = x0[i] + h * k3[i];
+    for (int i = 0; i < n2; i += 2) {
+        xt[i] = x0[i] + h * k3[i];
+        xt[i + 1] = x0[i + 1] + h * k3[i + 1];
+    }
     deriv(m, d, t + h, xt, k4);
     const double h6 = h / 6.0;
-    for (int i = 0; i < n2; i++)
+    for (int i = 0; i < n2; i += 2) {
         out[i] = x0[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        out[i + 1] = x0[i + 1] + h6 * (k1[i + 1] + 2.0 * (k2[i + 1] + k3[i + 1]) + k4[i + 1]);
+    }
 }
 
 /* A single step of length h from (t, x0) with the chosen integrator. */
@@ -146,9 +159,12 @@ static void settle_contacts(const gait_model *m, gait_data *d)
 
 static int finite_state(const double *x, int n)
 {
-    double s = 0;
-    for (int i = 0; i < n; i++) s += x[i] * 0.0;
-    return s == 0.0;  /* 0 * inf and 0 * nan are nan */
+    double s0 = 0, s1 = 0;  /* n is even; two sums halve the chain of adds */
+    for (int i = 0; i < n; i += 2) {
+        s0 += x[i] * 0.0;
+        s1 += x[i + 1] * 0.0;
+    }
+    return s0 + s1 == 0.0;  /* 0 * inf and 0 * nan are nan */
 }
 
 static void fire(const gait_model *m, gait_data *d, const double *g0, const double *g1)
