@@ -11,6 +11,7 @@
 -- saved 2026-12-13 17:59 UTC by gait.animal:save from ./animals/chipmunk.lua: search trot: seed 1, 12 generations x 20, cost 0.01215, 50 s; speed 1.158 m/s, periodic true, k_leg 0.2 kN/m
 -- saved 2026-12-13 19:57 UTC by gait.animal:save from ./animals/chipmunk.lua: gallop controller moved from dog_small by the animals' units
 -- saved 2026-12-13 20:06 UTC by gait.animal:save from /tmp/chipmunk_from_dog_small.lua: search gallop in two stages (seed 401, 40 generations x 120 on 8 strides, hip and shoulder targets +-0.3 rad, period 0.6-1.6 x; seed 402, 15 x 30 on 30 strides; stance targets free in [0.8, 1.3] x the present): cost 1.385e-10; speed 1.800 m/s
+-- saved 2026-12-13 20:22 UTC by gait.animal:save from ./animals/chipmunk.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 31, 12 generations x 24, w_k_leg 3, cost 0.05455, 59 s on one thread; speed 1.153 m/s, k_leg 0.16 kN/m, max |multiplier| 0.377
 return {
   name = "chipmunk",
   description = "Chipmunk (Tamias), 0.115 kg: the smallest virtual animal; crouched trot (control-notes third experiment)",
@@ -34,8 +35,8 @@ return {
   mass_fraction = { head_neck = 0.12, front_trunk = 0.48, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.6 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   com = { front_trunk = 0.78 },  -- front_trunk: L0 ahead of the back pin
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 69.84217895945845 },  -- stiffness was 97; N/m, Table 1
-  hind = { stiffness = 92.52890416870414 },  -- stiffness was 77; N/m, Table 1
+  fore = { stiffness = 69.88601481423802 },  -- stiffness was 97; N/m, Table 1
+  hind = { stiffness = 91.31155570295786 },  -- stiffness was 77; N/m, Table 1
   ground = { stiffness = 7051, damping = 3.19, friction = false },  -- per foot; control-notes third experiment (C1)
   dt = 0.0001,  -- s, RK4 step: control-notes third experiment: C1 needs 0.1 ms; 0.15 and 0.2 ms diverge
   trot = {  -- control-notes.md, third experiment, set C1
@@ -44,17 +45,17 @@ return {
     hind_target = 1.1,
     neck_stiffness = 1,  -- N m/rad, Table 1 (trot)
     back_stiffness = 2,
-    gain = 0.04877359617924974,  -- was 0.03946; N s: 0.5 x M sqrt(g L0)
+    gain = 0.04934427818440698,  -- was 0.03946; N s: 0.5 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7798583190451941,  -- was 0.8895; rad, aerial targets relative to the trunk (C1)
-    shoulder_target = 1.0488589605463072,  -- was 0.977
+    hip_target = 0.7833903863076037,  -- was 0.8895; rad, aerial targets relative to the trunk (C1)
+    shoulder_target = 1.0265384398379307,  -- was 0.977
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.534,  -- fraction of L0 during swing (C1)
-    lengthen_at = 0.9248899998540916,  -- was 0.979; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 1.1167998575309777,  -- was 0.929; aerial retraction foot speed, fraction of the stance target
-    delay = 0.004373477182909475,  -- was 0.0136; s: retraction start after the aerial phase begins, 0.1945 x sqrt(L0/g)
-    pd = { hip = 102, shoulder = 127, back = 126, neck = 126, leg = 734 },  -- rad/s, critically damped: 7.16, 8.865, 8.789, 8.789, 51.36 x sqrt(g/L0)
+    swing_length = 0.531329290231316,  -- was 0.534; fraction of L0 during swing (C1)
+    lengthen_at = 0.9431260009326761,  -- was 0.979; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 1.1523722391773008,  -- was 0.929; aerial retraction foot speed, fraction of the stance target
+    delay = 0.00453010532067804,  -- was 0.0136; s: retraction start after the aerial phase begins, 0.1945 x sqrt(L0/g)
+    pd = { hip = 102, shoulder = 127, back = 126, neck = 126, leg = 734.0 },  -- rad/s, critically damped: 7.16, 8.865, 8.789, 8.789, 51.36 x sqrt(g/L0)
     start = { speed = 1.18, vy = -0.0615, height = 0.00011 },  -- m/s, m/s, m: 1.72, -0.0896 x sqrt(g L0), 0.0023 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the chipmunk: not tried)

@@ -13,6 +13,7 @@
 -- saved 2026-12-13 18:18 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability from horse_large.lua: seed 8, 10 x 24, w_k_leg 6, cost 0.2304; speed 4.060 m/s, k_leg 47.6 kN/m, max |multiplier| 0.713
 -- saved 2026-12-13 18:24 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability from horse_large.lua: seed 12, 12 x 24, w_k_leg 25, cost 0.5312; speed 4.087 m/s, k_leg 49.0 kN/m, max |multiplier| 0.840
 -- saved 2026-12-13 18:51 UTC by gait.animal:save from ./animals/horse_large.lua: search gallop in two stages (seed 61, 30 generations x 80 on 8 strides; seed 62, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.02261; speed 5.524 m/s
+-- saved 2026-12-13 20:21 UTC by gait.animal:save from ./animals/horse_large.lua: trot lengthen_at 1 (legs lengthen at retraction): the stored 0.686 let the forelegs sink 4.3 % of L0 through the ground before they could land; now valid with the clearance check: speed 4.084 m/s, k_leg 49.3 kN/m, max |multiplier| 0.659
 return {
   name = "horse_large",
   description = "Large horse (Table 1 'Horse 2', leg length measured for the paper), 676 kg",
@@ -52,7 +53,7 @@ return {
     back_target = 0,  -- rad
     neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.6870714776719161,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    lengthen_at = 1,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
     retract_speed = 0.6471256878017457,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
     delay = 0.0022107470751397663,  -- was 0.00802; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
     pd = { hip = 44.6, shoulder = 55.2, back = 34.1, neck = 34.1, leg = 102 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)

@@ -388,7 +388,11 @@ typedef struct gait_leg_record {
     double excursion;         /* rad: angle swept by the hip-to-toe line during stance */
     double length_touchdown;  /* m: hip-to-foot length at touchdown */
     int retracting;           /* 1 if it landed while retracting (a valid touchdown) */
-    double swing_depth;       /* m: deepest the swinging foot passed below ground before it */
+    double swing_depth;       /* m: how much deeper than at its last lift-off the foot went
+                                 below ground in the swing before it (a foot passing through
+                                 the ground: the controller lets swing feet through) */
+    double touchdown_depth;   /* m: below ground when the contact began (a leg lengthened
+                                 into the ground in the air lands inside it) */
     int bounces;              /* lift-offs ahead of the perpendicular during the stance */
 } gait_leg_record;
 
@@ -467,6 +471,9 @@ typedef struct gait_measures {
     int touchdowns_retracting;/* 1: every touchdown came while retracting */
     int full_length;          /* 1: every leg within 2 % of L0 at touchdown */
     double pair_phase;        /* trot: phase of pair B's touchdown in the stride */
+    int clearance;            /* 1: no swing foot went more than 0.2 % of L0 deeper than at
+                                 its lift-off, and none landed more than 0.2 % of L0 deep */
+    double swing_depth, touchdown_depth;    /* m: the largest of the legs' records */
     int distinct_footfalls;   /* gallop: all four touchdowns at least 3 % of the stride apart */
     int gallop_order;         /* gallop: footfalls in the order first hind, second hind, first
                                  fore, second fore (a trot, pace or lateral sequence is not) */

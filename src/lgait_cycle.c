@@ -391,6 +391,9 @@ static int l_cycle(lua_State *L)
         lua_createtable(L, 0, 8);
         setbool(L, "touchdowns_retracting", me->touchdowns_retracting);
         setbool(L, "full_length", me->full_length);
+        setbool(L, "clearance", me->clearance);
+        setnum(L, "swing_depth", me->swing_depth);
+        setnum(L, "touchdown_depth", me->touchdown_depth);
         if (p.gait == GAIT_TROT) setnum(L, "pair_phase", me->pair_phase);
         else { setbool(L, "distinct_footfalls", me->distinct_footfalls); setbool(L, "gallop_order", me->gallop_order); }
         /* Period 2 is no fault when it was asked for (returns = 2). */

@@ -121,6 +121,8 @@ static void push_stride(lua_State *L, const gait_stride *s)
         setnum(L, "angle_touchdown", r->angle_touchdown);
         setnum(L, "excursion", r->excursion);
         setnum(L, "length_touchdown", r->length_touchdown);
+        setnum(L, "swing_depth", r->swing_depth);
+        setnum(L, "touchdown_depth", r->touchdown_depth);
         lua_pushboolean(L, r->retracting); lua_setfield(L, -2, "retracting");
         lua_rawseti(L, -2, l + 1);
     }
@@ -174,6 +176,9 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     setnum(L, "pitch", me->alternation[2]);
     lua_setfield(L, -2, "alternation");
     lua_pushboolean(L, me->full_length); lua_setfield(L, -2, "full_length");
+    lua_pushboolean(L, me->clearance); lua_setfield(L, -2, "clearance");
+    setnum(L, "swing_depth", me->swing_depth);
+    setnum(L, "touchdown_depth", me->touchdown_depth);
     if (g == GAIT_TROT) setnum(L, "pair_phase", me->pair_phase);
     else {
         lua_pushboolean(L, me->distinct_footfalls); lua_setfield(L, -2, "distinct_footfalls");
@@ -461,6 +466,8 @@ static int l_measure(lua_State *L)
                 lr->angle_touchdown = fld(L, r, lw, "angle_touchdown", 0);
                 lr->excursion = fld(L, r, lw, "excursion", 0);
                 lr->length_touchdown = lgait_number_field(L, r, lw, "length_touchdown", 0, L0);
+                lr->swing_depth = fld(L, r, lw, "swing_depth", 0);
+                lr->touchdown_depth = fld(L, r, lw, "touchdown_depth", 0);
                 lua_getfield(L, r, "retracting");
                 lr->retracting = lua_isnil(L, -1) ? 1 : lua_toboolean(L, -1);
                 lua_pop(L, 1);

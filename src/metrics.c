@@ -20,6 +20,7 @@ int gait__fail(char *err, size_t errlen, const char *fmt, ...);
 #define FULL_LENGTH_TOL 0.02 /* a leg within 2 % of L0 at touchdown is at full length */
 #define PAIR_PHASE_TOL 0.1   /* trot: pair B lands within 0.1 of half a stride */
 #define FOOTFALL_GAP 0.03    /* gallop: footfalls at least 3 % of a stride apart (mean phases) */
+#define CLEARANCE_TOL 0.002  /* swing feet within 0.2 % of L0 of the ground (control-notes, fourth experiment) */
 #define FOOTFALL_TOGETHER 0.01 /* gallop: two feet landing within 1 % of one stride land together */
 #define ALTERNATION_TOL 1e-3 /* odd and even strides within 0.1 %: no period 2 */
 
@@ -47,6 +48,7 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
     int ndy = 0;
     out->touchdowns_retracting = 1;
     out->full_length = 1;
+    out->swing_depth = out->touchdown_depth = 0;
     /* The gallop's four footfalls must be distinct in every stride, not
      * only on average: mean phases can stay apart while two legs land
      * together now and then.  A single stride is held to a looser gap than
@@ -76,6 +78,8 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
             pc[l] += cos(ph);
             if (!lr->retracting) out->touchdowns_retracting = 0;
             if (fabs(lr->length_touchdown - L0) > FULL_LENGTH_TOL * L0) out->full_length = 0;
+            out->swing_depth = fmax(out->swing_depth, lr->swing_depth);
+            out->touchdown_depth = fmax(out->touchdown_depth, lr->touchdown_depth);
             if (lr->liftoff >= 0) {
                 stance[l] += lr->contact_time;
                 exc[l] += lr->excursion;
@@ -123,6 +127,9 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
                                  (nst[GAIT_HIND_RIGHT] ? exc[GAIT_HIND_RIGHT] / nst[GAIT_HIND_RIGHT] : NAN));
     out->fore_duty_factor = 0.5 * (out->duty_factor[GAIT_FORE_LEFT] + out->duty_factor[GAIT_FORE_RIGHT]);
 
+    /* A swing foot may not pass through the ground, nor a leg lengthen
+     * into it before it lands. */
+    out->clearance = out->swing_depth <= CLEARANCE_TOL * L0 && out->touchdown_depth <= CLEARANCE_TOL * L0;
     const double *ph = out->footfall_phase;
     if (gait == GAIT_TROT) {
         /* Pair B's phase: the circular mean of its two legs. */
@@ -130,7 +137,7 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
         double pb = atan2(sin(a) + sin(b), cos(a) + cos(b)) / (TWO_PI);
         out->pair_phase = pb - floor(pb);
         out->distinct_footfalls = 0;
-        out->valid = every_leg && out->touchdowns_retracting && out->full_length &&
+        out->valid = every_leg && out->touchdowns_retracting && out->full_length && out->clearance &&
                      fabs(out->pair_phase - 0.5) < PAIR_PHASE_TOL &&
                      phase_gap(ph[GAIT_HIND_LEFT], ph[GAIT_FORE_RIGHT]) < PAIR_PHASE_TOL &&
                      phase_gap(ph[GAIT_HIND_RIGHT], ph[GAIT_FORE_LEFT]) < PAIR_PHASE_TOL;
@@ -146,7 +153,8 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
          * orders, shuffles and lateral sequences). */
         out->gallop_order = ph[GAIT_HIND_RIGHT] < ph[GAIT_FORE_LEFT] && ph[GAIT_FORE_LEFT] < ph[GAIT_FORE_RIGHT];
         out->pair_phase = NAN;
-        out->valid = every_leg && distinct && out->gallop_order && out->touchdowns_retracting && out->full_length;
+        out->valid = every_leg && distinct && out->gallop_order && out->touchdowns_retracting && out->full_length &&
+                     out->clearance;
     }
     /* Period 2: odd and even strides differ (a search loophole, and what a
      * multiplier near -1 leaves behind).  The second difference removes

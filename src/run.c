@@ -29,7 +29,9 @@ typedef struct {
     const gait_model *m;
     int current;             /* stride being recorded, -1 before the first */
     stance_track st[GAIT_NLEG];
-    double swing_depth[GAIT_NLEG];  /* deepest below ground of each swinging foot */
+    double swing_depth[GAIT_NLEG];    /* deepest below ground of each swinging foot */
+    double liftoff_depth[GAIT_NLEG];  /* below ground at its last lift-off: a damped
+                                         ground lets go of a rising foot still inside it */
     double t_air;            /* start of the current aerial phase, -1 if on the ground */
     double t_last_stride;
 } run_ctx;
@@ -136,9 +138,11 @@ static void run_contact(void *ctx, const gait_model *m, gait_data *d, int foot, 
             lr->angle_touchdown = a;
             lr->length_touchdown = len;
             lr->retracting = before == GAIT_LEG_RETRACT;
-            lr->swing_depth = x->swing_depth[foot];
+            double p[2];
+            gait_eval_foot(d, foot, p, NULL);
+            lr->swing_depth = fmax(0, x->swing_depth[foot] - x->liftoff_depth[foot]);
+            lr->touchdown_depth = fmax(0, -p[1]);
         }
-        x->swing_depth[foot] = 0;
     } else {
         int any = 0;
         for (int f = 0; f < m->nfoot; f++) any |= d->contact[f].active;
@@ -151,6 +155,9 @@ static void run_contact(void *ctx, const gait_model *m, gait_data *d, int foot, 
             return;
         }
         st->active = 0;
+        double p[2];
+        gait_eval_foot(d, foot, p, NULL);
+        x->liftoff_depth[foot] = x->swing_depth[foot] = fmax(0, -p[1]);
         gait_stride *s = stride_at(x, st->stride);
         if (s && s->leg[foot].landed && s->leg[foot].liftoff < 0) {
             gait_leg_record *lr = &s->leg[foot];
@@ -193,7 +200,7 @@ static void watch(run_ctx *x, const gait_data *d)
         if (fy > s->peak_force) s->peak_force = fy;
     }
     for (int l = 0; l < GAIT_NLEG; l++) {
-        if (x->c->leg[l].phase == GAIT_LEG_SWING) {
+        if (x->c->leg[l].phase != GAIT_LEG_STANCE && !d->contact[l].active) {
             double foot[2];
             gait_eval_foot(d, l, foot, NULL);
             if (-foot[1] > x->swing_depth[l]) x->swing_depth[l] = -foot[1];

@@ -62,11 +62,12 @@ end)
 -- The stored trots -------------------------------------------------------------
 
 -- Every stored trot runs now; one that falls while settling (its parameters
--- being retuned) is skipped by name, and so is one listed in `uncertified`:
--- its stored parameters give an orbit that is not (yet) a stable limit
--- cycle.  The skip reason carries the measured largest multiplier, so the
--- report shows how far each is from stable.
-local uncertified = {}
+-- being retuned) is skipped by name, and so is one listed in
+-- tests/data/pending.lua: its stored parameters do not give a valid stable limit
+-- cycle yet.  The skip reason carries the measured largest multiplier.
+local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
+local pending = dofile(here .. "/data/pending.lua")
+local function pending_reason(name, g) return pending[name] and pending[name][g] end
 
 local cache = {}
 local function cycle_of(name)
@@ -86,9 +87,9 @@ for _, name in ipairs{ "chipmunk", "dog_small", "dog_large", "goat", "horse_smal
     for i = 2, #c.multipliers do
       T.truthy(c.multipliers[i].modulus <= c.multipliers[i - 1].modulus, "sorted by modulus")
     end
-    if uncertified[name] then
-      T.skip(string.format("%s trot: not yet certified (max |multiplier| %.4g, valid orbit %s)", name,
-        c.max_multiplier, tostring(c.valid)))
+    if pending_reason(name, "trot") then
+      T.skip(string.format("%s trot: %s (max |multiplier| %.4g, valid orbit %s)", name,
+        pending_reason(name, "trot"), c.max_multiplier, tostring(c.valid)))
     end
     T.truthy(c.valid, "a valid orbit")
     T.truthy(c.stable, string.format("stable: max |multiplier| %.4g (%.4g%+.4gi)", c.max_multiplier,
@@ -211,12 +212,10 @@ T.test("a clock ticking twice a stride: two clock returns, one touchdown return"
   T.near(ck.max_multiplier, td.max_multiplier, 1e-4)
 end)
 
--- The stored gallops that run: certified like the trots.  The others fall
--- (tests/gaits.lua lists them as pending) and are skipped by name.
-local galloping = { chipmunk = true, dog_small = true, dog_large = true, goat = true, horse_small = true, horse_large = true }
+-- The stored gallops: certified like the trots; pending ones are skipped.
 for _, name in ipairs{ "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" } do
   T.test(name .. " gallop: a fixed point, every multiplier, stable", function()
-    if not galloping[name] then T.skip(name .. " gallop: no stored gallop runs yet") end
+    if pending_reason(name, "gallop") then T.skip(name .. " gallop: " .. pending_reason(name, "gallop")) end
     local c = gait.cycle(gait.animal(name), "gallop")
     T.truthy(c.found, c.reason)
     T.less(c.residual, 1e-8, "relative residual")

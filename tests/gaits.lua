@@ -5,22 +5,20 @@
 -- while retracting, full legs at touchdown, diagonal pairs half a stride
 -- apart in the trot, four distinct footfalls in the gallop).
 --
--- Gaits listed in `pending` have no stored parameter set that passes yet;
--- they are skipped with that reason, so the count of skips in `make test`
--- says how many of the twelve are still to be found (see README, "The
--- stored gaits").
+-- Gaits listed in tests/data/pending.lua have no stored parameter set that
+-- passes yet; they are skipped with its reason.
 local T = require "gait.test"
 
+local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
+local pending = dofile(here .. "/data/pending.lua")
 local animals = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
-
-local pending = {}
 
 local function farley(mass) return 715 * mass ^ 0.67 end  -- N/m
 
 for _, name in ipairs(animals) do
   for _, g in ipairs{ "trot", "gallop" } do
     T.test(name .. " " .. g .. ": 20 periodic strides at the Table 1 speed", function()
-      if pending[name] and pending[name][g] then T.skip(name .. " " .. g .. ": no stored parameters pass yet") end
+      if pending[name] and pending[name][g] then T.skip(name .. " " .. g .. ": " .. pending[name][g]) end
       local a = gait.animal(name)
       local r = gait.run(a, g, { strides = 20 })
       T.equal(r.status, "ok", r.reason)

@@ -96,6 +96,73 @@ T.test("gallop measures: excursion, fore duty factor, force per weight, footfall
   T.equal(m.valid, false)
 end)
 
+T.test("clearance: a swing foot through the ground, or a leg landing inside it, is no valid gait", function()
+  local Tst, tc = 0.4, { 0.12, 0.12, 0.15, 0.15 }
+  local ok = strides(5, Tst, 5.0, { 0.02, 0.28, 0.37, 0.66 }, tc)
+  local m = gait.measure(ok, { gait = "gallop", leg_length = L0, mass = M })
+  T.truthy(m.validity.clearance)
+  T.equal(m.validity.swing_depth, 0)
+  -- 0.3 % of L0 deeper than at lift-off, once: over the 0.2 % bound.
+  local s = strides(5, Tst, 5.0, { 0.02, 0.28, 0.37, 0.66 }, tc)
+  s[4].legs[3].swing_depth = 0.003 * L0
+  m = gait.measure(s, { gait = "gallop", leg_length = L0, mass = M })
+  T.equal(m.validity.clearance, false)
+  T.rel(m.validity.swing_depth, 0.003 * L0, 1e-12)
+  T.equal(m.valid, false)
+  -- 0.1 % is within it.
+  s[4].legs[3].swing_depth = 0.001 * L0
+  T.truthy(gait.measure(s, { gait = "gallop", leg_length = L0, mass = M }).validity.clearance)
+  -- A trot leg that lands 1 % of L0 deep.
+  s = strides(6, 0.5, 2.0, { 0, 0.5, 0.5, 0 }, 0.2)
+  s[2].legs[1].touchdown_depth = 0.01 * L0
+  m = gait.measure(s, { gait = "trot", leg_length = L0, mass = M })
+  T.equal(m.validity.clearance, false)
+  T.rel(m.validity.touchdown_depth, 0.01 * L0, 1e-12)
+  T.equal(m.valid, false)
+end)
+
+T.test("clearance: the recorded swing depth is the trace's", function()
+  -- The large horse with its legs lengthened half way through the swing
+  -- and its retraction held back a tenth of a second: the forelegs wait
+  -- ahead of the shoulders as the body falls and sink through the ground
+  -- before they may land.
+  local a = gait.animal("horse_large")
+  a.trot.lengthen_at = 0.5
+  a.trot.delay = a.trot.delay + 0.1
+  local r = gait.run(a, "trot", { strides = 4, settle = 0, trace = true })
+  local tr = r:trace()
+  local m = a:model()
+  local st = m:state()
+  -- Per leg: foot height at each lift-off, and the deepest below it before
+  -- the next touchdown, from the trace's states (a swing still going at
+  -- the end has no record yet).
+  local deepest = { 0, 0, 0, 0 }
+  local lifted, lo, this = {}, {}, { 0, 0, 0, 0 }
+  for i = 1, #tr.t do
+    local q = {}
+    for j = 1, #tr.q do q[j] = tr.q[j][i] end
+    st.q = q
+    local feet = m:feet(st)
+    for l = 1, 4 do
+      local y, ph = feet[l].y, tr.phase[l][i]
+      if ph ~= 0 and tr.force_y[l][i] == 0 then
+        if not lifted[l] then lifted[l], lo[l], this[l] = true, math.max(0, -y), 0 end
+        this[l] = math.max(this[l], -y - lo[l])
+      elseif lifted[l] then
+        lifted[l] = false
+        deepest[l] = math.max(deepest[l], this[l])
+      end
+    end
+  end
+  local rec = { 0, 0, 0, 0 }
+  for _, s in ipairs(r.strides) do
+    for l = 1, 4 do rec[l] = math.max(rec[l], s.legs[l].swing_depth) end
+  end
+  T.truthy(rec[3] > 0.01 * a.leg_length, "the foreleg goes through the ground: " .. rec[3] / a.leg_length .. " L0")
+  for l = 1, 4 do T.near(rec[l], deepest[l], 1e-3 * a.leg_length, "leg " .. l) end
+  T.equal(r.validity.clearance, false)
+end)
+
 T.test("periodicity: a drifting speed over the strides is not periodic", function()
   local s = strides(20, 0.5, 2, { 0, 0.5, 0.5, 0 }, 0.2)
   for i, st in ipairs(s) do st.speed = 2 + 0.01 * i + 0.001 * math.sin(i) end

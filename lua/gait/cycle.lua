@@ -138,7 +138,7 @@ function Cycle:__tostring()
   if self.validity then
     local v = self.validity
     local parts = { "touchdowns while retracting " .. tostring(v.touchdowns_retracting),
-                    "full length " .. tostring(v.full_length) }
+                    "full length " .. tostring(v.full_length), "clearance " .. tostring(v.clearance) }
     if v.pair_phase then parts[#parts + 1] = "pair phase " .. fmt(v.pair_phase, 3) end
     if v.distinct_footfalls ~= nil then parts[#parts + 1] = "distinct footfalls " .. tostring(v.distinct_footfalls) end
     if v.period2 ~= nil then parts[#parts + 1] = "period-2 " .. tostring(v.period2) end
