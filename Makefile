@@ -3,7 +3,14 @@
 PKGS     := lua5.4 gsl
 CC       ?= cc
 SAN_CC   ?= clang
-OPT      ?= -O2 -ffp-contract=fast
+# The default build runs on any x86-64 (or other) machine.  Opt-in, not
+# portable: MARCH=x86-64-v3 (AVX2 and FMA) or NATIVE=1 (-march=native);
+# objects do not track flags, so touch src/*.c (or make clean) on switching.
+MARCH    ?=
+ifeq ($(NATIVE),1)
+MARCH    := native
+endif
+OPT      ?= -O2 -ffp-contract=fast $(if $(MARCH),-march=$(MARCH))
 CFLAGS   ?= $(OPT) -g
 WARN     := -std=c11 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer

@@ -29,14 +29,6 @@ static inline double dot3(const double a[3], const double b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-/* Motion cross product v x m (planar). */
-static inline void crm(const double v[3], const double m[3], double out[3])
-{
-    out[0] = 0;
-    out[1] = v[2] * m[0] - v[0] * m[2];
-    out[2] = v[0] * m[1] - v[1] * m[0];
-}
-
 /* Force cross product v x* f (planar). */
 static inline void crf(const double v[3], const double f[3], double out[3])
 {
@@ -247,9 +239,10 @@ void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const d
  * rather than multiplied by the zeros and ones.  What the outward pass
  * needs of a one-coordinate joint is folded into W = U / D and
  * ue = (u - U.c) / D, so that there qdd = ue - W.a_parent: one dot
- * product per joint on the path from the root to the tip.  As in the
- * kinematics, a child processed just before its parent (the next body in
- * the list) hands over in registers. */
+ * product per joint on the path from the root to the tip, where, as in
+ * the kinematics, a parent listed just before its child hands over in
+ * registers.  (Inward, the same hand-over spilled to the stack and
+ * measured no faster.) */
 static void aba(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
 {
     gait__bodywork *wb = w->b;
