@@ -13,6 +13,7 @@
 -- saved 2026-12-13 18:19 UTC by gait.animal:save from ./animals/dog_small.lua: search trot with stability from dog_small.lua: seed 10, 10 x 24, w_k_leg 1, cost 0.09852; speed 1.761 m/s, k_leg 2.3 kN/m, max |multiplier| 0.401
 -- saved 2026-12-13 18:25 UTC by gait.animal:save from ./animals/dog_small.lua: search trot with stability from dog_small.lua: seed 13, 12 x 24, w_k_leg 1, cost 0.05972; speed 1.931 m/s, k_leg 1.9 kN/m, max |multiplier| 0.472
 -- saved 2026-12-13 19:27 UTC by gait.animal:save from ./animals/dog_small.lua: search gallop in two stages (seed 171, 30 generations x 80 on 8 strides; seed 172, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.02298; speed 2.666 m/s
+-- saved 2026-12-13 20:30 UTC by gait.animal:save from ./animals/dog_small.lua: trot lengthen = "aerial" (swing legs stay short through the other pair's stance) and pd.leg x 2 (the stored set let the swing feet sink 4.4 % of L0 through the ground): speed 1.935 m/s, k_leg 1.92 kN/m, max |multiplier| 0.879
 return {
   name = "dog_small",
   description = "Small dog (Table 1 'Dog 1'), 5.09 kg",
@@ -53,9 +54,10 @@ return {
     neck_target = 0,
     swing_length = 0.75,  -- fraction of L0 during swing (D5)
     lengthen_at = 0.6583816435586177,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    lengthen = "aerial",  -- was absent
     retract_speed = 0.5083555678337116,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
     delay = 0.012315026158064535,  -- was 0.0029; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 123, shoulder = 153, back = 94.2, neck = 94.2, leg = 281 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    pd = { hip = 123, shoulder = 153, back = 94.2, neck = 94.2, leg = 562 },  -- leg was 281; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 1.6, vy = -0.084, height = 0.0082 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the dog_small: not tried)

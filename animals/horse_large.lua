@@ -14,6 +14,8 @@
 -- saved 2026-12-13 18:24 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability from horse_large.lua: seed 12, 12 x 24, w_k_leg 25, cost 0.5312; speed 4.087 m/s, k_leg 49.0 kN/m, max |multiplier| 0.840
 -- saved 2026-12-13 18:51 UTC by gait.animal:save from ./animals/horse_large.lua: search gallop in two stages (seed 61, 30 generations x 80 on 8 strides; seed 62, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.02261; speed 5.524 m/s
 -- saved 2026-12-13 20:21 UTC by gait.animal:save from ./animals/horse_large.lua: trot lengthen_at 1 (legs lengthen at retraction): the stored 0.686 let the forelegs sink 4.3 % of L0 through the ground before they could land; now valid with the clearance check: speed 4.084 m/s, k_leg 49.3 kN/m, max |multiplier| 0.659
+-- saved 2026-12-13 20:27 UTC by gait.animal:save from ./animals/horse_large.lua: gallop lengthen_at 1 and lengthen_at_fore 1: legs lengthen at retraction (the stored 0.73/0.996 let the second hind leg sink 2 % of L0 through the ground)
+-- saved 2026-12-13 20:27 UTC by gait.animal:save from /tmp/hl_g1.lua: gallop continued from /tmp/hl_g1.lua: stance targets x 1.0300 (cycle speed 5.6299 m/s, max |multiplier| 0.8827)
 return {
   name = "horse_large",
   description = "Large horse (Table 1 'Horse 2', leg length measured for the paper), 676 kg",
@@ -61,8 +63,8 @@ return {
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3
     speed = 5.8,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 5.08,  -- m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
-    hind_target = 7.1,
+    fore_target = 5.2324,  -- was 5.08; m/s, 1.09 x Table 1 (4.8): Table 1 x 1.059 (G3, found with L0 x omega, foot_speed = "rest"), then x 1.03 by continuation
+    hind_target = 7.313,  -- was 7.1; 1.09 x Table 1 (6.7)
     neck_stiffness = 9000,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 17000,
     gain = 1838.8253240173412,  -- was 1493; N s: 0.57 x M sqrt(g L0)
@@ -72,13 +74,13 @@ return {
     back_target = 0,  -- rad
     neck_target = 0,
     swing_length = 0.6518846512486883,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.6352390030177999,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    lengthen_at = 1,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
     retract_speed = 0.8639233245900403,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
     pd = { hip = 29.6, shoulder = 58, back = 41, neck = 41, leg = 212.65996333648752 },  -- leg was 139; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
     start = { speed = 5.8, vy = 0.8638559953509812, height = 0.03369765011625005 },  -- vy was -0.232; height was 0.0627; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
     period = 0.4912741730091582,  -- was 0.404; s: clock period, 1.023 x sqrt(L0/g)
     fore_delay = 0.0939686957883686,  -- was 0.101; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.6659258917145141,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    lengthen_at_fore = 1,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
   },
 }

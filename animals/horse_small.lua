@@ -13,6 +13,7 @@
 -- saved 2026-12-13 18:11 UTC by gait.animal:save from ./animals/horse_small.lua: search trot from D5 with stability: seed 4, 12 x 24, cost 0.1326; speed 2.805 m/s, k_leg 22.9 kN/m
 -- saved 2026-12-13 18:13 UTC by gait.animal:save from ./animals/horse_small.lua: search trot with stability from horse_small.lua: seed 5, 10 x 24, w_k_leg 6, cost 0.05816; speed 2.792 m/s, k_leg 18.4 kN/m, max |multiplier| 0.395
 -- saved 2026-12-13 19:31 UTC by gait.animal:save from ./animals/horse_small.lua: search gallop in two stages (seed 181, 30 generations x 80 on 8 strides; seed 182, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.002957; speed 5.111 m/s
+-- saved 2026-12-13 20:24 UTC by gait.animal:save from ./animals/horse_small.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 31, 12 generations x 24, w_k_leg 3, cost 0.1018, 72 s on one thread; speed 2.833 m/s, k_leg 20.44 kN/m, max |multiplier| 0.613
 return {
   name = "horse_small",
   description = "Small horse (Table 1 'Horse 1'), 134 kg",
@@ -35,8 +36,8 @@ return {
   },
   mass_fraction = { head_neck = 0.12, front_trunk = 0.48, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.46 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 12326.422334633164 },  -- stiffness was 18000; N/m, Table 1
-  hind = { stiffness = 7134.808314309635 },  -- stiffness was 9100; N/m, Table 1
+  fore = { stiffness = 15147.978054132584 },  -- stiffness was 18000; N/m, Table 1
+  hind = { stiffness = 7325.782665254454 },  -- stiffness was 9100; N/m, Table 1
   ground = { stiffness = 5.26e5, damping = 940, friction = false },  -- per foot; control-notes second experiment (both horses)
   dt = 0.0004,  -- s, RK4 step: the paper's 0.4 ms
   trot = {  -- control-notes.md, second experiment, set D5
@@ -45,17 +46,17 @@ return {
     hind_target = 3,
     neck_stiffness = 1000,  -- N m/rad, Table 1 (trot)
     back_stiffness = 1700,
-    gain = 150.89226859925242,  -- was 171; N s: 0.4705 x M sqrt(g L0)
+    gain = 160.07970099936207,  -- was 171; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7242334743978929,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.5463539592752402,  -- was 0.5702608064786576; was 0.589
+    hip_target = 0.667711902023974,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.5059716424599506,  -- was 0.5702608064786576; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.7230017027980381,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.7357459163223459,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.010595722519555782,  -- was 0.00561; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 63.8, shoulder = 78.8, back = 48.6, neck = 48.6, leg = 145 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    swing_length = 0.7069632910512235,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.6826421604127704,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.7231409820555061,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.01234154335532125,  -- was 0.00561; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 63.8, shoulder = 78.8, back = 48.6, neck = 48.6, leg = 220.7408193336243 },  -- leg was 145; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 3.1, vy = -0.163, height = 0.0307 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G1

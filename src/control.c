@@ -223,6 +223,17 @@ static double lengthen_threshold(const gait_controller *c, int l)
     return c->p.gait == GAIT_GALLOP && is_fore(l) ? c->p.lengthen_at_fore : c->p.lengthen_at;
 }
 
+/* With lengthen_aerial, a trotting swing leg stays short through the other
+ * pair's stance, when the body is at its lowest: a lengthened leg waiting
+ * ahead of its hip would pass through the ground.  It may lengthen once the
+ * aerial phase that ends that stance begins: its pair is then the next to
+ * retract. */
+static int may_lengthen(const gait_controller *c, const gait_data *d, int l)
+{
+    if (!(c->p.gait == GAIT_TROT && c->p.lengthen_aerial)) return 1;
+    return pair_of(l) == c->next_pair && c->aerial_start > d->contact[l].liftoff_time;
+}
+
 void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, double t,
                            const double *q, const double *qd, double *g)
 {
@@ -233,6 +244,7 @@ void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, d
         double th = lengthen_threshold(c, l);
         g[G_LENGTHEN + l] = -1;
         if (s->phase != GAIT_LEG_SWING || s->lengthening || th >= 1) continue;
+        if (!may_lengthen(c, d, l)) continue;
         /* The hip passes this fraction of its target (control-notes.md). */
         double target = is_fore(l) ? c->p.shoulder_target : c->p.hip_target;
         g[G_LENGTHEN + l] = q[c->lay.hip_q[l]] - th * target;
@@ -351,6 +363,17 @@ void gait_controller_contact(void *ctx, const gait_model *m, gait_data *d, int f
     c->aerial_start = d->t;
     int p = 1 - pair_of(foot);
     c->next_pair = p;
+    if (c->p.lengthen_aerial) {
+        /* Swing legs that passed their lengthening point while the other
+         * pair stood lengthen now (their guard saw no crossing). */
+        for (int l = 0; l < GAIT_NLEG; l++) {
+            gait_leg_state *ls = &c->leg[l];
+            double th = lengthen_threshold(c, l), target = is_fore(l) ? c->p.shoulder_target : c->p.hip_target;
+            if (ls->phase == GAIT_LEG_SWING && !ls->lengthening && th < 1 && pair_of(l) == p &&
+                d->q[c->lay.hip_q[l]] - th * target >= 0)
+                ls->lengthening = 1;
+        }
+    }
     if (c->p.delay > 0) {
         c->t_retract[p] = d->t + c->p.delay;
     } else {

@@ -301,6 +301,8 @@ typedef struct gait_ctrl_params {
     double lengthen_at;                /* fraction of the hip's way to its target at which
                                           the leg lengthens again (then holds) */
     double lengthen_at_fore;           /* the same for forelegs (gallop); >= 1: at retraction */
+    int lengthen_aerial;               /* trot: a swing leg lengthens no earlier than the
+                                          aerial phase that ends the other pair's stance */
     double retract_speed;              /* aerial retraction foot speed / stance target */
     double delay;                      /* s: trot, retraction after the aerial phase begins;
                                           gallop, first hind retraction after the start */

@@ -37,6 +37,12 @@ void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_pa
     p->swing_length = num(L, t, gname, "swing_length", 1, 0);
     p->lengthen_at = num(L, t, gname, "lengthen_at", 1, 0);
     p->lengthen_at_fore = num(L, t, gname, "lengthen_at_fore", 0, p->lengthen_at);
+    lua_getfield(L, t, "lengthen");
+    const char *le = lua_isnil(L, -1) ? "swing" : lua_tostring(L, -1);
+    if (!le || (strcmp(le, "swing") && strcmp(le, "aerial")))
+        lgait_field_error(L, gname, "lengthen", "\"swing\" or \"aerial\"", -1);
+    p->lengthen_aerial = strcmp(le, "aerial") == 0;
+    lua_pop(L, 1);
     p->retract_speed = num(L, t, gname, "retract_speed", 1, 0);
     p->delay = num(L, t, gname, "delay", p->gait == GAIT_TROT, 0);
     p->period = num(L, t, gname, "period", p->gait == GAIT_GALLOP, 0);

@@ -230,6 +230,7 @@ T.test("fractions, ranges and enumerations", function()
     { "upper_leg = 0.65,", "upper_leg = 1.2,", "mass_fraction%.upper_leg: expected a fraction in %(0, 1%), got 1%.2" },
     { "dt = 0.0004,", "dt = 0.5,", "dt: expected a time step in %(0, 0%.01%] s, got 0%.5" },
     { 'foot_speed = "current"', 'foot_speed = "now"', 'trot%.foot_speed: expected "current" or "rest", got "now" %(a string%)' },
+    { 'foot_speed = "current"', 'foot_speed = "current", lengthen = "late"', 'trot%.lengthen: expected "swing" or "aerial", got "late" %(a string%)' },
     { "friction = false", "friction = true", "ground%.friction: expected false %(no limit%) or a positive number, got true" },
     { "hip_target = 0.717", "hip_target = 7.17", "trot%.hip_target: expected an angle in %[%-pi/2, pi/2%] rad, got 7%.17" },
     { 'name = "horse_small"', 'name = "horse small"', 'name: expected a name %(letters, digits, _ or %-%), got "horse small" %(a string%)' },

@@ -203,6 +203,7 @@ T.test("a clock ticking twice a stride: two clock returns, one touchdown return"
   -- horse_small's gallop clock ticks every half stride; the tick that falls
   -- while the first hind leg stands is ignored, so on the clock section the
   -- gait is a fixed point of two returns.
+  if pending_reason("horse_small", "gallop") then T.skip("horse_small gallop: " .. pending_reason("horse_small", "gallop")) end
   local a = gait.animal("horse_small")
   local td = gait.cycle(a, "gallop")
   local ck = gait.cycle(a, "gallop", { section = "clock", returns = 2 })

@@ -33,6 +33,36 @@ T.test("horse trot at 0.4 ms and at 0.2 ms: every measure within 1 %", function(
   for l = 1, 4 do T.rel(coarse.duty_factor[l], fine.duty_factor[l], 1e-2, "duty factor " .. l) end
 end)
 
+T.test('lengthen = "aerial": trotting swing legs stay short through the other pair\'s stance', function()
+  -- Samples where both legs of one pair stand and a leg of the other pair
+  -- swings: how far that swing leg is from its swing length, in L0.
+  local function longest_swing_leg(mode)
+    local a = gait.animal "dog_small"
+    a.trot.lengthen = mode
+    local r = a:trot{ strides = 6, settle = 4, trace = true }
+    T.equal(r.status, "ok", r.reason)
+    local tr = r:trace()
+    local slide = { 7, 9, 11, 13 }   -- hind_left, hind_right, fore_left, fore_right lower-leg slides
+    local pair = { 1, 2, 2, 1 }
+    local short = (a.trot.swing_length - 1) * a.leg_length
+    local worst = -math.huge
+    for i = 1, #tr.t do
+      for l = 1, 4 do
+        local other_stands = true
+        for k = 1, 4 do
+          if pair[k] ~= pair[l] and not (tr.phase[k][i] == 0 and tr.force_y[k][i] > 0) then other_stands = false end
+        end
+        if tr.phase[l][i] == 1 and other_stands then worst = math.max(worst, (tr.q[slide[l]][i] - short) / a.leg_length) end
+      end
+    end
+    return worst
+  end
+  T.less(longest_swing_leg("aerial"), 0.02, "within 2 % of L0 of the swing length")
+  -- The control: lengthening by the hip's angle alone does lengthen some
+  -- swing legs while the other pair stands.
+  T.truthy(longest_swing_leg("swing") > 0.1, "the hip-angle rule lengthens during the other pair's stance")
+end)
+
 T.test("a run reports its strides, settling and measures in SI", function()
   local a = gait.animal "horse_small"
   local r = a:trot{ strides = 5, settle = 3 }

@@ -98,6 +98,7 @@ local GAIT_FIELDS = {
   f("neck_target", ANGLE),
   f("swing_length", FRAC1),   -- fraction of L0
   f("lengthen_at", FRAC1),
+  f("lengthen", enum("swing", "aerial"), true),  -- trot: "aerial" waits for the aerial phase
   f("retract_speed", NONNEG), -- fraction of the stance target
   f("delay", NONNEG),         -- s
   f("pd", tbl{ f("hip", POS), f("shoulder", POS), f("back", POS), f("neck", POS), f("leg", POS) }),

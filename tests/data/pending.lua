@@ -4,10 +4,9 @@
 -- (README, "The stored gaits").
 local clearance = "re-search with the swing-clearance check not done yet"
 return {
-  dog_small = { trot = clearance, gallop = clearance },
+  dog_small = { gallop = clearance },
   dog_large = { trot = clearance, gallop = clearance },
   goat = { trot = clearance },
-  horse_small = { trot = clearance, gallop = clearance },
+  horse_small = { gallop = clearance },
   chipmunk = { gallop = clearance },
-  horse_large = { gallop = clearance },
 }
