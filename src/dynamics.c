@@ -42,9 +42,10 @@ static inline void crf(const double v[3], const double f[3], double out[3])
  * nearest to q (a body turns far less than that between evaluations, so
  * q0 seldom changes), and the rest d = q - q0 (exact: |d| <= 1/32) enters
  * through the addition formulas, with Taylor series of sin d and cos d - 1
- * to below an ulp (the first terms left out are under 1e-17 of the
- * result).  The result depends on q alone, not on the angles seen before,
- * and is within about an ulp of libm's. */
+ * (the first terms left out are under 1e-17).  The result depends on q
+ * alone, not on the angles seen before, and is within 1.2e-16 of libm's:
+ * an absolute bound, as composing rotations gave (near a zero of sin or
+ * cos the relative error grows, which no position or velocity feels). */
 static inline void angle_sincos(gait__bodywork *bw, double q, double *c, double *s)
 {
     if (!(fabs(q) < 1e6)) {  /* also NaN and inf: let libm decide */
@@ -52,7 +53,9 @@ static inline void angle_sincos(gait__bodywork *bw, double q, double *c, double 
         *s = sin(q);
         return;
     }
-    const double k = (q * 16.0 + 0x1.8p52) - 0x1.8p52;  /* q * 16 to the nearest integer */
+    /* q * 16 to the nearest integer (in the current rounding mode; an
+     * -ffast-math build would fold the two additions away) */
+    const double k = (q * 16.0 + 0x1.8p52) - 0x1.8p52;
     if (k != bw->jk) {
         bw->jk = k;
         bw->jc = cos(k * 0.0625);
