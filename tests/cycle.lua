@@ -226,6 +226,32 @@ for _, name in ipairs{ "chipmunk", "dog_small", "dog_large", "goat", "horse_smal
   end)
 end
 
+T.test("gait.continue follows the cycle: stance targets up by 2 %, the speed with them", function()
+  local name = "horse_small"
+  local a = gait.animal(name)
+  local f0, h0 = a.trot.fore_target, a.trot.hind_target
+  local path = gait.continue(a, "trot", { params = { "fore_target", "hind_target" }, factor = 1.02, step = 0.01 })
+  T.equal(path.reason, "reached the last factor")
+  T.equal(#path, 3, "start, 1.01, 1.02")
+  T.rel(a.trot.fore_target, 1.02 * f0, 1e-12)
+  T.rel(a.trot.hind_target, 1.02 * h0, 1e-12)
+  for i = 2, #path do
+    T.truthy(path[i].speed > path[i - 1].speed, "faster targets, a faster cycle")
+    T.less(path[i].max_multiplier, 1)
+  end
+  -- The cycle it ends on is the one gait.cycle finds for the new targets
+  -- from the animal's own start.
+  local c = gait.cycle(gait.animal(name), "trot")
+  local b = gait.animal(name)
+  b.trot.fore_target, b.trot.hind_target = a.trot.fore_target, a.trot.hind_target
+  local fresh = gait.cycle(b, "trot")
+  T.truthy(fresh.found, fresh.reason)
+  T.rel(fresh.speed, path[#path].speed, 1e-6, "the same orbit")
+  T.truthy(c.speed < fresh.speed)
+  T.errors(function() gait.continue(a, "trot", { params = { "bogus" } }) end, "params%[1%]")
+  T.errors(function() gait.continue(a, "trot", {}) end, "params")
+end)
+
 T.test("gait.cycle: bad arguments are errors", function()
   local a = gait.animal("chipmunk")
   T.errors(function() gait.cycle(a, "canter") end, "gait")

@@ -12,5 +12,6 @@ require "gait.cycle"
 require "gait.figures"
 require "gait.draw"
 require "gait.search"
+require "gait.continuation"
 
 return gait

@@ -58,7 +58,9 @@ function gait.search_defaults(a, g)
   return d
 end
 
--- The animal's field that a parameter name stands for.
+-- The animal's field that a parameter name stands for: the table and key
+-- ("fore.stiffness" is a.fore.stiffness, "pd.leg" a[g].pd.leg, "gain"
+-- a[g].gain).  Searches and continuations share the names.
 local function locate(a, g, name)
   local top, rest = name:match("^(%a+)%.(.+)$")
   if top == "fore" or top == "hind" then return a[top], rest end
@@ -66,6 +68,7 @@ local function locate(a, g, name)
   if top == "pd" or top == "start" then return t[top], rest end
   return t, name
 end
+gait.parameter_slot = locate
 
 local known = {
   params = true, population = true, generations = true, seed = true, threads = true, strides = true,
