@@ -31,11 +31,12 @@ gait_data *gait_data_new(const gait_model *m)
      * velocity-product accelerations, which is 0 for every joint. */
     w->b = calloc((size_t)m->nbody, sizeof *w->b);
     w->child = malloc(2 * (size_t)(m->nbody ? m->nbody : 1) * sizeof *w->child);
+    w->footed = calloc((size_t)(m->nbody ? m->nbody : 1), sizeof *w->footed);
     w->footp = calloc(2 * nf, sizeof *w->footp);
     w->footv = calloc(2 * nf, sizeof *w->footv);
     w->act = calloc(nq, sizeof *w->act);
     double **bufs[] = {&w->x0, &w->x1, &w->xt, &w->k1, &w->k2, &w->k3, &w->k4, &w->kq};
-    int ok = d->q && d->qd && d->qdd && d->tau && d->contact && d->stiffness && w->b && w->child && w->footp && w->footv && w->act;
+    int ok = d->q && d->qd && d->qdd && d->tau && d->contact && d->stiffness && w->b && w->child && w->footed && w->footp && w->footv && w->act;
     for (size_t k = 0; k < sizeof bufs / sizeof bufs[0]; k++) {
         *bufs[k] = calloc(2 * nq, sizeof **bufs[k]);
         ok = ok && *bufs[k];
@@ -50,6 +51,7 @@ gait_data *gait_data_new(const gait_model *m)
             w->child[m->nbody + k] = w->child[p];
             w->child[p] = k;
         }
+        for (int f = 0; f < m->nfoot; f++) w->footed[m->foot[f].body] = 1;
     }
     w->root = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
     ok = ok && w->root;
@@ -92,7 +94,7 @@ void gait_data_free(gait_data *d)
     if (!d) return;
     gait__work *w = d->work;
     if (w) {
-        free(w->b); free(w->child); free(w->footp); free(w->footv); free(w->act);
+        free(w->b); free(w->child); free(w->footed); free(w->footp); free(w->footv); free(w->act);
         free(w->x0); free(w->x1); free(w->xt);
         free(w->k1); free(w->k2); free(w->k3); free(w->k4); free(w->kq);
         free_guards(w);

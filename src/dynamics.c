@@ -174,8 +174,8 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
             v0 = vp0 + w0;
             v1 = vp1 + s1;
             v2 = vp2 + s2;
-            c1 = vp2 * w0 - vp0 * s2;
-            c2 = vp0 * s1 - vp1 * w0;
+            c1 = w0 * (vp2 + vp0 * x);
+            c2 = w0 * (vp0 * y - vp1);
             break;
         }
         case GAIT_JOINT_SLIDE: {
@@ -251,6 +251,7 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
     gait__bodywork *wb = w->b;
     const int nb = m->nbody;
     const int *child = w->child, *sibling = w->child + nb;
+    const unsigned char *footed = w->footed;
     for (int i = nb - 1; i >= 0; i--) {
         const gait_body *b = &m->body[i];
         gait__bodywork *bw = &wb[i];
@@ -258,9 +259,12 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
         const double v0 = bw->v[0], v1 = bw->v[1], v2 = bw->v[2], mw = mass * v0;
         double I0 = b->inertia + mass * (cx * cx + cy * cy), I1 = -mass * cy, I2 = mass * cx;
         double I3 = mass, I4 = 0, I5 = mass;
-        double p0 = mw * (cx * v1 + cy * v2) - bw->fext[0];
-        double p1 = -mw * (v2 + cx * v0) - bw->fext[1];
-        double p2 = mw * (v1 - cy * v0) - bw->fext[2];
+        double p0 = mw * (cx * v1 + cy * v2);
+        double p1 = -mw * (v2 + cx * v0);
+        double p2 = mw * (v1 - cy * v0);
+        if (footed[i]) {
+            p0 -= bw->fext[0]; p1 -= bw->fext[1]; p2 -= bw->fext[2];
+        }
         for (int k = child[i]; k >= 0; k = sibling[k]) {
             const gait__bodywork *cw = &wb[k];
             I0 += cw->Ia[0]; I1 += cw->Ia[1]; I2 += cw->Ia[2];
@@ -382,16 +386,20 @@ void gait__forward_at(const gait_model *m, gait_data *d, double t, const double 
 {
     gait__work *w = GAIT__W(d);
     gait__ground_forces(m, d);
-    memset(w->act, 0, (size_t)m->nq * sizeof *w->act);
-    if (d->control.force)
+    const double *act = NULL;  /* no controller: no actuation */
+    if (d->control.force) {
+        memset(w->act, 0, (size_t)m->nq * sizeof *w->act);
         d->control.force(d->control.ctx, m, d, t, q, qd, w->act);
+        act = w->act;
+    }
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
+        const int a = b->qadr;
         if (b->nq == 1) {
-            const int a = b->qadr;
-            d->tau[a] = w->act[a] - d->stiffness[i] * (q[a] - b->rest) - b->damping * qd[a];
+            const double ac = act ? act[a] : 0.0;
+            d->tau[a] = ac - d->stiffness[i] * (q[a] - b->rest) - b->damping * qd[a];
         } else {
-            for (int k = 0; k < b->nq; k++) d->tau[b->qadr + k] = w->act[b->qadr + k];
+            for (int k = 0; k < b->nq; k++) d->tau[a + k] = act ? act[a + k] : 0.0;
         }
     }
     aba(m, w, d->tau, m->gravity, qdd);

@@ -57,6 +57,9 @@ typedef struct gait__work {
      * sibling of body k is child[nbody + k]; -1 ends a list.  Built from
      * the model when the data is made (the model never changes). */
     int *child;
+    /* footed[i]: body i carries a foot, so it may feel a ground force
+     * (the others' fext stay 0, and the inward pass skips them). */
+    unsigned char *footed;
     double *footp, *footv;       /* 2 nfoot: foot positions (absolute) and velocities */
     double *act;                 /* nq: actuation from the controller */
     /* integrator */
