@@ -14,6 +14,7 @@
 -- saved 2026-12-13 18:13 UTC by gait.animal:save from ./animals/horse_small.lua: search trot with stability from horse_small.lua: seed 5, 10 x 24, w_k_leg 6, cost 0.05816; speed 2.792 m/s, k_leg 18.4 kN/m, max |multiplier| 0.395
 -- saved 2026-12-13 19:31 UTC by gait.animal:save from ./animals/horse_small.lua: search gallop in two stages (seed 181, 30 generations x 80 on 8 strides; seed 182, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.002957; speed 5.111 m/s
 -- saved 2026-12-13 20:24 UTC by gait.animal:save from ./animals/horse_small.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 31, 12 generations x 24, w_k_leg 3, cost 0.1018, 72 s on one thread; speed 2.833 m/s, k_leg 20.44 kN/m, max |multiplier| 0.613
+-- saved 2026-12-13 20:35 UTC by gait.animal:save from ./animals/horse_small.lua: search gallop in two stages with the swing-clearance check (seed 611, 30 generations x 100 on 8 strides, wide ranges; seed 612, 15 x 30 on 30 strides with stability, w_speed 30; 104 s on one thread): cost 0.08155; speed 5.242 m/s, max |multiplier| 0.796
 return {
   name = "horse_small",
   description = "Small horse (Table 1 'Horse 1'), 134 kg",
@@ -61,24 +62,24 @@ return {
   },
   gallop = {  -- control-notes.md, fourth experiment, set G1
     speed = 5.2,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 4.67,  -- m/s, Table 1 x 1.086: G1 was found with L0 x omega (foot_speed = "rest")
-    hind_target = 6.62,
+    fore_target = 4.796808714363314,  -- was 4.67; m/s, Table 1 x 1.086: G1 was found with L0 x omega (foot_speed = "rest")
+    hind_target = 6.541142931338035,  -- was 6.62
     neck_stiffness = 1000,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 1700,
-    gain = 272.96536772498985,  -- was 231.2; N s: 0.636 x M sqrt(g L0)
+    gain = 257.37039680205476,  -- was 231.2; N s: 0.636 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.636321988427295,  -- was 0.558; rad, aerial targets relative to the trunk (G1)
-    shoulder_target = 0.6602304380351643,  -- was 0.492
+    hip_target = 0.5971263271579766,  -- was 0.558; rad, aerial targets relative to the trunk (G1)
+    shoulder_target = 0.6052059710712969,  -- was 0.492
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6612285152859312,  -- was 0.689; fraction of L0 during swing (G1)
-    lengthen_at = 0.5603136438715326,  -- was 0.775; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.7010706719366162,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6359723768251374,  -- was 0.689; fraction of L0 during swing (G1)
+    lengthen_at = 0.6721314733798874,  -- was 0.775; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.8052578619674449,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 44.1, shoulder = 74.1, back = 62.6, neck = 62.6, leg = 374.7778697799497 },  -- leg was 211; rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
-    start = { speed = 5.2, vy = 0.31109543377940774, height = 0.03701427706216459 },  -- vy was 0.5373088308818018; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.15967568782732156,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
-    fore_delay = 0.09008956231503673,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
-    lengthen_at_fore = 0.6009059100051569,  -- was 1.0; forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 44.1, shoulder = 74.1, back = 62.6, neck = 62.6, leg = 377.482455738732 },  -- leg was 211; rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
+    start = { speed = 5.2, vy = 0.516712599506664, height = 0.0404071985648352 },  -- vy was 0.5373088308818018; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    period = 0.14399943834989526,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
+    fore_delay = 0.08909697747145598,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
+    lengthen_at_fore = 0.630010051238713,  -- was 1.0; forelegs lengthen at this fraction (1: only at retraction)
   },
 }
