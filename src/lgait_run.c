@@ -4,6 +4,7 @@
  * (gait.measure, which also takes strides constructed by hand).
  */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -16,6 +17,22 @@ static double num(lua_State *L, int t, const char *where, const char *key, int r
     return lgait_number_field(L, t, where, key, required, dflt);
 }
 
+/* A field that is one of two words, the first its default: 1 if it is the
+ * second. */
+static int choice(lua_State *L, int t, const char *where, const char *key, const char *first, const char *second)
+{
+    lua_getfield(L, t, key);
+    const char *v = lua_isnil(L, -1) ? first : lua_tostring(L, -1);
+    if (!v || (strcmp(v, first) && strcmp(v, second))) {
+        char expected[64];
+        snprintf(expected, sizeof expected, "\"%s\" or \"%s\"", first, second);
+        lgait_field_error(L, where, key, expected, -1);
+    }
+    int is_second = strcmp(v, second) == 0;
+    lua_pop(L, 1);
+    return is_second;
+}
+
 /* Reads the gait's parameter table (an animal's `trot` or `gallop`). */
 void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_params *p)
 {
@@ -24,12 +41,7 @@ void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_pa
     p->fore_target = num(L, t, gname, "fore_target", 1, 0);
     p->hind_target = num(L, t, gname, "hind_target", 1, 0);
     p->gain = num(L, t, gname, "gain", 1, 0);
-    lua_getfield(L, t, "foot_speed");
-    const char *fs = lua_isnil(L, -1) ? "current" : lua_tostring(L, -1);
-    if (!fs || (strcmp(fs, "current") && strcmp(fs, "rest")))
-        lgait_field_error(L, gname, "foot_speed", "\"current\" or \"rest\"", -1);
-    p->foot_speed_rest = strcmp(fs, "rest") == 0;
-    lua_pop(L, 1);
+    p->foot_speed_rest = choice(L, t, gname, "foot_speed", "current", "rest");
     p->hip_target = num(L, t, gname, "hip_target", 1, 0);
     p->shoulder_target = num(L, t, gname, "shoulder_target", 1, 0);
     p->back_target = num(L, t, gname, "back_target", 0, 0);
@@ -37,12 +49,7 @@ void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_pa
     p->swing_length = num(L, t, gname, "swing_length", 1, 0);
     p->lengthen_at = num(L, t, gname, "lengthen_at", 1, 0);
     p->lengthen_at_fore = num(L, t, gname, "lengthen_at_fore", 0, p->lengthen_at);
-    lua_getfield(L, t, "lengthen");
-    const char *le = lua_isnil(L, -1) ? "swing" : lua_tostring(L, -1);
-    if (!le || (strcmp(le, "swing") && strcmp(le, "aerial")))
-        lgait_field_error(L, gname, "lengthen", "\"swing\" or \"aerial\"", -1);
-    p->lengthen_aerial = strcmp(le, "aerial") == 0;
-    lua_pop(L, 1);
+    p->lengthen_aerial = choice(L, t, gname, "lengthen", "swing", "aerial");
     p->retract_speed = num(L, t, gname, "retract_speed", 1, 0);
     p->delay = num(L, t, gname, "delay", p->gait == GAIT_TROT, 0);
     p->period = num(L, t, gname, "period", p->gait == GAIT_GALLOP, 0);
