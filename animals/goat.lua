@@ -11,6 +11,8 @@
 -- saved 2026-12-13 18:01 UTC by gait.animal:save from ./animals/goat.lua: search trot: seed 1, 12 generations x 20, cost 0.0298, 27 s; speed 2.752 m/s, periodic true, k_leg 7.2 kN/m
 -- saved 2026-12-13 18:27 UTC by gait.animal:save from ./animals/goat.lua: search trot with stability from goat.lua: seed 15, 12 x 24, w_k_leg 3, cost 0.1151; speed 2.748 m/s, k_leg 7.0 kN/m, max |multiplier| 0.674
 -- saved 2026-12-13 19:05 UTC by gait.animal:save from ./animals/goat.lua: search gallop in two stages (seed 91, 30 generations x 80 on 8 strides; seed 92, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.003538; speed 3.140 m/s
+-- saved 2026-12-13 20:30 UTC by gait.animal:save from ./animals/goat.lua: trot lengthen = "aerial", pd.leg x 2: a start for a search
+-- saved 2026-12-13 20:42 UTC by gait.animal:save from /tmp/goat_trot_aerial0.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 61, 20 generations x 40, w_k_leg 3, cost 0.1585, 183 s on one thread; speed 2.765 m/s, k_leg 7.14 kN/m, max |multiplier| 0.908
 return {
   name = "goat",
   description = "Goat, 25.2 kg",
@@ -43,17 +45,18 @@ return {
     hind_target = 3.1,
     neck_stiffness = 190,  -- N m/rad, Table 1 (trot)
     back_stiffness = 15,
-    gain = 21.640923383731224,  -- was 25.73; N s: 0.4705 x M sqrt(g L0)
+    gain = 31.551245956846763,  -- was 25.73; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7090429236005823,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.4566110128859794,  -- was 0.589
+    hip_target = 0.6367275812749503,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.49961884770334586,  -- was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 0.5445766675360297,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.6117887774623442,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.014208039263942212,  -- was 0.00449; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 79.7, shoulder = 98.5, back = 60.8, neck = 60.8, leg = 182 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    swing_length = 0.6583239598157434,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.5601314817774761,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    lengthen = "aerial",  -- was absent
+    retract_speed = 0.6248530778315073,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.0005027082859957881,  -- was 0.00449; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 79.7, shoulder = 98.5, back = 60.8, neck = 60.8, leg = 389.61921073084017 },  -- leg was 182; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 2.48, vy = -0.13, height = 0.0197 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the goat: not tried)
