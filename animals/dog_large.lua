@@ -21,6 +21,7 @@
 -- saved 2026-12-13 20:30 UTC by gait.animal:save from ./animals/dog_large.lua: trot lengthen = "aerial", pd.leg x 2: a start for a search
 -- saved 2026-12-13 20:36 UTC by gait.animal:save from /tmp/dog_large_trot_aerial0.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 51, 20 generations x 40, w_k_leg 3, cost 0.4039, 201 s on one thread; speed 2.998 m/s, k_leg 4.04 kN/m, max |multiplier| 0.749
 -- saved 2026-12-13 20:42 UTC by gait.animal:save from ./animals/dog_large.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 61, 20 generations x 40, w_k_leg 10, cost 0.4721, 212 s on one thread; speed 2.995 m/s, k_leg 4.82 kN/m, max |multiplier| 0.771
+-- saved 2026-12-13 20:46 UTC by gait.animal:save from /tmp/dog_large_trot_rs_61.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 71, 20 generations x 40, w_k_leg 20, cost 0.067, 186 s on one thread; speed 2.975 m/s, k_leg 5.82 kN/m, max |multiplier| 0.432
 return {
   name = "dog_large",
   description = "Large dog (Table 1 'Dog 2'), 23.9 kg",
@@ -43,8 +44,8 @@ return {
   },
   mass_fraction = { head_neck = 0.13, front_trunk = 0.47, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.5 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 2032.0687318245255 },  -- stiffness was 2900; N/m, Table 1
-  hind = { stiffness = 1326.210303565809 },  -- stiffness was 1.9e3; N/m, Table 1
+  fore = { stiffness = 2022.7527102434817 },  -- stiffness was 2900; N/m, Table 1
+  hind = { stiffness = 1447.5919302432603 },  -- stiffness was 1.9e3; N/m, Table 1
   ground = { stiffness = 1.41e5, damping = 205, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 1.407e+05 N/m, c = 940 sqrt(k/5.26e5 M/134) = 205.3 N s/m
   dt = 0.0003,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1097 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00033 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the dog_large: not tried)
@@ -53,18 +54,18 @@ return {
     hind_target = 3.1927614040301773,  -- was 3.2
     neck_stiffness = 150,  -- N m/rad, Table 1 (trot)
     back_stiffness = 10,
-    gain = 20.725223570186575,  -- was 24.9; N s: 0.4705 x M sqrt(g L0)
+    gain = 17.53472900911058,  -- was 24.9; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7092230090774158,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.6870776551542768,  -- was 0.589
+    hip_target = 0.7036962673330185,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.6864151442991013,  -- was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.7326666012386205,  -- was 0.75; fraction of L0 during swing (D5)
-    lengthen_at = 0.6729132404663738,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    swing_length = 0.7287718954163759,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.6971024372754538,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
     lengthen = "aerial",  -- was absent
-    retract_speed = 0.7772872184612141,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.007136959498915533,  -- was 0.00458; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 78.1, shoulder = 96.5, back = 59.6, neck = 59.6, leg = 411.57729568109187 },  -- leg was 178; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    retract_speed = 0.7657564114422137,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.005862112383979043,  -- was 0.00458; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 78.1, shoulder = 96.5, back = 59.6, neck = 59.6, leg = 443.58570682645194 },  -- leg was 178; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 2.53, vy = -0.133, height = 0.0205 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the dog_large: not tried)

@@ -5,6 +5,6 @@
 local clearance = "re-search with the swing-clearance check not done yet"
 return {
   dog_small = { gallop = clearance },
-  dog_large = { trot = "k_leg 20 % below Farley's in the re-searched trot (valid, stable); to be searched further", gallop = clearance },
+  dog_large = { gallop = clearance },
   chipmunk = { gallop = clearance },
 }
