@@ -12,6 +12,8 @@
 -- saved 2026-12-13 19:57 UTC by gait.animal:save from ./animals/chipmunk.lua: gallop controller moved from dog_small by the animals' units
 -- saved 2026-12-13 20:06 UTC by gait.animal:save from /tmp/chipmunk_from_dog_small.lua: search gallop in two stages (seed 401, 40 generations x 120 on 8 strides, hip and shoulder targets +-0.3 rad, period 0.6-1.6 x; seed 402, 15 x 30 on 30 strides; stance targets free in [0.8, 1.3] x the present): cost 1.385e-10; speed 1.800 m/s
 -- saved 2026-12-13 20:22 UTC by gait.animal:save from ./animals/chipmunk.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 31, 12 generations x 24, w_k_leg 3, cost 0.05455, 59 s on one thread; speed 1.153 m/s, k_leg 0.16 kN/m, max |multiplier| 0.377
+-- saved 2026-12-13 21:06 UTC by gait.animal:save from ./animals/chipmunk.lua: gallop two-stage search with the clearance check (seed 911, 30 x 80 on 18 strides, wide ranges; seed 912, 15 x 30 on 30 strides with stability): cost 4.117
+-- saved 2026-12-13 21:07 UTC by gait.animal:save from /tmp/chipmunk_gs6raw_911.lua: gallop: coordinate search on the run's validity (clearance, periodicity) from /tmp/chipmunk_gs6raw_911.lua: speed 1.720 m/s, max |multiplier| 0.912
 return {
   name = "chipmunk",
   description = "Chipmunk (Tamias), 0.115 kg: the smallest virtual animal; crouched trot (control-notes third experiment)",
@@ -60,24 +62,24 @@ return {
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the chipmunk: not tried)
     speed = 1.8,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 2.2983156891755887,  -- was 1.59; m/s, from the search: 1.53 x Table 1 (1.5); L0 x omega (foot_speed = "rest")
-    hind_target = 1.87584543765468,  -- was 2.01; 0.99 x Table 1 (1.9)
+    fore_target = 2.2138202687099984,  -- was 1.59; m/s, from the search: 1.53 x Table 1 (1.5); L0 x omega (foot_speed = "rest")
+    hind_target = 1.8129202917619776,  -- was 2.01; 0.99 x Table 1 (1.9)
     neck_stiffness = 1,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 2,
-    gain = 0.057108570758013275,  -- was 0.04498; N s: 0.57 x M sqrt(g L0)
+    gain = 0.053781899806815955,  -- was 0.04498; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7170544077225303,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.8322510770102656,  -- was 0.505
+    hip_target = 0.7591618347549423,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.9868613377147444,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.5718714041061382,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.6384892795762098,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.2918433603793264,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6312397271231497,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.898250935827098,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.3793318569618771,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 167.17767494495192, shoulder = 326.5986323710904, back = 230.6602841120826, neck = 230.6602841120826, leg = 1822.9118648243225 },  -- hip was 167; shoulder was 327; back was 232; neck was 232; leg was 782; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 1.8, vy = -0.14813030881979686, height = 0.0038385797682477726 },  -- vy was -0.0412; height was 0.00197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.11587976634819568,  -- was 0.0716; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.02405774598921062,  -- was 0.018; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.8941386798560981,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 167.17767494495192, shoulder = 326.5986323710904, back = 230.6602841120826, neck = 230.6602841120826, leg = 4663.620896649943 },  -- hip was 167; shoulder was 327; back was 232; neck was 232; leg was 782; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    start = { speed = 1.8, vy = 0.10845105503203809, height = 0.0004709980007337091 },  -- vy was -0.0412; height was 0.00197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    period = 0.09085880040714304,  -- was 0.0716; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.025097878934762757,  -- was 0.018; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.9998764489395198,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
   },
 }

@@ -6,5 +6,4 @@ local clearance = "re-search with the swing-clearance check not done yet"
 return {
   dog_small = { gallop = clearance },
   dog_large = { gallop = clearance },
-  chipmunk = { gallop = clearance },
 }
