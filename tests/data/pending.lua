@@ -4,6 +4,5 @@
 -- (README, "The stored gaits").
 local clearance = "re-search with the swing-clearance check not done yet"
 return {
-  dog_small = { gallop = clearance },
   dog_large = { gallop = clearance },
 }
