@@ -178,10 +178,11 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
          * valid gaits; any invalid gait stays above every valid one. */
         int failed = !me.touchdowns_retracting + !me.full_length + me.period2 +
                      (p.gait == GAIT_GALLOP ? !me.distinct_footfalls + !me.gallop_order : fabs(me.pair_phase - 0.5) >= 0.1);
-        /* Clearance is graded by depth: a foot 5 % of L0 through the ground
-         * costs a whole check, a shallower one less. */
+        /* Clearance is graded by depth: a foot 20 % of L0 through the ground
+         * costs a whole check, a shallower one less (the large dog's gallop
+         * candidates lie at 6-18 %: a search needs the slope there). */
         double depth = fmax(me.swing_depth, me.touchdown_depth) / L0;
-        double through = me.clearance ? 0 : 0.05 + 0.95 * fmin(1, depth / 0.05);
+        double through = me.clearance ? 0 : 0.05 + 0.95 * fmin(1, depth / 0.2);
         cost += 4 + 0.5 * (failed + through > 0 ? failed + through : 1);
     }
     if (!out->periodic) {

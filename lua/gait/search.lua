@@ -14,9 +14,9 @@
 --       multipliers of their limit cycle, gait.cycle's; an unstable or missing
 --       cycle costs +1..2, a stable one +0.1 max|multiplier|).
 -- The cost: fell or diverged >= 20 (graded by the strides survived), not a
--- valid gait +5, not periodic +2..3 (by the size of the stride-to-stride
--- variation), plus 10 e_speed^2 + e_k_leg^2 (relative errors).  See
--- src/objective.c.
+-- valid gait +4.5..7 (by the checks that fail; clearance by the depth), not
+-- periodic +2..3 (by the size of the stride-to-stride variation), plus
+-- 10 e_speed^2 + e_k_leg^2 (relative errors).  See src/objective.c.
 --
 -- The result: s.params (best values by name), s.cost, s.status ("done",
 -- "target", "stalled", "interrupted"), s.history (best, mean, spread per
