@@ -22,6 +22,8 @@
 -- saved 2026-12-13 20:36 UTC by gait.animal:save from /tmp/dog_large_trot_aerial0.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 51, 20 generations x 40, w_k_leg 3, cost 0.4039, 201 s on one thread; speed 2.998 m/s, k_leg 4.04 kN/m, max |multiplier| 0.749
 -- saved 2026-12-13 20:42 UTC by gait.animal:save from ./animals/dog_large.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 61, 20 generations x 40, w_k_leg 10, cost 0.4721, 212 s on one thread; speed 2.995 m/s, k_leg 4.82 kN/m, max |multiplier| 0.771
 -- saved 2026-12-13 20:46 UTC by gait.animal:save from /tmp/dog_large_trot_rs_61.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 71, 20 generations x 40, w_k_leg 20, cost 0.067, 186 s on one thread; speed 2.975 m/s, k_leg 5.82 kN/m, max |multiplier| 0.432
+-- saved 2026-12-13 21:17 UTC by gait.animal:save from ./animals/dog_large.lua: gallop two-stage search with the clearance check (seed 971, 30 x 80 on 18 strides, wide ranges; seed 972, 15 x 30 on 30 strides with stability): cost 4.095
+-- saved 2026-12-13 21:17 UTC by gait.animal:save from /tmp/dog_large_gs6raw_971.lua: gallop: coordinate search on the run's validity (clearance, periodicity) from /tmp/dog_large_gs6raw_971.lua: speed 4.071 m/s, max |multiplier| 0.790
 return {
   name = "dog_large",
   description = "Large dog (Table 1 'Dog 2'), 23.9 kg",
@@ -70,24 +72,24 @@ return {
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the dog_large: not tried)
     speed = 4.0,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 3.8934217866106566,  -- was 3.71; m/s, from the searches: 1.11 x Table 1 (3.5); L0 x omega (foot_speed = "rest")
-    hind_target = 5.174176403039726,  -- was 4.77; 1.15 x Table 1 (4.5)
+    fore_target = 4.313998632563146,  -- was 3.71; m/s, from the searches: 1.11 x Table 1 (3.5); L0 x omega (foot_speed = "rest")
+    hind_target = 4.743375403099546,  -- was 4.77; 1.15 x Table 1 (4.5)
     neck_stiffness = 200,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 100,
-    gain = 31.062863644472,  -- was 30.17; N s: 0.57 x M sqrt(g L0)
+    gain = 31.10453342923961,  -- was 30.17; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.6103445082796278,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.9222044342339917,  -- was 0.505
+    hip_target = 0.7105328682099226,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 1.0502370784885988,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6418744137659421,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.43422109665555925,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.5786680707267857,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6554057925442205,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.8853067569256393,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.6314468937639456,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 51.798108073558055, shoulder = 101.19288512538813, back = 71.46747511980537, neck = 71.46747511980537, leg = 557.6879781370045 },  -- hip was 51.8; shoulder was 101; back was 71.8; neck was 71.8; leg was 242; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 4.0, vy = 0.4530697605882551, height = 0.019887455241409533 },  -- vy was -0.133; height was 0.0205; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.3147716884133406,  -- was 0.231; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.02484805120154064,  -- was 0.058; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.5854337453431738,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 51.798108073558055, shoulder = 101.19288512538813, back = 71.46747511980537, neck = 71.46747511980537, leg = 1545.0602695108632 },  -- hip was 51.8; shoulder was 101; back was 71.8; neck was 71.8; leg was 242; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    start = { speed = 4.0, vy = -0.3676137482374797, height = 0.030393529376274184 },  -- vy was -0.133; height was 0.0205; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    period = 0.4034315932831988,  -- was 0.231; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.019793793580412472,  -- was 0.058; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.8293663275778219,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
   },
 }
