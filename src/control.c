@@ -234,6 +234,14 @@ static int may_lengthen(const gait_controller *c, const gait_data *d, int l)
     return pair_of(l) == c->next_pair && c->aerial_start > d->contact[l].liftoff_time;
 }
 
+/* Positive once the hip has passed its lengthening point: this fraction of
+ * its target (control-notes.md). */
+static double past_lengthening_point(const gait_controller *c, const double *q, int l)
+{
+    double target = is_fore(l) ? c->p.shoulder_target : c->p.hip_target;
+    return q[c->lay.hip_q[l]] - lengthen_threshold(c, l) * target;
+}
+
 void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, double t,
                            const double *q, const double *qd, double *g)
 {
@@ -241,13 +249,10 @@ void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, d
     gait_controller *c = ctx;
     for (int l = 0; l < GAIT_NLEG; l++) {
         const gait_leg_state *s = &c->leg[l];
-        double th = lengthen_threshold(c, l);
         g[G_LENGTHEN + l] = -1;
-        if (s->phase != GAIT_LEG_SWING || s->lengthening || th >= 1) continue;
+        if (s->phase != GAIT_LEG_SWING || s->lengthening || lengthen_threshold(c, l) >= 1) continue;
         if (!may_lengthen(c, d, l)) continue;
-        /* The hip passes this fraction of its target (control-notes.md). */
-        double target = is_fore(l) ? c->p.shoulder_target : c->p.hip_target;
-        g[G_LENGTHEN + l] = q[c->lay.hip_q[l]] - th * target;
+        g[G_LENGTHEN + l] = past_lengthening_point(c, q, l);
     }
     if (c->p.gait == GAIT_TROT) {
         for (int p = 0; p < 2; p++)
@@ -368,9 +373,8 @@ void gait_controller_contact(void *ctx, const gait_model *m, gait_data *d, int f
          * pair stood lengthen now (their guard saw no crossing). */
         for (int l = 0; l < GAIT_NLEG; l++) {
             gait_leg_state *ls = &c->leg[l];
-            double th = lengthen_threshold(c, l), target = is_fore(l) ? c->p.shoulder_target : c->p.hip_target;
-            if (ls->phase == GAIT_LEG_SWING && !ls->lengthening && th < 1 && pair_of(l) == p &&
-                d->q[c->lay.hip_q[l]] - th * target >= 0)
+            if (ls->phase == GAIT_LEG_SWING && !ls->lengthening && lengthen_threshold(c, l) < 1 &&
+                pair_of(l) == p && past_lengthening_point(c, d->q, l) >= 0)
                 ls->lengthening = 1;
         }
     }
