@@ -476,7 +476,8 @@ typedef struct gait_measures {
     int clearance;            /* 1: no swing foot went more than 0.2 % of L0 deeper than at
                                  its lift-off, and none landed more than 0.2 % of L0 deep */
     double swing_depth, touchdown_depth;    /* m: the largest of the legs' records */
-    int distinct_footfalls;   /* gallop: all four touchdowns at least 3 % of the stride apart */
+    int distinct_footfalls;   /* gallop: the four mean footfall phases at least 3 % of a stride
+                                 apart, and no two feet within 1 % of it in any stride */
     int gallop_order;         /* gallop: footfalls in the order first hind, second hind, first
                                  fore, second fore (a trot, pace or lateral sequence is not) */
     double alternation[3];    /* period-2 amplitude of height, speed and pitch over the
