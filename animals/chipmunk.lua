@@ -14,6 +14,7 @@
 -- saved 2026-12-13 20:22 UTC by gait.animal:save from ./animals/chipmunk.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 31, 12 generations x 24, w_k_leg 3, cost 0.05455, 59 s on one thread; speed 1.153 m/s, k_leg 0.16 kN/m, max |multiplier| 0.377
 -- saved 2026-12-13 21:06 UTC by gait.animal:save from ./animals/chipmunk.lua: gallop two-stage search with the clearance check (seed 911, 30 x 80 on 18 strides, wide ranges; seed 912, 15 x 30 on 30 strides with stability): cost 4.117
 -- saved 2026-12-13 21:07 UTC by gait.animal:save from /tmp/chipmunk_gs6raw_911.lua: gallop: coordinate search on the run's validity (clearance, periodicity) from /tmp/chipmunk_gs6raw_911.lua: speed 1.720 m/s, max |multiplier| 0.912
+-- saved 2026-12-13 21:25 UTC by gait.animal:save from animals/chipmunk.lua: gallop: coordinate search on the run's validity with a margin (swing feet within 0.1 % of L0 of the ground) from animals/chipmunk.lua: speed 1.728 m/s, max |multiplier| 0.811
 return {
   name = "chipmunk",
   description = "Chipmunk (Tamias), 0.115 kg: the smallest virtual animal; crouched trot (control-notes third experiment)",
@@ -68,18 +69,18 @@ return {
     back_stiffness = 2,
     gain = 0.053781899806815955,  -- was 0.04498; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7591618347549423,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.9868613377147444,  -- was 0.505
+    hip_target = 0.7667534531024917,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.9819270310261707,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6312397271231497,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.898250935827098,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.3793318569618771,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6249273298519183,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.8993737494968819,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.3840735051739006,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 167.17767494495192, shoulder = 326.5986323710904, back = 230.6602841120826, neck = 230.6602841120826, leg = 4663.620896649943 },  -- hip was 167; shoulder was 327; back was 232; neck was 232; leg was 782; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    pd = { hip = 167.17767494495192, shoulder = 326.5986323710904, back = 230.6602841120826, neck = 230.6602841120826, leg = 5304.8687699393095 },  -- hip was 167; shoulder was 327; back was 232; neck was 232; leg was 782; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
     start = { speed = 1.8, vy = 0.10845105503203809, height = 0.0004709980007337091 },  -- vy was -0.0412; height was 0.00197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.09085880040714304,  -- was 0.0716; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.025097878934762757,  -- was 0.018; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.9998764489395198,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    period = 0.08995021240307159,  -- was 0.0716; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.024909644842752036,  -- was 0.018; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.9961269122559966,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
   },
 }
