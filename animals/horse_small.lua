@@ -15,6 +15,7 @@
 -- saved 2026-12-13 19:31 UTC by gait.animal:save from ./animals/horse_small.lua: search gallop in two stages (seed 181, 30 generations x 80 on 8 strides; seed 182, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.002957; speed 5.111 m/s
 -- saved 2026-12-13 20:24 UTC by gait.animal:save from ./animals/horse_small.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 31, 12 generations x 24, w_k_leg 3, cost 0.1018, 72 s on one thread; speed 2.833 m/s, k_leg 20.44 kN/m, max |multiplier| 0.613
 -- saved 2026-12-13 20:35 UTC by gait.animal:save from ./animals/horse_small.lua: search gallop in two stages with the swing-clearance check (seed 611, 30 generations x 100 on 8 strides, wide ranges; seed 612, 15 x 30 on 30 strides with stability, w_speed 30; 104 s on one thread): cost 0.08155; speed 5.242 m/s, max |multiplier| 0.796
+-- saved 2026-12-13 21:27 UTC by gait.animal:save from animals/horse_small.lua: trot: coordinate search on the run's validity with a margin (swing feet within 0.1 % of L0 of the ground) from animals/horse_small.lua: speed 2.808 m/s, max |multiplier| 0.741
 return {
   name = "horse_small",
   description = "Small horse (Table 1 'Horse 1'), 134 kg",
@@ -47,17 +48,17 @@ return {
     hind_target = 3,
     neck_stiffness = 1000,  -- N m/rad, Table 1 (trot)
     back_stiffness = 1700,
-    gain = 160.07970099936207,  -- was 171; N s: 0.4705 x M sqrt(g L0)
+    gain = 144.0717308994258,  -- was 171; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
     hip_target = 0.667711902023974,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
     shoulder_target = 0.5059716424599506,  -- was 0.5702608064786576; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.7069632910512235,  -- was 0.75; fraction of L0 during swing (D5)
-    lengthen_at = 0.6826421604127704,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.7231409820555061,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.01234154335532125,  -- was 0.00561; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 63.8, shoulder = 78.8, back = 48.6, neck = 48.6, leg = 220.7408193336243 },  -- leg was 145; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    swing_length = 0.7776596201563456,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.6416836307880041,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.7954550802610565,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.011107389019789126,  -- was 0.00561; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 63.8, shoulder = 78.8, back = 48.6, neck = 48.6, leg = 198.6667374002618 },  -- leg was 145; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 3.1, vy = -0.163, height = 0.0307 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G1
