@@ -16,6 +16,7 @@
 -- saved 2026-12-13 20:21 UTC by gait.animal:save from ./animals/horse_large.lua: trot lengthen_at 1 (legs lengthen at retraction): the stored 0.686 let the forelegs sink 4.3 % of L0 through the ground before they could land; now valid with the clearance check: speed 4.084 m/s, k_leg 49.3 kN/m, max |multiplier| 0.659
 -- saved 2026-12-13 20:27 UTC by gait.animal:save from ./animals/horse_large.lua: gallop lengthen_at 1 and lengthen_at_fore 1: legs lengthen at retraction (the stored 0.73/0.996 let the second hind leg sink 2 % of L0 through the ground)
 -- saved 2026-12-13 20:27 UTC by gait.animal:save from /tmp/hl_g1.lua: gallop continued from /tmp/hl_g1.lua: stance targets x 1.0300 (cycle speed 5.6299 m/s, max |multiplier| 0.8827)
+-- saved 2026-12-13 21:33 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 81, 20 generations x 40, w_k_leg 3, cost 0.09863, 332 s on one thread; speed 4.071 m/s, k_leg 49.61 kN/m, max |multiplier| 0.371
 return {
   name = "horse_large",
   description = "Large horse (Table 1 'Horse 2', leg length measured for the paper), 676 kg",
@@ -48,17 +49,17 @@ return {
     hind_target = 4.6,
     neck_stiffness = 11000,  -- N m/rad, Table 1 (trot)
     back_stiffness = 8000,
-    gain = 1664.1747177760344,  -- was 1232; N s: 0.4705 x M sqrt(g L0)
+    gain = 1676.7641137867713,  -- was 1232; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7693152526867562,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.43755796778926315,  -- was 0.48704604470939883; was 0.589
+    hip_target = 0.7497632807437662,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.415975925984882,  -- was 0.48704604470939883; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.75,  -- fraction of L0 during swing (D5)
-    lengthen_at = 1,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.6471256878017457,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.0022107470751397663,  -- was 0.00802; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 44.6, shoulder = 55.2, back = 34.1, neck = 34.1, leg = 102 },  -- rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    swing_length = 0.743073065271569,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 1.0,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.6449919258268703,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.0016113597698318508,  -- was 0.00802; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 44.6, shoulder = 55.2, back = 34.1, neck = 34.1, leg = 108.79633514212398 },  -- leg was 102; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 4.43, vy = -0.232, height = 0.0627 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3

@@ -123,13 +123,14 @@ end)
 
 T.test("clearance: the recorded swing depth is the trace's", function()
   -- The large horse with its legs lengthened half way through the swing
-  -- and its retraction held back a tenth of a second: the forelegs wait
+  -- and its retraction held back by 0.1 sqrt(L0/g): the forelegs wait
   -- ahead of the shoulders as the body falls and sink through the ground
   -- before they may land.
   local a = gait.animal("horse_large")
-  a.trot.lengthen_at = 0.5
-  a.trot.delay = a.trot.delay + 0.1
+  a.trot.lengthen, a.trot.lengthen_at = "swing", 0.5
+  a.trot.delay = a.trot.delay + 0.1 * math.sqrt(a.leg_length / 9.81)
   local r = gait.run(a, "trot", { strides = 4, settle = 0, trace = true })
+  T.equal(r.status, "ok", r.reason)
   local tr = r:trace()
   local m = a:model()
   local st = m:state()
