@@ -129,9 +129,11 @@ end)
 
 T.test("search: candidates that fall cost a finite penalty and never stop the search", function()
   local a = gait.animal "horse_small"
-  -- No stance torque at all, and far too little: the animal cannot run.
+  -- Half its leg springs, and no stance torque at all or far too little:
+  -- the animal cannot run (it falls within the first stride).
+  a.fore.stiffness, a.hind.stiffness = a.fore.stiffness / 2, a.hind.stiffness / 2
   local s = gait.search(a, "trot", { params = { gain = { 0, 1 } }, population = 4, generations = 2,
-                                     seed = 1, strides = 3, settle = 1, quiet = true })
+                                     seed = 1, strides = 6, settle = 1, quiet = true })
   T.equal(s.status, "done")
   T.equal(s.generations, 2)
   T.less(20 - 1e-9, s.cost, "a fall costs at least 20")
