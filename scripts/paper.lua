@@ -127,16 +127,7 @@ end
 -- reader (or a second run) never sees half a file.
 ---------------------------------------------------------------------------
 
-
-
-
-local function slurp(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read("a")
-  f:close()
-  return s
-end
+local slurp = files.read
 
 -- Lua literals for the workers' results: numbers keep every bit; NaN and
 -- the infinities, which have no literal, are written as expressions.

@@ -18,18 +18,8 @@ local TABLE1 = {
 }
 local NAMES = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
 
-local function read(path)
-  local f = assert(io.open(path, "r"))
-  local s = f:read("a")
-  f:close()
-  return s
-end
-
-local function write(path, text)
-  local f = assert(io.open(path, "w"))
-  f:write(text)
-  f:close()
-end
+local function read(path) return assert(T.read(path)) end
+local write = T.write
 
 local function exists(path)
   local f = io.open(path, "r")
@@ -37,14 +27,7 @@ local function exists(path)
   return f ~= nil
 end
 
--- A fresh temporary directory (removed by the caller with rmdir_all).
-local function tmpdir()
-  local p = os.tmpname()
-  os.remove(p)
-  assert(os.execute("mkdir -p '" .. p .. "'"))
-  return p
-end
-local function rmdir_all(p) os.execute("rm -rf '" .. p .. "'") end
+local tmpdir, rmdir_all = T.tmpdir, T.remove_tree
 local function listdir(p)
   local out, h = {}, io.popen("ls -A '" .. p .. "'")
   for l in h:lines() do out[#out + 1] = l end

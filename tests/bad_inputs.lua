@@ -21,29 +21,7 @@ local exe = rawget(_G, "GAIT_EXECUTABLE")
 local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
 local root = here:match("^(.*)/tests$") or "."
 
-local function quote(s) return "'" .. s:gsub("'", "'\\''") .. "'" end
-
-local function write(path, text)
-  local f = assert(io.open(path, "wb"))
-  f:write(text)
-  f:close()
-end
-
-local function read(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read("a")
-  f:close()
-  return s
-end
-
-local function tmpdir()
-  local p = os.tmpname()
-  os.remove(p)
-  assert(os.execute("mkdir -p " .. quote(p)))
-  return p
-end
-local function rmdir_all(p) os.execute("rm -rf " .. quote(p)) end
+local quote, write, read, tmpdir, rmdir_all = T.shq, T.write, T.read, T.tmpdir, T.remove_tree
 local function listdir(p)
   local out, h = {}, io.popen("ls -A " .. quote(p))
   for l in h:lines() do out[#out + 1] = l end

@@ -9,21 +9,7 @@ local function need_gnuplot()
   if not have_gnuplot then T.skip("gnuplot is not installed (apt-get install gnuplot-nox)") end
 end
 
-local function shq(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
-local function tmpdir()
-  local path = os.tmpname()
-  os.remove(path)
-  assert(os.execute("mkdir " .. shq(path)), "mkdir " .. path)
-  return path
-end
-local function cleanup(dir) os.execute("rm -rf " .. shq(dir)) end
-local function slurp(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read("a")
-  f:close()
-  return s
-end
+local shq, tmpdir, cleanup, slurp = T.shq, T.tmpdir, T.remove_tree, T.read
 local function listing(dir)
   local names = {}
   for n in io.popen("ls -A " .. shq(dir)):lines() do names[#names + 1] = n end

@@ -10,14 +10,8 @@ local T = require "gait.test"
 
 local exe = rawget(_G, "GAIT_EXECUTABLE")
 
-local function quote(s) return "'" .. s:gsub("'", "'\\''") .. "'" end
-local function write(path, text)
-  local f = assert(io.open(path, "w")); f:write(text); f:close()
-end
-local function read(path)
-  local f = io.open(path); if not f then return "" end
-  local s = f:read("a"); f:close(); return s
-end
+local quote, write = T.shq, T.write
+local function read(path) return T.read(path) or "" end
 
 -- Runs script text in a child, sends `signals` SIGINTs (back to back)
 -- after `delay` s; returns stdout, stderr, exit status and the seconds

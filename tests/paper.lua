@@ -10,7 +10,6 @@ local gait = require "gait"
 local have_gnuplot = os.execute("gnuplot --version >/dev/null 2>&1") == true
 local full = os.getenv("GAIT_FULL") == "1"
 
-local function shq(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
 
 -- The gait executable: the one running the tests, else ./gait (lua5.4).
 local function executable()
@@ -20,21 +19,8 @@ local function executable()
   return nil
 end
 
-local function tmpdir()
-  local path = os.tmpname()
-  os.remove(path)
-  assert(os.execute("mkdir " .. shq(path)), "mkdir " .. path)
-  return path
-end
-local function cleanup(dir) os.execute("rm -rf " .. shq(dir)) end
+local shq, tmpdir, cleanup, slurp = T.shq, T.tmpdir, T.remove_tree, T.read
 
-local function slurp(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read("a")
-  f:close()
-  return s
-end
 
 -- Runs the script; returns stdout, stderr, exit code.
 local function run_paper(args, env)

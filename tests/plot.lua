@@ -11,12 +11,7 @@ local function need_gnuplot()
 end
 
 -- A fresh empty directory, so a test can see every file a plot left behind.
-local function tmpdir()
-  local path = os.tmpname()
-  os.remove(path)
-  assert(os.execute("mkdir " .. path), "mkdir " .. path)
-  return path
-end
+local tmpdir, cleanup = T.tmpdir, T.remove_tree
 
 local function listing(dir)
   local p = io.popen("ls -A '" .. dir .. "'")
@@ -27,14 +22,7 @@ local function listing(dir)
   return names
 end
 
-local function cleanup(dir) os.execute("rm -rf '" .. dir .. "'") end
-
-local function slurp(path)
-  local f = assert(io.open(path, "rb"))
-  local s = f:read("a")
-  f:close()
-  return s
-end
+local function slurp(path) return assert(T.read(path)) end
 
 local MASSES = { 0.115, 5.2, 10, 25, 134, 676 }
 local KVERT = {}

@@ -31,7 +31,8 @@ D.gnuplot = nil  -- nil: gait.plot's command (plot.gnuplot)
 
 local function fail(msg, level) error(msg, (level or 1) + 1) end
 
-local function shq(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
+local files = require "gait.files"
+local shq = files.shq
 
 local function is_model(m)
   if type(m) ~= "userdata" and type(m) ~= "table" then return false end

@@ -5,6 +5,7 @@
 --   files.mkdir_p(dir [, who])
 --   files.csv_text(header, rows)             -- rows: tables keyed by header names
 --   files.csv_field(v), files.shq(s)
+--   files.read(path)                         -- the whole file, or nil, message
 --
 -- A half-written file is never left behind: a write that fails removes its
 -- temporary and raises an error naming the file (prefixed by `who`, e.g.
@@ -15,6 +16,14 @@ local M = {}
 
 -- A shell word: single-quoted, with embedded quotes escaped.
 function M.shq(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
+
+function M.read(path)
+  local f, err = io.open(path, "rb")
+  if not f then return nil, err end
+  local s = f:read("a")
+  f:close()
+  return s
+end
 
 local function fail(who, fmt, ...)
   error((who and (who .. ": ") or "") .. format(fmt, ...), 0)

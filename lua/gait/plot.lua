@@ -35,7 +35,8 @@ local function describe(v)
 end
 
 -- Quoting: sh single quotes, gnuplot single quotes (no escapes but '').
-local function shq(s) return "'" .. s:gsub("'", "'\\''") .. "'" end
+local files = require "gait.files"
+local shq = files.shq
 local function gpq(s) return "'" .. tostring(s):gsub("'", "''") .. "'" end
 
 local function is_finite(v) return v == v and v ~= math.huge and v ~= -math.huge end
@@ -212,13 +213,7 @@ end
 -- Running gnuplot
 ---------------------------------------------------------------------------
 
-local function slurp(path)
-  local f = io.open(path, "rb")
-  if not f then return "" end
-  local s = f:read("a")
-  f:close()
-  return s
-end
+local function slurp(path) return files.read(path) or "" end
 
 local function write_file(path, text)
   local f, msg = io.open(path, "wb")

@@ -2,6 +2,8 @@
 --
 --   local T = require "gait.test"
 --   T.test("name", function() T.equal(1 + 1, 2) end)
+--   T.tmpdir(), T.remove_tree(dir), T.read(path), T.write(path, text), T.shq(s)
+--                                       -- files for tests that write some
 --
 -- A suite file only registers tests; tests/run.lua loads each suite, then
 -- runs what it registered.  An assertion that fails raises a failure value
@@ -52,6 +54,27 @@ T.fail = function(text) fail(nil, tostring(text)) end
 
 -- The suite currently collecting tests, set by the runner (tests/run.lua).
 T.current = nil
+
+-- Files, for tests of what gait writes.  T.read gives nil for a missing file.
+local files = require "gait.files"
+T.shq = files.shq
+T.read = files.read
+
+function T.write(path, text)
+  local f = assert(io.open(path, "wb"))
+  f:write(text)
+  f:close()
+end
+
+-- A fresh empty directory of its own.
+function T.tmpdir()
+  local path = os.tmpname()
+  os.remove(path)
+  assert(os.execute("mkdir " .. T.shq(path)), "mkdir " .. path)
+  return path
+end
+
+function T.remove_tree(dir) os.execute("rm -rf " .. T.shq(dir)) end
 
 function T.test(name, fn)
   if type(name) ~= "string" then error("T.test: name must be a string", 2) end
