@@ -38,7 +38,7 @@ local plot = require "gait.plot"
 
 local format = string.format
 
-local ANIMALS = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
+local ANIMALS = gait.paper_animals
 local GAITS = { "trot", "gallop" }
 local PITCH_FLOOR = 0.001  -- rad: the band's half-width for pitch at least
 local TAIL = 5             -- strides whose mean is the new steady state

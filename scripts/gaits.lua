@@ -16,7 +16,7 @@ for _, a in ipairs(arg) do
   elseif a:sub(1, 1) == "-" then io.stderr:write("gaits.lua: unknown option ", a, "\n"); os.exit(1)
   else names[#names + 1] = a end
 end
-if #names == 0 then names = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" } end
+if #names == 0 then names = gait.paper_animals end
 
 local function pct(x) return x and x == x and string.format("%+.1f %%", 100 * x) or "-" end
 

@@ -39,7 +39,7 @@ local reference = require "gait.reference"
 
 local format = string.format
 
-local ANIMALS = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
+local ANIMALS = gait.paper_animals
 local GAITS = { "trot", "gallop" }
 
 -- The quantities of Figs. 2 and 3 (and the gallop's cost of transport, given

@@ -16,7 +16,7 @@ local TABLE1 = {
   horse_small = { 134,   0.75,  18000,  9100 },
   horse_large = { 676,   1.53,  37000, 22000 },
 }
-local NAMES = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
+local NAMES = gait.paper_animals
 
 local function read(path) return assert(T.read(path)) end
 local write = T.write
@@ -69,6 +69,16 @@ local function plain(v)
 end
 
 ------------------------------------------------------------------------------
+
+T.test("gait.paper_animals: Table 1's six, smallest first", function()
+  local n = 0
+  for _ in pairs(TABLE1) do n = n + 1 end
+  T.equal(#NAMES, n)
+  for i, name in ipairs(NAMES) do
+    T.truthy(TABLE1[name], name .. " is in Table 1")
+    if i > 1 then T.less(TABLE1[NAMES[i - 1]][1], TABLE1[name][1], "by mass") end
+  end
+end)
 
 T.test("all six animal files load with their Table 1 values", function()
   for _, n in ipairs(NAMES) do

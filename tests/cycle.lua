@@ -75,7 +75,7 @@ local function cycle_of(name)
   return cache[name]
 end
 
-for _, name in ipairs{ "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" } do
+for _, name in ipairs(gait.paper_animals) do
   T.test(name .. " trot: a fixed point, every multiplier, stable", function()
     local c = cycle_of(name)
     if not c.found and c.reason:find("did not settle", 1, true) then
@@ -214,7 +214,7 @@ T.test("a clock ticking twice a stride: two clock returns, one touchdown return"
 end)
 
 -- The stored gallops: certified like the trots; pending ones are skipped.
-for _, name in ipairs{ "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" } do
+for _, name in ipairs(gait.paper_animals) do
   T.test(name .. " gallop: a fixed point, every multiplier, stable", function()
     if pending_reason(name, "gallop") then T.skip(name .. " gallop: " .. pending_reason(name, "gallop")) end
     local c = gait.cycle(gait.animal(name), "gallop")

@@ -17,7 +17,7 @@ local function listing(dir)
   return names
 end
 
-local ANIMALS = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
+local ANIMALS = gait.paper_animals
 
 -- The attributes of every element <tag class="cls..." ...> of an SVG text.
 local function elements(svg, tag, cls)

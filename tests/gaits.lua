@@ -11,7 +11,7 @@ local T = require "gait.test"
 
 local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
 local pending = dofile(here .. "/data/pending.lua")
-local animals = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
+local animals = gait.paper_animals
 
 local function farley(mass) return 715 * mass ^ 0.67 end  -- N/m
 

@@ -116,7 +116,7 @@ local function words(line)
   return w
 end
 
-local ANIMALS = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
+local ANIMALS = gait.paper_animals
 local PANELS = { "2A", "2B", "2C", "2D", "3A", "3B", "3C" }
 local PNG = "\137PNG\r\n\26\n"
 

@@ -4,7 +4,7 @@
 local T = require "gait.test"
 local gait = require "gait"
 
-local NAMES = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
+local NAMES = gait.paper_animals
 local BODIES = { "rear_trunk", "front_trunk", "head", "hind_left", "hind_left_lower", "hind_right",
                  "hind_right_lower", "fore_left", "fore_left_lower", "fore_right", "fore_right_lower" }
 local COORDS = { "rear_trunk.x", "rear_trunk.y", "rear_trunk.angle", "front_trunk.angle", "head.angle",

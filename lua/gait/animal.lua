@@ -847,6 +847,9 @@ end
 
 gait.animal = A.new
 
+-- The paper's six animals (animals/<name>.lua), smallest first.
+gait.paper_animals = { "chipmunk", "dog_small", "dog_large", "goat", "horse_small", "horse_large" }
+
 pcall(function()
   local reg = debug.getregistry()
   if reg["gait.animal"] == nil then reg["gait.animal"] = Animal end
