@@ -504,29 +504,6 @@ static int ntimers(const gait_snapshot *s)
     return n;
 }
 
-void gait_snapshot_pack(const gait_snapshot *s, const gait_model *m, double *x)
-{
-    const int fx = forward_q(&s->c, m);
-    int k = 0;
-    for (int i = 0; i < m->nq; i++)
-        if (i != fx) x[k++] = s->q[i];
-    for (int i = 0; i < m->nq; i++) x[k++] = s->qd[i];
-    pack_timers(s, &s->c, s->t, x + s->n - ntimers(s));
-    if (k == s->n - ntimers(s)) return;
-    /* Stretches need the feet's positions. */
-    gait_data *d = gait_data_new(m);
-    if (!d) return;
-    memcpy(d->q, s->q, (size_t)m->nq * sizeof *d->q);
-    gait_kinematics(m, d, d->q, d->qd);
-    for (int f = 0; f < GAIT_NLEG; f++) {
-        if (!s->stretch[f]) continue;
-        double p[2];
-        gait_eval_foot(d, f, p, NULL);
-        x[k++] = p[0] - s->contact[f].anchor;
-    }
-    gait_data_free(d);
-}
-
 /* x into d's state (forward position from s), anchors from the stretches,
  * and c's timers. */
 static void unpack_into(const gait_snapshot *s, const gait_model *m, const double *x, gait_data *d,
@@ -547,7 +524,7 @@ static void unpack_into(const gait_snapshot *s, const gait_model *m, const doubl
 }
 
 /* The section state of d and c (at the section). */
-static void pack_from(const gait_snapshot *s, const gait_model *m, gait_data *d, gait_controller *c, double *x)
+static void pack_from(const gait_snapshot *s, const gait_model *m, gait_data *d, const gait_controller *c, double *x)
 {
     const int fx = forward_q(&s->c, m);
     int k = 0;
@@ -563,6 +540,19 @@ static void pack_from(const gait_snapshot *s, const gait_model *m, gait_data *d,
         gait_eval_foot(d, f, p, NULL);
         x[k++] = p[0] - d->contact[f].anchor;
     }
+}
+
+void gait_snapshot_pack(const gait_snapshot *s, const gait_model *m, double *x)
+{
+    /* Stretches need the feet's positions: a data in the snapshot's state. */
+    gait_data *d = gait_data_new(m);
+    if (!d) return;
+    d->t = s->t;
+    memcpy(d->q, s->q, (size_t)m->nq * sizeof *d->q);
+    memcpy(d->qd, s->qd, (size_t)m->nq * sizeof *d->qd);
+    memcpy(d->contact, s->contact, GAIT_NLEG * sizeof *d->contact);
+    pack_from(s, m, d, &s->c, x);
+    gait_data_free(d);
 }
 
 void gait_snapshot_unpack(gait_snapshot *s, const gait_model *m, const double *x)
