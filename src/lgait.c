@@ -48,6 +48,31 @@ int lgait_field_error(lua_State *L, const char *where, const char *key,
     return luaL_error(L, "%s: %s: expected %s, got %s", where, key, expected, got);
 }
 
+int lgait_table_field(lua_State *L, int t, const char *where, const char *key, const char *expected)
+{
+    lua_getfield(L, t, key);
+    if (!lua_istable(L, -1)) lgait_field_error(L, where, key, expected, -1);
+    return lua_gettop(L);
+}
+
+void lgait_numbers_field(lua_State *L, int t, const char *where, const char *key, double *v, int n)
+{
+    int a = lgait_table_field(L, t, where, key, "an array of numbers");
+    int len = (int)luaL_len(L, a);
+    if (len != n) lgait_error(L, "%s: %s: expected %d numbers, got %d", where, key, n, len);
+    for (int i = 0; i < n; i++) {
+        lua_geti(L, a, i + 1);
+        int isnum;
+        double x = lua_tonumberx(L, -1, &isnum);
+        if (!isnum || !isfinite(x))
+            lgait_error(L, "%s: %s[%d]: expected a finite number, got %s", where, key, i + 1,
+                        isnum ? lua_tostring(L, -1) : luaL_typename(L, -1));
+        v[i] = x;
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+}
+
 double lgait_number_field(lua_State *L, int t, const char *where, const char *key,
                           int required, double dflt)
 {

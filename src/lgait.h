@@ -63,6 +63,11 @@ void lgait_apply_run_state(lua_State *L, int idx, const gait_model *m, gait_cont
 /* Reads t[key] as a finite number; `where` names the table for messages. */
 double lgait_number_field(lua_State *L, int t, const char *where, const char *key,
                           int required, double dflt);
+/* Pushes t[key], which must be a table (else the error names it and
+ * `expected`); returns its stack index. */
+int lgait_table_field(lua_State *L, int t, const char *where, const char *key, const char *expected);
+/* Reads t[key] as an array of exactly n finite numbers into v. */
+void lgait_numbers_field(lua_State *L, int t, const char *where, const char *key, double *v, int n);
 /* Reads t[key] as a 2-vector {x, y}. */
 void lgait_vec2_field(lua_State *L, int t, const char *where, const char *key,
                       int required, double dflt[2]);

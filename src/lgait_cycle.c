@@ -43,22 +43,6 @@ static void push_numbers(lua_State *L, const double *v, int n)
     }
 }
 
-static void read_numbers(lua_State *L, int t, const char *where, const char *key, double *v, int n)
-{
-    lua_getfield(L, t, key);
-    if (!lua_istable(L, -1)) lgait_field_error(L, where, key, "an array of numbers", -1);
-    if ((int)luaL_len(L, -1) != n)
-        lgait_error(L, "%s: %s: expected %d numbers, got %d", where, key, n, (int)luaL_len(L, -1));
-    for (int i = 0; i < n; i++) {
-        lua_geti(L, -1, i + 1);
-        int ok;
-        v[i] = lua_tonumberx(L, -1, &ok);
-        if (!ok || !isfinite(v[i])) lgait_error(L, "%s: %s[%d]: expected a finite number", where, key, i + 1);
-        lua_pop(L, 1);
-    }
-    lua_pop(L, 1);
-}
-
 /* ---- run states ---------------------------------------------------------------- */
 
 static const char *const leg_names[GAIT_NLEG] = {"hind_left", "hind_right", "fore_left", "fore_right"};
@@ -139,8 +123,7 @@ static int bool_field(lua_State *L, int t, const char *where, const char *key)
 
 static int sub_table(lua_State *L, int t, const char *where, const char *key, int i)
 {
-    lua_getfield(L, t, key);
-    if (!lua_istable(L, -1)) lgait_field_error(L, where, key, "a table", -1);
+    lgait_table_field(L, t, where, key, "a table");
     if (i > 0) {
         lua_geti(L, -1, i);
         lua_remove(L, -2);
@@ -174,8 +157,8 @@ static void read_run_state(lua_State *L, int idx, const gait_model *m, const gai
     s->nq = m->nq;
     s->t = num(L, idx, W, "t", 1, 0);
     s->period = num(L, idx, W, "period", 0, 0);
-    read_numbers(L, idx, W, "q", s->q, m->nq);
-    read_numbers(L, idx, W, "qd", s->qd, m->nq);
+    lgait_numbers_field(L, idx, W, "q", s->q, m->nq);
+    lgait_numbers_field(L, idx, W, "qd", s->qd, m->nq);
     s->ground = m->ground;
     for (int f = 0; f < GAIT_NLEG; f++) {
         int t = sub_table(L, idx, W, "contacts", f + 1);

@@ -254,31 +254,12 @@ void lgait_push_state(lua_State *L, const gait_model *m, const double *q, const 
     luaL_setmetatable(L, "gait.state");
 }
 
-static void read_array(lua_State *L, int t, const char *name, double *v, int n)
-{
-    lua_getfield(L, t, name);
-    if (!lua_istable(L, -1)) lgait_field_error(L, "state", name, "an array of numbers", -1);
-    int len = (int)luaL_len(L, -1);
-    if (len != n) luaL_error(L, "state: %s: expected %d numbers, got %d", name, n, len);
-    for (int i = 0; i < n; i++) {
-        lua_geti(L, -1, i + 1);
-        int isnum;
-        double x = lua_tonumberx(L, -1, &isnum);
-        if (!isnum || !isfinite(x))
-            luaL_error(L, "state: %s[%d]: expected a finite number, got %s", name, i + 1,
-                       isnum ? lua_tostring(L, -1) : luaL_typename(L, -1));
-        v[i] = x;
-        lua_pop(L, 1);
-    }
-    lua_pop(L, 1);
-}
-
 void lgait_read_state(lua_State *L, int idx, const gait_model *m, double *q, double *qd)
 {
     idx = lua_absindex(L, idx);
     if (!lua_istable(L, idx)) lgait_field_error(L, "state", "argument", "a table {q = {...}, qd = {...}}", idx);
-    read_array(L, idx, "q", q, m->nq);
-    read_array(L, idx, "qd", qd, m->nq);
+    lgait_numbers_field(L, idx, "state", "q", q, m->nq);
+    lgait_numbers_field(L, idx, "state", "qd", qd, m->nq);
 }
 
 static int m_state(lua_State *L)

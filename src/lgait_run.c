@@ -54,9 +54,7 @@ void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_pa
     p->delay = num(L, t, gname, "delay", p->gait == GAIT_TROT, 0);
     p->period = num(L, t, gname, "period", p->gait == GAIT_GALLOP, 0);
     p->fore_delay = num(L, t, gname, "fore_delay", p->gait == GAIT_GALLOP, 0);
-    lua_getfield(L, t, "pd");
-    if (!lua_istable(L, -1)) lgait_field_error(L, gname, "pd", "a table {hip=, shoulder=, back=, neck=, leg=}", -1);
-    int pd = lua_gettop(L);
+    int pd = lgait_table_field(L, t, gname, "pd", "a table {hip=, shoulder=, back=, neck=, leg=}");
     char where[64];
     snprintf(where, sizeof where, "%s.pd", gname);
     p->pd_hip = num(L, pd, where, "hip", 1, 0);
@@ -84,9 +82,7 @@ gait_controller *lgait_controller_args(lua_State *L, const char *where, const ga
 
 void lgait_read_start(lua_State *L, int t, const char *gname, gait_start *st)
 {
-    lua_getfield(L, t, "start");
-    if (!lua_istable(L, -1)) lgait_field_error(L, gname, "start", "a table {speed=, vy=, height=}", -1);
-    int s = lua_gettop(L);
+    int s = lgait_table_field(L, t, gname, "start", "a table {speed=, vy=, height=}");
     char where[64];
     snprintf(where, sizeof where, "%s.start", gname);
     st->speed = num(L, s, where, "speed", 1, 0);
