@@ -26,16 +26,13 @@ for _, name in ipairs(names) do
   local a = gait.animal(name)
   for _, g in ipairs{ "trot", "gallop" } do
     local r = gait.run(a, g, { strides = 20 })
-    local du = r.speed and (r.speed - a[g].speed) / a[g].speed
-    local dk = g == "trot" and r.k_leg and (r.k_leg - 715 * a.mass ^ 0.67) / (715 * a.mass ^ 0.67)
+    local passes, du, dk = gait.accepts(a, g, r)
     local mu, stable = "-", "-"
     if with_cycle and r.status == "ok" then
       local c = gait.cycle(a, g)
       if c.found then mu, stable = string.format("%.3f", c.max_multiplier), tostring(c.stable)
       else mu = "none" end
     end
-    local passes = r.status == "ok" and r.periodic and r.valid and du and math.abs(du) <= 0.05 and
-      (g == "gallop" or (dk and math.abs(dk) <= 0.15))
     print(string.format("%-12s %-6s %-11s %-8s %-6s %-10s %-10s %-9s %-8s %s", name, g, r.status,
       tostring(r.periodic), tostring(r.valid), pct(du), g == "trot" and pct(dk) or "", mu, stable,
       passes and "passes" or "pending"))

@@ -563,9 +563,13 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
  * ---------------------------------------------------------------------- */
 
 /* Where a named parameter lives ("gain", "pd.hip", "start.speed",
- * "fore.stiffness", ...). */
+ * "fore.stiffness", ...).  A switch is an int flag of the controller that a
+ * real-coded search drives by thresholds: on for values >= 0.5 (so a range
+ * {0, 1} gives each setting half the genes); "lengthen" is one (on:
+ * "aerial"). */
 typedef enum {
-    GAIT_PARAM_CONTROL, GAIT_PARAM_START, GAIT_PARAM_FORE_STIFFNESS, GAIT_PARAM_HIND_STIFFNESS
+    GAIT_PARAM_CONTROL, GAIT_PARAM_START, GAIT_PARAM_FORE_STIFFNESS, GAIT_PARAM_HIND_STIFFNESS,
+    GAIT_PARAM_SWITCH
 } gait_param_kind;
 typedef struct gait_param_ref { gait_param_kind kind; size_t offset; } gait_param_ref;
 

@@ -38,6 +38,7 @@ static const struct { const char *name; gait_param_kind kind; size_t off; } para
     {"start.height", GAIT_PARAM_START, offsetof(gait_start, height)},
     {"fore.stiffness", GAIT_PARAM_FORE_STIFFNESS, 0},
     {"hind.stiffness", GAIT_PARAM_HIND_STIFFNESS, 0},
+    {"lengthen", GAIT_PARAM_SWITCH, offsetof(gait_ctrl_params, lengthen_aerial)},
 };
 
 int gait_param_lookup(const char *name, gait_param_ref *ref)
@@ -70,6 +71,7 @@ void gait_objective_apply(const gait_objective *o, const double *x, gait_ctrl_pa
         case GAIT_PARAM_START: *(double *)((char *)s + o->ref[k].offset) = x[k]; break;
         case GAIT_PARAM_FORE_STIFFNESS: *fore_k = x[k]; break;
         case GAIT_PARAM_HIND_STIFFNESS: *hind_k = x[k]; break;
+        case GAIT_PARAM_SWITCH: *(int *)((char *)p + o->ref[k].offset) = x[k] >= 0.5; break;
         }
     }
 }

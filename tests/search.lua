@@ -153,3 +153,26 @@ T.test("search: apply writes the best values into the animal's fields", function
     'params%["gain"%]: expected lo < hi, got {2, 1}')
   T.errors(function() gait.search(a, "trot", { params = {} }) end, "expected at least one parameter")
 end)
+
+T.test("search: a switch parameter ('lengthen', a gene in {0, 1}) reaches the run as the setting it stands for", function()
+  -- The goat trots validly only with lengthen = "aerial" (its lengthened
+  -- swing legs pass through the ground otherwise): a search held to each
+  -- half of the gene's range must cost and run accordingly, and the full
+  -- range must end on "aerial".
+  local a = gait.animal "goat"
+  local function held(lo, hi)
+    return gait.search(a, "trot", { params = { lengthen = { lo, hi } }, population = 3, generations = 1,
+                                    seed = 3, strides = 6, settle = 10, threads = 1, quiet = true })
+  end
+  local swing, aerial = held(0, 0.49), held(0.51, 1)
+  T.equal(swing:apply(a:copy()).trot.lengthen, "swing")
+  T.equal(aerial:apply(a:copy()).trot.lengthen, "aerial")
+  T.equal(swing.run.valid, false, "swing: its feet pass through the ground")
+  T.equal(aerial.run.valid, true, "aerial: a valid trot")
+  T.less(4.5, swing.cost, "the objective saw an invalid gait (cost of the invalid band)")
+  T.less(aerial.cost, 4.5, "and a valid one for the aerial half")
+  local both = gait.search(a, "trot", { params = { lengthen = { 0, 1 } }, population = 6, generations = 2,
+                                        seed = 3, strides = 6, settle = 10, quiet = true })
+  T.equal(both:apply(a:copy()).trot.lengthen, "aerial")
+  T.equal(both.cost, aerial.cost, "the same run, whichever gene value above 0.5 stands for it")
+end)

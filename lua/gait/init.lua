@@ -13,5 +13,6 @@ require "gait.figures"
 require "gait.draw"
 require "gait.search"
 require "gait.continuation"
+require "gait.starting"
 
 return gait

@@ -130,6 +130,21 @@ end
 
 gait.Run = Run
 
+-- Farley et al.'s (1993) leg stiffness, 0.715 M^0.67 kN/m, in N/m.
+function gait.farley_k_leg(mass) return 715 * mass ^ 0.67 end
+
+-- The acceptance of a stored gait (tests/gaits.lua states it in full): a
+-- 20-stride run r of a[g] that is ok, periodic and valid, at the judged
+-- speed within 5 %, and in the trot with k_leg within 15 % of Farley's.
+-- Returns passes, the relative speed error, the relative k_leg error.
+function gait.accepts(a, g, r)
+  local du = r.speed and (r.speed - a[g].speed) / a[g].speed
+  local dk = g == "trot" and r.k_leg and (r.k_leg - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
+  local passes = r.status == "ok" and r.periodic and r.valid and du ~= nil and math.abs(du) <= 0.05 and
+    (g == "gallop" or (dk ~= nil and math.abs(dk) <= 0.15))
+  return passes and true or false, du, dk or nil
+end
+
 local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.run", "r = gait.run(animal, \"trot\"|\"gallop\", opts)",

@@ -13,6 +13,9 @@
 --       stability (true: certify periodic valid candidates by the Floquet
 --       multipliers of their limit cycle, gait.cycle's; an unstable or missing
 --       cycle costs +1..2, a stable one +0.1 max|multiplier|).
+-- A switch parameter is searched as a number in {0, 1}: "lengthen" is
+-- "aerial" from 0.5, else "swing" (s.params holds the number, s:apply the
+-- setting).
 -- The cost: fell or diverged >= 20 (graded by the strides survived), not a
 -- valid gait +4.5..7 (by the checks that fail; clearance by the depth), not
 -- periodic +2..3 (by the size of the stride-to-stride variation), plus
@@ -70,6 +73,18 @@ local function locate(a, g, name)
 end
 gait.parameter_slot = locate
 
+-- Switches: controller choices a real-coded gene drives by threshold (on
+-- from 0.5, as src/objective.c reads it); searched over the range {0, 1}.
+local switches = { lengthen = { off = "swing", on = "aerial" } }
+
+local function gene_of(name, v)
+  local sw = switches[name]
+  if not sw then return v end
+  if v == nil or v == sw.off then return 0.25 end
+  if v == sw.on then return 0.75 end
+  return nil
+end
+
 local known = {
   params = true, population = true, generations = true, seed = true, threads = true, strides = true,
   settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, target = true, stall = true,
@@ -105,13 +120,13 @@ function gait.search(a, g, opts)
     end
     lo[i], hi[i] = r[1], r[2]
     local t, k = locate(a, g, name)
-    local v = t and t[k]
+    local v = gene_of(name, t and t[k])
     if type(v) == "number" then start[i] = math.min(math.max(v, r[1]), r[2]) end
   end
   if #start ~= #names then start = nil end
   local m = gait.quadruped(a, { gait = g })
   local k_leg = opts.k_leg
-  if k_leg == nil and g == "trot" then k_leg = 715 * a.mass ^ 0.67 end
+  if k_leg == nil and g == "trot" then k_leg = gait.farley_k_leg(a.mass) end
   -- The checkpoint's tag: the animal, the gait and a hash of everything
   -- else that defines the problem, so a foreign checkpoint is refused with
   -- a message short enough to read.
@@ -150,6 +165,8 @@ end
 function Search:apply(a)
   for name, v in pairs(self.params) do
     local t, k = locate(a, self.gait, name)
+    local sw = switches[name]
+    if sw then v = v >= 0.5 and sw.on or sw.off end
     t[k] = v
   end
   return a

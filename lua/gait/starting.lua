@@ -1,0 +1,131 @@
+-- gait.starting: an animal's controller as it stands before any search.
+--
+--   b = gait.starting(a, "trot" | "gallop")
+--
+-- A copy of the animal a whose gait parameters and limb springs are what
+-- was known before searching: Table 1 of Herr, Huang & McMahon (2002) for
+-- the limb, back and neck stiffnesses and the stance target speeds, and
+-- for everything the paper did not publish, the dimensionless parameter
+-- set of shared/data/control-notes.md found at the nearest Froude speed
+-- u / sqrt(g L0), scaled by the animal's own units (time sqrt(L0/g),
+-- speed sqrt(g L0), gain M sqrt(g L0), frequency sqrt(g/L0)).  The body
+-- (mass, lengths, mass distribution, ground, step) is the animal's own.
+-- This is where a search "from scratch" begins (scripts/search_all.lua).
+local gait = require "gait"
+
+local sqrt = math.sqrt
+local G = 9.81
+
+-- Table 1 in SI units (shared/data/table1.csv): limb springs (N/m); per
+-- gait the speed the run is judged at, the fore and hind stance targets
+-- (m/s), and the neck and back stiffnesses (N m/rad).
+local table1 = {
+  chipmunk = { fore = 97, hind = 77,
+    trot = { 1.2, 0.9, 1.1, 1, 2 }, gallop = { 1.8, 1.5, 1.9, 1, 2 } },
+  dog_small = { fore = 1900, hind = 1200,
+    trot = { 1.9, 1.5, 1.8, 30, 13 }, gallop = { 2.8, 2.5, 3.1, 5, 25 } },
+  dog_large = { fore = 2900, hind = 1900,
+    trot = { 2.9, 2.4, 3.2, 150, 10 }, gallop = { 4.0, 3.5, 4.5, 200, 100 } },
+  goat = { fore = 4900, hind = 2700,
+    trot = { 2.8, 2.3, 3.1, 190, 15 }, gallop = { 3.2, 2.8, 3.6, 200, 100 } },
+  horse_small = { fore = 18000, hind = 9100,
+    trot = { 2.7, 2.3, 3.0, 1000, 1700 }, gallop = { 5.2, 4.3, 6.1, 1000, 1700 } },
+  horse_large = { fore = 37000, hind = 22000,
+    trot = { 3.9, 3.2, 4.6, 11000, 8000 }, gallop = { 5.8, 4.8, 6.7, 9000, 17000 } },
+}
+
+-- The dimensionless sets of control-notes.md.  froude: the speed
+-- u / sqrt(g L0) the set was found at; gain / (M sqrt(g L0)); angles in
+-- rad relative to the trunk; delay, period, fore_delay / sqrt(L0/g); PD
+-- frequencies / sqrt(g/L0); target_factor scales Table 1's stance targets
+-- (the gallop sets were found with L0 x omega for the foot speed).
+local sets = {
+  trot = {
+    { name = "D5", source = "control-notes.md, second experiment", froude = 0.99,
+      gain = 0.4705, hip_target = 0.717, shoulder_target = 0.589, delay = 0.0203,
+      swing_length = 0.75, lengthen_at = 0.695, retract_speed = 0.6, foot_speed = "current",
+      pd = { hip = 17.63, shoulder = 21.79, back = 13.45, neck = 13.45, leg = 40.15 },
+      start = { speed = 1.144, vy = -0.060, height = 0.041 }, target_factor = 1 },
+    { name = "C1", source = "control-notes.md, third experiment", froude = 1.75,
+      gain = 0.5, hip_target = 0.8895, shoulder_target = 0.9770, delay = 0.1945,
+      swing_length = 0.534, lengthen_at = 0.979, retract_speed = 0.929, foot_speed = "current",
+      pd = { hip = 7.160, shoulder = 8.865, back = 8.789, neck = 8.789, leg = 51.36 },
+      start = { speed = 1.720, vy = -0.0896, height = 0.0023 }, target_factor = 1 },
+  },
+  gallop = {
+    { name = "G1", source = "control-notes.md, fourth experiment", froude = 1.92,
+      gain = 0.636, hip_target = 0.558, shoulder_target = 0.492, period = 0.969, fore_delay = 0.280,
+      swing_length = 0.689, lengthen_at = 0.775, lengthen_at_fore = 1.0, retract_speed = 0.68,
+      foot_speed = "rest", pd = { hip = 12.2, shoulder = 20.5, back = 17.3, neck = 17.3, leg = 58.4 },
+      target_factor = 1.086 },
+    { name = "G3", source = "control-notes.md, fourth experiment", froude = 1.50,
+      gain = 0.570, hip_target = 0.504, shoulder_target = 0.505, period = 1.023, fore_delay = 0.257,
+      swing_length = 0.736, lengthen_at = 0.731, lengthen_at_fore = 0.996, retract_speed = 0.66,
+      foot_speed = "rest", pd = { hip = 11.7, shoulder = 22.9, back = 16.2, neck = 16.2, leg = 54.7 },
+      target_factor = 1.059 },
+  },
+}
+
+local function nearest(list, froude)
+  local best
+  for _, s in ipairs(list) do
+    if not best or math.abs(s.froude - froude) < math.abs(best.froude - froude) then best = s end
+  end
+  return best
+end
+
+function gait.starting(a, g)
+  if type(a) ~= "table" or type(a.leg_length) ~= "number" or type(a.mass) ~= "number" then
+    error("gait.starting: expected an animal (gait.animal), got " .. type(a), 2)
+  end
+  if g ~= "trot" and g ~= "gallop" then
+    error(string.format("gait.starting: gait: expected \"trot\" or \"gallop\", got %s", tostring(g)), 2)
+  end
+  local t1 = table1[a.name]
+  if not t1 then
+    local known = {}
+    for k in pairs(table1) do known[#known + 1] = k end
+    table.sort(known)
+    error(string.format("gait.starting: animal '%s': expected one of Table 1's (%s)",
+      tostring(a.name), table.concat(known, ", ")), 2)
+  end
+  local L0, M = a.leg_length, a.mass
+  local T, U, W = sqrt(L0 / G), sqrt(G * L0), sqrt(G / L0)
+  local row = t1[g]
+  local set = nearest(sets[g], row[1] / U)
+  local b = a:copy()
+  b.fore.stiffness, b.hind.stiffness = t1.fore, t1.hind
+  local p = b[g]
+  p.speed = row[1]
+  p.fore_target, p.hind_target = row[2] * set.target_factor, row[3] * set.target_factor
+  p.neck_stiffness, p.back_stiffness = row[4], row[5]
+  p.gain = set.gain * M * U
+  p.hip_target, p.shoulder_target = set.hip_target, set.shoulder_target
+  p.back_target, p.neck_target = 0, 0
+  p.swing_length, p.lengthen_at, p.retract_speed = set.swing_length, set.lengthen_at, set.retract_speed
+  p.foot_speed = set.foot_speed
+  p.pd = {}
+  for k, v in pairs(set.pd) do p.pd[k] = v * W end
+  if g == "trot" then
+    p.delay = set.delay * T
+    p.lengthen = nil
+    p.start = { speed = set.start.speed * U, vy = set.start.vy * U, height = set.start.height * L0 }
+  else
+    p.delay = 0
+    p.period, p.fore_delay = set.period * T, set.fore_delay * T
+    p.lengthen_at_fore = set.lengthen_at_fore
+    -- The notes start gallops from their fixed points; without one, the
+    -- judged speed and the trot set's vertical state.
+    p.start = { speed = row[1], vy = -0.060 * U, height = 0.041 * L0 }
+  end
+  return b, set.name
+end
+
+local ok, help = pcall(require, "gait.help")
+if ok and help.register then
+  pcall(help.register, "gait.starting", "b = gait.starting(animal, \"trot\"|\"gallop\")",
+    "a copy of the animal with the gait's controller as before any search",
+    "Table 1's springs and targets, and control-notes' dimensionless set nearest in Froude speed")
+end
+
+return gait

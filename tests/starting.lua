@@ -1,0 +1,87 @@
+-- gait.starting: the controller before any search, from Table 1 and the
+-- dimensionless sets of shared/data/control-notes.md.  The expected values
+-- are the notes' own converted figures (their tables list each set in the
+-- horses' or the chipmunk's units), so the scaling is checked against an
+-- independent conversion, to the notes' rounding.
+local T = require "gait.test"
+
+local function near(x, want, what) T.rel(x, want, 0.006, what) end
+
+T.test("starting: set D5 in the two horses' units, as control-notes' second experiment lists it", function()
+  local cases = {
+    horse_small = { gain = 171, delay = 5.6e-3, hip = 63.8, shoulder = 78.8 },
+    horse_large = { gain = 1232, delay = 8.0e-3, hip = 44.6, shoulder = 55.2 },
+  }
+  for name, want in pairs(cases) do
+    local b, set = gait.starting(gait.animal(name), "trot")
+    T.equal(set, "D5", name)
+    near(b.trot.gain, want.gain, name .. " stance gain (N s)")
+    T.rel(b.trot.delay, want.delay, 0.01, name .. " retraction delay (s; the notes give 2 digits)")
+    near(b.trot.pd.hip, want.hip, name .. " hip PD frequency (rad/s)")
+    near(b.trot.pd.shoulder, want.shoulder, name .. " shoulder PD frequency (rad/s)")
+    T.equal(b.trot.hip_target, 0.717)
+    T.equal(b.trot.swing_length, 0.75)
+    T.equal(b.trot.lengthen, nil, "D5 lengthens in swing")
+  end
+end)
+
+T.test("starting: the chipmunk trot takes set C1 (nearest in Froude speed), in its units as the notes list them", function()
+  local b, set = gait.starting(gait.animal "chipmunk", "trot")
+  T.equal(set, "C1")
+  near(b.trot.gain, 0.0395, "stance gain (N s)")
+  near(b.trot.delay, 13.6e-3, "retraction delay (s)")
+  near(b.trot.pd.hip, 102, "hip PD")
+  near(b.trot.pd.shoulder, 127, "shoulder PD")
+  near(b.trot.pd.back, 126, "back PD")
+  near(b.trot.pd.leg, 734, "leg-length PD")
+  T.equal(b.trot.swing_length, 0.534)
+  T.near(b.trot.hip_target, 51 * math.pi / 180, 0.01, "hip target 51 deg")
+end)
+
+T.test("starting: gallop sets G1 and G3 in the horses' units, as the fourth experiment lists them", function()
+  local s, set_s = gait.starting(gait.animal "horse_small", "gallop")
+  T.equal(set_s, "G1")
+  near(s.gallop.gain, 231, "G1 stance gain (N s)")
+  near(s.gallop.period, 0.268, "G1 clock period (s)")
+  T.rel(s.gallop.fore_delay, 0.077, 0.01, "G1 F1 delay (s)")
+  near(s.gallop.fore_target, 4.3 * 1.086, "G1 fore target: Table 1 x 1.086")
+  local l, set_l = gait.starting(gait.animal "horse_large", "gallop")
+  T.equal(set_l, "G3")
+  near(l.gallop.gain, 1493, "G3 stance gain (N s)")
+  near(l.gallop.period, 0.404, "G3 clock period (s)")
+  near(l.gallop.fore_delay, 0.102, "G3 F1 delay (s)")
+  near(l.gallop.hind_target, 6.7 * 1.059, "G3 hind target: Table 1 x 1.059")
+  T.equal(l.gallop.foot_speed, "rest", "the gallop sets were found with L0 x omega")
+end)
+
+T.test("starting: Table 1's springs, targets and trunk stiffnesses; the animal itself is left as it was", function()
+  local a = gait.animal "goat"
+  local k_fore, gain = a.fore.stiffness, a.trot.gain
+  local b = gait.starting(a, "trot")
+  T.equal(b.fore.stiffness, 4900)
+  T.equal(b.hind.stiffness, 2700)
+  T.equal(b.trot.fore_target, 2.3)
+  T.equal(b.trot.hind_target, 3.1)
+  T.equal(b.trot.neck_stiffness, 190)
+  T.equal(b.trot.back_stiffness, 15)
+  T.equal(b.trot.speed, 2.8)
+  T.equal(a.fore.stiffness, k_fore, "the stored animal keeps its spring")
+  T.equal(a.trot.gain, gain, "and its gain")
+  T.equal(b.mass, a.mass)
+  T.equal(b.shape.upper_leg, a.shape.upper_leg, "the body is the animal's own")
+  b:check()  -- a valid animal: it runs and saves like any other
+  local dir = T.tmpdir()
+  local path = dir .. "/goat_start.lua"
+  b:save(path, "a test")
+  local c = gait.animal(path)
+  T.equal(c.trot.gain, b.trot.gain)
+  T.remove_tree(dir)
+end)
+
+T.test("starting: bad input is an error naming what was expected", function()
+  T.errors(function() gait.starting(42, "trot") end, "expected an animal")
+  T.errors(function() gait.starting(gait.animal "goat", "walk") end, 'gait: expected "trot" or "gallop", got walk')
+  local a = gait.animal "goat"
+  a.name = "zebra"
+  T.errors(function() gait.starting(a, "trot") end, "animal 'zebra': expected one of Table 1's")
+end)
