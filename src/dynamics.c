@@ -120,42 +120,40 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
     w->o[1] = o1;
     gait__bodywork *wb = w->b;
     /* the previous body's results */
-    double lt = 0, lc = 1, ls = 0, lx = 0, ly = 0, ljx = 0, ljy = 0, lv0 = 0, lv1 = 0, lv2 = 0;
+    double lt = 0, lc = 1, ls = 0, lx = 0, ly = 0, lv0 = 0, lv1 = 0, lv2 = 0;
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
         gait__bodywork *bw = &wb[i];
         const int par = b->parent;
-        /* The world: at rest, so where its j lies does not matter (a root
-         * takes its own j). */
-        double pt = 0, pc = 1, ps = 0, px = -o0, py = -o1, pjx = -o0, pjy = -o1;
-        double vp0 = 0, vp1 = 0, vp2 = 0;
+        double pt = 0, pc = 1, ps = 0, px = -o0, py = -o1, vp0 = 0, vp1 = 0, vp2 = 0;
         if (par >= 0 && par == i - 1) {
-            pt = lt; pc = lc; ps = ls; px = lx; py = ly; pjx = ljx; pjy = ljy;
-            vp0 = lv0; vp1 = lv1; vp2 = lv2;
+            pt = lt; pc = lc; ps = ls; px = lx; py = ly; vp0 = lv0; vp1 = lv1; vp2 = lv2;
         } else if (par >= 0) {
             const gait__bodywork *pw = &wb[par];
             pt = pw->th;
             pc = pw->cs[0]; ps = pw->cs[1];
             px = pw->p[0]; py = pw->p[1];
-            pjx = pw->j[0]; pjy = pw->j[1];
             vp0 = pw->v[0]; vp1 = pw->v[1]; vp2 = pw->v[2];
         }
         const int a = b->qadr;
         const double at0 = b->at[0], at1 = b->at[1];
-        double th, ca, sa, x, y, jx, jy, rx = 0, ry = 0, v0, v1, v2, c1 = 0, c2 = 0;
+        double th, ca, sa, x, y, v0, v1, v2, c1 = 0, c2 = 0;
         switch (b->joint) {
         case GAIT_JOINT_FREE: {
-            /* j is the origin, so the columns for x, y and the angle are
-             * (0, 1, 0), (0, 0, 1) and (1, 0, 0) there; the angle column
-             * turns about o as the origin moves, which is c. */
-            const double w0 = qd[a + 2], vx = qd[a], vy = qd[a + 1];
+            const double qx = q[a], qy = q[a + 1], w0 = qd[a + 2], vx = qd[a], vy = qd[a + 1];
             th = q[a + 2];
             angle_sincos(bw, th, &ca, &sa);
-            x = jx = q[a] - o0;
-            y = jy = q[a + 1] - o1;
+            x = qx - o0;
+            y = qy - o1;
+            /* Columns for x, y, angle; the angle column turns about the origin. */
+            double (*S)[3] = bw->S;
+            S[0][0] = 0; S[0][1] = 1; S[0][2] = 0;
+            S[1][0] = 0; S[1][1] = 0; S[1][2] = 1;
+            S[2][0] = 1; S[2][1] = y; S[2][2] = -x;
             v0 = w0;
-            v1 = vx;
-            v2 = vy;
+            v1 = vx + y * w0;
+            v2 = vy - x * w0;
+            /* d/dt of the angle column, times the angle rate. */
             c1 = w0 * vy;
             c2 = -w0 * vx;
             break;
@@ -167,29 +165,27 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
             const double w0 = qd[a];
             th = pt + q[a];
             angle_sincos(bw, th, &ca, &sa);
-            const double dx = pc * at0 - ps * at1, dy = ps * at0 + pc * at1;
-            x = jx = px + dx;
-            y = jy = py + dy;
-            rx = (px - pjx) + dx;
-            ry = (py - pjy) + dy;
-            /* The joint point moves with the parent; c = v x S qd. */
-            v1 = vp1 - vp0 * ry;
-            v2 = vp2 + vp0 * rx;
+            x = px + (pc * at0 - ps * at1);
+            y = py + (ps * at0 + pc * at1);
+            /* S = (1, y, -x); the joint's twist S qd and its product with
+             * the parent's twist (c = vp x S qd, whose moment part is 0). */
+            bw->S[0][0] = 1; bw->S[0][1] = y; bw->S[0][2] = -x;
+            const double s1 = y * w0, s2 = -x * w0;
             v0 = vp0 + w0;
-            c1 = w0 * v2;
-            c2 = -w0 * v1;
+            v1 = vp1 + s1;
+            v2 = vp2 + s2;
+            c1 = w0 * (vp2 + vp0 * x);
+            c2 = w0 * (vp0 * y - vp1);
             break;
         }
         case GAIT_JOINT_SLIDE: {
             const double ax = b->axis[0], ay = b->axis[1], qa = q[a], w0 = qd[a];
             th = pt; ca = pc; sa = ps;
-            const double lx0 = at0 + qa * ax, ly0 = at1 + qa * ay;
-            x = px + (pc * lx0 - ps * ly0);
-            y = py + (ps * lx0 + pc * ly0);
-            jx = par >= 0 ? pjx : x;
-            jy = par >= 0 ? pjy : y;
+            const double rx = at0 + qa * ax, ry = at1 + qa * ay;
+            x = px + (pc * rx - ps * ry);
+            y = py + (ps * rx + pc * ry);
             const double e1 = pc * ax - ps * ay, e2 = ps * ax + pc * ay;
-            bw->e[0] = e1; bw->e[1] = e2;
+            bw->S[0][0] = 0; bw->S[0][1] = e1; bw->S[0][2] = e2;
             const double s1 = e1 * w0, s2 = e2 * w0;
             v0 = vp0;
             v1 = vp1 + s1;
@@ -203,40 +199,30 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
             th = pt; ca = pc; sa = ps;
             x = px + (pc * at0 - ps * at1);
             y = py + (ps * at0 + pc * at1);
-            jx = par >= 0 ? pjx : x;
-            jy = par >= 0 ? pjy : y;
             v0 = vp0; v1 = vp1; v2 = vp2;
             break;
         }
         const double cx = b->com[0], cy = b->com[1];
-        const double rcx = ca * cx - sa * cy, rcy = sa * cx + ca * cy;
         bw->th = th;
         bw->cs[0] = ca; bw->cs[1] = sa;
         bw->p[0] = x; bw->p[1] = y;
-        bw->j[0] = jx; bw->j[1] = jy;
-        bw->r[0] = rx; bw->r[1] = ry;
-        bw->cw[0] = x + rcx;
-        bw->cw[1] = y + rcy;
-        bw->cj[0] = (x - jx) + rcx;
-        bw->cj[1] = (y - jy) + rcy;
+        bw->cw[0] = x + (ca * cx - sa * cy);
+        bw->cw[1] = y + (sa * cx + ca * cy);
         bw->v[0] = v0; bw->v[1] = v1; bw->v[2] = v2;
         /* c[0] is 0 for every joint type and never written (see data.c) */
         bw->c[1] = c1; bw->c[2] = c2;
-        lt = th; lc = ca; ls = sa; lx = x; ly = y; ljx = jx; ljy = jy;
-        lv0 = v0; lv1 = v1; lv2 = v2;
+        lt = th; lc = ca; ls = sa; lx = x; ly = y; lv0 = v0; lv1 = v1; lv2 = v2;
     }
     for (int f = 0; f < m->nfoot; f++) {
         const gait_foot *ft = &m->foot[f];
         const gait__bodywork *bw = &wb[ft->body];
         const double ca = bw->cs[0], sa = bw->cs[1], v0 = bw->v[0];
-        const double dx = ca * ft->at[0] - sa * ft->at[1], dy = sa * ft->at[0] + ca * ft->at[1];
-        const double rx = bw->p[0] + dx, ry = bw->p[1] + dy;
+        double rx = bw->p[0] + (ca * ft->at[0] - sa * ft->at[1]);
+        double ry = bw->p[1] + (sa * ft->at[0] + ca * ft->at[1]);
         w->footp[2 * f] = rx + o0;
         w->footp[2 * f + 1] = ry + o1;
-        /* the foot's velocity from the twist at j */
-        const double fx = (bw->p[0] - bw->j[0]) + dx, fy = (bw->p[1] - bw->j[1]) + dy;
-        w->footv[2 * f] = bw->v[1] - v0 * fy;
-        w->footv[2 * f + 1] = bw->v[2] + v0 * fx;
+        w->footv[2 * f] = bw->v[1] - v0 * ry;
+        w->footv[2 * f + 1] = bw->v[2] + v0 * rx;
     }
 }
 
@@ -249,18 +235,16 @@ void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const d
  * forces and the joint forces tau.
  *
  * Inward: each body starts from its rigid inertia and velocity-product
- * force at its j (written out for a planar body: I = [ic + m|c|^2, -m cy,
- * m cx; m, 0; m], and v x* I v, whose moment is m w (cx vx + cy vy)), adds
- * what its children hand it, and projects through its joint.  At its j a
- * pin's S is (1, 0, 0): D is the first entry, U the first column, and what
- * passes through the pin is a translational 2x2 block (no moment but tau),
- * moved to the parent's j by r in a few multiply-adds.  A slide's S is
- * (0, e), with the parent's j as its own, so nothing moves.  What the
- * outward pass needs of a one-coordinate joint is folded into W = U / D
- * and u = (tau - S^T pA - U.c) / D, so that there qdd = u - W.a_parent:
- * one dot product per joint on the path from the root to the tip, where,
- * as in the kinematics, a parent listed just before its child hands over
- * in registers.  (Inward, the same hand-over spilled to the stack and
+ * force (written out for a planar body: I = [ic + m|c|^2, -m cy, m cx;
+ * m, 0; m], and v x* I v, whose moment is m w (cx vx + cy vy)), adds what
+ * its children hand it, and projects through its joint.  A pin's S is
+ * (1, y, -x) and a slide's (0, e), so the projections are written out
+ * rather than multiplied by the zeros and ones.  What the outward pass
+ * needs of a one-coordinate joint is folded into W = U / D and
+ * ue = (u - U.c) / D, so that there qdd = ue - W.a_parent: one dot
+ * product per joint on the path from the root to the tip, where, as in
+ * the kinematics, a parent listed just before its child hands over in
+ * registers.  (Inward, the same hand-over spilled to the stack and
  * measured no faster.) */
 static void aba(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
 {
@@ -271,7 +255,7 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
     for (int i = nb - 1; i >= 0; i--) {
         const gait_body *b = &m->body[i];
         gait__bodywork *bw = &wb[i];
-        const double mass = b->mass, cx = bw->cj[0], cy = bw->cj[1];
+        const double mass = b->mass, cx = bw->cw[0], cy = bw->cw[1];
         const double v0 = bw->v[0], v1 = bw->v[1], v2 = bw->v[2], mw = mass * v0;
         double I0 = b->inertia + mass * (cx * cx + cy * cy), I1 = -mass * cy, I2 = mass * cx;
         double I3 = mass, I4 = 0, I5 = mass;
@@ -288,63 +272,41 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
             p0 += cw->pa[0]; p1 += cw->pa[1]; p2 += cw->pa[2];
         }
         const int a = b->qadr;
-        const double c1 = bw->c[1], c2 = bw->c[2];
+        double U0, U1, U2, r, u;
         switch (b->joint) {
         case GAIT_JOINT_PIN: {
-            const double r = 1.0 / I0, u = tau[a] - p0;
-            const double W1 = I1 * r, W2 = I2 * r;
-            bw->W[1] = W1; bw->W[2] = W2;
-            bw->u = u * r - (W1 * c1 + W2 * c2);
-            if (b->parent < 0) continue;
-            /* Ia = IA - U U^T / D, pa = pA + Ia c + U u / D at j, whose
-             * moment row is (0, 0, 0) and tau; then at the parent's j. */
-            const double M11 = I3 - W1 * I1, M12 = I4 - W1 * I2, M22 = I5 - W2 * I2;
-            const double f1 = p1 + (M11 * c1 + M12 * c2) + W1 * u;
-            const double f2 = p2 + (M12 * c1 + M22 * c2) + W2 * u;
-            const double rx = bw->r[0], ry = bw->r[1];
-            const double h1 = rx * M12 - ry * M11, h2 = rx * M22 - ry * M12;
-            bw->Ia[0] = rx * h2 - ry * h1; bw->Ia[1] = h1; bw->Ia[2] = h2;
-            bw->Ia[3] = M11; bw->Ia[4] = M12; bw->Ia[5] = M22;
-            bw->pa[0] = tau[a] + (rx * f2 - ry * f1);
-            bw->pa[1] = f1;
-            bw->pa[2] = f2;
-            continue;
+            const double s1 = bw->S[0][1], s2 = bw->S[0][2];
+            U0 = I0 + I1 * s1 + I2 * s2;
+            U1 = I1 + I3 * s1 + I4 * s2;
+            U2 = I2 + I4 * s1 + I5 * s2;
+            r = 1.0 / (U0 + U1 * s1 + U2 * s2);
+            u = tau[a] - (p0 + p1 * s1 + p2 * s2);
+            break;
         }
         case GAIT_JOINT_SLIDE: {
-            const double s1 = bw->e[0], s2 = bw->e[1];
-            const double U0 = I1 * s1 + I2 * s2;
-            const double U1 = I3 * s1 + I4 * s2;
-            const double U2 = I4 * s1 + I5 * s2;
-            const double r = 1.0 / (U1 * s1 + U2 * s2);
-            const double ur = (tau[a] - (p1 * s1 + p2 * s2)) * r;
-            const double W0 = U0 * r, W1 = U1 * r, W2 = U2 * r;
-            bw->W[0] = W0; bw->W[1] = W1; bw->W[2] = W2;
-            bw->u = ur - (W1 * c1 + W2 * c2);
-            if (b->parent < 0) continue;
-            /* Ia = IA - U U^T / D, pa = pA + Ia c + U u / D, with c = (0, c1, c2). */
-            const double J0 = I0 - W0 * U0, J1 = I1 - W0 * U1, J2 = I2 - W0 * U2;
-            const double J3 = I3 - W1 * U1, J4 = I4 - W1 * U2, J5 = I5 - W2 * U2;
-            bw->Ia[0] = J0; bw->Ia[1] = J1; bw->Ia[2] = J2;
-            bw->Ia[3] = J3; bw->Ia[4] = J4; bw->Ia[5] = J5;
-            bw->pa[0] = p0 + (J1 * c1 + J2 * c2) + U0 * ur;
-            bw->pa[1] = p1 + (J3 * c1 + J4 * c2) + U1 * ur;
-            bw->pa[2] = p2 + (J4 * c1 + J5 * c2) + U2 * ur;
-            continue;
+            const double s1 = bw->S[0][1], s2 = bw->S[0][2];
+            U0 = I1 * s1 + I2 * s2;
+            U1 = I3 * s1 + I4 * s2;
+            U2 = I4 * s1 + I5 * s2;
+            r = 1.0 / (U1 * s1 + U2 * s2);
+            u = tau[a] - (p1 * s1 + p2 * s2);
+            break;
         }
         case GAIT_JOINT_FREE: {
-            /* A root whose S at j is a permutation: IA a = f - pA with the
-             * joint force f = (tau_angle, tau_x, tau_y) gives a directly,
-             * and qdd = S^T (a - a_world - c). */
-            const gait__sym3 IA = {I0, I1, I2, I3, I4, I5};
-            gait__sym3 X;
-            sym_inverse(IA, X);
-            const double f[3] = {tau[a + 2] - p0, tau[a] - p1, tau[a + 1] - p2};
-            double acc[3];
-            sym_mul(X, f, acc);
-            bw->a[0] = acc[0]; bw->a[1] = acc[1]; bw->a[2] = acc[2];
-            qdd[a] = acc[1] - c1;
-            qdd[a + 1] = (acc[2] - g) - c2;
-            qdd[a + 2] = acc[0];
+            /* Columns (0, 1, 0), (0, 0, 1), (1, s1, s2); free joints are roots. */
+            const double s1 = bw->S[2][1], s2 = bw->S[2][2];
+            double (*Uf)[3] = bw->U;
+            Uf[0][0] = I1; Uf[0][1] = I3; Uf[0][2] = I4;
+            Uf[1][0] = I2; Uf[1][1] = I4; Uf[1][2] = I5;
+            const double W0 = I0 + I1 * s1 + I2 * s2;
+            const double W1 = I1 + I3 * s1 + I4 * s2;
+            const double W2 = I2 + I4 * s1 + I5 * s2;
+            Uf[2][0] = W0; Uf[2][1] = W1; Uf[2][2] = W2;
+            const gait__sym3 Df = {I3, I4, W1, I5, W2, W0 + W1 * s1 + W2 * s2};
+            sym_inverse(Df, bw->D);
+            bw->u[0] = tau[a] - p1;
+            bw->u[1] = tau[a + 1] - p2;
+            bw->u[2] = tau[a + 2] - (p0 + p1 * s1 + p2 * s2);
             continue;
         }
         case GAIT_JOINT_FIXED:
@@ -355,6 +317,19 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
             bw->pa[0] = p0; bw->pa[1] = p1; bw->pa[2] = p2;
             continue;
         }
+        const double c1 = bw->c[1], c2 = bw->c[2];
+        const double W0 = U0 * r, W1 = U1 * r, W2 = U2 * r, ur = u * r;
+        bw->U[0][0] = W0; bw->U[0][1] = W1; bw->U[0][2] = W2;
+        bw->u[0] = ur - (W1 * c1 + W2 * c2);
+        if (b->parent < 0) continue;
+        /* Ia = IA - U U^T / D, pa = pA + Ia c + U u / D, with c = (0, c1, c2). */
+        const double J0 = I0 - W0 * U0, J1 = I1 - W0 * U1, J2 = I2 - W0 * U2;
+        const double J3 = I3 - W1 * U1, J4 = I4 - W1 * U2, J5 = I5 - W2 * U2;
+        bw->Ia[0] = J0; bw->Ia[1] = J1; bw->Ia[2] = J2;
+        bw->Ia[3] = J3; bw->Ia[4] = J4; bw->Ia[5] = J5;
+        bw->pa[0] = p0 + (J1 * c1 + J2 * c2) + U0 * ur;
+        bw->pa[1] = p1 + (J3 * c1 + J4 * c2) + U1 * ur;
+        bw->pa[2] = p2 + (J4 * c1 + J5 * c2) + U2 * ur;
     }
     /* body i - 1's acceleration */
     double la0 = 0, la1 = 0, la2 = 0;
@@ -371,27 +346,32 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
         }
         const int qa = b->qadr;
         switch (b->joint) {
-        case GAIT_JOINT_PIN: {
-            /* the parent's acceleration at this j, then this body's */
-            a1 -= a0 * bw->r[1];
-            a2 += a0 * bw->r[0];
-            const double x = bw->u - (a0 + bw->W[1] * a1 + bw->W[2] * a2);
+        case GAIT_JOINT_PIN:
+        case GAIT_JOINT_SLIDE: {
+            const double x = bw->u[0] - (bw->U[0][0] * a0 + bw->U[0][1] * a1 + bw->U[0][2] * a2);
             qdd[qa] = x;
-            a0 += x;
+            a0 = a0 + bw->S[0][0] * x;
+            a1 = (a1 + bw->c[1]) + bw->S[0][1] * x;
+            a2 = (a2 + bw->c[2]) + bw->S[0][2] * x;
+            break;
+        }
+        case GAIT_JOINT_FREE: {
+            const double (*U)[3] = (const double (*)[3])bw->U;
+            const double *Di = bw->D;
             a1 += bw->c[1];
             a2 += bw->c[2];
+            const double r0 = bw->u[0] - (U[0][0] * a0 + U[0][1] * a1 + U[0][2] * a2);
+            const double r1 = bw->u[1] - (U[1][0] * a0 + U[1][1] * a1 + U[1][2] * a2);
+            const double r2 = bw->u[2] - (U[2][0] * a0 + U[2][1] * a1 + U[2][2] * a2);
+            const double x0 = Di[0] * r0 + Di[1] * r1 + Di[2] * r2;
+            const double x1 = Di[1] * r0 + Di[3] * r1 + Di[4] * r2;
+            const double x2 = Di[2] * r0 + Di[4] * r1 + Di[5] * r2;
+            qdd[qa] = x0; qdd[qa + 1] = x1; qdd[qa + 2] = x2;
+            a0 += x2;
+            a1 += x0 + bw->S[2][1] * x2;
+            a2 += x1 + bw->S[2][2] * x2;
             break;
         }
-        case GAIT_JOINT_SLIDE: {
-            const double x = bw->u - (bw->W[0] * a0 + bw->W[1] * a1 + bw->W[2] * a2);
-            qdd[qa] = x;
-            a1 = (a1 + bw->c[1]) + bw->e[0] * x;
-            a2 = (a2 + bw->c[2]) + bw->e[1] * x;
-            break;
-        }
-        case GAIT_JOINT_FREE:
-            a0 = bw->a[0]; a1 = bw->a[1]; a2 = bw->a[2];
-            break;
         case GAIT_JOINT_FIXED:
         default:
             break;
@@ -443,25 +423,6 @@ void gait_forward_tau(const gait_model *m, gait_data *d, const double *q,
     aba(m, w, tau, m->gravity, qdd);
 }
 
-/* Column k of body b's motion subspace at its j. */
-static void joint_column(const gait_body *b, const gait__bodywork *bw, int k, double s[3])
-{
-    s[0] = s[1] = s[2] = 0;
-    switch (b->joint) {
-    case GAIT_JOINT_FREE: s[k == 2 ? 0 : k + 1] = 1; break;
-    case GAIT_JOINT_PIN: s[0] = 1; break;
-    case GAIT_JOINT_SLIDE: s[1] = bw->e[0]; s[2] = bw->e[1]; break;
-    case GAIT_JOINT_FIXED:
-    default: break;
-    }
-}
-
-/* A force f at a body's j, seen at its parent's (r = j - j_parent). */
-static inline void force_to_parent(const double r[2], double f[3])
-{
-    f[0] += r[0] * f[2] - r[1] * f[1];
-}
-
 void gait_inverse(const gait_model *m, gait_data *d, const double *q,
                   const double *qd, const double *qdd, double *tau)
 {
@@ -472,17 +433,14 @@ void gait_inverse(const gait_model *m, gait_data *d, const double *q,
         const gait_body *b = &m->body[i];
         gait__bodywork *bw = &w->b[i];
         const double *ap = b->parent >= 0 ? w->b[b->parent].a : a0;
-        /* the parent's acceleration at this j */
-        double a[3] = {ap[0], ap[1] - ap[0] * bw->r[1], ap[2] + ap[0] * bw->r[0]};
-        for (int j = 0; j < b->nq; j++) {
-            double s[3];
-            joint_column(b, bw, j, s);
-            for (int k = 0; k < 3; k++) a[k] += s[k] * qdd[b->qadr + j];
+        for (int k = 0; k < 3; k++) {
+            double sa = 0;
+            for (int j = 0; j < b->nq; j++) sa += bw->S[j][k] * qdd[b->qadr + j];
+            bw->a[k] = ap[k] + bw->c[k] + sa;
         }
-        for (int k = 0; k < 3; k++) bw->a[k] = a[k] + bw->c[k];
         /* The body's net force, kept in pA for the backward pass. */
         gait__sym3 I;
-        body_inertia(b->mass, b->inertia, bw->cj, I);
+        body_inertia(b->mass, b->inertia, bw->cw, I);
         double Ia[3], h[3], vh[3];
         sym_mul(I, bw->a, Ia);
         sym_mul(I, bw->v, h);
@@ -492,16 +450,10 @@ void gait_inverse(const gait_model *m, gait_data *d, const double *q,
     for (int i = m->nbody - 1; i >= 0; i--) {
         const gait_body *b = &m->body[i];
         gait__bodywork *bw = &w->b[i];
-        for (int j = 0; j < b->nq; j++) {
-            double s[3];
-            joint_column(b, bw, j, s);
-            tau[b->qadr + j] = dot3(s, bw->pA);
-        }
+        for (int j = 0; j < b->nq; j++) tau[b->qadr + j] = dot3(bw->S[j], bw->pA);
         if (b->parent >= 0) {
             gait__bodywork *pw = &w->b[b->parent];
-            double f[3] = {bw->pA[0], bw->pA[1], bw->pA[2]};
-            force_to_parent(bw->r, f);
-            for (int k = 0; k < 3; k++) pw->pA[k] += f[k];
+            for (int k = 0; k < 3; k++) pw->pA[k] += bw->pA[k];
         }
     }
 }
@@ -511,40 +463,28 @@ void gait_mass_matrix(const gait_model *m, gait_data *d, const double *q, double
     gait__work *w = GAIT__W(d);
     const int n = m->nq;
     memset(M, 0, (size_t)n * (size_t)n * sizeof *M);
-    /* Velocities do not enter M; kinematics with qd = 0 gives j and centres. */
+    /* Velocities do not enter M; kinematics with qd = 0 gives S and centres. */
     memset(w->xt, 0, (size_t)n * sizeof *w->xt);
     gait__kinematics(m, d, q, w->xt);
     for (int i = 0; i < m->nbody; i++)
-        body_inertia(m->body[i].mass, m->body[i].inertia, w->b[i].cj, w->b[i].IA);
-    /* Composite inertias, each moved to its parent's j: X^T I X with X the
-     * shift of motion by r, (w, vx, vy) -> (w, vx - w ry, vy + w rx). */
+        body_inertia(m->body[i].mass, m->body[i].inertia, w->b[i].cw, w->b[i].IA);
     for (int i = m->nbody - 1; i >= 0; i--) {
         const gait_body *b = &m->body[i];
-        if (b->parent < 0) continue;
-        const double *A = w->b[i].IA, rx = w->b[i].r[0], ry = w->b[i].r[1];
-        const double h0 = A[0] - ry * A[1] + rx * A[2];
-        const double h1 = A[1] - ry * A[3] + rx * A[4];
-        const double h2 = A[2] - ry * A[4] + rx * A[5];
-        const gait__sym3 X = {h0 - ry * h1 + rx * h2, h1, h2, A[3], A[4], A[5]};
-        for (int k = 0; k < 6; k++) w->b[b->parent].IA[k] += X[k];
+        if (b->parent >= 0)
+            for (int k = 0; k < 6; k++) w->b[b->parent].IA[k] += w->b[i].IA[k];
     }
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
         for (int c = 0; c < b->nq; c++) {
-            double s[3], F[3];
-            joint_column(b, &w->b[i], c, s);
-            sym_mul(w->b[i].IA, s, F);
+            double F[3];
+            sym_mul(w->b[i].IA, w->b[i].S[c], F);
             const int row = b->qadr + c;
-            for (int c2 = 0; c2 < b->nq; c2++) {
-                joint_column(b, &w->b[i], c2, s);
-                M[row * n + b->qadr + c2] = dot3(s, F);
-            }
-            for (int k = i, j = b->parent; j >= 0; k = j, j = m->body[j].parent) {
+            for (int c2 = 0; c2 < b->nq; c2++)
+                M[row * n + b->qadr + c2] = dot3(w->b[i].S[c2], F);
+            for (int j = b->parent; j >= 0; j = m->body[j].parent) {
                 const gait_body *bj = &m->body[j];
-                force_to_parent(w->b[k].r, F);
                 for (int c2 = 0; c2 < bj->nq; c2++) {
-                    joint_column(bj, &w->b[j], c2, s);
-                    double v = dot3(s, F);
+                    double v = dot3(w->b[j].S[c2], F);
                     M[row * n + bj->qadr + c2] = v;
                     M[(bj->qadr + c2) * n + row] = v;
                 }

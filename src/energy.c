@@ -16,9 +16,9 @@ void gait_energy_of(const gait_model *m, gait_data *d, gait_energy *e)
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
         const gait__bodywork *bw = &w->b[i];
-        /* Velocity of the centre of mass from the twist at j. */
-        double vx = bw->v[1] - bw->v[0] * bw->cj[1];
-        double vy = bw->v[2] + bw->v[0] * bw->cj[0];
+        /* Velocity of the centre of mass from the twist at o. */
+        double vx = bw->v[1] - bw->v[0] * bw->cw[1];
+        double vy = bw->v[2] + bw->v[0] * bw->cw[0];
         kin += 0.5 * (b->mass * (vx * vx + vy * vy) + b->inertia * bw->v[0] * bw->v[0]);
         pot += b->mass * m->gravity * (bw->cw[1] + w->o[1]);
         if (b->nq == 1 && d->stiffness[i] > 0) {
@@ -41,8 +41,8 @@ void gait_momentum(const gait_model *m, gait_data *d, double p[3])
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
         const gait__bodywork *bw = &w->b[i];
-        double vx = bw->v[1] - bw->v[0] * bw->cj[1];
-        double vy = bw->v[2] + bw->v[0] * bw->cj[0];
+        double vx = bw->v[1] - bw->v[0] * bw->cw[1];
+        double vy = bw->v[2] + bw->v[0] * bw->cw[0];
         double cx = bw->cw[0] + w->o[0], cy = bw->cw[1] + w->o[1];
         p[0] += b->mass * vx;
         p[1] += b->mass * vy;
@@ -60,8 +60,8 @@ void gait_com(const gait_model *m, gait_data *d, double pos[2], double vel[2])
         const gait__bodywork *bw = &w->b[i];
         x += b->mass * bw->cw[0];
         y += b->mass * bw->cw[1];
-        vx += b->mass * (bw->v[1] - bw->v[0] * bw->cj[1]);
-        vy += b->mass * (bw->v[2] + bw->v[0] * bw->cj[0]);
+        vx += b->mass * (bw->v[1] - bw->v[0] * bw->cw[1]);
+        vy += b->mass * (bw->v[2] + bw->v[0] * bw->cw[0]);
     }
     pos[0] = x / m->total_mass + w->o[0];
     pos[1] = y / m->total_mass + w->o[1];

@@ -49,9 +49,9 @@ void gait__ground_forces(const gait_model *m, gait_data *d)
         }
         c->force[0] = F[0];
         c->force[1] = F[1];
-        /* As a spatial force at the body's j: moment of F about j, then F. */
+        /* As a spatial force at o: moment of F about o, then F. */
         gait__bodywork *bw = &w->b[m->foot[f].body];
-        double rx = p[0] - (w->o[0] + bw->j[0]), ry = p[1] - (w->o[1] + bw->j[1]);
+        double rx = p[0] - w->o[0], ry = p[1] - w->o[1];
         bw->fext[0] += rx * F[1] - ry * F[0];
         bw->fext[1] += F[0];
         bw->fext[2] += F[1];

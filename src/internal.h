@@ -2,12 +2,10 @@
  * internal.h: private declarations shared by the core's files.
  *
  * Spatial vectors are planar (Featherstone's 3-vectors): a motion vector is
- * (omega, vx, vy), a force vector (moment, fx, fy), in world axes.  Each
- * body's are taken at its own reference point j (see gait__bodywork): a
- * pin's joint, so that its motion subspace is (1, 0, 0).  Positions are
- * stored relative to a point o that is fixed for one evaluation (the first
- * root body's origin), so nothing is lost to cancellation far down the
- * track.
+ * (omega, vx, vy), a force vector (moment, fx, fy), both expressed in world
+ * axes at a reference point o that is fixed for one evaluation (the first
+ * root body's origin: keeping o near the animal keeps the inertia terms
+ * m |c|^2 small, so nothing is lost to cancellation far down the track).
  */
 #ifndef GAIT_INTERNAL_H
 #define GAIT_INTERNAL_H
@@ -21,37 +19,29 @@
 /* Symmetric 3x3 matrix, upper triangle: 00 01 02 11 12 22. */
 typedef double gait__sym3[6];
 
-/* Per-body workspace of one evaluation.  The reference point j of a body
- * is its joint for a pin or free joint (and for any root), its parent's j
- * for a slide or fixed joint: the articulated inertia then moves from one
- * point to another only across a pin, where it is a 2x2 block that is
- * cheap to move, and a pin's projections are reads of its first row. */
+/* Per-body workspace of one evaluation. */
 typedef struct gait__bodywork {
     double th;          /* world angle */
     double cs[2];       /* cos, sin of the world angle */
     double p[2];        /* frame origin relative to o */
     double cw[2];       /* centre of mass relative to o */
-    double j[2];        /* reference point relative to o */
-    double r[2];        /* j minus the parent's j (non-zero for pins only) */
-    double cj[2];       /* centre of mass relative to j */
-    double e[2];        /* slide axis in world axes (slides) */
-    double v[3];        /* spatial velocity at j */
-    double c[3];        /* velocity-product acceleration (c[0] is always 0,
-                         * so it is the same at every point) */
+    double S[3][3];     /* motion subspace columns (nq of them) */
+    double v[3];        /* spatial velocity */
+    double c[3];        /* velocity-product acceleration (c[0] is always 0) */
     gait__sym3 IA;      /* scratch of the mass matrix */
     double pA[3];       /* scratch of inverse dynamics */
-    /* What the outward pass needs: for a one-coordinate joint W = IA S / D
-     * (W[0] = 1 for a pin) and u = (tau - S^T pA - IA S . c) / D, so that
-     * there qdd = u - W . a_parent; a free root's acceleration is solved
-     * for in the inward pass and left in a. */
-    double W[3];
-    double u;
-    double a[3];        /* spatial acceleration at j */
-    double fext[3];     /* external (ground) force at j */
+    /* For free joints: U = IA S per column, D the inverse of S^T IA S,
+     * u = tau - S^T pA.  For one-coordinate joints what the outward pass
+     * needs: U[0] = IA S / D and u[0] = (tau - S^T pA - U.c) / D. */
+    double U[3][3];
+    gait__sym3 D;
+    double u[3];
+    double a[3];        /* spatial acceleration */
+    double fext[3];     /* external (ground) force */
     /* What the body hands its parent in the inward pass: its articulated
-     * inertia and bias seen through the joint, at the parent's j.  The
-     * parent reads them (its children are listed in gait__work), so
-     * nothing has to be zeroed before a pass and sums stay in registers. */
+     * inertia and bias seen through the joint.  The parent reads them (its
+     * children are listed in gait__work), so nothing has to be zeroed
+     * before a pass and sums stay in registers. */
     gait__sym3 Ia;
     double pa[3];
     /* cos and sin of jk / 16 rad, the world angle to the nearest 1/16 rad
