@@ -472,6 +472,7 @@ typedef struct gait_measures {
     int valid;                /* all checks below pass */
     int touchdowns_retracting;/* 1: every touchdown came while retracting */
     int full_length;          /* 1: every leg within 2 % of L0 at touchdown */
+    double length_error;      /* the largest |length at touchdown - L0| / L0 */
     double pair_phase;        /* trot: phase of pair B's touchdown in the stride */
     int clearance;            /* 1: no swing foot went more than 0.2 % of L0 deeper than at
                                  its lift-off, and none landed more than 0.2 % of L0 deep */

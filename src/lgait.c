@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <time.h>
 
 #include <gsl/gsl_errno.h>
 #include <lua.h>
@@ -217,6 +218,16 @@ void lgait_set_state_columns(lua_State *L, const gait_model *m, const double *bu
     lua_setfield(L, -2, "n");
 }
 
+/* gait.wall_clock() -> seconds on the monotonic clock: for timing a script's
+ * stages in wall time, where os.clock's CPU time counts every thread. */
+static int l_wall_clock(lua_State *L)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    lua_pushnumber(L, (lua_Number)ts.tv_sec + 1e-9 * (lua_Number)ts.tv_nsec);
+    return 1;
+}
+
 int luaopen_gait(lua_State *L)
 {
     /* GSL's default handler aborts the process; the core checks return
@@ -235,6 +246,8 @@ int luaopen_gait(lua_State *L)
     lgait_open_cycle(L);
     lua_pushcfunction(L, l_resume_limited);
     lua_setfield(L, -2, "_resume_limited");
+    lua_pushcfunction(L, l_wall_clock);
+    lua_setfield(L, -2, "wall_clock");
 
     /* Publish the table before the Lua layer requires "gait" itself. */
     lua_getglobal(L, "package");

@@ -185,6 +185,7 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     setnum(L, "pitch", me->alternation[2]);
     lua_setfield(L, -2, "alternation");
     lua_pushboolean(L, me->full_length); lua_setfield(L, -2, "full_length");
+    setnum(L, "length_error", me->length_error);
     lua_pushboolean(L, me->clearance); lua_setfield(L, -2, "clearance");
     setnum(L, "swing_depth", me->swing_depth);
     setnum(L, "touchdown_depth", me->touchdown_depth);

@@ -48,6 +48,7 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
     int ndy = 0;
     out->touchdowns_retracting = 1;
     out->full_length = 1;
+    out->length_error = 0;
     out->swing_depth = out->touchdown_depth = 0;
     /* The gallop's four footfalls must be distinct in every stride, not
      * only on average: mean phases can stay apart while two legs land
@@ -77,7 +78,7 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
             ps[l] += sin(ph);
             pc[l] += cos(ph);
             if (!lr->retracting) out->touchdowns_retracting = 0;
-            if (fabs(lr->length_touchdown - L0) > FULL_LENGTH_TOL * L0) out->full_length = 0;
+            out->length_error = fmax(out->length_error, fabs(lr->length_touchdown - L0) / L0);
             out->swing_depth = fmax(out->swing_depth, lr->swing_depth);
             out->touchdown_depth = fmax(out->touchdown_depth, lr->touchdown_depth);
             if (lr->liftoff >= 0) {
@@ -129,6 +130,7 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
 
     /* A swing foot may not pass through the ground, nor a leg lengthen
      * into it before it lands. */
+    out->full_length = out->length_error <= FULL_LENGTH_TOL;
     out->clearance = out->swing_depth <= CLEARANCE_TOL * L0 && out->touchdown_depth <= CLEARANCE_TOL * L0;
     const double *ph = out->footfall_phase;
     if (gait == GAIT_TROT) {

@@ -178,14 +178,19 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     if (!me.valid) {
         /* Graded by the checks that fail, so a search has a slope toward
          * valid gaits; any invalid gait stays above every valid one. */
-        int failed = !me.touchdowns_retracting + !me.full_length + me.period2 +
+        int failed = !me.touchdowns_retracting + me.period2 +
                      (p.gait == GAIT_GALLOP ? !me.distinct_footfalls + !me.gallop_order : fabs(me.pair_phase - 0.5) >= 0.1);
         /* Clearance is graded by depth: a foot 20 % of L0 through the ground
          * costs a whole check, a shallower one less (the large dog's gallop
-         * candidates lie at 6-18 %: a search needs the slope there). */
+         * candidates lie at 6-18 %: a search needs the slope there).  A leg
+         * short of full length at touchdown likewise, by how short: a whole
+         * check at 20 % of L0 (gallops from the starting sets land 3-10 %
+         * short, and all cost the same without it). */
         double depth = fmax(me.swing_depth, me.touchdown_depth) / L0;
         double through = me.clearance ? 0 : 0.05 + 0.95 * fmin(1, depth / 0.2);
-        cost += 4 + 0.5 * (failed + through > 0 ? failed + through : 1);
+        double shortfall = me.full_length ? 0 : 0.05 + 0.95 * fmin(1, me.length_error / 0.2);
+        double graded = failed + through + shortfall;
+        cost += 4 + 0.5 * (graded > 0 ? graded : 1);
     }
     if (!out->periodic) {
         double lv = log10(var + 1e-16) + 10;  /* 1e-10 -> 0, 1 -> 10 */

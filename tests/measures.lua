@@ -55,7 +55,12 @@ T.test("trot validity: pairs out of phase, short legs or touchdowns outside retr
   m = gait.measure(strides(4, 0.5, 2, { 0, 0.5, 0.5, 0 }, 0.2, { length = 0.97 }),
     { gait = "trot", leg_length = L0, mass = M })
   T.equal(m.validity.full_length, false)
+  T.near(m.validity.length_error, 0.03, 1e-12, "3 % short: the shortfall a search grades")
   T.equal(m.valid, false)
+  m = gait.measure(strides(4, 0.5, 2, { 0, 0.5, 0.5, 0 }, 0.2, { length = 0.985 }),
+    { gait = "trot", leg_length = L0, mass = M })
+  T.equal(m.validity.full_length, true, "1.5 % short is within the 2 % tolerance")
+  T.near(m.validity.length_error, 0.015, 1e-12)
   m = gait.measure(strides(4, 0.5, 2, { 0, 0.5, 0.5, 0 }, 0.2, { retracting = false }),
     { gait = "trot", leg_length = L0, mass = M })
   T.equal(m.validity.touchdowns_retracting, false)

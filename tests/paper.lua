@@ -11,29 +11,10 @@ local have_gnuplot = os.execute("gnuplot --version >/dev/null 2>&1") == true
 local full = os.getenv("GAIT_FULL") == "1"
 
 
--- The gait executable: the one running the tests, else ./gait (lua5.4).
-local function executable()
-  if type(GAIT_EXECUTABLE) == "string" then return GAIT_EXECUTABLE end
-  local f = io.open("./gait", "rb")
-  if f then f:close(); return "./gait" end
-  return nil
-end
-
 local shq, tmpdir, cleanup, slurp = T.shq, T.tmpdir, T.remove_tree, T.read
 
-
 -- Runs the script; returns stdout, stderr, exit code.
-local function run_paper(args, env)
-  local exe = executable()
-  if not exe then T.skip("no gait executable (./gait) to run the script with") end
-  local errf = os.tmpname()
-  local p = io.popen(string.format("%s%s scripts/paper.lua %s 2>%s", env or "", shq(exe), args, shq(errf)))
-  local out = p:read("a")
-  local _, _, code = p:close()
-  local err = slurp(errf) or ""
-  os.remove(errf)
-  return out, err, code
-end
+local function run_paper(args, env) return T.run_script("scripts/paper.lua", args, env) end
 
 -- RFC 4180 CSV into a list of rows keyed by the header.
 local function parse_csv(text)

@@ -150,6 +150,10 @@ if ok and help.register then
   pcall(help.register, "gait.run", "r = gait.run(animal, \"trot\"|\"gallop\", opts)",
     "runs an animal under the paper's controller; returns a result with status, strides and the paper's measures",
     "opts: strides, settle, dt, integrator, tolerance, speed, trace, disturb = {at_stride=, ground_stiffness=}, max_time, pitch_limit")
+  pcall(help.register, "gait.accepts", "passes, du, dk = gait.accepts(animal, gait, r)",
+    "the stored gaits' acceptance of a 20-stride run r: ok, periodic, valid, speed within 5 %, trot k_leg within 15 % of Farley's")
+  pcall(help.register, "gait.farley_k_leg", "k = gait.farley_k_leg(mass)",
+    "Farley et al.'s (1993) leg stiffness 0.715 M^0.67 kN/m, in N/m")
   pcall(help.register, "gait.measure", "m = gait.measure(strides, {gait=, leg_length=, mass=, gravity=})",
     "the paper's measures (k_leg, k_vert, cot, duty factors, ...) of stride records")
 end

@@ -76,6 +76,25 @@ end
 
 function T.remove_tree(dir) os.execute("rm -rf " .. T.shq(dir)) end
 
+-- Runs one of scripts/ with the gait executable running the tests (else
+-- ./gait); returns stdout, stderr and the exit code.  Skips the test when
+-- there is no executable (the suites also run under stock lua5.4).
+function T.run_script(script, args, env)
+  local exe = type(GAIT_EXECUTABLE) == "string" and GAIT_EXECUTABLE or nil
+  if not exe then
+    local f = io.open("./gait", "rb")
+    if f then f:close(); exe = "./gait" end
+  end
+  if not exe then T.skip("no gait executable (./gait) to run " .. script .. " with") end
+  local errf = os.tmpname()
+  local p = io.popen(string.format("%s%s %s %s 2>%s", env or "", T.shq(exe), T.shq(script), args or "", T.shq(errf)))
+  local out = p:read("a")
+  local _, _, code = p:close()
+  local err = T.read(errf) or ""
+  os.remove(errf)
+  return out, err, code
+end
+
 function T.test(name, fn)
   if type(name) ~= "string" then error("T.test: name must be a string", 2) end
   if type(fn) ~= "function" then error("T.test: '" .. name .. "' needs a function", 2) end
