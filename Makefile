@@ -119,6 +119,13 @@ PAPER_ARGS ?=
 paper: gait
 	./gait scripts/paper.lua --out '$(OUT)' $(PAPER_ARGS)
 
+# All twelve gaits searched from scratch (gait.starting), timed; the found
+# animals go to $(OUT)/search_all/, never over animals/ (7-10 min, 2 cores);
+# SEARCH_ARGS= passes more options (e.g. --seed 2, --attempts 1).
+SEARCH_ARGS ?=
+search-all: gait
+	./gait scripts/search_all.lua --out '$(OUT)/search_all' $(SEARCH_ARGS)
+
 # Fuzzing (fuzz/, tests/fuzz/): libFuzzer harnesses over the model builder
 # and animal loading, built with clang and ASan/UBSan in build-fuzz/.
 # `make fuzz` runs each for FUZZ_TIME seconds from the seed corpus in
@@ -208,6 +215,7 @@ help:
 	@echo 'make memcheck        run the suites under valgrind (leaks and errors fail)'
 	@echo 'make bench           run scripts/bench.lua'
 	@echo 'make paper           reproduce the paper (scripts/paper.lua; OUT=dir, default out/)'
+	@echo 'make search-all      search all twelve gaits from scratch, timed (scripts/search_all.lua)'
 	@echo 'make install         install under PREFIX=$(PREFIX) (DESTDIR= for staging)'
 	@echo 'make uninstall       remove what make install installed'
 	@echo 'make clean           remove build products'
@@ -215,4 +223,4 @@ help:
 -include $(wildcard build/*.d build-san/*.d build-fuzz/*.d)
 
 FORCE:
-.PHONY: all test bench paper install uninstall clean help fuzz fuzz-regress memcheck FORCE
+.PHONY: all test bench paper search-all install uninstall clean help fuzz fuzz-regress memcheck FORCE

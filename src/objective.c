@@ -114,6 +114,12 @@ static void set_limb_stiffness(const gait_controller *c, gait_data *d, double fo
         d->stiffness[c->lay.lower[l]] = l >= GAIT_FORE_LEFT ? fore_k : hind_k;
 }
 
+/* A failed check of size x, a whole check from `whole` up. */
+static double grade(double x, double whole)
+{
+    return 0.05 + 0.95 * sqrt(fmin(1, fmax(x, 0) / whole));
+}
+
 int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
 {
     const gait_objective *o = e->o;
@@ -178,18 +184,19 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     if (!me.valid) {
         /* Graded by the checks that fail, so a search has a slope toward
          * valid gaits; any invalid gait stays above every valid one. */
-        int failed = !me.touchdowns_retracting + me.period2 +
+        int failed = !me.touchdowns_retracting +
                      (p.gait == GAIT_GALLOP ? !me.distinct_footfalls + !me.gallop_order : fabs(me.pair_phase - 0.5) >= 0.1);
-        /* Clearance is graded by depth: a foot 20 % of L0 through the ground
-         * costs a whole check, a shallower one less (the large dog's gallop
-         * candidates lie at 6-18 %: a search needs the slope there).  A leg
-         * short of full length at touchdown likewise, by how short: a whole
-         * check at 20 % of L0 (gallops from the starting sets land 3-10 %
-         * short, and all cost the same without it). */
+        /* The checks with a size are graded by it, so a search has a slope
+         * toward the bound, steepest near it (a square root): clearance by
+         * depth (a whole check at 20 % of L0; the large dog's gallop
+         * candidates lie at 6-18 %), a leg landing short by how short
+         * (gallops from the starting sets land 3-10 % short), a period-2
+         * run by its alternation (a whole check at 100 times the 0.1 %
+         * allowed).  Each costs at least 0.05 once it fails. */
         double depth = fmax(me.swing_depth, me.touchdown_depth) / L0;
-        double through = me.clearance ? 0 : 0.05 + 0.95 * fmin(1, depth / 0.2);
-        double shortfall = me.full_length ? 0 : 0.05 + 0.95 * fmin(1, me.length_error / 0.2);
-        double graded = failed + through + shortfall;
+        double alt = fmax(me.alternation[0], fmax(me.alternation[1], me.alternation[2]));
+        double graded = failed + (me.clearance ? 0 : grade(depth, 0.2)) +
+                        (me.full_length ? 0 : grade(me.length_error, 0.2)) + (me.period2 ? grade(alt, 0.1) : 0);
         cost += 4 + 0.5 * (graded > 0 ? graded : 1);
     }
     if (!out->periodic) {

@@ -169,8 +169,8 @@ T.test("search: a switch parameter ('lengthen', a gene in {0, 1}) reaches the ru
   T.equal(aerial:apply(a:copy()).trot.lengthen, "aerial")
   T.equal(swing.run.valid, false, "swing: its feet pass through the ground")
   T.equal(aerial.run.valid, true, "aerial: a valid trot")
-  T.less(4.5, swing.cost, "the objective saw an invalid gait (cost of the invalid band)")
-  T.less(aerial.cost, 4.5, "and a valid one for the aerial half")
+  T.less(4, swing.cost, "the objective saw an invalid gait (cost of the invalid band)")
+  T.less(aerial.cost, 4, "and a valid one for the aerial half")
   local both = gait.search(a, "trot", { params = { lengthen = { 0, 1 } }, population = 6, generations = 2,
                                         seed = 3, strides = 6, settle = 10, quiet = true })
   T.equal(both:apply(a:copy()).trot.lengthen, "aerial")

@@ -17,7 +17,7 @@
 -- "aerial" from 0.5, else "swing" (s.params holds the number, s:apply the
 -- setting).
 -- The cost: fell or diverged >= 20 (graded by the strides survived), not a
--- valid gait +4.5..7 (by the checks that fail; clearance by the depth), not
+-- valid gait +4..7 (by the checks that fail; graded by depth, shortfall, alternation), not
 -- periodic +2..3 (by the size of the stride-to-stride variation), plus
 -- 10 e_speed^2 + e_k_leg^2 (relative errors).  See src/objective.c.
 --
@@ -191,6 +191,8 @@ if ok and help.register then
   pcall(help.register, "gait.search", "s = gait.search(animal, \"trot\"|\"gallop\", opts)",
     "genetic-algorithm search for periodic running (seeded, threaded, checkpointed)",
     "opts: params = {name = {lo, hi}}, population, generations, seed, threads, strides, settle, speed, k_leg, checkpoint, resume, quiet")
+  pcall(help.register, "gait.wall_clock", "t = gait.wall_clock()",
+    "seconds on the monotonic clock, for timing in wall time (os.clock is CPU time, summed over threads)")
   pcall(help.register, "gait.search_defaults", "ranges = gait.search_defaults(animal, gait)",
     "the default parameter ranges of a search around the animal's present values")
 end

@@ -1,0 +1,314 @@
+-- scripts/search_all.lua: all twelve gaits searched from scratch, timed.
+--
+--   gait scripts/search_all.lua [--seed N] [--threads N] [--attempts N]
+--                               [--out DIR] [--quiet] [animal | animal:gait ...]
+--
+-- Every gait starts from gait.starting (Table 1's springs and targets, and
+-- control-notes' dimensionless set nearest in Froude speed), never from the
+-- stored parameters, and goes through one fixed recipe (the stages below,
+-- the same for all six animals).  Per animal the trot comes first: it sets
+-- the limb springs (by k_leg, as the paper did), which the gallop keeps,
+-- since one animal has one pair of legs.  Each gait ends with the stored
+-- gaits' acceptance (gait.accepts: 20 periodic valid strides at the judged
+-- speed, k_leg in the trot) and the Floquet certificate (gait.cycle); a
+-- gait that fails is searched again with the next seeds, up to --attempts
+-- (3) in all.
+--
+-- The found animal (both gaits, the trot's springs) is written to
+-- DIR/NAME.lua (DIR default out/search_all), never over animals/, with a
+-- comment per gait; the table at the end gives the wall time of every
+-- stage and gait, whether it passes, and the total.
+local gait = rawget(_G, "gait") or require "gait"
+local files = require "gait.files"
+
+local usage = "usage: gait scripts/search_all.lua [--seed N] [--threads N] [--attempts N] [--out DIR] [--quiet] [animal[:gait] ...]"
+local function die(msg)
+  io.stderr:write("search_all.lua: ", msg, "\n", usage, "\n")
+  os.exit(1)
+end
+
+local seed, threads, attempts, out_dir, quiet = 1, nil, 3, "out/search_all", false
+local wanted = {}
+do
+  local i = 1
+  while arg[i] do
+    local a = arg[i]
+    if a == "--seed" or a == "--threads" or a == "--attempts" then
+      local v = tonumber(arg[i + 1])
+      if not v or v ~= math.floor(v) or v < 1 then die(a .. ": expected a positive whole number, got " .. tostring(arg[i + 1])) end
+      if a == "--seed" then seed = v elseif a == "--threads" then threads = v else attempts = v end
+      i = i + 2
+    elseif a == "--out" then
+      out_dir = arg[i + 1] or die("--out: expected a directory")
+      i = i + 2
+    elseif a == "--quiet" then quiet = true; i = i + 1
+    elseif a:sub(1, 1) == "-" then die("unknown option " .. a)
+    else
+      local name, g = a:match("^([%w_]+):(%a+)$")
+      name = name or a
+      if g and g ~= "trot" and g ~= "gallop" then die(a .. ": gait: expected trot or gallop, got " .. g) end
+      wanted[#wanted + 1] = { name = name, gait = g }
+      i = i + 1
+    end
+  end
+end
+if #wanted == 0 then
+  for _, name in ipairs(gait.paper_animals) do wanted[#wanted + 1] = { name = name } end
+end
+
+local sqrt = math.sqrt
+
+-- The search ranges of the first stage, around the starting set p (of
+-- animal a): wider than gait.search_defaults, since the starting sets were
+-- found for other animals.  Trot: springs within Farley et al.'s band of
+-- about +-40 % around Table 1's (the gallop keeps the trot's springs),
+-- target speeds -15..+25 %, angles +-0.2 rad.  Gallop: the ranges reach
+-- where the stored gallops were found (README "The stored gaits"; their
+-- shoulder targets lie 0.1-0.56 rad above the G sets', clock periods at
+-- 0.54-1.84 and leg PD frequencies at 1.3-6.4 times theirs).
+local function wide_ranges(a, g)
+  local p = a[g]
+  local T = sqrt(a.leg_length / 9.81)
+  local r = {
+    fore_target = { 0.85 * p.fore_target, 1.25 * p.fore_target },
+    hind_target = { 0.85 * p.hind_target, 1.25 * p.hind_target },
+    hip_target = { p.hip_target - 0.2, p.hip_target + 0.2 },
+    shoulder_target = { p.shoulder_target - 0.2, p.shoulder_target + 0.2 },
+    gain = { 0.5 * p.gain, 2 * p.gain },
+    retract_speed = { 0.5 * p.retract_speed, math.min(1.5 * p.retract_speed, 1.2) },
+    lengthen_at = { 0.4, 1 },
+    swing_length = { 0.5, 0.85 },
+    ["pd.leg"] = { p.pd.leg, 3 * p.pd.leg },
+  }
+  if g == "trot" then
+    r["fore.stiffness"] = { 0.6 * a.fore.stiffness, 1.4 * a.fore.stiffness }
+    r["hind.stiffness"] = { 0.6 * a.hind.stiffness, 1.4 * a.hind.stiffness }
+    r.delay = { 0, 0.15 * T }
+    r.lengthen = { 0, 1 }
+  else
+    local U = sqrt(9.81 * a.leg_length)
+    r.fore_target[2] = 1.45 * p.fore_target
+    r.hip_target[2] = p.hip_target + 0.3
+    r.shoulder_target[2] = p.shoulder_target + 0.6
+    r["pd.leg"][2] = 7 * p.pd.leg
+    r.period = { 0.5 * p.period, 2 * p.period }
+    r.fore_delay = { 0.25 * p.fore_delay, 1.6 * p.fore_delay }
+    r.lengthen_at_fore = { 0.4, 1 }
+    r["start.vy"] = { -0.2 * U, 0.3 * U }
+    r["start.height"] = { 0, 0.08 * a.leg_length }
+  end
+  return r
+end
+
+-- Ranges of a later stage: a quarter of the previous width either side of
+-- the best so far, inside the previous range.
+local function narrowed(ranges, best, width, only)
+  local r = {}
+  local keep
+  if only then keep = {} for _, n in ipairs(only) do keep[n] = true end end
+  for name, lh in pairs(ranges) do
+    if keep and not keep[name] then goto skip end
+    local w = (width or 0.25) * (lh[2] - lh[1])
+    local v = best[name]
+    r[name] = { math.max(lh[1], v - w), math.min(lh[2], v + w) }
+    ::skip::
+  end
+  return r
+end
+
+-- The recipe: stage 1 looks for running that repeats (short runs, wide
+-- ranges, a large population; the gallop's is larger, since almost every
+-- random gallop fails in its first stride); stage 2 for a stable cycle near
+-- the targets (full runs, the Floquet certificate in the cost).  A stage
+-- stops early once its target cost is reached: stage 1 at a periodic valid
+-- gait within about 13 % of the speed (30 e_u^2 + e_k^2 under 0.5), stage 2
+-- at a stable one within the acceptance (0.1 max|mu| + 30 e_u^2 + 3 e_k^2
+-- under 0.15).  Stage 3 runs only when stage 2 ended above cost 1 (not
+-- valid, or not stable): candidates that repeat are most often invalid by a
+-- little (a swing foot 1-3 % of L0 into the ground, a leg landing short), so
+-- it searches the swing's shape alone, in a tenth of the first ranges, with
+-- the speed weighted less (the trim below restores it).
+local recipe = {
+  trot = {
+    { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.5, stall = 8,
+      w_speed = 30 },
+    { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.15, stall = 5,
+      stability = true, w_speed = 30, w_k_leg = 3 },
+    { name = "clear", population = 16, generations = 8, strides = 20, settle = 10, target = 0.15, stall = 4,
+      stability = true, w_speed = 10, w_k_leg = 1, width = 0.1, skip_below = 1,
+      params = { "swing_length", "lengthen_at", "pd.leg", "retract_speed", "hip_target", "shoulder_target", "delay" } },
+  },
+  gallop = {
+    { name = "repeat", population = 80, generations = 25, strides = 12, settle = 6, target = 0.5, stall = 10,
+      w_speed = 30 },
+    { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.15, stall = 5,
+      stability = true, w_speed = 30 },
+    { name = "clear", population = 16, generations = 8, strides = 20, settle = 10, target = 0.15, stall = 4,
+      stability = true, w_speed = 10, width = 0.1, skip_below = 1,
+      params = { "swing_length", "lengthen_at", "lengthen_at_fore", "pd.leg", "retract_speed", "hip_target",
+                 "shoulder_target" } },
+  },
+}
+
+-- Then the trim: a GA's best lies within its ranges' resolution of the
+-- targets, and the speed is what the acceptance judges most finely.  When
+-- the run is more than 3 % off the judged speed (or, in the trot, k_leg
+-- more than 10 % off Farley's), a small search over the two stance targets
+-- (and in the trot the two limb springs, since k_leg follows them) weighted
+-- to those errors.  A search, not a continuation of the limit cycle: its
+-- candidates run from the animal's own start, as the stored file will,
+-- while a cycle followed by Newton can lie outside that start's basin.
+-- Returns what it did, for the log.
+local function relerr(x, want) return (x - want) / want end
+
+local function trim(a, g)
+  local r = gait.run(a, g, { strides = 20 })
+  if r.status ~= "ok" or not r.speed then return "" end
+  local du = relerr(r.speed, a[g].speed)
+  local dk = g == "trot" and r.k_leg and relerr(r.k_leg, gait.farley_k_leg(a.mass)) or 0
+  if math.abs(du) <= 0.03 and math.abs(dk) <= 0.10 then return "" end
+  local p = a[g]
+  local params = {
+    fore_target = { 0.85 * p.fore_target, 1.15 * p.fore_target },
+    hind_target = { 0.85 * p.hind_target, 1.15 * p.hind_target },
+  }
+  if g == "trot" and math.abs(dk) > 0.10 then
+    params["fore.stiffness"] = { 0.8 * a.fore.stiffness, 1.2 * a.fore.stiffness }
+    params["hind.stiffness"] = { 0.8 * a.hind.stiffness, 1.2 * a.hind.stiffness }
+  end
+  local before = { fore_target = p.fore_target, hind_target = p.hind_target, fore = a.fore.stiffness }
+  local s = gait.search(a, g, { params = params, population = 12, generations = 6, stability = true,
+                                w_speed = 100, w_k_leg = 10, target = 0.1, seed = seed + 7,
+                                threads = threads, quiet = quiet })
+  s:apply(a)
+  return string.format("targets x %.3g / %.3g%s (cost %.3g)", p.fore_target / before.fore_target,
+    p.hind_target / before.hind_target,
+    params["fore.stiffness"] and string.format(", springs x %.3g", a.fore.stiffness / before.fore) or "", s.cost)
+end
+
+local rows, total, started = {}, 0, gait.wall_clock()
+files.mkdir_p(out_dir)
+
+-- The acceptance of the stored gaits and the Floquet certificate, into row,
+-- of the animal as its file will hold it: a copy, so neither the run nor the
+-- cycle starts from a state a trim's c:apply left on a (that state lives
+-- only as long as the animal object, and is never saved).
+local function judge(a, g, row)
+  a = a:copy()
+  local r = gait.run(a, g, { strides = 20 })
+  local passes, du, dk = gait.accepts(a, g, r)
+  local c = r.status == "ok" and gait.cycle(a, g) or nil
+  row.du, row.dk = du, dk
+  row.mu = c and c.found and c.max_multiplier or nil
+  row.passes = passes and c ~= nil and c.found and c.stable
+end
+
+-- One attempt at gait g of the animal base: the stages, the trim, the
+-- acceptance.  Returns the row for the table and the animal found.
+local function attempt(base, g, springs, try)
+  local a, set = gait.starting(base, g)
+  if springs then a.fore.stiffness, a.hind.stiffness = springs[1], springs[2] end
+  local row = { animal = base.name, gait = g, set = set, stages = {}, try = try }
+  local wide = wide_ranges(a, g)
+  local ranges, best, cost = wide, nil, math.huge
+  for k, st in ipairs(recipe[g]) do
+    if st.skip_below and cost < st.skip_below then break end
+    if k > 1 then ranges = narrowed(st.params and wide or ranges, best, st.width, st.params) end
+    local s = gait.search(a, g, {
+      params = ranges, population = st.population, generations = st.generations,
+      strides = st.strides, settle = st.settle, target = st.target, stall = st.stall,
+      stability = st.stability, w_speed = st.w_speed, w_k_leg = st.w_k_leg,
+      seed = seed + 100 * k + 1000 * (try - 1), threads = threads, quiet = quiet,
+    })
+    s:apply(a)
+    best, cost = s.params, s.cost
+    row.stages[k] = { name = st.name, cost = s.cost, generations = s.generations,
+                      evaluations = s.evaluations, wall = s.wall_time }
+  end
+  local t0 = gait.wall_clock()
+  local untrimmed = a:copy()
+  row.trim = trim(a, g)
+  judge(a, g, row)
+  if not row.passes and row.trim ~= "" then
+    -- A trim that lost the gait (gait.cycle's certificate can disagree
+    -- with the search's at a non-smooth orbit) is undone if the gait
+    -- passed without it.
+    local before = {}
+    judge(untrimmed, g, before)
+    if before.passes then
+      a = untrimmed
+      row.du, row.dk, row.mu, row.passes = before.du, before.dk, before.mu, true
+      row.trim = row.trim .. "; undone"
+    end
+  end
+  row.trim_wall = gait.wall_clock() - t0
+  return row, a
+end
+
+-- "generations, wall time, cost" of each stage, for the log and the table.
+local function stages_text(row)
+  local t = {}
+  for _, st in ipairs(row.stages) do t[#t + 1] = string.format("%d/%.0fs/%.3g", st.generations, st.wall, st.cost) end
+  return table.concat(t, " ")
+end
+
+for _, want in ipairs(wanted) do
+  local ok_a, base = pcall(gait.animal, want.name)
+  if not ok_a then die(tostring(base)) end
+  local found = base:copy()
+  local springs  -- the trot's, for the gallop
+  for _, g in ipairs{ "trot", "gallop" } do
+    if not want.gait or want.gait == g then
+      local t0 = gait.wall_clock()
+      local row, a
+      for try = 1, attempts do
+        row, a = attempt(base, g, springs, try)
+        if row.passes then break end
+      end
+      row.wall = gait.wall_clock() - t0
+      total = total + row.wall
+      if g == "trot" then
+        springs = { a.fore.stiffness, a.hind.stiffness }
+        found.fore.stiffness, found.hind.stiffness = springs[1], springs[2]
+      end
+      found[g] = a:copy()[g]
+      row.note = string.format("%s: from gait.starting (set %s), seed %d, attempt %d, %.0f s: %s", g, row.set,
+        seed, row.try, row.wall, row.passes and "passes" or "does not pass")
+      rows[#rows + 1] = row
+      io.write(string.format("%-12s %-6s %s; stages %s, trim %.1f s [%s]; max|mu| %s, speed %s, k_leg %s\n",
+        want.name, g, row.note, stages_text(row), row.trim_wall, row.trim,
+        row.mu and string.format("%.3f", row.mu) or "-",
+        row.du and string.format("%+.1f %%", 100 * row.du) or "-", row.dk and string.format("%+.1f %%", 100 * row.dk) or "-"))
+      io.flush()
+    end
+  end
+  local path = string.format("%s/%s.lua", out_dir, want.name)
+  local notes = {}
+  for _, row in ipairs(rows) do if row.animal == want.name then notes[#notes + 1] = row.note end end
+  found:save(path, "scripts/search_all.lua\n" .. table.concat(notes, "\n"))
+  -- The verdict is the written file's, read back, as tests/gaits.lua and
+  -- tests/cycle.lua would judge it if it replaced animals/NAME.lua.
+  local saved = gait.animal(path)
+  for _, row in ipairs(rows) do
+    if row.animal == want.name then
+      local from_file = {}
+      judge(saved, row.gait, from_file)
+      row.file_passes = from_file.passes
+    end
+  end
+end
+
+print()
+print(string.format("%-12s %-6s %-4s %-3s %-40s %-7s %-7s %-7s %-8s %-7s %s", "animal", "gait", "set", "try",
+  "stages (generations/wall/cost)", "trim", "speed", "k_leg", "max|mu|", "wall", "verdict"))
+local passed = 0
+for _, row in ipairs(rows) do
+  local function pct(x) return x and string.format("%+.1f%%", 100 * x) or "-" end
+  print(string.format("%-12s %-6s %-4s %-3d %-40s %-7s %-7s %-7s %-8s %-7s %s", row.animal, row.gait, row.set,
+    row.try, stages_text(row), string.format("%.1f s", row.trim_wall), pct(row.du), pct(row.dk),
+    row.mu and string.format("%.3f", row.mu) or "-", string.format("%.0f s", row.wall),
+    row.file_passes and "passes" or row.passes and "fails from the file" or "fails"))
+  if row.file_passes then passed = passed + 1 end
+end
+local all = gait.wall_clock() - started
+print(string.format("\n%d of %d gaits pass; the whole script took %.0f s (%.1f min) of wall time", passed, #rows, all, all / 60))

@@ -1,0 +1,54 @@
+-- scripts/search_all.lua: the from-scratch recipe, end to end on one gait,
+-- and its command line.  The full twelve-gait run is a measurement (README
+-- "The stored gaits"), too long for a test; the large horse's trot is the
+-- quickest of the twelve to find, so the suite runs the whole recipe on it:
+-- it must start from gait.starting, end on a gait that passes the stored
+-- gaits' acceptance and is Floquet-stable, write it outside animals/, and
+-- leave the stored animal file alone.
+local T = require "gait.test"
+local files = require "gait.files"
+
+T.test("search_all: the recipe finds the large horse's trot from its starting set", function()
+  local dir = T.tmpdir()
+  local stored = T.read(gait.find_animal("horse_large"))
+  local out, err, code = T.run_script("scripts/search_all.lua", "--seed 1 --quiet --out " .. T.shq(dir) .. " horse_large:trot")
+  T.equal(code, 0, err)
+  T.truthy(out:find("1 of 1 gaits pass"), "the summary line: " .. out)
+  local path = dir .. "/horse_large.lua"
+  local a = gait.animal(path)
+  local r = gait.run(a, "trot", { strides = 20 })
+  local passes, du, dk = gait.accepts(a, "trot", r)
+  T.truthy(passes, string.format("the written trot passes (speed %s, k_leg %s)", tostring(du), tostring(dk)))
+  local c = gait.cycle(a, "trot")
+  T.truthy(c.found and c.stable, "and its cycle is stable (max |multiplier| " .. tostring(c.max_multiplier) .. ")")
+  local start = gait.starting(gait.animal "horse_large", "trot")
+  T.truthy(a.trot.gain ~= start.trot.gain, "the gain was searched, not copied from the starting set")
+  T.equal(T.read(gait.find_animal("horse_large")), stored, "animals/horse_large.lua is untouched")
+  T.truthy(files.read(path):find("trot: from gait.starting %(set D5%), seed 1, attempt 1, [0-9]+ s: passes"),
+    "the file records where it came from")
+  T.remove_tree(dir)
+end)
+
+T.test("search_all: bad arguments are errors naming the argument", function()
+  local _, err, code = T.run_script("scripts/search_all.lua", "--seed zero")
+  T.equal(code, 1)
+  T.truthy(err:find("--seed: expected a positive whole number, got zero", 1, true), err)
+  _, err, code = T.run_script("scripts/search_all.lua", "--frobnicate")
+  T.equal(code, 1)
+  T.truthy(err:find("unknown option --frobnicate", 1, true), err)
+  _, err, code = T.run_script("scripts/search_all.lua", "goat:canter")
+  T.equal(code, 1)
+  T.truthy(err:find("goat:canter: gait: expected trot or gallop, got canter", 1, true), err)
+  _, err, code = T.run_script("scripts/search_all.lua", "--out /tmp zebra")
+  T.equal(code, 1)
+  T.truthy(err:find("zebra", 1, true), err)
+end)
+
+T.test("gait.wall_clock: seconds of wall time, not CPU time", function()
+  local t0, c0 = gait.wall_clock(), os.clock()
+  os.execute("sleep 0.3")
+  local dt, dc = gait.wall_clock() - t0, os.clock() - c0
+  T.less(0.29, dt, "a 0.3 s sleep")
+  T.less(dt, 5, "and not much more")
+  T.less(dc, 0.2, "while the process used almost no CPU time")
+end)
