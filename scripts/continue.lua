@@ -53,6 +53,18 @@ end
 print("stopped: " .. tostring(path.reason))
 if write and #path > 1 then
   local last = path[#path]
+  -- The cycle the walk followed starts later runs of this animal object
+  -- (c:apply), but a file keeps only the crude start of gait.run; the
+  -- parameters are written only if they also run from there (a copy
+  -- carries no applied state), as tests/gaits.lua will run them.
+  local copy = a:copy()
+  local r = gait.run(copy, g, { strides = 20 })
+  if not (r.status == "ok" and r.periodic and r.valid) then
+    io.stderr:write(string.format("continue.lua: from the file's own start the %s is %s (%s); %s is left as it was\n",
+      g, r.status == "ok" and (r.valid and "not periodic" or "not a valid gait") or r.status,
+      tostring(r.reason or "see the run"), gait.find_animal(animal)))
+    os.exit(1)
+  end
   local file = gait.find_animal(animal)
   a:save(file, string.format("%s continued along %s x %.5g (gait.continue): cycle speed %.4f m/s, max |multiplier| %.4f",
     g, table.concat(opts.params, ", "), last.factor, last.speed, last.max_multiplier))
