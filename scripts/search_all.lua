@@ -100,8 +100,9 @@ local function wide_ranges(a, g)
   return r
 end
 
--- Ranges of a later stage: a quarter of the previous width either side of
--- the best so far, inside the previous range.
+-- Ranges of a later stage: `width` (a quarter unless given) of each range's
+-- width either side of the best so far, inside the range; `only`, if given,
+-- keeps just the parameters it names.
 local function narrowed(ranges, best, width, only)
   local r = {}
   local keep
@@ -126,8 +127,9 @@ end
 -- under 0.15).  Stage 3 runs only when stage 2 ended above cost 1 (not
 -- valid, or not stable): candidates that repeat are most often invalid by a
 -- little (a swing foot 1-3 % of L0 into the ground, a leg landing short), so
--- it searches the swing's shape alone, in a tenth of the first ranges, with
--- the speed weighted less (the trim below restores it).
+-- it searches the swing's shape alone, a tenth of the first ranges' widths
+-- either side of the best, with the speed weighted less (the trim below
+-- restores it).
 local recipe = {
   trot = {
     { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.5, stall = 8,
