@@ -122,7 +122,8 @@ end
 -- random gallop fails in its first stride); stage 2 for a stable cycle near
 -- the targets (full runs, the Floquet certificate in the cost).  A stage
 -- stops early once its target cost is reached: stage 1 at a periodic valid
--- gait within about 13 % of the speed (30 e_u^2 + e_k^2 under 0.5), stage 2
+-- gait near the targets (trot: 30 e_u^2 + 3 e_k^2 under 0.3, so k_leg
+-- counts from the start; gallop: 30 e_u^2 under 0.5, about 13 %), stage 2
 -- at a stable one within the acceptance (0.1 max|mu| + 30 e_u^2 + 3 e_k^2
 -- under 0.15).  Stage 3 runs only when stage 2 ended above cost 1 (not
 -- valid, or not stable): candidates that repeat are most often invalid by a
@@ -132,8 +133,8 @@ end
 -- restores it).
 local recipe = {
   trot = {
-    { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.5, stall = 8,
-      w_speed = 30 },
+    { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.3, stall = 8,
+      w_speed = 30, w_k_leg = 3 },
     { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.15, stall = 5,
       stability = true, w_speed = 30, w_k_leg = 3 },
     { name = "clear", population = 16, generations = 8, strides = 20, settle = 10, target = 0.15, stall = 4,
