@@ -189,7 +189,7 @@ local function trim(a, g)
     params["fore.stiffness"] and string.format(", springs x %.3g", a.fore.stiffness / before.fore) or "", s.cost)
 end
 
-local rows, total, started = {}, 0, gait.wall_clock()
+local rows, started = {}, gait.wall_clock()
 files.mkdir_p(out_dir)
 
 -- The acceptance of the stored gaits and the Floquet certificate, into row,
@@ -269,7 +269,6 @@ for _, want in ipairs(wanted) do
         if row.passes then break end
       end
       row.wall = gait.wall_clock() - t0
-      total = total + row.wall
       if g == "trot" then
         springs = { a.fore.stiffness, a.hind.stiffness }
         found.fore.stiffness, found.hind.stiffness = springs[1], springs[2]

@@ -7,9 +7,13 @@
  *
  * Cost bands, so that a candidate of a better band always wins:
  *   fell or diverged       >= 20  (less the further it got)
- *   not a valid gait        +5
+ *   not a valid gait        +4 .. 7 (by the checks that fail, the sized
+ *                           ones graded by their size)
  *   not periodic            +2 .. 3 (by the size of the variation)
- *   speed and k_leg errors  10 e_u^2 + e_k^2 (5 % speed error: 0.025)
+ *   with stability: an unstable or missing cycle +1 .. 2, a stable one
+ *                           +0.1 max|multiplier|
+ *   speed and k_leg errors  w_speed e_u^2 + w_k_leg e_k^2 (weights 10 and 1
+ *                           by default; 5 % speed error: 0.025)
  * Among periodic valid gaits the one nearest the targets wins, the paper's
  * "closest agreement between the computed k_leg and experimental k_leg".
  */
