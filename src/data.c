@@ -32,11 +32,13 @@ gait_data *gait_data_new(const gait_model *m)
     w->b = calloc((size_t)m->nbody, sizeof *w->b);
     w->child = malloc(2 * (size_t)(m->nbody ? m->nbody : 1) * sizeof *w->child);
     w->footed = calloc((size_t)(m->nbody ? m->nbody : 1), sizeof *w->footed);
+    w->spring = calloc((size_t)(m->nbody ? m->nbody : 1), sizeof *w->spring);
+    w->freeq = calloc(nq, sizeof *w->freeq);
     w->footp = calloc(2 * nf, sizeof *w->footp);
     w->footv = calloc(2 * nf, sizeof *w->footv);
     w->act = calloc(nq, sizeof *w->act);
     double **bufs[] = {&w->x0, &w->x1, &w->xt, &w->k1, &w->k2, &w->k3, &w->k4, &w->kq};
-    int ok = d->q && d->qd && d->qdd && d->tau && d->contact && d->stiffness && w->b && w->child && w->footed && w->footp && w->footv && w->act;
+    int ok = d->q && d->qd && d->qdd && d->tau && d->contact && d->stiffness && w->b && w->child && w->footed && w->spring && w->freeq && w->footp && w->footv && w->act;
     for (size_t k = 0; k < sizeof bufs / sizeof bufs[0]; k++) {
         *bufs[k] = calloc(2 * nq, sizeof **bufs[k]);
         ok = ok && *bufs[k];
@@ -52,6 +54,18 @@ gait_data *gait_data_new(const gait_model *m)
             w->child[p] = k;
         }
         for (int f = 0; f < m->nfoot; f++) w->footed[m->foot[f].body] = 1;
+        for (int i = 0; i < m->nbody; i++) {
+            const gait_body *b = &m->body[i];
+            if (b->nq == 1) {
+                gait__spring *sp = &w->spring[w->nspring++];
+                sp->body = i;
+                sp->qadr = b->qadr;
+                sp->rest = b->rest;
+                sp->damping = b->damping;
+            } else {
+                for (int k = 0; k < b->nq; k++) w->freeq[w->nfreeq++] = b->qadr + k;
+            }
+        }
     }
     w->root = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
     ok = ok && w->root;
@@ -94,7 +108,7 @@ void gait_data_free(gait_data *d)
     if (!d) return;
     gait__work *w = d->work;
     if (w) {
-        free(w->b); free(w->child); free(w->footed); free(w->footp); free(w->footv); free(w->act);
+        free(w->b); free(w->child); free(w->footed); free(w->spring); free(w->freeq); free(w->footp); free(w->footv); free(w->act);
         free(w->x0); free(w->x1); free(w->xt);
         free(w->k1); free(w->k2); free(w->k3); free(w->k4); free(w->kq);
         free_guards(w);

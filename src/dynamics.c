@@ -396,15 +396,24 @@ void gait__forward_at(const gait_model *m, gait_data *d, double t, const double 
         d->control.force(d->control.ctx, m, d, t, q, qd, w->act);
         act = w->act;
     }
-    for (int i = 0; i < m->nbody; i++) {
-        const gait_body *b = &m->body[i];
-        const int a = b->qadr;
-        if (b->nq == 1) {
-            const double ac = act ? act[a] : 0.0;
-            d->tau[a] = ac - d->stiffness[i] * (q[a] - b->rest) - b->damping * qd[a];
-        } else {
-            for (int k = 0; k < b->nq; k++) d->tau[a + k] = act ? act[a + k] : 0.0;
+    /* Joint forces from the lists data.c made: the same sums, in the same
+     * order, as a walk over the bodies, without its tests per body. */
+    double *restrict tau = d->tau;
+    const double *stiff = d->stiffness;
+    const gait__spring *sp = w->spring;
+    const int ns = w->nspring, nf = w->nfreeq;
+    if (act) {
+        for (int j = 0; j < ns; j++) {
+            const int a = sp[j].qadr;
+            tau[a] = act[a] - stiff[sp[j].body] * (q[a] - sp[j].rest) - sp[j].damping * qd[a];
         }
+        for (int j = 0; j < nf; j++) tau[w->freeq[j]] = act[w->freeq[j]];
+    } else {
+        for (int j = 0; j < ns; j++) {
+            const int a = sp[j].qadr;
+            tau[a] = 0.0 - stiff[sp[j].body] * (q[a] - sp[j].rest) - sp[j].damping * qd[a];
+        }
+        for (int j = 0; j < nf; j++) tau[w->freeq[j]] = 0.0;
     }
     aba(m, w, d->tau, m->gravity, qdd);
     d->evaluations++;

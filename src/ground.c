@@ -28,17 +28,20 @@ void gait__ground_forces(const gait_model *m, gait_data *d)
     /* Ground forces are the only external forces: start from none, so
      * evaluating twice at one state never counts them twice.  Only bodies
      * with feet ever get one (the rest stay 0 from the allocation), so
-     * only theirs are cleared. */
+     * only theirs are cleared; with the ground off (or no foot down) that
+     * is all there is to do. */
+    int down = 0;
     for (int f = 0; f < m->nfoot; f++) {
         double *fe = w->b[m->foot[f].body].fext;
         fe[0] = fe[1] = fe[2] = 0;
+        gait_contact *c = &d->contact[f];
+        c->force[0] = c->force[1] = 0;
+        down |= c->active;
     }
+    if (!down || !g->enabled) return;
     for (int f = 0; f < m->nfoot; f++) {
         gait_contact *c = &d->contact[f];
-        if (!c->active || !g->enabled) {
-            c->force[0] = c->force[1] = 0;
-            continue;
-        }
+        if (!c->active) continue;
         const double *p = &w->footp[2 * f], *v = &w->footv[2 * f];
         double F[2];
         contact_force(g, c, p, v, F);

@@ -26,44 +26,71 @@ int gait__ensure_adaptive(gait_data *d);
 /* Interrupt flag polled every this many steps. */
 #define POLL_STEPS 256
 
-static void deriv(const gait_model *m, gait_data *d, double t, const double *x, double *dx)
-{
-    const int n = m->nq;
-    memcpy(dx, x + n, (size_t)n * sizeof *x);
-    gait_forward(m, d, t, x, x + n, dx + n);
-}
-
-/* One RK4 step of length h from (t, x0), with k1 = f(t, x0) given. */
+/* One RK4 step of length h from (t, x0), with k1 = f(t, x0) given: its
+ * first half (the velocities) is kv, the second (the accelerations) ka.
+ * A stage's velocities are the next stage's position derivatives, so each
+ * stage writes them straight into the first half of its k (and its
+ * positions into xt) and evaluates there, instead of copying them over
+ * after the evaluation. */
 static void rk4(const gait_model *m, gait_data *d, double t, const double *restrict x0,
-                const double *restrict k1, double h, double *restrict out)
+                const double *restrict kv, const double *restrict ka, double h,
+                double *restrict out)
 {
     gait__work *w = GAIT__W(d);
-    const int n2 = 2 * m->nq;
+    const int n = m->nq;
     /* Separate buffers (data.c), so the loops may be vectorised. */
     double *restrict xt = w->xt, *restrict k2 = w->k2, *restrict k3 = w->k3, *restrict k4 = w->k4;
+    const double *restrict v0 = x0 + n;
     const double h2 = 0.5 * h;
-    /* n2 is even: two at a time, which the compiler turns into one
-     * two-wide operation (at -O2 it leaves loops of unknown length scalar). */
-    for (int i = 0; i < n2; i += 2) {
-        xt[i] = x0[i] + h2 * k1[i];
-        xt[i + 1] = x0[i + 1] + h2 * k1[i + 1];
+    int i;
+    /* Two at a time, which the compiler turns into one two-wide operation
+     * (at -O2 it leaves loops of unknown length scalar); n may be odd. */
+    for (i = 0; i + 1 < n; i += 2) {
+        xt[i] = x0[i] + h2 * kv[i];
+        xt[i + 1] = x0[i + 1] + h2 * kv[i + 1];
+        k2[i] = v0[i] + h2 * ka[i];
+        k2[i + 1] = v0[i + 1] + h2 * ka[i + 1];
     }
-    deriv(m, d, t + h2, xt, k2);
-    for (int i = 0; i < n2; i += 2) {
+    if (i < n) {
+        xt[i] = x0[i] + h2 * kv[i];
+        k2[i] = v0[i] + h2 * ka[i];
+    }
+    gait_forward(m, d, t + h2, xt, k2, k2 + n);
+    for (i = 0; i + 1 < n; i += 2) {
         xt[i] = x0[i] + h2 * k2[i];
         xt[i + 1] = x0[i + 1] + h2 * k2[i + 1];
+        k3[i] = v0[i] + h2 * k2[n + i];
+        k3[i + 1] = v0[i + 1] + h2 * k2[n + i + 1];
     }
-    deriv(m, d, t + h2, xt, k3);
-    for (int i = 0; i < n2; i += 2) {
+    if (i < n) {
+        xt[i] = x0[i] + h2 * k2[i];
+        k3[i] = v0[i] + h2 * k2[n + i];
+    }
+    gait_forward(m, d, t + h2, xt, k3, k3 + n);
+    for (i = 0; i + 1 < n; i += 2) {
         xt[i] = x0[i] + h * k3[i];
         xt[i + 1] = x0[i + 1] + h * k3[i + 1];
+        k4[i] = v0[i] + h * k3[n + i];
+        k4[i + 1] = v0[i + 1] + h * k3[n + i + 1];
     }
-    deriv(m, d, t + h, xt, k4);
+    if (i < n) {
+        xt[i] = x0[i] + h * k3[i];
+        k4[i] = v0[i] + h * k3[n + i];
+    }
+    gait_forward(m, d, t + h, xt, k4, k4 + n);
     const double h6 = h / 6.0;
-    for (int i = 0; i < n2; i += 2) {
-        out[i] = x0[i] + h6 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        out[i + 1] = x0[i + 1] + h6 * (k1[i + 1] + 2.0 * (k2[i + 1] + k3[i + 1]) + k4[i + 1]);
+    /* out is 2 n long and x0, k2, k3, k4 are stored as (q, qd): pairs
+     * over the whole, with kv and ka for k1's two halves. */
+    for (i = 0; i + 1 < n; i += 2) {
+        out[i] = x0[i] + h6 * (kv[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        out[i + 1] = x0[i + 1] + h6 * (kv[i + 1] + 2.0 * (k2[i + 1] + k3[i + 1]) + k4[i + 1]);
     }
+    for (; i < n; i++) out[i] = x0[i] + h6 * (kv[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    for (i = n; i + 1 < 2 * n; i += 2) {
+        out[i] = x0[i] + h6 * (ka[i - n] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        out[i + 1] = x0[i + 1] + h6 * (ka[i + 1 - n] + 2.0 * (k2[i + 1] + k3[i + 1]) + k4[i + 1]);
+    }
+    for (; i < 2 * n; i++) out[i] = x0[i] + h6 * (ka[i - n] + 2.0 * (k2[i] + k3[i]) + k4[i]);
 }
 
 /* A single step of length h from (t, x0) with the chosen integrator. */
@@ -72,7 +99,7 @@ static void trial_step(const gait_model *m, gait_data *d, double t, const double
 {
     gait__work *w = GAIT__W(d);
     if (d->integrator == GAIT_RK4) {
-        rk4(m, d, t, x0, w->k1, h, out);
+        rk4(m, d, t, x0, x0 + m->nq, w->k1 + m->nq, h, out);
     } else {
         memcpy(out, x0, 2 * (size_t)m->nq * sizeof *out);
         gsl_odeiv2_step_apply(w->ode_step, t, h, out, w->k2, w->k1, NULL, &w->sys);
@@ -235,8 +262,9 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
     settle_contacts(m, d);
     guards_at(m, d, t, x0, w->g0);
 
-    /* k1 serves the full step and every trial step of event location. */
-    memcpy(w->k1, x0 + nq, (size_t)nq * sizeof *x0);
+    /* k1 serves the full step and every trial step of event location; RK4
+     * reads its first half (the velocities) from x0, GSL from k1. */
+    if (d->integrator != GAIT_RK4) memcpy(w->k1, x0 + nq, (size_t)nq * sizeof *x0);
     gait__forward_at(m, d, t, x0, x0 + nq, w->k1 + nq);
     if (d->integrator == GAIT_RK4) {
         trial_step(m, d, t, x0, h, x1);

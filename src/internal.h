@@ -50,6 +50,14 @@ typedef struct gait__bodywork {
     double jk, jc, js;
 } gait__bodywork;
 
+/* A one-coordinate joint's passive spring and damper, listed once when the
+ * data is made so that an evaluation's joint forces are one short loop
+ * (the stiffness itself stays in gait_data: a run may change it). */
+typedef struct gait__spring {
+    int body, qadr;
+    double rest, damping;
+} gait__spring;
+
 typedef struct gait__work {
     double o[2];                 /* reference point of the evaluation */
     gait__bodywork *b;           /* nbody */
@@ -60,6 +68,12 @@ typedef struct gait__work {
     /* footed[i]: body i carries a foot, so it may feel a ground force
      * (the others' fext stay 0, and the inward pass skips them). */
     unsigned char *footed;
+    gait__spring *spring;        /* nspring: the bodies with one coordinate */
+    int nspring;
+    /* The coordinates of joints with several (free joints), whose force
+     * is the actuation alone: nfreeq of them, listed in freeq. */
+    int *freeq;
+    int nfreeq;
     double *footp, *footv;       /* 2 nfoot: foot positions (absolute) and velocities */
     double *act;                 /* nq: actuation from the controller */
     /* integrator */
