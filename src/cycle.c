@@ -55,6 +55,7 @@ void gait_shoot_defaults(gait_shoot_opts *o)
     o->tol = 1e-10;
     o->fd_step = 1e-6;
     o->threads = 2;
+    o->multipliers = GAIT_MULTIPLIERS_CENTRAL;
 }
 
 /* One worker of a Jacobian: columns j = first, first + stride, ... */
@@ -247,6 +248,8 @@ int gait_shoot(int n, gait_map_fn map, void *const *ctx, int nctx, const double 
         return gait__fail(err, errlen, "fd_step: expected a number in (0, 0.1), got %g", o->fd_step);
     if (o->threads < 1 || o->threads > 16)
         return gait__fail(err, errlen, "threads: expected a whole number from 1 to 16, got %d", o->threads);
+    if (o->multipliers != GAIT_MULTIPLIERS_CENTRAL && o->multipliers != GAIT_MULTIPLIERS_ONE_SIDED)
+        return gait__fail(err, errlen, "multipliers: expected central or one-sided, got %d", (int)o->multipliers);
     for (int i = 0; i < n; i++) {
         if (!(scale[i] > 0 && isfinite(scale[i])))
             return gait__fail(err, errlen, "scale[%d]: expected a positive number, got %g", i + 1, scale[i]);
@@ -359,7 +362,9 @@ int gait_shoot(int n, gait_map_fn map, void *const *ctx, int nctx, const double 
     out->period = per;
     /* The multipliers, at the fixed point (or the last iterate). */
     if (!(o->interrupt && *o->interrupt)) {
-        if (jacobian(&P, x, NULL, J, why, sizeof why, &out->evaluations) == 0) {
+        /* px = P(x) here: the last accepted map, or the first */
+        if (jacobian(&P, x, o->multipliers == GAIT_MULTIPLIERS_CENTRAL ? NULL : px, J, why, sizeof why,
+                     &out->evaluations) == 0) {
             out->jacobians++;
             memcpy(out->jacobian, J, nn * nn * sizeof *J);
             if (gait_cycle_multipliers(n, J, out) && out->found) {

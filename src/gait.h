@@ -705,11 +705,17 @@ int gait_periodic(const gait_trend *tr, int ntrend, double alpha, double rel_tol
 typedef int (*gait_map_fn)(void *ctx, const double *x, double *px, double *period,
                            char *reason, size_t reasonlen);
 
+/* How the Jacobian DP of the multipliers is taken at the fixed point:
+ * central differences (2n maps, error O(h^2)) are the certificate; a search
+ * ranking many candidates can afford one-sided ones (n maps, O(h)). */
+typedef enum { GAIT_MULTIPLIERS_CENTRAL, GAIT_MULTIPLIERS_ONE_SIDED } gait_multipliers;
+
 typedef struct gait_shoot_opts {
     int max_iter;             /* Newton iterations (default 30) */
     double tol;               /* relative residual accepted (default 1e-10) */
     double fd_step;           /* finite-difference step, in units of scale (default 1e-6) */
     int threads;              /* workers for the Jacobian, at most the contexts given (default 2) */
+    gait_multipliers multipliers;  /* default GAIT_MULTIPLIERS_CENTRAL */
     const volatile sig_atomic_t *interrupt;  /* may be NULL */
 } gait_shoot_opts;
 

@@ -266,6 +266,16 @@ static void read_shoot(lua_State *L, int O, gait_shoot_opts *s)
     s->tol = num(L, O, "cycle", "tolerance", 0, s->tol);
     s->fd_step = num(L, O, "cycle", "fd_step", 0, s->fd_step);
     s->threads = whole(L, O, "cycle", "threads", s->threads, 1, 16);
+    lua_getfield(L, O, "multipliers");
+    if (!lua_isnil(L, -1)) {
+        const char *v = lua_type(L, -1) == LUA_TSTRING ? lua_tostring(L, -1) : NULL;
+        if (v && strcmp(v, "central") == 0) s->multipliers = GAIT_MULTIPLIERS_CENTRAL;
+        else if (v && strcmp(v, "one-sided") == 0) s->multipliers = GAIT_MULTIPLIERS_ONE_SIDED;
+        else
+            lgait_error(L, "cycle: opts.multipliers: expected \"central\" or \"one-sided\", got %s",
+                        v ? v : luaL_typename(L, -1));
+    }
+    lua_pop(L, 1);
     s->interrupt = &lgait_interrupted;
 }
 

@@ -89,6 +89,7 @@ struct gait_evaluator {
     gait_run_result last;
     gait_cycle_result cycle;     /* scratch of the stability check (large: kept off the stack) */
     gait_cycle_orbit orbit;
+    gait_snapshot from;          /* where the candidate's run left it, at the section */
 };
 
 gait_evaluator *gait_evaluator_new(const gait_objective *o)
@@ -221,18 +222,36 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
          * stable; unstable ones, or no fixed point, drop a band. */
         gait_cycle_opts co;
         gait_cycle_defaults(&co);
-        co.settle = o->run.settle > 0 ? o->run.settle : 1;
         co.dt = o->dt;
         co.check_strides = 0;
         co.fore_stiffness = fk;
         co.hind_stiffness = hk;
         co.shoot.threads = 1;
         co.shoot.max_iter = 12;
+        /* A ranking, not the certificate (gait.cycle gives that to the
+         * result): one-sided differences, n maps where central ones take
+         * 2n, move the multipliers of the stored gaits by under 2e-3. */
+        co.shoot.multipliers = GAIT_MULTIPLIERS_ONE_SIDED;
         co.shoot.interrupt = o->interrupt;
+        /* Newton starts where the candidate's own run left it, settled
+         * over settle + strides strides, at the next section crossing:
+         * nearer the fixed point than a settling run of its own would be,
+         * and without repeating one. */
+        co.settle = 0;
+        const gait_stride *last = &r->strides[r->nstride - 1];
+        const double tmax = 3 * (last->t1 - last->t0);
+        const gait_section sec = gait_section_resolve(GAIT_SECTION_DEFAULT, p.gait);
         gait_cycle_result *cr = &e->cycle;
         gait_cycle_orbit *orb = &e->orbit;
-        if (gait_cycle_find(o->m, &p, &s, NULL, &co, cr, orb, err, sizeof err) == GAIT_OK && cr->found &&
-            cr->have_multipliers) {
+        char why[140];
+        int found = gait_run_to_section(o->m, e->d, &e->c, sec, 1, tmax, co.pitch_limit, why, sizeof why) == 0 &&
+                    gait_snapshot_take(&e->from, o->m, e->d, &e->c, sec, err, sizeof err) == GAIT_OK;
+        if (found) {
+            e->from.period = last->t1 - last->t0;
+            found = gait_cycle_find(o->m, &p, &s, &e->from, &co, cr, orb, err, sizeof err) == GAIT_OK &&
+                    cr->found && cr->have_multipliers;
+        }
+        if (found) {
             out->max_multiplier = cr->max_multiplier;
             cost += cr->max_multiplier < 1 ? 0.1 * cr->max_multiplier : 1 + fmin(cr->max_multiplier - 1, 1);
         } else {

@@ -109,6 +109,27 @@ T.test("trot: the multipliers do not depend on the finite-difference step (1e-7 
   end
 end)
 
+T.test("one-sided multipliers (a search's check): n maps fewer, within the O(h) of the differences", function()
+  -- The hopper's apex map is linear, so one-sided differences are exact
+  -- but for round-off.
+  local h = gait.cycle_hopper{ restitution = 0.8, lift = 0.1, height = 0.2, multipliers = "one-sided" }
+  T.truthy(h.found, h.reason)
+  T.near(h.multipliers[1].re, 0.8 ^ 2, 1e-6)
+  -- A trot's map is smooth between events: the one-sided error is about
+  -- fd_step (1e-6) times its curvature in natural units; 5e-3 allows a
+  -- curvature of 1e4, far more than the trot's, and is well under the
+  -- margins a search ranks by (0.1 max|multiplier| in its cost).
+  for _, name in ipairs{ "chipmunk", "horse_small" } do
+    local a = gait.animal(name)
+    local ref = cycle_of(name)
+    local c = gait.cycle(a, "trot", { multipliers = "one-sided" })
+    T.truthy(c.found, c.reason)
+    T.equal(c.evaluations, ref.evaluations - c.n, name .. ": maps saved")
+    T.near(c.max_multiplier, ref.max_multiplier, 5e-3, name .. ": max |multiplier|")
+  end
+  T.errors(function() gait.cycle(gait.animal("chipmunk"), "trot", { multipliers = "backward" }) end, "multipliers")
+end)
+
 T.test("trot: a run from the cycle's state repeats its stride", function()
   local a = gait.animal("chipmunk")
   local c = cycle_of("chipmunk")

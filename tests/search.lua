@@ -176,3 +176,22 @@ T.test("search: a switch parameter ('lengthen', a gene in {0, 1}) reaches the ru
   T.equal(both:apply(a:copy()).trot.lengthen, "aerial")
   T.equal(both.cost, aerial.cost, "the same run, whichever gene value above 0.5 stands for it")
 end)
+
+T.test("stability = true: a stable stored trot costs its errors plus 0.1 x gait.cycle's max |multiplier|", function()
+  -- The check starts Newton where the candidate's run ended and takes the
+  -- multipliers by one-sided differences; the cycle it certifies must be
+  -- gait.cycle's (from the animal's start, central differences) within
+  -- the one-sided error (see tests/cycle.lua).
+  local a = gait.animal("chipmunk")
+  local g0 = a.trot.gain
+  local s = gait.search(a, "trot", { params = { gain = { g0 * (1 - 1e-9), g0 * (1 + 1e-9) } }, population = 4,
+                                     generations = 1, stability = true, threads = 1, quiet = true })
+  local r = s.run
+  T.equal(r.status, "ok", r.reason)
+  local eu = (r.speed - a.trot.speed) / a.trot.speed
+  local ek = (r.k_leg - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
+  local mu = (s.cost - 10 * eu ^ 2 - ek ^ 2) / 0.1
+  local c = gait.cycle(a, "trot")
+  T.truthy(c.found and c.stable, c.reason)
+  T.near(mu, c.max_multiplier, 5e-3, "the search's max |multiplier|")
+end)

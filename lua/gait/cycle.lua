@@ -23,7 +23,10 @@
 -- fd_step (central-difference step in natural units, default 1e-5),
 -- tolerance (relative residual, default 1e-10), max_iter (30), threads (2),
 -- dt (the animal's), check_strides (strides run from the fixed point for the
--- validity checks, default 4), speed (start speed), pitch_limit.
+-- validity checks, default 4), speed (start speed), pitch_limit,
+-- multipliers (how DP is taken at the fixed point: "central", the default
+-- and the certificate, 2n maps; "one-sided", n maps, what a search's
+-- stability check uses).
 local gait = require "gait"
 
 local Cycle = { __name = "gait.cycle" }
@@ -32,6 +35,7 @@ Cycle.__index = Cycle
 local known_opts = {
   settle = true, state = true, section = true, returns = true, fd_step = true, tolerance = true,
   max_iter = true, threads = true, dt = true, check_strides = true, speed = true, pitch_limit = true,
+  multipliers = true,
 }
 
 -- Starting states given by c:apply, per animal object and gait.  Weak keys:
@@ -164,7 +168,7 @@ local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.cycle", "c = gait.cycle(animal, \"trot\"|\"gallop\", opts)",
     "finds the gait's limit cycle (Newton on the stride return map) and its Floquet multipliers",
-    "opts: settle, state, section, returns, fd_step, tolerance, max_iter, threads, dt, check_strides.\n" ..
+    "opts: settle, state, section, returns, fd_step, tolerance, max_iter, threads, dt, check_strides, multipliers.\n" ..
     "c.found, c.residual, c.period, c.multipliers, c.max_multiplier, c.stable, c.valid;\n" ..
     "c:apply(animal) starts later runs on the cycle; gait.run(a, g, {state = c.run_state}).")
 end
