@@ -53,19 +53,26 @@ static inline void angle_sincos(gait__bodywork *bw, double q, double *c, double 
         *s = sin(q);
         return;
     }
-    /* q * 16 to the nearest integer (in the current rounding mode; an
-     * -ffast-math build would fold the two additions away) */
-    const double k = (q * 16.0 + 0x1.8p52) - 0x1.8p52;
-    if (k != bw->jk) {
+    /* The cached grid point serves while q is strictly nearer to it than
+     * to any other: it is then the point rounding q * 16 would give, so
+     * the result still depends on q alone, and d is one step from q where
+     * rounding first took three (3 % on the chain).  NaN (nothing cached
+     * yet) fails the test. */
+    double k = bw->jk, d = q - k * 0.0625;
+    if (!(fabs(d) < 0.03125)) {
+        /* q * 16 to the nearest integer (in the current rounding mode; an
+         * -ffast-math build would fold the two additions away) */
+        k = (q * 16.0 + 0x1.8p52) - 0x1.8p52;
         bw->jk = k;
         bw->jc = cos(k * 0.0625);
         bw->js = sin(k * 0.0625);
+        d = q - k * 0.0625;
     }
     /* Estrin's scheme rather than Horner's: the pair is on the path from
      * one body to the next, and this takes two dependent steps off it
      * (a chain of 11 pins evaluates 3-4 % faster).  cos's d^8 term, under
      * 2.2e-17, is left out with the rest. */
-    const double d = q - k * 0.0625, z = d * d, z2 = z * z;
+    const double z = d * d, z2 = z * z;
     const double sd = d + (d * z) * ((-1.0 / 6 + z * (1.0 / 120)) + z2 * (-1.0 / 5040));
     const double cm = z * -0.5 + z2 * (1.0 / 24 + z * (-1.0 / 720));
     const double c0 = bw->jc, s0 = bw->js;
@@ -107,7 +114,7 @@ static inline void sym_inverse(const gait__sym3 A, gait__sym3 X)
  * knows); a parent listed just before its child (a chain, a leg) hands
  * them over in registers, keeping the store-to-load round trip off the
  * path from the root to the tip. */
-void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd)
+GAIT__HOT static void kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd)
 {
     gait__work *w = GAIT__W(d);
     w->kin_valid = 0;
@@ -230,9 +237,16 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
     }
 }
 
+/* The clones are static: clang 14 names the dispatcher of an external
+ * one apart from the function, so other files' calls would not link. */
+void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd)
+{
+    kinematics(m, d, q, qd);
+}
+
 void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd)
 {
-    gait__kinematics(m, d, q, qd);
+    kinematics(m, d, q, qd);
 }
 
 /* The articulated-body passes, given the workspace kinematics, external
@@ -250,7 +264,7 @@ void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const d
  * the kinematics, a parent listed just before its child hands over in
  * registers.  (Inward, the same hand-over spilled to the stack and
  * measured no faster.) */
-static void aba(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
+GAIT__HOT static void aba(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
 {
     gait__bodywork *wb = w->b;
     const int nb = m->nbody;
@@ -352,7 +366,10 @@ static void aba(const gait_model *m, gait__work *w, const double *tau, double g,
         switch (b->joint) {
         case GAIT_JOINT_PIN:
         case GAIT_JOINT_SLIDE: {
-            const double x = bw->u[0] - (bw->U[0][0] * a0 + bw->U[0][1] * a1 + bw->U[0][2] * a2);
+            /* In two halves rather than one running sum: the parent's a
+             * arrives at once, and this takes a step off the path from the
+             * root to the tip (3 % on the chain). */
+            const double x = (bw->u[0] - bw->U[0][0] * a0) - (bw->U[0][1] * a1 + bw->U[0][2] * a2);
             qdd[qa] = x;
             a0 = a0 + bw->S[0][0] * x;
             a1 = (a1 + bw->c[1]) + bw->S[0][1] * x;
@@ -422,7 +439,7 @@ void gait__forward_at(const gait_model *m, gait_data *d, double t, const double 
 void gait_forward(const gait_model *m, gait_data *d, double t, const double *q,
                   const double *qd, double *qdd)
 {
-    gait__kinematics(m, d, q, qd);
+    kinematics(m, d, q, qd);
     gait__forward_at(m, d, t, q, qd, qdd);
 }
 
@@ -430,7 +447,7 @@ void gait_forward_tau(const gait_model *m, gait_data *d, const double *q,
                       const double *qd, const double *tau, double *qdd)
 {
     gait__work *w = GAIT__W(d);
-    gait__kinematics(m, d, q, qd);
+    kinematics(m, d, q, qd);
     /* Without the ground: clear what gait__ground_forces may have left. */
     for (int i = 0; i < m->nbody; i++) w->b[i].fext[0] = w->b[i].fext[1] = w->b[i].fext[2] = 0;
     aba(m, w, tau, m->gravity, qdd);
@@ -440,7 +457,7 @@ void gait_inverse(const gait_model *m, gait_data *d, const double *q,
                   const double *qd, const double *qdd, double *tau)
 {
     gait__work *w = GAIT__W(d);
-    gait__kinematics(m, d, q, qd);
+    kinematics(m, d, q, qd);
     const double a0[3] = {0, 0, m->gravity};
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
@@ -478,7 +495,7 @@ void gait_mass_matrix(const gait_model *m, gait_data *d, const double *q, double
     memset(M, 0, (size_t)n * (size_t)n * sizeof *M);
     /* Velocities do not enter M; kinematics with qd = 0 gives S and centres. */
     memset(w->xt, 0, (size_t)n * sizeof *w->xt);
-    gait__kinematics(m, d, q, w->xt);
+    kinematics(m, d, q, w->xt);
     for (int i = 0; i < m->nbody; i++)
         body_inertia(m->body[i].mass, m->body[i].inertia, w->b[i].cw, w->b[i].IA);
     for (int i = m->nbody - 1; i >= 0; i--) {

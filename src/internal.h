@@ -16,6 +16,27 @@
 
 #include "gait.h"
 
+/* The evaluation's hot functions are compiled twice, for any x86-64 and
+ * for x86-64-v3 (AVX2, FMA), and the dynamic loader picks the one the
+ * processor runs (an ifunc, glibc only): one portable binary, FMA where
+ * there is FMA.  The two differ at round-off (FMA rounds once), so a run's
+ * last bits depend on the processor.  GCC's vectoriser is kept off them:
+ * with AVX2 it packs the planar pairs into wider vectors, and the shuffles
+ * lengthened the chain of dependent operations from one body to the next
+ * (an 11-rod chain stepped 9 % slower).  -DGAIT_NO_CLONES builds one. */
+#if defined(__x86_64__) && defined(__GLIBC__) && defined(__has_attribute) && !defined(GAIT_NO_CLONES)
+#if __has_attribute(target_clones)
+#if defined(__clang__)
+#define GAIT__HOT __attribute__((target_clones("default", "arch=x86-64-v3")))
+#else
+#define GAIT__HOT __attribute__((target_clones("default", "arch=x86-64-v3"), optimize("no-tree-vectorize")))
+#endif
+#endif
+#endif
+#ifndef GAIT__HOT
+#define GAIT__HOT
+#endif
+
 /* Symmetric 3x3 matrix, upper triangle: 00 01 02 11 12 22. */
 typedef double gait__sym3[6];
 
