@@ -12,7 +12,7 @@
 -- gaits' acceptance (gait.accepts: 20 periodic valid strides at the judged
 -- speed, k_leg in the trot) and the Floquet certificate (gait.cycle); a
 -- gait that fails is searched again with the next seeds, up to --attempts
--- (3) in all.
+-- (3) in all; the second attempt starts from the other dimensionless set.
 --
 -- The found animal (both gaits, the trot's springs) is written to
 -- DIR/NAME.lua (DIR default out/search_all), never over animals/, with a
@@ -156,9 +156,10 @@ local recipe = {
 -- Then the trim: a GA's best lies within its ranges' resolution of the
 -- targets, and the speed is what the acceptance judges most finely.  When
 -- the run is more than 3 % off the judged speed (or, in the trot, k_leg
--- more than 10 % off Farley's), a small search over the two stance targets
--- (and in the trot the two limb springs, since k_leg follows them) weighted
--- to those errors.  A search, not a continuation of the limit cycle: its
+-- more than 10 % off Farley's), a small search (16 x 8) over the two
+-- stance targets, the touchdown angles and the retraction speed (in the
+-- gallop also the clock period; in the trot the two limb springs when
+-- k_leg is off, since it follows them) weighted to those errors.  A search, not a continuation of the limit cycle: its
 -- candidates run from the animal's own start, as the stored file will,
 -- while a cycle followed by Newton can lie outside that start's basin.
 -- Returns what it did, for the log.
@@ -171,16 +172,24 @@ local function trim(a, g)
   local dk = g == "trot" and r.k_leg and relerr(r.k_leg, gait.farley_k_leg(a.mass)) or 0
   if math.abs(du) <= 0.03 and math.abs(dk) <= 0.10 then return "" end
   local p = a[g]
+  -- The touchdown angles and the retraction speed with the stance targets:
+  -- a gait near a fall at lower targets (the large dog's trot falls at 5 %
+  -- lower ones) may run slower once its legs land at other angles; in the
+  -- gallop the clock period too.
   local params = {
     fore_target = { 0.85 * p.fore_target, 1.15 * p.fore_target },
     hind_target = { 0.85 * p.hind_target, 1.15 * p.hind_target },
+    hip_target = { p.hip_target - 0.1, p.hip_target + 0.1 },
+    shoulder_target = { p.shoulder_target - 0.1, p.shoulder_target + 0.1 },
+    retract_speed = { 0.85 * p.retract_speed, math.min(1.15 * p.retract_speed, 1.2) },
   }
+  if g == "gallop" then params.period = { 0.85 * p.period, 1.15 * p.period } end
   if g == "trot" and math.abs(dk) > 0.10 then
     params["fore.stiffness"] = { 0.8 * a.fore.stiffness, 1.2 * a.fore.stiffness }
     params["hind.stiffness"] = { 0.8 * a.hind.stiffness, 1.2 * a.hind.stiffness }
   end
   local before = { fore_target = p.fore_target, hind_target = p.hind_target, fore = a.fore.stiffness }
-  local s = gait.search(a, g, { params = params, population = 12, generations = 6, stability = true,
+  local s = gait.search(a, g, { params = params, population = 16, generations = 8, stability = true,
                                 w_speed = 100, w_k_leg = 10, target = 0.1, seed = seed + 7,
                                 threads = threads, quiet = quiet })
   s:apply(a)
@@ -209,7 +218,10 @@ end
 -- One attempt at gait g of the animal base: the stages, the trim, the
 -- acceptance.  Returns the row for the table and the animal found.
 local function attempt(base, g, springs, try)
-  local a, set = gait.starting(base, g)
+  -- The second attempt starts from the gait's other dimensionless set
+  -- (the second nearest in Froude speed): a different region, where a new
+  -- seed alone mostly finds the first one's basin again.
+  local a, set = gait.starting(base, g, try == 2 and 2 or 1)
   if springs then a.fore.stiffness, a.hind.stiffness = springs[1], springs[2] end
   local row = { animal = base.name, gait = g, set = set, stages = {}, try = try }
   local wide = wide_ranges(a, g)
@@ -259,7 +271,9 @@ for _, want in ipairs(wanted) do
   local ok_a, base = pcall(gait.animal, want.name)
   if not ok_a then die(tostring(base)) end
   local found = base:copy()
-  local springs  -- the trot's, for the gallop
+  -- The trot's springs, for the gallop; a gallop searched alone keeps the
+  -- animal's own, the ones its trot in the written file runs with.
+  local springs = want.gait == "gallop" and { base.fore.stiffness, base.hind.stiffness } or nil
   for _, g in ipairs{ "trot", "gallop" } do
     if not want.gait or want.gait == g then
       local t0 = gait.wall_clock()

@@ -85,3 +85,17 @@ T.test("starting: bad input is an error naming what was expected", function()
   a.name = "zebra"
   T.errors(function() gait.starting(a, "trot") end, "animal 'zebra': expected one of Table 1's")
 end)
+
+T.test("starting: a set by name or by rank in Froude distance; an unknown one is an error naming them", function()
+  local a = gait.animal "horse_small"
+  local _, nearest = gait.starting(a, "gallop")
+  local _, second = gait.starting(a, "gallop", 2)
+  T.truthy(nearest ~= second, "the second nearest is the other set")
+  local b, named = gait.starting(a, "gallop", second)
+  T.equal(named, second)
+  local c = gait.starting(a, "gallop", 2)
+  T.equal(b.gallop.period, c.gallop.period)
+  T.equal(select(2, gait.starting(a, "trot", "C1")), "C1")
+  T.errors(function() gait.starting(a, "trot", "G1") end, "D5, C1")
+  T.errors(function() gait.starting(a, "trot", 3) end, "1 to 2")
+end)

@@ -1,6 +1,6 @@
 -- gait.starting: an animal's controller as it stands before any search.
 --
---   b = gait.starting(a, "trot" | "gallop")
+--   b, set = gait.starting(a, "trot" | "gallop" [, which])
 --
 -- A copy of the animal a whose gait parameters and limb springs are what
 -- was known before searching: Table 1 of Herr, Huang & McMahon (2002) for
@@ -11,6 +11,8 @@
 -- speed sqrt(g L0), gain M sqrt(g L0), frequency sqrt(g/L0)).  The body
 -- (mass, lengths, mass distribution, ground, step) is the animal's own.
 -- This is where a search "from scratch" begins (scripts/search_all.lua).
+-- which (optional): a set by name ("D5", "C1"; "G1", "G3"), or k for the
+-- k-th nearest, in place of the nearest.
 local gait = require "gait"
 
 local sqrt = math.sqrt
@@ -66,15 +68,15 @@ local sets = {
   },
 }
 
-local function nearest(list, froude)
-  local best
-  for _, s in ipairs(list) do
-    if not best or math.abs(s.froude - froude) < math.abs(best.froude - froude) then best = s end
-  end
-  return best
+-- The gait's sets by distance in Froude speed, nearest first.
+local function by_distance(list, froude)
+  local order = {}
+  for i, s in ipairs(list) do order[i] = s end
+  table.sort(order, function(x, y) return math.abs(x.froude - froude) < math.abs(y.froude - froude) end)
+  return order
 end
 
-function gait.starting(a, g)
+function gait.starting(a, g, which)
   if type(a) ~= "table" or type(a.leg_length) ~= "number" or type(a.mass) ~= "number" then
     error("gait.starting: expected an animal (gait.animal), got " .. type(a), 2)
   end
@@ -92,7 +94,21 @@ function gait.starting(a, g)
   local L0, M = a.leg_length, a.mass
   local T, U, W = sqrt(L0 / G), sqrt(G * L0), sqrt(G / L0)
   local row = t1[g]
-  local set = nearest(sets[g], row[1] / U)
+  local order = by_distance(sets[g], row[1] / U)
+  local set = order[1]
+  if which ~= nil then
+    -- A set by name, or the k-th nearest (a search's later attempts).
+    set = nil
+    for k, s in ipairs(order) do
+      if s.name == which or k == which then set = s end
+    end
+    if not set then
+      local names = {}
+      for _, s in ipairs(sets[g]) do names[#names + 1] = s.name end
+      error(string.format("gait.starting: set: expected one of %s or 1 to %d, got %s", table.concat(names, ", "),
+        #order, tostring(which)), 2)
+    end
+  end
   local b = a:copy()
   b.fore.stiffness, b.hind.stiffness = t1.fore, t1.hind
   local p = b[g]
@@ -123,9 +139,9 @@ end
 
 local ok, help = pcall(require, "gait.help")
 if ok and help.register then
-  pcall(help.register, "gait.starting", "b = gait.starting(animal, \"trot\"|\"gallop\")",
+  pcall(help.register, "gait.starting", "b, set = gait.starting(animal, \"trot\"|\"gallop\" [, set or k])",
     "a copy of the animal with the gait's controller as before any search",
-    "Table 1's springs and targets, and control-notes' dimensionless set nearest in Froude speed")
+    "Table 1's springs and targets, and control-notes' dimensionless set nearest in Froude speed (or the one named, or the k-th nearest)")
 end
 
 return gait
