@@ -53,6 +53,25 @@ gait_data *gait_data_new(const gait_model *m)
             w->child[m->nbody + k] = w->child[p];
             w->child[p] = k;
         }
+        /* Each body's child with the deepest subtree first (the first of
+         * them on a tie): the inward pass adopts the first child's scale,
+         * so the longest path carries no division (see aba).  height[i]:
+         * bodies on the longest path from i down to a leaf; children come
+         * after their parents, so one backward sweep finds them all. */
+        int *height = calloc((size_t)m->nbody + 1, sizeof *height);
+        ok = height != NULL;
+        for (int i = m->nbody - 1; ok && i >= 0; i--) {
+            int best = -1, bh = 0, prev = -1, bprev = -1;
+            for (int k = w->child[i]; k >= 0; prev = k, k = w->child[m->nbody + k])
+                if (height[k] > bh) { bh = height[k]; best = k; bprev = prev; }
+            height[i] = bh + 1;
+            if (best >= 0 && bprev >= 0) {
+                w->child[m->nbody + bprev] = w->child[m->nbody + best];
+                w->child[m->nbody + best] = w->child[i];
+                w->child[i] = best;
+            }
+        }
+        free(height);
         for (int f = 0; f < m->nfoot; f++) w->footed[m->foot[f].body] = 1;
         for (int i = 0; i < m->nbody; i++) {
             const gait_body *b = &m->body[i];

@@ -257,13 +257,30 @@ void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const d
  * m, 0; m], and v x* I v, whose moment is m w (cx vx + cy vy)), adds what
  * its children hand it, and projects through its joint.  A pin's S is
  * (1, y, -x) and a slide's (0, e), so the projections are written out
- * rather than multiplied by the zeros and ones.  What the outward pass
- * needs of a one-coordinate joint is folded into W = U / D and
- * ue = (u - U.c) / D, so that there qdd = ue - W.a_parent: one dot
- * product per joint on the path from the root to the tip, where, as in
- * the kinematics, a parent listed just before its child hands over in
- * registers.  (Inward, the same hand-over spilled to the stack and
- * measured no faster.) */
+ * rather than multiplied by the zeros and ones.
+ *
+ * The inertias and biases travel up the tree scaled: a body holds N and P
+ * with its articulated inertia N / s and bias P / s, and the projection
+ * (D = S^T N S, U = N S, e = s tau - S^T P) hands on
+ *     N' = D N - U U^T,  P' = D P + N' c + e U,  s' = s D,
+ * which is Featherstone's IA - U U^T / D and pA + Ia c + U u / D times
+ * s' (the factors cancel: W = U / D, and the outward pass's
+ * (e - U.c) / D, are the unscaled ones).  So no division stands on the
+ * path from the tip to the root (1 / D is taken beside it, for the outward
+ * pass): on an 11-rod chain each pin's division had been on it, and an
+ * evaluation was latency-bound.  A body takes over the scale of its first
+ * child (data.c lists the one with the deepest subtree first); other
+ * children are brought to it by s_first / s_k, whose reciprocal is
+ * carried as 1 / s = (1 / D) (1 / s_child).  The scale is a product of
+ * D's down the path: if it ever leaves 2^+-400 the body sets it back to 1.
+ * A free root takes the scaled values as they are: its 3x3 solve has the
+ * same factor in D and in u = s tau - S^T P.
+ *
+ * What the outward pass needs of a one-coordinate joint is folded into
+ * W = U / D and ue = (e - U.c) / D, so that there qdd = ue - W.a_parent:
+ * one dot product per joint on the path from the root to the tip, where,
+ * as in the kinematics, a parent listed just before its child hands over
+ * in registers. */
 GAIT__HOT static void aba(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
 {
     gait__bodywork *wb = w->b;
@@ -283,22 +300,39 @@ GAIT__HOT static void aba(const gait_model *m, gait__work *w, const double *tau,
         if (footed[i]) {
             p0 -= bw->fext[0]; p1 -= bw->fext[1]; p2 -= bw->fext[2];
         }
-        for (int k = child[i]; k >= 0; k = sibling[k]) {
+        double sg = 1, rsg = 1;   /* this body's scale and its reciprocal */
+        int k = child[i];
+        if (k >= 0) {
             const gait__bodywork *cw = &wb[k];
-            I0 += cw->Ia[0]; I1 += cw->Ia[1]; I2 += cw->Ia[2];
-            I3 += cw->Ia[3]; I4 += cw->Ia[4]; I5 += cw->Ia[5];
-            p0 += cw->pa[0]; p1 += cw->pa[1]; p2 += cw->pa[2];
+            sg = cw->sc;
+            rsg = cw->rsc;
+            /* I4 is 0 in a rigid inertia */
+            I0 = I0 * sg + cw->Ia[0]; I1 = I1 * sg + cw->Ia[1]; I2 = I2 * sg + cw->Ia[2];
+            I3 = I3 * sg + cw->Ia[3]; I4 = cw->Ia[4]; I5 = I5 * sg + cw->Ia[5];
+            p0 = p0 * sg + cw->pa[0]; p1 = p1 * sg + cw->pa[1]; p2 = p2 * sg + cw->pa[2];
+            for (k = sibling[k]; k >= 0; k = sibling[k]) {
+                cw = &wb[k];
+                const double f = sg * cw->rsc;
+                I0 += f * cw->Ia[0]; I1 += f * cw->Ia[1]; I2 += f * cw->Ia[2];
+                I3 += f * cw->Ia[3]; I4 += f * cw->Ia[4]; I5 += f * cw->Ia[5];
+                p0 += f * cw->pa[0]; p1 += f * cw->pa[1]; p2 += f * cw->pa[2];
+            }
+            if (sg < 0x1p-400 || sg > 0x1p400) {
+                I0 *= rsg; I1 *= rsg; I2 *= rsg; I3 *= rsg; I4 *= rsg; I5 *= rsg;
+                p0 *= rsg; p1 *= rsg; p2 *= rsg;
+                sg = rsg = 1;
+            }
         }
         const int a = b->qadr;
-        double U0, U1, U2, r, u;
+        double U0, U1, U2, D, e;
         switch (b->joint) {
         case GAIT_JOINT_PIN: {
             const double s1 = bw->S[0][1], s2 = bw->S[0][2];
             U0 = I0 + I1 * s1 + I2 * s2;
             U1 = I1 + I3 * s1 + I4 * s2;
             U2 = I2 + I4 * s1 + I5 * s2;
-            r = 1.0 / (U0 + U1 * s1 + U2 * s2);
-            u = tau[a] - (p0 + p1 * s1 + p2 * s2);
+            D = U0 + U1 * s1 + U2 * s2;
+            e = tau[a] * sg - (p0 + p1 * s1 + p2 * s2);
             break;
         }
         case GAIT_JOINT_SLIDE: {
@@ -306,8 +340,8 @@ GAIT__HOT static void aba(const gait_model *m, gait__work *w, const double *tau,
             U0 = I1 * s1 + I2 * s2;
             U1 = I3 * s1 + I4 * s2;
             U2 = I4 * s1 + I5 * s2;
-            r = 1.0 / (U1 * s1 + U2 * s2);
-            u = tau[a] - (p1 * s1 + p2 * s2);
+            D = U1 * s1 + U2 * s2;
+            e = tau[a] * sg - (p1 * s1 + p2 * s2);
             break;
         }
         case GAIT_JOINT_FREE: {
@@ -322,9 +356,9 @@ GAIT__HOT static void aba(const gait_model *m, gait__work *w, const double *tau,
             Uf[2][0] = W0; Uf[2][1] = W1; Uf[2][2] = W2;
             const gait__sym3 Df = {I3, I4, W1, I5, W2, W0 + W1 * s1 + W2 * s2};
             sym_inverse(Df, bw->D);
-            bw->u[0] = tau[a] - p1;
-            bw->u[1] = tau[a + 1] - p2;
-            bw->u[2] = tau[a + 2] - (p0 + p1 * s1 + p2 * s2);
+            bw->u[0] = tau[a] * sg - p1;
+            bw->u[1] = tau[a + 1] * sg - p2;
+            bw->u[2] = tau[a + 2] * sg - (p0 + p1 * s1 + p2 * s2);
             continue;
         }
         case GAIT_JOINT_FIXED:
@@ -333,21 +367,24 @@ GAIT__HOT static void aba(const gait_model *m, gait__work *w, const double *tau,
             bw->Ia[0] = I0; bw->Ia[1] = I1; bw->Ia[2] = I2;
             bw->Ia[3] = I3; bw->Ia[4] = I4; bw->Ia[5] = I5;
             bw->pa[0] = p0; bw->pa[1] = p1; bw->pa[2] = p2;
+            bw->sc = sg;
+            bw->rsc = rsg;
             continue;
         }
         const double c1 = bw->c[1], c2 = bw->c[2];
-        const double W0 = U0 * r, W1 = U1 * r, W2 = U2 * r, ur = u * r;
-        bw->U[0][0] = W0; bw->U[0][1] = W1; bw->U[0][2] = W2;
-        bw->u[0] = ur - (W1 * c1 + W2 * c2);
+        const double r = 1.0 / D;
+        bw->U[0][0] = U0 * r; bw->U[0][1] = U1 * r; bw->U[0][2] = U2 * r;
+        bw->u[0] = (e - (U1 * c1 + U2 * c2)) * r;
         if (b->parent < 0) continue;
-        /* Ia = IA - U U^T / D, pa = pA + Ia c + U u / D, with c = (0, c1, c2). */
-        const double J0 = I0 - W0 * U0, J1 = I1 - W0 * U1, J2 = I2 - W0 * U2;
-        const double J3 = I3 - W1 * U1, J4 = I4 - W1 * U2, J5 = I5 - W2 * U2;
+        const double J0 = I0 * D - U0 * U0, J1 = I1 * D - U0 * U1, J2 = I2 * D - U0 * U2;
+        const double J3 = I3 * D - U1 * U1, J4 = I4 * D - U1 * U2, J5 = I5 * D - U2 * U2;
         bw->Ia[0] = J0; bw->Ia[1] = J1; bw->Ia[2] = J2;
         bw->Ia[3] = J3; bw->Ia[4] = J4; bw->Ia[5] = J5;
-        bw->pa[0] = p0 + (J1 * c1 + J2 * c2) + U0 * ur;
-        bw->pa[1] = p1 + (J3 * c1 + J4 * c2) + U1 * ur;
-        bw->pa[2] = p2 + (J4 * c1 + J5 * c2) + U2 * ur;
+        bw->pa[0] = p0 * D + (J1 * c1 + J2 * c2) + U0 * e;
+        bw->pa[1] = p1 * D + (J3 * c1 + J4 * c2) + U1 * e;
+        bw->pa[2] = p2 * D + (J4 * c1 + J5 * c2) + U2 * e;
+        bw->sc = sg * D;
+        bw->rsc = rsg * r;
     }
     /* body i - 1's acceleration */
     double la0 = 0, la1 = 0, la2 = 0;

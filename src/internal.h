@@ -65,6 +65,9 @@ typedef struct gait__bodywork {
      * before a pass and sums stay in registers. */
     gait__sym3 Ia;
     double pa[3];
+    /* ... scaled: they are Ia / sc and pa / sc (see aba in dynamics.c);
+     * rsc = 1 / sc. */
+    double sc, rsc;
     /* cos and sin of jk / 16 rad, the world angle to the nearest 1/16 rad
      * (see angle_sincos in dynamics.c): sine-cosine pairs were a large
      * share of an evaluation. */
