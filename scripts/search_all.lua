@@ -213,6 +213,21 @@ local function judge(a, g, row)
   row.du, row.dk = du, dk
   row.mu = c and c.found and c.max_multiplier or nil
   row.passes = passes and c ~= nil and c.found and c.stable
+  -- Why not, for the log: the first of the acceptance's checks that fails.
+  local why = {}
+  if r.status ~= "ok" then why[#why + 1] = r.status
+  elseif not r.valid then
+    local v = r.validity or {}
+    for _, k in ipairs{ "touchdowns_retracting", "full_length", "clearance", "distinct_footfalls", "gallop_order" } do
+      if v[k] == false then why[#why + 1] = "not " .. k:gsub("_", " ") end
+    end
+    if v.period2 then why[#why + 1] = "period 2" end
+    if #why == 0 then why[1] = "not valid" end
+  elseif not r.periodic then why[#why + 1] = "not periodic" end
+  if du and math.abs(du) > 0.05 then why[#why + 1] = string.format("speed %+.1f %%", 100 * du) end
+  if dk and math.abs(dk) > 0.15 then why[#why + 1] = string.format("k_leg %+.1f %%", 100 * dk) end
+  if c and not (c.found and c.stable) then why[#why + 1] = c.found and "cycle unstable" or "no cycle" end
+  row.why = table.concat(why, ", ")
 end
 
 -- One attempt at gait g of the animal base: the stages, the trim, the
@@ -281,6 +296,8 @@ for _, want in ipairs(wanted) do
       for try = 1, attempts do
         row, a = attempt(base, g, springs, try)
         if row.passes then break end
+        io.write(string.format("%-12s %-6s   attempt %d (set %s, %.0f s): %s; stages %s\n", want.name, g, try,
+          row.set, gait.wall_clock() - t0, row.why, stages_text(row)))
       end
       row.wall = gait.wall_clock() - t0
       if g == "trot" then
