@@ -48,25 +48,35 @@ static inline void crf(const double v[3], const double f[3], double out[3])
  * cos the relative error grows, which no position or velocity feels). */
 static inline void angle_sincos(gait__bodywork *bw, double q, double *c, double *s)
 {
-    if (!(fabs(q) < 1e6)) {  /* also NaN and inf: let libm decide */
-        *c = cos(q);
-        *s = sin(q);
-        return;
-    }
     /* The cached grid point serves while q is strictly nearer to it than
      * to any other: it is then the point rounding q * 16 would give, so
      * the result still depends on q alone, and d is one step from q where
      * rounding first took three (3 % on the chain).  NaN (nothing cached
-     * yet) fails the test. */
-    double k = bw->jk, d = q - k * 0.0625;
-    if (!(fabs(d) < 0.03125)) {
+     * yet) fails the test.  Only angles well inside the range of the grid
+     * (|q| < 2^19) are cached, so a cached point never serves an angle
+     * outside it (|q| >= 1e6): the test of that range is needed only when
+     * the cache misses (5 instructions per angle fewer). */
+    double k = bw->jk, d = q - k * 0.0625, c0, s0;
+    if (fabs(d) < 0.03125) {
+        c0 = bw->jc;
+        s0 = bw->js;
+    } else {
+        if (!(fabs(q) < 1e6)) {  /* also NaN and inf: let libm decide */
+            *c = cos(q);
+            *s = sin(q);
+            return;
+        }
         /* q * 16 to the nearest integer (in the current rounding mode; an
          * -ffast-math build would fold the two additions away) */
         k = (q * 16.0 + 0x1.8p52) - 0x1.8p52;
-        bw->jk = k;
-        bw->jc = cos(k * 0.0625);
-        bw->js = sin(k * 0.0625);
+        c0 = cos(k * 0.0625);
+        s0 = sin(k * 0.0625);
         d = q - k * 0.0625;
+        if (fabs(q) < 0x1p19) {
+            bw->jk = k;
+            bw->jc = c0;
+            bw->js = s0;
+        }
     }
     /* Estrin's scheme rather than Horner's: the pair is on the path from
      * one body to the next, and this takes two dependent steps off it
@@ -75,7 +85,6 @@ static inline void angle_sincos(gait__bodywork *bw, double q, double *c, double 
     const double z = d * d, z2 = z * z;
     const double sd = d + (d * z) * ((-1.0 / 6 + z * (1.0 / 120)) + z2 * (-1.0 / 5040));
     const double cm = z * -0.5 + z2 * (1.0 / 24 + z * (-1.0 / 720));
-    const double c0 = bw->jc, s0 = bw->js;
     *c = c0 + (c0 * cm - s0 * sd);
     *s = s0 + (s0 * cm + c0 * sd);
 }
@@ -487,6 +496,7 @@ void gait_forward_tau(const gait_model *m, gait_data *d, const double *q,
     kinematics(m, d, q, qd);
     /* Without the ground: clear what gait__ground_forces may have left. */
     for (int i = 0; i < m->nbody; i++) w->b[i].fext[0] = w->b[i].fext[1] = w->b[i].fext[2] = 0;
+    w->fext_set = 0;
     aba(m, w, tau, m->gravity, qdd);
 }
 

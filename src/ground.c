@@ -27,18 +27,25 @@ void gait__ground_forces(const gait_model *m, gait_data *d)
     const gait_ground *g = &d->ground;
     /* Ground forces are the only external forces: start from none, so
      * evaluating twice at one state never counts them twice.  Only bodies
-     * with feet ever get one (the rest stay 0 from the allocation), so
-     * only theirs are cleared; with the ground off (or no foot down) that
-     * is all there is to do. */
+     * with feet ever get one (the rest stay 0 from the allocation), and
+     * theirs only need clearing when the last call gave one (fext_set):
+     * in the air that skips 4 loads and 12 stores per evaluation. */
     int down = 0;
     for (int f = 0; f < m->nfoot; f++) {
-        double *fe = w->b[m->foot[f].body].fext;
-        fe[0] = fe[1] = fe[2] = 0;
         gait_contact *c = &d->contact[f];
         c->force[0] = c->force[1] = 0;
         down |= c->active;
     }
-    if (!down || !g->enabled) return;
+    down = down && g->enabled;
+    if (w->fext_set) {
+        for (int f = 0; f < m->nfoot; f++) {
+            double *fe = w->b[m->foot[f].body].fext;
+            fe[0] = fe[1] = fe[2] = 0;
+        }
+        w->fext_set = 0;
+    }
+    if (!down) return;
+    w->fext_set = 1;
     for (int f = 0; f < m->nfoot; f++) {
         gait_contact *c = &d->contact[f];
         if (!c->active) continue;

@@ -92,6 +92,9 @@ typedef struct gait__work {
     /* footed[i]: body i carries a foot, so it may feel a ground force
      * (the others' fext stay 0, and the inward pass skips them). */
     unsigned char *footed;
+    /* Some foot's body may hold a nonzero fext (see gait__ground_forces);
+     * 0 while all are 0 (as allocated). */
+    int fext_set;
     gait__spring *spring;        /* nspring: the bodies with one coordinate */
     int nspring;
     /* The coordinates of joints with several (free joints), whose force
