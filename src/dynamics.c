@@ -290,7 +290,7 @@ void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const d
  * one dot product per joint on the path from the root to the tip, where,
  * as in the kinematics, a parent listed just before its child hands over
  * in registers. */
-GAIT__HOT static void aba(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
+GAIT__INLINE void aba_core(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
 {
     gait__bodywork *wb = w->b;
     const int nb = m->nbody;
@@ -447,20 +447,21 @@ GAIT__HOT static void aba(const gait_model *m, gait__work *w, const double *tau,
     }
 }
 
-/* Forward dynamics given the workspace kinematics of (q, qd). */
-void gait__forward_at(const gait_model *m, gait_data *d, double t, const double *q,
-                      const double *qd, double *qdd)
+/* The passes for given joint forces (gait_forward_tau). */
+GAIT__HOT static void aba(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
+{
+    aba_core(m, w, tau, g, qdd);
+}
+
+/* The joint forces, actuation (act, or none if NULL) plus the springs and
+ * dampers, into d->tau, then the passes: in one clone, so that the
+ * forces' multiply-adds are FMAs where the processor has them.  They come
+ * from the lists data.c made: the same sums, in the same order, as a walk
+ * over the bodies, without its tests per body. */
+GAIT__HOT static void aba_passive(const gait_model *m, gait_data *d, const double *q,
+                                  const double *qd, const double *act, double *qdd)
 {
     gait__work *w = GAIT__W(d);
-    gait__ground_forces(m, d);
-    const double *act = NULL;  /* no controller: no actuation */
-    if (d->control.force) {
-        memset(w->act, 0, (size_t)m->nq * sizeof *w->act);
-        d->control.force(d->control.ctx, m, d, t, q, qd, w->act);
-        act = w->act;
-    }
-    /* Joint forces from the lists data.c made: the same sums, in the same
-     * order, as a walk over the bodies, without its tests per body. */
     double *restrict tau = d->tau;
     const double *stiff = d->stiffness;
     const gait__spring *sp = w->spring;
@@ -478,7 +479,22 @@ void gait__forward_at(const gait_model *m, gait_data *d, double t, const double 
         }
         for (int j = 0; j < nf; j++) tau[w->freeq[j]] = 0.0;
     }
-    aba(m, w, d->tau, m->gravity, qdd);
+    aba_core(m, w, tau, m->gravity, qdd);
+}
+
+/* Forward dynamics given the workspace kinematics of (q, qd). */
+void gait__forward_at(const gait_model *m, gait_data *d, double t, const double *q,
+                      const double *qd, double *qdd)
+{
+    gait__work *w = GAIT__W(d);
+    gait__ground_forces(m, d);
+    const double *act = NULL;  /* no controller: no actuation */
+    if (d->control.force) {
+        memset(w->act, 0, (size_t)m->nq * sizeof *w->act);
+        d->control.force(d->control.ctx, m, d, t, q, qd, w->act);
+        act = w->act;
+    }
+    aba_passive(m, d, q, qd, act, qdd);
     d->evaluations++;
 }
 

@@ -26,15 +26,57 @@ int gait__ensure_adaptive(gait_data *d);
 /* Interrupt flag polled every this many steps. */
 #define POLL_STEPS 256
 
+/* y = x + h k and z = v + h l over n values, four at a time, which the
+ * compiler turns into four-wide FMA in the x86-64-v3 clone (two-wide
+ * operations elsewhere; at -O2 it leaves loops of unknown length
+ * scalar). */
+GAIT__INLINE void axpy2(int n, double h, const double *restrict x, const double *restrict k,
+                        const double *restrict v, const double *restrict l,
+                        double *restrict y, double *restrict z)
+{
+    int i;
+    for (i = 0; i + 3 < n; i += 4) {
+        y[i] = x[i] + h * k[i];
+        y[i + 1] = x[i + 1] + h * k[i + 1];
+        y[i + 2] = x[i + 2] + h * k[i + 2];
+        y[i + 3] = x[i + 3] + h * k[i + 3];
+        z[i] = v[i] + h * l[i];
+        z[i + 1] = v[i + 1] + h * l[i + 1];
+        z[i + 2] = v[i + 2] + h * l[i + 2];
+        z[i + 3] = v[i + 3] + h * l[i + 3];
+    }
+    for (; i < n; i++) {
+        y[i] = x[i] + h * k[i];
+        z[i] = v[i] + h * l[i];
+    }
+}
+
+/* y = x + h6 (a + 2 (b + c) + e) over n values, four at a time. */
+GAIT__INLINE void rk4_sum(int n, double h6, const double *restrict x, const double *restrict a,
+                          const double *restrict b, const double *restrict c,
+                          const double *restrict e, double *restrict y)
+{
+    int i;
+    for (i = 0; i + 3 < n; i += 4) {
+        y[i] = x[i] + h6 * (a[i] + 2.0 * (b[i] + c[i]) + e[i]);
+        y[i + 1] = x[i + 1] + h6 * (a[i + 1] + 2.0 * (b[i + 1] + c[i + 1]) + e[i + 1]);
+        y[i + 2] = x[i + 2] + h6 * (a[i + 2] + 2.0 * (b[i + 2] + c[i + 2]) + e[i + 2]);
+        y[i + 3] = x[i + 3] + h6 * (a[i + 3] + 2.0 * (b[i + 3] + c[i + 3]) + e[i + 3]);
+    }
+    for (; i < n; i++) y[i] = x[i] + h6 * (a[i] + 2.0 * (b[i] + c[i]) + e[i]);
+}
+
 /* One RK4 step of length h from (t, x0), with k1 = f(t, x0) given: its
  * first half (the velocities) is kv, the second (the accelerations) ka.
  * A stage's velocities are the next stage's position derivatives, so each
  * stage writes them straight into the first half of its k (and its
  * positions into xt) and evaluates there, instead of copying them over
- * after the evaluation. */
-static void rk4(const gait_model *m, gait_data *d, double t, const double *restrict x0,
-                const double *restrict kv, const double *restrict ka, double h,
-                double *restrict out)
+ * after the evaluation.  Compiled twice, as the evaluation's passes are
+ * (internal.h): FMA and four-wide vectors where the processor has them
+ * (the stage combinations were 5 % of a step's instructions). */
+GAIT__HOT_VEC static void rk4(const gait_model *m, gait_data *d, double t, const double *restrict x0,
+                              const double *restrict kv, const double *restrict ka, double h,
+                              double *restrict out)
 {
     gait__work *w = GAIT__W(d);
     const int n = m->nq;
@@ -42,55 +84,16 @@ static void rk4(const gait_model *m, gait_data *d, double t, const double *restr
     double *restrict xt = w->xt, *restrict k2 = w->k2, *restrict k3 = w->k3, *restrict k4 = w->k4;
     const double *restrict v0 = x0 + n;
     const double h2 = 0.5 * h;
-    int i;
-    /* Two at a time, which the compiler turns into one two-wide operation
-     * (at -O2 it leaves loops of unknown length scalar); n may be odd. */
-    for (i = 0; i + 1 < n; i += 2) {
-        xt[i] = x0[i] + h2 * kv[i];
-        xt[i + 1] = x0[i + 1] + h2 * kv[i + 1];
-        k2[i] = v0[i] + h2 * ka[i];
-        k2[i + 1] = v0[i + 1] + h2 * ka[i + 1];
-    }
-    if (i < n) {
-        xt[i] = x0[i] + h2 * kv[i];
-        k2[i] = v0[i] + h2 * ka[i];
-    }
+    axpy2(n, h2, x0, kv, v0, ka, xt, k2);
     gait_forward(m, d, t + h2, xt, k2, k2 + n);
-    for (i = 0; i + 1 < n; i += 2) {
-        xt[i] = x0[i] + h2 * k2[i];
-        xt[i + 1] = x0[i + 1] + h2 * k2[i + 1];
-        k3[i] = v0[i] + h2 * k2[n + i];
-        k3[i + 1] = v0[i + 1] + h2 * k2[n + i + 1];
-    }
-    if (i < n) {
-        xt[i] = x0[i] + h2 * k2[i];
-        k3[i] = v0[i] + h2 * k2[n + i];
-    }
+    axpy2(n, h2, x0, k2, v0, k2 + n, xt, k3);
     gait_forward(m, d, t + h2, xt, k3, k3 + n);
-    for (i = 0; i + 1 < n; i += 2) {
-        xt[i] = x0[i] + h * k3[i];
-        xt[i + 1] = x0[i + 1] + h * k3[i + 1];
-        k4[i] = v0[i] + h * k3[n + i];
-        k4[i + 1] = v0[i + 1] + h * k3[n + i + 1];
-    }
-    if (i < n) {
-        xt[i] = x0[i] + h * k3[i];
-        k4[i] = v0[i] + h * k3[n + i];
-    }
+    axpy2(n, h, x0, k3, v0, k3 + n, xt, k4);
     gait_forward(m, d, t + h, xt, k4, k4 + n);
     const double h6 = h / 6.0;
-    /* out is 2 n long and x0, k2, k3, k4 are stored as (q, qd): pairs
-     * over the whole, with kv and ka for k1's two halves. */
-    for (i = 0; i + 1 < n; i += 2) {
-        out[i] = x0[i] + h6 * (kv[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        out[i + 1] = x0[i + 1] + h6 * (kv[i + 1] + 2.0 * (k2[i + 1] + k3[i + 1]) + k4[i + 1]);
-    }
-    for (; i < n; i++) out[i] = x0[i] + h6 * (kv[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-    for (i = n; i + 1 < 2 * n; i += 2) {
-        out[i] = x0[i] + h6 * (ka[i - n] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        out[i + 1] = x0[i + 1] + h6 * (ka[i + 1 - n] + 2.0 * (k2[i + 1] + k3[i + 1]) + k4[i + 1]);
-    }
-    for (; i < 2 * n; i++) out[i] = x0[i] + h6 * (ka[i - n] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    /* x0, k2, k3, k4 are stored as (q, qd), k1 as kv and ka. */
+    rk4_sum(n, h6, x0, kv, k2, k3, k4, out);
+    rk4_sum(n, h6, v0, ka, k2 + n, k3 + n, k4 + n, out + n);
 }
 
 /* A single step of length h from (t, x0) with the chosen integrator. */

@@ -26,8 +26,9 @@
  * (an 11-rod chain stepped 9 % slower).  -DGAIT_NO_CLONES builds one. */
 #if defined(__x86_64__) && defined(__GLIBC__) && defined(__has_attribute) && !defined(GAIT_NO_CLONES)
 #if __has_attribute(target_clones)
+#define GAIT__HOT_VEC __attribute__((target_clones("default", "arch=x86-64-v3")))
 #if defined(__clang__)
-#define GAIT__HOT __attribute__((target_clones("default", "arch=x86-64-v3")))
+#define GAIT__HOT GAIT__HOT_VEC
 #else
 #define GAIT__HOT __attribute__((target_clones("default", "arch=x86-64-v3"), optimize("no-tree-vectorize")))
 #endif
@@ -35,6 +36,20 @@
 #endif
 #ifndef GAIT__HOT
 #define GAIT__HOT
+#endif
+/* The same clones with the vectoriser left on, for loops over whole state
+ * vectors (RK4's stage combinations), where four-wide FMA is the gain. */
+#ifndef GAIT__HOT_VEC
+#define GAIT__HOT_VEC
+#endif
+
+/* Helpers of a cloned function are inlined into each clone, so that they
+ * are compiled for its processor (called, they would run the portable
+ * code). */
+#if defined(__GNUC__)
+#define GAIT__INLINE static inline __attribute__((always_inline))
+#else
+#define GAIT__INLINE static inline
 #endif
 
 /* Symmetric 3x3 matrix, upper triangle: 00 01 02 11 12 22. */
