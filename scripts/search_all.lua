@@ -13,6 +13,7 @@
 -- speed, k_leg in the trot) and the Floquet certificate (gait.cycle); a
 -- gait that fails is searched again with the next seeds, up to --attempts
 -- (3) in all; the second attempt starts from the other dimensionless set.
+-- When none passes, the one nearest to passing is kept.
 --
 -- The found animal (both gaits, the trot's springs) is written to
 -- DIR/NAME.lua (DIR default out/search_all), never over animals/, with a
@@ -122,10 +123,13 @@ end
 -- random gallop fails in its first stride); stage 2 for a stable cycle near
 -- the targets (full runs, the Floquet certificate in the cost).  A stage
 -- stops early once its target cost is reached: stage 1 at a periodic valid
--- gait near the targets (trot: 30 e_u^2 + 3 e_k^2 under 0.3, so k_leg
--- counts from the start; gallop: 30 e_u^2 under 0.5, about 13 %), stage 2
--- at a stable one within the acceptance (0.1 max|mu| + 30 e_u^2 + 3 e_k^2
--- under 0.15).  Stage 3 runs only when stage 2 ended above cost 1 (not
+-- gait near the targets (trot: 30 e_u^2 + 3 e_k^2 under 0.2, so k_leg
+-- counts from the start; gallop: 30 e_u^2 under 0.25, about 9 %), stage 2
+-- at a stable one within the acceptance (0.1 max|mu| + 100 e_u^2 + 3 e_k^2
+-- under 0.2: the speed weighted most, since the trim cannot slow a gait
+-- that runs fast on a narrow ridge, where slower neighbours land short or
+-- fall: the large dog's trot, the goat's and the small horse's gallops,
+-- 6-9 % fast, in session 4).  Stage 3 runs only when stage 2 ended above cost 1 (not
 -- valid, or not stable): candidates that repeat are most often invalid by a
 -- little (a swing foot 1-3 % of L0 into the ground, a leg landing short), so
 -- it searches the swing's shape alone, a tenth of the first ranges' widths
@@ -133,19 +137,19 @@ end
 -- restores it).
 local recipe = {
   trot = {
-    { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.3, stall = 8,
+    { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.2, stall = 8,
       w_speed = 30, w_k_leg = 3 },
-    { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.15, stall = 5,
-      stability = true, w_speed = 30, w_k_leg = 3 },
+    { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.2, stall = 5,
+      stability = true, w_speed = 100, w_k_leg = 3 },
     { name = "clear", population = 16, generations = 8, strides = 20, settle = 10, target = 0.15, stall = 4,
       stability = true, w_speed = 10, w_k_leg = 1, width = 0.1, skip_below = 1,
       params = { "swing_length", "lengthen_at", "pd.leg", "retract_speed", "hip_target", "shoulder_target", "delay" } },
   },
   gallop = {
-    { name = "repeat", population = 80, generations = 25, strides = 12, settle = 6, target = 0.5, stall = 10,
+    { name = "repeat", population = 80, generations = 25, strides = 12, settle = 6, target = 0.25, stall = 10,
       w_speed = 30 },
-    { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.15, stall = 5,
-      stability = true, w_speed = 30 },
+    { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.2, stall = 5,
+      stability = true, w_speed = 100 },
     { name = "clear", population = 16, generations = 8, strides = 20, settle = 10, target = 0.15, stall = 4,
       stability = true, w_speed = 10, width = 0.1, skip_below = 1,
       params = { "swing_length", "lengthen_at", "lengthen_at_fore", "pd.leg", "retract_speed", "hip_target",
@@ -228,6 +232,11 @@ local function judge(a, g, row)
   if dk and math.abs(dk) > 0.15 then why[#why + 1] = string.format("k_leg %+.1f %%", 100 * dk) end
   if c and not (c.found and c.stable) then why[#why + 1] = c.found and "cycle unstable" or "no cycle" end
   row.why = table.concat(why, ", ")
+  -- How far from passing, to keep the nearest attempt when none passes:
+  -- a run that is not a valid periodic gait, or no stable cycle, counts
+  -- a whole unit; the speed and k_leg by how far they lie outside.
+  row.miss = (r.status == "ok" and r.valid and r.periodic and 0 or 1) + (c and c.found and c.stable and 0 or 1) +
+    math.max(0, math.abs(du or 1) - 0.05) + math.max(0, math.abs(dk or 0) - 0.15)
 end
 
 -- One attempt at gait g of the animal base: the stages, the trim, the
@@ -268,6 +277,7 @@ local function attempt(base, g, springs, try)
     if before.passes then
       a = untrimmed
       row.du, row.dk, row.mu, row.passes = before.du, before.dk, before.mu, true
+      row.why, row.miss = before.why, before.miss
       row.trim = row.trim .. "; undone"
     end
   end
@@ -294,10 +304,11 @@ for _, want in ipairs(wanted) do
       local t0 = gait.wall_clock()
       local row, a
       for try = 1, attempts do
-        row, a = attempt(base, g, springs, try)
-        if row.passes then break end
+        local r_try, a_try = attempt(base, g, springs, try)
+        if not row or r_try.passes or r_try.miss < row.miss then row, a = r_try, a_try end
+        if r_try.passes then break end
         io.write(string.format("%-12s %-6s   attempt %d (set %s, %.0f s): %s; stages %s\n", want.name, g, try,
-          row.set, gait.wall_clock() - t0, row.why, stages_text(row)))
+          r_try.set, gait.wall_clock() - t0, r_try.why, stages_text(r_try)))
       end
       row.wall = gait.wall_clock() - t0
       if g == "trot" then
