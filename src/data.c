@@ -44,6 +44,19 @@ gait_data *gait_data_new(const gait_model *m)
         ok = ok && *bufs[k];
     }
     for (int i = 0; ok && i < m->nbody; i++) w->b[i].jk = NAN;  /* no angle cached yet */
+    /* The motion subspaces' constant entries, which the kinematics do not
+     * write (the rest of S is zero from the allocation): a pin's moment
+     * part, and a free joint's x and y columns and its angle's. */
+    for (int i = 0; ok && i < m->nbody; i++) {
+        double (*S)[3] = w->b[i].S;
+        if (m->body[i].joint == GAIT_JOINT_PIN) {
+            S[0][0] = 1;
+        } else if (m->body[i].joint == GAIT_JOINT_FREE) {
+            S[0][1] = 1;
+            S[1][2] = 1;
+            S[2][0] = 1;
+        }
+    }
     if (ok) {
         /* Children listed in descending order, as the inward pass meets them. */
         for (int i = 0; i < 2 * m->nbody; i++) w->child[i] = -1;

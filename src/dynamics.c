@@ -123,7 +123,8 @@ static inline void sym_inverse(const gait__sym3 A, gait__sym3 X)
  * knows); a parent listed just before its child (a chain, a leg) hands
  * them over in registers, keeping the store-to-load round trip off the
  * path from the root to the tip. */
-GAIT__HOT static void kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd)
+GAIT__HOT static void kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd,
+                                 const int all_feet)
 {
     gait__work *w = GAIT__W(d);
     w->kin_valid = 0;
@@ -166,10 +167,8 @@ GAIT__HOT static void kinematics(const gait_model *m, gait_data *d, const double
             x = qx - o0;
             y = qy - o1;
             /* Columns for x, y, angle; the angle column turns about the origin. */
-            double (*S)[3] = bw->S;
-            S[0][0] = 0; S[0][1] = 1; S[0][2] = 0;
-            S[1][0] = 0; S[1][1] = 0; S[1][2] = 1;
-            S[2][0] = 1; S[2][1] = y; S[2][2] = -x;
+            /* The constant entries are set once (data.c). */
+            bw->S[2][1] = y; bw->S[2][2] = -x;
             v0 = w0;
             v1 = vx + y * w0;
             v2 = vy - x * w0;
@@ -189,7 +188,7 @@ GAIT__HOT static void kinematics(const gait_model *m, gait_data *d, const double
             y = py + (ps * at0 + pc * at1);
             /* S = (1, y, -x); the joint's twist S qd and its product with
              * the parent's twist (c = vp x S qd, whose moment part is 0). */
-            bw->S[0][0] = 1; bw->S[0][1] = y; bw->S[0][2] = -x;
+            bw->S[0][1] = y; bw->S[0][2] = -x;  /* S[0][0] = 1 (data.c) */
             const double s1 = y * w0, s2 = -x * w0;
             v0 = vp0 + w0;
             v1 = vp1 + s1;
@@ -205,7 +204,7 @@ GAIT__HOT static void kinematics(const gait_model *m, gait_data *d, const double
             x = px + (pc * rx - ps * ry);
             y = py + (ps * rx + pc * ry);
             const double e1 = pc * ax - ps * ay, e2 = ps * ax + pc * ay;
-            bw->S[0][0] = 0; bw->S[0][1] = e1; bw->S[0][2] = e2;
+            bw->S[0][1] = e1; bw->S[0][2] = e2;  /* S[0][0] = 0 (data.c) */
             const double s1 = e1 * w0, s2 = e2 * w0;
             v0 = vp0;
             v1 = vp1 + s1;
@@ -233,7 +232,11 @@ GAIT__HOT static void kinematics(const gait_model *m, gait_data *d, const double
         bw->c[1] = c1; bw->c[2] = c2;
         lt = th; lc = ca; ls = sa; lx = x; ly = y; lv0 = v0; lv1 = v1; lv2 = v2;
     }
+    /* An RK4 stage without a controller needs only the feet in contact
+     * (the ground forces); the others are read after the step, when the
+     * guards' pass has computed them all. */
     for (int f = 0; f < m->nfoot; f++) {
+        if (!all_feet && !d->contact[f].active) continue;
         const gait_foot *ft = &m->foot[f];
         const gait__bodywork *bw = &wb[ft->body];
         const double ca = bw->cs[0], sa = bw->cs[1], v0 = bw->v[0];
@@ -250,12 +253,12 @@ GAIT__HOT static void kinematics(const gait_model *m, gait_data *d, const double
  * one apart from the function, so other files' calls would not link. */
 void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd)
 {
-    kinematics(m, d, q, qd);
+    kinematics(m, d, q, qd, 1);
 }
 
 void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd)
 {
-    kinematics(m, d, q, qd);
+    kinematics(m, d, q, qd, 1);
 }
 
 /* The articulated-body passes, given the workspace kinematics, external
@@ -410,14 +413,21 @@ GAIT__INLINE void aba_core(const gait_model *m, gait__work *w, const double *tau
         }
         const int qa = b->qadr;
         switch (b->joint) {
-        case GAIT_JOINT_PIN:
-        case GAIT_JOINT_SLIDE: {
+        case GAIT_JOINT_PIN: {
             /* In two halves rather than one running sum: the parent's a
              * arrives at once, and this takes a step off the path from the
              * root to the tip (3 % on the chain). */
             const double x = (bw->u[0] - bw->U[0][0] * a0) - (bw->U[0][1] * a1 + bw->U[0][2] * a2);
             qdd[qa] = x;
-            a0 = a0 + bw->S[0][0] * x;
+            a0 = a0 + x;  /* S[0][0] = 1 */
+            a1 = (a1 + bw->c[1]) + bw->S[0][1] * x;
+            a2 = (a2 + bw->c[2]) + bw->S[0][2] * x;
+            break;
+        }
+        case GAIT_JOINT_SLIDE: {
+            const double x = (bw->u[0] - bw->U[0][0] * a0) - (bw->U[0][1] * a1 + bw->U[0][2] * a2);
+            qdd[qa] = x;
+            /* S[0][0] = 0: a0 as it came */
             a1 = (a1 + bw->c[1]) + bw->S[0][1] * x;
             a2 = (a2 + bw->c[2]) + bw->S[0][2] * x;
             break;
@@ -501,7 +511,14 @@ void gait__forward_at(const gait_model *m, gait_data *d, double t, const double 
 void gait_forward(const gait_model *m, gait_data *d, double t, const double *q,
                   const double *qd, double *qdd)
 {
-    kinematics(m, d, q, qd);
+    kinematics(m, d, q, qd, 1);
+    gait__forward_at(m, d, t, q, qd, qdd);
+}
+
+void gait__forward_stage(const gait_model *m, gait_data *d, double t, const double *q,
+                         const double *qd, double *qdd)
+{
+    kinematics(m, d, q, qd, d->control.force != NULL);
     gait__forward_at(m, d, t, q, qd, qdd);
 }
 
@@ -509,7 +526,7 @@ void gait_forward_tau(const gait_model *m, gait_data *d, const double *q,
                       const double *qd, const double *tau, double *qdd)
 {
     gait__work *w = GAIT__W(d);
-    kinematics(m, d, q, qd);
+    kinematics(m, d, q, qd, 1);
     /* Without the ground: clear what gait__ground_forces may have left. */
     for (int i = 0; i < m->nbody; i++) w->b[i].fext[0] = w->b[i].fext[1] = w->b[i].fext[2] = 0;
     w->fext_set = 0;
@@ -520,7 +537,7 @@ void gait_inverse(const gait_model *m, gait_data *d, const double *q,
                   const double *qd, const double *qdd, double *tau)
 {
     gait__work *w = GAIT__W(d);
-    kinematics(m, d, q, qd);
+    kinematics(m, d, q, qd, 1);
     const double a0[3] = {0, 0, m->gravity};
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
@@ -558,7 +575,7 @@ void gait_mass_matrix(const gait_model *m, gait_data *d, const double *q, double
     memset(M, 0, (size_t)n * (size_t)n * sizeof *M);
     /* Velocities do not enter M; kinematics with qd = 0 gives S and centres. */
     memset(w->xt, 0, (size_t)n * sizeof *w->xt);
-    kinematics(m, d, q, w->xt);
+    kinematics(m, d, q, w->xt, 1);
     for (int i = 0; i < m->nbody; i++)
         body_inertia(m->body[i].mass, m->body[i].inertia, w->b[i].cw, w->b[i].IA);
     for (int i = m->nbody - 1; i >= 0; i--) {

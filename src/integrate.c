@@ -85,11 +85,11 @@ GAIT__HOT_VEC static void rk4(const gait_model *m, gait_data *d, double t, const
     const double *restrict v0 = x0 + n;
     const double h2 = 0.5 * h;
     axpy2(n, h2, x0, kv, v0, ka, xt, k2);
-    gait_forward(m, d, t + h2, xt, k2, k2 + n);
+    gait__forward_stage(m, d, t + h2, xt, k2, k2 + n);
     axpy2(n, h2, x0, k2, v0, k2 + n, xt, k3);
-    gait_forward(m, d, t + h2, xt, k3, k3 + n);
+    gait__forward_stage(m, d, t + h2, xt, k3, k3 + n);
     axpy2(n, h, x0, k3, v0, k3 + n, xt, k4);
-    gait_forward(m, d, t + h, xt, k4, k4 + n);
+    gait__forward_stage(m, d, t + h, xt, k4, k4 + n);
     const double h6 = h / 6.0;
     /* x0, k2, k3, k4 are stored as (q, qd), k1 as kv and ka. */
     rk4_sum(n, h6, x0, kv, k2, k3, k4, out);

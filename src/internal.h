@@ -147,6 +147,11 @@ void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const 
 void gait__forward_at(const gait_model *m, gait_data *d, double t, const double *q,
                       const double *qd, double *qdd);
 
+/* gait_forward for an RK4 stage: the feet not in contact are left out of
+ * the kinematics unless a controller (which may read them) is set. */
+void gait__forward_stage(const gait_model *m, gait_data *d, double t, const double *q,
+                         const double *qd, double *qdd);
+
 /* Ground reaction forces of the feet in contact, from the workspace
  * kinematics; writes d->contact[].force and adds to the bodies' fext. */
 void gait__ground_forces(const gait_model *m, gait_data *d);
