@@ -125,22 +125,23 @@ end
 -- stops early once its target cost is reached: stage 1 at a periodic valid
 -- gait near the targets (trot: 30 e_u^2 + 3 e_k^2 under 0.2, so k_leg
 -- counts from the start; gallop: 30 e_u^2 under 0.25, about 9 %), stage 2
--- at a stable one within the acceptance (0.1 max|mu| + 100 e_u^2 + 3 e_k^2
--- under 0.2: the speed weighted most, since the trim cannot slow a gait
--- that runs fast on a narrow ridge, where slower neighbours land short or
--- fall: the large dog's trot, the goat's and the small horse's gallops,
--- 6-9 % fast, in session 4).  Stage 3 runs only when stage 2 ended above cost 1 (not
--- valid, or not stable): candidates that repeat are most often invalid by a
--- little (a swing foot 1-3 % of L0 into the ground, a leg landing short), so
--- it searches the swing's shape alone, a tenth of the first ranges' widths
--- either side of the best, with the speed weighted less (the trim below
--- restores it).
+-- at a stable one within the acceptance (0.1 max|mu| + 100 e_u^2 + 10 e_k^2
+-- under 0.2; the weights in the ratio of the acceptance's bounds squared,
+-- 5 % and 15 %, and higher than stage 1's, since the trim cannot slow a
+-- gait that runs fast on a narrow ridge, where slower neighbours land short
+-- or fall: the large dog's trot, the goat's and the small horse's gallops
+-- came out 6-9 % fast so).  Stage 3 runs only when stage 2 ended above
+-- cost 1 (not valid, or not stable): candidates that repeat are most often
+-- invalid by a little (a swing foot 1-3 % of L0 into the ground, a leg
+-- landing short), so it searches the swing's shape alone, a tenth of the
+-- first ranges' widths either side of the best, with the speed weighted
+-- less (the trim below restores it).
 local recipe = {
   trot = {
     { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.2, stall = 8,
       w_speed = 30, w_k_leg = 3 },
     { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.2, stall = 5,
-      stability = true, w_speed = 100, w_k_leg = 3 },
+      stability = true, w_speed = 100, w_k_leg = 10 },
     { name = "clear", population = 16, generations = 8, strides = 20, settle = 10, target = 0.15, stall = 4,
       stability = true, w_speed = 10, w_k_leg = 1, width = 0.1, skip_below = 1,
       params = { "swing_length", "lengthen_at", "pd.leg", "retract_speed", "hip_target", "shoulder_target", "delay" } },
