@@ -214,7 +214,11 @@ local function judge(a, g, row)
   a = a:copy()
   local r = gait.run(a, g, { strides = 20 })
   local passes, du, dk = gait.accepts(a, g, r)
-  local c = r.status == "ok" and gait.cycle(a, g) or nil
+  -- Newton from where the acceptance run's 30 strides leave the gait (its
+  -- default, 10, is too few for an orbit with a multiplier near 0.97: the
+  -- large dog's gallop had none found from 10 and a stable one, 0.975,
+  -- from 20 or 30).
+  local c = r.status == "ok" and gait.cycle(a, g, { settle = 30 }) or nil
   row.du, row.dk = du, dk
   row.mu = c and c.found and c.max_multiplier or nil
   row.passes = passes and c ~= nil and c.found and c.stable
