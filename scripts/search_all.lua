@@ -123,8 +123,10 @@ end
 -- random gallop fails in its first stride); stage 2 for a stable cycle near
 -- the targets (full runs, the Floquet certificate in the cost).  A stage
 -- stops early once its target cost is reached: stage 1 at a periodic valid
--- gait near the targets (trot: 30 e_u^2 + 3 e_k^2 under 0.2, so k_leg
--- counts from the start; gallop: 30 e_u^2 under 0.25, about 9 %), stage 2
+-- gait near the targets (trot: 30 e_u^2 + 3 e_k^2 under 0.1, so k_leg
+-- counts from the start: at 0.2 the goat's trot stopped at k_leg +24 %,
+-- on a gait that fell at 5 % softer springs; gallop: 30 e_u^2 under 0.25,
+-- about 9 %), stage 2
 -- at a stable one within the acceptance (0.1 max|mu| + 100 e_u^2 + 10 e_k^2
 -- under 0.2; the weights in the ratio of the acceptance's bounds squared,
 -- 5 % and 15 %, and higher than stage 1's, since the trim cannot slow a
@@ -138,7 +140,7 @@ end
 -- less (the trim below restores it).
 local recipe = {
   trot = {
-    { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.2, stall = 8,
+    { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.1, stall = 8,
       w_speed = 30, w_k_leg = 3 },
     { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.2, stall = 5,
       stability = true, w_speed = 100, w_k_leg = 10 },
