@@ -110,3 +110,19 @@ T.test("a:gallop: an absurd ground stiffness with a large step diverges", functi
   T.equal(r.status, "diverged", tostring(r.reason))
   T.truthy(r.reason:find("at t = ", 1, true), r.reason)
 end)
+
+T.test("the same bits on every CPU the process may use (the bench pins runs to each)", function()
+  local B = gait._bench
+  local cpus = B.cpus()
+  T.truthy(type(cpus) == "table")
+  if #cpus < 2 then return end  -- nothing to compare on one CPU
+  local m = gait.quadruped(gait.animal "horse_large")
+  local hashes = {}
+  for i, k in ipairs(cpus) do
+    T.truthy(B.pin(k), "pin to CPU " .. k)
+    hashes[i] = B.run(m, { duration = 2 }).hash
+  end
+  T.truthy(B.pin(nil), "unpinned again")
+  for i = 2, #hashes do T.equal(hashes[i], hashes[1], "CPU " .. cpus[i] .. " against CPU " .. cpus[1]) end
+  T.equal(B.pin(-1), false, "no CPU -1")
+end)
