@@ -99,3 +99,25 @@ T.test("starting: a set by name or by rank in Froude distance; an unknown one is
   T.errors(function() gait.starting(a, "trot", "G1") end, "D5, C1")
   T.errors(function() gait.starting(a, "trot", 3) end, "1 to 2")
 end)
+
+T.test("transfer: a gait moved by the animals' units, and back, is the gait again", function()
+  local hs, hl = gait.animal "horse_small", gait.animal "horse_large"
+  local b = gait.transfer(hs, hl, "gallop", true)
+  local time = math.sqrt(hl.leg_length / hs.leg_length)
+  T.rel(b.gallop.period, hs.gallop.period * time, 1e-12, "period by sqrt(L0/g)")
+  T.rel(b.gallop.gain, hs.gallop.gain * (hl.mass / hs.mass) * time, 1e-12, "gain by M sqrt(g L0)")
+  T.rel(b.gallop.pd.leg, hs.gallop.pd.leg / time, 1e-12, "PD by sqrt(g/L0)")
+  T.rel(b.gallop.fore_target, hs.gallop.fore_target * 4.8 / 4.3, 1e-12, "stance target by Table 1's")
+  T.rel(b.fore.stiffness, hs.fore.stiffness * 37000 / 18000, 1e-12, "springs by Table 1's")
+  T.equal(b.gallop.speed, 5.8)
+  T.equal(b.gallop.hip_target, hs.gallop.hip_target)
+  T.equal(b.mass, hl.mass)
+  local back = gait.transfer(b, hs, "gallop", true)
+  for _, k in ipairs{ "period", "fore_delay", "gain", "fore_target", "hind_target" } do
+    T.rel(back.gallop[k], hs.gallop[k], 1e-12, k .. " there and back")
+  end
+  T.rel(back.gallop.start.height, hs.gallop.start.height, 1e-12)
+  T.rel(back.fore.stiffness, hs.fore.stiffness, 1e-12)
+  T.equal(gait.transfer(hs, hl, "trot").fore.stiffness, hl.fore.stiffness, "springs kept unless asked")
+  T.errors(function() gait.transfer(hs, hl, "walk") end, "gait")
+end)

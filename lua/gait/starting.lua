@@ -137,11 +137,67 @@ function gait.starting(a, g, which)
   return b, set.name
 end
 
+local function deep_copy(t)
+  if type(t) ~= "table" then return t end
+  local r = {}
+  for k, v in pairs(t) do r[k] = deep_copy(v) end
+  return r
+end
+
+-- gait.transfer(from, to, g): a copy of the animal `to` running the gait g
+-- of the animal `from`, moved to to's units as the size-invariant scheme
+-- has it: times by sqrt(L0/g), gains by M sqrt(g L0), PD frequencies by
+-- sqrt(g/L0), the start's vertical speed and height by sqrt(g L0) and L0;
+-- angles and fractions as they are.  What Table 1 gives per animal is
+-- taken relative to it: the judged speed and the trunk stiffnesses are
+-- to's own, the stance targets and the start speed scale by the ratio of
+-- Table 1's, and, with springs = true, the limb springs too.
+function gait.transfer(from, to, g, springs)
+  for _, x in ipairs{ from, to } do
+    if type(x) ~= "table" or type(x.leg_length) ~= "number" or type(x.mass) ~= "number" then
+      error("gait.transfer: expected two animals (gait.animal), got " .. type(x), 2)
+    end
+  end
+  if g ~= "trot" and g ~= "gallop" then
+    error(string.format("gait.transfer: gait: expected \"trot\" or \"gallop\", got %s", tostring(g)), 2)
+  end
+  local f, t = table1[from.name], table1[to.name]
+  if not f or not t then
+    error(string.format("gait.transfer: animal '%s': expected one of Table 1's", tostring(f and to.name or from.name)), 2)
+  end
+  if type(from[g]) ~= "table" then error("gait.transfer: " .. from.name .. " has no " .. g .. " parameters", 2) end
+  local time = sqrt(to.leg_length / from.leg_length)
+  local speed = time
+  local gain = (to.mass / from.mass) * speed
+  local b = to:copy()
+  local p = deep_copy(from[g])
+  local fr, tr = f[g], t[g]
+  p.speed = tr[1]
+  p.fore_target, p.hind_target = p.fore_target * tr[2] / fr[2], p.hind_target * tr[3] / fr[3]
+  p.neck_stiffness, p.back_stiffness = tr[4], tr[5]
+  p.gain = p.gain * gain
+  for _, k in ipairs{ "delay", "period", "fore_delay" } do
+    if p[k] then p[k] = p[k] * time end
+  end
+  for k, v in pairs(p.pd) do p.pd[k] = v / time end
+  p.start.speed = p.start.speed * tr[1] / fr[1]
+  p.start.vy = p.start.vy * speed
+  p.start.height = p.start.height * to.leg_length / from.leg_length
+  b[g] = p
+  if springs then
+    b.fore.stiffness = from.fore.stiffness * t.fore / f.fore
+    b.hind.stiffness = from.hind.stiffness * t.hind / f.hind
+  end
+  return b
+end
+
 local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.starting", "b, set = gait.starting(animal, \"trot\"|\"gallop\" [, set or k])",
     "a copy of the animal with the gait's controller as before any search",
     "Table 1's springs and targets, and control-notes' dimensionless set nearest in Froude speed (or the one named, or the k-th nearest)")
+  pcall(help.register, "gait.transfer", "b = gait.transfer(from, to, \"trot\"|\"gallop\" [, springs])",
+    "a copy of animal `to` running from's gait, moved to to's units (times, gains, PD, start) and Table 1 (targets, springs)")
 end
 
 return gait
