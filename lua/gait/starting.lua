@@ -76,21 +76,28 @@ local function by_distance(list, froude)
   return order
 end
 
-function gait.starting(a, g, which)
+-- Table 1's row of the animal a, after checking a and the gait g; errors
+-- name the function `who` and are raised at its caller.
+local function checked_row(who, a, g)
   if type(a) ~= "table" or type(a.leg_length) ~= "number" or type(a.mass) ~= "number" then
-    error("gait.starting: expected an animal (gait.animal), got " .. type(a), 2)
+    error(who .. ": expected an animal (gait.animal), got " .. type(a), 3)
   end
   if g ~= "trot" and g ~= "gallop" then
-    error(string.format("gait.starting: gait: expected \"trot\" or \"gallop\", got %s", tostring(g)), 2)
+    error(string.format("%s: gait: expected \"trot\" or \"gallop\", got %s", who, tostring(g)), 3)
   end
   local t1 = table1[a.name]
   if not t1 then
     local known = {}
     for k in pairs(table1) do known[#known + 1] = k end
     table.sort(known)
-    error(string.format("gait.starting: animal '%s': expected one of Table 1's (%s)",
-      tostring(a.name), table.concat(known, ", ")), 2)
+    error(string.format("%s: animal '%s': expected one of Table 1's (%s)", who, tostring(a.name),
+      table.concat(known, ", ")), 3)
   end
+  return t1
+end
+
+function gait.starting(a, g, which)
+  local t1 = checked_row("gait.starting", a, g)
   local L0, M = a.leg_length, a.mass
   local T, U, W = sqrt(L0 / G), sqrt(G * L0), sqrt(G / L0)
   local row = t1[g]
@@ -137,13 +144,6 @@ function gait.starting(a, g, which)
   return b, set.name
 end
 
-local function deep_copy(t)
-  if type(t) ~= "table" then return t end
-  local r = {}
-  for k, v in pairs(t) do r[k] = deep_copy(v) end
-  return r
-end
-
 -- gait.transfer(from, to, g): a copy of the animal `to` running the gait g
 -- of the animal `from`, moved to to's units as the size-invariant scheme
 -- has it: times by sqrt(L0/g), gains by M sqrt(g L0), PD frequencies by
@@ -153,24 +153,13 @@ end
 -- to's own, the stance targets and the start speed scale by the ratio of
 -- Table 1's, and, with springs = true, the limb springs too.
 function gait.transfer(from, to, g, springs)
-  for _, x in ipairs{ from, to } do
-    if type(x) ~= "table" or type(x.leg_length) ~= "number" or type(x.mass) ~= "number" then
-      error("gait.transfer: expected two animals (gait.animal), got " .. type(x), 2)
-    end
-  end
-  if g ~= "trot" and g ~= "gallop" then
-    error(string.format("gait.transfer: gait: expected \"trot\" or \"gallop\", got %s", tostring(g)), 2)
-  end
-  local f, t = table1[from.name], table1[to.name]
-  if not f or not t then
-    error(string.format("gait.transfer: animal '%s': expected one of Table 1's", tostring(f and to.name or from.name)), 2)
-  end
+  local f, t = checked_row("gait.transfer", from, g), checked_row("gait.transfer", to, g)
   if type(from[g]) ~= "table" then error("gait.transfer: " .. from.name .. " has no " .. g .. " parameters", 2) end
   local time = sqrt(to.leg_length / from.leg_length)
   local speed = time
   local gain = (to.mass / from.mass) * speed
   local b = to:copy()
-  local p = deep_copy(from[g])
+  local p = from:copy()[g]
   local fr, tr = f[g], t[g]
   p.speed = tr[1]
   p.fore_target, p.hind_target = p.fore_target * tr[2] / fr[2], p.hind_target * tr[3] / fr[3]
