@@ -1,7 +1,8 @@
 -- scripts/search_all.lua: all twelve gaits searched from scratch, timed.
 --
 --   gait scripts/search_all.lua [--seed N] [--threads N] [--attempts N]
---                               [--out DIR] [--quiet] [animal | animal:gait ...]
+--                               [--out DIR] [--from FILE] [--quiet]
+--                               [animal | animal:gait ...]
 --
 -- Every gait starts from gait.starting (Table 1's springs and targets, and
 -- control-notes' dimensionless set nearest in Froude speed), never from the
@@ -13,7 +14,12 @@
 -- speed, k_leg in the trot) and the Floquet certificate (gait.cycle); a
 -- gait that fails is searched again with the next seeds, up to --attempts
 -- (3) in all; the second attempt starts from the other dimensionless set.
--- When none passes, the one nearest to passing is kept.
+-- When none passes, the one nearest to passing is kept.  An animal found
+-- earlier in the run of nearly the same size (within 1.5 in mass: the goat
+-- for the large dog) whose gait passed is a donor: the first attempt
+-- starts from its gait, moved by gait.transfer, and the starting sets
+-- follow.  --from FILE makes that animal file the donor of every gait, at
+-- any size.
 --
 -- The found animal (both gaits, the trot's springs) is written to
 -- DIR/NAME.lua (DIR default out/search_all), never over animals/, with a
@@ -22,13 +28,13 @@
 local gait = rawget(_G, "gait") or require "gait"
 local files = require "gait.files"
 
-local usage = "usage: gait scripts/search_all.lua [--seed N] [--threads N] [--attempts N] [--out DIR] [--quiet] [animal[:gait] ...]"
+local usage = "usage: gait scripts/search_all.lua [--seed N] [--threads N] [--attempts N] [--out DIR] [--from FILE] [--quiet] [animal[:gait] ...]"
 local function die(msg)
   io.stderr:write("search_all.lua: ", msg, "\n", usage, "\n")
   os.exit(1)
 end
 
-local seed, threads, attempts, out_dir, quiet = 1, nil, 3, "out/search_all", false
+local seed, threads, attempts, out_dir, quiet, from_file = 1, nil, 3, "out/search_all", false, nil
 local wanted = {}
 do
   local i = 1
@@ -42,6 +48,9 @@ do
     elseif a == "--out" then
       out_dir = arg[i + 1] or die("--out: expected a directory")
       i = i + 2
+    elseif a == "--from" then
+      from_file = arg[i + 1] or die("--from: expected an animal file")
+      i = i + 2
     elseif a == "--quiet" then quiet = true; i = i + 1
     elseif a:sub(1, 1) == "-" then die("unknown option " .. a)
     else
@@ -53,8 +62,12 @@ do
     end
   end
 end
+-- By default the heaviest first: an animal may start from the gait of one
+-- searched before it of nearly its size (see `donor`), and the goat, the
+-- large dog's donor, passes more often than the dog from the starting sets.
 if #wanted == 0 then
   for _, name in ipairs(gait.paper_animals) do wanted[#wanted + 1] = { name = name } end
+  table.sort(wanted, function(x, y) return gait.animal(x.name).mass > gait.animal(y.name).mass end)
 end
 
 local sqrt = math.sqrt
@@ -248,17 +261,36 @@ end
 
 -- One attempt at gait g of the animal base: the stages, the trim, the
 -- acceptance.  Returns the row for the table and the animal found.
-local function attempt(base, g, springs, try)
-  -- The second attempt starts from the gait's other dimensionless set
-  -- (the second nearest in Froude speed): a different region, where a new
-  -- seed alone mostly finds the first one's basin again.
-  local a, set = gait.starting(base, g, try == 2 and 2 or 1)
+--
+-- start says where it starts: a dimensionless set (1: the nearest in
+-- Froude speed, 2: the other, a different region, where a new seed alone
+-- mostly finds the first one's basin again), or a donor, an animal of
+-- nearly the same size whose gait g passed earlier in this run, moved to
+-- base by gait.transfer with its springs by size.  A donor's gait already
+-- repeats near the targets, so stage 1 is left out.
+local function attempt(base, g, springs, try, start)
+  local a, set, from
+  if type(start) == "table" then
+    a, set = gait.transfer(start, base, g, "size"), start.name
+    from = string.format("%s's %s (gait.transfer)", start.name, g)
+  else
+    a, set = gait.starting(base, g, start)
+    from = string.format("gait.starting (set %s)", set)
+  end
   if springs then a.fore.stiffness, a.hind.stiffness = springs[1], springs[2] end
-  local row = { animal = base.name, gait = g, set = set, stages = {}, try = try }
+  local row = { animal = base.name, gait = g, set = set, from = from, stages = {}, try = try }
   local wide = wide_ranges(a, g)
   local ranges, best, cost = wide, nil, math.huge
+  if type(start) == "table" then
+    best = {}
+    for name in pairs(wide) do
+      local t, k = gait.parameter_slot(a, g, name)
+      best[name] = name == "lengthen" and (t[k] == "aerial" and 0.75 or 0.25) or t[k]
+    end
+  end
   for k, st in ipairs(recipe[g]) do
     if st.skip_below and cost < st.skip_below then break end
+    if k == 1 and best then goto next_stage end
     if k > 1 then ranges = narrowed(st.params and wide or ranges, best, st.width, st.params) end
     local s = gait.search(a, g, {
       params = ranges, population = st.population, generations = st.generations,
@@ -268,8 +300,9 @@ local function attempt(base, g, springs, try)
     })
     s:apply(a)
     best, cost = s.params, s.cost
-    row.stages[k] = { name = st.name, cost = s.cost, generations = s.generations,
-                      evaluations = s.evaluations, wall = s.wall_time }
+    row.stages[#row.stages + 1] = { name = st.name, cost = s.cost, generations = s.generations,
+                                    evaluations = s.evaluations, wall = s.wall_time }
+    ::next_stage::
   end
   local t0 = gait.wall_clock()
   local untrimmed = a:copy()
@@ -299,6 +332,32 @@ local function stages_text(row)
   return table.concat(t, " ")
 end
 
+-- The donor of gait g for animal a: of the animals found earlier in this
+-- run whose gait g passed, the nearest in mass, if within a factor 1.5.
+-- Only near sizes: transfers across the factor-5 steps between the other
+-- animals ran 9 % fast or lost k_leg (README, "Searching all twelve").
+local passed_by = {}   -- name -> { animal = found, trot = true, gallop = true }
+
+local from_animal
+if from_file then
+  local ok, a = pcall(gait.animal, from_file)
+  if not ok then die("--from: " .. tostring(a)) end
+  -- gait.transfer moves gaits between Table 1's animals only.
+  local moved, err = pcall(gait.transfer, a, a, a.trot and "trot" or "gallop")
+  if not moved then die("--from " .. from_file .. ": " .. tostring(err)) end
+  from_animal = a
+end
+
+local function donor(a, g)
+  if from_animal then return type(from_animal[g]) == "table" and from_animal or nil end
+  local best, ratio = nil, 1.5
+  for _, d in pairs(passed_by) do
+    local r = math.max(d.animal.mass / a.mass, a.mass / d.animal.mass)
+    if d[g] and r <= ratio then best, ratio = d.animal, r end
+  end
+  return best
+end
+
 for _, want in ipairs(wanted) do
   local ok_a, base = pcall(gait.animal, want.name)
   if not ok_a then die(tostring(base)) end
@@ -310,11 +369,16 @@ for _, want in ipairs(wanted) do
     if not want.gait or want.gait == g then
       local t0 = gait.wall_clock()
       local row, a
+      -- The starts in turn: a donor's gait first, when there is one, then
+      -- the nearest dimensionless set, the other, the nearest again.
+      local starts = { 1, 2, 1 }
+      local d = donor(base, g)
+      if d then table.insert(starts, 1, d) end
       for try = 1, attempts do
-        local r_try, a_try = attempt(base, g, springs, try)
+        local r_try, a_try = attempt(base, g, springs, try, starts[try] or 1)
         if not row or r_try.passes or r_try.miss < row.miss then row, a = r_try, a_try end
         if r_try.passes then break end
-        io.write(string.format("%-12s %-6s   attempt %d (set %s, %.0f s): %s; stages %s\n", want.name, g, try,
+        io.write(string.format("%-12s %-6s   attempt %d (from %s, %.0f s): %s; stages %s\n", want.name, g, try,
           r_try.set, gait.wall_clock() - t0, r_try.why, stages_text(r_try)))
       end
       row.wall = gait.wall_clock() - t0
@@ -323,7 +387,7 @@ for _, want in ipairs(wanted) do
         found.fore.stiffness, found.hind.stiffness = springs[1], springs[2]
       end
       found[g] = a:copy()[g]
-      row.note = string.format("%s: from gait.starting (set %s), seed %d, attempt %d, %.0f s: %s", g, row.set,
+      row.note = string.format("%s: from %s, seed %d, attempt %d, %.0f s: %s", g, row.from,
         seed, row.try, row.wall, row.passes and "passes" or "does not pass")
       rows[#rows + 1] = row
       io.write(string.format("%-12s %-6s %s; stages %s, trim %.1f s [%s]; max|mu| %s, speed %s, k_leg %s\n",
@@ -345,17 +409,21 @@ for _, want in ipairs(wanted) do
       local from_file = {}
       judge(saved, row.gait, from_file)
       row.file_passes = from_file.passes
+      if row.file_passes then
+        passed_by[want.name] = passed_by[want.name] or { animal = saved }
+        passed_by[want.name][row.gait] = true
+      end
     end
   end
 end
 
 print()
-print(string.format("%-12s %-6s %-4s %-3s %-40s %-7s %-7s %-7s %-8s %-7s %s", "animal", "gait", "set", "try",
+print(string.format("%-12s %-6s %-11s %-3s %-40s %-7s %-7s %-7s %-8s %-7s %s", "animal", "gait", "from", "try",
   "stages (generations/wall/cost)", "trim", "speed", "k_leg", "max|mu|", "wall", "verdict"))
 local passed = 0
 for _, row in ipairs(rows) do
   local function pct(x) return x and string.format("%+.1f%%", 100 * x) or "-" end
-  print(string.format("%-12s %-6s %-4s %-3d %-40s %-7s %-7s %-7s %-8s %-7s %s", row.animal, row.gait, row.set,
+  print(string.format("%-12s %-6s %-11s %-3d %-40s %-7s %-7s %-7s %-8s %-7s %s", row.animal, row.gait, row.set,
     row.try, stages_text(row), string.format("%.1f s", row.trim_wall), pct(row.du), pct(row.dk),
     row.mu and string.format("%.3f", row.mu) or "-", string.format("%.0f s", row.wall),
     row.file_passes and "passes" or row.passes and "fails from the file" or "fails"))

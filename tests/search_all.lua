@@ -29,6 +29,27 @@ T.test("search_all: the recipe finds the large horse's trot from its starting se
   T.remove_tree(dir)
 end)
 
+T.test("search_all: --from starts from another animal's gait, moved by gait.transfer", function()
+  local dir = T.tmpdir()
+  local out, err, code = T.run_script("scripts/search_all.lua",
+    "--seed 1 --quiet --from animals/horse_large.lua --out " .. T.shq(dir) .. " horse_small:trot")
+  T.equal(code, 0, err)
+  T.truthy(out:find("1 of 1 gaits pass"), "the summary line: " .. out)
+  local path = dir .. "/horse_small.lua"
+  local a = gait.animal(path)
+  local passes, du, dk = gait.accepts(a, "trot", gait.run(a, "trot", { strides = 20 }))
+  T.truthy(passes, string.format("the written trot passes (speed %s, k_leg %s)", tostring(du), tostring(dk)))
+  T.truthy(files.read(path):find("trot: from horse_large's trot %(gait.transfer%), seed 1, attempt 1, [0-9]+ s: passes"),
+    "the file records the donor")
+  -- The donor's stage 1 is left out: the table's row lists the later stages only.
+  local row = out:match("\nhorse_small%s+trot%s+horse_large%s+1%s+([^\n]*)")
+  T.truthy(row, "a table row naming the donor: " .. out)
+  local stages = select(2, row:gsub("%d+/%d+s/", ""))
+  T.less(0, stages, "a stage ran: " .. row)
+  T.less(stages, 3, "at most stages 2 and 3: " .. row)
+  T.remove_tree(dir)
+end)
+
 T.test("search_all: bad arguments are errors naming the argument", function()
   local _, err, code = T.run_script("scripts/search_all.lua", "--seed zero")
   T.equal(code, 1)
@@ -39,6 +60,9 @@ T.test("search_all: bad arguments are errors naming the argument", function()
   _, err, code = T.run_script("scripts/search_all.lua", "goat:canter")
   T.equal(code, 1)
   T.truthy(err:find("goat:canter: gait: expected trot or gallop, got canter", 1, true), err)
+  _, err, code = T.run_script("scripts/search_all.lua", "--from /nonexistent/wolf.lua goat")
+  T.equal(code, 1)
+  T.truthy(err:find("--from: ", 1, true) and err:find("wolf.lua", 1, true), err)
   _, err, code = T.run_script("scripts/search_all.lua", "--out /tmp zebra")
   T.equal(code, 1)
   T.truthy(err:find("zebra", 1, true), err)

@@ -119,5 +119,15 @@ T.test("transfer: a gait moved by the animals' units, and back, is the gait agai
   T.rel(back.gallop.start.height, hs.gallop.start.height, 1e-12)
   T.rel(back.fore.stiffness, hs.fore.stiffness, 1e-12)
   T.equal(gait.transfer(hs, hl, "trot").fore.stiffness, hl.fore.stiffness, "springs kept unless asked")
+  T.equal(gait.transfer(hs, hl, "trot", "table1").hind.stiffness, hs.hind.stiffness * 22000 / 9100)
+  -- By size: the dimensionless stiffness k L0 / (M g) is the donor's, both
+  -- ways, for both legs.
+  local bs = gait.transfer(hs, hl, "trot", "size")
+  for _, leg in ipairs{ "fore", "hind" } do
+    T.rel(bs[leg].stiffness * hl.leg_length / hl.mass, hs[leg].stiffness * hs.leg_length / hs.mass, 1e-12,
+      leg .. " spring by size")
+    T.rel(gait.transfer(bs, hs, "trot", "size")[leg].stiffness, hs[leg].stiffness, 1e-12, leg .. " there and back")
+  end
+  T.errors(function() gait.transfer(hs, hl, "trot", "farley") end, "springs: expected")
   T.errors(function() gait.transfer(hs, hl, "walk") end, "gait")
 end)

@@ -151,10 +151,22 @@ end
 -- angles and fractions as they are.  What Table 1 gives per animal is
 -- taken relative to it: the judged speed and the trunk stiffnesses are
 -- to's own, the stance targets and the start speed scale by the ratio of
--- Table 1's, and, with springs = true, the limb springs too.
+-- Table 1's.  The limb springs stay to's unless springs says how to move
+-- them: "table1" (or true) by the ratio of Table 1's, "size" by M g / L0,
+-- so that k L0 / (M g) is kept.  The two differ most between the goat
+-- and the large dog, of nearly one size: Table 1 gives the dog 0.59 of
+-- the goat's springs, the size 0.91, and only the second keeps a k_leg
+-- that meets Farley's law there when it met it here (Farley's k_leg goes
+-- as M^0.67, close to M / L0 across Table 1).
+local spring_modes = { [true] = "table1", table1 = "table1", size = "size" }
+
 function gait.transfer(from, to, g, springs)
   local f, t = checked_row("gait.transfer", from, g), checked_row("gait.transfer", to, g)
   if type(from[g]) ~= "table" then error("gait.transfer: " .. from.name .. " has no " .. g .. " parameters", 2) end
+  local mode = springs and spring_modes[springs]
+  if springs and not mode then
+    error(string.format("gait.transfer: springs: expected \"table1\", \"size\", true or nil, got %s", tostring(springs)), 2)
+  end
   local time = sqrt(to.leg_length / from.leg_length)
   local speed = time
   local gain = (to.mass / from.mass) * speed
@@ -173,9 +185,12 @@ function gait.transfer(from, to, g, springs)
   p.start.vy = p.start.vy * speed
   p.start.height = p.start.height * to.leg_length / from.leg_length
   b[g] = p
-  if springs then
+  if mode == "table1" then
     b.fore.stiffness = from.fore.stiffness * t.fore / f.fore
     b.hind.stiffness = from.hind.stiffness * t.hind / f.hind
+  elseif mode == "size" then
+    local k = (to.mass / from.mass) * (from.leg_length / to.leg_length)
+    b.fore.stiffness, b.hind.stiffness = from.fore.stiffness * k, from.hind.stiffness * k
   end
   return b
 end
@@ -185,8 +200,8 @@ if ok and help.register then
   pcall(help.register, "gait.starting", "b, set = gait.starting(animal, \"trot\"|\"gallop\" [, set or k])",
     "a copy of the animal with the gait's controller as before any search",
     "Table 1's springs and targets, and control-notes' dimensionless set nearest in Froude speed (or the one named, or the k-th nearest)")
-  pcall(help.register, "gait.transfer", "b = gait.transfer(from, to, \"trot\"|\"gallop\" [, springs])",
-    "a copy of animal `to` running from's gait, moved to to's units (times, gains, PD, start) and Table 1 (targets, springs)")
+  pcall(help.register, "gait.transfer", "b = gait.transfer(from, to, \"trot\"|\"gallop\" [, \"table1\"|\"size\"])",
+    "a copy of animal `to` running from's gait, moved to to's units (times, gains, PD, start) and Table 1 (targets; springs by Table 1 or by M g / L0)")
 end
 
 return gait
