@@ -179,23 +179,35 @@ section("1. Quadruped (horse_large, 11 bodies, 13 coordinates), passive, in the 
   }
   -- The step on each CPU in turn: where the scheduler puts an unpinned
   -- thread decides the figure above when the CPUs differ in speed (on the
-  -- README's machine by a quarter), so each is timed pinned and named.
+  -- README's machine by up to a third, and which one is the slower changes
+  -- over hours), so each is timed pinned and named, next to a fixed kernel
+  -- that is not gait's (gait._bench.probe: throughput-bound multiply-adds).
+  -- When the step's ratio to the probe is the same on every CPU, a slower
+  -- CPU is the host's doing (a busy sibling of its physical core), not the
+  -- code's.
   local cpus, met, fastest = B.cpus(), 0, nil
+  local NPROBE = 5e6
+  local ratios = {}
   for _, k in ipairs(#cpus > 1 and cpus or {}) do
     if B.pin(k) then
       local TK = repeat_timed(reps, function()
         local rk = B.run(m, { state = s, duration = 10, dt = DT, ground = false })
         return rk.seconds, rk.cpu_seconds
       end)
+      local TP = repeat_timed(reps, function() return B.probe(NPROBE) end)
       local ns = TK.cpu / nstep * 1e9
       if ns <= 1000 then met = met + 1 end
       fastest = math.min(fastest or ns, ns)
+      ratios[#ratios + 1] = string.format("CPU %d: %.1f", k, ns / (TP.cpu / NPROBE * 1e9))
       rows[#rows + 1] = time_row(string.format("gait_step pinned to CPU %d", k), TK, 1e9 / nstep, "ns/step")
+      rows[#rows + 1] = time_row(string.format("probe kernel on CPU %d", k), TP, 1e9 / NPROBE, "ns/round")
     end
   end
   B.pin(nil)
   if fastest then
     results.ns_step_fastest = fastest
+    rows[#rows + 1] = { "step / probe round", "", "", table.concat(ratios, ", ") ..
+      ": equal ratios mean the CPUs differ, not the code" }
     rows[#rows + 1] = { "target: step <= 1 us (2500x)", met > 0 and "met" or "NOT met", "",
       string.format("on %d of %d CPUs; %.2fx the budget on the fastest (CPU time)", met, #cpus, fastest / 1000) }
   else

@@ -332,11 +332,12 @@ local function stages_text(row)
   return table.concat(t, " ")
 end
 
--- The donor of gait g for animal a: of the animals found earlier in this
--- run whose gait g passed, the nearest in mass, if within a factor 1.5.
--- Only near sizes: transfers across the factor-5 steps between the other
--- animals ran 9 % fast or lost k_leg (README, "Searching all twelve").
-local passed_by = {}   -- name -> { animal = found, trot = true, gallop = true }
+-- The donor of gait g for animal a: of the other animals found earlier in
+-- this run whose gait g passed from the written file, the nearest in mass,
+-- if within a factor 1.5.  Only near sizes: transfers across the factor-5
+-- steps between the other animals ran 9 % fast or lost k_leg (README,
+-- "Searching all twelve").  entries: one per animal, in the order searched.
+local entries = {}
 
 local from_animal
 if from_file then
@@ -351,67 +352,116 @@ end
 local function donor(a, g)
   if from_animal then return type(from_animal[g]) == "table" and from_animal or nil end
   local best, ratio = nil, 1.5
-  for _, d in pairs(passed_by) do
-    local r = math.max(d.animal.mass / a.mass, a.mass / d.animal.mass)
-    if d[g] and r <= ratio then best, ratio = d.animal, r end
+  for _, e in ipairs(entries) do
+    local d = e.saved
+    local r = d and math.max(d.mass / a.mass, a.mass / d.mass)
+    if d and d.name ~= a.name and e.rows[g] and e.rows[g].file_passes and r <= ratio then best, ratio = d, r end
   end
   return best
+end
+
+-- Gait g of base, attempt after attempt until one passes: from the donor
+-- first, when there is one (`tried` holds those already tried, which are
+-- left out), then the starting sets: the nearest, the other, the nearest
+-- again.  Returns the row (the attempt that passed, or the nearest to
+-- passing) and the animal found.
+local function search_gait(base, g, springs, tried)
+  local t0 = gait.wall_clock()
+  local starts = { 1, 2, 1 }
+  local d = donor(base, g)
+  if d and not tried[d.name] then
+    table.insert(starts, 1, d)
+    tried[d.name] = true
+  end
+  local row, a
+  for try = 1, attempts do
+    local r_try, a_try = attempt(base, g, springs, try, starts[try] or 1)
+    if not row or r_try.passes or r_try.miss < row.miss then row, a = r_try, a_try end
+    if r_try.passes then break end
+    io.write(string.format("%-12s %-6s   attempt %d (from %s, %.0f s): %s; stages %s\n", base.name, g, try,
+      r_try.set, gait.wall_clock() - t0, r_try.why, stages_text(r_try)))
+  end
+  row.wall = gait.wall_clock() - t0
+  return row, a
+end
+
+-- The log line of a gait's outcome.
+local function report(row)
+  io.write(string.format("%-12s %-6s %s; stages %s, trim %.1f s [%s]; max|mu| %s, speed %s, k_leg %s\n",
+    row.animal, row.gait, row.note, stages_text(row), row.trim_wall, row.trim,
+    row.mu and string.format("%.3f", row.mu) or "-",
+    row.du and string.format("%+.1f %%", 100 * row.du) or "-", row.dk and string.format("%+.1f %%", 100 * row.dk) or "-"))
+  io.flush()
+end
+
+-- Puts the gait found (row, a) into the animal's entry: its parameters,
+-- and for the trot the limb springs, which the gallop keeps.
+local function record(e, g, row, a)
+  if g == "trot" then
+    e.springs = { a.fore.stiffness, a.hind.stiffness }
+    e.found.fore.stiffness, e.found.hind.stiffness = e.springs[1], e.springs[2]
+  end
+  e.found[g] = a:copy()[g]
+  row.note = string.format("%s: from %s, seed %d, attempt %d, %.0f s: %s", g, row.from,
+    seed, row.try, row.wall, row.passes and "passes" or "does not pass")
+  if e.rows[g] then rows[e.rows[g].index] = row else rows[#rows + 1] = row end
+  row.index = e.rows[g] and e.rows[g].index or #rows
+  e.rows[g] = row
+  report(row)
+end
+
+-- Writes the animal's file and judges its gaits from it, read back, as
+-- tests/gaits.lua and tests/cycle.lua would judge it if it replaced
+-- animals/NAME.lua.
+local function write_and_judge(e)
+  local path = string.format("%s/%s.lua", out_dir, e.base.name)
+  local notes = {}
+  for _, g in ipairs(e.gaits) do notes[#notes + 1] = e.rows[g].note end
+  e.found:save(path, "scripts/search_all.lua\n" .. table.concat(notes, "\n"))
+  e.saved = gait.animal(path)
+  for _, g in ipairs(e.gaits) do
+    local from_file = {}
+    judge(e.saved, g, from_file)
+    e.rows[g].file_passes = from_file.passes
+  end
 end
 
 for _, want in ipairs(wanted) do
   local ok_a, base = pcall(gait.animal, want.name)
   if not ok_a then die(tostring(base)) end
-  local found = base:copy()
   -- The trot's springs, for the gallop; a gallop searched alone keeps the
   -- animal's own, the ones its trot in the written file runs with.
-  local springs = want.gait == "gallop" and { base.fore.stiffness, base.hind.stiffness } or nil
-  for _, g in ipairs{ "trot", "gallop" } do
-    if not want.gait or want.gait == g then
+  local e = { base = base, found = base:copy(), rows = {}, tried = { trot = {}, gallop = {} },
+              gaits = want.gait and { want.gait } or { "trot", "gallop" },
+              springs = want.gait == "gallop" and { base.fore.stiffness, base.hind.stiffness } or nil }
+  entries[#entries + 1] = e
+  for _, g in ipairs(e.gaits) do record(e, g, search_gait(base, g, e.springs, e.tried[g])) end
+  write_and_judge(e)
+end
+
+-- A second chance, from a donor found after the gait was searched (the
+-- large dog's gallop for the goat's, searched before it): one attempt per
+-- new donor.  A trot found so brings new springs, so the animal's gallop
+-- is judged again with them and, if it no longer passes, searched again.
+for _, e in ipairs(entries) do
+  for _, g in ipairs(e.gaits) do
+    local d = donor(e.base, g)
+    if not e.rows[g].file_passes and d and not e.tried[g][d.name] then
+      e.tried[g][d.name] = true
       local t0 = gait.wall_clock()
-      local row, a
-      -- The starts in turn: a donor's gait first, when there is one, then
-      -- the nearest dimensionless set, the other, the nearest again.
-      local starts = { 1, 2, 1 }
-      local d = donor(base, g)
-      if d then table.insert(starts, 1, d) end
-      for try = 1, attempts do
-        local r_try, a_try = attempt(base, g, springs, try, starts[try] or 1)
-        if not row or r_try.passes or r_try.miss < row.miss then row, a = r_try, a_try end
-        if r_try.passes then break end
-        io.write(string.format("%-12s %-6s   attempt %d (from %s, %.0f s): %s; stages %s\n", want.name, g, try,
-          r_try.set, gait.wall_clock() - t0, r_try.why, stages_text(r_try)))
-      end
+      local row, a = attempt(e.base, g, g == "gallop" and e.springs or nil, attempts + 1, d)
       row.wall = gait.wall_clock() - t0
-      if g == "trot" then
-        springs = { a.fore.stiffness, a.hind.stiffness }
-        found.fore.stiffness, found.hind.stiffness = springs[1], springs[2]
-      end
-      found[g] = a:copy()[g]
-      row.note = string.format("%s: from %s, seed %d, attempt %d, %.0f s: %s", g, row.from,
-        seed, row.try, row.wall, row.passes and "passes" or "does not pass")
-      rows[#rows + 1] = row
-      io.write(string.format("%-12s %-6s %s; stages %s, trim %.1f s [%s]; max|mu| %s, speed %s, k_leg %s\n",
-        want.name, g, row.note, stages_text(row), row.trim_wall, row.trim,
-        row.mu and string.format("%.3f", row.mu) or "-",
-        row.du and string.format("%+.1f %%", 100 * row.du) or "-", row.dk and string.format("%+.1f %%", 100 * row.dk) or "-"))
-      io.flush()
-    end
-  end
-  local path = string.format("%s/%s.lua", out_dir, want.name)
-  local notes = {}
-  for _, row in ipairs(rows) do if row.animal == want.name then notes[#notes + 1] = row.note end end
-  found:save(path, "scripts/search_all.lua\n" .. table.concat(notes, "\n"))
-  -- The verdict is the written file's, read back, as tests/gaits.lua and
-  -- tests/cycle.lua would judge it if it replaced animals/NAME.lua.
-  local saved = gait.animal(path)
-  for _, row in ipairs(rows) do
-    if row.animal == want.name then
-      local from_file = {}
-      judge(saved, row.gait, from_file)
-      row.file_passes = from_file.passes
-      if row.file_passes then
-        passed_by[want.name] = passed_by[want.name] or { animal = saved }
-        passed_by[want.name][row.gait] = true
+      if row.passes then
+        record(e, g, row, a)
+        write_and_judge(e)
+        local other = e.rows.gallop
+        if g == "trot" and other and not other.file_passes then
+          record(e, "gallop", search_gait(e.base, "gallop", e.springs, e.tried.gallop))
+          write_and_judge(e)
+        end
+      else
+        io.write(string.format("%-12s %-6s   attempt %d (from %s, %.0f s): %s; stages %s\n", e.base.name, g,
+          attempts + 1, row.set, row.wall, row.why, stages_text(row)))
       end
     end
   end

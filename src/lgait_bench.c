@@ -20,8 +20,16 @@
  *       (empty where the system does not say).
  *   gait._bench.pin(k | nil) -> true if the calling thread now runs on CPU
  *       k only (nil: on all of cpus() again).  The two virtual CPUs of the
- *       machine the README measures on differ by a quarter in speed, so a
- *       timing names its CPU.
+ *       machine the README measures on differ by up to a third in speed,
+ *       and which is the slower changes by the hour, so a timing names its
+ *       CPU.
+ *   gait._bench.probe(n) -> wall s, CPU s
+ *       n rounds of a fixed kernel that is not gait's: twelve independent
+ *       multiply-add recurrences in registers, bound by the core's
+ *       floating-point throughput as the step is.  Timed on each CPU next
+ *       to the step, it tells a core the host slows (a virtual CPU whose
+ *       physical core's sibling is busy) from code that got slower: on
+ *       such a core both slow down alike.
  */
 #if defined(__linux__)
 #define _GNU_SOURCE  /* sched_getaffinity, sched_setaffinity: the bench's per-CPU timings */
@@ -224,6 +232,34 @@ static int b_hash(lua_State *L)
     return 1;
 }
 
+static int b_probe(lua_State *L)
+{
+    lua_Integer n = luaL_checkinteger(L, 1);
+    luaL_argcheck(L, n > 0, 1, "expected a positive number of rounds");
+    /* Twelve chains, each one multiply and one add per round: more work in
+     * flight than the core's floating-point units can start, so throughput,
+     * not latency, bounds it (a latency-bound loop runs alike on both
+     * CPUs of the README's machine while the step does not).  volatile
+     * seeds keep the compiler from folding the rounds; each chain converges
+     * to a fixed point, so nothing overflows or goes subnormal. */
+    volatile double seed = 0.5, rate = 0.999999;
+    const double r = rate, c = 1e-6;
+    double x0 = seed, x1 = seed + 1, x2 = seed + 2, x3 = seed + 3, x4 = seed + 4, x5 = seed + 5;
+    double x6 = seed + 6, x7 = seed + 7, x8 = seed + 8, x9 = seed + 9, x10 = seed + 10, x11 = seed + 11;
+    double c0 = cpu(), t0 = now();
+    for (lua_Integer i = 0; i < n; i++) {
+        x0 = x0 * r + c; x1 = x1 * r + c; x2 = x2 * r + c; x3 = x3 * r + c;
+        x4 = x4 * r + c; x5 = x5 * r + c; x6 = x6 * r + c; x7 = x7 * r + c;
+        x8 = x8 * r + c; x9 = x9 * r + c; x10 = x10 * r + c; x11 = x11 * r + c;
+    }
+    double s = now() - t0, t = cpu() - c0;
+    const double sum = x0 + x1 + x2 + x3 + x4 + x5 + x6 + x7 + x8 + x9 + x10 + x11;
+    if (!isfinite(sum)) return luaL_error(L, "gait._bench.probe: not finite");
+    lua_pushnumber(L, s);
+    lua_pushnumber(L, t);
+    return 2;
+}
+
 /* Monotonic wall clock, s: for timing what runs in Lua (searches). */
 static int b_now(lua_State *L)
 {
@@ -289,6 +325,7 @@ void lgait_open_bench(lua_State *L)
     static const luaL_Reg fns[] = {
         {"cpus", b_cpus},
         {"pin", b_pin},
+        {"probe", b_probe},
         {"now", b_now},
         {"forward", b_forward},
         {"run", b_run},
