@@ -334,10 +334,17 @@ end
 
 -- The donor of gait g for animal a: of the other animals found earlier in
 -- this run whose gait g passed from the written file, the nearest in mass,
--- if within a factor 1.5.  Only near sizes: transfers across the factor-5
--- steps between the other animals ran 9 % fast or lost k_leg (README,
--- "Searching all twelve").  entries: one per animal, in the order searched.
+-- if within a factor 1.5 and if the two run g at Froude speeds (Table 1's
+-- u / sqrt(g L0)) within 10 % of each other.  Only near sizes: transfers
+-- across the factor-5 steps between the other animals ran 9-15 % off in
+-- speed or lost k_leg (README, "Searching all twelve"); and only like
+-- gaits, since the transfer keeps the gait's dimensionless form: the goat
+-- and the large dog trot at Froude speeds 1.29 and 1.31 but gallop at
+-- 1.47 and 1.81, and their gallops, moved either way, failed in all three
+-- tries.  entries: one per animal, in the order searched.
 local entries = {}
+
+local function froude(a, g) return a[g].speed / sqrt(9.81 * a.leg_length) end
 
 local from_animal
 if from_file then
@@ -355,7 +362,10 @@ local function donor(a, g)
   for _, e in ipairs(entries) do
     local d = e.saved
     local r = d and math.max(d.mass / a.mass, a.mass / d.mass)
-    if d and d.name ~= a.name and e.rows[g] and e.rows[g].file_passes and r <= ratio then best, ratio = d, r end
+    if d and d.name ~= a.name and e.rows[g] and e.rows[g].file_passes and r <= ratio and
+       math.abs(froude(d, g) / froude(a, g) - 1) <= 0.1 then
+      best, ratio = d, r
+    end
   end
   return best
 end
