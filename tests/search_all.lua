@@ -50,6 +50,22 @@ T.test("search_all: --from starts from another animal's gait, moved by gait.tran
   T.remove_tree(dir)
 end)
 
+T.test("search_all: the large dog's trot starts from the goat's, found earlier in the same run", function()
+  -- With seed 2 the goat's trot is found in seconds; the dog (within 1.5 in
+  -- mass, trot Froude speeds 1.29 and 1.31) then takes it as its donor.
+  local dir = T.tmpdir()
+  local out, err, code = T.run_script("scripts/search_all.lua",
+    "--seed 2 --quiet --out " .. T.shq(dir) .. " goat:trot dog_large:trot")
+  T.equal(code, 0, err)
+  T.truthy(out:find("2 of 2 gaits pass"), "the summary line: " .. out)
+  T.truthy(out:find("\ngoat%s+trot%s+D5%s+1%s"), "the goat's from its starting set: " .. out)
+  T.truthy(out:find("\ndog_large%s+trot%s+goat%s+1%s"), "the dog's from the goat's: " .. out)
+  local a = gait.animal(dir .. "/dog_large.lua")
+  local passes, du, dk = gait.accepts(a, "trot", gait.run(a, "trot", { strides = 20 }))
+  T.truthy(passes, string.format("the dog's written trot passes (speed %s, k_leg %s)", tostring(du), tostring(dk)))
+  T.remove_tree(dir)
+end)
+
 T.test("search_all: bad arguments are errors naming the argument", function()
   local _, err, code = T.run_script("scripts/search_all.lua", "--seed zero")
   T.equal(code, 1)
