@@ -15,11 +15,11 @@
 -- gait that fails is searched again with the next seeds, up to --attempts
 -- (3) in all; the second attempt starts from the other dimensionless set.
 -- When none passes, the one nearest to passing is kept.  An animal found
--- earlier in the run of nearly the same size (within 1.5 in mass: the goat
--- for the large dog) whose gait passed is a donor: the first attempt
--- starts from its gait, moved by gait.transfer, and the starting sets
--- follow.  --from FILE makes that animal file the donor of every gait, at
--- any size.
+-- earlier in the run of nearly the same size and Froude speed (within 1.5
+-- in mass and 10 % in speed: the goat for the large dog's trot) whose gait
+-- passed is a donor: the first attempt starts from its gait, moved by
+-- gait.transfer, and the starting sets follow.  --from FILE makes that
+-- animal file the donor of every gait, at any size.
 --
 -- The found animal (both gaits, the trot's springs) is written to
 -- DIR/NAME.lua (DIR default out/search_all), never over animals/, with a
@@ -370,6 +370,12 @@ local function donor(a, g)
   return best
 end
 
+-- The log line of an attempt that failed, wall seconds into its gait.
+local function report_failed(row, wall)
+  io.write(string.format("%-12s %-6s   attempt %d (from %s, %.0f s): %s; stages %s\n", row.animal, row.gait,
+    row.try, row.set, wall, row.why, stages_text(row)))
+end
+
 -- Gait g of base, attempt after attempt until one passes: from the donor
 -- first, when there is one (`tried` holds those already tried, which are
 -- left out), then the starting sets: the nearest, the other, the nearest
@@ -388,8 +394,7 @@ local function search_gait(base, g, springs, tried)
     local r_try, a_try = attempt(base, g, springs, try, starts[try] or 1)
     if not row or r_try.passes or r_try.miss < row.miss then row, a = r_try, a_try end
     if r_try.passes then break end
-    io.write(string.format("%-12s %-6s   attempt %d (from %s, %.0f s): %s; stages %s\n", base.name, g, try,
-      r_try.set, gait.wall_clock() - t0, r_try.why, stages_text(r_try)))
+    report_failed(r_try, gait.wall_clock() - t0)
   end
   row.wall = gait.wall_clock() - t0
   return row, a
@@ -414,8 +419,8 @@ local function record(e, g, row, a)
   e.found[g] = a:copy()[g]
   row.note = string.format("%s: from %s, seed %d, attempt %d, %.0f s: %s", g, row.from,
     seed, row.try, row.wall, row.passes and "passes" or "does not pass")
-  if e.rows[g] then rows[e.rows[g].index] = row else rows[#rows + 1] = row end
-  row.index = e.rows[g] and e.rows[g].index or #rows
+  row.index = e.rows[g] and e.rows[g].index or #rows + 1  -- a second chance replaces its row
+  rows[row.index] = row
   e.rows[g] = row
   report(row)
 end
@@ -470,8 +475,7 @@ for _, e in ipairs(entries) do
           write_and_judge(e)
         end
       else
-        io.write(string.format("%-12s %-6s   attempt %d (from %s, %.0f s): %s; stages %s\n", e.base.name, g,
-          attempts + 1, row.set, row.wall, row.why, stages_text(row)))
+        report_failed(row, row.wall)
       end
     end
   end

@@ -8,6 +8,14 @@
 local T = require "gait.test"
 local files = require "gait.files"
 
+-- Whether gait g of the animal file at path passes the stored gaits'
+-- acceptance, with the speed and k_leg errors for the message.
+local function accepted(path, g)
+  local a = gait.animal(path)
+  local passes, du, dk = gait.accepts(a, g, gait.run(a, g, { strides = 20 }))
+  return passes, string.format("speed %s, k_leg %s", tostring(du), tostring(dk)), a
+end
+
 T.test("search_all: the recipe finds the large horse's trot from its starting set", function()
   local dir = T.tmpdir()
   local stored = T.read(gait.find_animal("horse_large"))
@@ -15,10 +23,8 @@ T.test("search_all: the recipe finds the large horse's trot from its starting se
   T.equal(code, 0, err)
   T.truthy(out:find("1 of 1 gaits pass"), "the summary line: " .. out)
   local path = dir .. "/horse_large.lua"
-  local a = gait.animal(path)
-  local r = gait.run(a, "trot", { strides = 20 })
-  local passes, du, dk = gait.accepts(a, "trot", r)
-  T.truthy(passes, string.format("the written trot passes (speed %s, k_leg %s)", tostring(du), tostring(dk)))
+  local passes, errors, a = accepted(path, "trot")
+  T.truthy(passes, "the written trot passes (" .. errors .. ")")
   local c = gait.cycle(a, "trot")
   T.truthy(c.found and c.stable, "and its cycle is stable (max |multiplier| " .. tostring(c.max_multiplier) .. ")")
   local start = gait.starting(gait.animal "horse_large", "trot")
@@ -36,9 +42,8 @@ T.test("search_all: --from starts from another animal's gait, moved by gait.tran
   T.equal(code, 0, err)
   T.truthy(out:find("1 of 1 gaits pass"), "the summary line: " .. out)
   local path = dir .. "/horse_small.lua"
-  local a = gait.animal(path)
-  local passes, du, dk = gait.accepts(a, "trot", gait.run(a, "trot", { strides = 20 }))
-  T.truthy(passes, string.format("the written trot passes (speed %s, k_leg %s)", tostring(du), tostring(dk)))
+  local passes, errors = accepted(path, "trot")
+  T.truthy(passes, "the written trot passes (" .. errors .. ")")
   T.truthy(files.read(path):find("trot: from horse_large's trot %(gait.transfer%), seed 1, attempt 1, [0-9]+ s: passes"),
     "the file records the donor")
   -- The donor's stage 1 is left out: the table's row lists the later stages only.
@@ -60,9 +65,8 @@ T.test("search_all: the large dog's trot starts from the goat's, found earlier i
   T.truthy(out:find("2 of 2 gaits pass"), "the summary line: " .. out)
   T.truthy(out:find("\ngoat%s+trot%s+D5%s+1%s"), "the goat's from its starting set: " .. out)
   T.truthy(out:find("\ndog_large%s+trot%s+goat%s+1%s"), "the dog's from the goat's: " .. out)
-  local a = gait.animal(dir .. "/dog_large.lua")
-  local passes, du, dk = gait.accepts(a, "trot", gait.run(a, "trot", { strides = 20 }))
-  T.truthy(passes, string.format("the dog's written trot passes (speed %s, k_leg %s)", tostring(du), tostring(dk)))
+  local passes, errors = accepted(dir .. "/dog_large.lua", "trot")
+  T.truthy(passes, "the dog's written trot passes (" .. errors .. ")")
   T.remove_tree(dir)
 end)
 
