@@ -560,6 +560,44 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
                 char *err, size_t errlen);
 
 /* ------------------------------------------------------------------------
+ * Local refinement (refine.c): the Nelder-Mead simplex, on GSL, in a box
+ * ---------------------------------------------------------------------- */
+
+typedef struct gait_refine_opts {
+    int n;                    /* parameters */
+    const double *lo, *hi;    /* ranges, lo < hi */
+    const double *start;      /* where the simplex starts, inside the ranges */
+    double step;              /* first simplex's edge, fraction of each range */
+    const double *steps;      /* optional: an edge per parameter instead */
+    int max_evaluations;      /* stop once this many costs have been evaluated */
+    double tolerance;         /* stop once the simplex is this small (fraction of the ranges) */
+    double target;            /* stop once the best cost is <= this */
+    const volatile sig_atomic_t *interrupt;
+} gait_refine_opts;
+
+void gait_refine_defaults(gait_refine_opts *o);
+
+typedef enum {
+    GAIT_REFINE_DONE,         /* the evaluations ran out */
+    GAIT_REFINE_TARGET, GAIT_REFINE_CONVERGED, GAIT_REFINE_INTERRUPTED
+} gait_refine_status;
+
+typedef struct gait_refine_result {
+    gait_refine_status status;
+    double best_cost;         /* the lowest cost evaluated inside the ranges (the start's at worst) */
+    double *best;             /* caller-allocated, n */
+    int iterations;
+    long evaluations;
+    double wall;              /* s */
+} gait_refine_result;
+
+/* Walks the simplex from o->start, one cost evaluation at a time, with ctx
+ * the context of cost.  Returns GAIT_OK (the outcome in res->status) or
+ * GAIT_EINVAL/GAIT_ENOMEM with a message in err. */
+int gait_refine_run(const gait_refine_opts *o, gait_cost_fn cost, void *ctx, gait_refine_result *res,
+                    char *err, size_t errlen);
+
+/* ------------------------------------------------------------------------
  * The quadruped objective (objective.c): what the search minimises
  * ---------------------------------------------------------------------- */
 
@@ -595,6 +633,8 @@ typedef struct gait_objective {
     double w_speed, w_k_leg;          /* weights of the squared relative errors */
     int stability;                    /* 1: certify periodic valid candidates by their
                                          limit cycle's Floquet multipliers (gait_cycle_find) */
+    int cycle_threads;                /* threads of that certificate's maps (0 or 1: one;
+                                         more where evaluations themselves run one at a time) */
     const volatile sig_atomic_t *interrupt;
 } gait_objective;
 

@@ -1,7 +1,9 @@
 /*
  * lgait_search.c: gait._search (the genetic algorithm over a quadruped's
- * parameters, driven by lua/gait/search.lua) and gait._ga_test (the same
- * algorithm on known test functions, for its own tests).
+ * parameters, driven by lua/gait/search.lua), gait._refine (the simplex
+ * from a given set, lua/gait/refine.lua), and gait._ga_test and
+ * gait._refine_test (the same algorithms on known test functions, for
+ * their own tests).
  */
 #include <math.h>
 #include <stdio.h>
@@ -132,50 +134,66 @@ static search_scratch *new_scratch(lua_State *L)
     return s;
 }
 
-/* gait._search(model, gait, params, names, lo, hi, opts) */
-static int l_search(lua_State *L)
+/* The objective of gait._search and gait._refine from their arguments:
+ * (model, gait, params, names, lo, hi, opts), opts at index 7.  Returns the
+ * number of parameters. */
+static int read_objective(lua_State *L, const char *fn, gait_objective *obj)
 {
     const gait_model *m = lgait_checkmodel(L, 1);
     const char *gname = luaL_checkstring(L, 2);
     if (strcmp(gname, "trot") && strcmp(gname, "gallop"))
-        return luaL_error(L, "search: gait: expected \"trot\" or \"gallop\", got '%s'", gname);
+        return luaL_error(L, "%s: gait: expected \"trot\" or \"gallop\", got '%s'", fn, gname);
     luaL_checktype(L, 3, LUA_TTABLE);
     luaL_checktype(L, 4, LUA_TTABLE);
     luaL_checktype(L, 7, LUA_TTABLE);
     const int O = 7;
     int n = (int)luaL_len(L, 4);
     if (n < 1 || n > GAIT_MAX_PARAMS)
-        return lgait_error(L, "search: params: expected 1 to %d parameters, got %d", GAIT_MAX_PARAMS, n);
+        return lgait_error(L, "%s: params: expected 1 to %d parameters, got %d", fn, GAIT_MAX_PARAMS, n);
 
-    gait_objective obj;
-    memset(&obj, 0, sizeof obj);
-    obj.m = m;
-    lgait_read_ctrl_params(L, 3, gname, &obj.base);
-    lgait_read_start(L, 3, gname, &obj.start);
+    memset(obj, 0, sizeof *obj);
+    obj->m = m;
+    lgait_read_ctrl_params(L, 3, gname, &obj->base);
+    lgait_read_start(L, 3, gname, &obj->start);
     for (int k = 0; k < n; k++) {
         lua_geti(L, 4, k + 1);
         const char *name = lua_tostring(L, -1);
-        if (!name || gait_param_lookup(name, &obj.ref[k]) != GAIT_OK)
-            return lgait_error(L, "search: params: unknown parameter '%s'", name ? name : "?");
+        if (!name || gait_param_lookup(name, &obj->ref[k]) != GAIT_OK)
+            return lgait_error(L, "%s: params: unknown parameter '%s'", fn, name ? name : "?");
         lua_pop(L, 1);
     }
-    obj.n = n;
-    gait_run_defaults(&obj.run);
-    obj.run.strides = opt_int(L, O, "strides", 20, 3, 100000);
-    obj.run.settle = opt_int(L, O, "settle", 10, 0, 100000);
-    obj.dt = opt_num(L, O, "dt", 4e-4);
-    if (!(obj.dt > 0 && obj.dt <= 0.05)) return lgait_error(L, "search: dt: expected a step in (0, 0.05] s, got %g", obj.dt);
-    obj.fore_stiffness = lgait_number_field(L, O, "search", "fore_stiffness", 1, 0);
-    obj.hind_stiffness = lgait_number_field(L, O, "search", "hind_stiffness", 1, 0);
-    obj.target_speed = opt_num(L, O, "target_speed", 0);
-    obj.target_k_leg = opt_num(L, O, "target_k_leg", 0);
-    obj.w_speed = opt_num(L, O, "w_speed", 10);
-    obj.w_k_leg = opt_num(L, O, "w_k_leg", 1);
-    obj.interrupt = &lgait_interrupted;
+    obj->n = n;
+    gait_run_defaults(&obj->run);
+    obj->run.strides = opt_int(L, O, "strides", 20, 3, 100000);
+    obj->run.settle = opt_int(L, O, "settle", 10, 0, 100000);
+    obj->dt = opt_num(L, O, "dt", 4e-4);
+    if (!(obj->dt > 0 && obj->dt <= 0.05)) return lgait_error(L, "%s: dt: expected a step in (0, 0.05] s, got %g", fn, obj->dt);
+    obj->fore_stiffness = lgait_number_field(L, O, fn, "fore_stiffness", 1, 0);
+    obj->hind_stiffness = lgait_number_field(L, O, fn, "hind_stiffness", 1, 0);
+    obj->target_speed = opt_num(L, O, "target_speed", 0);
+    obj->target_k_leg = opt_num(L, O, "target_k_leg", 0);
+    obj->w_speed = opt_num(L, O, "w_speed", 10);
+    obj->w_k_leg = opt_num(L, O, "w_k_leg", 1);
+    obj->interrupt = &lgait_interrupted;
     lua_getfield(L, O, "stability");
-    obj.stability = lua_toboolean(L, -1);
+    obj->stability = lua_toboolean(L, -1);
     lua_pop(L, 1);
+    return n;
+}
 
+static int opt_quiet(lua_State *L, int t)
+{
+    lua_getfield(L, t, "quiet");
+    int quiet = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    return quiet;
+}
+
+/* gait._search(model, gait, params, names, lo, hi, opts) */
+static int l_search(lua_State *L)
+{
+    gait_objective obj;
+    const int n = read_objective(L, "search", &obj), O = 7;
     gait_ga_opts o;
     read_ga(L, O, &o);
     search_scratch *sc = new_scratch(L);
@@ -200,10 +218,7 @@ static int l_search(lua_State *L)
     lua_getfield(L, O, "tag");
     o.tag = lua_isstring(L, -1) ? lua_tostring(L, -1) : "";
     lua_pop(L, 1);
-    lua_getfield(L, O, "quiet");
-    int quiet = lua_toboolean(L, -1);
-    lua_pop(L, 1);
-    if (!quiet && isatty(STDERR_FILENO)) o.progress = progress_line;
+    if (!opt_quiet(L, O) && isatty(STDERR_FILENO)) o.progress = progress_line;
     o.interrupt = &lgait_interrupted;
 
     for (int t = 0; t < o.threads; t++) {
@@ -221,6 +236,84 @@ static int l_search(lua_State *L)
     if (r.status == GAIT_GA_INTERRUPTED) lgait_consume_interrupt(L);
     if (rc != GAIT_OK) return lgait_error(L, "search: %s", err);
     push_result(L, &r, n);
+    return 1;
+}
+
+/* Local-refinement options from the table at t. */
+static void read_refine(lua_State *L, int t, gait_refine_opts *o)
+{
+    gait_refine_defaults(o);
+    o->step = lgait_number_field(L, t, "refine", "step", 0, o->step);
+    o->tolerance = lgait_number_field(L, t, "refine", "tolerance", 0, o->tolerance);
+    o->target = lgait_number_field(L, t, "refine", "target", 0, o->target);
+    double e = lgait_number_field(L, t, "refine", "evaluations", 0, o->max_evaluations);
+    if (e != floor(e) || e < 1 || e > 1e7)
+        lgait_error(L, "refine: evaluations: expected a whole number from 1 to 10000000, got %g", e);
+    o->max_evaluations = (int)e;
+}
+
+static void push_refine_result(lua_State *L, const gait_refine_result *r, int n)
+{
+    static const char *const names[] = {"done", "target", "converged", "interrupted"};
+    lua_createtable(L, 0, 7);
+    lua_pushstring(L, names[r->status]); lua_setfield(L, -2, "status");
+    lua_pushnumber(L, r->best_cost); lua_setfield(L, -2, "cost");
+    lua_createtable(L, n, 0);
+    for (int k = 0; k < n; k++) { lua_pushnumber(L, r->best[k]); lua_rawseti(L, -2, k + 1); }
+    lua_setfield(L, -2, "best");
+    lua_pushinteger(L, r->iterations); lua_setfield(L, -2, "iterations");
+    lua_pushinteger(L, r->evaluations); lua_setfield(L, -2, "evaluations");
+    lua_pushnumber(L, r->wall); lua_setfield(L, -2, "wall_time");
+}
+
+/* lo, hi, start and the optional steps of a refinement, n each, into buf
+ * (5 n); returns the steps or NULL. */
+static const double *read_box(lua_State *L, int lo_idx, int hi_idx, int opts, double *buf, int n)
+{
+    read_vector(L, lo_idx, "lo", buf, n);
+    read_vector(L, hi_idx, "hi", buf + n, n);
+    lua_getfield(L, opts, "start");
+    read_vector(L, lua_gettop(L), "start", buf + 2 * n, n);
+    lua_pop(L, 1);
+    lua_getfield(L, opts, "steps");
+    const double *steps = NULL;
+    if (!lua_isnil(L, -1)) { read_vector(L, lua_gettop(L), "steps", buf + 3 * n, n); steps = buf + 3 * n; }
+    lua_pop(L, 1);
+    return steps;
+}
+
+/* gait._refine(model, gait, params, names, lo, hi, opts): opts.start is
+ * required; opts.threads are the certificate's (the evaluations run one
+ * at a time). */
+static int l_refine(lua_State *L)
+{
+    gait_objective obj;
+    const int n = read_objective(L, "refine", &obj), O = 7;
+    gait_refine_opts o;
+    read_refine(L, O, &o);
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    obj.cycle_threads = opt_int(L, O, "threads", cores > 0 ? (int)cores : 1, 1, 16);
+    search_scratch *sc = new_scratch(L);
+    sc->buf = malloc((size_t)(5 * n) * sizeof *sc->buf);
+    if (!sc->buf) return luaL_error(L, "refine: out of memory");
+    o.steps = read_box(L, 5, 6, O, sc->buf, n);
+    o.n = n;
+    o.lo = sc->buf;
+    o.hi = sc->buf + n;
+    o.start = sc->buf + 2 * n;
+    o.interrupt = &lgait_interrupted;
+    sc->ev[0] = gait_evaluator_new(&obj);
+    if (!sc->ev[0]) return luaL_error(L, "refine: out of memory");
+    sc->nev = 1;
+    gait_refine_result r;
+    memset(&r, 0, sizeof r);
+    r.best = sc->buf + 4 * n;
+    char err[256];
+    lgait_interrupted = 0;
+    int rc = gait_refine_run(&o, gait_objective_cost, sc->ev[0], &r, err, sizeof err);
+    if (r.status == GAIT_REFINE_INTERRUPTED) lgait_consume_interrupt(L);
+    if (rc != GAIT_OK) return lgait_error(L, "refine: %s", err);
+    push_refine_result(L, &r, n);
     return 1;
 }
 
@@ -291,10 +384,54 @@ static int l_ga_test(lua_State *L)
     return 1;
 }
 
+/* gait._refine_test{fn = "sphere"|"rosenbrock", shift, lo, hi, start, step,
+ * steps, evaluations, tolerance, target}: the simplex on the same known
+ * functions. */
+static int l_refine_test(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    lua_getfield(L, 1, "fn");
+    const char *fn = luaL_checkstring(L, -1);
+    int which = strcmp(fn, "sphere") == 0 ? 0 : strcmp(fn, "rosenbrock") == 0 ? 1 : -1;
+    if (which < 0) return luaL_error(L, "refine_test: fn: expected \"sphere\" or \"rosenbrock\", got '%s'", fn);
+    lua_pop(L, 1);
+    lua_getfield(L, 1, "shift");
+    int n = lua_istable(L, -1) ? (int)luaL_len(L, -1) : 0;
+    if (n < 1 || n > GAIT_MAX_PARAMS) return luaL_error(L, "refine_test: shift: expected 1 to %d numbers", GAIT_MAX_PARAMS);
+    int sh = lua_gettop(L);
+    gait_refine_opts o;
+    read_refine(L, 1, &o);
+    search_scratch *sc = new_scratch(L);
+    sc->buf = malloc((size_t)(6 * n) * sizeof *sc->buf);
+    if (!sc->buf) return luaL_error(L, "refine_test: out of memory");
+    double *shift = sc->buf + 5 * n;
+    read_vector(L, sh, "shift", shift, n);
+    lua_getfield(L, 1, "lo");
+    int lo_idx = lua_gettop(L);
+    lua_getfield(L, 1, "hi");
+    o.steps = read_box(L, lo_idx, lo_idx + 1, 1, sc->buf, n);
+    o.n = n;
+    o.lo = sc->buf;
+    o.hi = sc->buf + n;
+    o.start = sc->buf + 2 * n;
+    testfn f = {which, shift};
+    gait_refine_result r;
+    memset(&r, 0, sizeof r);
+    r.best = sc->buf + 4 * n;
+    char err[256];
+    if (gait_refine_run(&o, test_cost, &f, &r, err, sizeof err) != GAIT_OK) return lgait_error(L, "refine_test: %s", err);
+    push_refine_result(L, &r, n);
+    return 1;
+}
+
 void lgait_open_search(lua_State *L)
 {
     lua_pushcfunction(L, l_search);
     lua_setfield(L, -2, "_search");
     lua_pushcfunction(L, l_ga_test);
     lua_setfield(L, -2, "_ga_test");
+    lua_pushcfunction(L, l_refine);
+    lua_setfield(L, -2, "_refine");
+    lua_pushcfunction(L, l_refine_test);
+    lua_setfield(L, -2, "_refine_test");
 }

@@ -226,7 +226,7 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
         co.check_strides = 0;
         co.fore_stiffness = fk;
         co.hind_stiffness = hk;
-        co.shoot.threads = 1;
+        co.shoot.threads = o->cycle_threads > 1 ? o->cycle_threads : 1;
         co.shoot.max_iter = 12;
         /* A ranking, not the certificate (gait.cycle gives that to the
          * result): one-sided differences, n maps where central ones take

@@ -79,6 +79,32 @@ print(tostring(r):match("^gait.run: horse_small trot, interrupted") ~= nil)
   T.less(latency, 2, "the run returned soon after the signal")
 end)
 
+T.test("SIGINT during gait.search and gait.refine returns the best so far with status \"interrupted\"", function()
+  -- Each is long enough (minutes) that the signal after 1 s falls inside it.
+  local out, err, rc, latency = interrupt([[
+-- gait.search, gait.refine
+local a = gait.animal "horse_small"
+local s = gait.search(a, "trot", { population = 40, generations = 1000, seed = 1, quiet = true })
+print("search", s.status, s.generations < 1000, s.cost == s.cost and s.cost < math.huge)
+io.stdout:flush()
+]], 1)
+  T.equal(rc, 0, "exit status (stderr: " .. err .. ")")
+  T.truthy(out:find("^search\tinterrupted\ttrue\ttrue\n"), out .. err)
+  T.less(latency, 5, "the search returned soon after the signal")
+  out, err, rc, latency = interrupt([[
+-- gait.refine
+local a = gait.animal "horse_small"
+local s = gait.refine(a, "trot", { evaluations = 100000, tolerance = 1e-12, stability = true })
+print("refine", s.status, s.evaluations < 100000, s.cost == s.cost and s.cost < math.huge)
+local after = gait.run(a, "trot", { strides = 3 })
+print("after", after.status)
+]], 1)
+  T.equal(rc, 0, "exit status (stderr: " .. err .. ")")
+  T.truthy(out:find("^refine\tinterrupted\ttrue\ttrue\n"), out .. err)
+  T.truthy(out:find("after\tok", 1, true), "a later run goes normally: " .. out)
+  T.less(latency, 5, "the refinement returned soon after the signal")
+end)
+
 T.test("SIGINT in plain Lua code raises 'interrupted!' (exit status 1)", function()
   local out, err, rc = interrupt("-- Lua loop\nwhile true do end\n", 1)
   T.equal(rc, 1)

@@ -12,6 +12,7 @@ require "gait.cycle"
 require "gait.figures"
 require "gait.draw"
 require "gait.search"
+require "gait.refine"
 require "gait.continuation"
 require "gait.starting"
 

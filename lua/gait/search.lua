@@ -92,31 +92,37 @@ local known = {
   mutation = true, sigma = true, stop_after = true, stability = true,
 }
 
-function gait.search(a, g, opts)
+-- The problem that gait.search and gait.refine share, from their
+-- arguments: checks the animal, the gait and the options (`known`, by the
+-- name of the calling function, fname), and returns the sorted parameter
+-- names, their ranges and present values (start: nil when one is absent),
+-- the model, and the objective's part of the options of gait._search and
+-- gait._refine.
+function Search._problem(fname, a, g, opts, known)
   if type(a) ~= "table" or a.leg_length == nil then
-    error("gait.search: expected an animal (gait.animal), got " .. type(a), 2)
+    error(fname .. ": expected an animal (gait.animal), got " .. type(a), 3)
   end
   if g ~= "trot" and g ~= "gallop" then
-    error(string.format("gait.search: gait: expected \"trot\" or \"gallop\", got %s", tostring(g)), 2)
+    error(string.format("%s: gait: expected \"trot\" or \"gallop\", got %s", fname, tostring(g)), 3)
   end
-  if type(a[g]) ~= "table" then error("gait.search: the animal has no " .. g .. " parameters", 2) end
+  if type(a[g]) ~= "table" then error(fname .. ": the animal has no " .. g .. " parameters", 3) end
   opts = opts or {}
   for k in pairs(opts) do
-    if not known[k] then error("gait.search: opts: unknown option '" .. tostring(k) .. "'", 2) end
+    if not known[k] then error(fname .. ": opts: unknown option '" .. tostring(k) .. "'", 3) end
   end
   local ranges = opts.params or gait.search_defaults(a, g)
   local names = {}
   for name in pairs(ranges) do names[#names + 1] = name end
   table.sort(names)
-  if #names == 0 then error("gait.search: params: expected at least one parameter, got none", 2) end
+  if #names == 0 then error(fname .. ": params: expected at least one parameter, got none", 3) end
   local lo, hi, start = {}, {}, {}
   for i, name in ipairs(names) do
     local r = ranges[name]
     if type(r) ~= "table" or type(r[1]) ~= "number" or type(r[2]) ~= "number" then
-      error(string.format("gait.search: params[%q]: expected a range {lo, hi}, got %s", name, type(r)), 2)
+      error(string.format("%s: params[%q]: expected a range {lo, hi}, got %s", fname, name, type(r)), 3)
     end
     if not (r[1] < r[2]) then
-      error(string.format("gait.search: params[%q]: expected lo < hi, got {%g, %g}", name, r[1], r[2]), 2)
+      error(string.format("%s: params[%q]: expected lo < hi, got {%g, %g}", fname, name, r[1], r[2]), 3)
     end
     lo[i], hi[i] = r[1], r[2]
     local t, k = locate(a, g, name)
@@ -127,6 +133,31 @@ function gait.search(a, g, opts)
   local m = gait.quadruped(a, { gait = g })
   local k_leg = opts.k_leg
   if k_leg == nil and g == "trot" then k_leg = gait.farley_k_leg(a.mass) end
+  local objective = {
+    strides = opts.strides, settle = opts.settle, dt = a.dt,
+    fore_stiffness = a.fore.stiffness, hind_stiffness = a.hind.stiffness,
+    target_speed = opts.speed or a[g].speed, target_k_leg = k_leg or 0,
+    w_speed = opts.w_speed, w_k_leg = opts.w_k_leg, stability = opts.stability,
+  }
+  return { names = names, ranges = ranges, lo = lo, hi = hi, start = start, model = m, objective = objective,
+           opts = opts }
+end
+
+-- The best parameters' run, into the result s (of gait.search or
+-- gait.refine) for animal a, when there are best parameters.
+function Search._run_best(s, a, best, cost, opts)
+  for i, name in ipairs(s.names) do s.params[name] = best[i] end
+  if best[1] == best[1] and cost < math.huge then
+    local b = s:apply(a:copy())
+    s.run = gait.run(b, s.gait, { strides = opts.strides, settle = opts.settle })
+  end
+  return s
+end
+
+function gait.search(a, g, opts)
+  local P = Search._problem("gait.search", a, g, opts, known)
+  opts = P.opts
+  local names, lo, hi = P.names, P.lo, P.hi
   -- The checkpoint's tag: the animal, the gait and a hash of everything
   -- else that defines the problem, so a foreign checkpoint is refused with
   -- a message short enough to read.
@@ -135,30 +166,21 @@ function gait.search(a, g, opts)
   local h = 0xcbf29ce484222325
   for c in table.concat(spec, " "):gmatch(".") do h = ((h ~ c:byte()) * 0x100000001b3) & 0xffffffffffffffff end
   local tag = { a.name or "?", g, string.format("%016x", h) }
-  local o = {
-    population = opts.population or 24, generations = opts.generations or 20, seed = opts.seed or 1,
-    threads = opts.threads, strides = opts.strides, settle = opts.settle, dt = a.dt,
-    fore_stiffness = a.fore.stiffness, hind_stiffness = a.hind.stiffness,
-    target_speed = opts.speed or a[g].speed, target_k_leg = k_leg or 0,
-    w_speed = opts.w_speed, w_k_leg = opts.w_k_leg, target = opts.target, stall = opts.stall,
-    checkpoint = opts.checkpoint, resume = opts.resume, quiet = opts.quiet, start = start,
-    elite = opts.elite, tournament = opts.tournament, crossover = opts.crossover,
-    mutation = opts.mutation, sigma = opts.sigma, stop_after = opts.stop_after, stability = opts.stability,
-    tag = table.concat(tag, " "),
-  }
-  local r = gait._search(m, g, a[g], names, lo, hi, o)
+  local o = P.objective
+  o.population, o.generations, o.seed = opts.population or 24, opts.generations or 20, opts.seed or 1
+  o.threads, o.target, o.stall = opts.threads, opts.target, opts.stall
+  o.checkpoint, o.resume, o.quiet, o.start = opts.checkpoint, opts.resume, opts.quiet, P.start
+  o.elite, o.tournament, o.crossover = opts.elite, opts.tournament, opts.crossover
+  o.mutation, o.sigma, o.stop_after = opts.mutation, opts.sigma, opts.stop_after
+  o.tag = table.concat(tag, " ")
+  local r = gait._search(P.model, g, a[g], names, lo, hi, o)
   local s = setmetatable({
-    animal = a.name, gait = g, names = names, ranges = ranges, params = {}, seed = o.seed,
+    animal = a.name, gait = g, names = names, ranges = P.ranges, params = {}, seed = o.seed,
     cost = r.cost, status = r.status, history = r.history, generations = r.generations,
     evaluations = r.evaluations, wall_time = r.wall_time, resumed_from = r.resumed_from,
     population = o.population,
   }, Search)
-  for i, name in ipairs(names) do s.params[name] = r.best[i] end
-  if r.best[1] == r.best[1] and r.cost < math.huge then
-    local b = s:apply(a:copy())
-    s.run = gait.run(b, g, { strides = opts.strides, settle = opts.settle })
-  end
-  return s
+  return Search._run_best(s, a, r.best, r.cost, opts)
 end
 
 -- Writes the best parameters into the animal (in place); returns it.

@@ -1,0 +1,94 @@
+-- gait.refine: local refinement of a gait by the Nelder-Mead simplex.
+--
+--   s = gait.refine(animal, "trot" | "gallop", opts)
+--
+-- From the animal's present values, downhill in the same cost as
+-- gait.search's (src/objective.c), one evaluation at a time: for the last
+-- few per cent, where a gait nearly passes and the region that passes is
+-- too narrow for a population drawn over ranges to land in (src/refine.c).
+--
+-- opts: params = { name = {lo, hi}, ... } (default gait.search_defaults;
+--       the present values, clamped into them, are the start), step (the
+--       first simplex's edge, a fraction of each range: 0.05, or a table by
+--       parameter name), evaluations (at most, 100), tolerance (stop when
+--       the simplex is this small, a fraction of the ranges: 1e-3), target
+--       (stop at this cost), threads (of the stability certificate's maps:
+--       all cores), and as gait.search: strides, settle, speed, k_leg,
+--       w_speed, w_k_leg, stability.
+--
+-- The result: s.params (best values by name), s.cost (never above the
+-- start's), s.start_cost, s.status ("done": evaluations used up,
+-- "target", "converged", "interrupted"), s.evaluations, s.iterations,
+-- s.wall_time, s.run (the best parameters' run), s:apply(animal).
+local gait = require "gait"
+require "gait.search"
+
+local Search = gait.Search
+local Refine = { __name = "gait.refine", apply = Search.apply }
+Refine.__index = Refine
+
+local known = {
+  params = true, step = true, evaluations = true, tolerance = true, target = true, threads = true,
+  strides = true, settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, stability = true,
+}
+
+function gait.refine(a, g, opts)
+  local P = Search._problem("gait.refine", a, g, opts, known)
+  opts = P.opts
+  if not P.start then
+    for _, name in ipairs(P.names) do
+      local t, k = gait.parameter_slot(a, g, name)
+      if type(t) ~= "table" or t[k] == nil then
+        error(string.format("gait.refine: params[%q]: the animal has no present value to start from", name), 2)
+      end
+    end
+  end
+  local o = P.objective
+  o.start, o.threads, o.evaluations, o.tolerance, o.target = P.start, opts.threads, opts.evaluations,
+    opts.tolerance, opts.target
+  local step = opts.step
+  if type(step) == "table" then
+    o.steps = {}
+    for i, name in ipairs(P.names) do
+      local h = step[name]
+      if type(h) ~= "number" then
+        error(string.format("gait.refine: step[%q]: expected a fraction of the range, got %s", name, type(h)), 2)
+      end
+      o.steps[i] = h
+    end
+    for name in pairs(step) do
+      if not P.ranges[name] then error(string.format("gait.refine: step[%q]: not a parameter of params", name), 2) end
+    end
+  elseif step ~= nil then
+    if type(step) ~= "number" then error("gait.refine: step: expected a number or a table by name, got " .. type(step), 2) end
+    o.step = step
+  end
+  local r = gait._refine(P.model, g, a[g], P.names, P.lo, P.hi, o)
+  local s = setmetatable({
+    animal = a.name, gait = g, names = P.names, ranges = P.ranges, params = {}, cost = r.cost,
+    status = r.status, evaluations = r.evaluations, iterations = r.iterations, wall_time = r.wall_time,
+  }, Refine)
+  return Search._run_best(s, a, r.best, r.cost, opts)
+end
+
+function Refine:__tostring()
+  local lines = { string.format("gait.refine: %s %s, %s after %d evaluations (%d iterations, %.1f s), cost %.6g",
+    tostring(self.animal), self.gait, self.status, self.evaluations, self.iterations, self.wall_time, self.cost) }
+  for _, name in ipairs(self.names) do
+    local r = self.ranges[name]
+    lines[#lines + 1] = string.format("  %-16s %.6g   in [%.4g, %.4g]", name, self.params[name], r[1], r[2])
+  end
+  if self.run then lines[#lines + 1] = (tostring(self.run):gsub("\n", "\n  ")) end
+  return table.concat(lines, "\n")
+end
+
+gait.Refine = Refine
+
+local ok, help = pcall(require, "gait.help")
+if ok and help.register then
+  pcall(help.register, "gait.refine", "s = gait.refine(animal, \"trot\"|\"gallop\", opts)",
+    "local refinement by the Nelder-Mead simplex from the animal's present values, in gait.search's cost",
+    "opts: params = {name = {lo, hi}}, step, evaluations, tolerance, target, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability")
+end
+
+return gait
