@@ -585,6 +585,7 @@ typedef enum {
 typedef struct gait_refine_result {
     gait_refine_status status;
     double best_cost;         /* the lowest cost evaluated inside the ranges (the start's at worst) */
+    double start_cost;        /* the start's */
     double *best;             /* caller-allocated, n */
     int iterations;
     long evaluations;

@@ -255,9 +255,10 @@ static void read_refine(lua_State *L, int t, gait_refine_opts *o)
 static void push_refine_result(lua_State *L, const gait_refine_result *r, int n)
 {
     static const char *const names[] = {"done", "target", "converged", "interrupted"};
-    lua_createtable(L, 0, 7);
+    lua_createtable(L, 0, 8);
     lua_pushstring(L, names[r->status]); lua_setfield(L, -2, "status");
     lua_pushnumber(L, r->best_cost); lua_setfield(L, -2, "cost");
+    lua_pushnumber(L, r->start_cost); lua_setfield(L, -2, "start_cost");
     lua_createtable(L, n, 0);
     for (int k = 0; k < n; k++) { lua_pushnumber(L, r->best[k]); lua_rawseti(L, -2, k + 1); }
     lua_setfield(L, -2, "best");

@@ -132,6 +132,9 @@ int gait_refine_run(const gait_refine_opts *o, gait_cost_fn cost, void *ctx, gai
         gsl_vector_set(step, (size_t)k, uk + h > 1 ? -h : h);
     }
     res->status = GAIT_REFINE_DONE;
+    /* The start's own cost, for the caller to tell whether the walk moved
+     * (one evaluation more: GSL's set evaluates it again). */
+    res->start_cost = normalised_cost(u, &job);
     if (gsl_multimin_fminimizer_set(s, &f, u, step) != GSL_SUCCESS) {
         rc = gait__fail(err, errlen, "refine: the first simplex could not be set up");
         goto out;

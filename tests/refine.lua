@@ -66,9 +66,16 @@ T.test("simplex: the evaluation limit, the target and the start's cost bound the
   T.equal(short.status, "done")
   -- One iteration may take up to n + 2 evaluations (a shrink) past the limit.
   T.truthy(short.evaluations >= 40 and short.evaluations < 40 + 5 + 2, "evaluations " .. short.evaluations)
-  local at_start = gait._refine_test(with{ evaluations = 6 })
-  local start_cost = gait._refine_test(with{ evaluations = 6, step = 1e-9 }).cost
-  T.truthy(at_start.cost <= start_cost + 1e-9, "never above the start's cost")
+  -- The start's cost: Rosenbrock's in a = x - shift + 1.
+  local f = 0
+  for i = 1, 4 do
+    local ai, aj = start[i] - sh[i] + 1, start[i + 1] - sh[i + 1] + 1
+    f = f + 100 * (aj - ai * ai) ^ 2 + (1 - ai) ^ 2
+  end
+  T.near(short.start_cost, f, 1e-9 * f)
+  T.truthy(short.cost < short.start_cost, "below the start's cost")
+  local few = gait._refine_test(with{ evaluations = 6 })
+  T.truthy(few.cost <= few.start_cost, "never above the start's cost")
   local reached = gait._refine_test(with{ evaluations = 20000, target = 1e-3 })
   T.equal(reached.status, "target")
   T.truthy(reached.cost <= 1e-3)

@@ -66,6 +66,7 @@ function gait.refine(a, g, opts)
   local r = gait._refine(P.model, g, a[g], P.names, P.lo, P.hi, o)
   local s = setmetatable({
     animal = a.name, gait = g, names = P.names, ranges = P.ranges, params = {}, cost = r.cost,
+    start_cost = r.start_cost,
     status = r.status, evaluations = r.evaluations, iterations = r.iterations, wall_time = r.wall_time,
   }, Refine)
   return Search._run_best(s, a, r.best, r.cost, opts)
