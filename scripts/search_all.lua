@@ -7,7 +7,9 @@
 -- Every gait starts from gait.starting (Table 1's springs and targets, and
 -- control-notes' dimensionless set nearest in Froude speed), never from the
 -- stored parameters, and goes through one fixed recipe (the stages below,
--- the same for all six animals).  Per animal the trot comes first: it sets
+-- the same for all six animals), a trim when the speed or k_leg is off,
+-- and a rescue by the simplex (gait.refine) when the attempt still fails.
+-- Per animal the trot comes first: it sets
 -- the limb springs (by k_leg, as the paper did), which the gallop keeps,
 -- since one animal has one pair of legs.  Each gait ends with the stored
 -- gaits' acceptance (gait.accepts: 20 periodic valid strides at the judged
@@ -142,10 +144,10 @@ end
 -- about 9 %), stage 2
 -- at a stable one within the acceptance (0.1 max|mu| + 100 e_u^2 + 10 e_k^2
 -- under 0.2; the weights in the ratio of the acceptance's bounds squared,
--- 5 % and 15 %, and higher than stage 1's, since the trim cannot slow a
--- gait that runs fast on a narrow ridge, where slower neighbours land short
--- or fall: the large dog's trot, the goat's and the small horse's gallops
--- came out 6-9 % fast so).  Stage 3 runs only when stage 2 ended above
+-- 5 % and 15 %, and higher than stage 1's, since a gait that runs fast on a
+-- narrow ridge, where slower neighbours land short or fall, is hard to
+-- slow afterwards: the large dog's trot, the goat's and the small horse's
+-- gallops came out 6-9 % fast so).  Stage 3 runs only when stage 2 ended above
 -- cost 1 (not valid, or not stable): candidates that repeat are most often
 -- invalid by a little (a swing foot 1-3 % of L0 into the ground, a leg
 -- landing short), so it searches the swing's shape alone, a tenth of the
@@ -218,6 +220,56 @@ local function trim(a, g)
     params["fore.stiffness"] and string.format(", springs x %.3g", a.fore.stiffness / before.fore) or "", s.cost)
 end
 
+-- After a failure, the rescue: the simplex (gait.refine), from the gait
+-- as the trim left it.  The region that passes can be a few per cent wide
+-- in a few directions at once, too narrow for a population drawn over
+-- ranges: the goat's trot of seed 4 ran 6.6 % fast after the trim (which
+-- kept its start) and passes at a 10 % lower hind target alone, where 5 %
+-- lower targets on both legs lose periodicity (README, "Searching all
+-- twelve").  Over the trim's parameters (in the trot always with the limb
+-- springs, since k_leg follows them), edges of 15 % of the ranges,
+-- downhill in the trim's cost; with `swing` (a run that is not a valid
+-- gait) also over the swing's shape (the swing length, when it lengthens,
+-- the leg's PD).  Without the Floquet certificate unless the cycle is
+-- what fails (`stability`): the candidates lie near a gait that repeats,
+-- and the judge certifies the one kept; so one evaluation is a 30-stride
+-- run, and 80 take 1-8 s (with the certificate 10-35 s).  Not in place of
+-- the trim: a walk downhill from the start does not make the trim's larger
+-- moves (the large horse's trot of seed 3 passes after the trim's +12 % on
+-- the fore target; as the trim, the simplex took it to an unstable
+-- cycle).  Returns what it did, for the log.
+local function simplex(a, g, swing, stability)
+  local p = a[g]
+  local params = {
+    fore_target = { 0.85 * p.fore_target, 1.15 * p.fore_target },
+    hind_target = { 0.85 * p.hind_target, 1.15 * p.hind_target },
+    hip_target = { p.hip_target - 0.1, p.hip_target + 0.1 },
+    shoulder_target = { p.shoulder_target - 0.1, p.shoulder_target + 0.1 },
+    retract_speed = { 0.85 * p.retract_speed, math.min(1.15 * p.retract_speed, 1.2) },
+  }
+  if g == "gallop" then params.period = { 0.85 * p.period, 1.15 * p.period } end
+  if g == "trot" then
+    params["fore.stiffness"] = { 0.8 * a.fore.stiffness, 1.2 * a.fore.stiffness }
+    params["hind.stiffness"] = { 0.8 * a.hind.stiffness, 1.2 * a.hind.stiffness }
+  end
+  if swing then
+    params.swing_length = { math.max(0.4, p.swing_length - 0.05), math.min(0.95, p.swing_length + 0.05) }
+    params.lengthen_at = { math.max(0, p.lengthen_at - 0.1), math.min(1, p.lengthen_at + 0.1) }
+    if g == "gallop" then
+      params.lengthen_at_fore = { math.max(0, p.lengthen_at_fore - 0.1), math.min(1, p.lengthen_at_fore + 0.1) }
+    end
+    params["pd.leg"] = { 0.7 * p.pd.leg, 1.3 * p.pd.leg }
+  end
+  local before = { fore_target = p.fore_target, hind_target = p.hind_target, fore = a.fore.stiffness }
+  local s = gait.refine(a, g, { params = params, step = 0.15, evaluations = 80, target = 0.1,
+                                w_speed = 100, w_k_leg = 10, stability = stability, threads = threads })
+  s:apply(a)
+  return string.format("simplex over %d%s%s, %d evaluations: targets x %.3g / %.3g%s, cost %.3g", #s.names,
+    swing and " with the swing" or "", stability and " with the certificate" or "", s.evaluations, p.fore_target / before.fore_target,
+    p.hind_target / before.hind_target,
+    g == "trot" and string.format(", springs x %.3g", a.fore.stiffness / before.fore) or "", s.cost)
+end
+
 local rows, started = {}, gait.wall_clock()
 files.mkdir_p(out_dir)
 
@@ -235,6 +287,8 @@ local function judge(a, g, row)
   -- from 20 or 30).
   local c = r.status == "ok" and gait.cycle(a, g, { settle = 30 }) or nil
   row.du, row.dk = du, dk
+  row.ran, row.valid = r.status == "ok", r.status == "ok" and r.valid
+  row.stable = c and c.found and c.stable or false
   row.mu = c and c.found and c.max_multiplier or nil
   row.passes = passes and c ~= nil and c.found and c.stable
   -- Why not, for the log: the first of the acceptance's checks that fails.
@@ -259,8 +313,13 @@ local function judge(a, g, row)
     math.max(0, math.abs(du or 1) - 0.05) + math.max(0, math.abs(dk or 0) - 0.15)
 end
 
+-- The judgement of another version of the gait, into row.
+local function take_judgement(row, other)
+  for _, k in ipairs{ "du", "dk", "mu", "passes", "why", "miss", "ran", "valid", "stable" } do row[k] = other[k] end
+end
+
 -- One attempt at gait g of the animal base: the stages, the trim, the
--- acceptance.  Returns the row for the table and the animal found.
+-- simplex after a failure, the acceptance.  Returns the row for the table and the animal found.
 --
 -- start says where it starts: a dimensionless set (1: the nearest in
 -- Froude speed, 2: the other, a different region, where a new seed alone
@@ -316,10 +375,25 @@ local function attempt(base, g, springs, try, start)
     judge(untrimmed, g, before)
     if before.passes then
       a = untrimmed
-      row.du, row.dk, row.mu, row.passes = before.du, before.dk, before.mu, true
-      row.why, row.miss = before.why, before.miss
+      take_judgement(row, before)
       row.trim = row.trim .. "; undone"
     end
+  end
+  -- The rescue, with the swing's shape when the run is not a valid gait,
+  -- and with the Floquet certificate when the cycle is what fails.
+  local cycle_fails = row.ran and row.valid and not row.stable
+  if not row.passes and row.ran then
+    local rescued = a:copy()
+    local what = "rescue: " .. simplex(rescued, g, not row.valid, cycle_fails)
+    local after = {}
+    judge(rescued, g, after)
+    if after.passes or after.miss < row.miss then
+      a = rescued
+      take_judgement(row, after)
+    else
+      what = what .. ", not kept"
+    end
+    row.trim = row.trim == "" and what or row.trim .. "; " .. what
   end
   row.trim_wall = gait.wall_clock() - t0
   return row, a
@@ -372,8 +446,8 @@ end
 
 -- The log line of an attempt that failed, wall seconds into its gait.
 local function report_failed(row, wall)
-  io.write(string.format("%-12s %-6s   attempt %d (from %s, %.0f s): %s; stages %s\n", row.animal, row.gait,
-    row.try, row.set, wall, row.why, stages_text(row)))
+  io.write(string.format("%-12s %-6s   attempt %d (from %s, %.0f s): %s; stages %s%s\n", row.animal, row.gait,
+    row.try, row.set, wall, row.why, stages_text(row), row.trim ~= "" and " [" .. row.trim .. "]" or ""))
 end
 
 -- Gait g of base, attempt after attempt until one passes: from the donor
