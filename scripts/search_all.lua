@@ -226,11 +226,11 @@ end
 -- ranges: the goat's trot of seed 4 ran 6.6 % fast after the trim (which
 -- kept its start) and passes at a 10 % lower hind target alone, where 5 %
 -- lower targets on both legs lose periodicity (README, "Searching all
--- twelve").  Over the trim's parameters (in the trot always with the limb
--- springs, since k_leg follows them), edges of 15 % of the ranges,
--- downhill in the trim's cost; with `swing` (a run that is not a valid
--- gait) also over the swing's shape (the swing length, when it lengthens,
--- the leg's PD).  Without the Floquet certificate unless the cycle is
+-- twelve").  Over gait.refine_defaults' ranges (the trim's parameters, in
+-- the trot always with the limb springs, since k_leg follows them), edges
+-- of 15 % of the ranges, downhill in the trim's cost; with `swing` (a run
+-- that is not a valid gait) also over the swing's shape (the swing length,
+-- when it lengthens, the leg's PD).  Without the Floquet certificate unless the cycle is
 -- what fails (`stability`): the candidates lie near a gait that repeats,
 -- and the judge certifies the one kept; so one evaluation is a 30-stride
 -- run, and 80 take 1-8 s (with the certificate 10-35 s).  Not in place of
@@ -240,26 +240,7 @@ end
 -- cycle).  Returns what it did, for the log.
 local function simplex(a, g, swing, stability)
   local p = a[g]
-  local params = {
-    fore_target = { 0.85 * p.fore_target, 1.15 * p.fore_target },
-    hind_target = { 0.85 * p.hind_target, 1.15 * p.hind_target },
-    hip_target = { p.hip_target - 0.1, p.hip_target + 0.1 },
-    shoulder_target = { p.shoulder_target - 0.1, p.shoulder_target + 0.1 },
-    retract_speed = { 0.85 * p.retract_speed, math.min(1.15 * p.retract_speed, 1.2) },
-  }
-  if g == "gallop" then params.period = { 0.85 * p.period, 1.15 * p.period } end
-  if g == "trot" then
-    params["fore.stiffness"] = { 0.8 * a.fore.stiffness, 1.2 * a.fore.stiffness }
-    params["hind.stiffness"] = { 0.8 * a.hind.stiffness, 1.2 * a.hind.stiffness }
-  end
-  if swing then
-    params.swing_length = { math.max(0.4, p.swing_length - 0.05), math.min(0.95, p.swing_length + 0.05) }
-    params.lengthen_at = { math.max(0, p.lengthen_at - 0.1), math.min(1, p.lengthen_at + 0.1) }
-    if g == "gallop" then
-      params.lengthen_at_fore = { math.max(0, p.lengthen_at_fore - 0.1), math.min(1, p.lengthen_at_fore + 0.1) }
-    end
-    params["pd.leg"] = { 0.7 * p.pd.leg, 1.3 * p.pd.leg }
-  end
+  local params = gait.refine_defaults(a, g, swing)
   local before = { fore_target = p.fore_target, hind_target = p.hind_target, fore = a.fore.stiffness }
   local s = gait.refine(a, g, { params = params, step = 0.15, evaluations = 80, target = 0.1,
                                 w_speed = 100, w_k_leg = 10, stability = stability, threads = threads })

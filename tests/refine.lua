@@ -152,24 +152,17 @@ T.test("gait.refine: bad arguments are errors naming them", function()
 end)
 
 T.test("gait.refine rescues the goat's trot that a search left 6.6 % fast (tests/data/goat_seed4.lua)", function()
-  -- The parameters and ranges of scripts/search_all.lua's rescue: the
-  -- stance targets, the touchdown angles, the retraction speed and the
-  -- springs; a GA over them (its trim, 16 x 8) had kept its start.
+  -- The ranges of scripts/search_all.lua's rescue (gait.refine_defaults):
+  -- the stance targets, the touchdown angles, the retraction speed and the
+  -- springs; a GA over most of them (its trim, 16 x 8) had kept its start.
   local a = gait.animal "tests/data/goat_seed4.lua"
   local passes, du = gait.accepts(a, "trot", gait.run(a, "trot", { strides = 20 }))
   T.truthy(not passes and du > 0.05, "it fails, running fast: " .. tostring(du))
-  local p = a.trot
-  local params = {
-    fore_target = { 0.85 * p.fore_target, 1.15 * p.fore_target },
-    hind_target = { 0.85 * p.hind_target, 1.15 * p.hind_target },
-    hip_target = { p.hip_target - 0.1, p.hip_target + 0.1 },
-    shoulder_target = { p.shoulder_target - 0.1, p.shoulder_target + 0.1 },
-    retract_speed = { 0.85 * p.retract_speed, 1.15 * p.retract_speed },
-    ["fore.stiffness"] = { 0.8 * a.fore.stiffness, 1.2 * a.fore.stiffness },
-    ["hind.stiffness"] = { 0.8 * a.hind.stiffness, 1.2 * a.hind.stiffness },
-  }
-  local s = gait.refine(a, "trot", { params = params, step = 0.15, evaluations = 80, target = 0.1,
-                                     w_speed = 100, w_k_leg = 10 })
+  local s = gait.refine(a, "trot", { step = 0.15, evaluations = 80, target = 0.1, w_speed = 100, w_k_leg = 10 })
+  local names = {}
+  for name in pairs(gait.refine_defaults(a, "trot")) do names[#names + 1] = name end
+  table.sort(names)
+  T.same(s.names, names, "by default over gait.refine_defaults' parameters")
   s:apply(a)
   local ok, du2, dk2 = gait.accepts(a, "trot", gait.run(a, "trot", { strides = 20 }))
   T.truthy(ok, string.format("it passes after %d evaluations: speed %+.3f, k_leg %+.3f", s.evaluations, du2, dk2))

@@ -7,7 +7,7 @@
 -- few per cent, where a gait nearly passes and the region that passes is
 -- too narrow for a population drawn over ranges to land in (src/refine.c).
 --
--- opts: params = { name = {lo, hi}, ... } (default gait.search_defaults;
+-- opts: params = { name = {lo, hi}, ... } (default gait.refine_defaults;
 --       the present values, clamped into them, are the start), step (the
 --       first simplex's edge, a fraction of each range: 0.05, or a table by
 --       parameter name), evaluations (at most, 100), tolerance (stop when
@@ -32,7 +32,47 @@ local known = {
   strides = true, settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, stability = true,
 }
 
+-- The ranges of a refinement around the animal's present values: the two
+-- stance target speeds +-15 %, the touchdown (aerial hip and shoulder)
+-- angles +-0.1 rad, the retraction speed +-15 % (at most 1.2), in the
+-- gallop the clock period +-15 %, in the trot the two limb springs +-20 %
+-- (k_leg follows them); with swing true also the swing's shape: the swing
+-- length +-0.05 L0, the lengthening points +-0.1, the leg's PD frequency
+-- +-30 %.  What moves the speed and k_leg of a gait that nearly passes,
+-- and, with the swing, a swing foot out of the ground.
+function gait.refine_defaults(a, g, swing)
+  local p = a[g]
+  local r = {
+    fore_target = { 0.85 * p.fore_target, 1.15 * p.fore_target },
+    hind_target = { 0.85 * p.hind_target, 1.15 * p.hind_target },
+    hip_target = { p.hip_target - 0.1, p.hip_target + 0.1 },
+    shoulder_target = { p.shoulder_target - 0.1, p.shoulder_target + 0.1 },
+    retract_speed = { 0.85 * p.retract_speed, math.min(1.15 * p.retract_speed, 1.2) },
+  }
+  if g == "gallop" then r.period = { 0.85 * p.period, 1.15 * p.period } end
+  if g == "trot" then
+    r["fore.stiffness"] = { 0.8 * a.fore.stiffness, 1.2 * a.fore.stiffness }
+    r["hind.stiffness"] = { 0.8 * a.hind.stiffness, 1.2 * a.hind.stiffness }
+  end
+  if swing then
+    r.swing_length = { math.max(0.4, p.swing_length - 0.05), math.min(0.95, p.swing_length + 0.05) }
+    r.lengthen_at = { math.max(0, p.lengthen_at - 0.1), math.min(1, p.lengthen_at + 0.1) }
+    if g == "gallop" then
+      r.lengthen_at_fore = { math.max(0, p.lengthen_at_fore - 0.1), math.min(1, p.lengthen_at_fore + 0.1) }
+    end
+    r["pd.leg"] = { 0.7 * p.pd.leg, 1.3 * p.pd.leg }
+  end
+  return r
+end
+
 function gait.refine(a, g, opts)
+  if opts ~= nil and type(opts) ~= "table" then error("gait.refine: opts: expected a table, got " .. type(opts), 2) end
+  opts = opts or {}
+  if opts.params == nil and type(a) == "table" and a.fore and type(a[g]) == "table" then
+    local with = { params = gait.refine_defaults(a, g) }
+    for k, v in pairs(opts) do with[k] = v end
+    opts = with
+  end
   local P = Search._problem("gait.refine", a, g, opts, known)
   opts = P.opts
   if not P.start then
@@ -87,6 +127,8 @@ gait.Refine = Refine
 
 local ok, help = pcall(require, "gait.help")
 if ok and help.register then
+  pcall(help.register, "gait.refine_defaults", "ranges = gait.refine_defaults(animal, gait, swing)",
+    "the default ranges of gait.refine: stance targets, touchdown angles, retraction (and period or springs); swing: its shape too")
   pcall(help.register, "gait.refine", "s = gait.refine(animal, \"trot\"|\"gallop\", opts)",
     "local refinement by the Nelder-Mead simplex from the animal's present values, in gait.search's cost",
     "opts: params = {name = {lo, hi}}, step, evaluations, tolerance, target, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability")
