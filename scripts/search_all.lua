@@ -230,10 +230,11 @@ end
 -- the trot always with the limb springs, since k_leg follows them), edges
 -- of 15 % of the ranges, downhill in the trim's cost; with `swing` (a run
 -- that is not a valid gait) also over the swing's shape (the swing length,
--- when it lengthens, the leg's PD).  Without the Floquet certificate unless the cycle is
--- what fails (`stability`): the candidates lie near a gait that repeats,
--- and the judge certifies the one kept; so one evaluation is a 30-stride
--- run, and 80 take 1-8 s (with the certificate 10-35 s).  Not in place of
+-- when it lengthens, the leg's PD).  Without the Floquet certificate
+-- unless the cycle is what fails (`stability`): the candidates lie near a
+-- gait that repeats, and the judge certifies the one kept; so one
+-- evaluation is a 30-stride run, and 80 take 1-8 s (with the certificate
+-- 10-35 s).  Not in place of
 -- the trim: a walk downhill from the start does not make the trim's larger
 -- moves (the large horse's trot of seed 3 passes after the trim's +12 % on
 -- the fore target; as the trim, the simplex took it to an unstable
