@@ -74,6 +74,10 @@ static double normalised_cost(const gsl_vector *u, void *params)
         return 1e6;  /* the simplex is abandoned after this iteration */
     }
     double c = j->cost(j->ctx, j->x, o->n);
+    if (o->interrupt && *o->interrupt) {
+        j->stop = 1;  /* that run was cut short: its cost is not the point's */
+        return 1e6;
+    }
     j->res->evaluations++;
     if (!isfinite(c)) c = 1e6;
     if (outside == 0 && c < j->res->best_cost) {
@@ -113,6 +117,7 @@ int gait_refine_run(const gait_refine_opts *o, gait_cost_fn cost, void *ctx, gai
                           o->n + 1, o->n + 1, o->max_evaluations);
     if (!(o->tolerance > 0)) return gait__fail(err, errlen, "tolerance: expected a positive size, got %g", o->tolerance);
 
+    memcpy(best, o->start, (size_t)o->n * sizeof *best);  /* the start, until an evaluation beats it */
     double x[GAIT_MAX_PARAMS];
     refine_job job = {o, cost, ctx, x, res, 0};
     gsl_multimin_function f = {normalised_cost, (size_t)o->n, &job};

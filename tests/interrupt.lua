@@ -85,7 +85,9 @@ T.test("SIGINT during gait.search and gait.refine returns the best so far with s
 -- gait.search, gait.refine
 local a = gait.animal "horse_small"
 local s = gait.search(a, "trot", { population = 40, generations = 1000, seed = 1, quiet = true })
-print("search", s.status, s.generations < 1000, s.cost == s.cost and s.cost < math.huge)
+-- A best exists once a generation is complete (under the sanitizers the
+-- first may not be, 1 s in).
+print("search", s.status, s.generations < 1000, s.generations == 0 or s.cost < math.huge)
 io.stdout:flush()
 ]], 1)
   T.equal(rc, 0, "exit status (stderr: " .. err .. ")")
@@ -95,7 +97,7 @@ io.stdout:flush()
 -- gait.refine
 local a = gait.animal "horse_small"
 local s = gait.refine(a, "trot", { evaluations = 100000, tolerance = 1e-12, stability = true })
-print("refine", s.status, s.evaluations < 100000, s.cost == s.cost and s.cost < math.huge)
+print("refine", s.status, s.evaluations < 100000, s.evaluations == 0 or s.cost < math.huge)
 local after = gait.run(a, "trot", { strides = 3 })
 print("after", after.status)
 ]], 1)
