@@ -147,8 +147,8 @@ end
 -- 5 % and 15 %, and higher than stage 1's, since a gait that runs fast on a
 -- narrow ridge, where slower neighbours land short or fall, is hard to
 -- slow afterwards: the large dog's trot, the goat's and the small horse's
--- gallops came out 6-9 % fast so).  Stage 3 runs only when stage 2 ended above
--- cost 1 (not valid, or not stable): candidates that repeat are most often
+-- gallops came out 6-9 % fast so).  Stage 3 runs only when stage 2 ended
+-- above cost 1 (not valid, or not stable): candidates that repeat are most often
 -- invalid by a little (a swing foot 1-3 % of L0 into the ground, a leg
 -- landing short), so it searches the swing's shape alone, a tenth of the
 -- first ranges' widths either side of the best, with the speed weighted
@@ -175,49 +175,49 @@ local recipe = {
   },
 }
 
+local function relerr(x, want) return (x - want) / want end
+
+-- For the log of a trim or a rescue of gait g of a: a function that, once
+-- a has been moved, tells how far ("targets x f / h", with springs also
+-- ", springs x k").
+local function moves_from(a, g)
+  local fore, hind, k = a[g].fore_target, a[g].hind_target, a.fore.stiffness
+  return function(springs)
+    return string.format("targets x %.3g / %.3g%s", a[g].fore_target / fore, a[g].hind_target / hind,
+      springs and string.format(", springs x %.3g", a.fore.stiffness / k) or "")
+  end
+end
+
 -- Then the trim: a GA's best lies within its ranges' resolution of the
 -- targets, and the speed is what the acceptance judges most finely.  When
 -- the run is more than 3 % off the judged speed (or, in the trot, k_leg
 -- more than 10 % off Farley's), a small search (16 x 8) over the two
 -- stance targets, the touchdown angles and the retraction speed (in the
 -- gallop also the clock period; in the trot the two limb springs when
--- k_leg is off, since it follows them) weighted to those errors.  A search, not a continuation of the limit cycle: its
--- candidates run from the animal's own start, as the stored file will,
--- while a cycle followed by Newton can lie outside that start's basin.
+-- k_leg is off, since it follows them) weighted to those errors.  A
+-- search, not a continuation of the limit cycle: its candidates run from
+-- the animal's own start, as the stored file will, while a cycle followed
+-- by Newton can lie outside that start's basin.
 -- Returns what it did, for the log.
-local function relerr(x, want) return (x - want) / want end
-
 local function trim(a, g)
   local r = gait.run(a, g, { strides = 20 })
   if r.status ~= "ok" or not r.speed then return "" end
   local du = relerr(r.speed, a[g].speed)
   local dk = g == "trot" and r.k_leg and relerr(r.k_leg, gait.farley_k_leg(a.mass)) or 0
   if math.abs(du) <= 0.03 and math.abs(dk) <= 0.10 then return "" end
-  local p = a[g]
   -- The touchdown angles and the retraction speed with the stance targets:
   -- a gait near a fall at lower targets (the large dog's trot falls at 5 %
   -- lower ones) may run slower once its legs land at other angles; in the
-  -- gallop the clock period too.
-  local params = {
-    fore_target = { 0.85 * p.fore_target, 1.15 * p.fore_target },
-    hind_target = { 0.85 * p.hind_target, 1.15 * p.hind_target },
-    hip_target = { p.hip_target - 0.1, p.hip_target + 0.1 },
-    shoulder_target = { p.shoulder_target - 0.1, p.shoulder_target + 0.1 },
-    retract_speed = { 0.85 * p.retract_speed, math.min(1.15 * p.retract_speed, 1.2) },
-  }
-  if g == "gallop" then params.period = { 0.85 * p.period, 1.15 * p.period } end
-  if g == "trot" and math.abs(dk) > 0.10 then
-    params["fore.stiffness"] = { 0.8 * a.fore.stiffness, 1.2 * a.fore.stiffness }
-    params["hind.stiffness"] = { 0.8 * a.hind.stiffness, 1.2 * a.hind.stiffness }
-  end
-  local before = { fore_target = p.fore_target, hind_target = p.hind_target, fore = a.fore.stiffness }
+  -- gallop the clock period too (gait.refine_defaults' ranges, the trot's
+  -- springs only when k_leg is off).
+  local params = gait.refine_defaults(a, g)
+  if g == "trot" and math.abs(dk) <= 0.10 then params["fore.stiffness"], params["hind.stiffness"] = nil, nil end
+  local before = moves_from(a, g)
   local s = gait.search(a, g, { params = params, population = 16, generations = 8, stability = true,
                                 w_speed = 100, w_k_leg = 10, target = 0.1, seed = seed + 7,
                                 threads = threads, quiet = quiet })
   s:apply(a)
-  return string.format("targets x %.3g / %.3g%s (cost %.3g)", p.fore_target / before.fore_target,
-    p.hind_target / before.hind_target,
-    params["fore.stiffness"] and string.format(", springs x %.3g", a.fore.stiffness / before.fore) or "", s.cost)
+  return string.format("%s (cost %.3g)", before(params["fore.stiffness"] ~= nil), s.cost)
 end
 
 -- After a failure, the rescue: the simplex (gait.refine), from the gait
@@ -234,22 +234,19 @@ end
 -- unless the cycle is what fails (`stability`): the candidates lie near a
 -- gait that repeats, and the judge certifies the one kept; so one
 -- evaluation is a 30-stride run, and 80 take 1-8 s (with the certificate
--- 10-35 s).  Not in place of
--- the trim: a walk downhill from the start does not make the trim's larger
--- moves (the large horse's trot of seed 3 passes after the trim's +12 % on
--- the fore target; as the trim, the simplex took it to an unstable
--- cycle).  Returns what it did, for the log.
+-- 10-35 s).  Not in place of the trim: a walk downhill from the start does
+-- not make the trim's larger moves (the large horse's trot of seed 3
+-- passes after the trim's +12 % on the fore target; as the trim, the
+-- simplex took it to an unstable cycle).  Returns what it did, for the log.
 local function simplex(a, g, swing, stability)
-  local p = a[g]
-  local params = gait.refine_defaults(a, g, swing)
-  local before = { fore_target = p.fore_target, hind_target = p.hind_target, fore = a.fore.stiffness }
-  local s = gait.refine(a, g, { params = params, step = 0.15, evaluations = 80, target = 0.1,
-                                w_speed = 100, w_k_leg = 10, stability = stability, threads = threads })
+  local before = moves_from(a, g)
+  local s = gait.refine(a, g, { params = gait.refine_defaults(a, g, swing), step = 0.15, evaluations = 80,
+                                target = 0.1, w_speed = 100, w_k_leg = 10, stability = stability,
+                                threads = threads })
   s:apply(a)
-  return string.format("simplex over %d%s%s, %d evaluations: targets x %.3g / %.3g%s, cost %.3g", #s.names,
-    swing and " with the swing" or "", stability and " with the certificate" or "", s.evaluations, p.fore_target / before.fore_target,
-    p.hind_target / before.hind_target,
-    g == "trot" and string.format(", springs x %.3g", a.fore.stiffness / before.fore) or "", s.cost)
+  return string.format("simplex over %d%s%s, %d evaluations: %s, cost %.3g", #s.names,
+    swing and " with the swing" or "", stability and " with the certificate" or "", s.evaluations,
+    before(g == "trot"), s.cost)
 end
 
 local rows, started = {}, gait.wall_clock()
@@ -301,7 +298,8 @@ local function take_judgement(row, other)
 end
 
 -- One attempt at gait g of the animal base: the stages, the trim, the
--- simplex after a failure, the acceptance.  Returns the row for the table and the animal found.
+-- simplex after a failure, the acceptance.  Returns the row for the table
+-- and the animal found.
 --
 -- start says where it starts: a dimensionless set (1: the nearest in
 -- Froude speed, 2: the other, a different region, where a new seed alone

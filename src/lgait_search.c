@@ -337,20 +337,29 @@ static double test_cost(void *ctx, const double *x, int n)
     return c;
 }
 
-/* gait._ga_test{fn = "sphere"|"rosenbrock", shift = {...}, lo = {...}, hi = {...}, ...}:
- * minimum 0 at x = shift. */
-static int l_ga_test(lua_State *L)
+/* The known function of a test call (the table at 1): its index in
+ * test_cost, and its dimension n, the length of `shift`, which is left on
+ * the stack. */
+static int read_test_fn(lua_State *L, const char *where, int max_n, int *n)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
     lua_getfield(L, 1, "fn");
     const char *fn = luaL_checkstring(L, -1);
     int which = strcmp(fn, "sphere") == 0 ? 0 : strcmp(fn, "rosenbrock") == 0 ? 1 : -1;
-    if (which < 0) return luaL_error(L, "ga_test: fn: expected \"sphere\" or \"rosenbrock\", got '%s'", fn);
+    if (which < 0) return luaL_error(L, "%s: fn: expected \"sphere\" or \"rosenbrock\", got '%s'", where, fn);
     lua_pop(L, 1);
     lua_getfield(L, 1, "shift");
-    int n = lua_istable(L, -1) ? (int)luaL_len(L, -1) : 0;
-    if (n < 1 || n > 64) return luaL_error(L, "ga_test: shift: expected 1 to 64 numbers");
-    int sh = lua_gettop(L);
+    *n = lua_istable(L, -1) ? (int)luaL_len(L, -1) : 0;
+    if (*n < 1 || *n > max_n) return luaL_error(L, "%s: shift: expected 1 to %d numbers", where, max_n);
+    return which;
+}
+
+/* gait._ga_test{fn = "sphere"|"rosenbrock", shift = {...}, lo = {...}, hi = {...}, ...}:
+ * minimum 0 at x = shift. */
+static int l_ga_test(lua_State *L)
+{
+    int n;
+    const int which = read_test_fn(L, "ga_test", 64, &n), sh = lua_gettop(L);
     gait_ga_opts o;
     read_ga(L, 1, &o);
     search_scratch *sc = new_scratch(L);
@@ -367,7 +376,7 @@ static int l_ga_test(lua_State *L)
     o.resume = lua_toboolean(L, -1);
     lua_pop(L, 1);
     lua_getfield(L, 1, "tag");
-    o.tag = lua_isstring(L, -1) ? lua_tostring(L, -1) : fn;
+    o.tag = lua_isstring(L, -1) ? lua_tostring(L, -1) : which ? "rosenbrock" : "sphere";
     lua_pop(L, 1);
     o.n = n;
     o.lo = lo;
@@ -390,16 +399,8 @@ static int l_ga_test(lua_State *L)
  * functions. */
 static int l_refine_test(lua_State *L)
 {
-    luaL_checktype(L, 1, LUA_TTABLE);
-    lua_getfield(L, 1, "fn");
-    const char *fn = luaL_checkstring(L, -1);
-    int which = strcmp(fn, "sphere") == 0 ? 0 : strcmp(fn, "rosenbrock") == 0 ? 1 : -1;
-    if (which < 0) return luaL_error(L, "refine_test: fn: expected \"sphere\" or \"rosenbrock\", got '%s'", fn);
-    lua_pop(L, 1);
-    lua_getfield(L, 1, "shift");
-    int n = lua_istable(L, -1) ? (int)luaL_len(L, -1) : 0;
-    if (n < 1 || n > GAIT_MAX_PARAMS) return luaL_error(L, "refine_test: shift: expected 1 to %d numbers", GAIT_MAX_PARAMS);
-    int sh = lua_gettop(L);
+    int n;
+    const int which = read_test_fn(L, "refine_test", GAIT_MAX_PARAMS, &n), sh = lua_gettop(L);
     gait_refine_opts o;
     read_refine(L, 1, &o);
     search_scratch *sc = new_scratch(L);

@@ -66,14 +66,7 @@ function gait.refine_defaults(a, g, swing)
 end
 
 function gait.refine(a, g, opts)
-  if opts ~= nil and type(opts) ~= "table" then error("gait.refine: opts: expected a table, got " .. type(opts), 2) end
-  opts = opts or {}
-  if opts.params == nil and type(a) == "table" and a.fore and type(a[g]) == "table" then
-    local with = { params = gait.refine_defaults(a, g) }
-    for k, v in pairs(opts) do with[k] = v end
-    opts = with
-  end
-  local P = Search._problem("gait.refine", a, g, opts, known)
+  local P = Search._problem("gait.refine", a, g, opts, known, gait.refine_defaults)
   opts = P.opts
   if not P.start then
     for _, name in ipairs(P.names) do
@@ -113,14 +106,9 @@ function gait.refine(a, g, opts)
 end
 
 function Refine:__tostring()
-  local lines = { string.format("gait.refine: %s %s, %s after %d evaluations (%d iterations, %.1f s), cost %.6g",
-    tostring(self.animal), self.gait, self.status, self.evaluations, self.iterations, self.wall_time, self.cost) }
-  for _, name in ipairs(self.names) do
-    local r = self.ranges[name]
-    lines[#lines + 1] = string.format("  %-16s %.6g   in [%.4g, %.4g]", name, self.params[name], r[1], r[2])
-  end
-  if self.run then lines[#lines + 1] = (tostring(self.run):gsub("\n", "\n  ")) end
-  return table.concat(lines, "\n")
+  return Search._listing(self, string.format(
+    "gait.refine: %s %s, %s after %d evaluations (%d iterations, %.1f s), cost %.6g",
+    tostring(self.animal), self.gait, self.status, self.evaluations, self.iterations, self.wall_time, self.cost))
 end
 
 gait.Refine = Refine

@@ -95,10 +95,10 @@ local known = {
 -- The problem that gait.search and gait.refine share, from their
 -- arguments: checks the animal, the gait and the options (`known`, by the
 -- name of the calling function, fname), and returns the sorted parameter
--- names, their ranges and present values (start: nil when one is absent),
--- the model, and the objective's part of the options of gait._search and
--- gait._refine.
-function Search._problem(fname, a, g, opts, known)
+-- names, their ranges (opts.params, else defaults(a, g)) and present values
+-- (start: nil when one is absent), the model, and the objective's part of
+-- the options of gait._search and gait._refine.
+function Search._problem(fname, a, g, opts, known, defaults)
   if type(a) ~= "table" or a.leg_length == nil then
     error(fname .. ": expected an animal (gait.animal), got " .. type(a), 3)
   end
@@ -106,11 +106,12 @@ function Search._problem(fname, a, g, opts, known)
     error(string.format("%s: gait: expected \"trot\" or \"gallop\", got %s", fname, tostring(g)), 3)
   end
   if type(a[g]) ~= "table" then error(fname .. ": the animal has no " .. g .. " parameters", 3) end
+  if opts ~= nil and type(opts) ~= "table" then error(fname .. ": opts: expected a table, got " .. type(opts), 3) end
   opts = opts or {}
   for k in pairs(opts) do
     if not known[k] then error(fname .. ": opts: unknown option '" .. tostring(k) .. "'", 3) end
   end
-  local ranges = opts.params or gait.search_defaults(a, g)
+  local ranges = opts.params or defaults(a, g)
   local names = {}
   for name in pairs(ranges) do names[#names + 1] = name end
   table.sort(names)
@@ -155,7 +156,7 @@ function Search._run_best(s, a, best, cost, opts)
 end
 
 function gait.search(a, g, opts)
-  local P = Search._problem("gait.search", a, g, opts, known)
+  local P = Search._problem("gait.search", a, g, opts, known, gait.search_defaults)
   opts = P.opts
   local names, lo, hi = P.names, P.lo, P.hi
   -- The checkpoint's tag: the animal, the gait and a hash of everything
@@ -194,16 +195,23 @@ function Search:apply(a)
   return a
 end
 
-function Search:__tostring()
-  local lines = { string.format("gait.search: %s %s, %s after %d generations (%d evaluations, %.1f s, seed %d), cost %.6g",
-    tostring(self.animal), self.gait, self.status, self.generations, self.evaluations, self.wall_time,
-    self.seed, self.cost) }
+-- The listing of a result (of gait.search or gait.refine) under its first
+-- line: the best values in their ranges, then the best run.
+function Search._listing(self, first)
+  local lines = { first }
   for _, name in ipairs(self.names) do
     local r = self.ranges[name]
     lines[#lines + 1] = string.format("  %-16s %.6g   in [%.4g, %.4g]", name, self.params[name], r[1], r[2])
   end
   if self.run then lines[#lines + 1] = (tostring(self.run):gsub("\n", "\n  ")) end
   return table.concat(lines, "\n")
+end
+
+function Search:__tostring()
+  return Search._listing(self, string.format(
+    "gait.search: %s %s, %s after %d generations (%d evaluations, %.1f s, seed %d), cost %.6g",
+    tostring(self.animal), self.gait, self.status, self.generations, self.evaluations, self.wall_time,
+    self.seed, self.cost))
 end
 
 gait.Search = Search
