@@ -56,6 +56,11 @@ void lgait_open_stats(lua_State *L);
 void lgait_open_bench(lua_State *L);
 /* gait._cycle, gait._cycle_hopper: limit cycles (lgait_cycle.c). */
 void lgait_open_cycle(lua_State *L);
+/* gait._write_atomic and friends: the core's atomic writer (lgait_files.c). */
+void lgait_open_files(lua_State *L);
+/* The test hook's verdict for the next write of len bytes: -1 (write it)
+ * or the byte count after which it fails; consumes one allowed write. */
+long lgait_take_write_failure(lua_State *L, size_t len);
 /* Starts d and c (initialised with the run's parameters) from the run state
  * table at idx (a gait.cycle result's run_state): lgait_cycle.c. */
 void lgait_apply_run_state(lua_State *L, int idx, const gait_model *m, gait_controller *c, gait_data *d);

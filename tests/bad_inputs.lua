@@ -176,15 +176,15 @@ code("gait.measure: no leg length", "gait.measure({}, {})", "measure: leg_length
 
 -- 3. Files ---------------------------------------------------------------------
 local RUN = A .. "local r = a:trot{ strides = 3, settle = 0, trace = 0.01 }\n"
-code("r:csv into a missing directory", RUN .. "r:csv('missing/run.csv')", "r:csv: missing/run%.csv: cannot write: ", { io = true })
+code("r:csv into a missing directory", RUN .. "r:csv('missing/run.csv')", "r:csv: cannot write missing/run%.csv: ", { io = true })
 case("r:csv under a regular file", function(dir)
   write(dir .. "/file", "x")
   return RUN .. "r:csv('file/run.csv')"
-end, "r:csv: file/run%.csv: cannot write: ", { io = true })
+end, "r:csv: cannot write file/run%.csv: ", { io = true })
 case("r:csv onto a directory (the rename fails)", function(dir)
   assert(os.execute("mkdir " .. quote(dir .. "/taken")))
   return RUN .. "r:csv('taken')"
-end, "r:csv: taken: ", { io = true })
+end, "r:csv: cannot write taken: ", { io = true })
 code("a:save into a missing directory", A .. "a:save('missing/h.lua')", "a:save: cannot write missing/h%.lua: ", { io = true })
 case("a:save onto a directory (the rename fails)", function(dir)
   assert(os.execute("mkdir " .. quote(dir .. "/taken")))

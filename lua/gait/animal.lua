@@ -777,27 +777,17 @@ function A.text(a, comment)
   return concat(out, "\n") .. "\n"
 end
 
--- Writes the animal to path atomically: a temporary file beside it, then
--- os.rename, so a failed save leaves the old file (or none) untouched.
+-- Writes the animal to path through the core's atomic writer: a temporary
+-- beside the file, then a rename, so a failed save leaves the old file (or
+-- none) untouched; the file keeps its mode, and a symlink is written
+-- through to its target and stays a link, as editors do.
 function methods:save(path, comment)
   if type(path) ~= "string" or path == "" then
     error("a:save: expected a file path (string), got " .. show(path), 2)
   end
   local text = A.text(self, comment)
-  local tmp = fmt("%s.tmp-%s", path, tostring({}):match("0x(%x+)") or "x")
-  local fh, err = io.open(tmp, "w")
-  if not fh then error(fmt("a:save: cannot write %s: %s", path, err or "?"), 2) end
-  local ok, werr = fh:write(text)
-  local cok, cerr = fh:close()
-  if not ok or not cok then
-    os.remove(tmp)
-    error(fmt("a:save: cannot write %s: %s", path, tostring(werr or cerr)), 2)
-  end
-  local rok, rerr = os.rename(tmp, path)
-  if not rok then
-    os.remove(tmp)
-    error(fmt("a:save: cannot write %s: %s", path, tostring(rerr)), 2)
-  end
+  local ok, err = gait._write_atomic(path, text)
+  if not ok then error("a:save: " .. err, 2) end
   return path
 end
 

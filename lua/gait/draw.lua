@@ -44,17 +44,10 @@ end
 -- Files
 ---------------------------------------------------------------------------
 
-local function tmp_for(path) return format("%s.tmp%d", path, math.random(1, 1 << 30)) end
-
+-- Every file goes through the core's atomic writer (gait.files).
 local function write_atomic(who, path, text)
-  local tmp = tmp_for(path)
-  local f, err = io.open(tmp, "wb")
-  if not f then fail(format("%s: cannot write %s: %s", who, path, err), 3) end
-  f:write(text)
-  local ok, cerr = f:close()
-  if not ok then os.remove(tmp); fail(format("%s: cannot write %s: %s", who, path, tostring(cerr)), 3) end
-  local rok, rerr = os.rename(tmp, path)
-  if not rok then os.remove(tmp); fail(format("%s: cannot write %s: %s", who, path, rerr), 3) end
+  local ok, err = gait._write_atomic(path, text)
+  if not ok then fail(format("%s: %s", who, err), 3) end
   return path
 end
 
@@ -430,8 +423,12 @@ end
 
 -- Runs gnuplot on frames (scenes with views) into path with the terminal.
 local function gp_render(who, path, term, scenes, views, width)
+  -- gnuplot writes a temporary gait created beside the target; gait then
+  -- checks it is a whole picture before renaming it over the target.
+  local tmpout, rerr = gait._reserve_temp(path)
+  if not tmpout then fail(format("%s: %s", who, rerr), 3) end
+  local kind = term:match("^gif") and "gif" or "png"
   local datafile, script = os.tmpname(), os.tmpname()
-  local tmpout = tmp_for(path)
   local v = views[1]
   local height = math.ceil(width * (v.ymax - v.ymin) / (v.xmax - v.xmin))
   local cmd = { format("set terminal %s size %d,%d", term, width, height), "set termoption noenhanced",
@@ -441,8 +438,12 @@ local function gp_render(who, path, term, scenes, views, width)
   local data, blocks = {}, { n = 0 }
   for i, sc in ipairs(scenes) do cmd[#cmd + 1] = gp_frame(sc, views[i], datafile, data, blocks) end
   cmd[#cmd + 1] = "unset output"
-  local f = assert(io.open(datafile, "wb")); f:write(table.concat(data)); f:close()
-  f = assert(io.open(script, "wb")); f:write(table.concat(cmd, "\n"), "\n"); f:close()
+  local wok, werr = pcall(files.write_atomic, datafile, table.concat(data), who)
+  if wok then wok, werr = pcall(files.write_atomic, script, table.concat(cmd, "\n") .. "\n", who) end
+  if not wok then
+    os.remove(datafile); os.remove(script); os.remove(tmpout)
+    fail(werr, 3)
+  end
   local errfile = os.tmpname()
   local gp = D.gnuplot or plot.gnuplot
   local okx, _, code = os.execute(format("%s %s 2>%s", gp, shq(script), shq(errfile)))
@@ -455,8 +456,8 @@ local function gp_render(who, path, term, scenes, views, width)
     if code == 127 or code == 126 then return nil, plot.missing end
     fail(format("%s: gnuplot failed (exit %s): %s", who, tostring(code), (err:gsub("%s+$", ""))), 3)
   end
-  local rok, rerr = os.rename(tmpout, path)
-  if not rok then os.remove(tmpout); fail(format("%s: cannot write %s: %s", who, path, rerr), 3) end
+  local iok, ierr = gait._install_temp(tmpout, path, { format = kind })
+  if not iok then fail(format("%s: %s", who, ierr), 3) end
   return path
 end
 

@@ -1,7 +1,8 @@
 -- gait.files: writing result files safely, shared by scripts and results.
 --
 --   local files = require "gait.files"
---   files.write_atomic(path, text [, who])   -- a temporary file, then a rename
+--   files.write_atomic(path, text [, who [, opts]])  -- a temporary file, then a rename
+--   files.reserve(path [, who]), files.install(tmp, path, format [, who])
 --   files.mkdir_p(dir [, who])
 --   files.csv_text(header, rows)             -- rows: tables keyed by header names
 --   files.csv_field(v), files.shq(s)
@@ -29,21 +30,34 @@ local function fail(who, fmt, ...)
   error((who and (who .. ": ") or "") .. format(fmt, ...), 0)
 end
 
-function M.write_atomic(path, text, who)
-  local tmp = format("%s.tmp%d", path, math.random(1, 1 << 30))
-  local f, err = io.open(tmp, "wb")
-  if not f then fail(who, "%s: cannot write: %s", path, tostring(err)) end
-  local ok, werr = f:write(text)
-  local cok, cerr = f:close()
-  if not ok or not cok then
-    os.remove(tmp)
-    fail(who, "%s: cannot write: %s", path, tostring(werr or cerr))
-  end
-  local rok, rerr = os.rename(tmp, path)
-  if not rok then
-    os.remove(tmp)
-    fail(who, "%s: cannot replace it with %s: %s", path, tmp, tostring(rerr))
-  end
+-- Through the core's atomic writer (src/atomic_file.c): a temporary with
+-- a unique name beside the target, every write checked, fsync, rename; a
+-- symlink is written through and the old file's mode kept.  opts: kind =
+-- the text an existing file must begin with, force = true to replace one
+-- that does not.
+function M.write_atomic(path, text, who, opts)
+  if type(path) ~= "string" then fail(who, "path: expected a file name, got %s", type(path)) end
+  local gait = require "gait"
+  local ok, err = gait._write_atomic(path, text, opts)
+  if not ok then fail(who, "%s", err) end
+  return path
+end
+
+-- For a file another program writes: reserve(path) gives the temporary's
+-- name (created empty beside the target), install(tmp, path, format)
+-- checks it is a whole file of the format (png, svg, gif, pdf, eps) and
+-- renames it over path; on failure the temporary is gone and the old
+-- file is as it was.
+function M.reserve(path, who)
+  if type(path) ~= "string" then fail(who, "path: expected a file name, got %s", type(path)) end
+  local tmp, err = require("gait")._reserve_temp(path)
+  if not tmp then fail(who, "%s", err) end
+  return tmp
+end
+
+function M.install(tmp, path, format, who)
+  local ok, err = require("gait")._install_temp(tmp, path, { format = format })
+  if not ok then fail(who, "%s", err) end
   return path
 end
 

@@ -216,10 +216,8 @@ end
 local function slurp(path) return files.read(path) or "" end
 
 local function write_file(path, text)
-  local f, msg = io.open(path, "wb")
-  if not f then fail("cannot write a temporary file: " .. msg) end
-  f:write(text)
-  f:close()
+  local ok, msg = gait._write_atomic(path, text)
+  if not ok then fail("cannot write a temporary file: " .. msg) end
 end
 
 -- Runs gnuplot on script; returns ok, stdout, stderr, exit code.
@@ -261,7 +259,8 @@ local function draw(spec, state)
     cmd[#cmd + 1] = spec.enhanced and "set termoption enhanced" or "set termoption noenhanced"
     if spec.output then
       -- Same directory as the target, so the final rename is atomic.
-      local tmpout = format("%s.tmp%d", spec.output, math.random(1, 1 << 30))
+      local tmpout, rerr = gait._reserve_temp(spec.output)
+      if not tmpout then fail(rerr) end
       state[#state + 1] = tmpout
       state.tmpout = tmpout
       cmd[#cmd + 1] = "set output " .. gpq(tmpout)
@@ -312,8 +311,12 @@ local function draw(spec, state)
       fail(format("gnuplot failed (exit %s): %s", tostring(code), err ~= "" and err or "no message"))
     end
     if spec.output then
-      local renamed, rmsg = os.rename(state.tmpout, spec.output)
-      if not renamed then fail("cannot write " .. spec.output .. ": " .. rmsg) end
+      -- gnuplot exits 0 on a full disk: the picture itself is checked.
+      local formats = { pngcairo = "png", png = "png", svg = "svg", pdfcairo = "pdf", pdf = "pdf",
+                        epscairo = "eps", postscript = "eps", gif = "gif" }
+      local installed, rmsg = gait._install_temp(state.tmpout, spec.output,
+                                                 { format = formats[term:match("^%S+")] })
+      if not installed then fail(rmsg) end
       return spec.output
     end
     if spec.echo == false then return out end
