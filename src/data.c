@@ -167,6 +167,7 @@ void gait_data_reset(gait_data *d)
     d->dt = 4e-4;
     d->tolerance = 1e-10;
     d->steps = d->evaluations = d->events = 0;
+    d->work_done = 0;
     GAIT__W(d)->h_adaptive = 0;
 }
 
@@ -178,6 +179,7 @@ void gait_data_copy_state(gait_data *dst, const gait_data *src)
     memcpy(dst->qd, src->qd, (size_t)m->nq * sizeof *dst->qd);
     memcpy(dst->contact, src->contact, (size_t)m->nfoot * sizeof *dst->contact);
     dst->ground = src->ground;
+    dst->work_done = src->work_done;
 }
 
 /* Sizes the guard buffers for the current controller; called by the

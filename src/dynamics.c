@@ -505,6 +505,15 @@ void gait__forward_at(const gait_model *m, gait_data *d, double t, const double 
         act = w->act;
     }
     aba_passive(m, d, q, qd, act, qdd);
+    /* The power of every force but gravity: joint forces times joint
+     * rates, ground forces times foot velocities (the energy balance of
+     * gait_run). */
+    double p = 0;
+    for (int i = 0; i < m->nq; i++) p += d->tau[i] * qd[i];
+    for (int f = 0; f < m->nfoot; f++)
+        if (d->contact[f].active)
+            p += d->contact[f].force[0] * w->footv[2 * f] + d->contact[f].force[1] * w->footv[2 * f + 1];
+    w->power = p;
     d->evaluations++;
 }
 

@@ -33,6 +33,21 @@ void gait_energy_of(const gait_model *m, gait_data *d, gait_energy *e)
     e->total = kin + pot + spr + e->ground;
 }
 
+double gait__motion_energy(const gait_model *m, const gait_data *d)
+{
+    const gait__work *w = GAIT__W(d);
+    double e = 0;
+    for (int i = 0; i < m->nbody; i++) {
+        const gait_body *b = &m->body[i];
+        const gait__bodywork *bw = &w->b[i];
+        double vx = bw->v[1] - bw->v[0] * bw->cw[1];
+        double vy = bw->v[2] + bw->v[0] * bw->cw[0];
+        e += 0.5 * (b->mass * (vx * vx + vy * vy) + b->inertia * bw->v[0] * bw->v[0]) +
+             b->mass * m->gravity * (bw->cw[1] + w->o[1]);
+    }
+    return e;
+}
+
 void gait_momentum(const gait_model *m, gait_data *d, double p[3])
 {
     gait__work *w = GAIT__W(d);

@@ -197,6 +197,12 @@ struct gait_data {
     double tolerance;         /* adaptive integrator's relative and absolute tolerance */
     const volatile sig_atomic_t *interrupt;  /* checked in long loops; may be NULL */
     long steps, evaluations, events;         /* counters */
+    /* J: work done on the bodies by every force but gravity (joint
+     * actuation, springs and dampers; ground forces) since the reset,
+     * integrated by RK4 with the state (the same stages, so to the same
+     * order); NaN once the adaptive integrator has stepped.  Kinetic plus
+     * gravitational energy changes by exactly this much. */
+    double work_done;
     void *work;               /* private workspace of the dynamics and integrators */
 };
 
@@ -420,6 +426,8 @@ typedef struct gait_run_opts {
     double disturb_time;      /* ... or from this time (< 0: none) ... */
     double disturb_ground;    /* ... the ground stiffness is multiplied by this */
     double pitch_limit;       /* rad: |trunk pitch| beyond this is a fall */
+    double energy_tolerance;  /* the energy balance's bound (GAIT_ENERGY_TOLERANCE;
+                                 0 or less: measured, not enforced) */
     /* Optional sampler, called at the start and then every sample_dt s
      * (at the first step end past each sample time); sample_dt = 0: at
      * every step end, event-cut steps included. */
@@ -428,13 +436,33 @@ typedef struct gait_run_opts {
     double sample_dt;
 } gait_run_opts;
 
-/* Fills o with the defaults: 20 strides after 10 settling, 0.8 rad pitch. */
+/* The energy balance of a run.  E = kinetic + gravitational energy, W =
+ * d->work_done (every force but gravity: actuators, joint springs and
+ * dampers, ground).  In exact arithmetic E(t) - E(0) = W(t) - W(0).  RK4
+ * integrates W with the same stages as the state, so the two differ by
+ * the integration error alone, which is a fraction (of order (omega dt)^5
+ * per step, omega the stiffest mode's frequency) of the energy each step
+ * moves: summed over a run it is bounded by that fraction of the peak |E|
+ * plus the gross work moved, the integral of |power|.  A run whose
+ * |E - E(0) - (W - W(0))| exceeds GAIT_ENERGY_TOLERANCE times (peak |E| +
+ * gross work) so far has stopped being a solution of its equations: it
+ * ends GAIT_RUN_DIVERGED with the balance in the reason.  A blow-up makes
+ * energy from nothing and drives the ratio to 1; the twelve stored gaits
+ * reach at most 0.047 (the chipmunk's gallop at 0.1 ms: a stiff, heavily
+ * damped mode of its light legs; 4e-5 to 0.025 for the others), measured
+ * in doc/files-and-divergence.md. */
+#define GAIT_ENERGY_TOLERANCE 0.25
+
+/* Fills o with the defaults: 20 strides after 10 settling, 0.8 rad pitch,
+ * the energy balance checked at GAIT_ENERGY_TOLERANCE. */
 void gait_run_defaults(gait_run_opts *o);
 
 typedef struct gait_run_result {
     gait_run_status status;
     char reason[160];
     double time;              /* s simulated */
+    double energy_error;      /* largest |E - E(0) - (W - W(0))| / (peak |E| + gross
+                                 work) seen (GAIT_ENERGY_TOLERANCE); NaN: adaptive */
     int nstride;              /* complete strides recorded (settling included) */
     int cap;                  /* capacity of strides[] */
     gait_stride *strides;     /* caller-allocated, cap entries */
@@ -893,5 +921,40 @@ int gait_cycle_map(const gait_model *m, const gait_snapshot *s, int returns, dou
  * multipliers e^2 and 0 on the section state (y, vy) at the apex. */
 int gait_cycle_hopper(double e, double c, double g, double dt, double h0,
                       const gait_shoot_opts *o, gait_cycle_result *out, char *err, size_t errlen);
+
+/* ------------------------------------------------------------------------
+ * Files (atomic_file.c): the one writer every file gait writes goes through
+ * ---------------------------------------------------------------------- */
+
+/* A write replaces path only with the whole new content: a temporary beside
+ * the target, created O_CREAT | O_EXCL under an unpredictable name, every
+ * write and the close checked, fsync, rename, fsync of the directory.  A
+ * symlink is written through (its target replaced, the link kept); an
+ * existing target keeps its permission bits.  A failed write leaves the
+ * old file as it was and no temporary behind. */
+typedef struct gait_write_opts {
+    const char *kind;    /* if set, an existing non-empty target must begin with
+                            this text (gait's own kind of file)... */
+    int force;           /* ...unless force is nonzero */
+    const char *format;  /* install: "png", "svg", "gif", "pdf" or "eps": the
+                            file is checked to be a whole one; NULL: non-empty */
+    long fail_after;     /* tests only: the write fails with ENOSPC after this
+                            many bytes (install: the file is cut to it); -1 off */
+} gait_write_opts;
+
+void gait_write_defaults(gait_write_opts *o);
+/* GAIT_EINVAL for a path that is empty, starts with '|' (gnuplot and popen
+ * would run it as a command) or holds a line break. */
+int gait_check_output_path(const char *path, char *err, size_t errlen);
+/* Writes len bytes of data to path atomically.  GAIT_OK, GAIT_EINVAL (bad
+ * path, foreign file) or GAIT_EIO, with a message naming path. */
+int gait_write_atomic(const char *path, const void *data, size_t len, const gait_write_opts *o,
+                      char *err, size_t errlen);
+/* For a file another program writes (gnuplot): creates an empty temporary
+ * beside path's target and puts its name in tmp; gait_install_temp then
+ * checks it (non-empty; o->format) and renames it over path, or removes
+ * it and reports why. */
+int gait_reserve_temp(const char *path, char *tmp, size_t tmplen, char *err, size_t errlen);
+int gait_install_temp(const char *tmp, const char *path, const gait_write_opts *o, char *err, size_t errlen);
 
 #endif /* GAIT_H */

@@ -86,11 +86,17 @@ GAIT__HOT_VEC static void rk4(const gait_model *m, gait_data *d, double t, const
     const double h2 = 0.5 * h;
     axpy2(n, h2, x0, kv, v0, ka, xt, k2);
     gait__forward_stage(m, d, t + h2, xt, k2, k2 + n);
+    w->stage_power[1] = w->power;
     axpy2(n, h2, x0, k2, v0, k2 + n, xt, k3);
     gait__forward_stage(m, d, t + h2, xt, k3, k3 + n);
+    w->stage_power[2] = w->power;
     axpy2(n, h, x0, k3, v0, k3 + n, xt, k4);
     gait__forward_stage(m, d, t + h, xt, k4, k4 + n);
+    w->stage_power[3] = w->power;
     const double h6 = h / 6.0;
+    /* The work integral as one more state component, dW/dt = power. */
+    const double *p = w->stage_power;
+    w->trial_work = h6 * (p[0] + 2.0 * (p[1] + p[2]) + p[3]);
     /* x0, k2, k3, k4 are stored as (q, qd), k1 as kv and ka. */
     rk4_sum(n, h6, x0, kv, k2, k3, k4, out);
     rk4_sum(n, h6, v0, ka, k2 + n, k3 + n, k4 + n, out + n);
@@ -269,6 +275,7 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
      * reads its first half (the velocities) from x0, GSL from k1. */
     if (d->integrator != GAIT_RK4) memcpy(w->k1, x0 + nq, (size_t)nq * sizeof *x0);
     gait__forward_at(m, d, t, x0, x0 + nq, w->k1 + nq);
+    w->stage_power[0] = w->power;
     if (d->integrator == GAIT_RK4) {
         trial_step(m, d, t, x0, h, x1);
     } else {
@@ -297,6 +304,8 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
     memcpy(d->qd, x1 + nq, (size_t)nq * sizeof *x1);
     d->t = t_stop >= 0 ? t_stop : t + h;
     d->steps++;
+    /* The last trial step is the accepted one (cut_at_event ends on it). */
+    d->work_done = d->integrator == GAIT_RK4 ? d->work_done + w->trial_work : NAN;
     if (nfired) fire(m, d, w->g0, w->g1);
     /* The workspace holds the accepted state's kinematics (from its guards).
      * Slip is judged there, and the foot forces left in d->contact are

@@ -133,6 +133,10 @@ typedef struct gait__work {
      * compute them again.  Any other kinematics pass clears kin_valid. */
     double *kq;                  /* 2 nq */
     int kin_valid;
+    /* Power of the non-gravity forces at the last evaluation, the four
+     * RK4 stages' powers of the current step, and the work of the last
+     * trial step (which, when accepted, is added to d->work_done). */
+    double power, stage_power[4], trial_work;
 } gait__work;
 
 #define GAIT__W(d) ((gait__work *)(d)->work)
@@ -167,5 +171,8 @@ void gait__ground_slip(const gait_model *m, gait_data *d);
 
 /* Elastic energy stored in the ground springs. */
 double gait__ground_energy(const gait_model *m, const gait_data *d);
+/* Kinetic plus gravitational energy from the workspace kinematics (which
+ * must be those of d's state, as after a step). */
+double gait__motion_energy(const gait_model *m, const gait_data *d);
 
 #endif

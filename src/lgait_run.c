@@ -297,6 +297,7 @@ static int l_run(lua_State *L)
     o.settle = (int)nst;
     o.max_time = num(L, O, "run", "max_time", 0, INFINITY);
     o.pitch_limit = num(L, O, "run", "pitch_limit", 0, 0.8);
+    o.energy_tolerance = num(L, O, "run", "energy_tolerance", 0, GAIT_ENERGY_TOLERANCE);
     lua_getfield(L, O, "disturb");
     if (lua_istable(L, -1)) {
         int t = lua_gettop(L);
@@ -379,6 +380,7 @@ static int l_run(lua_State *L)
     if (r.reason[0]) { lua_pushstring(L, r.reason); lua_setfield(L, -2, "reason"); }
     lua_pushstring(L, gname); lua_setfield(L, -2, "gait");
     setnum(L, "time", r.time);
+    setnum(L, "energy_error", r.energy_error);
     lua_pushinteger(L, o.settle); lua_setfield(L, -2, "settle");
     lua_pushinteger(L, d->steps); lua_setfield(L, -2, "steps");
     setnum(L, "dt", d->dt);

@@ -46,6 +46,43 @@ void gait_run_defaults(gait_run_opts *o)
     o->disturb_time = -1;
     o->disturb_ground = 1;
     o->pitch_limit = 0.8;
+    o->energy_tolerance = GAIT_ENERGY_TOLERANCE;
+}
+
+/* The energy balance (GAIT_ENERGY_TOLERANCE in gait.h), as of the last
+ * step: E is motion energy, W the work of the non-gravity forces. */
+typedef struct {
+    double e0, w0, peak, worst, wlast, gross;
+    int on;
+} energy_watch;
+
+static void energy_start(energy_watch *ew, const gait_model *m, gait_data *d, double tol)
+{
+    gait_energy e;
+    gait_energy_of(m, d, &e);
+    ew->e0 = e.kinetic + e.gravity;
+    ew->w0 = d->work_done;
+    ew->peak = fabs(ew->e0);
+    ew->worst = 0;
+    ew->wlast = ew->w0;
+    ew->gross = 0;
+    (void)tol;
+    ew->on = isfinite(ew->e0) && isfinite(ew->w0) && d->integrator == GAIT_RK4;
+}
+
+/* Nonzero when the balance is broken; the relative error is kept. */
+static int energy_broken(energy_watch *ew, const gait_model *m, const gait_data *d, double tol,
+                         double *residual)
+{
+    if (!ew->on) return 0;
+    double e = gait__motion_energy(m, d);
+    if (fabs(e) > ew->peak) ew->peak = fabs(e);
+    ew->gross += fabs(d->work_done - ew->wlast);
+    ew->wlast = d->work_done;
+    *residual = e - ew->e0 - (d->work_done - ew->w0);
+    double rel = fabs(*residual) / (ew->peak + ew->gross);
+    if (!(rel <= ew->worst)) ew->worst = rel;   /* NaN too */
+    return tol > 0 && !(rel <= tol);
 }
 
 /* Centre of mass from the workspace kinematics (current after every step
@@ -297,6 +334,8 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
     d->control.contact = run_contact;
     d->control.nguard = gait_controller_nguard(c);
 
+    energy_watch ew;
+    energy_start(&ew, m, d, o->energy_tolerance);
     const int want = o->settle + o->strides;
     const double L0 = c->lay.leg_length;
     int disturbed = 0;
@@ -306,6 +345,15 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
     while (x.current < want) {
         int rc = gait_step(m, d);
         if (rc == GAIT_ENOMEM) return rc;
+        double residual = 0;
+        if (rc == GAIT_OK && energy_broken(&ew, m, d, o->energy_tolerance, &residual)) {
+            r->status = GAIT_RUN_DIVERGED;
+            snprintf(r->reason, sizeof r->reason,
+                     "energy not conserved: %.3g J beyond the work done (%.2g of the %.3g J of peak "
+                     "energy and work moved; bound %.2g) at t = %.6g s", residual,
+                     fabs(residual) / (ew.peak + ew.gross), ew.peak + ew.gross, o->energy_tolerance, d->t);
+            break;
+        }
         if (rc == GAIT_EDIVERGED || exploded(m, d, L0)) {
             r->status = GAIT_RUN_DIVERGED;
             snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s",
@@ -337,6 +385,7 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
         }
     }
     r->time = d->t;
+    r->energy_error = ew.on ? ew.worst : NAN;
     if (r->nstride > r->cap) r->nstride = r->cap;
     gait_controller_hook(c, d);
     return GAIT_OK;

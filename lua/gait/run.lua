@@ -6,7 +6,9 @@
 -- dt (default the animal's), integrator ("rk4" | "adaptive"), tolerance,
 -- speed (overrides the start speed), trace (true: every step; or an interval
 -- in s), disturb = { at_stride = 10 | at_time = s, ground_stiffness = 0.8 },
--- max_time (s), pitch_limit (rad).
+-- max_time (s), pitch_limit (rad), energy_tolerance (the energy balance's
+-- bound relative to the run's peak energy; 0: unchecked; gait.h
+-- GAIT_ENERGY_TOLERANCE).
 --
 -- The result: status ("ok" | "fell" | "diverged" | "interrupted"), reason,
 -- strides (per-stride records), the measures in SI (speed, k_leg, k_vert,
@@ -22,6 +24,7 @@ Run.__index = Run
 local known_opts = {
   strides = true, settle = true, dt = true, integrator = true, tolerance = true, speed = true,
   trace = true, disturb = true, max_time = true, pitch_limit = true,
+  energy_tolerance = true,
   state = true,  -- a full starting state: a limit cycle's run_state (gait.cycle)
 }
 
@@ -149,7 +152,7 @@ local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.run", "r = gait.run(animal, \"trot\"|\"gallop\", opts)",
     "runs an animal under the paper's controller; returns a result with status, strides and the paper's measures",
-    "opts: strides, settle, dt, integrator, tolerance, speed, trace, disturb = {at_stride=, ground_stiffness=}, max_time, pitch_limit")
+    "opts: strides, settle, dt, integrator, tolerance, speed, trace, disturb = {at_stride=, ground_stiffness=}, max_time, pitch_limit, energy_tolerance")
   pcall(help.register, "gait.accepts", "passes, du, dk = gait.accepts(animal, gait, r)",
     "the stored gaits' acceptance of a 20-stride run r: ok, periodic, valid, speed within 5 %, trot k_leg within 15 % of Farley's")
   pcall(help.register, "gait.farley_k_leg", "k = gait.farley_k_leg(mass)",
