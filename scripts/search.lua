@@ -13,7 +13,12 @@
 --                       the limb stiffnesses and target speeds of Table 1
 --   --checkpoint FILE   checkpoint after every generation; --resume continues
 --   --write             write the best parameters back into the animal file
---                       (atomically, with a comment recording seed and cost)
+--                       (atomically, with a comment recording seed and cost);
+--                       not after Ctrl-C: an interrupted search writes
+--                       nothing and exits 130, unless --write-partial
+--   --write-partial     write even the best of an interrupted search
+--   --force             let --checkpoint replace a file that is not a
+--                       checkpoint
 --   --stability         certify candidates by their limit cycle's Floquet
 --                       multipliers (slower: a Newton solve per periodic one)
 --   --quiet             no progress line
@@ -21,7 +26,7 @@ local gait = rawget(_G, "gait") or require "gait"
 
 local usage = "usage: gait scripts/search.lua ANIMAL trot|gallop [--seed N] [--generations N] " ..
   "[--population N] [--threads N] [--strides N] [--settle N] [--params a,b] [--fixed-table1] " ..
-  "[--checkpoint FILE] [--resume] [--stability] [--write] [--quiet]"
+  "[--checkpoint FILE] [--resume] [--force] [--stability] [--write] [--write-partial] [--quiet]"
 
 local function die(msg)
   io.stderr:write("search.lua: ", msg, "\n", usage, "\n")
@@ -32,7 +37,7 @@ local animal, g = arg[1], arg[2]
 if not animal or not g then die("expected an animal and a gait") end
 if g ~= "trot" and g ~= "gallop" then die("gait: expected trot or gallop, got " .. g) end
 
-local opts, write, only, fixed = {}, false, nil, false
+local opts, write, only, fixed, partial = {}, false, nil, false, false
 local numeric = { seed = true, generations = true, population = true, threads = true, strides = true, settle = true }
 local i = 3
 while arg[i] do
@@ -55,6 +60,8 @@ while arg[i] do
     i = i + 2
   elseif key == "resume" then opts.resume = true; i = i + 1
   elseif key == "write" then write = true; i = i + 1
+  elseif key == "write-partial" then write, partial = true, true; i = i + 1
+  elseif key == "force" then opts.force = true; i = i + 1
   elseif key == "quiet" then opts.quiet = true; i = i + 1
   elseif key == "stability" then opts.stability = true; i = i + 1
   elseif key == "fixed-table1" then fixed = true; i = i + 1
@@ -85,8 +92,13 @@ opts.params = ranges
 local t0 = os.time()
 local s = gait.search(a, g, opts)
 print(s)
-if s.status == "interrupted" then
+local interrupted = s.status == "interrupted"
+if interrupted then
   print("interrupted: the best so far is above" .. (opts.checkpoint and "; resume with --resume" or ""))
+  if write and not partial then
+    io.stderr:write("search.lua: interrupted: the animal file is left as it was (--write-partial writes the best so far)\n")
+    os.exit(130)
+  end
 end
 if write then
   if not s.run or s.run.status ~= "ok" then
@@ -102,3 +114,5 @@ if write then
   a:save(path, note)
   print("wrote " .. path .. " (" .. note .. ")")
 end
+-- 128 + SIGINT, as a shell reports a command Ctrl-C stopped.
+if interrupted then os.exit(130) end

@@ -560,6 +560,9 @@ typedef struct gait_ga_opts {
     const char *checkpoint;   /* file rewritten atomically after each generation, or NULL */
     int resume;               /* continue from the checkpoint */
     const char *tag;          /* identifies the problem; a checkpoint of another is refused */
+    int force;                /* replace a checkpoint file that is not a checkpoint */
+    long fail_after;          /* tests only: checkpoint writes fail after this many
+                                 bytes (gait_write_opts); -1: off */
     const volatile sig_atomic_t *interrupt;
     void (*progress)(void *ctx, const gait_ga_progress *p);
     void *progress_ctx;
@@ -583,7 +586,13 @@ typedef struct gait_ga_result {
 
 /* Runs the search; ctx[t] is thread t's context for cost.  Returns GAIT_OK
  * (the outcome in res->status), GAIT_EINVAL (bad options, unreadable or
- * foreign checkpoint), GAIT_EIO or GAIT_ENOMEM, with a message in err. */
+ * foreign checkpoint), GAIT_EIO or GAIT_ENOMEM, with a message in err.
+ * A checkpoint is written with gait_write_atomic and held under an
+ * exclusive flock of "<checkpoint>.lock" (holding the holder's pid) for
+ * the whole call: a second search on it fails with "in use by pid N".  On
+ * resume the file must match exactly (magic line, tag, sizes; CRLF line
+ * ends are read as LF), every cost be a number (not NaN, not -inf), and
+ * the best max(1, elite) individuals' costs recompute to the stored ones. */
 int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_result *res,
                 char *err, size_t errlen);
 

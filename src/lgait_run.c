@@ -509,4 +509,6 @@ void lgait_open_run(lua_State *L)
     lua_setfield(L, -2, "_run");
     lua_pushcfunction(L, l_measure);
     lua_setfield(L, -2, "measure");
+    lua_pushnumber(L, GAIT_ENERGY_TOLERANCE);
+    lua_setfield(L, -2, "energy_tolerance");
 }

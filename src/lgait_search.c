@@ -218,6 +218,12 @@ static int l_search(lua_State *L)
     lua_getfield(L, O, "tag");
     o.tag = lua_isstring(L, -1) ? lua_tostring(L, -1) : "";
     lua_pop(L, 1);
+    lua_getfield(L, O, "force");
+    o.force = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    /* The test hook (lgait_files.c): every checkpoint write of this
+     * search fails half-way through a kilobyte, as on a full disk. */
+    o.fail_after = lgait_take_write_failure(L, 1024);
     if (!opt_quiet(L, O) && isatty(STDERR_FILENO)) o.progress = progress_line;
     o.interrupt = &lgait_interrupted;
 
@@ -230,7 +236,7 @@ static int l_search(lua_State *L)
     memset(&r, 0, sizeof r);
     r.best = best;
     r.history = hist;
-    char err[256];
+    char err[1024];
     lgait_interrupted = 0;
     int rc = gait_ga_run(&o, gait_objective_cost, (void **)sc->ev, &r, err, sizeof err);
     if (r.status == GAIT_GA_INTERRUPTED) lgait_consume_interrupt(L);

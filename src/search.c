@@ -12,14 +12,20 @@
  * selection, simulated binary crossover, Gaussian mutation clipped to the
  * range, elitism.  Genes are kept normalised to [0, 1].
  */
+#define _DEFAULT_SOURCE   /* flock */
 #include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
@@ -29,6 +35,9 @@
 int gait__fail(char *err, size_t errlen, const char *fmt, ...);
 
 #define CHECKPOINT_MAGIC "gait-checkpoint 1"
+/* What any gait checkpoint begins with: a file that does not is not one
+ * of gait's and is not replaced without force. */
+#define CHECKPOINT_KIND "gait-checkpoint "
 
 void gait_ga_defaults(gait_ga_opts *o)
 {
@@ -45,6 +54,7 @@ void gait_ga_defaults(gait_ga_opts *o)
     o->threads = 1;
     o->target = -INFINITY;
     o->stall = 0;
+    o->fail_after = -1;
 }
 
 /* SplitMix64: decorrelated seeds for the per-child generators. */
@@ -201,11 +211,10 @@ static void initial_population(const gait_ga_opts *o, double *pop)
 static int write_checkpoint(const gait_ga_opts *o, int gen, long evals, const double *pop,
                             const double *cost, const double *hist, char *err, size_t errlen)
 {
-    char tmp[4096];
-    if (snprintf(tmp, sizeof tmp, "%s.tmp", o->checkpoint) >= (int)sizeof tmp)
-        return gait__fail(err, errlen, "checkpoint: %s: path too long", o->checkpoint);
-    FILE *f = fopen(tmp, "w");
-    if (!f) return gait__fail(err, errlen, "checkpoint: %s: cannot write: %s", tmp, strerror(errno));
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f) return gait__fail(err, errlen, "checkpoint: %s: out of memory", o->checkpoint), GAIT_ENOMEM;
     fprintf(f, "%s\ntag %s\nn %d population %d seed %lu\ngeneration %d evaluations %ld\n",
             CHECKPOINT_MAGIC, o->tag ? o->tag : "", o->n, o->population, o->seed, gen, evals);
     for (int g = 0; g <= gen; g++)
@@ -218,15 +227,101 @@ static int write_checkpoint(const gait_ga_opts *o, int gen, long evals, const do
     fputs("end\n", f);
     int bad = ferror(f);
     if (fclose(f) != 0 || bad) {
-        remove(tmp);
-        return gait__fail(err, errlen, "checkpoint: %s: write failed", tmp);
+        free(buf);
+        return gait__fail(err, errlen, "checkpoint: %s: out of memory", o->checkpoint), GAIT_ENOMEM;
     }
-    if (rename(tmp, o->checkpoint) != 0) {
-        int e = errno;
-        remove(tmp);
-        return gait__fail(err, errlen, "checkpoint: %s: cannot replace: %s", o->checkpoint, strerror(e));
-    }
+    gait_write_opts wo;
+    gait_write_defaults(&wo);
+    wo.kind = CHECKPOINT_KIND;
+    wo.force = o->force;
+    wo.fail_after = o->fail_after;
+    char why[512];
+    int rc = gait_write_atomic(o->checkpoint, buf, len, &wo, why, sizeof why);
+    free(buf);
+    if (rc != GAIT_OK) return gait__fail(err, errlen, "checkpoint: %s", why), rc;
     return GAIT_OK;
+}
+
+/* A checkpoint path that holds another kind of file (an animal file given
+ * by mistake) is refused before anything is written beside it. */
+static int check_foreign(const gait_ga_opts *o, char *err, size_t errlen)
+{
+    FILE *f = fopen(o->checkpoint, "rb");
+    if (!f) return GAIT_OK;   /* none yet (or unreadable: the write will say) */
+    char head[sizeof CHECKPOINT_KIND] = {0};
+    size_t got = fread(head, 1, sizeof head - 1, f);
+    fclose(f);
+    if (got == 0 || (got == sizeof head - 1 && memcmp(head, CHECKPOINT_KIND, got) == 0)) return GAIT_OK;
+    if (o->resume)
+        return gait__fail(err, errlen, "checkpoint: %s: expected a gait checkpoint (first line exactly '%s'), "
+                          "got another file", o->checkpoint, CHECKPOINT_MAGIC);
+    if (o->force) return GAIT_OK;
+    return gait__fail(err, errlen, "checkpoint: %s: expected a gait checkpoint to replace, got another file "
+                      "(not overwritten; pass force = true to replace it)", o->checkpoint);
+}
+
+/* The lock a search holds on its checkpoint: flock on "<checkpoint>.lock"
+ * (the checkpoint itself is replaced by rename, so its inode cannot carry
+ * a lock).  The file holds the holder's pid for the message; the kernel
+ * drops the lock when the holder dies, even by kill -9.  The holder
+ * removes the file when done; a lock taken on a file removed meanwhile is
+ * retried on the new one, so two searches never both hold the path. */
+static int lock_checkpoint(const char *ck, char *path, size_t pathlen, int *fd_out, char *err, size_t errlen)
+{
+    if (snprintf(path, pathlen, "%s.lock", ck) >= (int)pathlen)
+        return gait__fail(err, errlen, "checkpoint: %s: path too long", ck);
+    int fd = -1;
+    for (int attempt = 0; attempt < 100; attempt++) {
+        fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
+        if (fd < 0)
+            return gait__fail(err, errlen, "checkpoint: %s: cannot open its lock %s: %s", ck, path, strerror(errno));
+        if (flock(fd, LOCK_EX | LOCK_NB) != 0) break;
+        struct stat held, now;
+        if (fstat(fd, &held) == 0 && stat(path, &now) == 0 && held.st_ino == now.st_ino && held.st_dev == now.st_dev)
+            goto locked;
+        close(fd);
+        fd = -1;
+    }
+    if (fd < 0) return gait__fail(err, errlen, "checkpoint: %s: cannot lock %s: it keeps being replaced", ck, path);
+    {
+        int e = errno;
+        char pid[32] = {0};
+        ssize_t got = pread(fd, pid, sizeof pid - 1, 0);
+        close(fd);
+        if (e != EWOULDBLOCK) return gait__fail(err, errlen, "checkpoint: %s: cannot lock %s: %s", ck, path, strerror(e));
+        pid[got > 0 ? strcspn(pid, "\n") : 0] = 0;
+        return gait__fail(err, errlen, "checkpoint: %s: in use by pid %s (another search holds %s)", ck,
+                          pid[0] ? pid : "?", path);
+    }
+locked:;
+    char text[32];
+    int len = snprintf(text, sizeof text, "%ld\n", (long)getpid());
+    if (ftruncate(fd, 0) != 0 || pwrite(fd, text, (size_t)len, 0) != len) {
+        int e = errno;
+        unlink(path);
+        close(fd);
+        return gait__fail(err, errlen, "checkpoint: %s: cannot write its lock %s: %s", ck, path, strerror(e));
+    }
+    *fd_out = fd;
+    return GAIT_OK;
+}
+
+/* Reads one line without its line end ("\n" or "\r\n"); 0 at the end of
+ * the file or on a line too long for buf. */
+static int read_line(FILE *f, char *buf, size_t n)
+{
+    if (!fgets(buf, (int)n, f)) return 0;
+    size_t len = strlen(buf);
+    if (len == 0 || buf[len - 1] != '\n') return feof(f) && len > 0 ? 1 : 0;
+    buf[--len] = 0;
+    if (len > 0 && buf[len - 1] == '\r') buf[--len] = 0;
+    return 1;
+}
+
+static int only_space(const char *s)
+{
+    while (*s == ' ' || *s == '\t') s++;
+    return *s == 0;
 }
 
 static int read_checkpoint(const gait_ga_opts *o, int *gen, long *evals, double *pop, double *cost,
@@ -237,35 +332,42 @@ static int read_checkpoint(const gait_ga_opts *o, int *gen, long *evals, double 
     char line[8192];
     int rc = GAIT_EINVAL;
 #define BAD(...) do { gait__fail(err, errlen, __VA_ARGS__); goto done; } while (0)
-    if (!fgets(line, sizeof line, f) || strncmp(line, CHECKPOINT_MAGIC, strlen(CHECKPOINT_MAGIC)) != 0)
-        BAD("checkpoint: %s: expected a gait checkpoint (first line '%s'), got another file", o->checkpoint, CHECKPOINT_MAGIC);
-    if (!fgets(line, sizeof line, f) || strncmp(line, "tag ", 4) != 0)
+    if (!read_line(f, line, sizeof line) || strcmp(line, CHECKPOINT_MAGIC) != 0)
+        BAD("checkpoint: %s: expected a gait checkpoint (first line exactly '%s'), got another file",
+            o->checkpoint, CHECKPOINT_MAGIC);
+    if (!read_line(f, line, sizeof line) || strncmp(line, "tag ", 4) != 0)
         BAD("checkpoint: %s: line 2: expected 'tag ...', got a truncated or corrupt file", o->checkpoint);
-    line[strcspn(line, "\n")] = 0;
     if (strcmp(line + 4, o->tag ? o->tag : "") != 0)
-        BAD("checkpoint: %s: tag: expected '%s', got '%s' (a search of another animal, gait or parameter set)",
-            o->checkpoint, o->tag ? o->tag : "", line + 4);
+        BAD("checkpoint: %s: tag: expected '%s', got '%s' (a search of another animal, gait, parameter set, "
+            "option, seed or gait version)", o->checkpoint, o->tag ? o->tag : "", line + 4);
     int n, P;
     unsigned long seed;
-    if (!fgets(line, sizeof line, f) || sscanf(line, "n %d population %d seed %lu", &n, &P, &seed) != 3)
+    char tail;
+    if (!read_line(f, line, sizeof line) ||
+        sscanf(line, "n %d population %d seed %lu %c", &n, &P, &seed, &tail) != 3)
         BAD("checkpoint: %s: line 3: expected 'n N population P seed S', got a corrupt line", o->checkpoint);
     if (n != o->n || P != o->population || seed != o->seed)
         BAD("checkpoint: %s: expected n %d, population %d, seed %lu, got n %d, population %d, seed %lu",
             o->checkpoint, o->n, o->population, o->seed, n, P, seed);
-    if (!fgets(line, sizeof line, f) || sscanf(line, "generation %d evaluations %ld", gen, evals) != 2 ||
-        *gen < 0 || *gen >= o->generations)
+    if (!read_line(f, line, sizeof line) ||
+        sscanf(line, "generation %d evaluations %ld %c", gen, evals, &tail) != 2 ||
+        *gen < 0 || *gen >= o->generations || *evals < 0)
         BAD("checkpoint: %s: line 4: expected 'generation G evaluations E' with G below %d, got a corrupt line",
             o->checkpoint, o->generations);
     for (int g = 0; g <= *gen; g++) {
-        if (!fgets(line, sizeof line, f) ||
-            sscanf(line, "history %lf %lf %lf", &hist[3 * g], &hist[3 * g + 1], &hist[3 * g + 2]) != 3)
+        if (!read_line(f, line, sizeof line) ||
+            sscanf(line, "history %lf %lf %lf %c", &hist[3 * g], &hist[3 * g + 1], &hist[3 * g + 2], &tail) != 3)
             BAD("checkpoint: %s: history of generation %d: expected three numbers, got a truncated file", o->checkpoint, g);
     }
     for (int i = 0; i < P; i++) {
-        if (!fgets(line, sizeof line, f) || strncmp(line, "ind ", 4) != 0)
+        if (!read_line(f, line, sizeof line) || strncmp(line, "ind ", 4) != 0)
             BAD("checkpoint: %s: individual %d: expected 'ind ...', got a truncated file", o->checkpoint, i + 1);
         char *s = line + 4, *e;
         cost[i] = strtod(s, &e);
+        /* +inf is a failed evaluation's cost; NaN and -inf are no cost. */
+        if (e == s || isnan(cost[i]) || cost[i] == -INFINITY)
+            BAD("checkpoint: %s: individual %d: expected a cost (a number, or inf), got '%.40s'",
+                o->checkpoint, i + 1, s);
         for (int k = 0; k < n; k++) {
             s = e;
             double v = strtod(s, &e);
@@ -274,14 +376,45 @@ static int read_checkpoint(const gait_ga_opts *o, int *gen, long *evals, double 
                     o->checkpoint, i + 1, k + 1);
             pop[(size_t)i * n + k] = v;
         }
+        if (!only_space(e))
+            BAD("checkpoint: %s: individual %d: expected %d genes, got more after them", o->checkpoint, i + 1, n);
     }
-    if (!fgets(line, sizeof line, f) || strncmp(line, "end", 3) != 0)
+    if (!read_line(f, line, sizeof line) || strcmp(line, "end") != 0)
         BAD("checkpoint: %s: expected 'end' after the population, got a truncated file", o->checkpoint);
     rc = GAIT_OK;
 done:
 #undef BAD
     fclose(f);
     return rc;
+}
+
+/* The best k individuals of a read checkpoint, evaluated again: a file
+ * edited, or written for another problem under the same tag, costs
+ * something else (evaluations are deterministic, so equal means equal).
+ * GAIT_OK, or GAIT_EINVAL naming the first that differs; *interrupted is
+ * set if the caller's flag cut the evaluations short. */
+static int verify_elite(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, const double *pop,
+                        const double *costs, const ranked *order, double *genes, double *xbuf,
+                        int *interrupted, char *err, size_t errlen)
+{
+    const int n = o->n, k = o->elite > 1 ? (o->elite < o->population ? o->elite : o->population) : 1;
+    double again[64];
+    for (int start = 0; start < k; start += 64) {
+        int m = k - start < 64 ? k - start : 64;
+        for (int j = 0; j < m; j++)
+            memcpy(genes + (size_t)j * n, pop + (size_t)order[start + j].index * n, (size_t)n * sizeof *genes);
+        evaluate(o, cost, ctx, genes, again, m, xbuf);
+        if (o->interrupt && *o->interrupt) { *interrupted = 1; return GAIT_OK; }
+        for (int j = 0; j < m; j++) {
+            double stored = costs[order[start + j].index];
+            if (!(again[j] == stored))
+                return gait__fail(err, errlen,
+                                  "checkpoint: %s: individual %d (rank %d): its cost recomputes to %.17g, the file "
+                                  "says %.17g (an edited checkpoint, or one of another problem)",
+                                  o->checkpoint, order[start + j].index + 1, start + j + 1, again[j], stored);
+        }
+    }
+    return GAIT_OK;
 }
 
 /* ---- the search ---------------------------------------------------------- */
@@ -315,7 +448,8 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
     ranked *rank_of = malloc((size_t)P * sizeof *rank_of);
     double *xbuf = malloc((size_t)(o->threads > 0 ? o->threads : 1) * n * sizeof *xbuf);
     double *hist = malloc((size_t)o->generations * 3 * sizeof *hist);
-    int rc = GAIT_OK;
+    int rc = GAIT_OK, lock = -1;
+    char lock_path[PATH_MAX];
     if (!pop || !next || !costs || !order || !rank_of || !xbuf || !hist) {
         gait__fail(err, errlen, "search: out of memory");
         rc = GAIT_ENOMEM;
@@ -327,11 +461,22 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
     res->status = GAIT_GA_DONE;
     res->best_cost = INFINITY;
     res->generations = res->history_len = 0;
+    if (o->checkpoint && ((rc = check_foreign(o, err, errlen)) != GAIT_OK ||
+                          (rc = lock_checkpoint(o->checkpoint, lock_path, sizeof lock_path, &lock, err, errlen)) != GAIT_OK))
+        goto out;
     if (o->resume && o->checkpoint) {
-        int g;
+        int g, cut = 0;
         if ((rc = read_checkpoint(o, &g, &evals, pop, costs, hist, err, errlen)) != GAIT_OK) goto out;
         for (int i = 0; i < P; i++) order[i] = (ranked){costs[i], i};
         qsort(order, (size_t)P, sizeof *order, by_cost);
+        if ((rc = verify_elite(o, cost, ctx, pop, costs, order, next, xbuf, &cut, err, errlen)) != GAIT_OK) goto out;
+        if (cut) {
+            /* Interrupted while checking: nothing new was run. */
+            res->status = GAIT_GA_INTERRUPTED;
+            gen = g + 1;
+            res->resumed_from = g + 1;
+            goto finish;
+        }
         gen = g + 1;
         res->resumed_from = g + 1;
         if (gen >= o->generations) goto finish;
@@ -398,6 +543,10 @@ report:
     res->evaluations = evals;
     res->wall = now() - t0;
 out:
+    if (lock >= 0) {
+        unlink(lock_path);   /* while still holding it (see lock_checkpoint) */
+        close(lock);         /* releases the flock */
+    }
     free(pop); free(next); free(costs); free(order); free(rank_of); free(xbuf); free(hist);
     return rc;
 }

@@ -96,7 +96,8 @@ T.test("a:trot: an absurd leg stiffness diverges (or falls), with the time and r
   local r = a:trot{ strides = 5, settle = 0, dt = 0.01 }
   T.equal(r.status, "diverged", tostring(r.reason))
   T.truthy(r.reason:find("at t = ", 1, true), r.reason)
-  T.truthy(r.reason:find("not finite", 1, true) or r.reason:find("beyond any running", 1, true), r.reason)
+  T.truthy(r.reason:find("not finite", 1, true) or r.reason:find("beyond any running", 1, true)
+           or r.reason:find("energy not conserved", 1, true), r.reason)
   T.less(r.time, 5)
   T.equal(r.periodic, false)
   local text = tostring(r)

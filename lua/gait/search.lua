@@ -9,7 +9,10 @@
 --       speed), k_leg (target N/m in the trot; default Farley et al. 1993,
 --       0.715 M^0.67 kN/m; false: none), w_speed, w_k_leg, target (stop at
 --       this cost), stall (stop after this many generations without
---       progress), checkpoint (file), resume (true: continue it), quiet,
+--       progress), checkpoint (file: locked while the search runs, so a
+--       second search on it is refused; a file that is not a checkpoint is
+--       not replaced unless force = true), resume (true: continue it; the
+--       best individuals' costs are recomputed and must agree), quiet,
 --       stability (true: certify periodic valid candidates by the Floquet
 --       multipliers of their limit cycle, gait.cycle's; an unstable or missing
 --       cycle costs +1..2, a stable one +0.1 max|multiplier|).
@@ -89,8 +92,57 @@ local known = {
   params = true, population = true, generations = true, seed = true, threads = true, strides = true,
   settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, target = true, stall = true,
   checkpoint = true, resume = true, quiet = true, elite = true, tournament = true, crossover = true,
-  mutation = true, sigma = true, stop_after = true, stability = true,
+  mutation = true, sigma = true, stop_after = true, stability = true, force = true,
 }
+
+-- Canonical text of a value: tables with sorted keys, numbers with all
+-- their digits, so equal data always hash the same.
+local function canonical(v, out)
+  local t = type(v)
+  if t == "table" then
+    local keys = {}
+    for k in pairs(v) do keys[#keys + 1] = k end
+    table.sort(keys, function(x, y) return tostring(x) < tostring(y) end)
+    out[#out + 1] = "{"
+    for _, k in ipairs(keys) do
+      out[#out + 1] = tostring(k) .. "="
+      canonical(v[k], out)
+      out[#out + 1] = ";"
+    end
+    out[#out + 1] = "}"
+  elseif t == "number" then
+    out[#out + 1] = math.type(v) == "integer" and tostring(v) or string.format("%.17g", v)
+  else
+    out[#out + 1] = tostring(v)
+  end
+  return out
+end
+
+-- FNV-1a, 64 bits, as hex.
+local function hash(s)
+  local h = 0xcbf29ce484222325
+  for i = 1, #s do h = ((h ~ s:byte(i)) * 0x100000001b3) & 0xffffffffffffffff end
+  return string.format("%016x", h)
+end
+
+-- Everything that decides a search, for its checkpoint's tag: the
+-- animal's data (all of it: a changed mass is another problem), the gait,
+-- the ranges, the options that shape the search and its evaluations, the
+-- seed and gait's version.  generations, threads, target, stall and
+-- stop_after only say how far it goes or how fast, so a resume may change
+-- them.
+function Search._tag(a, g, names, lo, hi, opts, o)
+  local data = {}
+  for k, v in pairs(a) do if k ~= "description" then data[k] = v end end
+  local spec = { animal = data, gait = g, ranges = {}, version = gait.version, seed = o.seed,
+                 population = o.population }
+  for i, name in ipairs(names) do spec.ranges[i] = { name, lo[i], hi[i] } end
+  for _, k in ipairs{ "strides", "settle", "stability", "speed", "k_leg", "w_speed", "w_k_leg", "elite",
+                      "tournament", "crossover", "mutation", "sigma" } do
+    spec[k] = opts[k]
+  end
+  return table.concat({ a.name or "?", g, hash(table.concat(canonical(spec, {}))) }, " ")
+end
 
 -- The problem that gait.search and gait.refine share, from their
 -- arguments: checks the animal, the gait and the options (`known`, by the
@@ -159,21 +211,17 @@ function gait.search(a, g, opts)
   local P = Search._problem("gait.search", a, g, opts, known, gait.search_defaults)
   opts = P.opts
   local names, lo, hi = P.names, P.lo, P.hi
-  -- The checkpoint's tag: the animal, the gait and a hash of everything
-  -- else that defines the problem, so a foreign checkpoint is refused with
-  -- a message short enough to read.
-  local spec = { tostring(opts.strides or 20), tostring(opts.settle or 10), tostring(opts.stability) }
-  for i, name in ipairs(names) do spec[#spec + 1] = string.format("%s[%.17g,%.17g]", name, lo[i], hi[i]) end
-  local h = 0xcbf29ce484222325
-  for c in table.concat(spec, " "):gmatch(".") do h = ((h ~ c:byte()) * 0x100000001b3) & 0xffffffffffffffff end
-  local tag = { a.name or "?", g, string.format("%016x", h) }
   local o = P.objective
   o.population, o.generations, o.seed = opts.population or 24, opts.generations or 20, opts.seed or 1
   o.threads, o.target, o.stall = opts.threads, opts.target, opts.stall
   o.checkpoint, o.resume, o.quiet, o.start = opts.checkpoint, opts.resume, opts.quiet, P.start
   o.elite, o.tournament, o.crossover = opts.elite, opts.tournament, opts.crossover
   o.mutation, o.sigma, o.stop_after = opts.mutation, opts.sigma, opts.stop_after
-  o.tag = table.concat(tag, " ")
+  o.force = opts.force
+  -- The checkpoint's tag: the animal, the gait and a hash of everything
+  -- else that decides the search, so a foreign checkpoint is refused with
+  -- a message short enough to read.
+  o.tag = Search._tag(a, g, names, lo, hi, opts, o)
   local r = gait._search(P.model, g, a[g], names, lo, hi, o)
   local s = setmetatable({
     animal = a.name, gait = g, names = names, ranges = P.ranges, params = {}, seed = o.seed,
