@@ -296,7 +296,9 @@ static int lock_checkpoint(const char *ck, char *path, size_t pathlen, int *fd_o
 locked:;
     char text[32];
     int len = snprintf(text, sizeof text, "%ld\n", (long)getpid());
-    if (ftruncate(fd, 0) != 0 || pwrite(fd, text, (size_t)len, 0) != len) {
+    /* Over the old text, then cut: an old lock's page takes the pid even
+     * on a full disk. */
+    if (pwrite(fd, text, (size_t)len, 0) != len || ftruncate(fd, len) != 0) {
         int e = errno;
         unlink(path);
         close(fd);
