@@ -448,9 +448,9 @@ typedef struct gait_run_opts {
  * gross work) so far has stopped being a solution of its equations: it
  * ends GAIT_RUN_DIVERGED with the balance in the reason.  A blow-up makes
  * energy from nothing and drives the ratio to 1; the twelve stored gaits
- * reach at most 0.047 (the chipmunk's gallop at 0.1 ms: a stiff, heavily
- * damped mode of its light legs; 4e-5 to 0.025 for the others), measured
- * in doc/files-and-divergence.md. */
+ * reach at most 0.047 (the chipmunk's gallop at its 0.1 ms step, an error
+ * that falls at fourth order with the step; 1.6e-5 to 0.025 for the
+ * others), measured in doc/energy.md. */
 #define GAIT_ENERGY_TOLERANCE 0.25
 
 /* Fills o with the defaults: 20 strides after 10 settling, 0.8 rad pitch,

@@ -2,7 +2,6 @@
 --
 --   local files = require "gait.files"
 --   files.write_atomic(path, text [, who [, opts]])  -- a temporary file, then a rename
---   files.reserve(path [, who]), files.install(tmp, path, format [, who])
 --   files.mkdir_p(dir [, who])
 --   files.csv_text(header, rows)             -- rows: tables keyed by header names
 --   files.csv_field(v), files.shq(s)
@@ -39,24 +38,6 @@ function M.write_atomic(path, text, who, opts)
   if type(path) ~= "string" then fail(who, "path: expected a file name, got %s", type(path)) end
   local gait = require "gait"
   local ok, err = gait._write_atomic(path, text, opts)
-  if not ok then fail(who, "%s", err) end
-  return path
-end
-
--- For a file another program writes: reserve(path) gives the temporary's
--- name (created empty beside the target), install(tmp, path, format)
--- checks it is a whole file of the format (png, svg, gif, pdf, eps) and
--- renames it over path; on failure the temporary is gone and the old
--- file is as it was.
-function M.reserve(path, who)
-  if type(path) ~= "string" then fail(who, "path: expected a file name, got %s", type(path)) end
-  local tmp, err = require("gait")._reserve_temp(path)
-  if not tmp then fail(who, "%s", err) end
-  return tmp
-end
-
-function M.install(tmp, path, format, who)
-  local ok, err = require("gait")._install_temp(tmp, path, { format = format })
   if not ok then fail(who, "%s", err) end
   return path
 end

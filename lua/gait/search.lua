@@ -268,7 +268,7 @@ local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.search", "s = gait.search(animal, \"trot\"|\"gallop\", opts)",
     "genetic-algorithm search for periodic running (seeded, threaded, checkpointed)",
-    "opts: params = {name = {lo, hi}}, population, generations, seed, threads, strides, settle, speed, k_leg, checkpoint, resume, quiet")
+    "opts: params = {name = {lo, hi}}, population, generations, seed, threads, strides, settle, speed, k_leg, checkpoint, resume, force, quiet")
   pcall(help.register, "gait.wall_clock", "t = gait.wall_clock()",
     "seconds on the monotonic clock, for timing in wall time (os.clock is CPU time, summed over threads)")
   pcall(help.register, "gait.search_defaults", "ranges = gait.search_defaults(animal, gait)",
