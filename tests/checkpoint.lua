@@ -187,15 +187,15 @@ T.test("a checkpoint with CRLF line ends resumes as the LF one does", function()
 end)
 
 -- Ctrl-C during scripts/search.lua --write: the animal file stays.
-local function interrupted_search(extra)
+local function interrupted_search(args)
   local dir = T.tmpdir()
   local goat = read(root .. "/animals/goat.lua")
   write(dir .. "/goat.lua", goat)
   local out, info = dir .. "/out", dir .. "/info"
   local cmd = string.format(
-    "%s %s %s trot --population 8 --generations 50 --strides 20 --settle 5 --threads 1 --quiet --write%s " ..
+    "%s %s %s trot %s --threads 1 --quiet " ..
     ">%s 2>&1 </dev/null & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo $? >%s",
-    shq(exe()), shq(root .. "/scripts/search.lua"), shq(dir .. "/goat.lua"), extra, shq(out), shq(info))
+    shq(exe()), shq(root .. "/scripts/search.lua"), shq(dir .. "/goat.lua"), args, shq(out), shq(info))
   os.execute("sh -c " .. shq(cmd))
   local code = tonumber((read(info) or ""):match("%d+"))
   local text, log = read(dir .. "/goat.lua"), read(out) or ""
@@ -205,8 +205,18 @@ end
 
 T.test("Ctrl-C during scripts/search.lua --write writes no animal file and exits 130", function()
   exe()
-  local code, text, goat, log = interrupted_search("")
+  local code, text, goat, log = interrupted_search("--population 8 --generations 50 --strides 20 --settle 5 --write")
   T.equal(code, 130, log)
   T.equal(text, goat, "the animal file is as it was")
   T.truthy(log:find("left as it was", 1, true), log)
+end)
+
+T.test("Ctrl-C with --write-partial writes the best so far and still exits 130", function()
+  exe()
+  -- Short generations: several are complete when the signal comes; the
+  -- first individual is the stored gait, so the best runs.
+  local code, text, goat, log = interrupted_search(
+    "--population 4 --generations 100000 --strides 3 --settle 0 --write-partial")
+  T.equal(code, 130, log)
+  T.truthy(text ~= goat and text:find("by gait.animal:save", 1, true), "the animal file is rewritten: " .. log)
 end)
