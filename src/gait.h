@@ -443,14 +443,14 @@ typedef struct gait_run_opts {
  * the integration error alone, which is a fraction (of order (omega dt)^5
  * per step, omega the stiffest mode's frequency) of the energy each step
  * moves: summed over a run it is bounded by that fraction of the peak |E|
- * plus the gross work moved, the integral of |power|.  A run whose
- * |E - E(0) - (W - W(0))| exceeds GAIT_ENERGY_TOLERANCE times (peak |E| +
- * gross work) so far has stopped being a solution of its equations: it
- * ends GAIT_RUN_DIVERGED with the balance in the reason.  A blow-up makes
- * energy from nothing and drives the ratio to 1; the twelve stored gaits
- * reach at most 0.047 (the chipmunk's gallop at its 0.1 ms step, an error
- * that falls at fourth order with the step; 1.6e-5 to 0.025 for the
- * others), measured in doc/energy.md. */
+ * plus the gross work moved (the sum over steps of |work in the step|).
+ * A run whose |E - E(0) - (W - W(0))| exceeds GAIT_ENERGY_TOLERANCE times
+ * (peak |E| + gross work) so far has stopped being a solution of its
+ * equations: it ends GAIT_RUN_DIVERGED with the balance in the reason.
+ * A blow-up makes energy from nothing and drives the ratio to 1; the
+ * twelve stored gaits reach at most 0.047 (the chipmunk's gallop at its
+ * 0.1 ms step, an error that falls at fourth order with the step; 1.6e-5
+ * to 0.025 for the others), measured in doc/energy.md. */
 #define GAIT_ENERGY_TOLERANCE 0.25
 
 /* Fills o with the defaults: 20 strides after 10 settling, 0.8 rad pitch,

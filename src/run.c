@@ -50,13 +50,14 @@ void gait_run_defaults(gait_run_opts *o)
 }
 
 /* The energy balance (GAIT_ENERGY_TOLERANCE in gait.h), as of the last
- * step: E is motion energy, W the work of the non-gravity forces. */
+ * step: E is motion energy, W the work of the non-gravity forces; gross
+ * sums each step's |work|, the energy the forces moved. */
 typedef struct {
     double e0, w0, peak, worst, wlast, gross;
     int on;
 } energy_watch;
 
-static void energy_start(energy_watch *ew, const gait_model *m, gait_data *d, double tol)
+static void energy_start(energy_watch *ew, const gait_model *m, gait_data *d)
 {
     gait_energy e;
     gait_energy_of(m, d, &e);
@@ -66,7 +67,6 @@ static void energy_start(energy_watch *ew, const gait_model *m, gait_data *d, do
     ew->worst = 0;
     ew->wlast = ew->w0;
     ew->gross = 0;
-    (void)tol;
     ew->on = isfinite(ew->e0) && isfinite(ew->w0) && d->integrator == GAIT_RK4;
 }
 
@@ -335,7 +335,7 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
     d->control.nguard = gait_controller_nguard(c);
 
     energy_watch ew;
-    energy_start(&ew, m, d, o->energy_tolerance);
+    energy_start(&ew, m, d);
     const int want = o->settle + o->strides;
     const double L0 = c->lay.leg_length;
     int disturbed = 0;
