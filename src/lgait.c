@@ -116,67 +116,6 @@ void lgait_vec2_field(lua_State *L, int t, const char *where, const char *key,
     lua_pop(L, 1);
 }
 
-/* A bound on what one sandboxed run may allocate: the state's allocator is
- * wrapped for the duration of one lua_resume and counts the growth; past
- * the limit an allocation fails and Lua raises "not enough memory" inside
- * the coroutine.  Nothing but the coroutine runs while it is in place. */
-typedef struct {
-    lua_Alloc f;
-    void *ud;
-    size_t used, limit;
-} lgait_memlimit;
-
-static void *limited_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
-{
-    lgait_memlimit *ml = ud;
-    size_t old = ptr ? osize : 0;
-    if (nsize > old && nsize - old > ml->limit - ml->used) return NULL;
-    void *p = ml->f(ml->ud, ptr, osize, nsize);
-    if (p || nsize == 0) {
-        if (nsize >= old) ml->used += nsize - old;
-        else ml->used -= old - nsize < ml->used ? old - nsize : ml->used;
-    }
-    return p;
-}
-
-/* gait._resume_limited(co, bytes) -> as coroutine.resume(co), with the
- * coroutine's allocations bounded to about `bytes` (used by the animal
- * loader's sandbox: a file of data needs little memory, and s = s .. s
- * doubles a string per instruction, faster than any instruction limit). */
-static int l_resume_limited(lua_State *L)
-{
-    lua_State *co = lua_tothread(L, 1);
-    luaL_argexpected(L, co != NULL, 1, "coroutine");
-    lua_Number lim = luaL_checknumber(L, 2);
-    luaL_argcheck(L, lim > 0, 2, "expected a positive number of bytes");
-    int cs = lua_status(co);
-    if (co == L || (cs != LUA_OK && cs != LUA_YIELD) || (cs == LUA_OK && lua_gettop(co) == 0)) {
-        lua_pushboolean(L, 0);
-        lua_pushliteral(L, "cannot resume dead coroutine");
-        return 2;
-    }
-    void *ud;
-    lua_Alloc f = lua_getallocf(L, &ud);
-    if (f == limited_alloc) return luaL_error(L, "gait._resume_limited: already inside a limited run");
-    lgait_memlimit ml = {f, ud, 0, lim < 1e15 ? (size_t)lim : (size_t)1e15};
-    int nres = 0;
-    lua_setallocf(L, limited_alloc, &ml);
-    int st = lua_resume(co, L, 0, &nres);
-    lua_setallocf(L, f, ud);
-    if (st == LUA_OK || st == LUA_YIELD) {
-        if (!lua_checkstack(L, nres + 1)) {
-            lua_pop(co, nres);
-            return luaL_error(L, "gait._resume_limited: too many results");
-        }
-        lua_pushboolean(L, 1);
-        lua_xmove(co, L, nres);
-        return nres + 1;
-    }
-    lua_pushboolean(L, 0);
-    lua_xmove(co, L, 1);
-    return 2;
-}
-
 void lgait_push_column(lua_State *L, const double *buf, size_t nrow, size_t ncol, size_t col)
 {
     lua_createtable(L, (int)nrow, 0);
@@ -244,8 +183,7 @@ int luaopen_gait(lua_State *L)
     lgait_open_stats(L);
     lgait_open_bench(L);
     lgait_open_cycle(L);
-    lua_pushcfunction(L, l_resume_limited);
-    lua_setfield(L, -2, "_resume_limited");
+    lgait_open_sandbox(L);
     lua_pushcfunction(L, l_wall_clock);
     lua_setfield(L, -2, "wall_clock");
 

@@ -60,6 +60,9 @@ void lgait_open_cycle(lua_State *L);
  * table at idx (a gait.cycle result's run_state): lgait_cycle.c. */
 void lgait_apply_run_state(lua_State *L, int idx, const gait_model *m, gait_controller *c, gait_data *d);
 
+/* gait._load_data: animal files in a Lua state of their own (lgait_sandbox.c). */
+void lgait_open_sandbox(lua_State *L);
+
 /* Reads t[key] as a finite number; `where` names the table for messages. */
 double lgait_number_field(lua_State *L, int t, const char *where, const char *key,
                           int required, double dflt);

@@ -438,84 +438,31 @@ end
 ------------------------------------------------------------------------------
 -- Loading files in a sandbox
 
-A.instruction_limit = 1e7
+A.instruction_limit = 1e7   -- instructions, plus the work of library calls
 A.max_file_size = 1e6
-A.memory_limit = 64 * 2^20   -- bytes a file may allocate while it runs
+A.memory_limit = 16 * 2^20   -- bytes the file's Lua state may hold
+A.time_limit = 1             -- seconds of wall clock, a net under the limits above
 
-local function safe_copy(lib, drop)
-  local t = {}
-  for k, v in pairs(lib) do if not drop[k] then t[k] = v end end
-  return t
-end
-
--- A file is data: no string large enough to exhaust memory in one call.
-local rep = string.rep
-local function safe_rep(s, n, sep)
-  if type(n) == "number" and n * (#tostring(s) + #tostring(sep or "")) > 1e6 then
-    error("string.rep: result above 1e6 bytes in an animal file", 2)
+-- Runs the file at path in a Lua state of its own (gait._load_data,
+-- src/lgait_sandbox.c): returns a plain-data copy of what it returned and
+-- the file's text, or raises a message naming the file.
+local function run_sandboxed(path)
+  local ok, v, text = gait._load_data(path, { instructions = A.instruction_limit,
+    memory = A.memory_limit, bytes = A.max_file_size, seconds = A.time_limit })
+  if ok then return v, text end
+  local res = v
+  if res:find("binary chunk", 1, true) then
+    error(fmt("%s: expected a text file of Lua data, got a precompiled (binary) chunk", path), 0)
   end
-  return rep(s, n, sep)
-end
-
--- A fresh environment per file, so one file cannot change what the next sees.
-local function sandbox()
-  local str = safe_copy(string, { dump = true })
-  str.rep = safe_rep
-  return {
-    math = safe_copy(math, { random = true, randomseed = true }),  -- files must be deterministic
-    string = str, table = safe_copy(table, {}),
-    pairs = pairs, ipairs = ipairs, next = next, select = select, type = type,
-    tostring = tostring, tonumber = tonumber, error = error, assert = assert,
-  }
-end
-
--- Runs chunk in a coroutine with a count hook (the file cannot reach the
--- hook: no debug, no coroutine in its environment), and with the string
--- metatable pointing at the safe string table, so ("").dump is nil too.
-local function run_sandboxed(chunk, path, safe_string)
-  local co = coroutine.create(chunk)
-  local limit, count = A.instruction_limit, 0
-  local step = 1000
-  if debug and debug.sethook then
-    debug.sethook(co, function()
-      count = count + step
-      if count > limit then
-        local where = debug.getinfo(2, "Sl")
-        local line = where and where.currentline and where.currentline > 0 and (":" .. where.currentline) or ""
-        error(fmt("%s%s: instruction limit (%s) exceeded: an animal file must be plain data, " ..
-          "not a long computation (an endless loop?)", path, line, number_text(limit)), 0)
-      end
-    end, "", step)
+  -- error("...", 0), or an error in a tail call, carries no position
+  if res:sub(1, #path + 1) ~= path .. ":" and not res:find("^gait%.animal: ") then
+    res = path .. ": " .. res
   end
-  local smt = getmetatable("")
-  local saved = smt.__index
-  smt.__index = safe_string
-  local ok, res
-  if gait._resume_limited then
-    ok, res = gait._resume_limited(co, A.memory_limit)
-  else
-    ok, res = coroutine.resume(co)
+  if res:find("nil value %(global '[%w_]+'%)") or res:find("nil value %(%a+ '[%w_]+'%)") then
+    res = res .. " (animal files run in a sandbox: math, string and table only; no io, os, " ..
+      "require, load, dofile, debug, pcall, print, setmetatable or string.dump)"
   end
-  smt.__index = saved
-  if not ok then
-    if res == "not enough memory" then
-      error(fmt("%s: memory limit (%.0f MB) exceeded: an animal file must be plain data, " ..
-        "not a large computation", path, A.memory_limit / 2^20), 0)
-    end
-    if type(res) ~= "string" and type(res) ~= "number" then
-      error(fmt("%s: the file raised an error with no message (a %s value)", path, type(res)), 0)
-    end
-    res = tostring(res)
-    -- error("...", 0), or an error in a tail call, carries no position
-    if res:sub(1, #path + 1) ~= path .. ":" then res = path .. ": " .. res end
-    if res:find("nil value %(global '[%w_]+'%)") or res:find("nil value %((%a+) 'dump'%)") then
-      res = res .. " (animal files run in a sandbox: math, string and table only; no io, os, " ..
-        "require, load, dofile, debug or string.dump)"
-    end
-    error(res, 0)
-  end
-  if coroutine.status(co) ~= "dead" then error(path .. ": the file did not finish", 0) end
-  return res
+  error(res, 0)
 end
 
 -- Where the file of an animal named `name` is.
@@ -524,11 +471,7 @@ local function here_dir()
   return p and p:match("^(.*)[/\\]lua[/\\]gait[/\\]animal%.lua$")
 end
 
-local function exists(p)
-  local fh = io.open(p, "r")
-  if fh then fh:close() return true end
-  return false
-end
+local exists = gait._path_exists
 
 function A.find(name)
   if name:find("[/\\]") or name:match("%.lua$") then
@@ -554,25 +497,7 @@ end
 -- Loads, runs and checks the file at path: returns the clean table and the
 -- source info (for lines and comments).
 function A.load_file(path)
-  local fh, err = io.open(path, "r")
-  if not fh then error(fmt("gait.animal: cannot open %s: %s", path, err or "?"), 0) end
-  local src = fh:read(A.max_file_size + 1)
-  fh:close()
-  src = src or ""
-  if #src > A.max_file_size then
-    error(fmt("%s: an animal file is small data, this one is above %d bytes", path, A.max_file_size), 0)
-  end
-  local env = sandbox()
-  local chunk, lerr = load(src, "@" .. path, "t", env)
-  if not chunk then
-    lerr = tostring(lerr)
-    if lerr:find("binary chunk", 1, true) then
-      error(fmt("%s: expected a text file of Lua data, got a precompiled (binary) chunk", path), 0)
-    end
-    if lerr:sub(1, #path + 1) ~= path .. ":" then lerr = path .. ": " .. lerr end
-    error(lerr, 0)
-  end
-  local t = run_sandboxed(chunk, path, env.string)
+  local t, src = run_sandboxed(path)
   local clean, comments = scan(src)
   local src_info = { text = src, clean = clean, comments = comments, path = path }
   return check_animal(t, { where = path, src = src_info }), src_info
