@@ -15,6 +15,7 @@
 typedef struct {
     gait_model *m;
     gait_data *scratch;
+    int busy;   /* calls running on the model: it cannot be closed under them */
 } lmodel;
 
 static lmodel *checkmodel(lua_State *L, int idx)
@@ -26,9 +27,46 @@ static lmodel *checkmodel(lua_State *L, int idx)
     return lm;
 }
 
+static int release_hold(lua_State *L)
+{
+    lmodel **held = lua_touserdata(L, 1);
+    if (*held) (*held)->busy--;
+    *held = NULL;
+    return 0;
+}
+
+/* The model at idx, held for the rest of the calling C function: a guard
+ * on the stack, closed as the function returns or raises, keeps the model
+ * referenced and busy, so Lua code the function calls back (an __index on
+ * its arguments) cannot close it and leave a dangling pointer.  The stack
+ * is first filled to HOLD_ARGS slots, so the guard is never read as an
+ * argument; an absent argument then reads as nil. */
+#define HOLD_ARGS 9   /* more than any method's parameters */
+
+static lmodel *holdmodel(lua_State *L, int idx)
+{
+    lmodel *lm = checkmodel(L, idx);
+    idx = lua_absindex(L, idx);
+    /* the guard goes above every parameter: missing ones read as nil */
+    if (lua_gettop(L) < HOLD_ARGS) lua_settop(L, HOLD_ARGS);
+    lmodel **held = lua_newuserdatauv(L, sizeof *held, 1);
+    *held = NULL;
+    if (luaL_newmetatable(L, "gait.model_hold")) {
+        lua_pushcfunction(L, release_hold);
+        lua_setfield(L, -2, "__close");
+    }
+    lua_setmetatable(L, -2);
+    lua_pushvalue(L, idx);
+    lua_setiuservalue(L, -2, 1);
+    *held = lm;
+    lm->busy++;
+    lua_toclose(L, -1);
+    return lm;
+}
+
 const gait_model *lgait_checkmodel(lua_State *L, int idx)
 {
-    return checkmodel(L, idx)->m;
+    return holdmodel(L, idx)->m;
 }
 
 /* ---- reading a description ------------------------------------------- */
@@ -198,6 +236,7 @@ static int l_model(lua_State *L)
     lmodel *lm = lua_newuserdatauv(L, sizeof *lm, 1);
     lm->m = NULL;
     lm->scratch = NULL;
+    lm->busy = 0;
     luaL_setmetatable(L, LGAIT_MODEL);
     char err[256];
     lm->m = gait_model_new(&def, err, sizeof err);
@@ -210,6 +249,20 @@ static int l_model(lua_State *L)
     return 1;
 }
 
+static int m_close(lua_State *L)
+{
+    lmodel *lm = luaL_checkudata(L, 1, LGAIT_MODEL);
+    if (lm->busy > 0)
+        return luaL_error(L, "gait.model: cannot close a model while a call on it runs "
+                          "(closed from Lua code that the call ran, such as an __index of its arguments)");
+    gait_data_free(lm->scratch);
+    gait_model_free(lm->m);
+    lm->scratch = NULL;
+    lm->m = NULL;
+    return 0;
+}
+
+/* Collection needs no check: a held model is referenced by its guard. */
 static int m_gc(lua_State *L)
 {
     lmodel *lm = luaL_checkudata(L, 1, LGAIT_MODEL);
@@ -264,7 +317,7 @@ void lgait_read_state(lua_State *L, int idx, const gait_model *m, double *q, dou
 
 static int m_state(lua_State *L)
 {
-    lmodel *lm = checkmodel(L, 1);
+    lmodel *lm = holdmodel(L, 1);
     gait_data_reset(lm->scratch);
     lgait_push_state(L, lm->m, lm->scratch->q, lm->scratch->qd);
     return 1;
@@ -272,7 +325,7 @@ static int m_state(lua_State *L)
 
 static int m_coordinates(lua_State *L)
 {
-    const gait_model *m = checkmodel(L, 1)->m;
+    const gait_model *m = holdmodel(L, 1)->m;
     lua_createtable(L, m->nq, 0);
     for (int i = 0; i < m->nq; i++) {
         lua_pushstring(L, m->qname[i]);
@@ -292,7 +345,7 @@ static gait_data *scratch_at(lua_State *L, lmodel *lm, int idx)
 
 static int m_energy(lua_State *L)
 {
-    lmodel *lm = checkmodel(L, 1);
+    lmodel *lm = holdmodel(L, 1);
     gait_data *d = scratch_at(L, lm, 2);
     gait_energy e;
     gait_energy_of(lm->m, d, &e);
@@ -306,7 +359,7 @@ static int m_energy(lua_State *L)
 
 static int m_momentum(lua_State *L)
 {
-    lmodel *lm = checkmodel(L, 1);
+    lmodel *lm = holdmodel(L, 1);
     gait_data *d = scratch_at(L, lm, 2);
     double p[3];
     gait_momentum(lm->m, d, p);
@@ -318,7 +371,7 @@ static int m_momentum(lua_State *L)
 
 static int m_com(lua_State *L)
 {
-    lmodel *lm = checkmodel(L, 1);
+    lmodel *lm = holdmodel(L, 1);
     gait_data *d = scratch_at(L, lm, 2);
     double c[2], v[2];
     gait_com(lm->m, d, c, v);
@@ -333,7 +386,7 @@ static int m_com(lua_State *L)
  * ground or passive elements (for tests and analysis). */
 static int m_dynamics(lua_State *L)
 {
-    lmodel *lm = checkmodel(L, 1);
+    lmodel *lm = holdmodel(L, 1);
     const gait_model *m = lm->m;
     gait_data *d = scratch_at(L, lm, 2);
     double *tau = d->tau;
@@ -354,7 +407,7 @@ static int m_dynamics(lua_State *L)
 /* m:inverse(s, qdd) -> tau. */
 static int m_inverse(lua_State *L)
 {
-    lmodel *lm = checkmodel(L, 1);
+    lmodel *lm = holdmodel(L, 1);
     const gait_model *m = lm->m;
     gait_data *d = scratch_at(L, lm, 2);
     luaL_checktype(L, 3, LUA_TTABLE);
@@ -371,7 +424,7 @@ static int m_inverse(lua_State *L)
 /* m:mass_matrix(s) -> rows. */
 static int m_mass_matrix(lua_State *L)
 {
-    lmodel *lm = checkmodel(L, 1);
+    lmodel *lm = holdmodel(L, 1);
     const gait_model *m = lm->m;
     gait_data *d = scratch_at(L, lm, 2);
     const int n = m->nq;
@@ -388,7 +441,7 @@ static int m_mass_matrix(lua_State *L)
 /* m:feet(s) -> { {x=, y=, vx=, vy=}, ... } at state s. */
 static int m_feet(lua_State *L)
 {
-    lmodel *lm = checkmodel(L, 1);
+    lmodel *lm = holdmodel(L, 1);
     const gait_model *m = lm->m;
     gait_data *d = scratch_at(L, lm, 2);
     gait_kinematics(m, d, d->q, d->qd);
@@ -409,7 +462,7 @@ static int m_feet(lua_State *L)
 /* m:bodies(s) -> { {name=, x=, y=, angle=}, ... }: world poses at state s. */
 static int m_poses(lua_State *L)
 {
-    lmodel *lm = checkmodel(L, 1);
+    lmodel *lm = holdmodel(L, 1);
     const gait_model *m = lm->m;
     gait_data *d = scratch_at(L, lm, 2);
     gait_kinematics(m, d, d->q, d->qd);
@@ -429,7 +482,7 @@ static int m_poses(lua_State *L)
 
 static int m_description(lua_State *L)
 {
-    checkmodel(L, 1);
+    holdmodel(L, 1);
     lua_getiuservalue(L, 1, 1);
     return 1;
 }
@@ -454,7 +507,7 @@ static const luaL_Reg model_methods[] = {
 
 static const luaL_Reg model_meta[] = {
     {"__gc", m_gc},
-    {"__close", m_gc},
+    {"__close", m_close},
     {"__tostring", m_tostring},
     {"__index", NULL},
     {NULL, NULL}

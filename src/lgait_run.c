@@ -204,8 +204,9 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
 typedef struct {
     double *buf;
     size_t rows, cap, ncol;
+    size_t max_bytes;    /* the trace's cap (option trace_bytes) */
     const gait_controller *c;
-    int failed;
+    int failed;          /* 1: out of memory, 2: the cap was reached */
 } trace_buf;
 
 static size_t trace_cols(const gait_model *m) { return 3 + 2 * (size_t)m->nq + 2 * (size_t)m->nfoot + GAIT_NLEG; }
@@ -216,6 +217,9 @@ static void sample_row(void *ctx, const gait_model *m, gait_data *d)
     if (tb->failed) return;
     if (tb->rows == tb->cap) {
         size_t cap = tb->cap ? 2 * tb->cap : 1024;
+        size_t row_bytes = tb->ncol * sizeof *tb->buf;
+        if (cap * row_bytes > tb->max_bytes) cap = tb->max_bytes / row_bytes;
+        if (cap <= tb->rows) { tb->failed = 2; return; }
         double *nb = realloc(tb->buf, cap * tb->ncol * sizeof *nb);
         if (!nb) { tb->failed = 1; return; }
         tb->buf = nb;
@@ -340,8 +344,13 @@ static int l_run(lua_State *L)
     else return luaL_error(L, "run: integrator: expected \"rk4\" or \"adaptive\", got '%s'", integ);
     lua_pop(L, 1);
     d->dt = num(L, O, "run", "dt", 0, 4e-4);
-    if (!(d->dt > 0) || d->dt > 0.05)
-        return lgait_error(L, "run: dt: expected a step in (0, 0.05] s, got %g", d->dt);
+    if (!(d->dt >= 1e-6) || d->dt > 0.05)
+        return lgait_error(L, "run: dt: expected a step in [1e-6, 0.05] s, got %g", d->dt);
+    /* Every run ends: at most 1e9 steps, whether max_time is given or not. */
+    if (isinf(o.max_time)) o.max_time = 1e9 * d->dt;
+    else if (!(o.max_time > 0) || o.max_time / d->dt > 1e9)
+        return lgait_error(L, "run: max_time: expected a positive time of at most 1e9 steps "
+                           "(1e9 * dt = %g s), got %g s", 1e9 * d->dt, o.max_time);
     d->tolerance = num(L, O, "run", "tolerance", 0, 1e-8);
     if (!(d->tolerance > 0 && d->tolerance < 1))
         return lgait_error(L, "run: tolerance: expected a number in (0, 1), got %g", d->tolerance);
@@ -357,7 +366,11 @@ static int l_run(lua_State *L)
     lua_pop(L, 1);
     if (!every_step && sample != -1 && !(sample > 0 && isfinite(sample)))
         return lgait_error(L, "run: trace: expected true or a positive interval in s, got %g", sample);
+    double trace_bytes = num(L, O, "run", "trace_bytes", 0, 256.0 * 1048576);
+    if (!(trace_bytes >= 1048576 && trace_bytes <= 1e15))
+        return lgait_error(L, "run: trace_bytes: expected a number of bytes from 2^20 to 1e15, got %g", trace_bytes);
     if (every_step || sample > 0) {
+        rr->tb.max_bytes = (size_t)trace_bytes;
         rr->tb.ncol = trace_cols(m);
         rr->tb.c = c;
         o.sample = sample_row;
@@ -371,7 +384,11 @@ static int l_run(lua_State *L)
     r.cap = cap;
     r.strides = rr->strides;
     if (gait_run(m, d, c, &o, &r)) return luaL_error(L, "run: out of memory");
-    if (rr->tb.failed) return luaL_error(L, "run: out of memory for the trace");
+    if (rr->tb.failed == 1) return luaL_error(L, "run: out of memory for the trace");
+    if (rr->tb.failed == 2)
+        return lgait_error(L, "run: trace: the trace reached its cap (trace_bytes = %.0f bytes, %zu rows "
+                           "to %.6g s): sample less often (trace = an interval in s) or raise trace_bytes",
+                           trace_bytes, rr->tb.rows, rr->tb.rows ? rr->tb.buf[(rr->tb.rows - 1) * rr->tb.ncol] : 0.0);
     if (r.status == GAIT_RUN_INTERRUPTED) lgait_consume_interrupt(L);
 
     lua_createtable(L, 0, 32);

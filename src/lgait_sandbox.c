@@ -176,7 +176,7 @@ static int w_rep(lua_State *C)
     lua_Integer n = luaL_checkinteger(C, 2);
     luaL_optlstring(C, 3, "", &lsep);
     /* n itself is charged: rep("", n) loops n times making nothing */
-    if (n > 0) charge(C, (double)n + (double)n * (double)(l + lsep) / 16);
+    if (n > 0) charge(C, (double)n * (double)(1 + l + lsep) / 16);
     return call_original(C);
 }
 
@@ -323,7 +323,8 @@ static int prepare_child(lua_State *C)
      * setmetatable would allow __gc, which runs with hooks off. */
     static const char *const base_out[] = {"collectgarbage", "dofile", "getmetatable", "load",
                                            "loadfile", "pcall", "print", "setmetatable", "warn",
-                                           "xpcall", NULL};
+                                           "xpcall", "rawequal", "rawget", "rawlen", "rawset",
+                                           NULL};
     drop(C, base_out);
     wrap(C, "select", linear);
     wrap(C, "tonumber", linear);

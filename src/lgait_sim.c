@@ -75,9 +75,12 @@ static int ldata_gc(lua_State *L)
 
 int lgait_simulate(lua_State *L)
 {
-    const gait_model *m = lgait_checkmodel(L, 1);
-    if (!lua_istable(L, 2))
+    /* options first: once held, the model's stack has no "none" above it */
+    if (!lua_istable(L, 2)) {
+        if (!luaL_testudata(L, 1, LGAIT_MODEL)) lgait_checkmodel(L, 1);
         lgait_field_error(L, "m:simulate", "options", "a table {duration=, dt=, state=, ...}", 2);
+    }
+    const gait_model *m = lgait_checkmodel(L, 1);
     const int opt = 2;
 
     ldata *ld = lua_newuserdatauv(L, sizeof *ld, 0);

@@ -221,7 +221,8 @@ end)
 T.test("fractions, ranges and enumerations", function()
   local cases = {
     { "upper_leg = 0.65,", "upper_leg = 1.2,", "mass_fraction%.upper_leg: expected a fraction in %(0, 1%), got 1%.2" },
-    { "dt = 0.0004,", "dt = 0.5,", "dt: expected a time step in %(0, 0%.01%] s, got 0%.5" },
+    { "dt = 0.0004,", "dt = 0.5,", "dt: expected a time step in %[1e%-6, 0%.01%] s, got 0%.5" },
+    { "dt = 0.0004,", "dt = 1e-300,", "dt: expected a time step in %[1e%-6, 0%.01%] s, got 1e%-300" },
     { 'foot_speed = "current"', 'foot_speed = "now"', 'trot%.foot_speed: expected "current" or "rest", got "now" %(a string%)' },
     { 'foot_speed = "current"', 'foot_speed = "current", lengthen = "late"', 'trot%.lengthen: expected "swing" or "aerial", got "late" %(a string%)' },
     { "friction = false", "friction = true", "ground%.friction: expected false %(no limit%) or a positive number, got true" },

@@ -93,7 +93,7 @@ animal_file(variant("shape = {", "shape = \"round\", _shape = {"),
 animal_file(variant("swing_length = [^,]+,", "swing_length = 1.5,"),
   ":%d+: trot%.swing_length: expected a fraction in %(0, 1%], got 1%.5$", "out of range (a fraction above 1)")
 animal_file(variant("\n  dt = [^,]+,", "\n  dt = 0/0,"),
-  ":%d+: dt: expected a time step in %(0, 0%.01%] s, got nan$", "NaN time step")
+  ":%d+: dt: expected a time step in %[1e%-6, 0%.01%] s, got nan$", "NaN time step")
 animal_file(variant("\n  mass = [^,]+,", "\n  mass = -math.huge,"),
   ":%d+: mass: expected a positive number, got %-inf$", "minus infinity")
 animal_file(variant("neck_stiffness = [^,]+,", "neck_stiffness = -1000,"),
@@ -116,9 +116,9 @@ animal_file("local function f() return f() end\nreturn f()\n", ":%d: instruction
   "endless tail recursion", true)
 animal_file("local function f() return 1 + f() end\nreturn f()\n", ": .*[sm][te][am][co][kr]", "unbounded recursion", true)
 animal_file("local s = 'x'\nfor i = 1, 40 do s = s .. s end\nreturn {}\n",
-  ": memory limit %(64 MB%) exceeded", "memory: a string doubled 40 times", true)
+  ": memory limit %(16 MB%) exceeded", "memory: a string doubled 40 times", true)
 animal_file("local t = {}\nfor i = 1, 1e6 do t[i] = ('x'):rep(1e6) .. i end\nreturn t\n",
-  ": memory limit %(64 MB%) exceeded", "memory: a table of large strings", true)
+  ": memory limit %(16 MB%) exceeded", "memory: a table of large strings", true)
 animal_file("error('no position', 0)\n", ": no position$", "an error raised with level 0", true)
 animal_file("error({ code = 7 })\n", ": the file raised an error with no message %(a table value%)$",
   "an error object that is not a message", true)
@@ -155,8 +155,8 @@ code("a:trot: strides = 0", A .. "a:trot{ strides = 0 }", "run: strides: expecte
 code("a:trot: strides = 1e9", A .. "a:trot{ strides = 1e9 }", "run: strides: expected a whole number from 3 to 100000, got 1000000000$")
 code("a:trot: strides = 3.5", A .. "a:trot{ strides = 3.5 }", "run: strides: expected a whole number from 3 to 100000, got 3%.5$")
 code("a:trot: strides a string", A .. "a:trot{ strides = 'many' }", "run: strides: expected a number, got string 'many'$")
-code("a:trot: dt = 0", A .. "a:trot{ dt = 0 }", "run: dt: expected a step in %(0, 0%.05%] s, got 0$")
-code("a:trot: absurd dt", A .. "a:trot{ dt = 1e6 }", "run: dt: expected a step in %(0, 0%.05%] s, got 1e%+06$")
+code("a:trot: dt = 0", A .. "a:trot{ dt = 0 }", "run: dt: expected a step in %[1e%-6, 0%.05%] s, got 0$")
+code("a:trot: absurd dt", A .. "a:trot{ dt = 1e6 }", "run: dt: expected a step in %[1e%-6, 0%.05%] s, got 1e%+06$")
 code("a:trot: settle = -1", A .. "a:trot{ settle = -1 }", "run: settle: expected a whole number from 0 to 100000, got %-1$")
 code("a:trot: disturb at stride 1e300", A .. "a:trot{ disturb = { at_stride = 1e300, ground_stiffness = 0.8 } }",
   "disturb: at_stride: expected a whole number from 0 to 1000000, got 1e%+300$")

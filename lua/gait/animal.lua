@@ -69,7 +69,8 @@ local FRAC    = num("a fraction in (0, 1)", function(x) return x > 0 and x < 1 e
 local FRAC1   = num("a fraction in (0, 1]", function(x) return x > 0 and x <= 1 end)
 local UNIT    = num("a number in [0, 1]", function(x) return x >= 0 and x <= 1 end)
 local ANGLE   = num("an angle in [-pi/2, pi/2] rad", function(x) return math.abs(x) <= math.pi / 2 end)
-local STEP    = num("a time step in (0, 0.01] s", function(x) return x > 0 and x <= 0.01 end)
+-- dt >= 1e-6 s: a smaller step would make a run of seconds take days.
+local STEP    = num("a time step in [1e-6, 0.01] s", function(x) return x >= 1e-6 and x <= 0.01 end)
 local NAME    = { kind = "string", expect = "a name (letters, digits, _ or -)",
                   test = function(s) return s:match("^[%w_%-]+$") ~= nil end }
 local TEXT    = { kind = "string", expect = "a string", test = function() return true end }

@@ -6,7 +6,8 @@
 -- dt (default the animal's), integrator ("rk4" | "adaptive"), tolerance,
 -- speed (overrides the start speed), trace (true: every step; or an interval
 -- in s), disturb = { at_stride = 10 | at_time = s, ground_stiffness = 0.8 },
--- max_time (s), pitch_limit (rad).
+-- max_time (s; at most 1e9 steps), pitch_limit (rad), trace_bytes (the
+-- trace's cap, default 256 MB).
 --
 -- The result: status ("ok" | "fell" | "diverged" | "interrupted"), reason,
 -- strides (per-stride records), the measures in SI (speed, k_leg, k_vert,
@@ -21,7 +22,7 @@ Run.__index = Run
 
 local known_opts = {
   strides = true, settle = true, dt = true, integrator = true, tolerance = true, speed = true,
-  trace = true, disturb = true, max_time = true, pitch_limit = true,
+  trace = true, trace_bytes = true, disturb = true, max_time = true, pitch_limit = true,
   state = true,  -- a full starting state: a limit cycle's run_state (gait.cycle)
 }
 
