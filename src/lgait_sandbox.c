@@ -372,9 +372,10 @@ typedef struct {
 
 static int copy_fail(copier *k, const char *path, const char *what)
 {
-    snprintf(k->err, sizeof k->err, "the returned value%s%s is %s: an animal file must return "
+    size_t n = strlen(path);
+    snprintf(k->err, sizeof k->err, "the returned value%s%s%s is %s: an animal file must return "
              "plain data (numbers, strings, booleans and tables of them)",
-             *path ? " at " : "", path, what);
+             *path ? " at " : "", n > 80 ? "..." : "", n > 80 ? path + n - 77 : path, what);
     return 0;
 }
 
