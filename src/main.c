@@ -42,6 +42,7 @@ int luaopen_gait(lua_State *L);
 
 #define PROGNAME "gait"
 #define HISTORY_LINES 1000
+#define HISTORY_LINE_MAX 4096
 
 /* The interrupt plumbing, the program's only mutable globals: a signal
  * handler and readline's callbacks can reach nothing else.  globalL is the
@@ -258,17 +259,23 @@ static int l_loadhistory(lua_State *L)
     return 0;
 }
 
-/* addhistory(line): in memory and appended to the file, which is kept to
- * HISTORY_LINES lines. */
+/* addhistory(line) -> kept: in memory and appended to the file, which is
+ * kept to HISTORY_LINES lines.  A line above HISTORY_LINE_MAX bytes (a
+ * pasted table of data) runs but is not kept: the file stays small. */
 static int l_addhistory(lua_State *L)
 {
-    const char *line = luaL_checkstring(L, 1);
+    size_t len;
+    const char *line = luaL_checklstring(L, 1, &len);
+    lua_pushboolean(L, len <= HISTORY_LINE_MAX);
+    if (len > HISTORY_LINE_MAX)
+        return 1;
     add_history(line);
     lua_getfield(L, LUA_REGISTRYINDEX, "gait.history_path");
     const char *path = lua_tostring(L, -1);
     if (path && append_history(1, path) == 0)
         history_truncate_file(path, HISTORY_LINES);
-    return 0;
+    lua_pushboolean(L, 1);
+    return 1;
 }
 
 /* call(f, ...) -> true, results... | false, message-with-traceback: runs a

@@ -78,6 +78,9 @@ static int check_body(const gait_body_def *defs, int nbody, int i, char *err, si
         int p = find_body(defs, i, b->parent);
         if (p < 0) {
             int later = find_body(defs, nbody, b->parent);
+            if (later == i)
+                return BODY_FAIL(i, b, "parent", "expected another body listed earlier, got '%s' (the body itself)",
+                                 b->parent);
             if (later >= 0)
                 return BODY_FAIL(i, b, "parent", "expected a body listed earlier, got '%s' (listed later, as bodies[%d])",
                                  b->parent, later + 1);

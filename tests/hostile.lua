@@ -163,3 +163,18 @@ T.test("a run has a bounded number of steps and a bounded trace", function()
   T.errors(function() a:trot{ strides = 40, trace = true, trace_bytes = 2^20 } end,
     "run: trace: the trace reached its cap %(trace_bytes = 1048576 bytes")
 end)
+
+T.test("messages name the real cause, the file and the field", function()
+  local d = tmpdir()
+  local p = d .. "/heavy.lua"
+  local src = assert(T.read(here .. "/../animals/goat.lua"))
+  write(p, (src:gsub("\n  mass = [^,]+,", "\n  mass = 1e308,", 1)))
+  T.errors(function() gait.animal(p) end, "^" .. p:gsub("%p", "%%%0") ..
+    ":%d+: mass: expected a positive number of at most 1e6 kg, got 1e308$")
+  rmdir_all(d)
+  T.errors(function()
+    gait.model{ bodies = { { name = "a", parent = "a", joint = "pin", mass = 1, inertia = 1 } } }
+  end, "bodies%[1%] %(a%): parent: expected another body listed earlier, got 'a' %(the body itself%)")
+  local _, err = pcall(gait.search, gait.animal "goat", "trot", { threads = 0 / 0, generations = 1 })
+  T.truthy(err:find("^gait%.search: threads: expected a finite number, got %-?nan"), err)
+end)

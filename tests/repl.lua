@@ -236,6 +236,21 @@ T.test("history reaches a second REPL started afterwards", function()
   os.remove(hist)
 end)
 
+T.test("a line above 4 KB runs but stays out of the history file", function()
+  local hist = os.tmpname()
+  local long = "long_line = #'" .. ("x"):rep(5000) .. "'"
+  with_repl(function(s)
+    s:type(long)
+    s:type("short_marker = long_line")
+    s:type("short_marker")
+    s:wait_line("5000")
+  end, hist)
+  local text = T.read(hist) or ""
+  os.remove(hist)
+  T.truthy(text:find("short_marker = long_line", 1, true), "history file holds the short line: " .. text:sub(1, 200))
+  T.truthy(not text:find("xxxxxxxxxx", 1, true), "history file holds no long line (" .. #text .. " bytes)")
+end)
+
 T.test("Ctrl-C interrupts a loop, the prompt returns with variables intact", function()
   with_repl(function(s)
     s:type("keep = 7")

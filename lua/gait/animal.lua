@@ -117,7 +117,7 @@ A.gaits = { "trot", "gallop" }
 A.schema = tbl{
   f("name", NAME),
   f("description", TEXT, true),
-  f("mass", POS),                 -- kg
+  f("mass", num("a positive number of at most 1e6 kg", function(x) return x > 0 and x <= 1e6 end)),  -- kg
   f("leg_length", POS),           -- m, L0
   f("shape", tbl{                 -- units of L0; angles rad
     f("shoulder_hip", POS), f("back_pin", POS), f("neck", POS), f("head", POS),

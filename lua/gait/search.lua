@@ -174,6 +174,13 @@ function gait.search(a, g, opts)
   o.elite, o.tournament, o.crossover = opts.elite, opts.tournament, opts.crossover
   o.mutation, o.sigma, o.stop_after = opts.mutation, opts.sigma, opts.stop_after
   o.tag = table.concat(tag, " ")
+  -- The C layer checks these too, but its message would name this file.
+  for _, k in ipairs{ "population", "generations", "seed", "threads", "stall", "stop_after" } do
+    local v = o[k]
+    if v ~= nil and (type(v) ~= "number" or v ~= v or v == math.huge or v == -math.huge) then
+      error(string.format("gait.search: %s: expected a finite number, got %s", k, tostring(v)), 2)
+    end
+  end
   local r = gait._search(P.model, g, a[g], names, lo, hi, o)
   local s = setmetatable({
     animal = a.name, gait = g, names = names, ranges = P.ranges, params = {}, seed = o.seed,
