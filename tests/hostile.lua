@@ -54,7 +54,7 @@ local cases = {
   { "returns_function.lua", ": the returned value at f is a function: an animal file must return plain data" },
   { "returns_cycle.lua", ": the returned value at .*self.* is nested too deep" },
   { "returns_shared.lua", ": the returned value at .* is past the size limit" },
-  { "string_library.lua", ":4: mass: expected a positive number, got nil" },
+  { "string_library.lua", ":4: mass: expected a positive number of at most 1e6 kg, got nil" },
 }
 
 for _, c in ipairs(cases) do
