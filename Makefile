@@ -126,8 +126,9 @@ SEARCH_ARGS ?=
 search-all: gait
 	./gait scripts/search_all.lua --out '$(OUT)/search_all' $(SEARCH_ARGS)
 
-# Fuzzing (fuzz/, tests/fuzz/): libFuzzer harnesses over the model builder
-# and animal loading, built with clang and ASan/UBSan in build-fuzz/.
+# Fuzzing (fuzz/, tests/fuzz/): libFuzzer harnesses over the model builder,
+# animal loading and the separate-state loader alone (sandbox), built with
+# clang and ASan/UBSan in build-fuzz/.
 # `make fuzz` runs each for FUZZ_TIME seconds from the seed corpus in
 # tests/fuzz/seed_* (the grown corpus stays in build-fuzz/corpus_*), after
 # replaying the regression inputs tests/fuzz/regress_*; `make fuzz-regress`
@@ -139,7 +140,8 @@ FUZZ_SAN   := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-f
 FUZZ_OPTS  ?= -timeout=10 -rss_limit_mb=2048
 FUZZ_OBJ   := $(CORE_SRC:src/%.c=build-fuzz/%.o)
 FUZZ_BOBJ  := $(BIND_SRC:src/%.c=build-fuzz/%.o)
-FUZZ_BIN   := build-fuzz/fuzz_model build-fuzz/fuzz_animal
+FUZZ_BIN   := build-fuzz/fuzz_model build-fuzz/fuzz_animal build-fuzz/fuzz_sandbox
+FUZZ_HARNESSES := model animal sandbox
 
 build-fuzz:
 	mkdir -p $@
@@ -154,8 +156,12 @@ build-fuzz/fuzz_animal: fuzz/fuzz_animal.c $(FUZZ_OBJ) $(FUZZ_BOBJ)
 	$(FUZZ_CC) $(CPPFLAGS) -Isrc -DGAIT_SRCDIR='"$(CURDIR)"' $(WARN) $(CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer \
 	    -o $@ $^ $(LUA_LIBS) $(LIBS)
 
+build-fuzz/fuzz_sandbox: fuzz/fuzz_sandbox.c $(FUZZ_OBJ) $(FUZZ_BOBJ)
+	$(FUZZ_CC) $(CPPFLAGS) -Isrc -DGAIT_SRCDIR='"$(CURDIR)"' $(WARN) $(CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer \
+	    -o $@ $^ $(LUA_LIBS) $(LIBS)
+
 fuzz-regress: $(FUZZ_BIN)
-	@for h in model animal; do \
+	@for h in $(FUZZ_HARNESSES); do \
 	    set -- tests/fuzz/regress_$$h/*; [ -e "$$1" ] || continue; \
 	    echo "fuzz-regress: $$h: $$# inputs"; \
 	    build-fuzz/fuzz_$$h $(FUZZ_OPTS) -artifact_prefix=build-fuzz/ "$$@" >build-fuzz/regress_$$h.log 2>&1 || \
@@ -163,11 +169,11 @@ fuzz-regress: $(FUZZ_BIN)
 	done
 
 fuzz: $(FUZZ_BIN) fuzz-regress
-	@for h in model animal; do \
+	@for h in $(FUZZ_HARNESSES); do \
 	    mkdir -p build-fuzz/corpus_$$h; \
 	    echo "fuzz: $$h for $(FUZZ_TIME) s (log: build-fuzz/fuzz_$$h.log)"; \
 	    build-fuzz/fuzz_$$h $(FUZZ_OPTS) -max_total_time=$(FUZZ_TIME) -print_final_stats=1 \
-	        $$([ -f fuzz/$$h.dict ] && echo -dict=fuzz/$$h.dict) -max_len=$$([ $$h = animal ] && echo 8192 || echo 1024) \
+	        $$([ -f fuzz/$$h.dict ] && echo -dict=fuzz/$$h.dict) -max_len=$$([ $$h = model ] && echo 1024 || echo 8192) \
 	        -artifact_prefix=build-fuzz/ build-fuzz/corpus_$$h tests/fuzz/seed_$$h \
 	        >build-fuzz/fuzz_$$h.log 2>&1 || { tail -40 build-fuzz/fuzz_$$h.log; exit 1; }; \
 	    grep -E '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' build-fuzz/fuzz_$$h.log; \

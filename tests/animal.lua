@@ -202,7 +202,7 @@ end)
 T.test("a negative mass", function()
   local p, text = variant("mass = 134,", "mass = -134,")
   local msg = T.errors(function() gait.animal(p) end,
-    "^" .. esc(p) .. ":%d+: mass: expected a positive number, got %-134$")
+    "^" .. esc(p) .. ":%d+: mass: expected a positive number of at most 1e6 kg, got %-134$")
   T.equal(tonumber(msg:match(":(%d+):")), line_with(text, "mass = -134"))
   os.remove(p)
 end)
@@ -270,7 +270,7 @@ T.test("a table is checked like a file", function()
   b.fore.stiffness = 1
   T.equal(t.fore.stiffness, k, "the animal does not alias the table it was made from")
   t.mass = -1
-  T.errors(function() gait.animal(t) end, "^gait%.animal: mass: expected a positive number, got %-1$")
+  T.errors(function() gait.animal(t) end, "^gait%.animal: mass: expected a positive number of at most 1e6 kg, got %-1$")
   t.mass, t.gallop, t.trot = 25.2, nil, nil
   T.errors(function() gait.animal(t) end, "trot: expected a table %(an animal needs trot or gallop parameters%)")
 end)
@@ -289,7 +289,7 @@ T.test("fields are editable and edits are checked before use", function()
   rmdir_all(dir)
   a.trot.gain = 171
   a.mass = "heavy"
-  T.errors(function() a:model() end, "mass: expected a positive number, got \"heavy\"")
+  T.errors(function() a:model() end, "mass: expected a positive number of at most 1e6 kg, got \"heavy\"")
 end)
 
 T.test("gait methods: colon calls, missing gaits", function()

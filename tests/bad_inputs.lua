@@ -95,7 +95,7 @@ animal_file(variant("swing_length = [^,]+,", "swing_length = 1.5,"),
 animal_file(variant("\n  dt = [^,]+,", "\n  dt = 0/0,"),
   ":%d+: dt: expected a time step in %[1e%-6, 0%.01%] s, got nan$", "NaN time step")
 animal_file(variant("\n  mass = [^,]+,", "\n  mass = -math.huge,"),
-  ":%d+: mass: expected a positive number, got %-inf$", "minus infinity")
+  ":%d+: mass: expected a positive number of at most 1e6 kg, got %-inf$", "minus infinity")
 animal_file(variant("neck_stiffness = [^,]+,", "neck_stiffness = -1000,"),
   ":%d+: trot%.neck_stiffness: expected a number >= 0, got %-1000$", "a negative stiffness")
 animal_file("return 'horse'\n", ": expected the animal file to return a table, got \"horse\" %(a string%)$",

@@ -178,3 +178,23 @@ T.test("messages name the real cause, the file and the field", function()
   local _, err = pcall(gait.search, gait.animal "goat", "trot", { threads = 0 / 0, generations = 1 })
   T.truthy(err:find("^gait%.search: threads: expected a finite number, got %-?nan"), err)
 end)
+
+T.test("SIGINT stops a load that no limit would stop for an hour", function()
+  if not exe then T.skip("needs the gait executable") end
+  local base = os.tmpname()
+  local script, out = base .. ".lua", base .. ".out"
+  write(script, string.format([[
+local A = require "gait.animal"
+A.instruction_limit, A.time_limit = 1e12, 3600
+local ok, err = pcall(gait.animal, %q)
+print(ok, err)
+print(("abc"):upper())
+]], here .. "/animal_bad/loop.lua"))
+  os.execute(string.format("sh -c %s", quote(string.format(
+    "timeout %d %s %s >%s 2>&1 </dev/null & pid=$!; sleep 1; kill -INT $pid; wait $pid",
+    HANG, quote(exe), quote(script), quote(out)))))
+  local text = T.read(out) or ""
+  os.remove(base) os.remove(script) os.remove(out)
+  T.truthy(text:find("^false\t[^\n]*interrupted"), "the load stopped on SIGINT: " .. text)
+  T.truthy(text:find("\nABC\n"), "and the script went on: " .. text)
+end)

@@ -1,0 +1,2 @@
+-- Hostile animal file (tests/hostile.lua): one C call of 1e15 iterations.
+return { x = string.rep("", 1e15) }

@@ -1,0 +1,3 @@
+-- Bad animal file for tests/animal.lua: tries to load a module.
+local os = require "os"
+return {}
