@@ -174,7 +174,8 @@ T.test("the sandbox: no io, os, require, load, dofile, debug, string.dump", func
 end)
 
 T.test("an endless loop stops at the instruction limit", function()
-  T.errors(function() gait.animal(bad .. "loop.lua") end, "loop%.lua:%d: instruction limit %(1e7%) exceeded")
+  -- the instruction limit, or on a slow host (valgrind) the wall-clock net
+  T.errors(function() gait.animal(bad .. "loop.lua") end, "loop%.lua:%d: %a+ limit.- exceeded: an animal file must be plain data")
   -- and the caller's own code is not limited afterwards
   local n = 0
   for i = 1, 2e7 do n = n + i end

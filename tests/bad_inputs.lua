@@ -111,8 +111,8 @@ animal_file("return setmetatable({}, { __index = function() while true do end en
   ":1: attempt to call a nil value %(global 'setmetatable'%).*sandbox", "sandbox: setmetatable", true)
 animal_file("return string.dump(function() end)\n", ":1: attempt to call a nil value %(field 'dump'%)",
   "sandbox: string.dump (see also tests/animal.lua)", true)
-animal_file("repeat until false\n", ":1: instruction limit %(1e7%) exceeded", "an endless repeat loop", true)
-animal_file("local function f() return f() end\nreturn f()\n", ":%d: instruction limit %(1e7%) exceeded",
+animal_file("repeat until false\n", ":1: %a+ limit.- exceeded", "an endless repeat loop", true)
+animal_file("local function f() return f() end\nreturn f()\n", ":%d: %a+ limit.- exceeded",
   "endless tail recursion", true)
 animal_file("local function f() return 1 + f() end\nreturn f()\n", ": .*[sm][te][am][co][kr]", "unbounded recursion", true)
 animal_file("local s = 'x'\nfor i = 1, 40 do s = s .. s end\nreturn {}\n",

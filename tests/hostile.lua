@@ -39,7 +39,9 @@ io.write(tostring(ok), "\n", tostring(err):gsub("\n", " "), "\n", ("abc"):upper(
   return err
 end
 
-local LIMIT = "instruction limit %(1e7%) exceeded"
+-- The instruction limit, or on a slow host (valgrind) the wall-clock net:
+-- which comes first depends on the machine, not on the code.
+local LIMIT = "%a+ limit.- exceeded: an animal file must be plain data"
 local cases = {
   { "many_results.lua", "memory limit %(16 MB%) exceeded" },
   { "rep_maxinteger.lua", ":2: " .. LIMIT },
@@ -68,7 +70,7 @@ end
 -- one limit or the other (which comes first depends on the machine).
 T.test("hostile file concat_loop.lua: ends at a limit", function()
   local err = load_in_child(dir .. "concat_loop.lua")
-  T.truthy(err:find(":3: " .. LIMIT) or err:find(":3: time limit exceeded"), err)
+  T.truthy(err:find(":3: " .. LIMIT), err)
 end)
 
 T.test("after hostile files fail to load, the main state's strings and globals are as before", function()

@@ -442,7 +442,7 @@ end
 A.instruction_limit = 1e7   -- instructions, plus the work of library calls
 A.max_file_size = 1e6
 A.memory_limit = 16 * 2^20   -- bytes the file's Lua state may hold
-A.time_limit = 1             -- seconds of wall clock, a net under the limits above
+A.time_limit = 0.5           -- seconds of wall clock, a net under the limits above
 
 -- Runs the file at path in a Lua state of its own (gait._load_data,
 -- src/lgait_sandbox.c): returns a plain-data copy of what it returned and
