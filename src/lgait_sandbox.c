@@ -142,14 +142,34 @@ static void count_hook(lua_State *C, lua_Debug *ar)
 
 /* ---- the child's library ------------------------------------------------ */
 
-/* Calls the original function (upvalue 1) with this call's arguments. */
+/* Whether msg starts with a position "source:line: ". */
+static int has_position(const char *msg)
+{
+    const char *colon = strchr(msg, ':');
+    if (!colon || colon - msg > 200 || colon[1] < '0' || colon[1] > '9') return 0;
+    const char *p = colon + 1;
+    while (*p >= '0' && *p <= '9') p++;
+    return p[0] == ':' && p[1] == ' ';
+}
+
+/* Calls the original function (upvalue 1) with this call's arguments.  Its
+ * own errors would name no line and no function (it is called from C), so
+ * they get the caller's position and the name (upvalue 2). */
 static int call_original(lua_State *C)
 {
     int n = lua_gettop(C);
     lua_pushvalue(C, lua_upvalueindex(1));
     lua_insert(C, 1);
-    lua_call(C, n, LUA_MULTRET);
-    return lua_gettop(C);
+    if (lua_pcall(C, n, LUA_MULTRET, 0) == LUA_OK) return lua_gettop(C);
+    if (lua_type(C, -1) == LUA_TSTRING && !has_position(lua_tostring(C, -1))) {
+        int msg = lua_gettop(C);
+        luaL_where(C, 1);
+        const char *name = lua_pushfstring(C, "to '%s'", lua_tostring(C, lua_upvalueindex(2)));
+        luaL_gsub(C, lua_tostring(C, msg), "to '?'", name);
+        lua_remove(C, -2);
+        lua_concat(C, 2);
+    }
+    return lua_error(C);
 }
 
 /* Bytes of the string arguments: the work of a linear string function. */

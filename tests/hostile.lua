@@ -200,3 +200,11 @@ print(("abc"):upper())
   T.truthy(text:find("^false\t[^\n]*interrupted"), "the load stopped on SIGINT: " .. text)
   T.truthy(text:find("\nABC\n"), "and the script went on: " .. text)
 end)
+
+T.test("a library error in a file names its line and the function", function()
+  local d = tmpdir()
+  local p = d .. "/fmt.lua"
+  write(p, "local x = 1\nreturn { name = string.format('%d', 'x') }\n")
+  T.errors(function() gait.animal(p) end, "fmt%.lua:2: bad argument #2 to 'format' %(number expected, got string%)")
+  rmdir_all(d)
+end)
