@@ -603,6 +603,14 @@ static int l_load_data(lua_State *L)
         } else
             lua_pushfstring(L, "%s: the file raised an error with no message (a %s value)", path,
                             luaL_typename(C, -1));
+        /* every message names the file (error("...", 0) and a binary
+         * chunk's refusal carry no position) */
+        size_t pl = strlen(path);
+        const char *msg = lua_tostring(L, -1);
+        if (strncmp(msg, path, pl) != 0 || msg[pl] != ':') {
+            lua_pushfstring(L, "%s: %s", path, msg);
+            lua_remove(L, -2);
+        }
     } else {
         copier k = {L, C, 0, ""};
         int top = lua_gettop(L);
