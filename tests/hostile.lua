@@ -188,14 +188,19 @@ T.test("SIGINT stops a load that no limit would stop for an hour", function()
   write(script, string.format([[
 local A = require "gait.animal"
 A.instruction_limit, A.time_limit = 1e12, 3600
+io.write("loading\n") io.flush()
 local ok, err = pcall(gait.animal, %q)
 print(ok, err)
 print(("abc"):upper())
 ]], here .. "/animal_bad/loop.lua"))
+  -- the signal goes once the script says it is loading (a slow start under
+  -- valgrind would otherwise take it before its handler is in place)
   os.execute(string.format("sh -c %s", quote(string.format(
-    "timeout %d %s %s >%s 2>&1 </dev/null & pid=$!; sleep 1; kill -INT $pid; wait $pid",
-    HANG, quote(exe), quote(script), quote(out)))))
-  local text = T.read(out) or ""
+    "timeout %d %s %s >%s 2>&1 </dev/null & pid=$!; n=0; " ..
+    "while ! grep -q loading %s && [ $n -lt 1200 ]; do sleep 0.1; n=$((n+1)); done; " ..
+    "sleep 0.5; kill -INT $pid; wait $pid",
+    HANG, quote(exe), quote(script), quote(out), quote(out)))))
+  local text = (T.read(out) or ""):gsub("^loading\n", "")
   os.remove(base) os.remove(script) os.remove(out)
   T.truthy(text:find("^false\t[^\n]*interrupted"), "the load stopped on SIGINT: " .. text)
   T.truthy(text:find("\nABC\n"), "and the script went on: " .. text)
