@@ -218,6 +218,13 @@ function gait.search(a, g, opts)
   o.elite, o.tournament, o.crossover = opts.elite, opts.tournament, opts.crossover
   o.mutation, o.sigma, o.stop_after = opts.mutation, opts.sigma, opts.stop_after
   o.force = opts.force
+  -- The C layer checks these too, but its message would name this file.
+  for _, k in ipairs{ "population", "generations", "seed", "threads", "stall", "stop_after" } do
+    local v = o[k]
+    if v ~= nil and (type(v) ~= "number" or v ~= v or v == math.huge or v == -math.huge) then
+      error(string.format("gait.search: %s: expected a finite number, got %s", k, tostring(v)), 2)
+    end
+  end
   -- The checkpoint's tag: the animal, the gait and a hash of everything
   -- else that decides the search, so a foreign checkpoint is refused with
   -- a message short enough to read.
