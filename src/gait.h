@@ -70,14 +70,24 @@ typedef struct gait_foot_def {
     double at[2];         /* in the body frame */
 } gait_foot_def;
 
-/* Ground: linear spring-damper per foot, vertical and horizontal; the
- * horizontal spring is anchored where the foot touched down.  A finite
- * friction coefficient bounds the horizontal force (Coulomb); INFINITY
- * leaves it unbounded. */
+/* The vertical contact law of a foot at penetration p >= 0 (rate p'):
+ * linear, F = k p + c p' (a Kelvin-Voigt spring-damper, whose damper makes
+ * the force jump at touchdown), or Hunt & Crossley's (1975) with a linear
+ * spring, F = k p (1 + 3/2 c_hc p'), whose damping grows with the
+ * penetration, so the force starts from 0 (as OpenSim's and Simbody's
+ * HuntCrossleyForce, there with a Hertzian p^(3/2)).  Either never pulls. */
+typedef enum { GAIT_GROUND_LINEAR, GAIT_GROUND_HUNT_CROSSLEY } gait_ground_model;
+
+/* Ground: spring-damper per foot, vertical and horizontal; the horizontal
+ * spring is anchored where the foot touched down.  A finite friction
+ * coefficient bounds the horizontal force (Coulomb); INFINITY leaves it
+ * unbounded. */
 typedef struct gait_ground {
     int enabled;
+    gait_ground_model model;  /* vertical law (0: linear) */
     double stiffness;         /* N/m, vertical */
-    double damping;           /* N s/m, vertical */
+    double damping;           /* N s/m, vertical (linear law) */
+    double dissipation;       /* s/m: c_hc of the Hunt-Crossley law */
     double stiffness_x;       /* N/m, horizontal */
     double damping_x;         /* N s/m, horizontal */
     double friction;          /* Coulomb coefficient >= 0, or INFINITY */

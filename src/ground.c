@@ -16,7 +16,15 @@
 static void contact_force(const gait_ground *g, const gait_contact *c, const double p[2],
                           const double v[2], double F[2])
 {
-    double fy = -g->stiffness * p[1] - g->damping * v[1];
+    double fy;
+    if (g->model == GAIT_GROUND_HUNT_CROSSLEY) {
+        /* Penetration -y, its rate -vy; above the ground (inside the
+         * release band) the spring and with it the force are 0. */
+        double pen = p[1] < 0 ? -p[1] : 0;
+        fy = g->stiffness * pen * (1 - 1.5 * g->dissipation * v[1]);
+    } else {
+        fy = -g->stiffness * p[1] - g->damping * v[1];
+    }
     F[1] = fy > 0 ? fy : 0;
     F[0] = -g->stiffness_x * (p[0] - c->anchor) - g->damping_x * v[0];
 }
@@ -133,4 +141,36 @@ double gait__ground_energy(const gait_model *m, const gait_data *d)
         e += 0.5 * g->stiffness_x * dx * dx;
     }
     return e;
+}
+
+/* RK4 carries a contact whose fastest rate times the step stays below
+ * this: the linear law's damper on the foot's body (c / m) or its spring
+ * (sqrt(k / m)).  The stored gaits' base grounds sit at 0.57 of it at most
+ * and run unchanged; with the damping doubled, runs diverged from 0.85 on
+ * (doc/contact.md). */
+#define CONTACT_RATE_STEP 0.6
+
+double gait__ground_step_limit(const gait_model *m, const gait_data *d)
+{
+    const gait_ground *g = &d->ground;
+    if (!g->enabled) return INFINITY;
+    const gait__work *w = GAIT__W(d);
+    double rate = 0;
+    for (int f = 0; f < m->nfoot; f++) {
+        if (!d->contact[f].active) continue;
+        /* The foot's own body bounds its effective mass along the ground
+         * normal from above for a foot on a light segment (the lower leg
+         * slides on the upper one): the estimate errs towards more steps. */
+        double inv_m = 1 / m->body[m->foot[f].body].mass;
+        double c = g->damping;
+        if (g->model == GAIT_GROUND_HUNT_CROSSLEY) {
+            double y = w->footp[2 * f + 1];
+            c = 1.5 * g->dissipation * g->stiffness * (y < 0 ? -y : 0);
+        }
+        double r = fmax(c * inv_m, sqrt(g->stiffness * inv_m));
+        double cx = fmax(g->damping_x * inv_m, sqrt(g->stiffness_x * inv_m));
+        r = fmax(r, cx);
+        if (r > rate) rate = r;
+    }
+    return rate > 0 ? CONTACT_RATE_STEP / rate : INFINITY;
 }

@@ -263,6 +263,12 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
     if (!(w->kin_valid && memcmp(w->kq, x0, (size_t)n2 * sizeof *x0) == 0))
         gait__kinematics(m, d, x0, x0 + nq);
     settle_contacts(m, d);
+    /* A contact stiffer than the step can carry gets shorter steps while
+     * it lasts, rather than a run that blows up. */
+    if (d->integrator == GAIT_RK4) {
+        double hc = gait__ground_step_limit(m, d);
+        if (h > hc) { h = hc; t_stop = -1; }
+    }
     guards_at(m, d, t, x0, w->g0);
 
     /* k1 serves the full step and every trial step of event location; RK4

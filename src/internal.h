@@ -165,6 +165,10 @@ void gait__ground_event(const gait_model *m, gait_data *d, int f);
 /* Re-anchors slipping feet after a step (Coulomb limit). */
 void gait__ground_slip(const gait_model *m, gait_data *d);
 
+/* The longest RK4 step that carries the contacts of the feet on the
+ * ground (INFINITY when none is), from the workspace kinematics. */
+double gait__ground_step_limit(const gait_model *m, const gait_data *d);
+
 /* Elastic energy stored in the ground springs. */
 double gait__ground_energy(const gait_model *m, const gait_data *d);
 

@@ -115,9 +115,16 @@ static void read_body(lua_State *L, int t, int i, gait_body_def *b, char *where,
 void lgait_read_ground(lua_State *L, int t, gait_ground *g)
 {
     static const char *const known[] = {"stiffness", "damping", "stiffness_x", "damping_x",
-                                        "friction", "release", NULL};
+                                        "friction", "release", "model", "dissipation", NULL};
     check_keys(L, t, "ground", known);
     g->enabled = 1;
+    lua_getfield(L, t, "model");
+    const char *law = lua_isnil(L, -1) ? "linear" : lua_tostring(L, -1);
+    if (law && strcmp(law, "linear") == 0) g->model = GAIT_GROUND_LINEAR;
+    else if (law && strcmp(law, "hunt-crossley") == 0) g->model = GAIT_GROUND_HUNT_CROSSLEY;
+    else lgait_field_error(L, "ground", "model", "\"linear\" or \"hunt-crossley\"", -1);
+    lua_pop(L, 1);
+    g->dissipation = lgait_number_field(L, t, "ground", "dissipation", 0, 0);
     g->stiffness = lgait_number_field(L, t, "ground", "stiffness", 1, 0);
     g->damping = lgait_number_field(L, t, "ground", "damping", 0, 0);
     g->stiffness_x = lgait_number_field(L, t, "ground", "stiffness_x", 0, g->stiffness);

@@ -118,13 +118,15 @@ static int check_ground(const gait_ground *g, char *err, size_t errlen)
     const struct { const char *name; double v; } f[] = {
         {"stiffness", g->stiffness}, {"damping", g->damping},
         {"stiffness_x", g->stiffness_x}, {"damping_x", g->damping_x},
-        {"release", g->release},
+        {"release", g->release}, {"dissipation", g->dissipation},
     };
     for (size_t k = 0; k < sizeof f / sizeof f[0]; k++)
         if (!(isfinite(f[k].v) && f[k].v >= 0))
             return gait__fail(err, errlen, "ground.%s: expected a finite number >= 0, got %g", f[k].name, f[k].v);
     if (!(g->stiffness > 0))
         return gait__fail(err, errlen, "ground.stiffness: expected a positive number, got %g", g->stiffness);
+    if (g->model != GAIT_GROUND_LINEAR && g->model != GAIT_GROUND_HUNT_CROSSLEY)
+        return gait__fail(err, errlen, "ground.model: expected linear or hunt-crossley, got %d", (int)g->model);
     if (!(g->friction >= 0))
         return gait__fail(err, errlen, "ground.friction: expected a number >= 0 or none, got %g", g->friction);
     return GAIT_OK;

@@ -140,6 +140,8 @@ A.schema = tbl{
   f("ground", tbl{
     f("stiffness", POS), f("damping", NONNEG), f("friction", FRICTION),
     f("stiffness_x", POS, true), f("damping_x", NONNEG, true), f("release", NONNEG, true),
+    f("model", enum("linear", "hunt-crossley"), true),  -- vertical law (doc/contact.md)
+    f("dissipation", NONNEG, true),  -- s/m, the Hunt-Crossley law's c
   }),
   f("dt", STEP),
   f("trot", gait_spec(), true),

@@ -250,7 +250,8 @@ function Q.def(desc, opts)
     ground = {}
     -- friction = false: no Coulomb limit; absent horizontal constants: the
     -- engine uses the vertical ones (control-notes: same stiffness).
-    for _, k in ipairs{ "stiffness", "damping", "friction", "stiffness_x", "damping_x", "release" } do
+    for _, k in ipairs{ "stiffness", "damping", "friction", "stiffness_x", "damping_x", "release",
+                          "model", "dissipation" } do
       ground[k] = desc.ground[k]
     end
   end
