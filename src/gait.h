@@ -394,11 +394,14 @@ typedef struct gait_leg_record {
     int landed;               /* 1 if it touched down in this stride */
     double touchdown, liftoff;/* s; liftoff < 0 if still on the ground at stride end */
     double contact_time;      /* s */
-    double peak_force;        /* N, vertical, this leg */
+    double peak_force;        /* N: highest body-support force of this leg, the vertical
+                                 component of the force along its axis (doc/measures.md) */
+    double peak_force_ground; /* N: highest vertical ground force on this foot */
     double dy;                /* m: centre of mass at touchdown minus its lowest in this stance */
     double angle_touchdown;   /* rad: hip-to-toe line from vertical at touchdown, + forward */
     double excursion;         /* rad: angle swept by the hip-to-toe line during stance */
     double length_touchdown;  /* m: hip-to-foot length at touchdown */
+    double length_rate_touchdown; /* m/s: its rate at touchdown, + lengthening */
     int retracting;           /* 1 if it landed while retracting (a valid touchdown) */
     double swing_depth;       /* m: how much deeper than at its last lift-off the foot went
                                  below ground in the swing before it (a foot passing through
@@ -415,7 +418,8 @@ typedef struct gait_stride {
     double speed;             /* m/s: (x1 - x0) / (t1 - t0) */
     double height;            /* m: highest centre of mass in the stride */
     double pitch;             /* rad: trunk angle at the stride's start */
-    double peak_force;        /* N: highest total vertical ground force */
+    double peak_force;        /* N: highest total body-support force of the stance legs */
+    double peak_force_ground; /* N: highest total vertical ground force */
     double aerial_time;       /* s: time with no foot on the ground */
     gait_leg_record leg[GAIT_NLEG];
 } gait_stride;
@@ -458,21 +462,59 @@ typedef struct gait_run_result {
 int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
              const gait_run_opts *opts, gait_run_result *r);
 
+/* What makes a gallop (doc/measures.md, after Hildebrand 1977): a running
+ * gait with every leg's duty factor below duty_max, a flight phase of at
+ * least flight_min of every stride, footfalls in the order first hind,
+ * second hind, first fore, second fore, the gaps from the second hind to
+ * the first fore and from the second fore to the next first hind at least
+ * gap_min of a stride, the lags within the hind and the fore pair at least
+ * lag_min.  Fractions of a stride, judged in every stride. */
+typedef struct gait_gallop_rule {
+    double duty_max, flight_min, gap_min, lag_min;
+} gait_gallop_rule;
+
+/* The rule above: 0.5, 0.05, 0.05, 0.01. */
+void gait_gallop_rule_defaults(gait_gallop_rule *r);
+
+/* The verdict, with the worst stride's value of each quantity. */
+typedef struct gait_gallop_class {
+    int gallop;               /* all of the following */
+    int running, flight, order, gaps, lags;
+    double duty_max;          /* largest duty factor of any leg in any stride */
+    double flight_min;        /* shortest flight, fraction of its stride */
+    double gap_min;           /* smallest of the two gaps */
+    double lag_min;           /* smallest of the two lags */
+} gait_gallop_class;
+
+/* Classifies the footfalls of strides s[0 .. n-1] (n >= 1), each starting
+ * at the first hind's touchdown (GAIT_HIND_LEFT; second hind GAIT_HIND_RIGHT,
+ * first fore GAIT_FORE_LEFT, second fore GAIT_FORE_RIGHT).  A stride where
+ * a leg did not land, or whose stance did not end, is no gallop. */
+void gait_classify_gallop(const gait_stride *s, int n, const gait_gallop_rule *rule, gait_gallop_class *out);
+
+/* How a leg must land (doc/measures.md): within length_tol of L0 and not
+ * lengthening faster than rate_tol sqrt(g L0): 0.005 and 0.01. */
+#define GAIT_LANDING_LENGTH_TOL 0.005
+#define GAIT_LANDING_RATE_TOL 0.01
+
 /* The paper's measures over strides[first .. first + n - 1]. */
 typedef struct gait_measures {
     int n;                    /* strides used */
     double speed;             /* m/s, mean */
     double stride_time, stride_frequency;   /* s, Hz */
     double contact_time;      /* s: mean stance time over all legs */
-    double peak_force;        /* N: mean of the strides' peak total vertical force */
+    double peak_force;        /* N: mean of the strides' peak total body-support force */
+    double peak_force_ground; /* N: mean of the strides' peak total vertical ground force */
     double dy;                /* m: mean stance drop of the centre of mass */
     double theta;             /* rad: asin(u t_c / (2 L0)) */
     double dl;                /* m: dy + L0 (1 - cos theta) */
-    double k_leg, k_vert;     /* N/m: F / dl, F / dy */
+    double k_leg, k_vert;     /* N/m: F / dl, F / dy, F the body-support peak */
+    double k_leg_ground, k_vert_ground;     /* N/m: the same from the ground-force peak */
     double cot;               /* J/(kg m): C0 / (u t_c), C0 = 1.8 J/kg */
     double hind_excursion;    /* rad: mean over hind legs */
     double fore_duty_factor;  /* fraction */
-    double force_per_weight;  /* mean single-leg peak vertical force / (M g) */
+    double force_per_weight;  /* mean single-leg peak body-support force / (M g) */
+    double force_per_weight_ground;         /* the same of the ground force */
     double duty_factor[GAIT_NLEG];
     double stance_time[GAIT_NLEG], swing_time[GAIT_NLEG];
     double touchdown_angle[GAIT_NLEG];      /* rad: measured hip-to-toe angle at touchdown */
@@ -495,6 +537,12 @@ typedef struct gait_measures {
                                  second half of the strides, per mean height, mean speed, 1 rad */
     int period2;              /* 1: an alternation above 0.1 %: a period-2 gait (not valid) */
     int valid_period2;        /* valid but for period2: the verdict when period 2 is asked for */
+    /* The stricter judgement (doc/measures.md): legs land at full length
+     * and not lengthening, and a gallop is a gallop by gait_classify_gallop. */
+    int landing;              /* every touchdown within the GAIT_LANDING_* bounds */
+    double length_rate_max;   /* the largest leg-length rate at touchdown, per sqrt(g L0) */
+    gait_gallop_class gallop; /* gallop only (zero in the trot) */
+    int valid_strict;         /* valid, landing and, in the gallop, gallop.gallop */
 } gait_measures;
 
 int gait_measure(const gait_stride *s, int n, gait_gait gait, double leg_length, double mass,

@@ -116,7 +116,9 @@ static void push_stride(lua_State *L, const gait_stride *s)
     setnum(L, "x0", s->x0); setnum(L, "x1", s->x1);
     setnum(L, "speed", s->speed); setnum(L, "height", s->height);
     setnum(L, "pitch", s->pitch); setnum(L, "peak_force", s->peak_force);
+    setnum(L, "peak_force_ground", s->peak_force_ground);
     setnum(L, "aerial_time", s->aerial_time);
+    setnum(L, "aerial_fraction", s->t1 > s->t0 ? s->aerial_time / (s->t1 - s->t0) : NAN);
     lua_createtable(L, GAIT_NLEG, 0);
     for (int l = 0; l < GAIT_NLEG; l++) {
         const gait_leg_record *r = &s->leg[l];
@@ -126,10 +128,12 @@ static void push_stride(lua_State *L, const gait_stride *s)
         if (r->liftoff >= 0) setnum(L, "liftoff", r->liftoff);
         setnum(L, "contact_time", r->contact_time);
         setnum(L, "peak_force", r->peak_force);
+        setnum(L, "peak_force_ground", r->peak_force_ground);
         setnum(L, "dy", r->dy);
         setnum(L, "angle_touchdown", r->angle_touchdown);
         setnum(L, "excursion", r->excursion);
         setnum(L, "length_touchdown", r->length_touchdown);
+        setnum(L, "length_rate_touchdown", r->length_rate_touchdown);
         setnum(L, "swing_depth", r->swing_depth);
         setnum(L, "touchdown_depth", r->touchdown_depth);
         lua_pushboolean(L, r->retracting); lua_setfield(L, -2, "retracting");
@@ -146,6 +150,7 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     setnum(L, "stride_frequency", me->stride_frequency);
     setnum(L, "contact_time", me->contact_time);
     setnum(L, "peak_force", me->peak_force);
+    setnum(L, "peak_force_ground", me->peak_force_ground);
     setnum(L, "cot", me->cot);
     setnum(L, "aerial_fraction", me->aerial_fraction);
     setnum_array(L, "duty_factor", me->duty_factor, GAIT_NLEG);
@@ -168,6 +173,8 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     if (g == GAIT_TROT) {
         setnum(L, "k_leg", me->k_leg);
         setnum(L, "k_vert", me->k_vert);
+        setnum(L, "k_leg_ground", me->k_leg_ground);
+        setnum(L, "k_vert_ground", me->k_vert_ground);
         setnum(L, "touchdown_angle", me->theta);
         setnum(L, "dy", me->dy);
         setnum(L, "dl", me->dl);
@@ -175,6 +182,7 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
         setnum(L, "hind_excursion", me->hind_excursion);
         setnum(L, "fore_duty_factor", me->fore_duty_factor);
         setnum(L, "force_per_weight", me->force_per_weight);
+        setnum(L, "force_per_weight_ground", me->force_per_weight_ground);
     }
     lua_createtable(L, 0, 5);
     lua_pushboolean(L, me->valid); lua_setfield(L, -2, "valid");
@@ -193,10 +201,28 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     else {
         lua_pushboolean(L, me->distinct_footfalls); lua_setfield(L, -2, "distinct_footfalls");
         lua_pushboolean(L, me->gallop_order); lua_setfield(L, -2, "gallop_order");
+        const gait_gallop_class *gc = &me->gallop;
+        lua_createtable(L, 0, 10);
+        lua_pushboolean(L, gc->gallop); lua_setfield(L, -2, "gallop");
+        lua_pushboolean(L, gc->running); lua_setfield(L, -2, "running");
+        lua_pushboolean(L, gc->flight); lua_setfield(L, -2, "flight");
+        lua_pushboolean(L, gc->order); lua_setfield(L, -2, "order");
+        lua_pushboolean(L, gc->gaps); lua_setfield(L, -2, "gaps");
+        lua_pushboolean(L, gc->lags); lua_setfield(L, -2, "lags");
+        setnum(L, "duty_max", gc->duty_max);
+        setnum(L, "flight_min", gc->flight_min);
+        setnum(L, "gap_min", gc->gap_min);
+        setnum(L, "lag_min", gc->lag_min);
+        lua_setfield(L, -2, "gallop");
     }
+    lua_pushboolean(L, me->landing); lua_setfield(L, -2, "landing");
+    setnum(L, "length_rate_max", me->length_rate_max);
+    lua_pushboolean(L, me->valid_strict); lua_setfield(L, -2, "valid_strict");
     lua_setfield(L, -2, "validity");
     lua_pushboolean(L, me->valid);
     lua_setfield(L, -2, "valid");
+    lua_pushboolean(L, me->valid_strict);
+    lua_setfield(L, -2, "valid_strict");
 }
 
 /* ---- trace sampling -------------------------------------------------------- */
@@ -453,6 +479,7 @@ static int l_measure(lua_State *L)
         st->height = fld(L, t, where, "height", 0);
         st->pitch = fld(L, t, where, "pitch", 0);
         st->peak_force = fld(L, t, where, "peak_force", 1);
+        st->peak_force_ground = lgait_number_field(L, t, where, "peak_force_ground", 0, st->peak_force);
         st->aerial_time = fld(L, t, where, "aerial_time", 0);
         lua_getfield(L, t, "legs");
         if (!lua_istable(L, -1)) return lgait_error(L, "%s: legs: expected 4 leg records", where);
@@ -472,10 +499,12 @@ static int l_measure(lua_State *L)
                 lr->liftoff = lgait_number_field(L, r, lw, "liftoff", 0, -1);
                 lr->contact_time = lr->liftoff >= 0 ? lr->liftoff - lr->touchdown : 0;
                 lr->peak_force = fld(L, r, lw, "peak_force", 0);
+                lr->peak_force_ground = lgait_number_field(L, r, lw, "peak_force_ground", 0, lr->peak_force);
                 lr->dy = fld(L, r, lw, "dy", 0);
                 lr->angle_touchdown = fld(L, r, lw, "angle_touchdown", 0);
                 lr->excursion = fld(L, r, lw, "excursion", 0);
                 lr->length_touchdown = lgait_number_field(L, r, lw, "length_touchdown", 0, L0);
+                lr->length_rate_touchdown = fld(L, r, lw, "length_rate_touchdown", 0);
                 lr->swing_depth = fld(L, r, lw, "swing_depth", 0);
                 lr->touchdown_depth = fld(L, r, lw, "touchdown_depth", 0);
                 lua_getfield(L, r, "retracting");

@@ -32,6 +32,22 @@ static double phase_gap(double a, double b)
     return d > 0.5 ? 1 - d : d;
 }
 
+/* The stricter verdict, on top of valid: legs land at full length and not
+ * lengthening (a leg that lands short and still extending lands on the
+ * ground damper, whose spike then passes for body support), and a gallop
+ * has to be one by its footfalls.  The stored gaits are still judged by
+ * valid until they are searched again under this one. */
+static void judge_strict(const gait_stride *s, int n, gait_gait gait, gait_measures *out)
+{
+    out->landing = out->length_error <= GAIT_LANDING_LENGTH_TOL && out->length_rate_max <= GAIT_LANDING_RATE_TOL;
+    if (gait == GAIT_GALLOP) {
+        gait_gallop_rule rule;
+        gait_gallop_rule_defaults(&rule);
+        gait_classify_gallop(s, n, &rule, &out->gallop);
+    }
+    out->valid_strict = out->valid && out->landing && (gait != GAIT_GALLOP || out->gallop.gallop);
+}
+
 int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double mass,
                  double gravity, gait_measures *out, char *err, size_t errlen)
 {
@@ -40,8 +56,9 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
     if (!(L0 > 0) || !(mass > 0) || !(gravity > 0))
         return gait__fail(err, errlen, "measures: expected positive leg length, mass and gravity, got %g, %g, %g",
                           L0, mass, gravity);
-    double speed = 0, T = 0, F = 0, air = 0;
+    double speed = 0, T = 0, F = 0, Fg = 0, air = 0;
     double stance[GAIT_NLEG] = {0}, angle[GAIT_NLEG] = {0}, exc[GAIT_NLEG] = {0}, peak[GAIT_NLEG] = {0};
+    double peak_ground[GAIT_NLEG] = {0};
     double ps[GAIT_NLEG] = {0}, pc[GAIT_NLEG] = {0};
     int nst[GAIT_NLEG] = {0}, nland[GAIT_NLEG] = {0};
     double dy = 0;
@@ -68,6 +85,7 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
         speed += st->speed;
         T += dur;
         F += st->peak_force;
+        Fg += st->peak_force_ground;
         air += st->aerial_time / dur;
         for (int l = 0; l < GAIT_NLEG; l++) {
             const gait_leg_record *lr = &st->leg[l];
@@ -79,12 +97,14 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
             pc[l] += cos(ph);
             if (!lr->retracting) out->touchdowns_retracting = 0;
             out->length_error = fmax(out->length_error, fabs(lr->length_touchdown - L0) / L0);
+            out->length_rate_max = fmax(out->length_rate_max, lr->length_rate_touchdown / sqrt(gravity * L0));
             out->swing_depth = fmax(out->swing_depth, lr->swing_depth);
             out->touchdown_depth = fmax(out->touchdown_depth, lr->touchdown_depth);
             if (lr->liftoff >= 0) {
                 stance[l] += lr->contact_time;
                 exc[l] += lr->excursion;
                 peak[l] += lr->peak_force;
+                peak_ground[l] += lr->peak_force_ground;
                 dy += lr->dy;
                 ndy++;
                 nst[l]++;
@@ -96,9 +116,10 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
     out->stride_time = T / n;
     out->stride_frequency = 1 / out->stride_time;
     out->peak_force = F / n;
+    out->peak_force_ground = Fg / n;
     out->aerial_fraction = air / n;
     int every_leg = 1;
-    double tc = 0, fpw = 0;
+    double tc = 0, fpw = 0, fpw_ground = 0;
     int ntc = 0;
     for (int l = 0; l < GAIT_NLEG; l++) {
         if (nland[l] < n || nst[l] == 0) every_leg = 0;
@@ -111,11 +132,13 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
         if (nst[l]) {
             tc += stance[l];
             fpw += peak[l];
+            fpw_ground += peak_ground[l];
             ntc += nst[l];
         }
     }
     out->contact_time = ntc ? tc / ntc : NAN;
     out->force_per_weight = ntc ? fpw / ntc / (mass * gravity) : NAN;
+    out->force_per_weight_ground = ntc ? fpw_ground / ntc / (mass * gravity) : NAN;
     out->dy = ndy ? dy / ndy : NAN;
     double u = out->speed;
     double arg = u * out->contact_time / (2 * L0);
@@ -123,6 +146,8 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
     out->dl = out->dy + L0 * (1 - cos(out->theta));
     out->k_leg = out->peak_force / out->dl;
     out->k_vert = out->peak_force / out->dy;
+    out->k_leg_ground = out->peak_force_ground / out->dl;
+    out->k_vert_ground = out->peak_force_ground / out->dy;
     out->cot = C0_COST / (u * out->contact_time);
     out->hind_excursion = 0.5 * ((nst[GAIT_HIND_LEFT] ? exc[GAIT_HIND_LEFT] / nst[GAIT_HIND_LEFT] : NAN) +
                                  (nst[GAIT_HIND_RIGHT] ? exc[GAIT_HIND_RIGHT] / nst[GAIT_HIND_RIGHT] : NAN));
@@ -180,6 +205,7 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
         }
     }
     out->valid = out->valid && !out->period2;
+    judge_strict(s, n, gait, out);
     return GAIT_OK;
 }
 

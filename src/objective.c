@@ -170,7 +170,11 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     out->periodic = gait_periodicity(st, n, 0.05, 1e-3, pv, ch) == 1;
     out->valid = me.valid;
     out->speed = me.speed;
-    out->k_leg = me.k_leg;
+    /* The k_leg term stays on the ground-force peak, the measure the
+     * stored gaits were searched and are accepted by (gait.accepts); the
+     * body-support k_leg (me.k_leg) is the one to search by once they are
+     * searched again (doc/measures.md). */
+    out->k_leg = me.k_leg_ground;
     /* Stride-to-stride variation, each series on its own scale. */
     double var = 0;
     const double scale[3] = {L0, fabs(me.speed) > 1e-9 ? fabs(me.speed) : 1, 1};
@@ -211,7 +215,7 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     double eu = o->target_speed > 0 ? (me.speed - o->target_speed) / o->target_speed : 0;
     cost += o->w_speed * eu * eu;
     if (p.gait == GAIT_TROT && o->target_k_leg > 0) {
-        double ek = (me.k_leg - o->target_k_leg) / o->target_k_leg;
+        double ek = (out->k_leg - o->target_k_leg) / o->target_k_leg;
         cost += o->w_k_leg * (isfinite(ek) ? ek * ek : 1);
     }
     out->max_multiplier = NAN;

@@ -137,6 +137,7 @@ static void run_contact(void *ctx, const gait_model *m, gait_data *d, int foot, 
             lr->touchdown = d->t;
             lr->angle_touchdown = a;
             lr->length_touchdown = len;
+            lr->length_rate_touchdown = d->qd[c->lay.slide_q[foot]];
             lr->retracting = before == GAIT_LEG_RETRACT;
             double p[2];
             gait_eval_foot(d, foot, p, NULL);
@@ -186,18 +187,45 @@ static void run_event(void *ctx, const gait_model *m, gait_data *d, int which)
     gait_controller_event(((run_ctx *)ctx)->c, m, d, which);
 }
 
+/* The body-support force of leg l: the vertical component of the force
+ * its spring and damper carry along its axis onto the hip, while its foot
+ * is on the ground (pushing up only).  The ground force differs from it by
+ * the lower leg's weight and inertia: the foot stopped by the ground's
+ * damper at touchdown is the latter, a transient the body does not feel
+ * (doc/measures.md). */
+static double support_force(const run_ctx *x, const gait_data *d, int l)
+{
+    if (!d->contact[l].active) return 0;
+    const gait_quad_layout *L = &x->c->lay;
+    const gait_body *lo = &x->m->body[L->lower[l]];
+    const int s = L->slide_q[l];
+    double axial = d->stiffness[L->lower[l]] * (lo->rest - d->q[s]) - lo->damping * d->qd[s];
+    /* The axis is the hip-to-foot line: its cosine from the vertical. */
+    double hip[2], foot[2];
+    gait_eval_body(d, L->upper[l], hip, NULL, NULL);
+    gait_eval_foot(d, l, foot, NULL);
+    double len = hypot(foot[0] - hip[0], hip[1] - foot[1]);
+    double fy = len > 0 ? axial * (hip[1] - foot[1]) / len : 0;
+    return fy > 0 ? fy : 0;
+}
+
 /* Per-step bookkeeping: extrema of the stride and of each stance. */
 static void watch(run_ctx *x, const gait_data *d)
 {
     const gait_model *m = x->m;
     double com[2];
     com_of(m, d, com);
-    double fy = 0;
+    double fy = 0, support[GAIT_NLEG], support_total = 0;
     for (int f = 0; f < m->nfoot; f++) fy += d->contact[f].force[1];
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        support[l] = support_force(x, d, l);
+        support_total += support[l];
+    }
     gait_stride *s = stride_at(x, x->current);
     if (s) {
         if (com[1] > s->height) s->height = com[1];
-        if (fy > s->peak_force) s->peak_force = fy;
+        if (fy > s->peak_force_ground) s->peak_force_ground = fy;
+        if (support_total > s->peak_force) s->peak_force = support_total;
     }
     for (int l = 0; l < GAIT_NLEG; l++) {
         if (x->c->leg[l].phase != GAIT_LEG_STANCE && !d->contact[l].active) {
@@ -213,7 +241,9 @@ static void watch(run_ctx *x, const gait_data *d)
         if (a < st->angle_min) st->angle_min = a;
         if (a > st->angle_max) st->angle_max = a;
         gait_stride *ss = stride_at(x, st->stride);
-        if (ss && d->contact[l].force[1] > ss->leg[l].peak_force) ss->leg[l].peak_force = d->contact[l].force[1];
+        if (ss && d->contact[l].force[1] > ss->leg[l].peak_force_ground)
+            ss->leg[l].peak_force_ground = d->contact[l].force[1];
+        if (ss && support[l] > ss->leg[l].peak_force) ss->leg[l].peak_force = support[l];
     }
 }
 

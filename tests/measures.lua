@@ -187,13 +187,16 @@ T.test("stride records agree with the run's own trace", function()
   local st = r.strides[4]
   local leg = st.legs[1]
   T.truthy(leg.landed and leg.liftoff, "hind left stood in stride 4")
-  local y_td, y_min, f_max, first, last = nil, math.huge, 0, nil, nil
+  local slide
+  for i, n in ipairs(tr.names) do if n == "hind_left_lower.slide" then slide = tr.q[i] end end
+  local y_td, y_min, f_max, axial_max, first, last = nil, math.huge, 0, 0, nil, nil
   for i = 1, tr.n do
     local t = tr.t[i]
     if t >= leg.touchdown and t <= leg.liftoff then
       y_td = y_td or tr.com_y[i]
       y_min = math.min(y_min, tr.com_y[i])
       f_max = math.max(f_max, tr.force_y[1][i])
+      axial_max = math.max(axial_max, -a.hind.stiffness * slide[i])
       first = first or t
       last = t
     end
@@ -205,6 +208,111 @@ T.test("stride records agree with the run's own trace", function()
   local step = 0
   for i = 2, tr.n do step = math.max(step, math.abs(tr.com_y[i] - tr.com_y[i - 1])) end
   T.near(leg.dy, y_td - y_min, 2 * step)
-  T.rel(leg.peak_force, f_max, 1e-9)
+  T.rel(leg.peak_force_ground, f_max, 1e-9)
+  -- The body-support force is the leg spring's (no slide damper) along the
+  -- hip-to-foot line, whose angle from the vertical stays within the
+  -- touchdown angle plus the stance's excursion.
+  local tilt = math.abs(leg.angle_touchdown) + leg.excursion
+  T.less(leg.peak_force, axial_max * (1 + 1e-9))
+  T.less(axial_max * math.cos(tilt), leg.peak_force)
   T.less(0, leg.dy)
+end)
+
+T.test("body support: a touchdown spike in the ground force moves the raw peak, not F, k_leg or k_vert", function()
+  -- The legs carry 2000 N at mid-stance; at touchdown the ground damper
+  -- stops the foot with a 3000 N spike the legs never feel.
+  local u, tc, Tst = 2.0, 0.2, 0.5
+  local s = strides(6, Tst, u, { 0, 0.5, 0.5, 0 }, tc)
+  for _, st in ipairs(s) do
+    st.peak_force_ground = 3000
+    for l = 1, 4 do st.legs[l].peak_force_ground = 3000 end
+  end
+  local m = gait.measure(s, { gait = "trot", leg_length = L0, mass = M, gravity = g })
+  local dl = 0.05 + L0 * (1 - math.cos(math.asin(u * tc / (2 * L0))))
+  T.rel(m.peak_force, 2000, 1e-12)
+  T.rel(m.peak_force_ground, 3000, 1e-12)
+  T.rel(m.k_leg, 2000 / dl, 1e-12)
+  T.rel(m.k_leg_ground, 3000 / dl, 1e-12)
+  T.rel(m.k_vert, 2000 / 0.05, 1e-12)
+  T.rel(m.k_vert_ground, 3000 / 0.05, 1e-12)
+  local gm = gait.measure(s, { gait = "gallop", leg_length = L0, mass = M, gravity = g })
+  T.rel(gm.force_per_weight, 1000 / (M * g), 1e-12)
+  T.rel(gm.force_per_weight_ground, 3000 / (M * g), 1e-12)
+end)
+
+T.test("landing: a leg at 0.99 L0 while lengthening fails the landing check, not today's validity", function()
+  local rate_unit = math.sqrt(g * L0)
+  local s = strides(4, 0.5, 2, { 0, 0.5, 0.5, 0 }, 0.2)
+  s[3].legs[3].length_touchdown = 0.99 * L0
+  s[3].legs[3].length_rate_touchdown = 0.05 * rate_unit
+  local m = gait.measure(s, { gait = "trot", leg_length = L0, mass = M, gravity = g })
+  T.equal(m.valid, true, "1 % short is within the 2 % of full_length")
+  T.equal(m.validity.landing, false)
+  T.near(m.validity.length_error, 0.01, 1e-12)
+  T.rel(m.validity.length_rate_max, 0.05, 1e-12, "rate in units of sqrt(g L0)")
+  T.equal(m.valid_strict, false)
+  -- Each condition alone: 0.996 L0 and still is a landing; 0.99 L0 still is
+  -- not; full length while lengthening at 0.02 sqrt(g L0) is not.
+  local function landing(len, rate)
+    local t = strides(4, 0.5, 2, { 0, 0.5, 0.5, 0 }, 0.2)
+    t[2].legs[1].length_touchdown = len * L0
+    t[2].legs[1].length_rate_touchdown = rate * rate_unit
+    return gait.measure(t, { gait = "trot", leg_length = L0, mass = M, gravity = g }).validity.landing
+  end
+  T.equal(landing(0.996, 0.005), true)
+  T.equal(landing(0.99, 0), false)
+  T.equal(landing(1, 0.02), false)
+  T.equal(landing(1, -0.5), true, "a shortening leg lands")
+end)
+
+-- Gallop strides of period 0.4 s: first hind at 0, the others at their
+-- phases, each standing tc, with flight `air` of each stride.
+local function gallop(phases, tc, air)
+  return strides(5, 0.4, 5.0, phases, tc, { aerial = air * 0.4 })
+end
+local function classify(s) return gait.measure(s, { gait = "gallop", leg_length = L0, mass = M, gravity = g }).validity.gallop end
+
+T.test("gallop classifier: a transverse gallop (Hildebrand 1977) with flight passes, each quantity as worked out", function()
+  local c = classify(gallop({ 0, 0.1, 0.35, 0.45 }, 0.12, 0.2))
+  T.equal(c.gallop, true)
+  T.rel(c.duty_max, 0.3, 1e-12)
+  T.rel(c.flight_min, 0.2, 1e-12)
+  T.rel(c.gap_min, 0.25, 1e-12, "second hind to first fore 0.25, second fore to next first hind 0.55")
+  T.rel(c.lag_min, 0.1, 1e-12)
+end)
+
+T.test("gallop classifier: a stride without flight is no gallop", function()
+  local s = gallop({ 0, 0.1, 0.35, 0.45 }, 0.12, 0.2)
+  s[3].aerial_time = 0
+  local c = classify(s)
+  T.equal(c.flight, false)
+  T.equal(c.flight_min, 0)
+  T.equal(c.gallop, false)
+  T.equal(c.running and c.order and c.gaps and c.lags, true, "the other conditions hold")
+end)
+
+T.test("gallop classifier: footfall gaps of 4 % fail, of 6 % pass", function()
+  -- Second hind at 0.1 and first fore at 0.14: a gap of 4 %; at 0.16, 6 %.
+  local c4 = classify(gallop({ 0, 0.1, 0.14, 0.45 }, 0.12, 0.2))
+  T.near(c4.gap_min, 0.04, 1e-12)
+  T.equal(c4.gaps, false)
+  T.equal(c4.gallop, false)
+  local c6 = classify(gallop({ 0, 0.1, 0.16, 0.45 }, 0.12, 0.2))
+  T.near(c6.gap_min, 0.06, 1e-12)
+  T.equal(c6.gallop, true)
+  -- The gap from the second fore to the next first hind: 1 - 0.96 = 4 %.
+  local c4b = classify(gallop({ 0, 0.1, 0.35, 0.96 }, 0.03, 0.2))
+  T.near(c4b.gap_min, 0.04, 1e-12)
+  T.equal(c4b.gaps, false)
+end)
+
+T.test("gallop classifier: a pair landing together, a half duty factor and a wrong order fail", function()
+  local bound = classify(gallop({ 0, 0.005, 0.35, 0.45 }, 0.12, 0.2))
+  T.equal(bound.lags, false, "hind feet 0.5 % apart: a bound")
+  T.equal(bound.gallop, false)
+  local slow = classify(gallop({ 0, 0.1, 0.35, 0.45 }, 0.2, 0.2))
+  T.equal(slow.running, false, "duty factor 0.5 is not below one half")
+  local rotary = classify(gallop({ 0, 0.1, 0.45, 0.35 }, 0.12, 0.2))
+  T.equal(rotary.order, false, "fore feet in the other order: the rotary sequence, not the first hind, second hind, first fore, second fore asked for")
+  T.equal(rotary.gallop, false)
 end)

@@ -189,7 +189,7 @@ T.test("stability = true: a stable stored trot costs its errors plus 0.1 x gait.
   local r = s.run
   T.equal(r.status, "ok", r.reason)
   local eu = (r.speed - a.trot.speed) / a.trot.speed
-  local ek = (r.k_leg - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
+  local ek = (r.k_leg_ground - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
   local mu = (s.cost - 10 * eu ^ 2 - ek ^ 2) / 0.1
   local c = gait.cycle(a, "trot")
   T.truthy(c.found and c.stable, c.reason)

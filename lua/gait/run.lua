@@ -136,10 +136,14 @@ function gait.farley_k_leg(mass) return 715 * mass ^ 0.67 end
 -- The acceptance of a stored gait (tests/gaits.lua states it in full): a
 -- 20-stride run r of a[g] that is ok, periodic and valid, at the judged
 -- speed within 5 %, and in the trot with k_leg within 15 % of Farley's.
+-- Its k_leg is the ground-force one (k_leg_ground), the measure the stored
+-- gaits were searched by; gait.acceptance (lua/gait/acceptance.lua) is the
+-- stricter judgement on the body-support force they are to be searched by.
 -- Returns passes, the relative speed error, the relative k_leg error.
 function gait.accepts(a, g, r)
   local du = r.speed and (r.speed - a[g].speed) / a[g].speed
-  local dk = g == "trot" and r.k_leg and (r.k_leg - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
+  local dk = g == "trot" and r.k_leg_ground and
+    (r.k_leg_ground - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
   local passes = r.status == "ok" and r.periodic and r.valid and du ~= nil and math.abs(du) <= 0.05 and
     (g == "gallop" or (dk ~= nil and math.abs(dk) <= 0.15))
   return passes and true or false, du, dk or nil
