@@ -489,7 +489,8 @@ typedef struct gait_gallop_class {
 /* Classifies the footfalls of strides s[0 .. n-1] (n >= 1), each starting
  * at the first hind's touchdown (GAIT_HIND_LEFT; second hind GAIT_HIND_RIGHT,
  * first fore GAIT_FORE_LEFT, second fore GAIT_FORE_RIGHT).  A stride where
- * a leg did not land, or whose stance did not end, is no gallop. */
+ * a leg did not land is no gallop; a stance that had not ended when the
+ * strides did has no duty factor. */
 void gait_classify_gallop(const gait_stride *s, int n, const gait_gallop_rule *rule, gait_gallop_class *out);
 
 /* How a leg must land (doc/measures.md): within length_tol of L0 and not

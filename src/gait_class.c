@@ -33,13 +33,14 @@ void gait_classify_gallop(const gait_stride *s, int n, const gait_gallop_rule *r
         double ph[GAIT_NLEG];
         for (int l = 0; l < GAIT_NLEG; l++) {
             const gait_leg_record *lr = &st->leg[l];
-            if (!lr->landed || lr->liftoff < 0 || !(dur > 0)) {
+            if (!lr->landed || !(dur > 0)) {
                 complete = 0;
                 ph[l] = NAN;
                 continue;
             }
             ph[l] = (lr->touchdown - st->t0) / dur;
-            out->duty_max = fmax(out->duty_max, lr->contact_time / dur);
+            /* A stance still going when the run ended has no duty factor. */
+            if (lr->liftoff >= 0) out->duty_max = fmax(out->duty_max, lr->contact_time / dur);
         }
         out->flight_min = fmin(out->flight_min, dur > 0 ? st->aerial_time / dur : 0);
         /* First hind, second hind, first fore, second fore, next first hind. */

@@ -316,3 +316,34 @@ T.test("gallop classifier: a pair landing together, a half duty factor and a wro
   T.equal(rotary.order, false, "fore feet in the other order: the rotary sequence, not the first hind, second hind, first fore, second fore asked for")
   T.equal(rotary.gallop, false)
 end)
+
+T.test("gallop classifier: a stance still going when the strides end leaves the footfalls judged", function()
+  local s = gallop({ 0, 0.1, 0.35, 0.45 }, 0.12, 0.2)
+  s[5].legs[4].liftoff = nil
+  local c = classify(s)
+  T.equal(c.gallop, true)
+  T.rel(c.duty_max, 0.3, 1e-12)
+end)
+
+T.test("body support: a foot landing short and lengthening onto the ground damper", function()
+  -- A trot whose foreleg lands 2 % short, still lengthening: the ground's
+  -- damper stops the light foot with a spike.  Halving and doubling the
+  -- damping moves that spike, and the raw k_leg with it, but not the
+  -- force the legs carry.
+  local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
+  local k, kg = {}, {}
+  for _, f in ipairs{ 0.5, 1, 2 } do
+    local a = gait.animal "dog_large"
+    a.trot = dofile(here .. "/data/short_landing_trot.lua")
+    a.ground.damping = a.ground.damping * f
+    local r = gait.run(a, "trot", { strides = 10 })
+    T.equal(r.status, "ok", r.reason)
+    T.equal(r.validity.landing, false, "it lands short and lengthening")
+    T.less(r.peak_force, r.peak_force_ground * (1 + 1e-9), "the legs carry no more than the ground gives")
+    k[f], kg[f] = r.k_leg, r.k_leg_ground
+  end
+  T.rel(k[0.5], k[1], 0.02, "body-support k_leg, damping x0.5")
+  T.rel(k[2], k[1], 0.02, "body-support k_leg, damping x2")
+  T.less(1.5, kg[2] / kg[1], "the ground-force k_leg follows the damper up")
+  T.less(kg[0.5] / kg[1], 0.8, "and down")
+end)

@@ -15,5 +15,6 @@ require "gait.search"
 require "gait.refine"
 require "gait.continuation"
 require "gait.starting"
+require "gait.acceptance"
 
 return gait
