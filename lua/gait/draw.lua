@@ -644,7 +644,8 @@ local STRIDE_SERIES = {
   height = { "maximum height of the centre of mass", "m", 1 },
   speed = { "mean forward speed", "m/s", 1 },
   pitch = { "trunk pitch at stride start", "deg", 180 / math.pi },
-  peak_force = { "peak total vertical ground force", "N", 1 },
+  peak_force = { "peak total body-support force of the stance legs", "N", 1 },
+  peak_force_ground = { "peak total vertical ground force", "N", 1 },
   aerial_time = { "aerial time", "s", 1 },
 }
 local TIME_SERIES = { com = true, forces = true, pitch_t = true, height_t = true, speed_t = true, joints = true }

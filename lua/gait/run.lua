@@ -11,7 +11,9 @@
 -- The result: status ("ok" | "fell" | "diverged" | "interrupted"), reason,
 -- strides (per-stride records), the measures in SI (speed, k_leg, k_vert,
 -- touchdown_angle, peak_force, contact_time, cot, stride_frequency,
--- hind_excursion, fore_duty_factor, force_per_weight, duty_factor[leg], ...),
+-- hind_excursion, fore_duty_factor, force_per_weight, duty_factor[leg], ...;
+-- forces from the legs' body support, *_ground from the ground force:
+-- doc/measures.md), valid and valid_strict,
 -- periodic and p_values, validity; r:trace(), r:csv(path), r:plot(what).
 local gait = require "gait"
 local files = require "gait.files"
@@ -106,9 +108,12 @@ function Run:__tostring()
       lines[#lines + 1] = string.format("  k_leg %s kN/m, k_vert %s kN/m, touchdown angle %s deg, peak force %s N (%s Mg)",
         fmt(self.k_leg, 1e-3), fmt(self.k_vert, 1e-3), fmt(self.touchdown_angle, 180 / math.pi),
         fmt(self.peak_force), fmt(self.peak_force and self.peak_force / (self.mass * 9.81)))
+      lines[#lines + 1] = string.format("  from the ground-force peak %s N: k_leg %s kN/m, k_vert %s kN/m",
+        fmt(self.peak_force_ground), fmt(self.k_leg_ground, 1e-3), fmt(self.k_vert_ground, 1e-3))
     else
-      lines[#lines + 1] = string.format("  hind excursion %s deg, fore duty factor %s %%, force/weight %s",
-        fmt(self.hind_excursion, 180 / math.pi), fmt(self.fore_duty_factor, 100), fmt(self.force_per_weight))
+      lines[#lines + 1] = string.format("  hind excursion %s deg, fore duty factor %s %%, force/weight %s (ground %s)",
+        fmt(self.hind_excursion, 180 / math.pi), fmt(self.fore_duty_factor, 100), fmt(self.force_per_weight),
+        fmt(self.force_per_weight_ground))
     end
   end
   local pv = self.p_values or {}
