@@ -54,7 +54,18 @@ local function why_invalid(o, g)
     if not c.lags then bad[#bad + 1] = string.format("lag %.3f", c.lag_min) end
     out[#out + 1] = "not a gallop (" .. table.concat(bad, ", ") .. ")"
   end
-  if not o.valid_old then out[#out + 1] = "invalid by valid too" end
+  if not o.valid_old then
+    local old = {}
+    for _, k in ipairs{ "touchdowns_retracting", "full_length", "clearance", "distinct_footfalls", "gallop_order" } do
+      if v[k] == false then old[#old + 1] = k end
+    end
+    if v.period2 then old[#old + 1] = "period2" end
+    if g == "trot" and v.pair_phase and math.abs(v.pair_phase - 0.5) >= 0.1 then
+      old[#old + 1] = string.format("pair_phase %.3f", v.pair_phase)
+    end
+    out[#out + 1] = "invalid by valid too (" .. table.concat(old, ", ") .. ")"
+  end
+  if o.cycle_reason then out[#out + 1] = "no cycle: " .. o.cycle_reason end
   return table.concat(out, "; ")
 end
 
@@ -82,6 +93,11 @@ for _, name in ipairs(names) do
     end
     local inv = why_invalid(case.base, g)
     if inv ~= "" then failed[#failed + 1] = "    base: " .. inv end
+    for _, var in ipairs(rules.variants) do
+      local o = case.variants[var.name]
+      local why = (o.status ~= "ok" and (o.status .. ": " .. tostring(o.reason))) or why_invalid(o, g)
+      if why ~= "" and why ~= inv then failed[#failed + 1] = "    " .. var.name .. ": " .. why end
+    end
     summary[#summary + 1] = { name .. " " .. g, failed }
   end
 end

@@ -12,6 +12,9 @@
 --      (ours by gait.fit, the paper's model fit, the experimental fit) with
 --      a check of our exponent against the experimental one, and k_leg
 --      against Farley et al.'s 0.715 M^0.67 kN/m;
+--   5. each force measure from the body support beside the ground-force peak;
+--   6. which gallops gallop at flight thresholds of 2, 5 and 10 %, and the
+--      gallop exponents over them;
 -- and writes into DIR (default out/), each file atomically (temp + rename):
 --   table.txt       what was printed
 --   params.csv      the parameters of each run
@@ -190,7 +193,12 @@ local MEASURES = {
   "speed", "stride_time", "stride_frequency", "contact_time", "peak_force", "cot",
   "aerial_fraction", "k_leg", "k_vert", "touchdown_angle", "dy", "dl",
   "hind_excursion", "fore_duty_factor", "force_per_weight",
+  "peak_force_ground", "k_leg_ground", "k_vert_ground", "force_per_weight_ground",
 }
+
+-- The flight thresholds the gallop is classified at (doc/measures.md: 5 %
+-- is the definition; 2 % and 10 % show how much it matters).
+local FLIGHT_THRESHOLDS = { 0.02, 0.05, 0.10 }
 
 local function run_worker(o)
   local animal, g = o.worker.animal, o.worker.gait
@@ -214,6 +222,16 @@ local function run_worker(o)
     res.p_values, res.changes = r.p_values, r.changes
     res.measures = {}
     for _, k in ipairs(MEASURES) do res.measures[k] = r[k] end
+    res.valid_strict = r.valid_strict
+    if g == "gallop" and r.measured and r.measured >= 1 then
+      local measured = {}
+      for i = r.settle + 1, #r.strides do measured[#measured + 1] = r.strides[i] end
+      res.gallop_class = {}
+      for k, th in ipairs(FLIGHT_THRESHOLDS) do
+        local c = gait.classify_gallop(measured, { flight_min = th })
+        res.gallop_class[k] = { threshold = th, gallop = c.gallop, flight_min = c.flight_min }
+      end
+    end
     -- The stronger test than periodicity: the limit cycle's Floquet
     -- multipliers (gait.cycle), for runs that are valid gaits.
     if r.status == "ok" and r.valid then
@@ -573,6 +591,90 @@ local function print_kleg(out, o, results, kfit)
   out:line("")
 end
 
+-- Each force measure from the legs' body support (the paper's F, as
+-- doc/measures.md argues) beside the raw ground-force peak, flagged where
+-- the two differ by more than 5 %: a touchdown transient.
+local function print_forces(out, o, results)
+  out:line("5. Forces: body support (the legs' axial force, vertical) against the ground-force peak")
+  out:line("   (* where they differ by more than 5 %: the ground damper's touchdown transient; doc/measures.md)")
+  out:line("")
+  local cols = { { "animal", 12, "l" }, { "gait", 6, "l" }, { "quantity", 10, "l" }, { "body", 8 },
+                 { "ground", 8 }, { "ratio", 6 }, { "", 1, "l" } }
+  local rows = {}
+  for _, g in ipairs(o.gaits) do
+    local qs = g == "trot" and { { "F N", "peak_force", 1 }, { "k_leg kN/m", "k_leg", 1e-3 }, { "k_vert kN/m", "k_vert", 1e-3 } }
+      or { { "F/Mg", "force_per_weight", 1 } }
+    for _, animal in ipairs(o.animals) do
+      local r = find(results, animal, g)
+      local me = r and r.measures or {}
+      for _, q in ipairs(qs) do
+        local b, gr = me[q[2]], me[q[2] .. "_ground"]
+        local ratio = finite(b) and finite(gr) and gr ~= 0 and b / gr or nil
+        rows[#rows + 1] = { animal, g, q[1], cell(finite(b) and b * q[3] or nil), cell(finite(gr) and gr * q[3] or nil),
+                            cell(ratio), ratio and math.abs(ratio - 1) > 0.05 and "*" or "" }
+      end
+    end
+  end
+  print_table(out, cols, rows)
+  out:line("")
+end
+
+-- The gallop exponents over the runs that gallop by the definition, at
+-- each flight threshold.
+local GALLOP_QUANTITIES = {}
+for _, q in ipairs(QUANTITIES) do
+  if q.gait == "gallop" and q.field ~= "cot" then GALLOP_QUANTITIES[#GALLOP_QUANTITIES + 1] = q end
+end
+
+local function print_gallop_definition(out, o, results)
+  local has = false
+  for _, g in ipairs(o.gaits) do has = has or g == "gallop" end
+  if not has then return end
+  out:line("6. What counts as a gallop: the runs that gallop (gait.classify_gallop: duty factors below 50 %,")
+  out:line("   footfall gaps >= 5 %, pair lags >= 1 %, flight >= the threshold in every stride), and the")
+  out:line("   gallop exponents b fitted over them alone (n/a: fewer than 3)")
+  out:line("")
+  local cols = { { "flight >=", 9, "l" }, { "gallops", 40, "l" } }
+  for _, q in ipairs(GALLOP_QUANTITIES) do cols[#cols + 1] = { q.key, math.max(#q.key, 9) } end
+  local rows = {}
+  for k, th in ipairs(FLIGHT_THRESHOLDS) do
+    local names, masses, values = {}, {}, {}
+    for qi = 1, #GALLOP_QUANTITIES do masses[qi], values[qi] = {}, {} end
+    for _, animal in ipairs(o.animals) do
+      local r = find(results, animal, "gallop")
+      local c = r and r.gallop_class and r.gallop_class[k]
+      if c and c.gallop and not left_out_reason(r) then
+        names[#names + 1] = animal
+        for qi, q in ipairs(GALLOP_QUANTITIES) do
+          local v = paper_value(r, q)
+          if v and v > 0 then
+            masses[qi][#masses[qi] + 1], values[qi][#values[qi] + 1] = r.mass, v
+          end
+        end
+      end
+    end
+    local row = { format("%g %%", 100 * th), #names > 0 and table.concat(names, ", ") or "none" }
+    for qi, q in ipairs(GALLOP_QUANTITIES) do
+      local b = "n/a"
+      if #masses[qi] >= 3 then
+        local ok, fit = pcall(gait.fit, masses[qi], values[qi], { name = q.key })
+        b = ok and b_with_se(fit.b, fit.se_b) or "fit failed"
+      end
+      row[#row + 1] = b
+    end
+    rows[#rows + 1] = row
+  end
+  print_table(out, cols, rows)
+  local flights = {}
+  for _, animal in ipairs(o.animals) do
+    local r = find(results, animal, "gallop")
+    local c = r and r.gallop_class and r.gallop_class[1]
+    if c then flights[#flights + 1] = format("%s %s", animal, cell(finite(c.flight_min) and 100 * c.flight_min or nil, 2)) end
+  end
+  if #flights > 0 then out:line("   shortest flight of a stride, %% of it: %s", table.concat(flights, ", ")) end
+  out:line("")
+end
+
 ---------------------------------------------------------------------------
 -- CSV files
 ---------------------------------------------------------------------------
@@ -590,6 +692,10 @@ local MEASURE_COLUMNS = {
   { "hind_excursion_deg", "hind_excursion", 180 / math.pi },
   { "fore_duty_factor_percent", "fore_duty_factor", 100 },
   { "force_per_weight", "force_per_weight", 1 },
+  { "peak_force_ground_N", "peak_force_ground", 1 },
+  { "k_leg_ground_kN_m", "k_leg_ground", 1e-3 },
+  { "k_vert_ground_kN_m", "k_vert_ground", 1e-3 },
+  { "force_per_weight_ground", "force_per_weight_ground", 1 },
 }
 
 local function write_csvs(o, results, fits, kfit)
@@ -705,6 +811,8 @@ local function main(argv)
   end
   print_fits(out, o, fits, results)
   if #kfit.animals > 0 or kfit.ref then print_kleg(out, o, results, kfit) end
+  print_forces(out, o, results)
+  print_gallop_definition(out, o, results)
 
   write_csvs(o, results, fits, kfit)
   local written = { "table.txt", "params.csv", "measures.csv", "strides.csv", "fits.csv" }

@@ -142,6 +142,21 @@ static void push_stride(lua_State *L, const gait_stride *s)
     lua_setfield(L, -2, "legs");
 }
 
+static void push_gallop_class(lua_State *L, const gait_gallop_class *gc)
+{
+    lua_createtable(L, 0, 10);
+    lua_pushboolean(L, gc->gallop); lua_setfield(L, -2, "gallop");
+    lua_pushboolean(L, gc->running); lua_setfield(L, -2, "running");
+    lua_pushboolean(L, gc->flight); lua_setfield(L, -2, "flight");
+    lua_pushboolean(L, gc->order); lua_setfield(L, -2, "order");
+    lua_pushboolean(L, gc->gaps); lua_setfield(L, -2, "gaps");
+    lua_pushboolean(L, gc->lags); lua_setfield(L, -2, "lags");
+    setnum(L, "duty_max", gc->duty_max);
+    setnum(L, "flight_min", gc->flight_min);
+    setnum(L, "gap_min", gc->gap_min);
+    setnum(L, "lag_min", gc->lag_min);
+}
+
 /* Measures into the table on top; gait-specific ones only for their gait. */
 static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
 {
@@ -201,18 +216,7 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     else {
         lua_pushboolean(L, me->distinct_footfalls); lua_setfield(L, -2, "distinct_footfalls");
         lua_pushboolean(L, me->gallop_order); lua_setfield(L, -2, "gallop_order");
-        const gait_gallop_class *gc = &me->gallop;
-        lua_createtable(L, 0, 10);
-        lua_pushboolean(L, gc->gallop); lua_setfield(L, -2, "gallop");
-        lua_pushboolean(L, gc->running); lua_setfield(L, -2, "running");
-        lua_pushboolean(L, gc->flight); lua_setfield(L, -2, "flight");
-        lua_pushboolean(L, gc->order); lua_setfield(L, -2, "order");
-        lua_pushboolean(L, gc->gaps); lua_setfield(L, -2, "gaps");
-        lua_pushboolean(L, gc->lags); lua_setfield(L, -2, "lags");
-        setnum(L, "duty_max", gc->duty_max);
-        setnum(L, "flight_min", gc->flight_min);
-        setnum(L, "gap_min", gc->gap_min);
-        setnum(L, "lag_min", gc->lag_min);
+        push_gallop_class(L, &me->gallop);
         lua_setfield(L, -2, "gallop");
     }
     lua_pushboolean(L, me->landing); lua_setfield(L, -2, "landing");
@@ -450,20 +454,15 @@ static double fld(lua_State *L, int t, const char *where, const char *k, int req
     return lgait_number_field(L, t, where, k, req, 0);
 }
 
-/* gait.measure(strides, {gait=, leg_length=, mass=, gravity=}) -> measures */
-static int l_measure(lua_State *L)
+/* The stride records in the list at index 1 (as gait.run gives them, or
+ * made by hand), in a userdata left on the stack; L0 is the default leg
+ * length at touchdown. */
+static gait_stride *read_strides(lua_State *L, double L0, int *count)
 {
-    if (!lua_istable(L, 1)) lgait_field_error(L, "gait.measure", "strides", "a list of stride records", 1);
-    if (!lua_istable(L, 2))
-        lgait_field_error(L, "gait.measure", "options", "a table {gait=, leg_length=, mass=, gravity=}", 2);
-    lua_getfield(L, 2, "gait");
-    const char *gname = luaL_optstring(L, -1, "trot");
-    lua_pop(L, 1);
-    gait_gait g = strcmp(gname, "gallop") == 0 ? GAIT_GALLOP : GAIT_TROT;
-    double L0 = fld(L, 2, "measure", "leg_length", 1);
-    double mass = fld(L, 2, "measure", "mass", 1);
-    double grav = lgait_number_field(L, 2, "measure", "gravity", 0, 9.81);
-    int n = (int)luaL_len(L, 1);
+    lua_Integer len = luaL_len(L, 1);
+    if (len > 100000) lgait_error(L, "measure: strides: expected at most 100000 records, got %lld", (long long)len);
+    int n = (int)len;
+    *count = n;
     gait_stride *s = lua_newuserdatauv(L, (size_t)(n > 0 ? n : 1) * sizeof *s, 0);
     memset(s, 0, (size_t)(n > 0 ? n : 1) * sizeof *s);
     for (int i = 0; i < n; i++) {
@@ -482,7 +481,7 @@ static int l_measure(lua_State *L)
         st->peak_force_ground = lgait_number_field(L, t, where, "peak_force_ground", 0, st->peak_force);
         st->aerial_time = fld(L, t, where, "aerial_time", 0);
         lua_getfield(L, t, "legs");
-        if (!lua_istable(L, -1)) return lgait_error(L, "%s: legs: expected 4 leg records", where);
+        if (!lua_istable(L, -1)) { lgait_error(L, "%s: legs: expected 4 leg records", where); return NULL; }
         int lt = lua_gettop(L);
         for (int l = 0; l < GAIT_NLEG; l++) {
             lua_geti(L, lt, l + 1);
@@ -515,6 +514,24 @@ static int l_measure(lua_State *L)
         }
         lua_pop(L, 2);
     }
+    return s;
+}
+
+/* gait.measure(strides, {gait=, leg_length=, mass=, gravity=}) -> measures */
+static int l_measure(lua_State *L)
+{
+    if (!lua_istable(L, 1)) lgait_field_error(L, "gait.measure", "strides", "a list of stride records", 1);
+    if (!lua_istable(L, 2))
+        lgait_field_error(L, "gait.measure", "options", "a table {gait=, leg_length=, mass=, gravity=}", 2);
+    lua_getfield(L, 2, "gait");
+    const char *gname = luaL_optstring(L, -1, "trot");
+    lua_pop(L, 1);
+    gait_gait g = strcmp(gname, "gallop") == 0 ? GAIT_GALLOP : GAIT_TROT;
+    double L0 = fld(L, 2, "measure", "leg_length", 1);
+    double mass = fld(L, 2, "measure", "mass", 1);
+    double grav = lgait_number_field(L, 2, "measure", "gravity", 0, 9.81);
+    int n;
+    gait_stride *s = read_strides(L, L0, &n);
     gait_measures me;
     char err[200];
     if (gait_measure(s, n, g, L0, mass, grav, &me, err, sizeof err)) return lgait_error(L, "measure: %s", err);
@@ -530,8 +547,34 @@ static int l_measure(lua_State *L)
     return 1;
 }
 
+/* gait.classify_gallop(strides, {duty_max=, flight_min=, gap_min=, lag_min=})
+ * -> the verdict of gait_classify_gallop, the rule's defaults where absent */
+static int l_classify_gallop(lua_State *L)
+{
+    if (!lua_istable(L, 1)) lgait_field_error(L, "gait.classify_gallop", "strides", "a list of stride records", 1);
+    gait_gallop_rule rule;
+    gait_gallop_rule_defaults(&rule);
+    if (!lua_isnoneornil(L, 2)) {
+        if (!lua_istable(L, 2))
+            lgait_field_error(L, "gait.classify_gallop", "rule", "a table {duty_max=, flight_min=, gap_min=, lag_min=}", 2);
+        rule.duty_max = lgait_number_field(L, 2, "rule", "duty_max", 0, rule.duty_max);
+        rule.flight_min = lgait_number_field(L, 2, "rule", "flight_min", 0, rule.flight_min);
+        rule.gap_min = lgait_number_field(L, 2, "rule", "gap_min", 0, rule.gap_min);
+        rule.lag_min = lgait_number_field(L, 2, "rule", "lag_min", 0, rule.lag_min);
+    }
+    int n;
+    gait_stride *s = read_strides(L, 1, &n);
+    if (n < 1) return lgait_error(L, "classify_gallop: strides: expected at least 1, got %d", n);
+    gait_gallop_class gc;
+    gait_classify_gallop(s, n, &rule, &gc);
+    push_gallop_class(L, &gc);
+    return 1;
+}
+
 void lgait_open_run(lua_State *L)
 {
+    lua_pushcfunction(L, l_classify_gallop);
+    lua_setfield(L, -2, "classify_gallop");
     lua_pushcfunction(L, l_run);
     lua_setfield(L, -2, "_run");
     lua_pushcfunction(L, l_measure);

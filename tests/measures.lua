@@ -347,3 +347,14 @@ T.test("body support: a foot landing short and lengthening onto the ground dampe
   T.less(1.5, kg[2] / kg[1], "the ground-force k_leg follows the damper up")
   T.less(kg[0.5] / kg[1], 0.8, "and down")
 end)
+
+T.test("gait.classify_gallop: the flight threshold is the rule's to set", function()
+  -- Flight of 3 % of every stride: a gallop at a 2 % threshold, not at 5 %
+  -- (the default) or 10 %.
+  local s = gallop({ 0, 0.1, 0.35, 0.45 }, 0.12, 0.03)
+  T.equal(gait.classify_gallop(s, { flight_min = 0.02 }).gallop, true)
+  T.equal(gait.classify_gallop(s).gallop, false)
+  T.equal(gait.classify_gallop(s, { flight_min = 0.10 }).gallop, false)
+  T.rel(gait.classify_gallop(s).flight_min, 0.03, 1e-12)
+  T.errors(function() gait.classify_gallop(s, { flight_min = "x" }) end, "flight_min")
+end)
