@@ -225,6 +225,8 @@ T.test("fractions, ranges and enumerations", function()
     { 'foot_speed = "current"', 'foot_speed = "now"', 'trot%.foot_speed: expected "current" or "rest", got "now" %(a string%)' },
     { 'foot_speed = "current"', 'foot_speed = "current", lengthen = "late"', 'trot%.lengthen: expected "swing" or "aerial", got "late" %(a string%)' },
     { "friction = false", "friction = true", "ground%.friction: expected false %(no limit%) or a positive number, got true" },
+    { "friction = false", 'friction = false, model = "hertz"', 'ground%.model: expected "linear" or "hunt%-crossley", got "hertz" %(a string%)' },
+    { "friction = false", "friction = false, dissipation = -1", "ground%.dissipation: expected a number >= 0, got %-1" },
     { "hip_target = 0.717", "hip_target = 7.17", "trot%.hip_target: expected an angle in %[%-pi/2, pi/2%] rad, got 7%.17" },
     { 'name = "horse_small"', 'name = "horse small"', 'name: expected a name %(letters, digits, _ or %-%), got "horse small" %(a string%)' },
     { "fore = { stiffness = 18000 }", "fore = 18000", "fore: expected a table, got 18000" },

@@ -164,6 +164,10 @@ code("a half-edited animal: a negative stiffness", A .. "a.fore.stiffness = -5\n
   "animal 'horse_small': fore%.stiffness: expected a positive number, got %-5$")
 code("a half-edited animal: NaN target speed", A .. "a.trot.hind_target = 0/0\na:trot{}",
   "animal 'horse_small': trot%.hind_target: expected a positive number, got nan$")
+code("a half-edited animal: an unknown ground law", A .. "a.ground.model = 'hertz'\na:trot{}",
+  "animal 'horse_small': ground%.model: expected \"linear\" or \"hunt%-crossley\", got \"hertz\" %(a string%)$")
+code("gait.model: an unknown ground law", "gait.model{ ground = { stiffness = 1, model = 'hertz' }, bodies = {} }",
+  "ground: model: expected \"linear\" or \"hunt%-crossley\", got string 'hertz'$")
 code("a half-edited animal: a removed table", A .. "a.ground = nil\na:trot{}",
   "animal 'horse_small': ground: expected a table, got nil %(missing%)$")
 code("gait.fit with zeros", "gait.fit({0, 0, 0}, {0, 0, 0})", "gait%.fit: masses%[1%]: expected a positive finite number, got 0$")
