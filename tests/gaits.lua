@@ -33,3 +33,23 @@ for _, name in ipairs(animals) do
     end)
   end
 end
+
+-- The strict acceptance (gait.acceptance: margins, the landing and gallop
+-- checks, four nuisance variants each certified stable), for the gaits
+-- that have left tests/data/strict_pending.lua.
+local strict_pending = dofile(here .. "/data/strict_pending.lua")
+for _, name in ipairs(animals) do
+  for _, g in ipairs{ "trot", "gallop" } do
+    T.test(name .. " " .. g .. ": the strict acceptance, dt/2 and the ground variants included", function()
+      if strict_pending[name] and strict_pending[name][g] then
+        T.skip(name .. " " .. g .. " (strict): " .. strict_pending[name][g])
+      end
+      local v = gait.acceptance(gait.animal(name), g)
+      local failed = {}
+      for _, c in ipairs(v.checks) do
+        if not c.pass then failed[#failed + 1] = c.name .. " (" .. tostring(c.value) .. ")" end
+      end
+      T.truthy(v.passes, table.concat(failed, "; "))
+    end)
+  end
+end

@@ -1,0 +1,31 @@
+-- The stored gaits that do not pass the strict acceptance yet
+-- (gait.acceptance, doc/measures.md), by animal and gait, with the checks
+-- they fail (scripts/acceptance.lua, doc/research-log.md 2026-12-20).
+-- tests/gaits.lua skips them with that reason; a gait searched again under
+-- the strict rules leaves this list, and then its test runs.
+return {
+  chipmunk = {
+    trot = "speed 3.9 % slow; at ground damping x0.5 a swing foot through the ground, max |multiplier| 1.71",
+    gallop = "speed 4.0 % slow; no flight: not a gallop",
+  },
+  dog_small = {
+    trot = "k_leg 10.2 % low; lands lengthening; not periodic in the ground variants",
+    gallop = "flight 2.3-3.4 % of a stride",
+  },
+  dog_large = {
+    trot = "body-support k_leg 42.7 % low; lands 2 % short while lengthening",
+    gallop = "second hind to first fore gap 3.3 %",
+  },
+  goat = {
+    trot = "k_leg 13.7 % high; not periodic in the ground variants",
+    gallop = "duty factors to 0.55, no flight, gap 2.7 %",
+  },
+  horse_small = {
+    trot = "speed 4.0 % fast",
+    gallop = "no flight",
+  },
+  horse_large = {
+    trot = "speed 4.4 % fast, k_leg 14.1 % low, lands 1.4 % short while lengthening",
+    gallop = "duty factors to 0.52, no flight, gap 4.3 %, lands 1.7 % short while lengthening",
+  },
+}
