@@ -165,6 +165,9 @@ if ok and help.register then
     "Farley et al.'s (1993) leg stiffness 0.715 M^0.67 kN/m, in N/m")
   pcall(help.register, "gait.measure", "m = gait.measure(strides, {gait=, leg_length=, mass=, gravity=})",
     "the paper's measures (k_leg, k_vert, cot, duty factors, ...) of stride records")
+  pcall(help.register, "gait.classify_gallop", "c = gait.classify_gallop(strides, {duty_max=, flight_min=, gap_min=, lag_min=})",
+    "whether stride records gallop (doc/measures.md): c.gallop, each condition and the worst stride's duty_max, flight_min, gap_min, lag_min",
+    "rule defaults: duty_max 0.5, flight_min 0.05, gap_min 0.05, lag_min 0.01 (fractions of a stride)")
 end
 
 return gait
