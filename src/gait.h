@@ -712,7 +712,8 @@ typedef struct gait_evaluation {
     gait_run_status status;
     int strides;              /* completed */
     int periodic, valid;
-    double speed, k_leg, variation;
+    double speed, k_leg, variation;   /* k_leg: gait_measures.k_leg_ground, the stored
+                                         gaits' measure (src/objective.c) */
     double max_multiplier;    /* with stability: largest |Floquet multiplier|, NAN if none */
 } gait_evaluation;
 
