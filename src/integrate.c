@@ -23,6 +23,8 @@ int gait__ensure_adaptive(gait_data *d);
 /* Events are located to this fraction of the step length. */
 #define EVENT_TOL 1e-9
 #define EVENT_ITER 100
+/* The shortest step a contact may ask for, as a fraction of d->dt. */
+#define CONTACT_SUBSTEPS_MIN 1e-3
 /* Interrupt flag polled every this many steps. */
 #define POLL_STEPS 256
 
@@ -264,9 +266,11 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
         gait__kinematics(m, d, x0, x0 + nq);
     settle_contacts(m, d);
     /* A contact stiffer than the step can carry gets shorter steps while
-     * it lasts, rather than a run that blows up. */
+     * it lasts, rather than a run that blows up; down to a thousandth of
+     * the step, below which it is left to diverge (an absurd damper would
+     * otherwise take steps too short to move time on). */
     if (d->integrator == GAIT_RK4) {
-        double hc = gait__ground_step_limit(m, d);
+        double hc = fmax(gait__ground_step_limit(m, d), CONTACT_SUBSTEPS_MIN * d->dt);
         if (h > hc) { h = hc; t_stop = -1; }
     }
     guards_at(m, d, t, x0, w->g0);

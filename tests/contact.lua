@@ -64,6 +64,17 @@ T.test("a ground damper faster than the step: the step is shortened, the bounce 
   T.less(0.2 / 0.01, coarse.steps, "more steps than the step size gives alone")
 end)
 
+T.test("an absurd ground damper: steps no shorter than dt / 1000, and the run ends", function()
+  -- c / m dt = 1e296: the bound would ask for steps too short to move time
+  -- on; held at dt / 1000 the run goes on and blows up, and says so.
+  local m = drop({ stiffness = 1e4, damping = 1e300 }, 1.0)
+  local s = m:state()
+  s.qd[1] = -1
+  local r = m:simulate{ state = s, duration = 0.01, dt = 1e-4 }
+  T.equal(r.status, "diverged")
+  T.less(r.steps, 0.01 / 1e-4 * 1000 + 100, "no step shorter than dt / 1000")
+end)
+
 T.test("ground.model: an unknown law is refused by name", function()
   T.errors(function() drop({ stiffness = 1e4, damping = 0, model = "hertz" }, 1.0) end, "ground.*model.*hunt%-crossley")
   T.errors(function()
