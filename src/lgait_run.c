@@ -116,7 +116,9 @@ static void push_stride(lua_State *L, const gait_stride *s)
     setnum(L, "x0", s->x0); setnum(L, "x1", s->x1);
     setnum(L, "speed", s->speed); setnum(L, "height", s->height);
     setnum(L, "pitch", s->pitch); setnum(L, "peak_force", s->peak_force);
+    setnum(L, "peak_force_ground", s->peak_force_ground);
     setnum(L, "aerial_time", s->aerial_time);
+    setnum(L, "aerial_fraction", s->t1 > s->t0 ? s->aerial_time / (s->t1 - s->t0) : NAN);
     lua_createtable(L, GAIT_NLEG, 0);
     for (int l = 0; l < GAIT_NLEG; l++) {
         const gait_leg_record *r = &s->leg[l];
@@ -126,16 +128,33 @@ static void push_stride(lua_State *L, const gait_stride *s)
         if (r->liftoff >= 0) setnum(L, "liftoff", r->liftoff);
         setnum(L, "contact_time", r->contact_time);
         setnum(L, "peak_force", r->peak_force);
+        setnum(L, "peak_force_ground", r->peak_force_ground);
         setnum(L, "dy", r->dy);
         setnum(L, "angle_touchdown", r->angle_touchdown);
         setnum(L, "excursion", r->excursion);
         setnum(L, "length_touchdown", r->length_touchdown);
+        setnum(L, "length_rate_touchdown", r->length_rate_touchdown);
         setnum(L, "swing_depth", r->swing_depth);
         setnum(L, "touchdown_depth", r->touchdown_depth);
         lua_pushboolean(L, r->retracting); lua_setfield(L, -2, "retracting");
         lua_rawseti(L, -2, l + 1);
     }
     lua_setfield(L, -2, "legs");
+}
+
+static void push_gallop_class(lua_State *L, const gait_gallop_class *gc)
+{
+    lua_createtable(L, 0, 10);
+    lua_pushboolean(L, gc->gallop); lua_setfield(L, -2, "gallop");
+    lua_pushboolean(L, gc->running); lua_setfield(L, -2, "running");
+    lua_pushboolean(L, gc->flight); lua_setfield(L, -2, "flight");
+    lua_pushboolean(L, gc->order); lua_setfield(L, -2, "order");
+    lua_pushboolean(L, gc->gaps); lua_setfield(L, -2, "gaps");
+    lua_pushboolean(L, gc->lags); lua_setfield(L, -2, "lags");
+    setnum(L, "duty_max", gc->duty_max);
+    setnum(L, "flight_min", gc->flight_min);
+    setnum(L, "gap_min", gc->gap_min);
+    setnum(L, "lag_min", gc->lag_min);
 }
 
 /* Measures into the table on top; gait-specific ones only for their gait. */
@@ -146,6 +165,7 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     setnum(L, "stride_frequency", me->stride_frequency);
     setnum(L, "contact_time", me->contact_time);
     setnum(L, "peak_force", me->peak_force);
+    setnum(L, "peak_force_ground", me->peak_force_ground);
     setnum(L, "cot", me->cot);
     setnum(L, "aerial_fraction", me->aerial_fraction);
     setnum_array(L, "duty_factor", me->duty_factor, GAIT_NLEG);
@@ -168,6 +188,8 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     if (g == GAIT_TROT) {
         setnum(L, "k_leg", me->k_leg);
         setnum(L, "k_vert", me->k_vert);
+        setnum(L, "k_leg_ground", me->k_leg_ground);
+        setnum(L, "k_vert_ground", me->k_vert_ground);
         setnum(L, "touchdown_angle", me->theta);
         setnum(L, "dy", me->dy);
         setnum(L, "dl", me->dl);
@@ -175,6 +197,7 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
         setnum(L, "hind_excursion", me->hind_excursion);
         setnum(L, "fore_duty_factor", me->fore_duty_factor);
         setnum(L, "force_per_weight", me->force_per_weight);
+        setnum(L, "force_per_weight_ground", me->force_per_weight_ground);
     }
     lua_createtable(L, 0, 5);
     lua_pushboolean(L, me->valid); lua_setfield(L, -2, "valid");
@@ -193,10 +216,17 @@ static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     else {
         lua_pushboolean(L, me->distinct_footfalls); lua_setfield(L, -2, "distinct_footfalls");
         lua_pushboolean(L, me->gallop_order); lua_setfield(L, -2, "gallop_order");
+        push_gallop_class(L, &me->gallop);
+        lua_setfield(L, -2, "gallop");
     }
+    lua_pushboolean(L, me->landing); lua_setfield(L, -2, "landing");
+    setnum(L, "length_rate_max", me->length_rate_max);
+    lua_pushboolean(L, me->valid_strict); lua_setfield(L, -2, "valid_strict");
     lua_setfield(L, -2, "validity");
     lua_pushboolean(L, me->valid);
     lua_setfield(L, -2, "valid");
+    lua_pushboolean(L, me->valid_strict);
+    lua_setfield(L, -2, "valid_strict");
 }
 
 /* ---- trace sampling -------------------------------------------------------- */
@@ -443,20 +473,15 @@ static double fld(lua_State *L, int t, const char *where, const char *k, int req
     return lgait_number_field(L, t, where, k, req, 0);
 }
 
-/* gait.measure(strides, {gait=, leg_length=, mass=, gravity=}) -> measures */
-static int l_measure(lua_State *L)
+/* The stride records in the list at index 1 (as gait.run gives them, or
+ * made by hand), in a userdata left on the stack; L0 is the default leg
+ * length at touchdown. */
+static gait_stride *read_strides(lua_State *L, double L0, int *count)
 {
-    if (!lua_istable(L, 1)) lgait_field_error(L, "gait.measure", "strides", "a list of stride records", 1);
-    if (!lua_istable(L, 2))
-        lgait_field_error(L, "gait.measure", "options", "a table {gait=, leg_length=, mass=, gravity=}", 2);
-    lua_getfield(L, 2, "gait");
-    const char *gname = luaL_optstring(L, -1, "trot");
-    lua_pop(L, 1);
-    gait_gait g = strcmp(gname, "gallop") == 0 ? GAIT_GALLOP : GAIT_TROT;
-    double L0 = fld(L, 2, "measure", "leg_length", 1);
-    double mass = fld(L, 2, "measure", "mass", 1);
-    double grav = lgait_number_field(L, 2, "measure", "gravity", 0, 9.81);
-    int n = (int)luaL_len(L, 1);
+    lua_Integer len = luaL_len(L, 1);
+    if (len > 100000) lgait_error(L, "measure: strides: expected at most 100000 records, got %lld", (long long)len);
+    int n = (int)len;
+    *count = n;
     gait_stride *s = lua_newuserdatauv(L, (size_t)(n > 0 ? n : 1) * sizeof *s, 0);
     memset(s, 0, (size_t)(n > 0 ? n : 1) * sizeof *s);
     for (int i = 0; i < n; i++) {
@@ -472,9 +497,10 @@ static int l_measure(lua_State *L)
         st->height = fld(L, t, where, "height", 0);
         st->pitch = fld(L, t, where, "pitch", 0);
         st->peak_force = fld(L, t, where, "peak_force", 1);
+        st->peak_force_ground = lgait_number_field(L, t, where, "peak_force_ground", 0, st->peak_force);
         st->aerial_time = fld(L, t, where, "aerial_time", 0);
         lua_getfield(L, t, "legs");
-        if (!lua_istable(L, -1)) return lgait_error(L, "%s: legs: expected 4 leg records", where);
+        if (!lua_istable(L, -1)) { lgait_error(L, "%s: legs: expected 4 leg records", where); return NULL; }
         int lt = lua_gettop(L);
         for (int l = 0; l < GAIT_NLEG; l++) {
             lua_geti(L, lt, l + 1);
@@ -491,10 +517,12 @@ static int l_measure(lua_State *L)
                 lr->liftoff = lgait_number_field(L, r, lw, "liftoff", 0, -1);
                 lr->contact_time = lr->liftoff >= 0 ? lr->liftoff - lr->touchdown : 0;
                 lr->peak_force = fld(L, r, lw, "peak_force", 0);
+                lr->peak_force_ground = lgait_number_field(L, r, lw, "peak_force_ground", 0, lr->peak_force);
                 lr->dy = fld(L, r, lw, "dy", 0);
                 lr->angle_touchdown = fld(L, r, lw, "angle_touchdown", 0);
                 lr->excursion = fld(L, r, lw, "excursion", 0);
                 lr->length_touchdown = lgait_number_field(L, r, lw, "length_touchdown", 0, L0);
+                lr->length_rate_touchdown = fld(L, r, lw, "length_rate_touchdown", 0);
                 lr->swing_depth = fld(L, r, lw, "swing_depth", 0);
                 lr->touchdown_depth = fld(L, r, lw, "touchdown_depth", 0);
                 lua_getfield(L, r, "retracting");
@@ -505,6 +533,24 @@ static int l_measure(lua_State *L)
         }
         lua_pop(L, 2);
     }
+    return s;
+}
+
+/* gait.measure(strides, {gait=, leg_length=, mass=, gravity=}) -> measures */
+static int l_measure(lua_State *L)
+{
+    if (!lua_istable(L, 1)) lgait_field_error(L, "gait.measure", "strides", "a list of stride records", 1);
+    if (!lua_istable(L, 2))
+        lgait_field_error(L, "gait.measure", "options", "a table {gait=, leg_length=, mass=, gravity=}", 2);
+    lua_getfield(L, 2, "gait");
+    const char *gname = luaL_optstring(L, -1, "trot");
+    lua_pop(L, 1);
+    gait_gait g = strcmp(gname, "gallop") == 0 ? GAIT_GALLOP : GAIT_TROT;
+    double L0 = fld(L, 2, "measure", "leg_length", 1);
+    double mass = fld(L, 2, "measure", "mass", 1);
+    double grav = lgait_number_field(L, 2, "measure", "gravity", 0, 9.81);
+    int n;
+    gait_stride *s = read_strides(L, L0, &n);
     gait_measures me;
     char err[200];
     if (gait_measure(s, n, g, L0, mass, grav, &me, err, sizeof err)) return lgait_error(L, "measure: %s", err);
@@ -520,8 +566,34 @@ static int l_measure(lua_State *L)
     return 1;
 }
 
+/* gait.classify_gallop(strides, {duty_max=, flight_min=, gap_min=, lag_min=})
+ * -> the verdict of gait_classify_gallop, the rule's defaults where absent */
+static int l_classify_gallop(lua_State *L)
+{
+    if (!lua_istable(L, 1)) lgait_field_error(L, "gait.classify_gallop", "strides", "a list of stride records", 1);
+    gait_gallop_rule rule;
+    gait_gallop_rule_defaults(&rule);
+    if (!lua_isnoneornil(L, 2)) {
+        if (!lua_istable(L, 2))
+            lgait_field_error(L, "gait.classify_gallop", "rule", "a table {duty_max=, flight_min=, gap_min=, lag_min=}", 2);
+        rule.duty_max = lgait_number_field(L, 2, "rule", "duty_max", 0, rule.duty_max);
+        rule.flight_min = lgait_number_field(L, 2, "rule", "flight_min", 0, rule.flight_min);
+        rule.gap_min = lgait_number_field(L, 2, "rule", "gap_min", 0, rule.gap_min);
+        rule.lag_min = lgait_number_field(L, 2, "rule", "lag_min", 0, rule.lag_min);
+    }
+    int n;
+    gait_stride *s = read_strides(L, 1, &n);
+    if (n < 1) return lgait_error(L, "classify_gallop: strides: expected at least 1, got %d", n);
+    gait_gallop_class gc;
+    gait_classify_gallop(s, n, &rule, &gc);
+    push_gallop_class(L, &gc);
+    return 1;
+}
+
 void lgait_open_run(lua_State *L)
 {
+    lua_pushcfunction(L, l_classify_gallop);
+    lua_setfield(L, -2, "classify_gallop");
     lua_pushcfunction(L, l_run);
     lua_setfield(L, -2, "_run");
     lua_pushcfunction(L, l_measure);

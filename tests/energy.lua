@@ -10,9 +10,13 @@ local T = require "gait.test"
 local gait = require "gait"
 
 T.test("a stiff ground at the default step blows up and ends diverged by the energy balance", function()
+  -- The contact's shortened steps (src/ground.c) carry a ground of 1e12 N/m
+  -- (the goat then falls, as a body on a near-rigid floor may); they stop at
+  -- dt / 1000, so at 1e15 N/m the step is some 40 times past RK4's
+  -- stability limit on a foot of 0.1 kg and the run blows up.
   for _, name in ipairs{ "goat", "chipmunk", "horse_large" } do
     local a = gait.animal(name)
-    a.ground.stiffness = 1e12
+    a.ground.stiffness = 1e15
     local r = a:trot{ strides = 20 }
     T.equal(r.status, "diverged", name .. ": " .. tostring(r.reason))
     T.truthy(r.reason:find("^energy not conserved: .* beyond the work done %(.* bound 0%.25%) at t = "),

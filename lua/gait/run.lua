@@ -14,7 +14,9 @@
 -- The result: status ("ok" | "fell" | "diverged" | "interrupted"), reason,
 -- strides (per-stride records), the measures in SI (speed, k_leg, k_vert,
 -- touchdown_angle, peak_force, contact_time, cot, stride_frequency,
--- hind_excursion, fore_duty_factor, force_per_weight, duty_factor[leg], ...),
+-- hind_excursion, fore_duty_factor, force_per_weight, duty_factor[leg], ...;
+-- forces from the legs' body support, *_ground from the ground force:
+-- doc/measures.md), valid and valid_strict,
 -- periodic and p_values, validity; r:trace(), r:csv(path), r:plot(what).
 local gait = require "gait"
 local files = require "gait.files"
@@ -110,9 +112,12 @@ function Run:__tostring()
       lines[#lines + 1] = string.format("  k_leg %s kN/m, k_vert %s kN/m, touchdown angle %s deg, peak force %s N (%s Mg)",
         fmt(self.k_leg, 1e-3), fmt(self.k_vert, 1e-3), fmt(self.touchdown_angle, 180 / math.pi),
         fmt(self.peak_force), fmt(self.peak_force and self.peak_force / (self.mass * 9.81)))
+      lines[#lines + 1] = string.format("  from the ground-force peak %s N: k_leg %s kN/m, k_vert %s kN/m",
+        fmt(self.peak_force_ground), fmt(self.k_leg_ground, 1e-3), fmt(self.k_vert_ground, 1e-3))
     else
-      lines[#lines + 1] = string.format("  hind excursion %s deg, fore duty factor %s %%, force/weight %s",
-        fmt(self.hind_excursion, 180 / math.pi), fmt(self.fore_duty_factor, 100), fmt(self.force_per_weight))
+      lines[#lines + 1] = string.format("  hind excursion %s deg, fore duty factor %s %%, force/weight %s (ground %s)",
+        fmt(self.hind_excursion, 180 / math.pi), fmt(self.fore_duty_factor, 100), fmt(self.force_per_weight),
+        fmt(self.force_per_weight_ground))
     end
   end
   local pv = self.p_values or {}
@@ -140,10 +145,14 @@ function gait.farley_k_leg(mass) return 715 * mass ^ 0.67 end
 -- The acceptance of a stored gait (tests/gaits.lua states it in full): a
 -- 20-stride run r of a[g] that is ok, periodic and valid, at the judged
 -- speed within 5 %, and in the trot with k_leg within 15 % of Farley's.
+-- Its k_leg is the ground-force one (k_leg_ground), the measure the stored
+-- gaits were searched by; gait.acceptance (lua/gait/acceptance.lua) is the
+-- stricter judgement on the body-support force they are to be searched by.
 -- Returns passes, the relative speed error, the relative k_leg error.
 function gait.accepts(a, g, r)
   local du = r.speed and (r.speed - a[g].speed) / a[g].speed
-  local dk = g == "trot" and r.k_leg and (r.k_leg - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
+  local dk = g == "trot" and r.k_leg_ground and
+    (r.k_leg_ground - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
   local passes = r.status == "ok" and r.periodic and r.valid and du ~= nil and math.abs(du) <= 0.05 and
     (g == "gallop" or (dk ~= nil and math.abs(dk) <= 0.15))
   return passes and true or false, du, dk or nil
@@ -160,6 +169,9 @@ if ok and help.register then
     "Farley et al.'s (1993) leg stiffness 0.715 M^0.67 kN/m, in N/m")
   pcall(help.register, "gait.measure", "m = gait.measure(strides, {gait=, leg_length=, mass=, gravity=})",
     "the paper's measures (k_leg, k_vert, cot, duty factors, ...) of stride records")
+  pcall(help.register, "gait.classify_gallop", "c = gait.classify_gallop(strides, {duty_max=, flight_min=, gap_min=, lag_min=})",
+    "whether stride records gallop (doc/measures.md): c.gallop, each condition and the worst stride's duty_max, flight_min, gap_min, lag_min",
+    "rule defaults: duty_max 0.5, flight_min 0.05, gap_min 0.05, lag_min 0.01 (fractions of a stride)")
 end
 
 return gait
