@@ -36,8 +36,7 @@
 #include <gsl/gsl_matrix.h>
 
 #include "gait.h"
-
-int gait__fail(char *err, size_t errlen, const char *fmt, ...);
+#include "internal.h"
 
 static double now(void)
 {
@@ -584,7 +583,7 @@ static int is_angular(const gait_model *m, int qi)
 
 void gait_snapshot_scale(const gait_snapshot *s, const gait_model *m, double *scale)
 {
-    const double L0 = s->c.lay.leg_length, g = m->gravity > 0 ? m->gravity : 9.81;
+    const double L0 = s->c.lay.leg_length, g = gait_scale_gravity(m);
     const double v = sqrt(g * L0), w = sqrt(g / L0);
     const int fx = forward_q(&s->c, m);
     int k = 0;
@@ -640,27 +639,6 @@ void gait_snapshot_shift(gait_snapshot *s, const gait_model *m, double dt, doubl
 
 /* ---- the quadruped's return map ---------------------------------------------- */
 
-/* Why the animal is down, or NULL: parts of the trunk at the ground, or the
- * trunk pitched beyond the limit (the checks of a run, kept cheap). */
-static const char *down(const gait_model *m, gait_data *d, const gait_controller *c,
-                        double pitch_limit, char *buf, size_t n)
-{
-    const gait_quad_layout *L = &c->lay;
-    double p[2], cs, sn;
-    gait_eval_body(d, L->trunk, p, &cs, &sn);
-    if (p[1] < 0) return "the hip touched the ground";
-    gait_eval_body(d, L->front, p, &cs, &sn);
-    if (p[1] < 0) return "the back touched the ground";
-    if (p[1] + sn * L->hip_at[GAIT_FORE_LEFT][0] + cs * L->hip_at[GAIT_FORE_LEFT][1] < 0)
-        return "the shoulder touched the ground";
-    double pitch = d->q[m->body[L->trunk].qadr + 2];
-    if (fabs(pitch) > pitch_limit) {
-        snprintf(buf, n, "the trunk pitched to %.3g rad (limit %.3g)", pitch, pitch_limit);
-        return buf;
-    }
-    return NULL;
-}
-
 int gait_run_to_section(const gait_model *m, gait_data *d, gait_controller *c, gait_section s,
                         int returns, double max_time, double pitch_limit,
                         char *reason, size_t reasonlen)
@@ -674,13 +652,15 @@ int gait_run_to_section(const gait_model *m, gait_data *d, gait_controller *c, g
     char buf[120];
     while (hits < returns) {
         int rc = gait_step(m, d);
-        if (rc) {
-            snprintf(reason, reasonlen, "%s at t = %.6g s", rc == GAIT_EDIVERGED ? "state not finite" : "out of memory", d->t);
+        const char *runaway = rc == GAIT_ENOMEM ? "out of memory" : gait_runaway_reason(m, d, c, rc);
+        if (runaway) {
+            snprintf(reason, reasonlen, "%s at t = %.6g s", runaway, d->t);
             return 1;
         }
         hits += crossed(s, c, &k);
-        /* The step's kinematics are current: gait_step ends with them. */
-        const char *why = down(m, d, c, pitch_limit, buf, sizeof buf);
+        /* The step's kinematics are current: gait_step ends with them.  A
+         * fall is judged as in any run (gait_fall_reason). */
+        const char *why = gait_fall_reason(m, d, c, pitch_limit, buf, sizeof buf);
         if (why) { snprintf(reason, reasonlen, "%s at t = %.4g s", why, d->t); return 1; }
         if (d->t - t0 > max_time) {
             snprintf(reason, reasonlen, "no return to the %s section within %.3g s", gait_section_name(s), max_time);
@@ -732,13 +712,8 @@ static int same_discrete(const gait_snapshot *s, const gait_data *d, const gait_
     return 1;
 }
 
-static double time_unit(const gait_model *m, const gait_controller *c)
-{
-    return sqrt(c->lay.leg_length / (m->gravity > 0 ? m->gravity : 9.81));
-}
-
 int gait_cycle_map(const gait_model *m, const gait_snapshot *s, int returns, double dt,
-                   gait_data *d, gait_controller *c, const double *x, double *px,
+                   double pitch_limit, gait_data *d, gait_controller *c, const double *x, double *px,
                    double *period, char *reason, size_t reasonlen)
 {
     gait_snapshot_restore(s, m, d, c);
@@ -747,9 +722,9 @@ int gait_cycle_map(const gait_model *m, const gait_snapshot *s, int returns, dou
     unpack_into(s, m, x, d, c);
     /* A foot pushed below the ground by the perturbation touches down at
      * the next step's start as in any run. */
-    double tmax = 20 * time_unit(m, c) * returns;
+    double tmax = 20 * gait_time_unit(m, c) * returns;
     if (s->period > 0 && 3 * s->period * returns < tmax) tmax = 3 * s->period * returns;
-    if (gait_run_to_section(m, d, c, s->section, returns, tmax, 0.8, reason, reasonlen)) return 1;
+    if (gait_run_to_section(m, d, c, s->section, returns, tmax, pitch_limit, reason, reasonlen)) return 1;
     *period = d->t - s->t;
     if (!same_discrete(s, d, c, reason, reasonlen)) return 1;
     pack_from(s, m, d, c, px);
@@ -760,7 +735,7 @@ typedef struct {
     const gait_model *m;
     const gait_snapshot *s;
     int returns;
-    double dt;
+    double dt, pitch_limit;
     gait_data *d;
     gait_controller c;
 } quad_worker;
@@ -768,7 +743,7 @@ typedef struct {
 static int quad_map(void *ctx, const double *x, double *px, double *period, char *reason, size_t n)
 {
     quad_worker *w = ctx;
-    return gait_cycle_map(w->m, w->s, w->returns, w->dt, w->d, &w->c, x, px, period, reason, n);
+    return gait_cycle_map(w->m, w->s, w->returns, w->dt, w->pitch_limit, w->d, &w->c, x, px, period, reason, n);
 }
 
 void gait_cycle_defaults(gait_cycle_opts *o)
@@ -777,40 +752,55 @@ void gait_cycle_defaults(gait_cycle_opts *o)
     o->section = GAIT_SECTION_DEFAULT;
     o->settle = 10;
     o->returns = 1;
-    o->dt = 4e-4;
-    o->pitch_limit = 0.8;
+    o->dt = GAIT_DEFAULT_DT;
+    o->pitch_limit = GAIT_DEFAULT_PITCH_LIMIT;
     o->check_strides = 4;
     gait_shoot_defaults(&o->shoot);
 }
 
-/* Runs check_strides strides from the fixed point, recorded, and measures
- * them: the orbit's validity (touchdowns, leg length, phases, alternation). */
+int gait_cycle_validate(const gait_cycle_opts *o, int from_state, char *err, size_t errlen)
+{
+    if (!(o->dt > 0 && o->dt <= GAIT_MAX_DT))
+        return gait__fail(err, errlen, "dt: expected a step in (0, %g] s, got %g", GAIT_MAX_DT, o->dt);
+    if (!(o->pitch_limit > 0))
+        return gait__fail(err, errlen, "pitch_limit: expected a positive angle in rad, got %g", o->pitch_limit);
+    if (o->settle < (from_state ? 0 : 1) || o->settle > 100000)
+        return gait__fail(err, errlen, "settle: expected a whole number of strides from %d to 100000, got %d",
+                          from_state ? 0 : 1, o->settle);
+    if (o->returns < 1 || o->returns > 8)
+        return gait__fail(err, errlen, "returns: expected a whole number from 1 to 8, got %d", o->returns);
+    if (o->check_strides < 0 || o->check_strides > 1000)
+        return gait__fail(err, errlen, "check_strides: expected a whole number from 0 to 1000, got %d", o->check_strides);
+    if (o->shoot.threads < 1 || o->shoot.threads > 16)
+        return gait__fail(err, errlen, "threads: expected a whole number from 1 to 16, got %d", o->shoot.threads);
+    return GAIT_OK;
+}
+
+/* Runs check_strides strides from the fixed point and judges them as
+ * any run is judged (gait_run_measured): the orbit's validity
+ * (touchdowns, leg length, phases, alternation). */
 static int check_orbit(const gait_model *m, const gait_snapshot *fixed, const gait_cycle_opts *o,
-                       gait_data *d, gait_controller *c, gait_cycle_orbit *orbit)
+                       gait_data *d, gait_controller *c, gait_cycle_orbit *orbit, char *err, size_t errlen)
 {
     const int n = o->check_strides;
     if (n <= 0) return GAIT_OK;
     gait_stride *st = calloc((size_t)n + 1, sizeof *st);
-    if (!st) return GAIT_ENOMEM;
+    if (!st) return gait__fail(err, errlen, "cycle: out of memory");
     gait_snapshot_restore(fixed, m, d, c);
-    d->dt = o->dt;
-    gait_run_opts ro;
-    gait_run_defaults(&ro);
-    ro.settle = 0;
-    ro.strides = n;
-    ro.pitch_limit = o->pitch_limit;
-    gait_run_result r;
-    memset(&r, 0, sizeof r);
-    r.cap = n + 1;
-    r.strides = st;
-    int rc = gait_run(m, d, c, &ro, &r);
+    gait_measured_opts mo;
+    gait_measured_defaults(&mo);
+    mo.run.settle = 0;
+    mo.run.strides = n;
+    mo.run.pitch_limit = o->pitch_limit;
+    mo.dt = o->dt;
+    gait_measured r;
+    int rc = gait_run_measured(m, d, c, &mo, st, n + 1, &r, err, errlen);
     if (rc == GAIT_OK) {
-        if (r.status != GAIT_RUN_OK) snprintf(orbit->run_reason, sizeof orbit->run_reason, "%s", r.reason);
-        char err[160];
-        double g = m->gravity > 0 ? m->gravity : 9.81;
-        if (r.nstride >= 1 && gait_measure(st, r.nstride, c->p.gait, c->lay.leg_length, m->total_mass, g,
-                                           &orbit->measures, err, sizeof err) == GAIT_OK)
-            orbit->measured = r.nstride;
+        if (r.run.status != GAIT_RUN_OK) snprintf(orbit->run_reason, sizeof orbit->run_reason, "%s", r.run.reason);
+        if (r.have_measures) {
+            orbit->measures = r.measures;
+            orbit->measured = r.n;
+        }
     }
     free(st);
     return rc;
@@ -832,26 +822,18 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
     const double t0 = now();
     memset(out, 0, sizeof *out);
     memset(orbit, 0, sizeof *orbit);
-    if (!(o->dt > 0 && o->dt <= 0.05)) return gait__fail(err, errlen, "dt: expected a step in (0, 0.05] s, got %g", o->dt);
-    if (o->settle < (start ? 0 : 1) || o->settle > 100000)
-        return gait__fail(err, errlen, "settle: expected a whole number of strides from %d to 100000, got %d",
-                          start ? 0 : 1, o->settle);
-    if (o->returns < 1 || o->returns > 8)
-        return gait__fail(err, errlen, "returns: expected a whole number from 1 to 8, got %d", o->returns);
-    if (o->check_strides < 0 || o->check_strides > 1000)
-        return gait__fail(err, errlen, "check_strides: expected a whole number from 0 to 1000, got %d", o->check_strides);
-    if (o->shoot.threads < 1 || o->shoot.threads > 16)
-        return gait__fail(err, errlen, "threads: expected a whole number from 1 to 16, got %d", o->shoot.threads);
+    int rc = gait_cycle_validate(o, start != NULL, err, errlen);
+    if (rc) return rc;
 
     const int nw = o->shoot.threads;
     quad_worker w[16];
     void *ctx[16];
     memset(w, 0, sizeof w);
-    int rc = GAIT_OK;
     for (int k = 0; k < nw; k++) {
         w[k].m = m;
         w[k].returns = o->returns;
         w[k].dt = o->dt;
+        w[k].pitch_limit = o->pitch_limit;
         w[k].d = gait_data_new(m);
         ctx[k] = &w[k];
         if (!w[k].d) { rc = gait__fail(err, errlen, "cycle: out of memory"); goto out_free; }
@@ -895,7 +877,7 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
         }
         d->dt = o->dt;
         char why[140];
-        double last = d->t, tmax = 20 * time_unit(m, c);
+        double last = d->t, tmax = 20 * gait_time_unit(m, c);
         for (int i = 0; i < o->settle; i++) {
             last = d->t;
             if (gait_run_to_section(m, d, c, sec, 1, tmax, o->pitch_limit, why, sizeof why)) {
@@ -919,8 +901,7 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
     gait_snapshot_unpack(s, m, out->x);
     s->period = out->period;
     gait_snapshot_shift(s, m, -s->t, -s->q[forward_q(&s->c, m)]);
-    if (out->found) rc = check_orbit(m, s, o, w[0].d, &w[0].c, orbit);
-    if (rc == GAIT_ENOMEM) gait__fail(err, errlen, "cycle: out of memory");
+    if (out->found) rc = check_orbit(m, s, o, w[0].d, &w[0].c, orbit, err, errlen);
     out->wall = now() - t0;
 out_free:
     for (int k = 0; k < nw; k++) gait_data_free(w[k].d);

@@ -164,7 +164,7 @@ void gait_data_reset(gait_data *d)
     d->ground = m->ground;
     for (int i = 0; i < m->nbody; i++) d->stiffness[i] = m->body[i].stiffness;
     d->integrator = GAIT_RK4;
-    d->dt = 4e-4;
+    d->dt = GAIT_DEFAULT_DT;
     d->tolerance = 1e-10;
     d->steps = d->evaluations = d->events = 0;
     GAIT__W(d)->h_adaptive = 0;

@@ -612,6 +612,25 @@ void gait_eval_body(const gait_data *d, int b, double pos[2], double *cosa, doub
     if (sina) *sina = w->b[b].cs[1];
 }
 
+void gait_eval_body_com(const gait_data *d, int b, double pos[2])
+{
+    const gait__work *w = GAIT__W(d);
+    pos[0] = w->b[b].cw[0] + w->o[0];
+    pos[1] = w->b[b].cw[1] + w->o[1];
+}
+
+void gait_eval_com(const gait_model *m, const gait_data *d, double pos[2])
+{
+    const gait__work *w = GAIT__W(d);
+    double x = 0, y = 0;
+    for (int i = 0; i < m->nbody; i++) {
+        x += m->body[i].mass * w->b[i].cw[0];
+        y += m->body[i].mass * w->b[i].cw[1];
+    }
+    pos[0] = x / m->total_mass + w->o[0];
+    pos[1] = y / m->total_mass + w->o[1];
+}
+
 void gait_eval_foot(const gait_data *d, int f, double pos[2], double vel[2])
 {
     const gait__work *w = GAIT__W(d);

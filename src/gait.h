@@ -37,6 +37,24 @@ enum {
 #define GAIT_NAME_MAX 48
 
 /* ------------------------------------------------------------------------
+ * Named defaults: every default and threshold of a run, written once here
+ * and read by the core, the binding and (through gait.defaults) Lua.
+ * ---------------------------------------------------------------------- */
+
+#define GAIT_DEFAULT_DT          4e-4   /* s: the fixed RK4 step */
+#define GAIT_MAX_DT              0.05   /* s: the largest step accepted */
+#define GAIT_DEFAULT_TOLERANCE   1e-8   /* the adaptive integrator's, in a run */
+#define GAIT_DEFAULT_STRIDES     20     /* strides measured */
+#define GAIT_DEFAULT_SETTLE      10     /* strides run first and not measured */
+#define GAIT_DEFAULT_PITCH_LIMIT 0.8    /* rad: |trunk pitch| beyond this is a fall */
+#define GAIT_PERIODIC_ALPHA      0.05   /* significance of a trend (periodicity test) */
+#define GAIT_PERIODIC_REL_TOL    1e-3   /* a significant trend below 0.1 % counts as none */
+/* m/s^2: a model's gravity when none is given, and the gravity that sets
+ * the scales of a model without any (weights, time and speed units), so
+ * that a zero-gravity model is measured and judged like any other. */
+#define GAIT_DEFAULT_GRAVITY     9.81
+
+/* ------------------------------------------------------------------------
  * Model: a planar tree of rigid bodies
  * ---------------------------------------------------------------------- */
 
@@ -201,7 +219,7 @@ struct gait_data {
 };
 
 /* Allocates data on m with the default state, the model's ground, RK4 at
- * 0.4 ms.  Returns NULL if memory runs out. */
+ * GAIT_DEFAULT_DT.  Returns NULL if memory runs out. */
 gait_data *gait_data_new(const gait_model *m);
 void gait_data_free(gait_data *d);
 
@@ -259,14 +277,19 @@ void gait_com(const gait_model *m, gait_data *d, double pos[2], double vel[2]);
  * and world position and velocity of foot f.  No recomputation. */
 void gait_eval_body(const gait_data *d, int b, double pos[2], double *cosa, double *sina);
 void gait_eval_foot(const gait_data *d, int f, double pos[2], double vel[2]);
+/* World centre of mass of body b, and of the whole tree, from the same
+ * kinematics (no recomputation, unlike gait_com). */
+void gait_eval_body_com(const gait_data *d, int b, double pos[2]);
+void gait_eval_com(const gait_model *m, const gait_data *d, double pos[2]);
 
 /* ------------------------------------------------------------------------
  * Integration
  * ---------------------------------------------------------------------- */
 
 /* Advances d by one step of at most d->dt (RK4) or one adaptive step,
- * locating contact and controller events within it.  Returns GAIT_OK or
- * GAIT_EDIVERGED. */
+ * locating contact and controller events within it.  Returns GAIT_OK,
+ * GAIT_EDIVERGED, or GAIT_ENOMEM when the guards' or the adaptive
+ * integrator's workspace could not be allocated (first step only). */
 int gait_step(const gait_model *m, gait_data *d);
 
 /* Advances d to time t_end exactly.  Returns GAIT_OK, GAIT_EDIVERGED or
@@ -412,6 +435,9 @@ typedef struct gait_stride {
 
 typedef enum { GAIT_RUN_OK, GAIT_RUN_FELL, GAIT_RUN_DIVERGED, GAIT_RUN_INTERRUPTED } gait_run_status;
 
+/* "ok", "fell", "diverged", "interrupted" ("?" for anything else). */
+const char *gait_run_status_name(gait_run_status s);
+
 typedef struct gait_run_opts {
     int strides;              /* strides measured (after settling) */
     int settle;               /* strides run first and not measured */
@@ -428,8 +454,11 @@ typedef struct gait_run_opts {
     double sample_dt;
 } gait_run_opts;
 
-/* Fills o with the defaults: 20 strides after 10 settling, 0.8 rad pitch. */
+/* Fills o with the defaults (GAIT_DEFAULT_STRIDES after GAIT_DEFAULT_SETTLE,
+ * GAIT_DEFAULT_PITCH_LIMIT), and checks o: GAIT_OK, or GAIT_EINVAL with a
+ * message naming the field, what it expects and what it got. */
 void gait_run_defaults(gait_run_opts *o);
+int gait_run_validate(const gait_run_opts *o, char *err, size_t errlen);
 
 typedef struct gait_run_result {
     gait_run_status status;
@@ -498,6 +527,66 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double leg_length,
  * 1 when periodic, 0 when not, -1 when n < 3. */
 int gait_periodicity(const gait_stride *s, int n, double alpha, double rel_tol,
                      double p[3], double change[3]);
+
+/* ------------------------------------------------------------------------
+ * The run policy (policy.c): run, cut into strides, measure, judge.  The
+ * one home of how a run is judged; gait.run, the search objective and the
+ * limit-cycle code all call it.
+ * ---------------------------------------------------------------------- */
+
+/* The gravity a model's scales are taken at: its own, or
+ * GAIT_DEFAULT_GRAVITY when it has none. */
+double gait_scale_gravity(const gait_model *m);
+
+/* The natural time unit of the controlled quadruped, sqrt(L0 / g). */
+double gait_time_unit(const gait_model *m, const gait_controller *c);
+
+/* Why the animal in d (kinematics current, as after gait_step) has fallen,
+ * or NULL: the hip, back, shoulder or head at the ground, a leg squeezed
+ * below half its length, or the trunk pitched beyond pitch_limit.  The
+ * returned text is static or written into buf. */
+const char *gait_fall_reason(const gait_model *m, const gait_data *d, const gait_controller *c,
+                             double pitch_limit, char *buf, size_t n);
+
+/* Why the state of d has run away (not finite, or speeds beyond any
+ * running: 100 sqrt(g L0) or 1000 sqrt(g / L0)), or NULL.  step_rc is what
+ * the step that led there returned. */
+const char *gait_runaway_reason(const gait_model *m, const gait_data *d, const gait_controller *c,
+                                int step_rc);
+
+typedef struct gait_measured_opts {
+    gait_run_opts run;        /* strides, settle, pitch limit, ... */
+    double dt;                /* s (GAIT_DEFAULT_DT) */
+    gait_integrator integrator;          /* GAIT_RK4 */
+    double tolerance;         /* adaptive only (GAIT_DEFAULT_TOLERANCE) */
+    double alpha, rel_tol;    /* the periodicity test's (GAIT_PERIODIC_*) */
+} gait_measured_opts;
+
+void gait_measured_defaults(gait_measured_opts *o);
+int gait_measured_validate(const gait_measured_opts *o, char *err, size_t errlen);
+
+typedef struct gait_measured {
+    gait_run_result run;      /* status, reason, time and the strides (settling included) */
+    int first, n;             /* measured: run.strides[first .. first + n - 1] (the strides
+                                 after settling, or all of them if the run stopped sooner) */
+    int complete;             /* the run is ok and every stride asked for was run */
+    int have_measures;        /* measures computed (n >= 1) */
+    gait_measures measures;
+    int periodicity;          /* gait_periodicity over the measured strides (-1: under 3) */
+    double p[3], change[3];   /* its p-values and changes (NAN when not computed) */
+    int periodic;             /* complete and periodicity == 1 */
+    int valid;                /* measures computed and valid */
+} gait_measured;
+
+/* Runs the quadruped from d's current state (set by gait_controller_start
+ * or a snapshot, limb springs included) with the integrator of o, then
+ * measures and judges it.  strides[0 .. cap - 1] is the caller's buffer
+ * (settle + strides + 1 entries hold a whole run).  Returns GAIT_OK (the
+ * outcome in r), GAIT_EINVAL for bad options or GAIT_ENOMEM, with a
+ * message in err. */
+int gait_run_measured(const gait_model *m, gait_data *d, gait_controller *c,
+                      const gait_measured_opts *o, gait_stride *strides, int cap,
+                      gait_measured *r, char *err, size_t errlen);
 
 /* ------------------------------------------------------------------------
  * Search (search.c): a real-coded genetic algorithm on POSIX threads
@@ -627,8 +716,8 @@ typedef struct gait_objective {
     double fore_stiffness, hind_stiffness;  /* N/m, limb springs not searched */
     int n;                            /* searched parameters */
     gait_param_ref ref[GAIT_MAX_PARAMS];
-    gait_run_opts run;                /* strides, settle, ... */
-    double dt;                        /* s */
+    gait_measured_opts measure;       /* the run and its judgement: strides, settle,
+                                         dt, pitch limit, ... (gait_run_measured) */
     double target_speed;              /* m/s; 0: no speed term */
     double target_k_leg;              /* N/m; 0: no k_leg term (always none in the gallop) */
     double w_speed, w_k_leg;          /* weights of the squared relative errors */
@@ -654,6 +743,9 @@ typedef struct gait_evaluation {
     int strides;              /* completed */
     int periodic, valid;
     double speed, k_leg, variation;
+    char reason[160];         /* why the run stopped early, or "" */
+    int have_measures;        /* measures holds the run's measures */
+    gait_measures measures;
     double max_multiplier;    /* with stability: largest |Floquet multiplier|, NAN if none */
 } gait_evaluation;
 
@@ -855,8 +947,9 @@ typedef struct gait_cycle_opts {
     gait_section section;
     int settle;               /* returns run from the start before Newton (default 10) */
     int returns;              /* returns per map: 2 finds a period-2 cycle (default 1) */
-    double dt;                /* s (default 4e-4) */
-    double pitch_limit;       /* rad (default 0.8) */
+    double dt;                /* s (default GAIT_DEFAULT_DT) */
+    double pitch_limit;       /* rad: in settling, every map and the checks
+                                 (default GAIT_DEFAULT_PITCH_LIMIT) */
     int check_strides;        /* strides run from the fixed point for the validity checks (default 4) */
     double fore_stiffness, hind_stiffness;  /* N/m: limb springs in force (0: the model's),
                                                as a search varies them (gait_data.stiffness) */
@@ -864,6 +957,9 @@ typedef struct gait_cycle_opts {
 } gait_cycle_opts;
 
 void gait_cycle_defaults(gait_cycle_opts *o);
+/* GAIT_OK, or GAIT_EINVAL naming the field; from_state: Newton starts from
+ * a given snapshot (settle may then be 0). */
+int gait_cycle_validate(const gait_cycle_opts *o, int from_state, char *err, size_t errlen);
 
 /* What gait_cycle_find returns beyond the shooting result. */
 typedef struct gait_cycle_orbit {
@@ -883,7 +979,7 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
 /* The quadruped's return map at x from snapshot s, on data d and controller
  * c (scratch): P(x) into px.  For checks and tests. */
 int gait_cycle_map(const gait_model *m, const gait_snapshot *s, int returns, double dt,
-                   gait_data *d, gait_controller *c, const double *x, double *px,
+                   double pitch_limit, gait_data *d, gait_controller *c, const double *x, double *px,
                    double *period, char *reason, size_t reasonlen);
 
 /* A reference system whose return map is known in closed form: a point mass

@@ -149,7 +149,7 @@ static int b_run(lua_State *L)
     luaL_checktype(L, 2, LUA_TTABLE);
     lua_getfield(L, 2, "state");   /* 3 */
     lua_getfield(L, 2, "ground");  /* 4 */
-    double dt = lgait_number_field(L, 2, "run", "dt", 0, 4e-4);
+    double dt = lgait_number_field(L, 2, "run", "dt", 0, GAIT_DEFAULT_DT);
     luaL_argcheck(L, dt > 0, 2, "dt: expected a positive step");
     double duration = lgait_number_field(L, 2, "run", "duration", 0, 0);
     lua_Integer nstep = 0;

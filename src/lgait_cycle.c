@@ -409,7 +409,7 @@ static int l_cycle_hopper(lua_State *L)
     read_shoot(L, 1, &o);
     double e = num(L, 1, "hopper", "restitution", 1, 0);
     double c = num(L, 1, "hopper", "lift", 1, 0);
-    double g = num(L, 1, "hopper", "gravity", 0, 9.81);
+    double g = num(L, 1, "hopper", "gravity", 0, GAIT_DEFAULT_GRAVITY);
     double dt = num(L, 1, "hopper", "dt", 0, 1e-3);
     double h0 = num(L, 1, "hopper", "height", 1, 0);
     gait_cycle_result *r = lua_newuserdatauv(L, sizeof *r, 0);

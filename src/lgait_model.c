@@ -137,7 +137,7 @@ static int l_model(lua_State *L)
     check_keys(L, 1, "model", known);
     gait_model_def def;
     memset(&def, 0, sizeof def);
-    def.gravity = lgait_number_field(L, 1, "model", "gravity", 0, 9.81);
+    def.gravity = lgait_number_field(L, 1, "model", "gravity", 0, GAIT_DEFAULT_GRAVITY);
 
     lua_getfield(L, 1, "ground");
     if (lua_istable(L, -1)) lgait_read_ground(L, lua_gettop(L), &def.ground);

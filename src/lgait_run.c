@@ -139,7 +139,7 @@ static void push_stride(lua_State *L, const gait_stride *s)
 }
 
 /* Measures into the table on top; gait-specific ones only for their gait. */
-static void push_measures(lua_State *L, const gait_measures *me, gait_gait g)
+void lgait_push_measures(lua_State *L, const gait_measures *me, gait_gait g)
 {
     setnum(L, "speed", me->speed);
     setnum(L, "stride_time", me->stride_time);
@@ -273,7 +273,6 @@ static int run_res_gc(lua_State *L)
     return 0;
 }
 
-static const char *const status_names[] = {"ok", "fell", "diverged", "interrupted"};
 
 /* gait._run(model, "trot"|"gallop", params, opts) -> result table */
 static int l_run(lua_State *L)
@@ -285,31 +284,41 @@ static int l_run(lua_State *L)
     const int P = 3, O = 4;
     char err[200];
 
-    gait_run_opts o;
-    gait_run_defaults(&o);
+    gait_measured_opts mo;
+    gait_measured_defaults(&mo);
+    gait_run_opts *o = &mo.run;
     /* Range checks before the cast: (int)1e10 is undefined behaviour. */
-    double ns = num(L, O, "run", "strides", 0, 20), nst = num(L, O, "run", "settle", 0, 10);
+    double ns = num(L, O, "run", "strides", 0, GAIT_DEFAULT_STRIDES), nst = num(L, O, "run", "settle", 0, GAIT_DEFAULT_SETTLE);
     if (!(ns >= 3 && ns <= 100000 && ns == floor(ns)))
         return lgait_error(L, "run: strides: expected a whole number from 3 to 100000, got %.15g", ns);
     if (!(nst >= 0 && nst <= 100000 && nst == floor(nst)))
         return lgait_error(L, "run: settle: expected a whole number from 0 to 100000, got %.15g", nst);
-    o.strides = (int)ns;
-    o.settle = (int)nst;
-    o.max_time = num(L, O, "run", "max_time", 0, INFINITY);
-    o.pitch_limit = num(L, O, "run", "pitch_limit", 0, 0.8);
+    o->strides = (int)ns;
+    o->settle = (int)nst;
+    o->max_time = num(L, O, "run", "max_time", 0, o->max_time);
+    o->pitch_limit = num(L, O, "run", "pitch_limit", 0, o->pitch_limit);
     lua_getfield(L, O, "disturb");
     if (lua_istable(L, -1)) {
         int t = lua_gettop(L);
         double at = num(L, t, "disturb", "at_stride", 0, 0);
         if (!(at >= 0 && at <= 1e6 && at == floor(at)))
             return lgait_error(L, "disturb: at_stride: expected a whole number from 0 to 1000000, got %.15g", at);
-        o.disturb_stride = (int)at;
-        o.disturb_time = num(L, t, "disturb", "at_time", 0, -1);
-        o.disturb_ground = num(L, t, "disturb", "ground_stiffness", 1, 1);
-        if (!(o.disturb_ground > 0))
-            return lgait_error(L, "disturb: ground_stiffness: expected a positive factor, got %g", o.disturb_ground);
+        o->disturb_stride = (int)at;
+        o->disturb_time = num(L, t, "disturb", "at_time", 0, -1);
+        o->disturb_ground = num(L, t, "disturb", "ground_stiffness", 1, 1);
+        if (!(o->disturb_ground > 0))
+            return lgait_error(L, "disturb: ground_stiffness: expected a positive factor, got %g", o->disturb_ground);
     }
     lua_pop(L, 1);
+    lua_getfield(L, O, "integrator");
+    const char *integ = luaL_optstring(L, -1, "rk4");
+    if (strcmp(integ, "rk4") == 0) mo.integrator = GAIT_RK4;
+    else if (strcmp(integ, "adaptive") == 0) mo.integrator = GAIT_ADAPTIVE;
+    else return luaL_error(L, "run: integrator: expected \"rk4\" or \"adaptive\", got '%s'", integ);
+    lua_pop(L, 1);
+    mo.dt = num(L, O, "run", "dt", 0, mo.dt);
+    mo.tolerance = num(L, O, "run", "tolerance", 0, mo.tolerance);
+    if (gait_measured_validate(&mo, err, sizeof err)) return lgait_error(L, "run: %s", err);
 
     run_res *rr = lua_newuserdatauv(L, sizeof *rr, 0);
     memset(rr, 0, sizeof *rr);
@@ -319,7 +328,7 @@ static int l_run(lua_State *L)
     }
     lua_setmetatable(L, -2);
     rr->d = gait_data_new(m);
-    int cap = o.settle + o.strides + 1;
+    int cap = o->settle + o->strides + 1;
     rr->strides = calloc((size_t)cap, sizeof *rr->strides);
     if (!rr->d || !rr->strides) return luaL_error(L, "run: out of memory");
     gait_data *d = rr->d;
@@ -332,19 +341,6 @@ static int l_run(lua_State *L)
     lua_getfield(L, O, "state");
     if (!lua_isnil(L, -1)) lgait_apply_run_state(L, lua_gettop(L), m, c, d);
     lua_pop(L, 1);
-
-    lua_getfield(L, O, "integrator");
-    const char *integ = luaL_optstring(L, -1, "rk4");
-    if (strcmp(integ, "rk4") == 0) d->integrator = GAIT_RK4;
-    else if (strcmp(integ, "adaptive") == 0) d->integrator = GAIT_ADAPTIVE;
-    else return luaL_error(L, "run: integrator: expected \"rk4\" or \"adaptive\", got '%s'", integ);
-    lua_pop(L, 1);
-    d->dt = num(L, O, "run", "dt", 0, 4e-4);
-    if (!(d->dt > 0) || d->dt > 0.05)
-        return lgait_error(L, "run: dt: expected a step in (0, 0.05] s, got %g", d->dt);
-    d->tolerance = num(L, O, "run", "tolerance", 0, 1e-8);
-    if (!(d->tolerance > 0 && d->tolerance < 1))
-        return lgait_error(L, "run: tolerance: expected a number in (0, 1), got %g", d->tolerance);
 
     lua_getfield(L, O, "trace");
     /* trace = true: every step end (event-cut steps too); a number: that
@@ -360,53 +356,40 @@ static int l_run(lua_State *L)
     if (every_step || sample > 0) {
         rr->tb.ncol = trace_cols(m);
         rr->tb.c = c;
-        o.sample = sample_row;
-        o.sample_ctx = &rr->tb;
-        o.sample_dt = every_step ? 0 : fmax(sample, d->dt);
+        o->sample = sample_row;
+        o->sample_ctx = &rr->tb;
+        o->sample_dt = every_step ? 0 : fmax(sample, mo.dt);
     }
 
     d->interrupt = &lgait_interrupted;
-    gait_run_result r;
-    memset(&r, 0, sizeof r);
-    r.cap = cap;
-    r.strides = rr->strides;
-    if (gait_run(m, d, c, &o, &r)) return luaL_error(L, "run: out of memory");
+    gait_measured r;
+    if (gait_run_measured(m, d, c, &mo, rr->strides, cap, &r, err, sizeof err)) return lgait_error(L, "run: %s", err);
     if (rr->tb.failed) return luaL_error(L, "run: out of memory for the trace");
-    if (r.status == GAIT_RUN_INTERRUPTED) lgait_consume_interrupt(L);
+    if (r.run.status == GAIT_RUN_INTERRUPTED) lgait_consume_interrupt(L);
 
     lua_createtable(L, 0, 32);
-    lua_pushstring(L, status_names[r.status]); lua_setfield(L, -2, "status");
-    if (r.reason[0]) { lua_pushstring(L, r.reason); lua_setfield(L, -2, "reason"); }
+    lua_pushstring(L, gait_run_status_name(r.run.status)); lua_setfield(L, -2, "status");
+    if (r.run.reason[0]) { lua_pushstring(L, r.run.reason); lua_setfield(L, -2, "reason"); }
     lua_pushstring(L, gname); lua_setfield(L, -2, "gait");
-    setnum(L, "time", r.time);
-    lua_pushinteger(L, o.settle); lua_setfield(L, -2, "settle");
+    setnum(L, "time", r.run.time);
+    lua_pushinteger(L, o->settle); lua_setfield(L, -2, "settle");
     lua_pushinteger(L, d->steps); lua_setfield(L, -2, "steps");
     setnum(L, "dt", d->dt);
-    lua_createtable(L, r.nstride, 0);
-    for (int i = 0; i < r.nstride; i++) {
-        push_stride(L, &r.strides[i]);
+    lua_createtable(L, r.run.nstride, 0);
+    for (int i = 0; i < r.run.nstride; i++) {
+        push_stride(L, &r.run.strides[i]);
         lua_rawseti(L, -2, i + 1);
     }
     lua_setfield(L, -2, "strides");
-    /* Measures over the strides after settling, or what there is. */
-    int first = r.nstride > o.settle ? o.settle : 0;
-    int n = r.nstride - first;
-    lua_pushinteger(L, n); lua_setfield(L, -2, "measured");
-    if (n >= 1) {
-        gait_measures me;
-        double g = m->gravity > 0 ? m->gravity : 9.81;
-        if (gait_measure(r.strides + first, n, p.gait, c->lay.leg_length, m->total_mass, g, &me, err, sizeof err) == GAIT_OK)
-            push_measures(L, &me, p.gait);
-    }
-    double pv[3] = {NAN, NAN, NAN}, ch[3] = {NAN, NAN, NAN};
-    int per = n >= 3 ? gait_periodicity(r.strides + first, n, 0.05, 1e-3, pv, ch) : 0;
-    lua_pushboolean(L, r.status == GAIT_RUN_OK && n >= o.strides && per == 1);
+    lua_pushinteger(L, r.n); lua_setfield(L, -2, "measured");
+    if (r.have_measures) lgait_push_measures(L, &r.measures, p.gait);
+    lua_pushboolean(L, r.periodic);
     lua_setfield(L, -2, "periodic");
     lua_createtable(L, 0, 3);
-    setnum(L, "height", pv[0]); setnum(L, "speed", pv[1]); setnum(L, "pitch", pv[2]);
+    setnum(L, "height", r.p[0]); setnum(L, "speed", r.p[1]); setnum(L, "pitch", r.p[2]);
     lua_setfield(L, -2, "p_values");
     lua_createtable(L, 0, 3);
-    setnum(L, "height", ch[0]); setnum(L, "speed", ch[1]); setnum(L, "pitch", ch[2]);
+    setnum(L, "height", r.change[0]); setnum(L, "speed", r.change[1]); setnum(L, "pitch", r.change[2]);
     lua_setfield(L, -2, "changes");
     lgait_push_state(L, m, d->q, d->qd);
     lua_setfield(L, -2, "state");
@@ -436,7 +419,7 @@ static int l_measure(lua_State *L)
     gait_gait g = strcmp(gname, "gallop") == 0 ? GAIT_GALLOP : GAIT_TROT;
     double L0 = fld(L, 2, "measure", "leg_length", 1);
     double mass = fld(L, 2, "measure", "mass", 1);
-    double grav = lgait_number_field(L, 2, "measure", "gravity", 0, 9.81);
+    double grav = lgait_number_field(L, 2, "measure", "gravity", 0, GAIT_DEFAULT_GRAVITY);
     int n = (int)luaL_len(L, 1);
     gait_stride *s = lua_newuserdatauv(L, (size_t)(n > 0 ? n : 1) * sizeof *s, 0);
     memset(s, 0, (size_t)(n > 0 ? n : 1) * sizeof *s);
@@ -490,9 +473,9 @@ static int l_measure(lua_State *L)
     char err[200];
     if (gait_measure(s, n, g, L0, mass, grav, &me, err, sizeof err)) return lgait_error(L, "measure: %s", err);
     lua_createtable(L, 0, 24);
-    push_measures(L, &me, g);
+    lgait_push_measures(L, &me, g);
     double pv[3], ch[3];
-    int per = gait_periodicity(s, n, 0.05, 1e-3, pv, ch);
+    int per = gait_periodicity(s, n, GAIT_PERIODIC_ALPHA, GAIT_PERIODIC_REL_TOL, pv, ch);
     lua_pushboolean(L, per == 1);
     lua_setfield(L, -2, "periodic");
     lua_createtable(L, 0, 3);

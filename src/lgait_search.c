@@ -134,10 +134,10 @@ static search_scratch *new_scratch(lua_State *L)
     return s;
 }
 
-/* The objective of gait._search and gait._refine from their arguments:
- * (model, gait, params, names, lo, hi, opts), opts at index 7.  Returns the
- * number of parameters. */
-static int read_objective(lua_State *L, const char *fn, gait_objective *obj)
+/* The objective of gait._search, gait._refine and gait._evaluate from their
+ * arguments: (model, gait, params, names, ..., opts), opts at index O.
+ * Returns the number of parameters. */
+static int read_objective(lua_State *L, const char *fn, int O, gait_objective *obj)
 {
     const gait_model *m = lgait_checkmodel(L, 1);
     const char *gname = luaL_checkstring(L, 2);
@@ -145,8 +145,7 @@ static int read_objective(lua_State *L, const char *fn, gait_objective *obj)
         return luaL_error(L, "%s: gait: expected \"trot\" or \"gallop\", got '%s'", fn, gname);
     luaL_checktype(L, 3, LUA_TTABLE);
     luaL_checktype(L, 4, LUA_TTABLE);
-    luaL_checktype(L, 7, LUA_TTABLE);
-    const int O = 7;
+    luaL_checktype(L, O, LUA_TTABLE);
     int n = (int)luaL_len(L, 4);
     if (n < 1 || n > GAIT_MAX_PARAMS)
         return lgait_error(L, "%s: params: expected 1 to %d parameters, got %d", fn, GAIT_MAX_PARAMS, n);
@@ -163,11 +162,13 @@ static int read_objective(lua_State *L, const char *fn, gait_objective *obj)
         lua_pop(L, 1);
     }
     obj->n = n;
-    gait_run_defaults(&obj->run);
-    obj->run.strides = opt_int(L, O, "strides", 20, 3, 100000);
-    obj->run.settle = opt_int(L, O, "settle", 10, 0, 100000);
-    obj->dt = opt_num(L, O, "dt", 4e-4);
-    if (!(obj->dt > 0 && obj->dt <= 0.05)) return lgait_error(L, "%s: dt: expected a step in (0, 0.05] s, got %g", fn, obj->dt);
+    gait_measured_defaults(&obj->measure);
+    obj->measure.run.strides = opt_int(L, O, "strides", GAIT_DEFAULT_STRIDES, 3, 100000);
+    obj->measure.run.settle = opt_int(L, O, "settle", GAIT_DEFAULT_SETTLE, 0, 100000);
+    obj->measure.run.pitch_limit = opt_num(L, O, "pitch_limit", GAIT_DEFAULT_PITCH_LIMIT);
+    obj->measure.dt = opt_num(L, O, "dt", GAIT_DEFAULT_DT);
+    char err[200];
+    if (gait_measured_validate(&obj->measure, err, sizeof err)) return lgait_error(L, "%s: %s", fn, err);
     obj->fore_stiffness = lgait_number_field(L, O, fn, "fore_stiffness", 1, 0);
     obj->hind_stiffness = lgait_number_field(L, O, fn, "hind_stiffness", 1, 0);
     obj->target_speed = opt_num(L, O, "target_speed", 0);
@@ -193,7 +194,7 @@ static int opt_quiet(lua_State *L, int t)
 static int l_search(lua_State *L)
 {
     gait_objective obj;
-    const int n = read_objective(L, "search", &obj), O = 7;
+    const int n = read_objective(L, "search", 7, &obj), O = 7;
     gait_ga_opts o;
     read_ga(L, O, &o);
     search_scratch *sc = new_scratch(L);
@@ -289,7 +290,7 @@ static const double *read_box(lua_State *L, int lo_idx, int hi_idx, int opts, do
 static int l_refine(lua_State *L)
 {
     gait_objective obj;
-    const int n = read_objective(L, "refine", &obj), O = 7;
+    const int n = read_objective(L, "refine", 7, &obj), O = 7;
     gait_refine_opts o;
     read_refine(L, O, &o);
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
@@ -426,10 +427,41 @@ static int l_refine_test(lua_State *L)
     return 1;
 }
 
+/* gait._evaluate(model, gait, params, names, x, opts) -> the objective's
+ * evaluation of the one candidate x: cost, status, reason, measures, ...
+ * (the search's view of a candidate, for comparing it with gait.run). */
+static int l_evaluate(lua_State *L)
+{
+    gait_objective obj;
+    const int n = read_objective(L, "evaluate", 6, &obj);
+    search_scratch *sc = new_scratch(L);
+    sc->buf = malloc((size_t)n * sizeof *sc->buf);
+    if (!sc->buf) return luaL_error(L, "evaluate: out of memory");
+    read_vector(L, 5, "x", sc->buf, n);
+    sc->ev[0] = gait_evaluator_new(&obj);
+    if (!sc->ev[0]) return luaL_error(L, "evaluate: out of memory");
+    sc->nev = 1;
+    gait_evaluation ev;
+    int rc = gait_evaluate(sc->ev[0], sc->buf, &ev);
+    if (rc == GAIT_ENOMEM) return luaL_error(L, "evaluate: out of memory");
+    lua_createtable(L, 0, 40);
+    lua_pushnumber(L, ev.cost); lua_setfield(L, -2, "cost");
+    lua_pushboolean(L, rc == GAIT_OK); lua_setfield(L, -2, "in_domain");
+    lua_pushstring(L, gait_run_status_name(ev.status)); lua_setfield(L, -2, "status");
+    if (ev.reason[0]) { lua_pushstring(L, ev.reason); lua_setfield(L, -2, "reason"); }
+    lua_pushinteger(L, ev.strides); lua_setfield(L, -2, "strides");
+    if (ev.have_measures) lgait_push_measures(L, &ev.measures, obj.base.gait);
+    lua_pushboolean(L, ev.periodic); lua_setfield(L, -2, "periodic");
+    lua_pushnumber(L, ev.variation); lua_setfield(L, -2, "variation");
+    return 1;
+}
+
 void lgait_open_search(lua_State *L)
 {
     lua_pushcfunction(L, l_search);
     lua_setfield(L, -2, "_search");
+    lua_pushcfunction(L, l_evaluate);
+    lua_setfield(L, -2, "_evaluate");
     lua_pushcfunction(L, l_ga_test);
     lua_setfield(L, -2, "_ga_test");
     lua_pushcfunction(L, l_refine);

@@ -108,7 +108,7 @@ int lgait_simulate(lua_State *L)
     else if (strcmp(integ, "adaptive") == 0) d->integrator = GAIT_ADAPTIVE;
     else return luaL_error(L, "simulate: integrator: expected \"rk4\" or \"adaptive\", got '%s'", integ);
     lua_pop(L, 1);
-    double dflt_dt = d->integrator == GAIT_RK4 ? 4e-4 : fmin(0.01, duration);
+    double dflt_dt = d->integrator == GAIT_RK4 ? GAIT_DEFAULT_DT : fmin(0.01, duration);
     d->dt = lgait_number_field(L, opt, "simulate", "dt", 0, dflt_dt);
     if (!(d->dt > 0) || d->dt > duration)
         return lgait_error(L, "simulate: dt: expected a step in (0, duration = %g], got %g", duration, d->dt);

@@ -19,12 +19,12 @@
  */
 #include <math.h>
 #include <stddef.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "gait.h"
-
-int gait__fail(char *err, size_t errlen, const char *fmt, ...);
+#include "internal.h"
 
 static const struct { const char *name; gait_param_kind kind; size_t off; } param_table[] = {
 #define CTRL(f, n) {n, GAIT_PARAM_CONTROL, offsetof(gait_ctrl_params, f)}
@@ -86,7 +86,7 @@ struct gait_evaluator {
     gait_controller c;
     gait_stride *strides;
     int cap;
-    gait_run_result last;
+    gait_measured last;          /* the candidate's run, measured and judged */
     gait_cycle_result cycle;     /* scratch of the stability check (large: kept off the stack) */
     gait_cycle_orbit orbit;
     gait_snapshot from;          /* where the candidate's run left it, at the section */
@@ -98,7 +98,7 @@ gait_evaluator *gait_evaluator_new(const gait_objective *o)
     if (!e) return NULL;
     e->o = o;
     e->d = gait_data_new(o->m);
-    e->cap = o->run.settle + o->run.strides + 1;
+    e->cap = o->measure.run.settle + o->measure.run.strides + 1;
     e->strides = calloc((size_t)e->cap, sizeof *e->strides);
     if (!e->d || !e->strides) { gait_evaluator_free(e); return NULL; }
     return e;
@@ -140,35 +140,32 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     }
     gait_controller_start(&e->c, o->m, e->d, &s);
     set_limb_stiffness(&e->c, e->d, fk, hk);
-    e->d->dt = o->dt;
-    e->d->integrator = GAIT_RK4;
     e->d->interrupt = o->interrupt;
-    gait_run_result *r = &e->last;
-    memset(r, 0, sizeof *r);
-    r->cap = e->cap;
-    r->strides = e->strides;
-    if (gait_run(o->m, e->d, &e->c, &o->run, r) != GAIT_OK) {
+    gait_measured *r = &e->last;
+    if (gait_run_measured(o->m, e->d, &e->c, &o->measure, e->strides, e->cap, r, err, sizeof err) != GAIT_OK) {
         out->cost = 1e6;
         return GAIT_ENOMEM;
     }
-    const int want = o->run.settle + o->run.strides;
-    out->status = r->status;
-    out->strides = r->nstride;
-    if (r->status != GAIT_RUN_OK || r->nstride < want) {
-        out->cost = 20 + 10 * (1 - (double)r->nstride / want);
+    const int want = o->measure.run.settle + o->measure.run.strides;
+    out->status = r->run.status;
+    out->strides = r->run.nstride;
+    snprintf(out->reason, sizeof out->reason, "%s", r->run.reason);
+    out->have_measures = r->have_measures;
+    out->measures = r->measures;
+    if (!r->complete) {
+        out->cost = 20 + 10 * (1 - (double)r->run.nstride / want);
         return GAIT_OK;
     }
-    const gait_stride *st = r->strides + o->run.settle;
-    const int n = o->run.strides;
-    gait_measures me;
-    double L0 = e->c.lay.leg_length;
-    if (gait_measure(st, n, p.gait, L0, o->m->total_mass, o->m->gravity, &me, err, sizeof err) != GAIT_OK) {
+    if (!r->have_measures) {
         out->cost = 20;
         return GAIT_OK;
     }
-    double pv[3], ch[3];
-    out->periodic = gait_periodicity(st, n, 0.05, 1e-3, pv, ch) == 1;
-    out->valid = me.valid;
+    const gait_stride *st = r->run.strides + r->first;
+    const int n = r->n;
+    const gait_measures me = r->measures;
+    const double L0 = e->c.lay.leg_length;
+    out->periodic = r->periodic;
+    out->valid = r->valid;
     out->speed = me.speed;
     out->k_leg = me.k_leg;
     /* Stride-to-stride variation, each series on its own scale. */
@@ -222,7 +219,8 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
          * stable; unstable ones, or no fixed point, drop a band. */
         gait_cycle_opts co;
         gait_cycle_defaults(&co);
-        co.dt = o->dt;
+        co.dt = o->measure.dt;
+        co.pitch_limit = o->measure.run.pitch_limit;
         co.check_strides = 0;
         co.fore_stiffness = fk;
         co.hind_stiffness = hk;
@@ -238,7 +236,7 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
          * nearer the fixed point than a settling run of its own would be,
          * and without repeating one. */
         co.settle = 0;
-        const gait_stride *last = &r->strides[r->nstride - 1];
+        const gait_stride *last = &r->run.strides[r->run.nstride - 1];
         const double tmax = 3 * (last->t1 - last->t0);
         const gait_section sec = gait_section_resolve(GAIT_SECTION_DEFAULT, p.gait);
         gait_cycle_result *cr = &e->cycle;

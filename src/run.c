@@ -39,27 +39,40 @@ typedef struct {
 void gait_run_defaults(gait_run_opts *o)
 {
     memset(o, 0, sizeof *o);
-    o->strides = 20;
-    o->settle = 10;
+    o->strides = GAIT_DEFAULT_STRIDES;
+    o->settle = GAIT_DEFAULT_SETTLE;
     o->max_time = INFINITY;
     o->disturb_stride = 0;
     o->disturb_time = -1;
     o->disturb_ground = 1;
-    o->pitch_limit = 0.8;
+    o->pitch_limit = GAIT_DEFAULT_PITCH_LIMIT;
 }
 
-/* Centre of mass from the workspace kinematics (current after every step
- * and at every event). */
+int gait_run_validate(const gait_run_opts *o, char *err, size_t errlen)
+{
+    if (o->strides < 1 || o->strides > 100000)
+        return gait__fail(err, errlen, "strides: expected a whole number from 1 to 100000, got %d", o->strides);
+    if (o->settle < 0 || o->settle > 100000)
+        return gait__fail(err, errlen, "settle: expected a whole number from 0 to 100000, got %d", o->settle);
+    if (!(o->max_time > 0))
+        return gait__fail(err, errlen, "max_time: expected a positive time in s, got %g", o->max_time);
+    if (o->disturb_stride < 0)
+        return gait__fail(err, errlen, "disturb.at_stride: expected a whole number >= 0, got %d", o->disturb_stride);
+    if (isnan(o->disturb_time))
+        return gait__fail(err, errlen, "disturb.at_time: expected a time in s (< 0: none), got %g", o->disturb_time);
+    if (!(o->disturb_ground > 0 && isfinite(o->disturb_ground)))
+        return gait__fail(err, errlen, "disturb.ground_stiffness: expected a positive factor, got %g", o->disturb_ground);
+    if (!(o->pitch_limit > 0))
+        return gait__fail(err, errlen, "pitch_limit: expected a positive angle in rad, got %g", o->pitch_limit);
+    if (o->sample && !(o->sample_dt >= 0 && isfinite(o->sample_dt)))
+        return gait__fail(err, errlen, "sample_dt: expected an interval >= 0 s, got %g", o->sample_dt);
+    return GAIT_OK;
+}
+
+/* Centre of mass from the kinematics of the last step or event. */
 static void com_of(const gait_model *m, const gait_data *d, double c[2])
 {
-    const gait__work *w = GAIT__W(d);
-    double x = 0, y = 0;
-    for (int i = 0; i < m->nbody; i++) {
-        x += m->body[i].mass * w->b[i].cw[0];
-        y += m->body[i].mass * w->b[i].cw[1];
-    }
-    c[0] = x / m->total_mass + w->o[0];
-    c[1] = y / m->total_mass + w->o[1];
+    gait_eval_com(m, d, c);
 }
 
 /* Hip-to-toe line of leg l: angle from the vertical (+ foot forward), length. */
@@ -217,34 +230,14 @@ static void watch(run_ctx *x, const gait_data *d)
     }
 }
 
-/* Why the animal has fallen, or NULL. */
+/* Why the run must stop as a fall, or NULL: the animal's posture
+ * (gait_fall_reason), then what only a run can see (a stance or a stride
+ * that never ends, the time limit). */
 static const char *fallen(run_ctx *x, const gait_data *d, const gait_run_opts *o, char *buf, size_t n)
 {
-    const gait_model *m = x->m;
-    const gait_quad_layout *L = &x->c->lay;
-    const double L0 = L->leg_length, tscale = sqrt(L0 / fmax(m->gravity, 1e-9));
-    double p[2], cs, sn;
-    gait_eval_body(d, L->trunk, p, &cs, &sn);
-    if (p[1] < 0) return "the hip touched the ground";
-    gait_eval_body(d, L->front, p, &cs, &sn);
-    if (p[1] < 0) return "the back touched the ground";
-    double sy = p[1] + sn * L->hip_at[GAIT_FORE_LEFT][0] + cs * L->hip_at[GAIT_FORE_LEFT][1];
-    if (sy < 0) return "the shoulder touched the ground";
-    const gait__work *w = GAIT__W(d);
-    if (w->b[L->head].cw[1] + w->o[1] < 0) return "the head touched the ground";
-    for (int l = 0; l < GAIT_NLEG; l++) {
-        /* A telescoping leg has no stop: one squeezed below half its length
-         * has collapsed under the animal. */
-        if (d->q[L->slide_q[l]] < -0.5 * L0) {
-            snprintf(buf, n, "leg %d collapsed to %.2g of its length", l + 1, 1 + d->q[L->slide_q[l]] / L0);
-            return buf;
-        }
-    }
-    double pitch = d->q[m->body[L->trunk].qadr + 2];
-    if (fabs(pitch) > o->pitch_limit) {
-        snprintf(buf, n, "the trunk pitched to %.3g rad (limit %.3g)", pitch, o->pitch_limit);
-        return buf;
-    }
+    const char *why = gait_fall_reason(x->m, d, x->c, o->pitch_limit, buf, n);
+    if (why) return why;
+    const double tscale = gait_time_unit(x->m, x->c);
     for (int l = 0; l < GAIT_NLEG; l++) {
         if (x->st[l].active && d->t - x->st[l].t_touchdown > 10 * tscale) {
             snprintf(buf, n, "foot %d stayed on the ground for %.3g s", l + 1, d->t - x->st[l].t_touchdown);
@@ -260,20 +253,6 @@ static const char *fallen(run_ctx *x, const gait_data *d, const gait_run_opts *o
         return buf;
     }
     return NULL;
-}
-
-/* A state far beyond any running speed: the integration has blown up. */
-static int exploded(const gait_model *m, const gait_data *d, double L0)
-{
-    const double v = 100 * sqrt(m->gravity * L0), w = 1000 * sqrt(m->gravity / L0);
-    for (int i = 0; i < m->nbody; i++) {
-        const gait_body *b = &m->body[i];
-        for (int k = 0; k < b->nq; k++) {
-            int angular = b->joint == GAIT_JOINT_PIN || (b->joint == GAIT_JOINT_FREE && k == 2);
-            if (fabs(d->qd[b->qadr + k]) > (angular ? w : v)) return 1;
-        }
-    }
-    return 0;
 }
 
 int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
@@ -298,7 +277,6 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
     d->control.nguard = gait_controller_nguard(c);
 
     const int want = o->settle + o->strides;
-    const double L0 = c->lay.leg_length;
     int disturbed = 0;
     long n = 0;
     double next_sample = d->t;
@@ -306,10 +284,10 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
     while (x.current < want) {
         int rc = gait_step(m, d);
         if (rc == GAIT_ENOMEM) return rc;
-        if (rc == GAIT_EDIVERGED || exploded(m, d, L0)) {
+        const char *runaway = gait_runaway_reason(m, d, c, rc);
+        if (runaway) {
             r->status = GAIT_RUN_DIVERGED;
-            snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s",
-                     rc == GAIT_EDIVERGED ? "state not finite" : "speeds beyond any running", d->t);
+            snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s", runaway, d->t);
             break;
         }
         watch(&x, d);
