@@ -16,8 +16,7 @@
 #include <string.h>
 
 #include "gait.h"
-
-int gait__fail(char *err, size_t errlen, const char *fmt, ...);
+#include "internal.h"
 
 static const char *const leg_names[GAIT_NLEG] = {"hind_left", "hind_right", "fore_left", "fore_right"};
 
@@ -65,44 +64,11 @@ static int find(const gait_model *m, const char *name, char *err, size_t errlen)
     return b;
 }
 
-static int check_params(const gait_ctrl_params *p, char *err, size_t errlen)
-{
-    const struct { const char *name; double v; int positive; } f[] = {
-        {"fore_target", p->fore_target, 0}, {"hind_target", p->hind_target, 0},
-        {"gain", p->gain, 0}, {"swing_length", p->swing_length, 1},
-        {"lengthen_at", p->lengthen_at, 0}, {"lengthen_at_fore", p->lengthen_at_fore, 0},
-        {"retract_speed", p->retract_speed, 0}, {"delay", p->delay, 0},
-        {"pd.hip", p->pd_hip, 1}, {"pd.shoulder", p->pd_shoulder, 1}, {"pd.back", p->pd_back, 1},
-        {"pd.neck", p->pd_neck, 1}, {"pd.leg", p->pd_leg, 1},
-    };
-    for (size_t k = 0; k < sizeof f / sizeof f[0]; k++) {
-        if (!isfinite(f[k].v) || f[k].v < 0 || (f[k].positive && f[k].v == 0))
-            return gait__fail(err, errlen, "%s: expected a %s finite number, got %g", f[k].name,
-                              f[k].positive ? "positive" : "non-negative", f[k].v);
-    }
-    const struct { const char *name; double v; } a[] = {
-        {"hip_target", p->hip_target}, {"shoulder_target", p->shoulder_target},
-        {"back_target", p->back_target}, {"neck_target", p->neck_target},
-    };
-    for (size_t k = 0; k < sizeof a / sizeof a[0]; k++)
-        if (!isfinite(a[k].v) || fabs(a[k].v) > 3.2)
-            return gait__fail(err, errlen, "%s: expected an angle in [-3.2, 3.2] rad, got %g", a[k].name, a[k].v);
-    if (p->swing_length > 1)
-        return gait__fail(err, errlen, "swing_length: expected a fraction of L0 in (0, 1], got %g", p->swing_length);
-    if (p->gait == GAIT_GALLOP) {
-        if (!(isfinite(p->period) && p->period > 0))
-            return gait__fail(err, errlen, "period: expected a positive number of seconds, got %g", p->period);
-        if (!(isfinite(p->fore_delay) && p->fore_delay >= 0))
-            return gait__fail(err, errlen, "fore_delay: expected a non-negative number of seconds, got %g", p->fore_delay);
-    }
-    return GAIT_OK;
-}
-
 int gait_controller_init(gait_controller *c, const gait_model *m, const gait_ctrl_params *p,
                          char *err, size_t errlen)
 {
     memset(c, 0, sizeof *c);
-    if (check_params(p, err, errlen)) return GAIT_EINVAL;
+    if (gait_ctrl_params_validate(p, err, errlen)) return GAIT_EINVAL;
     c->p = *p;
     gait_quad_layout *L = &c->lay;
     if ((L->trunk = find(m, "rear_trunk", err, errlen)) < 0) return GAIT_EINVAL;

@@ -313,26 +313,129 @@ typedef enum { GAIT_TROT, GAIT_GALLOP } gait_gait;
 /* Legs, in the order of the quadruped's feet. */
 enum { GAIT_HIND_LEFT, GAIT_HIND_RIGHT, GAIT_FORE_LEFT, GAIT_FORE_RIGHT, GAIT_NLEG };
 
+/* The controller's parameters, listed once.  This list generates the
+ * struct gait_ctrl_params and the descriptor table (gait_ctrl_param) from
+ * which the controller's validation, the binding's reader, the animal-file
+ * schema (lua/gait/animal.lua), the search's default ranges and the
+ * starting sets' scaling all read; doc/parameters.md shows how to add one.
+ *
+ * X(field, name, type, unit, dimension, domain, off, on, gaits, need,
+ *   range, a, b, searched):
+ *   type       REAL (double) or SWITCH (int 0/1, written as one of two words)
+ *   unit       SI unit as written in docs ("" for pure numbers)
+ *   dimension  what it scales with between animals (gait_dimension)
+ *   domain     the values a file and a run accept (gait_domain)
+ *   off, on    a switch's words for 0 and 1 (0, 0 for a number)
+ *   gaits      the gait tables that hold it: TROT, GALLOP or BOTH
+ *   need       REQUIRED (a table must give it) or DEFAULT(v): v when left out
+ *   range      the search's default range about the present value v:
+ *              SCALE {a v, b v}; SHIFT {v + a, v + b} cut to the domain;
+ *              UPTO {0, max(a v, b T)}, T = sqrt(L0 / g); NONE (not searched)
+ *   searched   the gaits whose default search varies it (BOTH, TROT,
+ *              GALLOP or NOGAIT) */
+#define GAIT_CTRL_PARAMS(X) \
+    /* stance: tangential foot speeds and the hip torque that drives them */ \
+    X(fore_target,     "fore_target",     REAL,   "m/s",   SPEED,    POSITIVE,  0, 0,           BOTH,   REQUIRED, SCALE, 0.9, 1.1, BOTH) \
+    X(hind_target,     "hind_target",     REAL,   "m/s",   SPEED,    POSITIVE,  0, 0,           BOTH,   REQUIRED, SCALE, 0.9, 1.1, BOTH) \
+    X(gain,            "gain",            REAL,   "N s",   GAIN,     NONNEG,    0, 0,           BOTH,   REQUIRED, SCALE, 0.6, 1.6, BOTH) \
+    /* measured foot speed from L0 (rest) or the current leg length */ \
+    X(foot_speed_rest, "foot_speed",      SWITCH, "",      NONE,     SWITCH,    "current", "rest", BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    /* swing targets relative to the trunk (+ forward), aerial back and neck */ \
+    X(hip_target,      "hip_target",      REAL,   "rad",   ANGLE,    ANGLE,     0, 0,           BOTH,   REQUIRED, SHIFT, -0.15, 0.15, BOTH) \
+    X(shoulder_target, "shoulder_target", REAL,   "rad",   ANGLE,    ANGLE,     0, 0,           BOTH,   REQUIRED, SHIFT, -0.15, 0.15, BOTH) \
+    X(back_target,     "back_target",     REAL,   "rad",   ANGLE,    ANGLE,     0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(neck_target,     "neck_target",     REAL,   "rad",   ANGLE,    ANGLE,     0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    /* fraction of L0 held in early swing; the hip's share of its way at \
+     * which the leg lengthens again (forelegs' own in the gallop) */ \
+    X(swing_length,    "swing_length",    REAL,   "",      FRACTION, FRACTION1, 0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(lengthen_at,     "lengthen_at",     REAL,   "",      FRACTION, FRACTION1, 0, 0,           BOTH,   REQUIRED, SHIFT, -0.1, 0.1, BOTH) \
+    /* trot: a swing leg lengthens no earlier than the aerial phase */ \
+    X(lengthen_aerial, "lengthen",        SWITCH, "",      NONE,     SWITCH,    "swing", "aerial", BOTH,   DEFAULT(0), NONE,  0,   0,   NOGAIT) \
+    /* aerial retraction foot speed, per stance target */ \
+    X(retract_speed,   "retract_speed",   REAL,   "",      FRACTION, NONNEG,    0, 0,           BOTH,   REQUIRED, SCALE, 0.7, 1.3, BOTH) \
+    /* trot: retraction after the aerial phase begins; gallop: the first \
+     * hind retraction after the start */ \
+    X(delay,           "delay",           REAL,   "s",     TIME,     NONNEG,    0, 0,           BOTH,   REQUIRED, UPTO,  2,   0.1, TROT) \
+    /* PD natural frequencies */ \
+    X(pd_hip,          "pd.hip",          REAL,   "rad/s", RATE,     POSITIVE,  0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(pd_shoulder,     "pd.shoulder",     REAL,   "rad/s", RATE,     POSITIVE,  0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(pd_back,         "pd.back",         REAL,   "rad/s", RATE,     POSITIVE,  0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(pd_neck,         "pd.neck",         REAL,   "rad/s", RATE,     POSITIVE,  0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(pd_leg,          "pd.leg",          REAL,   "rad/s", RATE,     POSITIVE,  0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    /* gallop: the clock's period, the first fore leg after the first hind */ \
+    X(period,          "period",          REAL,   "s",     TIME,     POSITIVE,  0, 0,           GALLOP, REQUIRED, SCALE, 0.8, 1.25, GALLOP) \
+    X(fore_delay,      "fore_delay",      REAL,   "s",     TIME,     NONNEG,    0, 0,           GALLOP, REQUIRED, SCALE, 0.7, 1.4, GALLOP) \
+    X(lengthen_at_fore, "lengthen_at_fore", REAL, "",      FRACTION, FRACTION1, 0, 0,           GALLOP, REQUIRED, NONE,  0,   0,   NOGAIT)
+
+#define GAIT__CTYPE_REAL double
+#define GAIT__CTYPE_SWITCH int
+#define GAIT__FIELD(field, name, type, ...) GAIT__CTYPE_##type field;
 typedef struct gait_ctrl_params {
     gait_gait gait;
-    double fore_target, hind_target;   /* m/s: stance tangential foot speeds */
-    double gain;                       /* N s: stance hip and shoulder torque per m/s */
-    int foot_speed_rest;               /* measured foot speed from L0 (1) or the current r (0) */
-    double hip_target, shoulder_target;/* rad: swing targets relative to the trunk, + forward */
-    double back_target, neck_target;   /* rad: aerial targets of the back and neck */
-    double swing_length;               /* fraction of L0 held during early swing */
-    double lengthen_at;                /* fraction of the hip's way to its target at which
-                                          the leg lengthens again (then holds) */
-    double lengthen_at_fore;           /* the same for forelegs (gallop); >= 1: at retraction */
-    int lengthen_aerial;               /* trot: a swing leg lengthens no earlier than the
-                                          aerial phase that ends the other pair's stance */
-    double retract_speed;              /* aerial retraction foot speed / stance target */
-    double delay;                      /* s: trot, retraction after the aerial phase begins;
-                                          gallop, first hind retraction after the start */
-    double period;                     /* s: gallop clock period of the first hind leg */
-    double fore_delay;                 /* s: gallop, first fore after first hind retraction */
-    double pd_hip, pd_shoulder, pd_back, pd_neck, pd_leg;  /* rad/s natural frequencies */
+    GAIT_CTRL_PARAMS(GAIT__FIELD)
 } gait_ctrl_params;
+#undef GAIT__FIELD
+
+/* What a parameter scales with between animals of leg length L0 and mass
+ * M (U = sqrt(g L0), T = sqrt(L0 / g)): a speed with U, a time with T, a
+ * rate with 1 / T, a gain (N s per m/s) with M U; angles and fractions
+ * not at all. */
+typedef enum {
+    GAIT_DIM_NONE, GAIT_DIM_SPEED, GAIT_DIM_TIME, GAIT_DIM_RATE, GAIT_DIM_GAIN,
+    GAIT_DIM_ANGLE, GAIT_DIM_FRACTION
+} gait_dimension;
+
+/* The values a parameter accepts. */
+typedef enum {
+    GAIT_DOMAIN_POSITIVE,     /* (0, inf) */
+    GAIT_DOMAIN_NONNEG,       /* [0, inf) */
+    GAIT_DOMAIN_FRACTION1,    /* (0, 1] */
+    GAIT_DOMAIN_ANGLE,        /* [-pi/2, pi/2] rad */
+    GAIT_DOMAIN_SWITCH        /* 0 or 1, written as one of two words */
+} gait_domain;
+
+typedef enum { GAIT_RANGE_NONE, GAIT_RANGE_SCALE, GAIT_RANGE_SHIFT, GAIT_RANGE_UPTO } gait_range_kind;
+
+/* Sets of gaits, as bits. */
+enum { GAIT_FOR_TROT = 1, GAIT_FOR_GALLOP = 2, GAIT_FOR_BOTH = 3 };
+
+/* One parameter as the table describes it. */
+typedef struct gait_param_desc {
+    const char *name;         /* as in animal files: "gain", "pd.hip" */
+    const char *field;        /* the struct field: "gain", "pd_hip" */
+    size_t offset;            /* in gait_ctrl_params */
+    int is_switch;            /* an int 0/1 (else a double) */
+    const char *off, *on;     /* a switch's words */
+    const char *unit;
+    gait_dimension dimension;
+    gait_domain domain;
+    int gaits;                /* GAIT_FOR_*: the gait tables that hold it */
+    int required;             /* a table must give it */
+    double dflt;              /* its value otherwise */
+    gait_range_kind range;
+    double range_a, range_b;
+    int searched;             /* GAIT_FOR_*: the gaits a default search varies it in */
+} gait_param_desc;
+
+/* The k-th controller parameter (from 0), NULL past the last. */
+const gait_param_desc *gait_ctrl_param(int k);
+int gait_ctrl_nparams(void);
+/* The parameter of a name, or NULL. */
+const gait_param_desc *gait_ctrl_param_find(const char *name);
+/* The domain's bounds and what it expects, in words ("a positive number"). */
+void gait_domain_bounds(gait_domain dom, double *lo, double *hi, int *lo_open, int *hi_open);
+const char *gait_domain_expect(gait_domain dom);
+/* 1 if v lies in the domain (finite). */
+int gait_domain_holds(gait_domain dom, double v);
+/* p for gait g with every optional parameter at its default and the
+ * required ones 0; and the check of every parameter of g against its
+ * domain (GAIT_EINVAL naming the parameter, what it expects and got). */
+void gait_ctrl_params_defaults(gait_ctrl_params *p, gait_gait g);
+int gait_ctrl_params_validate(const gait_ctrl_params *p, char *err, size_t errlen);
+/* The value of parameter d in p, as a double (a switch as 0 or 1), and
+ * the setting of it. */
+double gait_ctrl_param_get(const gait_ctrl_params *p, const gait_param_desc *d);
+void gait_ctrl_param_set(gait_ctrl_params *p, const gait_param_desc *d, double v);
 
 typedef enum { GAIT_LEG_STANCE, GAIT_LEG_SWING, GAIT_LEG_RETRACT } gait_leg_phase;
 
@@ -691,20 +794,24 @@ int gait_refine_run(const gait_refine_opts *o, gait_cost_fn cost, void *ctx, gai
  * The quadruped objective (objective.c): what the search minimises
  * ---------------------------------------------------------------------- */
 
-/* Where a named parameter lives ("gain", "pd.hip", "start.speed",
- * "fore.stiffness", ...).  A switch is an int flag of the controller that a
- * real-coded search drives by thresholds: on for values >= 0.5 (so a range
- * {0, 1} gives each setting half the genes); "lengthen" is one (on:
- * "aerial"). */
+/* Where a named parameter lives: a controller parameter of the list
+ * (gait_ctrl_param: "gain", "pd.hip", the switch "lengthen", driven by a
+ * real-coded search by threshold, on from 0.5), a start value
+ * ("start.speed", "start.vy", "start.height") or a limb spring
+ * ("fore.stiffness", "hind.stiffness"). */
 typedef enum {
-    GAIT_PARAM_CONTROL, GAIT_PARAM_START, GAIT_PARAM_FORE_STIFFNESS, GAIT_PARAM_HIND_STIFFNESS,
-    GAIT_PARAM_SWITCH
+    GAIT_PARAM_CONTROL, GAIT_PARAM_START, GAIT_PARAM_FORE_STIFFNESS, GAIT_PARAM_HIND_STIFFNESS
 } gait_param_kind;
-typedef struct gait_param_ref { gait_param_kind kind; size_t offset; } gait_param_ref;
+typedef struct gait_param_ref {
+    gait_param_kind kind;
+    const gait_param_desc *desc;  /* GAIT_PARAM_CONTROL */
+    size_t offset;                /* GAIT_PARAM_START: in gait_start */
+} gait_param_ref;
 
 /* GAIT_OK and the reference of a known name, GAIT_EINVAL otherwise. */
 int gait_param_lookup(const char *name, gait_param_ref *ref);
-/* The k-th known name (from 0), NULL past the last: for listings. */
+/* The k-th known name (from 0: the controller's, then the others), NULL
+ * past the last: for listings. */
 const char *gait_param_name(int k);
 
 #define GAIT_MAX_PARAMS 32

@@ -17,54 +17,6 @@ static double num(lua_State *L, int t, const char *where, const char *key, int r
     return lgait_number_field(L, t, where, key, required, dflt);
 }
 
-/* A field that is one of two words, the first its default: 1 if it is the
- * second. */
-static int choice(lua_State *L, int t, const char *where, const char *key, const char *first, const char *second)
-{
-    lua_getfield(L, t, key);
-    const char *v = lua_isnil(L, -1) ? first : lua_tostring(L, -1);
-    if (!v || (strcmp(v, first) && strcmp(v, second))) {
-        char expected[64];
-        snprintf(expected, sizeof expected, "\"%s\" or \"%s\"", first, second);
-        lgait_field_error(L, where, key, expected, -1);
-    }
-    int is_second = strcmp(v, second) == 0;
-    lua_pop(L, 1);
-    return is_second;
-}
-
-/* Reads the gait's parameter table (an animal's `trot` or `gallop`). */
-void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_params *p)
-{
-    memset(p, 0, sizeof *p);
-    p->gait = strcmp(gname, "gallop") == 0 ? GAIT_GALLOP : GAIT_TROT;
-    p->fore_target = num(L, t, gname, "fore_target", 1, 0);
-    p->hind_target = num(L, t, gname, "hind_target", 1, 0);
-    p->gain = num(L, t, gname, "gain", 1, 0);
-    p->foot_speed_rest = choice(L, t, gname, "foot_speed", "current", "rest");
-    p->hip_target = num(L, t, gname, "hip_target", 1, 0);
-    p->shoulder_target = num(L, t, gname, "shoulder_target", 1, 0);
-    p->back_target = num(L, t, gname, "back_target", 0, 0);
-    p->neck_target = num(L, t, gname, "neck_target", 0, 0);
-    p->swing_length = num(L, t, gname, "swing_length", 1, 0);
-    p->lengthen_at = num(L, t, gname, "lengthen_at", 1, 0);
-    p->lengthen_at_fore = num(L, t, gname, "lengthen_at_fore", 0, p->lengthen_at);
-    p->lengthen_aerial = choice(L, t, gname, "lengthen", "swing", "aerial");
-    p->retract_speed = num(L, t, gname, "retract_speed", 1, 0);
-    p->delay = num(L, t, gname, "delay", p->gait == GAIT_TROT, 0);
-    p->period = num(L, t, gname, "period", p->gait == GAIT_GALLOP, 0);
-    p->fore_delay = num(L, t, gname, "fore_delay", p->gait == GAIT_GALLOP, 0);
-    int pd = lgait_table_field(L, t, gname, "pd", "a table {hip=, shoulder=, back=, neck=, leg=}");
-    char where[64];
-    snprintf(where, sizeof where, "%s.pd", gname);
-    p->pd_hip = num(L, pd, where, "hip", 1, 0);
-    p->pd_shoulder = num(L, pd, where, "shoulder", 1, 0);
-    p->pd_back = num(L, pd, where, "back", 1, 0);
-    p->pd_neck = num(L, pd, where, "neck", 1, 0);
-    p->pd_leg = num(L, pd, where, "leg", 1, 0);
-    lua_pop(L, 1);
-}
-
 gait_controller *lgait_controller_args(lua_State *L, const char *where, const gait_model *m,
                                        const char **gname, gait_ctrl_params *p)
 {

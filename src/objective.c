@@ -26,31 +26,29 @@
 #include "gait.h"
 #include "internal.h"
 
-static const struct { const char *name; gait_param_kind kind; size_t off; } param_table[] = {
-#define CTRL(f, n) {n, GAIT_PARAM_CONTROL, offsetof(gait_ctrl_params, f)}
-    CTRL(fore_target, "fore_target"), CTRL(hind_target, "hind_target"), CTRL(gain, "gain"),
-    CTRL(hip_target, "hip_target"), CTRL(shoulder_target, "shoulder_target"),
-    CTRL(back_target, "back_target"), CTRL(neck_target, "neck_target"),
-    CTRL(swing_length, "swing_length"), CTRL(lengthen_at, "lengthen_at"),
-    CTRL(lengthen_at_fore, "lengthen_at_fore"), CTRL(retract_speed, "retract_speed"),
-    CTRL(delay, "delay"), CTRL(period, "period"), CTRL(fore_delay, "fore_delay"),
-    CTRL(pd_hip, "pd.hip"), CTRL(pd_shoulder, "pd.shoulder"), CTRL(pd_back, "pd.back"),
-    CTRL(pd_neck, "pd.neck"), CTRL(pd_leg, "pd.leg"),
-#undef CTRL
+/* The names beyond the controller's own (gait_ctrl_param). */
+static const struct { const char *name; gait_param_kind kind; size_t off; } other_params[] = {
     {"start.speed", GAIT_PARAM_START, offsetof(gait_start, speed)},
     {"start.vy", GAIT_PARAM_START, offsetof(gait_start, vy)},
     {"start.height", GAIT_PARAM_START, offsetof(gait_start, height)},
     {"fore.stiffness", GAIT_PARAM_FORE_STIFFNESS, 0},
     {"hind.stiffness", GAIT_PARAM_HIND_STIFFNESS, 0},
-    {"lengthen", GAIT_PARAM_SWITCH, offsetof(gait_ctrl_params, lengthen_aerial)},
 };
+#define NOTHER ((int)(sizeof other_params / sizeof other_params[0]))
 
 int gait_param_lookup(const char *name, gait_param_ref *ref)
 {
-    for (size_t k = 0; k < sizeof param_table / sizeof param_table[0]; k++) {
-        if (strcmp(name, param_table[k].name) == 0) {
-            ref->kind = param_table[k].kind;
-            ref->offset = param_table[k].off;
+    memset(ref, 0, sizeof *ref);
+    const gait_param_desc *d = gait_ctrl_param_find(name);
+    if (d) {
+        ref->kind = GAIT_PARAM_CONTROL;
+        ref->desc = d;
+        return GAIT_OK;
+    }
+    for (int k = 0; k < NOTHER; k++) {
+        if (strcmp(name, other_params[k].name) == 0) {
+            ref->kind = other_params[k].kind;
+            ref->offset = other_params[k].off;
             return GAIT_OK;
         }
     }
@@ -59,7 +57,9 @@ int gait_param_lookup(const char *name, gait_param_ref *ref)
 
 const char *gait_param_name(int k)
 {
-    return k >= 0 && (size_t)k < sizeof param_table / sizeof param_table[0] ? param_table[k].name : NULL;
+    const int nc = gait_ctrl_nparams();
+    if (k >= 0 && k < nc) return gait_ctrl_param(k)->name;
+    return k >= nc && k < nc + NOTHER ? other_params[k - nc].name : NULL;
 }
 
 void gait_objective_apply(const gait_objective *o, const double *x, gait_ctrl_params *p,
@@ -71,11 +71,10 @@ void gait_objective_apply(const gait_objective *o, const double *x, gait_ctrl_pa
     *hind_k = o->hind_stiffness;
     for (int k = 0; k < o->n; k++) {
         switch (o->ref[k].kind) {
-        case GAIT_PARAM_CONTROL: *(double *)((char *)p + o->ref[k].offset) = x[k]; break;
+        case GAIT_PARAM_CONTROL: gait_ctrl_param_set(p, o->ref[k].desc, x[k]); break;
         case GAIT_PARAM_START: *(double *)((char *)s + o->ref[k].offset) = x[k]; break;
         case GAIT_PARAM_FORE_STIFFNESS: *fore_k = x[k]; break;
         case GAIT_PARAM_HIND_STIFFNESS: *hind_k = x[k]; break;
-        case GAIT_PARAM_SWITCH: *(int *)((char *)p + o->ref[k].offset) = x[k] >= 0.5; break;
         }
     }
 }

@@ -84,30 +84,39 @@ local FRICTION = { kind = "friction", expect = "false (no limit) or a positive n
 local function tbl(fields) return { kind = "table", fields = fields } end
 local function f(name, spec, optional) return { name = name, spec = spec, optional = optional } end
 
-local GAIT_FIELDS = {
-  f("speed", POS),            -- m/s, Table 1
-  f("fore_target", POS),      -- m/s, Table 1 stance target foot speeds
-  f("hind_target", POS),
-  f("neck_stiffness", NONNEG),-- N m/rad, Table 1
-  f("back_stiffness", NONNEG),
-  f("gain", NONNEG),          -- N s (0: the stance torque off)
-  f("foot_speed", enum("current", "rest")),
-  f("hip_target", ANGLE),     -- rad, relative to the trunk
-  f("shoulder_target", ANGLE),
-  f("back_target", ANGLE),
-  f("neck_target", ANGLE),
-  f("swing_length", FRAC1),   -- fraction of L0
-  f("lengthen_at", FRAC1),
-  f("lengthen", enum("swing", "aerial"), true),  -- trot: "aerial" waits for the aerial phase
-  f("retract_speed", NONNEG), -- fraction of the stance target
-  f("delay", NONNEG),         -- s
-  f("pd", tbl{ f("hip", POS), f("shoulder", POS), f("back", POS), f("neck", POS), f("leg", POS) }),
-  f("start", tbl{ f("speed", FINITE), f("vy", FINITE), f("height", NONNEG) }),
-}
-local function gait_spec(extra)
-  local fields = {}
-  for i, x in ipairs(GAIT_FIELDS) do fields[i] = x end
-  for _, x in ipairs(extra or {}) do fields[#fields + 1] = x end
+-- A gait's table: the animal's own values for the gait, then the
+-- controller's parameters as the core lists them (gait.parameters, from
+-- GAIT_CTRL_PARAMS in src/gait.h: one place to add one), then the start.
+local DOMAIN = { positive = POS, nonneg = NONNEG, fraction1 = FRAC1, angle = ANGLE }
+
+local function parameter_spec(p)
+  if p.off then return enum(p.off, p.on) end
+  return assert(DOMAIN[p.domain.kind], "gait.parameters: unknown domain " .. tostring(p.domain.kind))
+end
+
+local function gait_spec(g)
+  local fields = {
+    f("speed", POS),              -- m/s, Table 1
+    f("neck_stiffness", NONNEG),  -- N m/rad, Table 1
+    f("back_stiffness", NONNEG),
+  }
+  local groups = {}
+  for _, p in ipairs(gait.parameters) do
+    if p.gaits[g] then
+      local group, key = p.name:match("^(%a+)%.(.+)$")
+      local field = f(key or p.name, parameter_spec(p), not p.required)
+      if group then
+        if not groups[group] then
+          groups[group] = {}
+          fields[#fields + 1] = f(group, tbl(groups[group]))
+        end
+        table.insert(groups[group], field)
+      else
+        fields[#fields + 1] = field
+      end
+    end
+  end
+  fields[#fields + 1] = f("start", tbl{ f("speed", FINITE), f("vy", FINITE), f("height", NONNEG) })
   return tbl(fields)
 end
 
@@ -142,8 +151,8 @@ A.schema = tbl{
     f("stiffness_x", POS, true), f("damping_x", NONNEG, true), f("release", NONNEG, true),
   }),
   f("dt", STEP),
-  f("trot", gait_spec(), true),
-  f("gallop", gait_spec{ f("period", POS), f("fore_delay", NONNEG), f("lengthen_at_fore", FRAC1) }, true),
+  f("trot", gait_spec("trot"), true),
+  f("gallop", gait_spec("gallop"), true),
 }
 
 ------------------------------------------------------------------------------

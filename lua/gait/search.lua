@@ -31,36 +31,6 @@ Search.__index = Search
 
 local sqrt = math.sqrt
 
--- Ranges around the animal's present values, in the paper's list: limb
--- stiffness within a biological band, target speeds, touchdown (swing
--- target) angles, retraction timing, gains.  Scaled by the present values
--- (or by sqrt(L0/g) where a present value may be zero), so one set of
--- relative ranges serves all six animals.
-function gait.search_defaults(a, g)
-  local p = a[g]
-  local T = sqrt(a.leg_length / 9.81)
-  local d = {
-    -- Farley et al. (1993) report k_leg within about +-30 % of their fit
-    -- at a given mass; the limb springs may range as widely.
-    ["fore.stiffness"] = { 0.65 * a.fore.stiffness, 1.3 * a.fore.stiffness },
-    ["hind.stiffness"] = { 0.65 * a.hind.stiffness, 1.3 * a.hind.stiffness },
-    fore_target = { 0.9 * p.fore_target, 1.1 * p.fore_target },
-    hind_target = { 0.9 * p.hind_target, 1.1 * p.hind_target },
-    hip_target = { p.hip_target - 0.15, p.hip_target + 0.15 },
-    shoulder_target = { p.shoulder_target - 0.15, p.shoulder_target + 0.15 },
-    gain = { 0.6 * p.gain, 1.6 * p.gain },
-    retract_speed = { 0.7 * p.retract_speed, 1.3 * p.retract_speed },
-    lengthen_at = { math.max(0, p.lengthen_at - 0.1), math.min(1, p.lengthen_at + 0.1) },
-  }
-  if g == "trot" then
-    d.delay = { 0, math.max(2 * p.delay, 0.1 * T) }
-  else
-    d.period = { 0.8 * p.period, 1.25 * p.period }
-    d.fore_delay = { 0.7 * p.fore_delay, 1.4 * p.fore_delay }
-  end
-  return d
-end
-
 -- The animal's field that a parameter name stands for: the table and key
 -- ("fore.stiffness" is a.fore.stiffness, "pd.leg" a[g].pd.leg, "gain"
 -- a[g].gain).  Searches and continuations share the names.
@@ -72,6 +42,41 @@ local function locate(a, g, name)
   return t, name
 end
 gait.parameter_slot = locate
+
+-- A parameter's default search range about its present value v, by the
+-- rule the core's list gives it (gait.parameters[i].range): scale, shift
+-- (cut to the parameter's domain) or up to max(a v, b T).
+local function default_range(q, v, T)
+  local r = q.range
+  if r.kind == "scale" then return { r.a * v, r.b * v } end
+  if r.kind == "shift" then return { math.max(q.domain.lo, v + r.a), math.min(q.domain.hi, v + r.b) } end
+  if r.kind == "upto" then return { 0, math.max(r.a * v, r.b * T) } end
+  return nil
+end
+
+-- Ranges around the animal's present values: the limb springs within a
+-- biological band, and the controller parameters the core's list marks as
+-- searched for the gait (target speeds, touchdown angles, retraction
+-- timing, gains), each by its range rule.  Scaled by the present values
+-- (or by sqrt(L0/g) where a present value may be zero), so one set of
+-- relative ranges serves all six animals.
+function gait.search_defaults(a, g)
+  local T = sqrt(a.leg_length / gait.defaults.gravity)
+  local d = {
+    -- Farley et al. (1993) report k_leg within about +-30 % of their fit
+    -- at a given mass; the limb springs may range as widely.
+    ["fore.stiffness"] = { 0.65 * a.fore.stiffness, 1.3 * a.fore.stiffness },
+    ["hind.stiffness"] = { 0.65 * a.hind.stiffness, 1.3 * a.hind.stiffness },
+  }
+  for _, q in ipairs(gait.parameters) do
+    if q.searched[g] then
+      local t, k = locate(a, g, q.name)
+      d[q.name] = default_range(q, t[k], T)
+    end
+  end
+  return d
+end
+
 
 -- Switches: controller choices a real-coded gene drives by threshold (on
 -- from 0.5, as src/objective.c reads it); searched over the range {0, 1}.

@@ -16,7 +16,7 @@
 local gait = require "gait"
 
 local sqrt = math.sqrt
-local G = 9.81
+local G = gait.defaults.gravity
 
 -- Table 1 in SI units (shared/data/table1.csv): limb springs (N/m); per
 -- gait the speed the run is judged at, the fore and hind stance targets
@@ -122,21 +122,32 @@ function gait.starting(a, g, which)
   p.speed = row[1]
   p.fore_target, p.hind_target = row[2] * set.target_factor, row[3] * set.target_factor
   p.neck_stiffness, p.back_stiffness = row[4], row[5]
-  p.gain = set.gain * M * U
-  p.hip_target, p.shoulder_target = set.hip_target, set.shoulder_target
   p.back_target, p.neck_target = 0, 0
-  p.swing_length, p.lengthen_at, p.retract_speed = set.swing_length, set.lengthen_at, set.retract_speed
-  p.foot_speed = set.foot_speed
-  p.pd = {}
-  for k, v in pairs(set.pd) do p.pd[k] = v * W end
+  -- The set's controller parameters are dimensionless: each is scaled to
+  -- this animal by its dimension in the core's list (gait.parameters).
+  local function scaled(dimension, v)
+    if type(v) ~= "number" then return v end
+    if dimension == "gain" then return v * M * U end
+    if dimension == "rate" then return v * W end
+    if dimension == "time" then return v * T end
+    return v
+  end
+  local fresh = {}
+  for _, q in ipairs(gait.parameters) do
+    local group, key = q.name:match("^(%a+)%.(.+)$")
+    local from = group and set[group] or set
+    local v = from and from[key or q.name]
+    if q.gaits[g] and v ~= nil then
+      if group and not fresh[group] then p[group], fresh[group] = {}, true end
+      local to = group and p[group] or p
+      to[key or q.name] = scaled(q.dimension, v)
+    end
+  end
   if g == "trot" then
-    p.delay = set.delay * T
     p.lengthen = nil
     p.start = { speed = set.start.speed * U, vy = set.start.vy * U, height = set.start.height * L0 }
   else
     p.delay = 0
-    p.period, p.fore_delay = set.period * T, set.fore_delay * T
-    p.lengthen_at_fore = set.lengthen_at_fore
     -- The notes start gallops from their fixed points; without one, the
     -- judged speed and the trot set's vertical state.
     p.start = { speed = row[1], vy = -0.060 * U, height = 0.041 * L0 }
