@@ -115,7 +115,10 @@ T.test("the same bits on every CPU the process may use (the bench pins runs to e
   local B = gait._bench
   local cpus = B.cpus()
   T.truthy(type(cpus) == "table")
-  if #cpus < 2 then return end  -- nothing to compare on one CPU
+  if #cpus < 2 then
+    T.skip(string.format("one CPU available to this process (%s): no second CPU to compare its bits with",
+      tostring(cpus[1])))
+  end
   local m = gait.quadruped(gait.animal "horse_large")
   local hashes = {}
   for i, k in ipairs(cpus) do
