@@ -13,6 +13,11 @@ endif
 OPT      ?= -O2 -ffp-contract=fast $(if $(MARCH),-march=$(MARCH))
 CFLAGS   ?= $(OPT) -g
 WARN     := -std=c11 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
+# WERROR=1 (CI): any warning fails the build.
+WERROR   ?=
+ifeq ($(WERROR),1)
+WARN     += -Werror
+endif
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 PREFIX   ?= /usr/local
 DESTDIR  ?=
@@ -186,6 +191,23 @@ VG_FLAGS := --error-exitcode=1 --leak-check=full --show-leak-kinds=definite,indi
 memcheck: gait gait.so
 	$(VALGRIND) $(VG_FLAGS) ./gait tests/run.lua $(TESTS)
 
+# LuaRocks (gait-*.rockspec, build type make): `luarocks make` runs
+# `make rock` and `make rock-install` with the tree's directories, so that
+# require "gait" finds ROCK_LUADIR/gait/init.lua and it finds
+# ROCK_LIBDIR/gait/core.so.  The animals go beside the Lua layer
+# (gait.find_animal looks there).
+ROCK_LIBDIR ?=
+ROCK_LUADIR ?=
+ROCK_BINDIR ?=
+rock: gait gait.so
+
+rock-install: rock
+	@[ -n '$(ROCK_LIBDIR)' ] && [ -n '$(ROCK_LUADIR)' ] || { echo 'rock-install: set ROCK_LIBDIR and ROCK_LUADIR (luarocks make does)'; exit 2; }
+	install -D -m 755 gait.so '$(ROCK_LIBDIR)/gait/core.so'
+	cd lua && find gait -name '*.lua' -exec install -D -m 644 {} '$(ROCK_LUADIR)/'{} \;
+	cd animals && find . -name '*.lua' -exec install -D -m 644 {} '$(ROCK_LUADIR)/gait/animals/'{} \;
+	if [ -n '$(ROCK_BINDIR)' ]; then install -D -m 755 gait '$(ROCK_BINDIR)/gait'; fi
+
 BINDIR   = $(DESTDIR)$(PREFIX)/bin
 LMODDIR  = $(DESTDIR)$(PREFIX)/lib/lua/5.4
 SHAREDIR = $(DESTDIR)$(PREFIX)/share/gait
@@ -211,6 +233,8 @@ help:
 	@echo 'make test            run every tests/*.lua suite with ./gait (TESTS=tests/x.lua: one)'
 	@echo 'make test LUA=lua5.4 the same suites under stock lua5.4 loading ./gait.so'
 	@echo 'make test SAN=1      the suites with an ASan/UBSan build (clang, build-san/)'
+	@echo 'make test WERROR=1   the suites with warnings as errors (CI)'
+	@echo 'make fuzz-regress    replay tests/fuzz/regress_* through the fuzz harnesses (clang)'
 	@echo 'make fuzz            run the libFuzzer harnesses FUZZ_TIME=$(FUZZ_TIME) s each (clang)'
 	@echo 'make memcheck        run the suites under valgrind (leaks and errors fail)'
 	@echo 'make bench           run scripts/bench.lua'
@@ -218,9 +242,10 @@ help:
 	@echo 'make search-all      search all twelve gaits from scratch, timed (scripts/search_all.lua)'
 	@echo 'make install         install under PREFIX=$(PREFIX) (DESTDIR= for staging)'
 	@echo 'make uninstall       remove what make install installed'
+	@echo 'luarocks make        build and install gait into a LuaRocks tree (gait-*.rockspec)'
 	@echo 'make clean           remove build products'
 
 -include $(wildcard build/*.d build-san/*.d build-fuzz/*.d)
 
 FORCE:
-.PHONY: all test bench paper search-all install uninstall clean help fuzz fuzz-regress memcheck FORCE
+.PHONY: all test bench paper search-all install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE

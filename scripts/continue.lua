@@ -53,10 +53,11 @@ end
 print("stopped: " .. tostring(path.reason))
 if write and #path > 1 then
   local last = path[#path]
-  -- The cycle the walk followed starts later runs of this animal object
-  -- (c:apply), but a file keeps only the crude start of gait.run; the
-  -- parameters are written only if they also run from there (a copy
-  -- carries no applied state), as tests/gaits.lua will run them.
+  -- The walk applied the cycle it followed (c:apply: the gait table's
+  -- state), but the file is written without it: the parameters are
+  -- written only if they also run from the file's own start, as
+  -- tests/gaits.lua will run them.
+  a[g].state = nil
   local copy = a:copy()
   local r = gait.run(copy, g, { strides = 20 })
   if not (r.status == "ok" and r.periodic and r.valid) then

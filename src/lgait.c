@@ -228,7 +228,9 @@ static int l_wall_clock(lua_State *L)
     return 1;
 }
 
-int luaopen_gait(lua_State *L)
+/* require "gait.core": the C functions of every area, in a fresh table.
+ * The public namespace is built from it by lua/gait/init.lua. */
+int luaopen_gait_core(lua_State *L)
 {
     /* GSL's default handler aborts the process; the core checks return
      * codes instead.  Process-wide, hence here and not in the core. */
@@ -249,23 +251,21 @@ int luaopen_gait(lua_State *L)
     lua_setfield(L, -2, "_resume_limited");
     lua_pushcfunction(L, l_wall_clock);
     lua_setfield(L, -2, "wall_clock");
+    return 1;
+}
 
-    /* Publish the table before the Lua layer requires "gait" itself. */
-    lua_getglobal(L, "package");
-    lua_getfield(L, -1, "loaded");
-    lua_pushvalue(L, -3);
-    lua_setfield(L, -2, "gait");
-    lua_pop(L, 2);
-
+/* require "gait" found as gait.so (a LUA_PATH without ?/init.lua, or the
+ * executable): gait.core, then the Lua layer that builds the namespace.
+ * The module's name used to be the C module's own; this keeps such setups
+ * working. */
+int luaopen_gait(lua_State *L)
+{
+    luaL_requiref(L, "gait.core", luaopen_gait_core, 0);
+    lua_pop(L, 1);
     lua_getglobal(L, "require");
     lua_pushliteral(L, "gait.init");
-    if (lua_pcall(L, 1, 0, 0) != LUA_OK) {
+    if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
         const char *msg = lua_tostring(L, -1);
-        lua_getglobal(L, "package");
-        lua_getfield(L, -1, "loaded");
-        lua_pushnil(L);
-        lua_setfield(L, -2, "gait");
-        lua_pop(L, 2);
         return luaL_error(L, "gait: cannot load its Lua layer (lua/gait/init.lua): %s\n"
                           "(set LUA_PATH to include the gait source tree's lua/?.lua)",
                           msg ? msg : "?");

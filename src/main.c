@@ -39,6 +39,7 @@
  * point, normally found by lua's loader by name), and a second compatible
  * declaration is harmless. */
 int luaopen_gait(lua_State *L);
+int luaopen_gait_core(lua_State *L);
 
 #define PROGNAME "gait"
 #define HISTORY_LINES 1000
@@ -446,6 +447,8 @@ static int open_gait(lua_State *L)
     luaL_getsubtable(L, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);
     lua_pushcfunction(L, luaopen_gait);
     lua_setfield(L, -2, "gait");
+    lua_pushcfunction(L, luaopen_gait_core);
+    lua_setfield(L, -2, "gait.core");
     lua_pop(L, 1);
     set_path(L);
 
@@ -455,13 +458,21 @@ static int open_gait(lua_State *L)
         lua_setglobal(L, "GAIT_EXECUTABLE");
         lua_pop(L, 1);
     }
+    /* The install prefix, on the core before the Lua layer reads it
+     * (gait.find_animal looks under it; gait.prefix copies it). */
     lua_getglobal(L, "require");
-    lua_pushliteral(L, "gait");
+    lua_pushliteral(L, "gait.core");
     int status = docall(L, 1, 1);
     if (status != LUA_OK)
         return report(L, status);
     lua_pushliteral(L, GAIT_PREFIX);
     lua_setfield(L, -2, "prefix");
+    lua_pop(L, 1);
+    lua_getglobal(L, "require");
+    lua_pushliteral(L, "gait");
+    status = docall(L, 1, 1);
+    if (status != LUA_OK)
+        return report(L, status);
     /* help() at the prompt and in scripts, when the Lua layer defines it. */
     lua_getfield(L, -1, "help");
     lua_setglobal(L, "help");

@@ -42,6 +42,7 @@ const gait_param_desc *gait_ctrl_param_find(const char *name)
 
 void gait_domain_bounds(gait_domain dom, double *lo, double *hi, int *lo_open, int *hi_open)
 {
+    *lo = *hi = 0;
     *lo_open = *hi_open = 0;
     switch (dom) {
     case GAIT_DOMAIN_POSITIVE: *lo = 0; *hi = INFINITY; *lo_open = *hi_open = 1; break;

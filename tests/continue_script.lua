@@ -1,6 +1,6 @@
 -- scripts/continue.lua --write: the file it leaves always runs from its
 -- own start.  A walk follows the cycle by Newton and applies each one
--- (c:apply), which a saved file cannot keep; the script writes only
+-- (c:apply); the script drops the applied state and writes only
 -- parameters that also run periodically and validly from the file's start.
 local T = require "gait.test"
 

@@ -162,6 +162,26 @@ T.test("trot: c:apply(a) makes the cycle the animal's start; apply(a, false) und
   T.errors(function() c:apply(gait.animal("horse_small")) end, "chipmunk")
 end)
 
+T.test("c:apply(a) is the animal's data: a copy and the saved file start on the cycle too", function()
+  local a = gait.animal("chipmunk")
+  local c = cycle_of("chipmunk")
+  T.truthy(c.found, c.reason)
+  c:apply(a)
+  T.truthy(type(a.trot.state) == "table", "the state is in the gait table")
+  local r = a:copy():trot{ settle = 0, strides = 3 }
+  T.rel(r.strides[1].t0, c.period, 1e-6, "a copy starts on the cycle")
+  local dir = T.tmpdir()
+  local p = dir .. "/chipmunk.lua"
+  a:save(p)
+  local b = gait.animal(p)
+  T.remove_tree(dir)
+  local rb = b:trot{ settle = 0, strides = 3 }
+  -- The saved numbers read back exactly: the same run to the bit.
+  T.truthy(rb.strides[3].t1 == r.strides[3].t1, string.format("%.17g vs %.17g", rb.strides[3].t1, r.strides[3].t1))
+  b.trot.state = nil
+  T.truthy(math.abs(b:trot{ settle = 0, strides = 3 }.strides[1].t0 - c.period) > 1e-4, "without it, the own start")
+end)
+
 T.test("trot: P^2 (returns = 2) has the same fixed point and the squared multipliers", function()
   local a = gait.animal("chipmunk")
   local c1 = cycle_of("chipmunk")

@@ -18,11 +18,14 @@
 -- Returns the path: { { factor =, speed =, max_multiplier =, period = }, ... }
 -- (the first entry is the start), path.cycle (the last stable cycle) and
 -- path.reason (why it stopped).
-local gait = require "gait"
+local cycle = require "gait.cycle"
+local problem = require "gait.problem"
+
+local M = {}
 
 local known = { params = true, factor = true, step = true, min_step = true, speed = true }
 
-function gait.continue(a, g, opts)
+function M.continue(a, g, opts)
   if type(a) ~= "table" or a.leg_length == nil then
     error("gait.continue: expected an animal (gait.animal), got " .. type(a), 2)
   end
@@ -33,7 +36,7 @@ function gait.continue(a, g, opts)
   end
   local slots, base = {}, {}
   for i, name in ipairs(opts.params) do
-    local t, k = gait.parameter_slot(a, g, name)
+    local t, k = problem.slot(a, g, name)
     if type(t) ~= "table" or type(t[k]) ~= "number" then
       error(string.format("gait.continue: params[%d]: expected the name of a number of the %s, got %q", i, g, tostring(name)), 2)
     end
@@ -48,7 +51,7 @@ function gait.continue(a, g, opts)
   for k, v in pairs(opts) do if not known[k] then copts[k] = v end end
   local function set(f) for i, s in ipairs(slots) do s[1][s[2]] = base[i] * f end end
 
-  local c = gait.cycle(a, g, copts)
+  local c = cycle.cycle(a, g, copts)
   local path = {}
   if not (c.found and c.valid and c.stable) then
     path.reason = "no stable valid cycle at the start: " .. tostring(c.reason or (c.found and string.format("max |multiplier| %.4g, valid %s", c.max_multiplier, tostring(c.valid))))
@@ -63,7 +66,7 @@ function gait.continue(a, g, opts)
     local fn = f + dir * step
     if (fn - last) * dir > 0 then fn = last end
     set(fn)
-    local cn = gait.cycle(a, g, { state = c.run_state, settle = 0 })
+    local cn = cycle.cycle(a, g, { state = c.run_state, settle = 0 })
     if cn.found and cn.valid and cn.stable then
       c, f = cn, fn
       c:apply(a)
@@ -91,4 +94,4 @@ if ok and help.register then
     "path[i] = {factor, speed, max_multiplier, period}; path.reason; the animal keeps the last stable set.")
 end
 
-return gait
+return M

@@ -27,7 +27,10 @@
 -- multipliers (how DP is taken at the fixed point: "central", the default
 -- and the certificate, 2n maps; "one-sided", n maps, what a search's
 -- stability check uses).
-local gait = require "gait"
+local core = require "gait.core"
+local quadruped = require "gait.quadruped"
+
+local M = {}
 
 local Cycle = { __name = "gait.cycle" }
 Cycle.__index = Cycle
@@ -38,16 +41,7 @@ local known_opts = {
   multipliers = true,
 }
 
--- Starting states given by c:apply, per animal object and gait.  Weak keys:
--- the start lives as long as the animal (not in its copies or saved files).
-local applied = setmetatable({}, { __mode = "k" })
-
-function gait._cycle_start(a, g)
-  local t = applied[a]
-  return t and t[g]
-end
-
-function gait.cycle(a, g, opts)
+function M.cycle(a, g, opts)
   if type(a) ~= "table" or a.leg_length == nil then
     error("gait.cycle: expected an animal (gait.animal), got " .. type(a), 2)
   end
@@ -64,13 +58,13 @@ function gait.cycle(a, g, opts)
     error(string.format("gait.cycle: %s: the animal %s has no %s parameters", g, tostring(a.name), g), 2)
   end
   if type(a.check) == "function" then a:check() end
-  local m = gait.quadruped(a, { gait = g })
+  local m = quadruped.build(a, { gait = g })
   local o = {}
   for k, v in pairs(opts) do o[k] = v end
   o.dt = o.dt or a.dt
   o.start_speed, o.speed = opts.speed, nil
-  if o.state == nil then o.state = gait._cycle_start(a, g) end
-  local c = gait._cycle(m, g, params, o)
+  if o.state == nil then o.state = params.state end
+  local c = core._cycle(m, g, params, o)
   c.animal = a.name
   c.mass = a.mass
   c.leg_length = a.leg_length
@@ -84,9 +78,10 @@ function gait.cycle(a, g, opts)
   return setmetatable(c, Cycle)
 end
 
--- Makes the periodic orbit the animal's starting state for this gait:
--- a:trot{} (gait.run) then starts from c.run_state.  c:apply(a, false)
--- removes it.
+-- Makes the periodic orbit the animal's starting state for this gait: the
+-- fixed point becomes the gait table's `state` (a[g].state, data of the
+-- animal: copied with it and saved with it), from which gait.run and
+-- gait.cycle then start.  c:apply(a, false) removes it.
 function Cycle:apply(a, on)
   if type(a) ~= "table" or a.leg_length == nil then
     error("c:apply: expected an animal (gait.animal), got " .. type(a), 2)
@@ -94,15 +89,18 @@ function Cycle:apply(a, on)
   if a.name ~= self.animal then
     error(string.format("c:apply: this cycle is %s's, not %s's", tostring(self.animal), tostring(a.name)), 2)
   end
-  applied[a] = applied[a] or {}
+  local params = a[self.gait]
+  if type(params) ~= "table" then
+    error(string.format("c:apply: the animal has no %s parameters", tostring(self.gait)), 2)
+  end
   if on == false then
-    applied[a][self.gait] = nil
+    params.state = nil
     return a
   end
   if not self.found or not self.run_state then
     error("c:apply: no fixed point to apply (" .. tostring(self.reason) .. ")", 2)
   end
-  applied[a][self.gait] = self.run_state
+  params.state = self.run_state
   return a
 end
 
@@ -155,14 +153,14 @@ end
 -- Stability): a mass bouncing with restitution e and a lift c per bounce,
 -- apex map h' = e^2 h + c.  opts: restitution, lift, height (start),
 -- gravity, dt, and the shooting options.
-function gait.cycle_hopper(opts)
+function M.cycle_hopper(opts)
   if type(opts) ~= "table" then error("gait.cycle_hopper: expected a table of options", 2) end
-  local c = gait._cycle_hopper(opts)
+  local c = core._cycle_hopper(opts)
   c.animal = "hopper"
   return setmetatable(c, Cycle)
 end
 
-gait.Cycle = Cycle
+M.Cycle = Cycle
 
 local ok, help = pcall(require, "gait.help")
 if ok and help.register then
@@ -173,4 +171,4 @@ if ok and help.register then
     "c:apply(animal) starts later runs on the cycle; gait.run(a, g, {state = c.run_state}).")
 end
 
-return gait
+return M

@@ -20,7 +20,7 @@
 -- SVG is written by this file (no gnuplot needed); PNG and GIF go through
 -- gnuplot (pngcairo, gif animate).  Every file is written to a temporary
 -- name and renamed.
-local gait = require "gait"
+local quadruped = require "gait.quadruped"
 local plot = require "gait.plot"
 
 local format = string.format
@@ -91,8 +91,8 @@ end
 -- the neck's and head's angles, from the animal (gait.quadruped_def's
 -- layout).  Used only if the animal's bodies are the model's bodies.
 local function shape_of(animal, def, gname)
-  if type(animal) ~= "table" or type(gait.quadruped_def) ~= "function" then return nil end
-  local ok, adef, L = pcall(gait.quadruped_def, animal, { gait = gname or "trot" })
+  if type(animal) ~= "table" then return nil end
+  local ok, adef, L = pcall(quadruped.def, animal, { gait = gname or "trot" })
   if not ok or #adef.bodies ~= #def.bodies then return nil end
   for i, b in ipairs(adef.bodies) do
     local o = def.bodies[i]
@@ -237,7 +237,6 @@ function D.scene(model, state, opts)
   sc.bounds = b
   return sc
 end
-gait.draw_scene = D.scene
 
 -- The window a picture shows: the scene's bounds plus a margin, or a fixed
 -- size centred on the scene (animations keep one size for every frame).
@@ -498,13 +497,14 @@ function D.draw(model, state, path, opts)
   local p, msg = write_scene(who, sc, path, opts)
   return p, msg
 end
-gait.draw = D.draw
 
 ---------------------------------------------------------------------------
 -- Runs: states from the trace
 ---------------------------------------------------------------------------
 
-local Run = gait.Run
+-- The methods r:draw, r:animate and r:plot of a run (gait.run's Run
+-- takes them from here).
+local Run = {}
 
 -- Index i with t[i] <= t < t[i + 1] (binary search on the sorted times).
 local function bracket(ts, n, t)
@@ -541,14 +541,12 @@ local function trace_at(who, r, t)
   return { q = q, qd = qd }, forces
 end
 
--- The run's animal, if its file still builds the bodies the run used.
+-- The animal that ran (gait.run keeps a copy), if it builds the bodies of
+-- the run's model.
 local function run_shape(r)
   if r._draw_shape ~= nil then return r._draw_shape or nil end
   local shape = false
-  if type(r.animal) == "string" and type(gait.animal) == "function" then
-    local ok, a = pcall(gait.animal, r.animal)
-    if ok then shape = shape_of(a, r.model:description(), r.gait) or false end
-  end
+  if type(r.subject) == "table" then shape = shape_of(r.subject, r.model:description(), r.gait) or false end
   rawset(r, "_draw_shape", shape)
   return shape or nil
 end
@@ -766,5 +764,7 @@ if ok and type(help) == "table" and help.register then
   pcall(help.register, "gait.draw_scene", "scene = gait.draw_scene(model, state [, opts])",
     "the stick figure's geometry in world metres: segments, joints, feet, arrows, ground, bounds")
 end
+
+D.run_draw, D.run_animate, D.run_plot = Run.draw, Run.animate, Run.plot
 
 return D

@@ -20,7 +20,6 @@
 -- draws them.  F.paper writes fig2.png/.svg, fig3.png/.svg and each panel
 -- alone (fig2A.png ... fig3C.svg); it returns the paths, or nil and the
 -- message of gait.plot when gnuplot is missing.
-local gait = require "gait"
 local plot = require "gait.plot"
 
 local format = string.format
@@ -179,5 +178,4 @@ if ok and type(help) == "table" and help.register then
     "fits: the quantity fits of scripts/paper.lua (quantity, gait, masses, values, fit, ref).")
 end
 
-gait.figures = F
 return F

@@ -8,9 +8,12 @@
 -- The numerics are in the C core (src/stats.c, through gait._stats); this
 -- file checks arguments, names errors after the public function, and makes
 -- the results printable.
-local gait = require "gait"
-local S = gait._stats
+local core = require "gait.core"
+local S = core._stats
 local reference = require "gait.reference"
+local plot = require "gait.plot"
+
+local M = {}
 
 local format = string.format
 
@@ -94,7 +97,7 @@ Fit.__index = {
   predict = predict,
   -- The fitted line over the data on log-log axes (lua/gait/plot.lua).
   plot = function(self, opts)
-    local result, msg = require("gait.plot").fit(self, opts)
+    local result, msg = plot.fit(self, opts)
     return result, msg
   end,
 }
@@ -137,7 +140,7 @@ local function copy(t)
   return c
 end
 
-function gait.fit(masses, values, opts)
+function M.fit(masses, values, opts)
   local who = "gait.fit"
   check_array(who, "masses", masses)
   check_array(who, "values", values)
@@ -165,7 +168,7 @@ end
 -- gait.trend and gait.periodic
 ---------------------------------------------------------------------------
 
-function gait.trend(values)
+function M.trend(values)
   check_array("gait.trend", "values", values)
   local t, msg = S.trend(values)
   if not t then fail("gait.trend", msg) end
@@ -187,7 +190,7 @@ local function series_list(series)
   return list
 end
 
-function gait.periodic(series, opts)
+function M.periodic(series, opts)
   local who = "gait.periodic"
   if type(series) ~= "table" then
     fail(who, "series: expected a list or table of series (arrays), got " .. describe(series))
@@ -244,7 +247,7 @@ local function known_gaits(quantity)
   return gaits
 end
 
-function gait.reference(quantity, which_gait)
+function M.reference(quantity, which_gait)
   local who = "gait.reference"
   if type(quantity) ~= "string" then
     fail(who, "expected a quantity name, got " .. describe(quantity)
@@ -301,4 +304,4 @@ if ok and type(help) == "table" and help.register then
     .. "(a, b, se_b or r2, reference), in the paper's units r.units; r.to_si converts a.")
 end
 
-return gait
+return M

@@ -11,10 +11,15 @@
 -- Lookup by value resolves each name to its value when asked, so a function
 -- registered before it exists, or replaced later, is still found.
 
-local gait = require "gait"
+local core = require "gait.core"
 
 local H = {}
 local entries = {}
+-- The public namespace the "gait." names resolve in: init.lua hands it over
+-- once it is built (H.bind).
+local namespace = core
+
+function H.bind(ns) namespace = ns end
 
 function H.register(name, usage, summary, details)
   if type(name) ~= "string" or name == "" then error("help.register: name must be a non-empty string", 2) end
@@ -33,7 +38,7 @@ local function resolve(name)
   local v
   for part in name:gmatch("[^.]+") do
     if v == nil then
-      v = (part == "gait") and gait or _G[part]
+      v = (part == "gait") and namespace or _G[part]
     else
       local ok, x = pcall(function() return v[part] end)
       v = ok and x or nil
@@ -80,7 +85,7 @@ end
 function H.text(x)
   if x == nil then
     local lines = listing()
-    table.insert(lines, 1, "gait " .. tostring(gait.version) .. ": help(f) or ?f shows the usage of f.")
+    table.insert(lines, 1, "gait " .. tostring(core.version) .. ": help(f) or ?f shows the usage of f.")
     return table.concat(lines, "\n")
   end
   local e = H.lookup(x)
@@ -104,11 +109,10 @@ function H.text(x)
 end
 
 function H.help(x) print(H.text(x)) end
-gait.help = H.help
 
 H.register("gait.help", "help([f])  or  ?f at the prompt",
   "lists gait's functions, or shows the usage of one")
-H.register("gait.version", "gait.version", "gait's version string, e.g. \"" .. tostring(gait.version) .. "\"")
+H.register("gait.version", "gait.version", "gait's version string, e.g. \"" .. tostring(core.version) .. "\"")
 H.register("gait.model", "gait.model{ bodies = {...}, feet = {...}, ground = {...}, ... } -> model",
   "builds a planar multibody model (an immutable tree of rigid bodies)",
   "Each body names its parent and its joint (free, pin, slide or fixed), with mass,\n" ..

@@ -1,19 +1,42 @@
--- gait's Lua layer, loaded by the C module (src/lgait.c) once its own
--- functions are in the `gait` table.  Each area adds one require line here.
-local gait = require "gait"
-require "gait.help"
-require "gait.path"
-require "gait.fit"
-require "gait.plot"
-require "gait.quadruped"
-require "gait.animal"
-require "gait.run"
-require "gait.cycle"
-require "gait.figures"
-require "gait.draw"
-require "gait.search"
-require "gait.refine"
-require "gait.continuation"
-require "gait.starting"
+-- gait's public namespace, built here and nowhere else: the C functions of
+-- gait.core (src/lgait*.c), then each area's exports under their public
+-- names.  The areas are modules that return their own tables and require
+-- what they use; none of them adds to this one.
+--
+-- require "gait" finds this file (LUA_PATH with ?/init.lua, as LuaRocks
+-- sets it) or gait.so's luaopen_gait, which loads it as gait.init.
+local core = require "gait.core"
 
+-- The areas, in an order in which each one's own requires are loaded first.
+local A = {}
+for _, name in ipairs{ "help", "path", "fit", "plot", "quadruped", "animal", "run", "cycle", "figures",
+                       "draw", "search", "refine", "problem", "continuation", "starting" } do
+  A[name] = require("gait." .. name)
+end
+local help, path, fit, plot, quadruped = A.help, A.path, A.fit, A.plot, A.quadruped
+local animal, run, cycle, figures, draw = A.animal, A.run, A.cycle, A.figures, A.draw
+local search, refine, problem, continuation, starting = A.search, A.refine, A.problem, A.continuation, A.starting
+
+local gait = {}
+for k, v in pairs(core) do gait[k] = v end
+gait.core = core
+
+gait.help = help.help
+gait.sharedir = path.sharedir
+gait.find_animal = path.find_animal
+gait.fit, gait.trend, gait.periodic, gait.reference = fit.fit, fit.trend, fit.periodic, fit.reference
+gait.plot = plot.plot
+gait.figures = figures
+gait.quadruped, gait.quadruped_def = quadruped.build, quadruped.def
+gait.animal, gait.paper_animals = animal.new, animal.paper_animals
+gait.run, gait.Run, gait.accepts, gait.farley_k_leg = run.run, run.Run, run.accepts, run.farley_k_leg
+gait.cycle, gait.cycle_hopper, gait.Cycle = cycle.cycle, cycle.cycle_hopper, cycle.Cycle
+gait.draw, gait.draw_scene = draw.draw, draw.scene
+gait.search, gait.search_defaults, gait.Search = search.search, search.search_defaults, search.Search
+gait.refine, gait.refine_defaults, gait.Refine = refine.refine, refine.refine_defaults, refine.Refine
+gait.parameter_slot = problem.slot
+gait.continue = continuation.continue
+gait.starting, gait.transfer = starting.starting, starting.transfer
+
+help.bind(gait)
 return gait

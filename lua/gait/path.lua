@@ -11,7 +11,7 @@
 -- animals/.  gait.prefix is the install prefix compiled into the gait
 -- executable (absent under stock lua5.4).
 
-local gait = require "gait"
+local core = require "gait.core"
 
 local M = {}
 
@@ -30,7 +30,17 @@ local function own_root()
   return file:match("^(.*)/lua/gait/path%.lua$")
 end
 
-gait.sharedir = gait.sharedir or own_root()
+-- The tree this layer was loaded from (the source tree, or PREFIX/share/gait).
+M.sharedir = own_root()
+
+-- The directory of this file: a LuaRocks tree keeps the animals beside the
+-- Lua layer (make rock-install), in <luadir>/gait/animals; looked in only
+-- where this is no source or share tree.
+local function own_dir()
+  local src = debug.getinfo(1, "S").source
+  return src:sub(1, 1) == "@" and src:sub(2):match("^(.*)/path%.lua$") or nil
+end
+local beside = not M.sharedir and own_dir() or nil
 
 -- The directories searched, in order.
 function M.dirs()
@@ -40,8 +50,11 @@ function M.dirs()
   end
   add("./animals")
   for d in (os.getenv("GAIT_PATH") or ""):gmatch("[^:]+") do add(d) end
-  if gait.sharedir then add(gait.sharedir .. "/animals") end
-  if gait.prefix then add(gait.prefix .. "/share/gait/animals") end
+  if M.sharedir then add(M.sharedir .. "/animals") end
+  -- The install prefix the executable was built with (gait.core.prefix:
+  -- absent under stock lua5.4).
+  if core.prefix then add(core.prefix .. "/share/gait/animals") end
+  if beside then add(beside .. "/animals") end
   return dirs
 end
 
@@ -62,8 +75,6 @@ function M.find_animal(name)
   error("gait.find_animal: no animal '" .. name .. "'; looked for:\n  " .. table.concat(tried, "\n  ") ..
         "\n(set GAIT_PATH to a colon-separated list of directories to look in more places)", 2)
 end
-
-gait.find_animal = M.find_animal
 
 local ok, help = pcall(require, "gait.help")
 if ok then

@@ -11,7 +11,6 @@
 -- standard output.  Files are written under a temporary name and renamed, so
 -- a reader never sees half a picture.  gnuplot is optional: where it is
 -- missing, gait.plot returns nil and a message saying how to install it.
-local gait = require "gait"
 
 local format = string.format
 local M = {}
@@ -370,7 +369,6 @@ function M.fit(f, opts)
   return result, msg
 end
 
-gait.plot = M.plot
 
 local ok, help = pcall(require, "gait.help")
 if ok and type(help) == "table" and help.register then

@@ -22,7 +22,8 @@
 -- lateral axis does not depend on the thickness; the thicknesses are reported
 -- in layout.thickness so implausible bodies can be seen.
 
-local gait = require "gait"
+local core = require "gait.core"
+local schema = require "gait.schema"
 
 local sqrt, cos, sin, pi = math.sqrt, math.cos, math.sin, math.pi
 
@@ -146,7 +147,7 @@ end
 -- Checks the description (the body part of the animal schema) unless it is
 -- a gait.animal that its loader already checked; raises "where: field: ...".
 local function checked(desc, opts)
-  local A = require "gait.animal"
+  local A = schema
   local gname = opts.gait or "trot"
   if gname ~= "trot" and gname ~= "gallop" then
     error(string.format("gait.quadruped: gait: expected \"trot\" or \"gallop\", got %s",
@@ -254,7 +255,7 @@ function Q.def(desc, opts)
       ground[k] = desc.ground[k]
     end
   end
-  local def = { gravity = opts.gravity or 9.81, ground = ground, bodies = bodies, feet = feet }
+  local def = { gravity = opts.gravity or core.defaults.gravity, ground = ground, bodies = bodies, feet = feet }
 
   -- Layout: indices by role, in the engine's order (coordinates follow the
   -- bodies: free 3, pin 1, slide 1).
@@ -328,10 +329,7 @@ end
 -- Builds the engine model.  Returns the model and the layout.
 function Q.build(desc, opts)
   local def, L = Q.def(desc, opts)
-  if type(gait.model) ~= "function" then
-    error("gait.quadruped: the engine (gait.model) is not available in this build", 2)
-  end
-  local m = gait.model(def)
+  local m = core.model(def)
   -- Take coordinate indices from the engine itself when it names them, and
   -- insist that they are the ones the layout promises.
   if m.coordinates then
@@ -346,8 +344,6 @@ function Q.build(desc, opts)
   return m, L
 end
 
-gait.quadruped = Q.build
-gait.quadruped_def = Q.def
 
 local ok, help = pcall(require, "gait.help")
 if ok and type(help) == "table" and help.register then

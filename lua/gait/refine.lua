@@ -20,11 +20,12 @@
 -- start's), s.start_cost, s.status ("done": evaluations used up,
 -- "target", "converged", "interrupted"), s.evaluations, s.iterations,
 -- s.wall_time, s.run (the best parameters' run), s:apply(animal).
-local gait = require "gait"
-require "gait.search"
+local core = require "gait.core"
+local problem = require "gait.problem"
 
-local Search = gait.Search
-local Refine = { __name = "gait.refine", apply = Search.apply }
+local M = {}
+
+local Refine = { __name = "gait.refine", apply = problem.apply }
 Refine.__index = Refine
 
 local known = {
@@ -40,7 +41,7 @@ local known = {
 -- length +-0.05 L0, the lengthening points +-0.1, the leg's PD frequency
 -- +-30 %.  What moves the speed and k_leg of a gait that nearly passes,
 -- and, with the swing, a swing foot out of the ground.
-function gait.refine_defaults(a, g, swing)
+function M.refine_defaults(a, g, swing)
   local p = a[g]
   local r = {
     fore_target = { 0.85 * p.fore_target, 1.15 * p.fore_target },
@@ -65,12 +66,12 @@ function gait.refine_defaults(a, g, swing)
   return r
 end
 
-function gait.refine(a, g, opts)
-  local P = Search._problem("gait.refine", a, g, opts, known, gait.refine_defaults)
+function M.refine(a, g, opts)
+  local P = problem.problem("gait.refine", a, g, opts, known, M.refine_defaults)
   opts = P.opts
   if not P.start then
     for _, name in ipairs(P.names) do
-      local t, k = gait.parameter_slot(a, g, name)
+      local t, k = problem.slot(a, g, name)
       if type(t) ~= "table" or t[k] == nil then
         error(string.format("gait.refine: params[%q]: the animal has no present value to start from", name), 2)
       end
@@ -96,22 +97,22 @@ function gait.refine(a, g, opts)
     if type(step) ~= "number" then error("gait.refine: step: expected a number or a table by name, got " .. type(step), 2) end
     o.step = step
   end
-  local r = gait._refine(P.model, g, a[g], P.names, P.lo, P.hi, o)
+  local r = core._refine(P.model, g, a[g], P.names, P.lo, P.hi, o)
   local s = setmetatable({
     animal = a.name, gait = g, names = P.names, ranges = P.ranges, params = {}, cost = r.cost,
     start_cost = r.start_cost,
     status = r.status, evaluations = r.evaluations, iterations = r.iterations, wall_time = r.wall_time,
   }, Refine)
-  return Search._run_best(s, a, r.best, r.cost, opts)
+  return problem.run_best(s, a, r.best, r.cost, opts)
 end
 
 function Refine:__tostring()
-  return Search._listing(self, string.format(
+  return problem.listing(self, string.format(
     "gait.refine: %s %s, %s after %d evaluations (%d iterations, %.1f s), cost %.6g",
     tostring(self.animal), self.gait, self.status, self.evaluations, self.iterations, self.wall_time, self.cost))
 end
 
-gait.Refine = Refine
+M.Refine = Refine
 
 local ok, help = pcall(require, "gait.help")
 if ok and help.register then
@@ -122,4 +123,4 @@ if ok and help.register then
     "opts: params = {name = {lo, hi}}, step, evaluations, tolerance, target, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability")
 end
 
-return gait
+return M

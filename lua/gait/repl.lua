@@ -26,6 +26,7 @@
 -- closure made by an earlier line sees a redeclared name's new value.
 
 local pretty = require "gait.pretty"
+local help = require "gait.help"
 local complete = require "gait.complete"
 
 local M = {}
@@ -209,12 +210,11 @@ function M.compile(text, env)
   if q then
     q = q:match("^%s*(.-)%s*$")
     return function()
-      local gait = require "gait"
-      if q == "" then return gait.help() end
+      if q == "" then return help.help() end
       local f = load("return " .. q, "=stdin", "t", env)
       local ok, v = false, nil
       if f then ok, v = pcall(f) end
-      gait.help((ok and v ~= nil) and v or q)
+      help.help((ok and v ~= nil) and v or q)
     end, nil, "help"
   end
 

@@ -13,8 +13,12 @@
 -- touchdown_angle, peak_force, contact_time, cot, stride_frequency,
 -- hind_excursion, fore_duty_factor, force_per_weight, duty_factor[leg], ...),
 -- periodic and p_values, validity; r:trace(), r:csv(path), r:plot(what).
-local gait = require "gait"
+local core = require "gait.core"
 local files = require "gait.files"
+local quadruped = require "gait.quadruped"
+local draw = require "gait.draw"
+
+local M = {}
 
 local Run = { __name = "gait.run" }
 Run.__index = Run
@@ -25,7 +29,7 @@ local known_opts = {
   state = true,  -- a full starting state: a limit cycle's run_state (gait.cycle)
 }
 
-function gait.run(a, g, opts)
+function M.run(a, g, opts)
   if getmetatable(a) == nil or type(a) ~= "table" or a.leg_length == nil then
     error("gait.run: expected an animal (gait.animal), got " .. type(a), 2)
   end
@@ -41,19 +45,22 @@ function gait.run(a, g, opts)
   if type(params) ~= "table" then
     error(string.format("gait.run: %s: the animal %s has no %s parameters", g, tostring(a.name), g), 2)
   end
-  local m = gait.quadruped(a, { gait = g })
+  local m = quadruped.build(a, { gait = g })
   local o = {}
   for k, v in pairs(opts) do o[k] = v end
   o.dt = o.dt or a.dt
   o.start_speed, o.speed = opts.speed, nil
-  -- c:apply(a) of gait.cycle made the cycle this animal's start.
-  if o.state == nil and gait._cycle_start then o.state = gait._cycle_start(a, g) end
-  local r = gait._run(m, g, params, o)
+  -- A starting state the animal holds for this gait (c:apply(a) of
+  -- gait.cycle puts its fixed point there): part of the animal's data.
+  if o.state == nil then o.state = params.state end
+  local r = core._run(m, g, params, o)
   r.animal = a.name
   r.mass = a.mass
   r.leg_length = a.leg_length
   r.target_speed = opts.speed or params.speed
   r.model = m
+  -- The animal as it ran (a copy): what r:draw draws.
+  r.subject = type(a.copy) == "function" and a:copy() or a
   return setmetatable(r, Run)
 end
 
@@ -105,7 +112,7 @@ function Run:__tostring()
     if self.gait == "trot" then
       lines[#lines + 1] = string.format("  k_leg %s kN/m, k_vert %s kN/m, touchdown angle %s deg, peak force %s N (%s Mg)",
         fmt(self.k_leg, 1e-3), fmt(self.k_vert, 1e-3), fmt(self.touchdown_angle, 180 / math.pi),
-        fmt(self.peak_force), fmt(self.peak_force and self.peak_force / (self.mass * 9.81)))
+        fmt(self.peak_force), fmt(self.peak_force and self.peak_force / (self.mass * core.defaults.gravity)))
     else
       lines[#lines + 1] = string.format("  hind excursion %s deg, fore duty factor %s %%, force/weight %s",
         fmt(self.hind_excursion, 180 / math.pi), fmt(self.fore_duty_factor, 100), fmt(self.force_per_weight))
@@ -128,18 +135,21 @@ function Run:series(what)
   return out
 end
 
-gait.Run = Run
+-- Pictures of a run (lua/gait/draw.lua).
+Run.draw, Run.animate, Run.plot = draw.run_draw, draw.run_animate, draw.run_plot
+
+M.Run = Run
 
 -- Farley et al.'s (1993) leg stiffness, 0.715 M^0.67 kN/m, in N/m.
-function gait.farley_k_leg(mass) return 715 * mass ^ 0.67 end
+function M.farley_k_leg(mass) return 715 * mass ^ 0.67 end
 
 -- The acceptance of a stored gait (tests/gaits.lua states it in full): a
 -- 20-stride run r of a[g] that is ok, periodic and valid, at the judged
 -- speed within 5 %, and in the trot with k_leg within 15 % of Farley's.
 -- Returns passes, the relative speed error, the relative k_leg error.
-function gait.accepts(a, g, r)
+function M.accepts(a, g, r)
   local du = r.speed and (r.speed - a[g].speed) / a[g].speed
-  local dk = g == "trot" and r.k_leg and (r.k_leg - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
+  local dk = g == "trot" and r.k_leg and (r.k_leg - M.farley_k_leg(a.mass)) / M.farley_k_leg(a.mass)
   local passes = r.status == "ok" and r.periodic and r.valid and du ~= nil and math.abs(du) <= 0.05 and
     (g == "gallop" or (dk ~= nil and math.abs(dk) <= 0.15))
   return passes and true or false, du, dk or nil
@@ -158,4 +168,4 @@ if ok and help.register then
     "the paper's measures (k_leg, k_vert, cot, duty factors, ...) of stride records")
 end
 
-return gait
+return M

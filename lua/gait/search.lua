@@ -24,24 +24,15 @@
 -- The result: s.params (best values by name), s.cost, s.status ("done",
 -- "target", "stalled", "interrupted"), s.history (best, mean, spread per
 -- generation), s.run (the best parameters' run), s:apply(animal).
-local gait = require "gait"
+local core = require "gait.core"
+local problem = require "gait.problem"
+
+local M = {}
 
 local Search = { __name = "gait.search" }
 Search.__index = Search
 
 local sqrt = math.sqrt
-
--- The animal's field that a parameter name stands for: the table and key
--- ("fore.stiffness" is a.fore.stiffness, "pd.leg" a[g].pd.leg, "gain"
--- a[g].gain).  Searches and continuations share the names.
-local function locate(a, g, name)
-  local top, rest = name:match("^(%a+)%.(.+)$")
-  if top == "fore" or top == "hind" then return a[top], rest end
-  local t = a[g]
-  if top == "pd" or top == "start" then return t[top], rest end
-  return t, name
-end
-gait.parameter_slot = locate
 
 -- A parameter's default search range about its present value v, by the
 -- rule the core's list gives it (gait.parameters[i].range): scale, shift
@@ -60,35 +51,23 @@ end
 -- timing, gains), each by its range rule.  Scaled by the present values
 -- (or by sqrt(L0/g) where a present value may be zero), so one set of
 -- relative ranges serves all six animals.
-function gait.search_defaults(a, g)
-  local T = sqrt(a.leg_length / gait.defaults.gravity)
+function M.search_defaults(a, g)
+  local T = sqrt(a.leg_length / core.defaults.gravity)
   local d = {
     -- Farley et al. (1993) report k_leg within about +-30 % of their fit
     -- at a given mass; the limb springs may range as widely.
     ["fore.stiffness"] = { 0.65 * a.fore.stiffness, 1.3 * a.fore.stiffness },
     ["hind.stiffness"] = { 0.65 * a.hind.stiffness, 1.3 * a.hind.stiffness },
   }
-  for _, q in ipairs(gait.parameters) do
+  for _, q in ipairs(core.parameters) do
     if q.searched[g] then
-      local t, k = locate(a, g, q.name)
+      local t, k = problem.slot(a, g, q.name)
       d[q.name] = default_range(q, t[k], T)
     end
   end
   return d
 end
 
-
--- Switches: controller choices a real-coded gene drives by threshold (on
--- from 0.5, as src/objective.c reads it); searched over the range {0, 1}.
-local switches = { lengthen = { off = "swing", on = "aerial" } }
-
-local function gene_of(name, v)
-  local sw = switches[name]
-  if not sw then return v end
-  if v == nil or v == sw.off then return 0.25 end
-  if v == sw.on then return 0.75 end
-  return nil
-end
 
 local known = {
   params = true, population = true, generations = true, seed = true, threads = true, strides = true,
@@ -97,71 +76,8 @@ local known = {
   mutation = true, sigma = true, stop_after = true, stability = true,
 }
 
--- The problem that gait.search and gait.refine share, from their
--- arguments: checks the animal, the gait and the options (`known`, by the
--- name of the calling function, fname), and returns the sorted parameter
--- names, their ranges (opts.params, else defaults(a, g)) and present values
--- (start: nil when one is absent), the model, and the objective's part of
--- the options of gait._search and gait._refine.
-function Search._problem(fname, a, g, opts, known, defaults)
-  if type(a) ~= "table" or a.leg_length == nil then
-    error(fname .. ": expected an animal (gait.animal), got " .. type(a), 3)
-  end
-  if g ~= "trot" and g ~= "gallop" then
-    error(string.format("%s: gait: expected \"trot\" or \"gallop\", got %s", fname, tostring(g)), 3)
-  end
-  if type(a[g]) ~= "table" then error(fname .. ": the animal has no " .. g .. " parameters", 3) end
-  if opts ~= nil and type(opts) ~= "table" then error(fname .. ": opts: expected a table, got " .. type(opts), 3) end
-  opts = opts or {}
-  for k in pairs(opts) do
-    if not known[k] then error(fname .. ": opts: unknown option '" .. tostring(k) .. "'", 3) end
-  end
-  local ranges = opts.params or defaults(a, g)
-  local names = {}
-  for name in pairs(ranges) do names[#names + 1] = name end
-  table.sort(names)
-  if #names == 0 then error(fname .. ": params: expected at least one parameter, got none", 3) end
-  local lo, hi, start = {}, {}, {}
-  for i, name in ipairs(names) do
-    local r = ranges[name]
-    if type(r) ~= "table" or type(r[1]) ~= "number" or type(r[2]) ~= "number" then
-      error(string.format("%s: params[%q]: expected a range {lo, hi}, got %s", fname, name, type(r)), 3)
-    end
-    if not (r[1] < r[2]) then
-      error(string.format("%s: params[%q]: expected lo < hi, got {%g, %g}", fname, name, r[1], r[2]), 3)
-    end
-    lo[i], hi[i] = r[1], r[2]
-    local t, k = locate(a, g, name)
-    local v = gene_of(name, t and t[k])
-    if type(v) == "number" then start[i] = math.min(math.max(v, r[1]), r[2]) end
-  end
-  if #start ~= #names then start = nil end
-  local m = gait.quadruped(a, { gait = g })
-  local k_leg = opts.k_leg
-  if k_leg == nil and g == "trot" then k_leg = gait.farley_k_leg(a.mass) end
-  local objective = {
-    strides = opts.strides, settle = opts.settle, dt = a.dt,
-    fore_stiffness = a.fore.stiffness, hind_stiffness = a.hind.stiffness,
-    target_speed = opts.speed or a[g].speed, target_k_leg = k_leg or 0,
-    w_speed = opts.w_speed, w_k_leg = opts.w_k_leg, stability = opts.stability,
-  }
-  return { names = names, ranges = ranges, lo = lo, hi = hi, start = start, model = m, objective = objective,
-           opts = opts }
-end
-
--- The best parameters' run, into the result s (of gait.search or
--- gait.refine) for animal a, when there are best parameters.
-function Search._run_best(s, a, best, cost, opts)
-  for i, name in ipairs(s.names) do s.params[name] = best[i] end
-  if best[1] == best[1] and cost < math.huge then
-    local b = s:apply(a:copy())
-    s.run = gait.run(b, s.gait, { strides = opts.strides, settle = opts.settle })
-  end
-  return s
-end
-
-function gait.search(a, g, opts)
-  local P = Search._problem("gait.search", a, g, opts, known, gait.search_defaults)
+function M.search(a, g, opts)
+  local P = problem.problem("gait.search", a, g, opts, known, M.search_defaults)
   opts = P.opts
   local names, lo, hi = P.names, P.lo, P.hi
   -- The checkpoint's tag: the animal, the gait and a hash of everything
@@ -179,47 +95,26 @@ function gait.search(a, g, opts)
   o.elite, o.tournament, o.crossover = opts.elite, opts.tournament, opts.crossover
   o.mutation, o.sigma, o.stop_after = opts.mutation, opts.sigma, opts.stop_after
   o.tag = table.concat(tag, " ")
-  local r = gait._search(P.model, g, a[g], names, lo, hi, o)
+  local r = core._search(P.model, g, a[g], names, lo, hi, o)
   local s = setmetatable({
     animal = a.name, gait = g, names = names, ranges = P.ranges, params = {}, seed = o.seed,
     cost = r.cost, status = r.status, history = r.history, generations = r.generations,
     evaluations = r.evaluations, wall_time = r.wall_time, resumed_from = r.resumed_from,
     population = o.population,
   }, Search)
-  return Search._run_best(s, a, r.best, r.cost, opts)
+  return problem.run_best(s, a, r.best, r.cost, opts)
 end
 
--- Writes the best parameters into the animal (in place); returns it.
-function Search:apply(a)
-  for name, v in pairs(self.params) do
-    local t, k = locate(a, self.gait, name)
-    local sw = switches[name]
-    if sw then v = v >= 0.5 and sw.on or sw.off end
-    t[k] = v
-  end
-  return a
-end
-
--- The listing of a result (of gait.search or gait.refine) under its first
--- line: the best values in their ranges, then the best run.
-function Search._listing(self, first)
-  local lines = { first }
-  for _, name in ipairs(self.names) do
-    local r = self.ranges[name]
-    lines[#lines + 1] = string.format("  %-16s %.6g   in [%.4g, %.4g]", name, self.params[name], r[1], r[2])
-  end
-  if self.run then lines[#lines + 1] = (tostring(self.run):gsub("\n", "\n  ")) end
-  return table.concat(lines, "\n")
-end
+Search.apply = problem.apply
 
 function Search:__tostring()
-  return Search._listing(self, string.format(
+  return problem.listing(self, string.format(
     "gait.search: %s %s, %s after %d generations (%d evaluations, %.1f s, seed %d), cost %.6g",
     tostring(self.animal), self.gait, self.status, self.generations, self.evaluations, self.wall_time,
     self.seed, self.cost))
 end
 
-gait.Search = Search
+M.Search = Search
 
 local ok, help = pcall(require, "gait.help")
 if ok and help.register then
@@ -232,4 +127,4 @@ if ok and help.register then
     "the default parameter ranges of a search around the animal's present values")
 end
 
-return gait
+return M

@@ -13,10 +13,12 @@
 -- This is where a search "from scratch" begins (scripts/search_all.lua).
 -- which (optional): a set by name ("D5", "C1"; "G1", "G3"), or k for the
 -- k-th nearest, in place of the nearest.
-local gait = require "gait"
+local core = require "gait.core"
+
+local M = {}
 
 local sqrt = math.sqrt
-local G = gait.defaults.gravity
+local G = core.defaults.gravity
 
 -- Table 1 in SI units (shared/data/table1.csv): limb springs (N/m); per
 -- gait the speed the run is judged at, the fore and hind stance targets
@@ -96,7 +98,7 @@ local function checked_row(who, a, g)
   return t1
 end
 
-function gait.starting(a, g, which)
+function M.starting(a, g, which)
   local t1 = checked_row("gait.starting", a, g)
   local L0, M = a.leg_length, a.mass
   local T, U, W = sqrt(L0 / G), sqrt(G * L0), sqrt(G / L0)
@@ -133,7 +135,7 @@ function gait.starting(a, g, which)
     return v
   end
   local fresh = {}
-  for _, q in ipairs(gait.parameters) do
+  for _, q in ipairs(core.parameters) do
     local group, key = q.name:match("^(%a+)%.(.+)$")
     local from = group and set[group] or set
     local v = from and from[key or q.name]
@@ -171,7 +173,7 @@ end
 -- as M^0.67, close to M / L0 across Table 1).
 local spring_modes = { [true] = "table1", table1 = "table1", size = "size" }
 
-function gait.transfer(from, to, g, springs)
+function M.transfer(from, to, g, springs)
   local f, t = checked_row("gait.transfer", from, g), checked_row("gait.transfer", to, g)
   if type(from[g]) ~= "table" then error("gait.transfer: " .. from.name .. " has no " .. g .. " parameters", 2) end
   local mode = springs and spring_modes[springs]
@@ -215,4 +217,4 @@ if ok and help.register then
     "a copy of animal `to` running from's gait, moved to to's units (times, gains, PD, start) and Table 1 (targets; springs by Table 1 or by M g / L0)")
 end
 
-return gait
+return M

@@ -10,6 +10,8 @@
 -- (not a string): the runner tells failures from errors and finds the line
 -- of the suite that failed from the traceback.
 
+local pretty = require "gait.pretty"
+
 local T = {}
 
 -- Failures and skips are tables with these metatables, so that an error a
@@ -38,10 +40,7 @@ local function show(v)
     if not s:find("[.eEn]") then s = s .. ".0" end
     return s
   end
-  if tv == "table" then
-    local ok, pretty = pcall(require, "gait.pretty")
-    if ok then return pretty.format(v, { depth = 2, width = 1e9 }) end
-  end
+  if tv == "table" then return pretty.format(v, { depth = 2, width = 1e9 }) end
   return tostring(v)
 end
 T.show = show
