@@ -57,11 +57,47 @@ static double subtree_inertia(const gait_model *m, int b)
     return I;
 }
 
-static int find(const gait_model *m, const char *name, char *err, size_t errlen)
+/* The one child of body b that is none of the bodies in skip[0..n-1], or
+ * -1 if there is none or more than one. */
+static int only_other_child(const gait_model *m, int b, const int *skip, int n)
 {
-    int b = gait_model_body(m, name);
-    if (b < 0) gait__fail(err, errlen, "controller: model: expected a quadruped with a body '%s', got none", name);
-    return b;
+    int found = -1;
+    for (int j = 0; j < m->nbody; j++) {
+        if (m->body[j].parent != b) continue;
+        int skipped = 0;
+        for (int k = 0; k < n; k++) skipped |= skip[k] == j;
+        if (skipped) continue;
+        if (found >= 0) return -1;
+        found = j;
+    }
+    return found;
+}
+
+/* The quadruped's parts from the model's structure, not from body names:
+ * leg l is foot l's body (the sliding lower segment) and its parent (the
+ * pinned upper one), feet in the order of gait_leg; the trunk is the hind
+ * legs' parent (the free root), the front trunk the fore legs' parent and
+ * the head the front trunk's other child. */
+static int find_parts(const gait_model *m, gait_quad_layout *L, char *err, size_t errlen)
+{
+    static const char expect[] = "controller: model: expected the quadruped of gait.quadruped (4 feet, each on a "
+                                 "sliding lower leg pinned to a trunk; free rear trunk, pinned front trunk and head)";
+    if (m->nfoot != GAIT_NLEG) return gait__fail(err, errlen, "%s, got %d feet", expect, m->nfoot);
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        L->lower[l] = m->foot[l].body;
+        L->upper[l] = m->body[L->lower[l]].parent;
+        if (L->upper[l] < 0 || m->body[L->upper[l]].parent < 0)
+            return gait__fail(err, errlen, "%s: leg %s has no upper segment on a trunk", expect, leg_names[l]);
+    }
+    L->trunk = m->body[L->upper[GAIT_HIND_LEFT]].parent;
+    L->front = m->body[L->upper[GAIT_FORE_LEFT]].parent;
+    if (m->body[L->upper[GAIT_HIND_RIGHT]].parent != L->trunk || m->body[L->upper[GAIT_FORE_RIGHT]].parent != L->front ||
+        L->trunk == L->front || m->body[L->front].parent != L->trunk)
+        return gait__fail(err, errlen, "%s: the legs are not on a rear and a front trunk", expect);
+    const int fore[2] = {L->upper[GAIT_FORE_LEFT], L->upper[GAIT_FORE_RIGHT]};
+    L->head = only_other_child(m, L->front, fore, 2);
+    if (L->head < 0) return gait__fail(err, errlen, "%s: the front trunk carries no single head", expect);
+    return GAIT_OK;
 }
 
 int gait_controller_init(gait_controller *c, const gait_model *m, const gait_ctrl_params *p,
@@ -71,9 +107,7 @@ int gait_controller_init(gait_controller *c, const gait_model *m, const gait_ctr
     if (gait_ctrl_params_validate(p, err, errlen)) return GAIT_EINVAL;
     c->p = *p;
     gait_quad_layout *L = &c->lay;
-    if ((L->trunk = find(m, "rear_trunk", err, errlen)) < 0) return GAIT_EINVAL;
-    if ((L->front = find(m, "front_trunk", err, errlen)) < 0) return GAIT_EINVAL;
-    if ((L->head = find(m, "head", err, errlen)) < 0) return GAIT_EINVAL;
+    if (find_parts(m, L, err, errlen)) return GAIT_EINVAL;
     if (m->body[L->trunk].joint != GAIT_JOINT_FREE || m->body[L->front].joint != GAIT_JOINT_PIN ||
         m->body[L->head].joint != GAIT_JOINT_PIN || m->nfoot != GAIT_NLEG)
         return gait__fail(err, errlen, "controller: model: expected the quadruped of gait.quadruped "
@@ -83,10 +117,6 @@ int gait_controller_init(gait_controller *c, const gait_model *m, const gait_ctr
     L->back_inertia = subtree_inertia(m, L->front);
     L->neck_inertia = subtree_inertia(m, L->head);
     for (int l = 0; l < GAIT_NLEG; l++) {
-        char name[64];
-        if ((L->upper[l] = find(m, leg_names[l], err, errlen)) < 0) return GAIT_EINVAL;
-        snprintf(name, sizeof name, "%s_lower", leg_names[l]);
-        if ((L->lower[l] = find(m, name, err, errlen)) < 0) return GAIT_EINVAL;
         const gait_body *u = &m->body[L->upper[l]], *lo = &m->body[L->lower[l]];
         if (u->joint != GAIT_JOINT_PIN || lo->joint != GAIT_JOINT_SLIDE || lo->parent != L->upper[l] ||
             m->foot[l].body != L->lower[l])

@@ -232,6 +232,19 @@ static int newton_step(int n, const double *J, const double *x, const double *px
     return 0;
 }
 
+int gait_shoot_validate(const gait_shoot_opts *o, char *err, size_t errlen)
+{
+    if (o->max_iter < 0) return gait__fail(err, errlen, "max_iter: expected a whole number >= 0, got %d", o->max_iter);
+    if (!(o->tol > 0 && o->tol < 1)) return gait__fail(err, errlen, "tolerance: expected a number in (0, 1), got %g", o->tol);
+    if (!(o->fd_step > 0 && o->fd_step < 0.1))
+        return gait__fail(err, errlen, "fd_step: expected a number in (0, 0.1), got %g", o->fd_step);
+    if (o->threads < 1 || o->threads > 16)
+        return gait__fail(err, errlen, "threads: expected a whole number from 1 to 16, got %d", o->threads);
+    if (o->multipliers != GAIT_MULTIPLIERS_CENTRAL && o->multipliers != GAIT_MULTIPLIERS_ONE_SIDED)
+        return gait__fail(err, errlen, "multipliers: expected central or one-sided, got %d", (int)o->multipliers);
+    return GAIT_OK;
+}
+
 int gait_shoot(int n, gait_map_fn map, void *const *ctx, int nctx, const double *x0,
                const double *scale, const gait_shoot_opts *o, gait_cycle_result *out,
                char *err, size_t errlen)
@@ -241,14 +254,8 @@ int gait_shoot(int n, gait_map_fn map, void *const *ctx, int nctx, const double 
     if (n < 1 || n > GAIT_CYCLE_NMAX)
         return gait__fail(err, errlen, "cycle: section state: expected 1 to %d numbers, got %d", GAIT_CYCLE_NMAX, n);
     if (!map || !ctx || nctx < 1) return gait__fail(err, errlen, "cycle: expected a map and at least one context");
-    if (o->max_iter < 0) return gait__fail(err, errlen, "max_iter: expected a whole number >= 0, got %d", o->max_iter);
-    if (!(o->tol > 0 && o->tol < 1)) return gait__fail(err, errlen, "tolerance: expected a number in (0, 1), got %g", o->tol);
-    if (!(o->fd_step > 0 && o->fd_step < 0.1))
-        return gait__fail(err, errlen, "fd_step: expected a number in (0, 0.1), got %g", o->fd_step);
-    if (o->threads < 1 || o->threads > 16)
-        return gait__fail(err, errlen, "threads: expected a whole number from 1 to 16, got %d", o->threads);
-    if (o->multipliers != GAIT_MULTIPLIERS_CENTRAL && o->multipliers != GAIT_MULTIPLIERS_ONE_SIDED)
-        return gait__fail(err, errlen, "multipliers: expected central or one-sided, got %d", (int)o->multipliers);
+    int vrc = gait_shoot_validate(o, err, errlen);
+    if (vrc) return vrc;
     for (int i = 0; i < n; i++) {
         if (!(scale[i] > 0 && isfinite(scale[i])))
             return gait__fail(err, errlen, "scale[%d]: expected a positive number, got %g", i + 1, scale[i]);
@@ -771,9 +778,7 @@ int gait_cycle_validate(const gait_cycle_opts *o, int from_state, char *err, siz
         return gait__fail(err, errlen, "returns: expected a whole number from 1 to 8, got %d", o->returns);
     if (o->check_strides < 0 || o->check_strides > 1000)
         return gait__fail(err, errlen, "check_strides: expected a whole number from 0 to 1000, got %d", o->check_strides);
-    if (o->shoot.threads < 1 || o->shoot.threads > 16)
-        return gait__fail(err, errlen, "threads: expected a whole number from 1 to 16, got %d", o->shoot.threads);
-    return GAIT_OK;
+    return gait_shoot_validate(&o->shoot, err, errlen);
 }
 
 /* Runs check_strides strides from the fixed point and judges them as

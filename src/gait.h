@@ -473,9 +473,11 @@ typedef struct gait_controller {
     double aerial_start;          /* start of the last aerial phase */
 } gait_controller;
 
-/* Finds the quadruped's bodies and coordinates in m (the bodies of
- * gait.quadruped) and computes its gains' inertias.  Returns GAIT_EINVAL with
- * a message naming the missing body or bad parameter. */
+/* Finds the quadruped's parts in m by its structure, not by body names
+ * (leg l: foot l's sliding lower segment and its pinned parent; the trunk
+ * and front trunk: the hind and fore legs' parents; the head: the front
+ * trunk's other child) and computes its gains' inertias.  Returns
+ * GAIT_EINVAL with a message naming what is missing or the bad parameter. */
 int gait_controller_init(gait_controller *c, const gait_model *m, const gait_ctrl_params *p,
                          char *err, size_t errlen);
 
@@ -768,6 +770,8 @@ typedef struct gait_refine_opts {
 } gait_refine_opts;
 
 void gait_refine_defaults(gait_refine_opts *o);
+/* GAIT_OK, or GAIT_EINVAL naming the option, what it expects and got. */
+int gait_refine_validate(const gait_refine_opts *o, char *err, size_t errlen);
 
 typedef enum {
     GAIT_REFINE_DONE,         /* the evaluations ran out */
@@ -960,6 +964,8 @@ typedef struct gait_shoot_opts {
 } gait_shoot_opts;
 
 void gait_shoot_defaults(gait_shoot_opts *o);
+/* GAIT_OK, or GAIT_EINVAL naming the option, what it expects and got. */
+int gait_shoot_validate(const gait_shoot_opts *o, char *err, size_t errlen);
 
 typedef struct gait_cycle_result {
     int found;                /* converged: residual <= tol */

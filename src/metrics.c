@@ -13,7 +13,7 @@
 
 #include "gait.h"
 
-int gait__fail(char *err, size_t errlen, const char *fmt, ...);
+#include "internal.h"
 
 #define C0_COST 1.8          /* J/kg, Kram & Taylor (1990) */
 #define TWO_PI 6.283185307179586

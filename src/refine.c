@@ -27,7 +27,7 @@
 
 #include "gait.h"
 
-int gait__fail(char *err, size_t errlen, const char *fmt, ...);
+#include "internal.h"
 
 void gait_refine_defaults(gait_refine_opts *o)
 {
@@ -87,17 +87,11 @@ static double normalised_cost(const gsl_vector *u, void *params)
     return c + OUTSIDE_PENALTY * outside;
 }
 
-int gait_refine_run(const gait_refine_opts *o, gait_cost_fn cost, void *ctx, gait_refine_result *res,
-                    char *err, size_t errlen)
+int gait_refine_validate(const gait_refine_opts *o, char *err, size_t errlen)
 {
-    const double t0 = now();
-    double *best = res->best;
-    memset(res, 0, sizeof *res);
-    res->best = best;
-    res->best_cost = INFINITY;
     if (o->n < 1 || o->n > GAIT_MAX_PARAMS)
         return gait__fail(err, errlen, "params: expected 1 to %d parameters, got %d", GAIT_MAX_PARAMS, o->n);
-    if (!o->lo || !o->hi || !o->start || !best) return gait__fail(err, errlen, "refine: missing ranges, start or result");
+    if (!o->lo || !o->hi || !o->start) return gait__fail(err, errlen, "refine: missing ranges or start");
     for (int k = 0; k < o->n; k++) {
         if (!(o->lo[k] < o->hi[k]))
             return gait__fail(err, errlen, "params[%d]: expected lo < hi, got [%g, %g]", k + 1, o->lo[k], o->hi[k]);
@@ -116,6 +110,20 @@ int gait_refine_run(const gait_refine_opts *o, gait_cost_fn cost, void *ctx, gai
         return gait__fail(err, errlen, "evaluations: expected at least %d (the simplex's %d vertices), got %d",
                           o->n + 1, o->n + 1, o->max_evaluations);
     if (!(o->tolerance > 0)) return gait__fail(err, errlen, "tolerance: expected a positive size, got %g", o->tolerance);
+    return GAIT_OK;
+}
+
+int gait_refine_run(const gait_refine_opts *o, gait_cost_fn cost, void *ctx, gait_refine_result *res,
+                    char *err, size_t errlen)
+{
+    const double t0 = now();
+    double *best = res->best;
+    memset(res, 0, sizeof *res);
+    res->best = best;
+    res->best_cost = INFINITY;
+    if (!best) return gait__fail(err, errlen, "refine: missing the result's buffer");
+    int rc = gait_refine_validate(o, err, errlen);
+    if (rc) return rc;
 
     memcpy(best, o->start, (size_t)o->n * sizeof *best);  /* the start, until an evaluation beats it */
     double x[GAIT_MAX_PARAMS];
@@ -123,7 +131,7 @@ int gait_refine_run(const gait_refine_opts *o, gait_cost_fn cost, void *ctx, gai
     gsl_multimin_function f = {normalised_cost, (size_t)o->n, &job};
     gsl_multimin_fminimizer *s = gsl_multimin_fminimizer_alloc(gsl_multimin_fminimizer_nmsimplex2, (size_t)o->n);
     gsl_vector *u = gsl_vector_alloc((size_t)o->n), *step = gsl_vector_alloc((size_t)o->n);
-    int rc = GAIT_OK;
+    rc = GAIT_OK;
     if (!s || !u || !step) {
         rc = gait__fail(err, errlen, "refine: out of memory");
         goto out;

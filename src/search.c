@@ -26,7 +26,7 @@
 
 #include "gait.h"
 
-int gait__fail(char *err, size_t errlen, const char *fmt, ...);
+#include "internal.h"
 
 #define CHECKPOINT_MAGIC "gait-checkpoint 1"
 

@@ -42,7 +42,8 @@ T.test('lengthen = "aerial": trotting swing legs stay short through the other pa
     local r = a:trot{ strides = 6, settle = 4, trace = true }
     T.equal(r.status, "ok", r.reason)
     local tr = r:trace()
-    local slide = { 7, 9, 11, 13 }   -- hind_left, hind_right, fore_left, fore_right lower-leg slides
+    local slide = {}   -- each leg's lower-leg slide coordinate, from the model's layout
+    for l, leg in ipairs(r.layout.legs) do slide[l] = leg.slide end
     local pair = { 1, 2, 2, 1 }
     local short = (a.trot.swing_length - 1) * a.leg_length
     local worst = -math.huge

@@ -45,7 +45,7 @@ function M.run(a, g, opts)
   if type(params) ~= "table" then
     error(string.format("gait.run: %s: the animal %s has no %s parameters", g, tostring(a.name), g), 2)
   end
-  local m = quadruped.build(a, { gait = g })
+  local m, layout = quadruped.build(a, { gait = g })
   local o = {}
   for k, v in pairs(opts) do o[k] = v end
   o.dt = o.dt or a.dt
@@ -59,6 +59,7 @@ function M.run(a, g, opts)
   r.leg_length = a.leg_length
   r.target_speed = opts.speed or params.speed
   r.model = m
+  r.layout = layout   -- the bodies' and coordinates' roles (legs, trunk, ...)
   -- The animal as it ran (a copy): what r:draw draws.
   r.subject = type(a.copy) == "function" and a:copy() or a
   return setmetatable(r, Run)
