@@ -30,12 +30,16 @@ TESTS    ?=
 PKG_CFLAGS = $(eval PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS)))$(PKG_CFLAGS)
 GSL_LIBS   = $(eval GSL_LIBS := $(shell pkg-config --libs gsl))$(GSL_LIBS)
 LUA_LIBS   = $(eval LUA_LIBS := $(shell pkg-config --libs lua5.4))$(LUA_LIBS)
-CPPFLAGS  += -D_POSIX_C_SOURCE=200809L $(PKG_CFLAGS)
+CPPFLAGS  += -D_POSIX_C_SOURCE=200809L -Isrc $(PKG_CFLAGS)
 LIBS       = $(GSL_LIBS) -lpthread -lm
 EXE_LIBS   = $(LUA_LIBS) $(LIBS) -lreadline
 
-CORE_SRC := $(filter-out src/main.c src/lgait%.c,$(wildcard src/*.c))
-BIND_SRC := $(wildcard src/lgait*.c)
+# The layers, each on the ones before (tests/layers.lua checks the
+# includes): engine, quadruped, analysis (the core, no Lua), lua (the
+# binding), then main.c (the front).
+CORE_SRC := $(wildcard src/engine/*.c src/quadruped/*.c src/analysis/*.c)
+BIND_SRC := $(wildcard src/lua/*.c)
+HEADERS  := $(wildcard src/*.h src/*/*.h)
 CORE_OBJ := $(CORE_SRC:src/%.c=build/%.o)
 BIND_OBJ := $(BIND_SRC:src/%.c=build/%.o)
 SAN_OBJ  := $(CORE_SRC:src/%.c=build-san/%.o) $(BIND_SRC:src/%.c=build-san/%.o)
@@ -64,10 +68,12 @@ build-san/.deps: mk/deps.sh | build-san
 	sh mk/deps.sh san
 	@touch $@
 
-build/%.o: src/%.c src/gait.h src/lgait.h | build build/.deps
+build/%.o: src/%.c $(HEADERS) | build build/.deps
+	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(WARN) $(CFLAGS) -MMD -MP -fPIC -c $< -o $@
 
-build-san/%.o: src/%.c src/gait.h src/lgait.h | build-san build-san/.deps
+build-san/%.o: src/%.c $(HEADERS) | build-san build-san/.deps
+	@mkdir -p $(dir $@)
 	$(SAN_CC) $(CPPFLAGS) $(WARN) $(CFLAGS) $(SANFLAGS) -MMD -MP -fPIC -c $< -o $@
 
 build build-san:
@@ -149,7 +155,8 @@ FUZZ_BIN   := build-fuzz/fuzz_model build-fuzz/fuzz_animal
 build-fuzz:
 	mkdir -p $@
 
-build-fuzz/%.o: src/%.c src/gait.h src/lgait.h | build-fuzz build-san/.deps
+build-fuzz/%.o: src/%.c $(HEADERS) | build-fuzz build-san/.deps
+	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(CPPFLAGS) $(WARN) $(CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
 
 build-fuzz/fuzz_model: fuzz/fuzz_model.c $(FUZZ_OBJ)
@@ -245,7 +252,7 @@ help:
 	@echo 'luarocks make        build and install gait into a LuaRocks tree (gait-*.rockspec)'
 	@echo 'make clean           remove build products'
 
--include $(wildcard build/*.d build-san/*.d build-fuzz/*.d)
+-include $(wildcard build/*.d build/*/*.d build-san/*.d build-san/*/*.d build-fuzz/*.d build-fuzz/*/*.d)
 
 FORCE:
 .PHONY: all test bench paper search-all install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE

@@ -2,7 +2,7 @@
  * fuzz_animal.c: libFuzzer harness over animal-description loading.
  *
  * One Lua state, made once, with the gait module (luaopen_gait from
- * src/lgait.c and the Lua layer of this source tree).  Each input is the
+ * src/lua/lgait.c and the Lua layer of this source tree).  Each input is the
  * text of an animal file: it is written to a temporary file and loaded with
  * gait.animal(path), the loader every user goes through (sandbox,
  * instruction limit, schema check).  An animal that loads is then built

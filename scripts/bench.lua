@@ -346,7 +346,7 @@ section("4. Search: 30-stride horse_small trots per second, 1 and 2 threads", fu
   }
 end)
 
--- ---- 5. limit cycles (issue 7: tests/cycle.lua, src/cycle.c) ---------------
+-- ---- 5. limit cycles (issue 7: tests/cycle.lua, src/analysis/shooting.c, snapshot.c, return_map.c) ---------------
 --
 -- Finding and certifying one cycle of the 134 kg horse trot: settle 10
 -- strides, Newton on the stride return map (Broyden between Jacobians),

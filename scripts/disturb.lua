@@ -8,7 +8,7 @@
 -- Each run: gait.run(a, gait, {settle = 0, strides = N (default 40),
 -- disturb = {at_stride = 10, ground_stiffness = 0.8}}): the ground's
 -- stiffness is multiplied by 0.8 from stride 10 on (strides counted from the
--- first, src/run.c).  Settle is 0 so that stride numbers are the run's own;
+-- first, src/quadruped/run.c).  Settle is 0 so that stride numbers are the run's own;
 -- the first strides are the settling from the initial conditions, so the
 -- "before" values (mean of the 5 strides before the disturbance) are only
 -- indicative; --at 30 --strides 60 disturbs a settled gait.

@@ -185,7 +185,7 @@ local function table1_params(a, g)
   }
 end
 
--- SI measures a run result may carry (lua/gait/run.lua, src/lgait_run.c).
+-- SI measures a run result may carry (lua/gait/run.lua, src/lua/lgait_run.c).
 local MEASURES = {
   "speed", "stride_time", "stride_frequency", "contact_time", "peak_force", "cot",
   "aerial_fraction", "k_leg", "k_vert", "touchdown_angle", "dy", "dl",
@@ -340,7 +340,7 @@ end
 
 -- Why a run is not used in the fits (nil: it is used).
 -- A run enters the fits if it stayed upright and is the gait it claims to
--- be (src/metrics.c: touchdowns while retracting, full legs, the pairs' or
+-- be (src/quadruped/metrics.c: touchdowns while retracting, full legs, the pairs' or
 -- the four footfalls' phases, no period-2 alternation).
 local function left_out_reason(res)
   if res.status ~= "ok" then

@@ -29,7 +29,7 @@
 #include <lauxlib.h>
 #include <lualib.h>
 
-#include "lgait.h"
+#include "lua/lgait.h"
 
 #ifndef GAIT_PREFIX
 #define GAIT_PREFIX "/usr/local"

@@ -1,4 +1,4 @@
--- Limit cycles and their stability (gait.cycle, src/cycle.c).
+-- Limit cycles and their stability (gait.cycle, src/analysis/shooting.c, snapshot.c, return_map.c).
 --
 -- The shooting core is checked on a system whose return map is known in
 -- closed form (the hopper: apex map h' = e^2 h + c), then on the stored

@@ -57,7 +57,7 @@ T.test("a standing animal's feet are on the ground line, under hip and shoulder"
     T.equal(ground[1].y2, gy, name .. ": the ground is level")
     local feet = elements(svg, "circle", "foot")
     T.equal(#feet, 4, name .. ": four feet")
-    -- The engine's feet (src/lgait_model.c) stand at y = 0 on vertical legs.
+    -- The engine's feet (src/lua/lgait_model.c) stand at y = 0 on vertical legs.
     local ef = m:feet(s)
     for _, f in ipairs(feet) do
       T.near(f.cy, gy, 1e-3, name .. ": foot " .. f["data-foot"] .. " on the ground line")

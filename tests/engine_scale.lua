@@ -1,5 +1,5 @@
 -- The articulated-body pass carries inertias up the tree scaled by a product
--- of pivots (src/dynamics.c, aba): long chains of very light or very heavy
+-- of pivots (src/engine/dynamics.c, aba): long chains of very light or very heavy
 -- bodies drive that product past the double range unless it is set back,
 -- and branched trees bring children to one scale.  Forward then inverse
 -- dynamics must return the torques whatever the sizes.

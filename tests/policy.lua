@@ -1,5 +1,5 @@
 -- tests/policy.lua: the run -> measure -> judge policy has one home
--- (src/policy.c).  The search objective (gait._evaluate, one candidate as the
+-- (src/quadruped/policy.c).  The search objective (gait._evaluate, one candidate as the
 -- search scores it), gait.run and the limit-cycle code must agree on the
 -- status, the fall reason and the measures of the same candidate: the same
 -- run, the same verdict, the same numbers to the last bit.

@@ -9,7 +9,7 @@
 -- A stick figure: every body a segment from its joint to its children's
 -- joints and its feet (the trunk halves, the legs' upper and telescoping
 -- lower segments), joints as open circles, feet as filled ones, the ground
--- line at y = 0 (src/ground.c) with ticks every half leg length so that
+-- line at y = 0 (src/engine/ground.c) with ticks every half leg length so that
 -- motion shows, and ground reaction forces as arrows from the feet (one body
 -- weight = half a leg length).  Far-side legs (the "right" ones) are drawn
 -- lighter.  The neck and head need the animal's shape, which the model does

@@ -5,7 +5,7 @@
 --   ok, details = gait.periodic({height = h, speed = u, pitch = p} [, {alpha =, rel_tol =}])
 --   r = gait.reference("k_vert" [, "trot"])
 --
--- The numerics are in the C core (src/stats.c, through gait._stats); this
+-- The numerics are in the C core (src/engine/stats.c, through gait._stats); this
 -- file checks arguments, names errors after the public function, and makes
 -- the results printable.
 local core = require "gait.core"

@@ -21,7 +21,7 @@ end
 local locate = P.slot
 
 -- Switches: controller choices a real-coded gene drives by threshold (on
--- from 0.5, as src/params.c sets them); searched over the range {0, 1}.
+-- from 0.5, as src/quadruped/params.c sets them); searched over the range {0, 1}.
 -- From the core's list: every parameter with two words.
 local switches = {}
 for _, q in ipairs(core.parameters) do

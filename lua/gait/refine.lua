@@ -3,9 +3,9 @@
 --   s = gait.refine(animal, "trot" | "gallop", opts)
 --
 -- From the animal's present values, downhill in the same cost as
--- gait.search's (src/objective.c), one evaluation at a time: for the last
+-- gait.search's (src/analysis/objective.c), one evaluation at a time: for the last
 -- few per cent, where a gait nearly passes and the region that passes is
--- too narrow for a population drawn over ranges to land in (src/refine.c).
+-- too narrow for a population drawn over ranges to land in (src/analysis/refine.c).
 --
 -- opts: params = { name = {lo, hi}, ... } (default gait.refine_defaults;
 --       the present values, clamped into them, are the start), step (the

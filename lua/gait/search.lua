@@ -19,7 +19,7 @@
 -- The cost: fell or diverged >= 20 (graded by the strides survived), not a
 -- valid gait +4..7 (by the checks that fail; graded by depth, shortfall, alternation), not
 -- periodic +2..3 (by the size of the stride-to-stride variation), plus
--- 10 e_speed^2 + e_k_leg^2 (relative errors).  See src/objective.c.
+-- 10 e_speed^2 + e_k_leg^2 (relative errors).  See src/analysis/objective.c.
 --
 -- The result: s.params (best values by name), s.cost, s.status ("done",
 -- "target", "stalled", "interrupted"), s.history (best, mean, spread per

@@ -1,0 +1,268 @@
+/*
+ * objective.c: the cost of a quadruped parameter set, as the paper's search
+ * scored it: stride-to-stride variation of maximum height, speed and pitch
+ * over the measured strides, a graded penalty for falling, the speed error
+ * against the gait's target speed, and, in the trot, the leg stiffness
+ * k_leg against Farley et al.'s (1993) 0.715 M^0.67 kN/m.
+ *
+ * Cost bands, so that a candidate of a better band always wins:
+ *   fell or diverged       >= 20  (less the further it got)
+ *   not a valid gait        +4 .. 7 (by the checks that fail, the sized
+ *                           ones graded by their size)
+ *   not periodic            +2 .. 3 (by the size of the variation)
+ *   with stability: an unstable or missing cycle +1 .. 2, a stable one
+ *                           +0.1 max|multiplier|
+ *   speed and k_leg errors  w_speed e_u^2 + w_k_leg e_k^2 (weights 10 and 1
+ *                           by default; 5 % speed error: 0.025)
+ * Among periodic valid gaits the one nearest the targets wins, the paper's
+ * "closest agreement between the computed k_leg and experimental k_leg".
+ */
+#include <math.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis/gait_analysis.h"
+#include "engine/internal.h"
+
+/* The names beyond the controller's own (gait_ctrl_param). */
+static const struct { const char *name; gait_param_kind kind; size_t off; } other_params[] = {
+    {"start.speed", GAIT_PARAM_START, offsetof(gait_start, speed)},
+    {"start.vy", GAIT_PARAM_START, offsetof(gait_start, vy)},
+    {"start.height", GAIT_PARAM_START, offsetof(gait_start, height)},
+    {"fore.stiffness", GAIT_PARAM_FORE_STIFFNESS, 0},
+    {"hind.stiffness", GAIT_PARAM_HIND_STIFFNESS, 0},
+};
+#define NOTHER ((int)(sizeof other_params / sizeof other_params[0]))
+
+int gait_param_lookup(const char *name, gait_param_ref *ref)
+{
+    memset(ref, 0, sizeof *ref);
+    const gait_param_desc *d = gait_ctrl_param_find(name);
+    if (d) {
+        ref->kind = GAIT_PARAM_CONTROL;
+        ref->desc = d;
+        return GAIT_OK;
+    }
+    for (int k = 0; k < NOTHER; k++) {
+        if (strcmp(name, other_params[k].name) == 0) {
+            ref->kind = other_params[k].kind;
+            ref->offset = other_params[k].off;
+            return GAIT_OK;
+        }
+    }
+    return GAIT_EINVAL;
+}
+
+const char *gait_param_name(int k)
+{
+    const int nc = gait_ctrl_nparams();
+    if (k >= 0 && k < nc) return gait_ctrl_param(k)->name;
+    return k >= nc && k < nc + NOTHER ? other_params[k - nc].name : NULL;
+}
+
+void gait_objective_apply(const gait_objective *o, const double *x, gait_ctrl_params *p,
+                          gait_start *s, double *fore_k, double *hind_k)
+{
+    *p = o->base;
+    *s = o->start;
+    *fore_k = o->fore_stiffness;
+    *hind_k = o->hind_stiffness;
+    for (int k = 0; k < o->n; k++) {
+        switch (o->ref[k].kind) {
+        case GAIT_PARAM_CONTROL: gait_ctrl_param_set(p, o->ref[k].desc, x[k]); break;
+        case GAIT_PARAM_START: *(double *)((char *)s + o->ref[k].offset) = x[k]; break;
+        case GAIT_PARAM_FORE_STIFFNESS: *fore_k = x[k]; break;
+        case GAIT_PARAM_HIND_STIFFNESS: *hind_k = x[k]; break;
+        }
+    }
+}
+
+struct gait_evaluator {
+    const gait_objective *o;
+    gait_data *d;
+    gait_controller c;
+    gait_stride *strides;
+    int cap;
+    gait_measured last;          /* the candidate's run, measured and judged */
+    gait_cycle_result cycle;     /* scratch of the stability check (large: kept off the stack) */
+    gait_cycle_orbit orbit;
+    gait_snapshot from;          /* where the candidate's run left it, at the section */
+};
+
+gait_evaluator *gait_evaluator_new(const gait_objective *o)
+{
+    gait_evaluator *e = calloc(1, sizeof *e);
+    if (!e) return NULL;
+    e->o = o;
+    e->d = gait_data_new(o->m);
+    e->cap = o->measure.run.settle + o->measure.run.strides + 1;
+    e->strides = calloc((size_t)e->cap, sizeof *e->strides);
+    if (!e->d || !e->strides) { gait_evaluator_free(e); return NULL; }
+    return e;
+}
+
+void gait_evaluator_free(gait_evaluator *e)
+{
+    if (!e) return;
+    gait_data_free(e->d);
+    free(e->strides);
+    free(e);
+}
+
+/* Sets the legs' spring stiffness in d (fore legs: bodies fore_*_lower). */
+static void set_limb_stiffness(const gait_controller *c, gait_data *d, double fore_k, double hind_k)
+{
+    for (int l = 0; l < GAIT_NLEG; l++)
+        d->stiffness[c->lay.lower[l]] = l >= GAIT_FORE_LEFT ? fore_k : hind_k;
+}
+
+/* A failed check of size x, a whole check from `whole` up. */
+static double grade(double x, double whole)
+{
+    return 0.05 + 0.95 * sqrt(fmin(1, fmax(x, 0) / whole));
+}
+
+int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
+{
+    const gait_objective *o = e->o;
+    gait_ctrl_params p;
+    gait_start s;
+    double fk, hk;
+    memset(out, 0, sizeof *out);
+    gait_objective_apply(o, x, &p, &s, &fk, &hk);
+    char err[160];
+    if (gait_controller_init(&e->c, o->m, &p, err, sizeof err) != GAIT_OK || !(fk > 0) || !(hk > 0)) {
+        out->cost = 1e6;  /* a parameter outside its domain: the worst finite cost */
+        return GAIT_EINVAL;
+    }
+    gait_controller_start(&e->c, o->m, e->d, &s);
+    set_limb_stiffness(&e->c, e->d, fk, hk);
+    e->d->interrupt = o->interrupt;
+    gait_measured *r = &e->last;
+    if (gait_run_measured(o->m, e->d, &e->c, &o->measure, e->strides, e->cap, r, err, sizeof err) != GAIT_OK) {
+        out->cost = 1e6;
+        return GAIT_ENOMEM;
+    }
+    const int want = o->measure.run.settle + o->measure.run.strides;
+    out->status = r->run.status;
+    out->strides = r->run.nstride;
+    snprintf(out->reason, sizeof out->reason, "%s", r->run.reason);
+    out->have_measures = r->have_measures;
+    out->measures = r->measures;
+    if (!r->complete) {
+        out->cost = 20 + 10 * (1 - (double)r->run.nstride / want);
+        return GAIT_OK;
+    }
+    if (!r->have_measures) {
+        out->cost = 20;
+        return GAIT_OK;
+    }
+    const gait_stride *st = r->run.strides + r->first;
+    const int n = r->n;
+    const gait_measures me = r->measures;
+    const double L0 = e->c.lay.leg_length;
+    out->periodic = r->periodic;
+    out->valid = r->valid;
+    out->speed = me.speed;
+    out->k_leg = me.k_leg;
+    /* Stride-to-stride variation, each series on its own scale. */
+    double var = 0;
+    const double scale[3] = {L0, fabs(me.speed) > 1e-9 ? fabs(me.speed) : 1, 1};
+    for (int k = 0; k < 3; k++) {
+        double mean = 0, m2 = 0;
+        for (int i = 0; i < n; i++) mean += (k == 0 ? st[i].height : k == 1 ? st[i].speed : st[i].pitch);
+        mean /= n;
+        for (int i = 0; i < n; i++) {
+            double v = (k == 0 ? st[i].height : k == 1 ? st[i].speed : st[i].pitch) - mean;
+            m2 += v * v;
+        }
+        var += m2 / (n - 1) / (scale[k] * scale[k]);
+    }
+    out->variation = var;
+    double cost = 0;
+    if (!me.valid) {
+        /* Graded by the checks that fail, so a search has a slope toward
+         * valid gaits; any invalid gait stays above every valid one. */
+        int failed = !me.touchdowns_retracting +
+                     (p.gait == GAIT_GALLOP ? !me.distinct_footfalls + !me.gallop_order : fabs(me.pair_phase - 0.5) >= 0.1);
+        /* The checks with a size are graded by it, so a search has a slope
+         * toward the bound, steepest near it (a square root): clearance by
+         * depth (a whole check at 20 % of L0; the large dog's gallop
+         * candidates lie at 6-18 %), a leg landing short by how short
+         * (gallops from the starting sets land 3-10 % short), a period-2
+         * run by its alternation (a whole check at 100 times the 0.1 %
+         * allowed).  Each costs at least 0.05 once it fails. */
+        double depth = fmax(me.swing_depth, me.touchdown_depth) / L0;
+        double alt = fmax(me.alternation[0], fmax(me.alternation[1], me.alternation[2]));
+        double graded = failed + (me.clearance ? 0 : grade(depth, 0.2)) +
+                        (me.full_length ? 0 : grade(me.length_error, 0.2)) + (me.period2 ? grade(alt, 0.1) : 0);
+        cost += 4 + 0.5 * (graded > 0 ? graded : 1);
+    }
+    if (!out->periodic) {
+        double lv = log10(var + 1e-16) + 10;  /* 1e-10 -> 0, 1 -> 10 */
+        cost += 2 + fmin(fmax(lv, 0), 10) / 10;
+    }
+    double eu = o->target_speed > 0 ? (me.speed - o->target_speed) / o->target_speed : 0;
+    cost += o->w_speed * eu * eu;
+    if (p.gait == GAIT_TROT && o->target_k_leg > 0) {
+        double ek = (me.k_leg - o->target_k_leg) / o->target_k_leg;
+        cost += o->w_k_leg * (isfinite(ek) ? ek * ek : 1);
+    }
+    out->max_multiplier = NAN;
+    if (o->stability && out->valid && out->periodic) {
+        /* Certify: a candidate that passes the 20-stride test can still be a
+         * transient about an unstable orbit (control-notes.md, pitfall 4).
+         * Stable cycles stay in their band, mildly preferring the more
+         * stable; unstable ones, or no fixed point, drop a band. */
+        gait_cycle_opts co;
+        gait_cycle_defaults(&co);
+        co.dt = o->measure.dt;
+        co.pitch_limit = o->measure.run.pitch_limit;
+        co.check_strides = 0;
+        co.fore_stiffness = fk;
+        co.hind_stiffness = hk;
+        co.shoot.threads = o->cycle_threads > 1 ? o->cycle_threads : 1;
+        co.shoot.max_iter = 12;
+        /* A ranking, not the certificate (gait.cycle gives that to the
+         * result): one-sided differences, n maps where central ones take
+         * 2n, move the multipliers of the stored gaits by under 2e-3. */
+        co.shoot.multipliers = GAIT_MULTIPLIERS_ONE_SIDED;
+        co.shoot.interrupt = o->interrupt;
+        /* Newton starts where the candidate's own run left it, settled
+         * over settle + strides strides, at the next section crossing:
+         * nearer the fixed point than a settling run of its own would be,
+         * and without repeating one. */
+        co.settle = 0;
+        const gait_stride *last = &r->run.strides[r->run.nstride - 1];
+        const double tmax = 3 * (last->t1 - last->t0);
+        const gait_section sec = gait_section_resolve(GAIT_SECTION_DEFAULT, p.gait);
+        gait_cycle_result *cr = &e->cycle;
+        gait_cycle_orbit *orb = &e->orbit;
+        char why[140];
+        int found = gait_run_to_section(o->m, e->d, &e->c, sec, 1, tmax, co.pitch_limit, why, sizeof why) == 0 &&
+                    gait_snapshot_take(&e->from, o->m, e->d, &e->c, sec, err, sizeof err) == GAIT_OK;
+        if (found) {
+            e->from.period = last->t1 - last->t0;
+            found = gait_cycle_find(o->m, &p, &s, &e->from, &co, cr, orb, err, sizeof err) == GAIT_OK &&
+                    cr->found && cr->have_multipliers;
+        }
+        if (found) {
+            out->max_multiplier = cr->max_multiplier;
+            cost += cr->max_multiplier < 1 ? 0.1 * cr->max_multiplier : 1 + fmin(cr->max_multiplier - 1, 1);
+        } else {
+            cost += 2;
+        }
+    }
+    out->cost = cost;
+    return GAIT_OK;
+}
+
+double gait_objective_cost(void *ctx, const double *x, int n)
+{
+    (void)n;
+    gait_evaluation ev;
+    gait_evaluate(ctx, x, &ev);
+    return ev.cost;
+}

@@ -1,0 +1,317 @@
+/*
+ * return_map.c: the quadruped's stride return map on snapshots
+ * (snapshot.c), and its limit cycle: settling to the section, Newton
+ * (shooting.c) on the map, and the checks of the orbit found, judged as
+ * any run (gait_run_measured).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "analysis/gait_analysis.h"
+#include "analysis/cycle_internal.h"
+#include "engine/internal.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Counters that tell a section crossing from one step to the next. */
+typedef struct { long strides; double clock, aerial; } section_marks;
+
+static void marks_of(const gait_controller *c, section_marks *k)
+{
+    k->strides = c->stride_events;
+    k->clock = c->t_clock;
+    k->aerial = c->aerial_start;
+}
+
+/* 1 if the step just taken ended on the section.  The integrator cuts a step
+ * at every event, so the state is then exactly at the crossing. */
+static int crossed(gait_section s, const gait_controller *c, section_marks *k)
+{
+    int hit = 0;
+    switch (s) {
+    case GAIT_SECTION_TOUCHDOWN: hit = c->stride_events != k->strides; break;
+    case GAIT_SECTION_CLOCK: hit = c->t_clock != k->clock; break;
+    /* The aerial phase after the reference pair's stance: the other pair
+     * (1) is the one the clock retracts next. */
+    case GAIT_SECTION_AERIAL: hit = c->aerial_start != k->aerial && c->next_pair == 1; break;
+    default: break;
+    }
+    marks_of(c, k);
+    return hit;
+}
+
+int gait_run_to_section(const gait_model *m, gait_data *d, gait_controller *c, gait_section s,
+                        int returns, double max_time, double pitch_limit,
+                        char *reason, size_t reasonlen)
+{
+    s = gait_section_resolve(s, c->p.gait);
+    section_marks k;
+    marks_of(c, &k);
+    const double t0 = d->t;
+    int hits = 0;
+    long steps = 0;
+    char buf[120];
+    while (hits < returns) {
+        int rc = gait_step(m, d);
+        const char *runaway = rc == GAIT_ENOMEM ? "out of memory" : gait_runaway_reason(m, d, c, rc);
+        if (runaway) {
+            snprintf(reason, reasonlen, "%s at t = %.6g s", runaway, d->t);
+            return 1;
+        }
+        hits += crossed(s, c, &k);
+        /* The step's kinematics are current: gait_step ends with them.  A
+         * fall is judged as in any run (gait_fall_reason). */
+        const char *why = gait_fall_reason(m, d, c, pitch_limit, buf, sizeof buf);
+        if (why) { snprintf(reason, reasonlen, "%s at t = %.4g s", why, d->t); return 1; }
+        if (d->t - t0 > max_time) {
+            snprintf(reason, reasonlen, "no return to the %s section within %.3g s", gait_section_name(s), max_time);
+            return 1;
+        }
+        if (++steps % 256 == 0 && d->interrupt && *d->interrupt) {
+            snprintf(reason, reasonlen, "interrupted at t = %.4g s", d->t);
+            return 1;
+        }
+    }
+    return 0;
+}
+
+static const char *const leg_name[GAIT_NLEG] = {"hind_left", "hind_right", "fore_left", "fore_right"};
+static const char *const phase_name[] = {"stance", "swing", "retraction"};
+
+/* The discrete state that a periodic gait repeats at its section: leg
+ * phases and lengthening, contacts and swing ghosts, the clock's pending
+ * schedule.  Counters (touchdowns, bounces, strides) only grow. */
+static int same_discrete(const gait_snapshot *s, const gait_data *d, const gait_controller *c,
+                         char *why, size_t n)
+{
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        const gait_leg_state *a = &s->c.leg[l], *b = &c->leg[l];
+        if (a->phase != b->phase) {
+            snprintf(why, n, "the return ended in another discrete state: leg %s in %s, not %s",
+                     leg_name[l], phase_name[b->phase], phase_name[a->phase]);
+            return 0;
+        }
+        if (a->phase == GAIT_LEG_SWING && a->lengthening != b->lengthening) {
+            snprintf(why, n, "the return ended in another discrete state: leg %s %s lengthening",
+                     leg_name[l], b->lengthening ? "already" : "not yet");
+            return 0;
+        }
+        if (s->contact[l].active != d->contact[l].active) {
+            snprintf(why, n, "the return ended in another discrete state: foot %s %s the ground",
+                     leg_name[l], d->contact[l].active ? "on" : "off");
+            return 0;
+        }
+        if ((s->c.t_retract[l] >= 0) != (c->t_retract[l] >= 0) || s->c.armed[l] != c->armed[l]) {
+            snprintf(why, n, "the return ended in another discrete state: the clock's schedule for %s", leg_name[l]);
+            return 0;
+        }
+    }
+    if (s->c.next_pair != c->next_pair) {
+        snprintf(why, n, "the return ended in another discrete state: pair %d next, not %d", c->next_pair + 1, s->c.next_pair + 1);
+        return 0;
+    }
+    return 1;
+}
+
+int gait_cycle_map(const gait_model *m, const gait_snapshot *s, int returns, double dt,
+                   double pitch_limit, gait_data *d, gait_controller *c, const double *x, double *px,
+                   double *period, char *reason, size_t reasonlen)
+{
+    gait_snapshot_restore(s, m, d, c);
+    d->dt = dt;
+    d->integrator = GAIT_RK4;
+    gait__unpack_into(s, m, x, d, c);
+    /* A foot pushed below the ground by the perturbation touches down at
+     * the next step's start as in any run. */
+    double tmax = 20 * gait_time_unit(m, c) * returns;
+    if (s->period > 0 && 3 * s->period * returns < tmax) tmax = 3 * s->period * returns;
+    if (gait_run_to_section(m, d, c, s->section, returns, tmax, pitch_limit, reason, reasonlen)) return 1;
+    *period = d->t - s->t;
+    if (!same_discrete(s, d, c, reason, reasonlen)) return 1;
+    gait__pack_from(s, m, d, c, px);
+    return 0;
+}
+
+typedef struct {
+    const gait_model *m;
+    const gait_snapshot *s;
+    int returns;
+    double dt, pitch_limit;
+    gait_data *d;
+    gait_controller c;
+} quad_worker;
+
+static int quad_map(void *ctx, const double *x, double *px, double *period, char *reason, size_t n)
+{
+    quad_worker *w = ctx;
+    return gait_cycle_map(w->m, w->s, w->returns, w->dt, w->pitch_limit, w->d, &w->c, x, px, period, reason, n);
+}
+
+void gait_cycle_defaults(gait_cycle_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->section = GAIT_SECTION_DEFAULT;
+    o->settle = 10;
+    o->returns = 1;
+    o->dt = GAIT_DEFAULT_DT;
+    o->pitch_limit = GAIT_DEFAULT_PITCH_LIMIT;
+    o->check_strides = 4;
+    gait_shoot_defaults(&o->shoot);
+}
+
+int gait_cycle_validate(const gait_cycle_opts *o, int from_state, char *err, size_t errlen)
+{
+    if (!(o->dt > 0 && o->dt <= GAIT_MAX_DT))
+        return gait__fail(err, errlen, "dt: expected a step in (0, %g] s, got %g", GAIT_MAX_DT, o->dt);
+    if (!(o->pitch_limit > 0))
+        return gait__fail(err, errlen, "pitch_limit: expected a positive angle in rad, got %g", o->pitch_limit);
+    if (o->settle < (from_state ? 0 : 1) || o->settle > 100000)
+        return gait__fail(err, errlen, "settle: expected a whole number of strides from %d to 100000, got %d",
+                          from_state ? 0 : 1, o->settle);
+    if (o->returns < 1 || o->returns > 8)
+        return gait__fail(err, errlen, "returns: expected a whole number from 1 to 8, got %d", o->returns);
+    if (o->check_strides < 0 || o->check_strides > 1000)
+        return gait__fail(err, errlen, "check_strides: expected a whole number from 0 to 1000, got %d", o->check_strides);
+    return gait_shoot_validate(&o->shoot, err, errlen);
+}
+
+/* Runs check_strides strides from the fixed point and judges them as
+ * any run is judged (gait_run_measured): the orbit's validity
+ * (touchdowns, leg length, phases, alternation). */
+static int check_orbit(const gait_model *m, const gait_snapshot *fixed, const gait_cycle_opts *o,
+                       gait_data *d, gait_controller *c, gait_cycle_orbit *orbit, char *err, size_t errlen)
+{
+    const int n = o->check_strides;
+    if (n <= 0) return GAIT_OK;
+    gait_stride *st = calloc((size_t)n + 1, sizeof *st);
+    if (!st) return gait__fail(err, errlen, "cycle: out of memory");
+    gait_snapshot_restore(fixed, m, d, c);
+    gait_measured_opts mo;
+    gait_measured_defaults(&mo);
+    mo.run.settle = 0;
+    mo.run.strides = n;
+    mo.run.pitch_limit = o->pitch_limit;
+    mo.dt = o->dt;
+    gait_measured r;
+    int rc = gait_run_measured(m, d, c, &mo, st, n + 1, &r, err, errlen);
+    if (rc == GAIT_OK) {
+        if (r.run.status != GAIT_RUN_OK) snprintf(orbit->run_reason, sizeof orbit->run_reason, "%s", r.run.reason);
+        if (r.have_measures) {
+            orbit->measures = r.measures;
+            orbit->measured = r.n;
+        }
+    }
+    free(st);
+    return rc;
+}
+
+/* The limb springs a search has put in force, in place of the model's. */
+static void set_limb_stiffness(const gait_cycle_opts *o, const gait_controller *c, gait_data *d)
+{
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        double k = l >= GAIT_FORE_LEFT ? o->fore_stiffness : o->hind_stiffness;
+        if (k > 0) d->stiffness[c->lay.lower[l]] = k;
+    }
+}
+
+int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_start *st,
+                    const gait_snapshot *start, const gait_cycle_opts *o,
+                    gait_cycle_result *out, gait_cycle_orbit *orbit, char *err, size_t errlen)
+{
+    const double t0 = now();
+    memset(out, 0, sizeof *out);
+    memset(orbit, 0, sizeof *orbit);
+    int rc = gait_cycle_validate(o, start != NULL, err, errlen);
+    if (rc) return rc;
+
+    const int nw = o->shoot.threads;
+    quad_worker w[16];
+    void *ctx[16];
+    memset(w, 0, sizeof w);
+    for (int k = 0; k < nw; k++) {
+        w[k].m = m;
+        w[k].returns = o->returns;
+        w[k].dt = o->dt;
+        w[k].pitch_limit = o->pitch_limit;
+        w[k].d = gait_data_new(m);
+        ctx[k] = &w[k];
+        if (!w[k].d) { rc = gait__fail(err, errlen, "cycle: out of memory"); goto out_free; }
+        w[k].d->interrupt = o->shoot.interrupt;
+        if (gait_controller_init(&w[k].c, m, p, err, errlen)) { rc = GAIT_EINVAL; goto out_free; }
+        set_limb_stiffness(o, &w[k].c, w[k].d);
+    }
+    gait_snapshot *s = &orbit->fixed;
+    gait_section sec = gait_section_resolve(start ? start->section : o->section, p->gait);
+    if (sec == GAIT_SECTION_CLOCK && p->gait != GAIT_GALLOP) {
+        rc = gait__fail(err, errlen, "section: the clock section is the gallop's (the trot's clock follows the aerial phase)");
+        goto out_free;
+    }
+    if (sec == GAIT_SECTION_AERIAL && p->gait != GAIT_TROT) {
+        rc = gait__fail(err, errlen, "section: the aerial section is the trot's");
+        goto out_free;
+    }
+    {
+        /* From the given state or the animal's start, settle, then take the
+         * snapshot at the section. */
+        gait_data *d = w[0].d;
+        gait_controller *c = &w[0].c;
+        if (start) {
+            /* The state's discrete part with these parameters (which may
+             * differ from those it was taken with: continuation). */
+            if (start->nq != m->nq || start->c.p.gait != p->gait) {
+                rc = gait__fail(err, errlen, "state: expected a %s state of this model (%d coordinates), got a %s state of %d",
+                                p->gait == GAIT_TROT ? "trot" : "gallop", m->nq,
+                                start->c.p.gait == GAIT_TROT ? "trot" : "gallop", start->nq);
+                goto out_free;
+            }
+            gait_ctrl_params keep = c->p;
+            gait_quad_layout lay = c->lay;
+            gait_snapshot_restore(start, m, d, c);
+            c->p = keep;
+            c->lay = lay;
+            gait_controller_hook(c, d);
+        } else {
+            gait_controller_start(c, m, d, st);
+            set_limb_stiffness(o, c, d);  /* the start reset them to the model's */
+        }
+        d->dt = o->dt;
+        char why[140];
+        double last = d->t, tmax = 20 * gait_time_unit(m, c);
+        for (int i = 0; i < o->settle; i++) {
+            last = d->t;
+            if (gait_run_to_section(m, d, c, sec, 1, tmax, o->pitch_limit, why, sizeof why)) {
+                snprintf(out->reason, sizeof out->reason, "the animal did not settle: return %d of %d: %s",
+                         i + 1, o->settle, why);
+                out->wall = now() - t0;
+                goto out_free;
+            }
+        }
+        if ((rc = gait_snapshot_take(s, m, d, c, sec, err, errlen))) goto out_free;
+        s->period = o->settle > 1 ? d->t - last : (start ? start->period : 0);
+    }
+    for (int k = 0; k < nw; k++) w[k].s = s;
+
+    double x0[GAIT_CYCLE_NMAX], scale[GAIT_CYCLE_NMAX];
+    gait_snapshot_pack(s, m, x0);
+    gait_snapshot_scale(s, m, scale);
+    rc = gait_shoot(s->n, quad_map, ctx, nw, x0, scale, &o->shoot, out, err, errlen);
+    if (rc) goto out_free;
+    /* The fixed point as a starting state: at time 0, forward position 0. */
+    gait_snapshot_unpack(s, m, out->x);
+    s->period = out->period;
+    gait_snapshot_shift(s, m, -s->t, -s->q[gait__forward_q(&s->c, m)]);
+    if (out->found) rc = check_orbit(m, s, o, w[0].d, &w[0].c, orbit, err, errlen);
+    out->wall = now() - t0;
+out_free:
+    for (int k = 0; k < nw; k++) gait_data_free(w[k].d);
+    return rc;
+}
+

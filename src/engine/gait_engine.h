@@ -1,0 +1,364 @@
+/*
+ * engine/gait_engine.h: the public API of the gait core's lowest layer, the
+ * engine (models, data, dynamics, integration, energies) and its numerics
+ * (fits and trend tests); with the named defaults of every layer.  The
+ * quadruped (quadruped/gait_quadruped.h) and analysis
+ * (analysis/gait_analysis.h) layers build on it; src/gait.h includes all.
+ *
+ * The core simulates planar trees of rigid bodies (the virtual quadrupeds of
+ * Herr, Huang & McMahon 2002 among them), controls them, measures them and
+ * fits the results.  It knows nothing of Lua: the binding (lgait*.c) and the
+ * executable (main.c) sit on top of this header and nothing else.
+ *
+ * Conventions
+ *   - SI units; y points up, gravity acts along -y; angles are radians,
+ *     counter-clockwise.
+ *   - A gait_model is immutable once built; a gait_data holds everything a
+ *     run changes.  Many data may run on one model at once (one per thread).
+ *   - Functions that can fail return 0 on success and a nonzero GAIT_E* code
+ *     otherwise, with a message in a caller-supplied buffer (err, errlen).
+ *     Nothing in the core prints, exits or keeps global mutable state.
+ */
+#ifndef GAIT_ENGINE_H
+#define GAIT_ENGINE_H
+
+#include <signal.h>
+#include <stddef.h>
+
+#define GAIT_VERSION "0.1.0"
+
+/* Result codes. */
+enum {
+    GAIT_OK = 0,
+    GAIT_EINVAL,      /* a description or argument is out of its domain */
+    GAIT_ENOMEM,      /* an allocation failed */
+    GAIT_EDIVERGED,   /* the state became NaN or infinite */
+    GAIT_EINTERRUPTED,/* the caller's interrupt flag was raised */
+    GAIT_EIO          /* a file could not be read or written */
+};
+
+/* Longest body name, including the terminating NUL. */
+#define GAIT_NAME_MAX 48
+
+/* ------------------------------------------------------------------------
+ * Named defaults: every default and threshold of a run, written once here
+ * and read by the core, the binding and (through gait.defaults) Lua.
+ * ---------------------------------------------------------------------- */
+
+#define GAIT_DEFAULT_DT          4e-4   /* s: the fixed RK4 step */
+#define GAIT_MAX_DT              0.05   /* s: the largest step accepted */
+#define GAIT_DEFAULT_TOLERANCE   1e-8   /* the adaptive integrator's, in a run */
+#define GAIT_DEFAULT_STRIDES     20     /* strides measured */
+#define GAIT_DEFAULT_SETTLE      10     /* strides run first and not measured */
+#define GAIT_DEFAULT_PITCH_LIMIT 0.8    /* rad: |trunk pitch| beyond this is a fall */
+#define GAIT_PERIODIC_ALPHA      0.05   /* significance of a trend (periodicity test) */
+#define GAIT_PERIODIC_REL_TOL    1e-3   /* a significant trend below 0.1 % counts as none */
+/* m/s^2: a model's gravity when none is given, and the gravity that sets
+ * the scales of a model without any (weights, time and speed units), so
+ * that a zero-gravity model is measured and judged like any other. */
+#define GAIT_DEFAULT_GRAVITY     9.81
+
+/* ------------------------------------------------------------------------
+ * Model: a planar tree of rigid bodies
+ * ---------------------------------------------------------------------- */
+
+typedef enum {
+    GAIT_JOINT_FREE,   /* x, y, angle of the body frame in the world (roots only) */
+    GAIT_JOINT_PIN,    /* angle relative to the parent */
+    GAIT_JOINT_SLIDE,  /* displacement along an axis fixed in the parent */
+    GAIT_JOINT_FIXED   /* welded to the parent */
+} gait_joint;
+
+/* Description of one body, as a caller fills it in.  Bodies are listed
+ * parents first.  The body frame's origin is the joint point. */
+typedef struct gait_body_def {
+    const char *name;
+    const char *parent;   /* NULL: attached to the world */
+    gait_joint joint;
+    double at[2];         /* joint point in the parent frame (world for roots);
+                             for a free joint, the default position */
+    double axis[2];       /* slide axis in the parent frame (normalised on build) */
+    double mass;          /* kg, > 0 */
+    double inertia;       /* kg m^2 about the centre of mass, > 0 */
+    double com[2];        /* centre of mass in the body frame */
+    double stiffness;     /* joint spring, N/m or N m/rad, >= 0 */
+    double rest;          /* spring rest value, m or rad */
+    double damping;       /* joint damper, N s/m or N m s/rad, >= 0 */
+} gait_body_def;
+
+/* A contact point fixed on a body. */
+typedef struct gait_foot_def {
+    const char *body;
+    double at[2];         /* in the body frame */
+} gait_foot_def;
+
+/* Ground: linear spring-damper per foot, vertical and horizontal; the
+ * horizontal spring is anchored where the foot touched down.  A finite
+ * friction coefficient bounds the horizontal force (Coulomb); INFINITY
+ * leaves it unbounded. */
+typedef struct gait_ground {
+    int enabled;
+    double stiffness;         /* N/m, vertical */
+    double damping;           /* N s/m, vertical */
+    double stiffness_x;       /* N/m, horizontal */
+    double damping_x;         /* N s/m, horizontal */
+    double friction;          /* Coulomb coefficient >= 0, or INFINITY */
+    double release;           /* lift-off hysteresis height, m (>= 0) */
+} gait_ground;
+
+typedef struct gait_model_def {
+    double gravity;           /* m/s^2, >= 0, acting along -y */
+    gait_ground ground;
+    int nbody;
+    const gait_body_def *bodies;
+    int nfoot;
+    const gait_foot_def *feet;
+} gait_model_def;
+
+/* A built body: the description resolved and normalised. */
+typedef struct gait_body {
+    char name[GAIT_NAME_MAX];
+    int parent;               /* index of the parent body, -1 for the world */
+    gait_joint joint;
+    int qadr;                 /* first coordinate of this joint in q */
+    int nq;                   /* number of coordinates: 3, 1 or 0 */
+    double at[2], axis[2];
+    double mass, inertia, com[2];
+    double stiffness, rest, damping;
+} gait_body;
+
+typedef struct gait_foot {
+    int body;
+    double at[2];
+} gait_foot;
+
+/* The immutable model.  Read it freely; change it only through the builder. */
+typedef struct gait_model {
+    int nbody, nq, nfoot;
+    double gravity;
+    gait_ground ground;       /* default ground of new data */
+    double total_mass;
+    gait_body *body;          /* nbody */
+    gait_foot *foot;          /* nfoot */
+    char (*qname)[GAIT_NAME_MAX + 8];  /* nq names such as "thigh.angle" */
+} gait_model;
+
+/* Builds and validates a model.  On failure returns NULL and writes a message
+ * naming the body and field at fault into err. */
+gait_model *gait_model_new(const gait_model_def *def, char *err, size_t errlen);
+void gait_model_free(gait_model *m);
+
+/* Index of a body by name, or -1. */
+int gait_model_body(const gait_model *m, const char *name);
+
+/* Default coordinates: free joints at their `at`, every other coordinate 0. */
+void gait_model_default_q(const gait_model *m, double *q);
+
+/* ------------------------------------------------------------------------
+ * Data: the mutable state of one run
+ * ---------------------------------------------------------------------- */
+
+typedef struct gait_data gait_data;
+
+/* Joint torques and forces applied at every derivative evaluation.  tau has
+ * nq entries, zeroed before the call; the callback adds to it.  It may read
+ * the discrete state of d (contacts, its own context) but must not change it:
+ * within one step the discrete state is frozen. */
+typedef void (*gait_force_fn)(void *ctx, const gait_model *m, const gait_data *d,
+                              double t, const double *q, const double *qd, double *tau);
+
+/* Event functions of a controller: fills g[0..nguard-1].  An event fires when
+ * g_i goes from negative to non-negative; the integrator locates the instant
+ * within the step.  Inactive guards return a negative constant. */
+typedef void (*gait_guard_fn)(void *ctx, const gait_model *m, const gait_data *d,
+                              double t, const double *q, const double *qd, double *g);
+
+/* Called at the located instant for each guard that fired. */
+typedef void (*gait_event_fn)(void *ctx, const gait_model *m, gait_data *d, int which);
+
+/* Called when foot f touches down (down = 1) or lifts off (down = 0). */
+typedef void (*gait_contact_fn)(void *ctx, const gait_model *m, gait_data *d, int foot, int down);
+
+typedef struct gait_control {
+    void *ctx;
+    gait_force_fn force;      /* may be NULL: no actuation */
+    int nguard;
+    gait_guard_fn guard;
+    gait_event_fn event;
+    gait_contact_fn contact;  /* may be NULL */
+} gait_control;
+
+typedef enum { GAIT_RK4, GAIT_ADAPTIVE } gait_integrator;
+
+/* Per-foot contact state. */
+typedef struct gait_contact {
+    int active;               /* in contact with the ground */
+    double anchor;            /* x of the horizontal spring's anchor */
+    double force[2];          /* ground reaction at the last evaluation, N */
+    double touchdown_time;    /* time of the last touchdown */
+    double liftoff_time;      /* time of the last lift-off */
+    int events;               /* touchdowns so far */
+    int ghost;                /* 1: the foot passes through the ground (set by a
+                                 controller for swinging feet) */
+} gait_contact;
+
+struct gait_data {
+    const gait_model *m;
+    double t;
+    double *q, *qd;           /* nq each: the state */
+    double *qdd;              /* nq: accelerations at the last evaluation */
+    double *tau;              /* nq: joint forces of the last evaluation (actuation + passive) */
+    gait_ground ground;       /* may be changed during a run */
+    double *stiffness;        /* nbody: joint spring stiffness in force, the
+                                 model's after a reset; a search varies limb
+                                 stiffness here without rebuilding the model */
+    gait_contact *contact;    /* nfoot */
+    gait_control control;
+    gait_integrator integrator;
+    double dt;                /* fixed step, or the adaptive integrator's largest step */
+    double tolerance;         /* adaptive integrator's relative and absolute tolerance */
+    const volatile sig_atomic_t *interrupt;  /* checked in long loops; may be NULL */
+    long steps, evaluations, events;         /* counters */
+    void *work;               /* private workspace of the dynamics and integrators */
+};
+
+/* Allocates data on m with the default state, the model's ground, RK4 at
+ * GAIT_DEFAULT_DT.  Returns NULL if memory runs out. */
+gait_data *gait_data_new(const gait_model *m);
+void gait_data_free(gait_data *d);
+
+/* Restores time 0, the default state, the model's ground, no contacts. */
+void gait_data_reset(gait_data *d);
+
+/* Copies the state (t, q, qd, contacts, ground) of src into dst (same model). */
+void gait_data_copy_state(gait_data *dst, const gait_data *src);
+
+/* ------------------------------------------------------------------------
+ * Dynamics
+ * ---------------------------------------------------------------------- */
+
+/* Forward dynamics at (t, q, qd) with the discrete state of d: fills qdd, the
+ * ground forces in d->contact[].force and d->tau.  Uses d's workspace only. */
+void gait_forward(const gait_model *m, gait_data *d, double t, const double *q,
+                  const double *qd, double *qdd);
+
+/* Forward dynamics with given joint forces tau and no ground, controller or
+ * passive elements: qdd = M^-1 (tau - h).  For tests. */
+void gait_forward_tau(const gait_model *m, gait_data *d, const double *q,
+                      const double *qd, const double *tau, double *qdd);
+
+/* Inverse dynamics (recursive Newton-Euler): the joint forces that produce qdd
+ * at (q, qd) with gravity and no ground or passive elements. */
+void gait_inverse(const gait_model *m, gait_data *d, const double *q,
+                  const double *qd, const double *qdd, double *tau);
+
+/* Joint-space mass matrix, nq x nq row-major (composite rigid bodies). */
+void gait_mass_matrix(const gait_model *m, gait_data *d, const double *q, double *M);
+
+/* ------------------------------------------------------------------------
+ * Kinematics and diagnostics
+ * ---------------------------------------------------------------------- */
+
+/* Computes the kinematics of (q, qd) into d's workspace, for the
+ * gait_eval_* accessors below. */
+void gait_kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd);
+
+/* Energies of the state of d (t, q, qd, contacts, ground), J.  The
+ * diagnostics use d's workspace, hence the non-const d. */
+typedef struct gait_energy {
+    double kinetic, gravity, springs, ground, total;
+} gait_energy;
+void gait_energy_of(const gait_model *m, gait_data *d, gait_energy *e);
+
+/* Linear momentum p[0], p[1] and angular momentum p[2] about the world origin. */
+void gait_momentum(const gait_model *m, gait_data *d, double p[3]);
+
+/* Centre of mass of the whole tree, and its velocity (vel may be NULL). */
+void gait_com(const gait_model *m, gait_data *d, double pos[2], double vel[2]);
+
+/* Kinematics of the state being evaluated, valid inside a force or guard
+ * callback (and after gait_forward or any diagnostic): world pose of body b,
+ * and world position and velocity of foot f.  No recomputation. */
+void gait_eval_body(const gait_data *d, int b, double pos[2], double *cosa, double *sina);
+void gait_eval_foot(const gait_data *d, int f, double pos[2], double vel[2]);
+/* World centre of mass of body b, and of the whole tree, from the same
+ * kinematics (no recomputation, unlike gait_com). */
+void gait_eval_body_com(const gait_data *d, int b, double pos[2]);
+void gait_eval_com(const gait_model *m, const gait_data *d, double pos[2]);
+
+/* ------------------------------------------------------------------------
+ * Integration
+ * ---------------------------------------------------------------------- */
+
+/* Advances d by one step of at most d->dt (RK4) or one adaptive step,
+ * locating contact and controller events within it.  Returns GAIT_OK,
+ * GAIT_EDIVERGED, or GAIT_ENOMEM when the guards' or the adaptive
+ * integrator's workspace could not be allocated (first step only). */
+int gait_step(const gait_model *m, gait_data *d);
+
+/* Advances d to time t_end exactly.  Returns GAIT_OK, GAIT_EDIVERGED or
+ * GAIT_EINTERRUPTED (d->interrupt raised; d stays consistent). */
+int gait_advance(const gait_model *m, gait_data *d, double t_end);
+
+/* ------------------------------------------------------------------------
+ * Statistics: power-law fits and trend tests (stats.c, on GSL)
+ *
+ * Messages name the offending array as "masses" or "values" with indices
+ * counted from 1, as the Lua binding shows them to users.
+ * ---------------------------------------------------------------------- */
+
+/* y = a M^b fitted by least squares on log-log axes (natural logarithms):
+ * ln y = ln a + b ln M. */
+typedef struct gait_powerfit {
+    double a, b;          /* prefactor (units of y) and exponent */
+    double log_a;         /* ln a, the fitted intercept */
+    double se_b;          /* standard error of b: sqrt of GSL's cov11 */
+    double se_log_a;      /* standard error of ln a: sqrt of cov00 */
+    double cov_log_a_b;   /* covariance of ln a and b (cov01) */
+    double r2;            /* coefficient of determination on log axes; 1 for
+                             a fit with zero residuals, also a constant y */
+    double sumsq;         /* residual sum of squares on log axes */
+    double level;         /* confidence level of ci_b, e.g. 0.95 */
+    double t_crit;        /* Student t quantile at (1 + level) / 2, n - 2 dof */
+    double ci_b[2];       /* b -/+ t_crit * se_b */
+    int n;                /* number of points */
+} gait_powerfit;
+
+/* Fits y = a M^b to n points.  mass[i] and y[i] must be positive and finite,
+ * n >= 3, not all masses equal, 0 < level < 1.  residuals (may be NULL)
+ * receives the n residuals ln y_i - (ln a + b ln M_i).  Returns GAIT_OK, or
+ * GAIT_EINVAL with a message such as "values[3]: expected a positive finite
+ * number, got -2" in err; out is then unspecified. */
+int gait_fit_power(const double *mass, const double *y, int n, double level,
+                   gait_powerfit *out, double *residuals, char *err, size_t errlen);
+
+/* Least-squares trend of a series against its index 0 .. n-1, the test of
+ * periodicity over a window of strides. */
+typedef struct gait_trend {
+    double slope;         /* change per index step */
+    double intercept;     /* fitted value at index 0 */
+    double se;            /* standard error of the slope */
+    double t;             /* slope / se, 0 or +-inf when se is 0 */
+    double p;             /* two-sided p-value of slope = 0, n - 2 dof */
+    double mean;          /* mean of the series */
+    double change;        /* slope * (n - 1): fitted change over the window */
+    double rel_change;    /* change / |mean|; 0 if change is 0, inf if only
+                             the mean is 0 */
+    int n;
+} gait_trend;
+
+/* Tests y[0..n-1] (finite, n >= 3) for a linear trend.  A series whose
+ * residuals and fitted change are both at rounding level (below 16 machine
+ * epsilons of its largest magnitude) has no trend: slope and change are
+ * reported as computed but p = 1 and t = 0.  Residuals at rounding level with
+ * a real slope (an exact ramp) give p = 0 and t = +-inf.  Returns GAIT_OK or
+ * GAIT_EINVAL with a message in err. */
+int gait_trend_test(const double *y, int n, gait_trend *out, char *err, size_t errlen);
+
+/* 1 if every one of the ntrend series shows no change: p >= alpha (the trend
+ * is not significant) or |rel_change| < rel_tol (significant but negligible,
+ * e.g. rel_tol = 1e-3 for 0.1 % of the mean over the window).  A NaN p counts
+ * as a change.  0 otherwise; 1 for ntrend = 0. */
+int gait_periodic(const gait_trend *tr, int ntrend, double alpha, double rel_tol);
+
+#endif /* GAIT_ENGINE_H */

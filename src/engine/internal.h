@@ -1,0 +1,171 @@
+/*
+ * internal.h: private declarations shared by the core's files.
+ *
+ * Spatial vectors are planar (Featherstone's 3-vectors): a motion vector is
+ * (omega, vx, vy), a force vector (moment, fx, fy), both expressed in world
+ * axes at a reference point o that is fixed for one evaluation (the first
+ * root body's origin: keeping o near the animal keeps the inertia terms
+ * m |c|^2 small, so nothing is lost to cancellation far down the track).
+ */
+#ifndef GAIT_INTERNAL_H
+#define GAIT_INTERNAL_H
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+#include <gsl/gsl_roots.h>
+
+#include "engine/gait_engine.h"
+
+/* The evaluation's hot functions are compiled twice, for any x86-64 and
+ * for x86-64-v3 (AVX2, FMA), and the dynamic loader picks the one the
+ * processor runs (an ifunc, glibc only): one portable binary, FMA where
+ * there is FMA.  The two differ at round-off (FMA rounds once), so a run's
+ * last bits depend on the processor.  GCC's vectoriser is kept off them:
+ * with AVX2 it packs the planar pairs into wider vectors, and the shuffles
+ * lengthened the chain of dependent operations from one body to the next
+ * (an 11-rod chain stepped 9 % slower).  -DGAIT_NO_CLONES builds one. */
+#if defined(__x86_64__) && defined(__GLIBC__) && defined(__has_attribute) && !defined(GAIT_NO_CLONES)
+#if __has_attribute(target_clones)
+#define GAIT__HOT_VEC __attribute__((target_clones("default", "arch=x86-64-v3")))
+#if defined(__clang__)
+#define GAIT__HOT GAIT__HOT_VEC
+#else
+#define GAIT__HOT __attribute__((target_clones("default", "arch=x86-64-v3"), optimize("no-tree-vectorize")))
+#endif
+#endif
+#endif
+#ifndef GAIT__HOT
+#define GAIT__HOT
+#endif
+/* The same clones with the vectoriser left on, for loops over whole state
+ * vectors (RK4's stage combinations), where four-wide FMA is the gain. */
+#ifndef GAIT__HOT_VEC
+#define GAIT__HOT_VEC
+#endif
+
+/* Helpers of a cloned function are inlined into each clone, so that they
+ * are compiled for its processor (called, they would run the portable
+ * code). */
+#if defined(__GNUC__)
+#define GAIT__INLINE static inline __attribute__((always_inline))
+#else
+#define GAIT__INLINE static inline
+#endif
+
+/* Symmetric 3x3 matrix, upper triangle: 00 01 02 11 12 22. */
+typedef double gait__sym3[6];
+
+/* Per-body workspace of one evaluation. */
+typedef struct gait__bodywork {
+    double th;          /* world angle */
+    double cs[2];       /* cos, sin of the world angle */
+    double p[2];        /* frame origin relative to o */
+    double cw[2];       /* centre of mass relative to o */
+    double S[3][3];     /* motion subspace columns (nq of them) */
+    double v[3];        /* spatial velocity */
+    double c[3];        /* velocity-product acceleration (c[0] is always 0) */
+    gait__sym3 IA;      /* scratch of the mass matrix */
+    double pA[3];       /* scratch of inverse dynamics */
+    /* For free joints: U = IA S per column, D the inverse of S^T IA S,
+     * u = tau - S^T pA.  For one-coordinate joints what the outward pass
+     * needs: U[0] = IA S / D and u[0] = (tau - S^T pA - U.c) / D. */
+    double U[3][3];
+    gait__sym3 D;
+    double u[3];
+    double a[3];        /* spatial acceleration */
+    double fext[3];     /* external (ground) force */
+    /* What the body hands its parent in the inward pass: its articulated
+     * inertia and bias seen through the joint.  The parent reads them (its
+     * children are listed in gait__work), so nothing has to be zeroed
+     * before a pass and sums stay in registers. */
+    gait__sym3 Ia;
+    double pa[3];
+    /* ... scaled: they are Ia / sc and pa / sc (see aba in dynamics.c);
+     * rsc = 1 / sc. */
+    double sc, rsc;
+    /* cos and sin of jk / 16 rad, the world angle to the nearest 1/16 rad
+     * (see angle_sincos in dynamics.c): sine-cosine pairs were a large
+     * share of an evaluation. */
+    double jk, jc, js;
+} gait__bodywork;
+
+/* A one-coordinate joint's passive spring and damper, listed once when the
+ * data is made so that an evaluation's joint forces are one short loop
+ * (the stiffness itself stays in gait_data: a run may change it). */
+typedef struct gait__spring {
+    int body, qadr;
+    double rest, damping;
+} gait__spring;
+
+typedef struct gait__work {
+    double o[2];                 /* reference point of the evaluation */
+    gait__bodywork *b;           /* nbody */
+    /* The tree's children: body i's first child is child[i], the next
+     * sibling of body k is child[nbody + k]; -1 ends a list.  Built from
+     * the model when the data is made (the model never changes). */
+    int *child;
+    /* footed[i]: body i carries a foot, so it may feel a ground force
+     * (the others' fext stay 0, and the inward pass skips them). */
+    unsigned char *footed;
+    /* Some foot's body may hold a nonzero fext (see gait__ground_forces);
+     * 0 while all are 0 (as allocated). */
+    int fext_set;
+    gait__spring *spring;        /* nspring: the bodies with one coordinate */
+    int nspring;
+    /* The coordinates of joints with several (free joints), whose force
+     * is the actuation alone: nfreeq of them, listed in freeq. */
+    int *freeq;
+    int nfreeq;
+    double *footp, *footv;       /* 2 nfoot: foot positions (absolute) and velocities */
+    double *act;                 /* nq: actuation from the controller */
+    /* integrator */
+    double *x0, *x1, *xt, *k1, *k2, *k3, *k4;   /* 2 nq each */
+    double *g0, *g1, *gs;        /* guards (nfoot + controller's) at step start, end, trial */
+    int nguard;
+    gsl_root_fsolver *root;
+    gsl_odeiv2_system sys;
+    gsl_odeiv2_step *ode_step;
+    gsl_odeiv2_control *ode_control;
+    gsl_odeiv2_evolve *ode_evolve;
+    double h_adaptive;           /* adaptive integrator's current step */
+    /* The state (q, qd) whose kinematics the workspace holds, when a step
+     * left them there: the next step starts from that state and need not
+     * compute them again.  Any other kinematics pass clears kin_valid. */
+    double *kq;                  /* 2 nq */
+    int kin_valid;
+} gait__work;
+
+#define GAIT__W(d) ((gait__work *)(d)->work)
+
+int gait__fail(char *err, size_t errlen, const char *fmt, ...);
+
+/* Positions and velocities of every body and foot into the workspace. */
+void gait__kinematics(const gait_model *m, gait_data *d, const double *q, const double *qd);
+
+/* gait_forward without the kinematics pass: the workspace already holds
+ * the kinematics of (q, qd). */
+void gait__forward_at(const gait_model *m, gait_data *d, double t, const double *q,
+                      const double *qd, double *qdd);
+
+/* gait_forward for an RK4 stage: the feet not in contact are left out of
+ * the kinematics unless a controller (which may read them) is set. */
+void gait__forward_stage(const gait_model *m, gait_data *d, double t, const double *q,
+                         const double *qd, double *qdd);
+
+/* Ground reaction forces of the feet in contact, from the workspace
+ * kinematics; writes d->contact[].force and adds to the bodies' fext. */
+void gait__ground_forces(const gait_model *m, gait_data *d);
+
+/* Contact guards: 1 per foot (touchdown or lift-off), from the workspace. */
+void gait__ground_guards(const gait_model *m, const gait_data *d, double *g);
+
+/* Applies a contact event of foot f at the current state. */
+void gait__ground_event(const gait_model *m, gait_data *d, int f);
+
+/* Re-anchors slipping feet after a step (Coulomb limit). */
+void gait__ground_slip(const gait_model *m, gait_data *d);
+
+/* Elastic energy stored in the ground springs. */
+double gait__ground_energy(const gait_model *m, const gait_data *d);
+
+#endif

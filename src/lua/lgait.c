@@ -1,0 +1,274 @@
+/*
+ * lgait.c: the `gait` Lua module.  luaopen_gait builds the table of C
+ * functions, then loads the Lua layer (lua/gait/init.lua) on top of it.
+ * Also the argument-reading helpers the binding files share.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <time.h>
+
+#include <gsl/gsl_errno.h>
+#include <lua.h>
+#include <lauxlib.h>
+
+#include "lua/lgait.h"
+
+/* The only mutable global of the binding, as in lua.c: a signal handler can
+ * reach nothing else. */
+volatile sig_atomic_t lgait_interrupted = 0;
+
+void lgait_consume_interrupt(lua_State *L)
+{
+    lgait_interrupted = 0;
+    lua_sethook(L, NULL, 0, 0);
+}
+
+int lgait_error(lua_State *L, const char *fmt, ...)
+{
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    lua_pushstring(L, buf);
+    return lua_error(L);
+}
+
+int lgait_field_error(lua_State *L, const char *where, const char *key,
+                      const char *expected, int idx)
+{
+    idx = lua_absindex(L, idx);
+    const char *got;
+    switch (lua_type(L, idx)) {
+    case LUA_TNUMBER: got = lua_pushfstring(L, "%s", lua_tostring(L, idx)); break;
+    case LUA_TSTRING: got = lua_pushfstring(L, "string '%s'", lua_tostring(L, idx)); break;
+    case LUA_TNIL: got = "nothing"; break;
+    default: got = luaL_typename(L, idx); break;
+    }
+    return luaL_error(L, "%s: %s: expected %s, got %s", where, key, expected, got);
+}
+
+int lgait_table_field(lua_State *L, int t, const char *where, const char *key, const char *expected)
+{
+    lua_getfield(L, t, key);
+    if (!lua_istable(L, -1)) lgait_field_error(L, where, key, expected, -1);
+    return lua_gettop(L);
+}
+
+void lgait_numbers_field(lua_State *L, int t, const char *where, const char *key, double *v, int n)
+{
+    int a = lgait_table_field(L, t, where, key, "an array of numbers");
+    int len = (int)luaL_len(L, a);
+    if (len != n) lgait_error(L, "%s: %s: expected %d numbers, got %d", where, key, n, len);
+    for (int i = 0; i < n; i++) {
+        lua_geti(L, a, i + 1);
+        int isnum;
+        double x = lua_tonumberx(L, -1, &isnum);
+        if (!isnum || !isfinite(x))
+            lgait_error(L, "%s: %s[%d]: expected a finite number, got %s", where, key, i + 1,
+                        isnum ? lua_tostring(L, -1) : luaL_typename(L, -1));
+        v[i] = x;
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+}
+
+double lgait_number_field(lua_State *L, int t, const char *where, const char *key,
+                          int required, double dflt)
+{
+    lua_getfield(L, t, key);
+    if (lua_isnil(L, -1)) {
+        if (required) lgait_field_error(L, where, key, "a number", -1);
+        lua_pop(L, 1);
+        return dflt;
+    }
+    int isnum;
+    double v = lua_tonumberx(L, -1, &isnum);
+    if (lua_type(L, -1) != LUA_TNUMBER || !isnum) lgait_field_error(L, where, key, "a number", -1);
+    if (!isfinite(v)) lgait_field_error(L, where, key, "a finite number", -1);
+    lua_pop(L, 1);
+    return v;
+}
+
+void lgait_vec2_field(lua_State *L, int t, const char *where, const char *key,
+                      int required, double dflt[2])
+{
+    lua_getfield(L, t, key);
+    if (lua_isnil(L, -1)) {
+        if (required) lgait_field_error(L, where, key, "a vector {x, y}", -1);
+        lua_pop(L, 1);
+        return;
+    }
+    if (!lua_istable(L, -1) || luaL_len(L, -1) != 2) lgait_field_error(L, where, key, "a vector {x, y}", -1);
+    for (int k = 0; k < 2; k++) {
+        lua_geti(L, -1, k + 1);
+        int isnum;
+        double v = lua_tonumberx(L, -1, &isnum);
+        if (lua_type(L, -1) != LUA_TNUMBER || !isfinite(v)) {
+            char key2[64];
+            snprintf(key2, sizeof key2, "%s[%d]", key, k + 1);
+            lgait_field_error(L, where, key2, "a finite number", -1);
+        }
+        dflt[k] = v;
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+}
+
+/* A bound on what one sandboxed run may allocate: the state's allocator is
+ * wrapped for the duration of one lua_resume and counts the growth; past
+ * the limit an allocation fails and Lua raises "not enough memory" inside
+ * the coroutine.  Nothing but the coroutine runs while it is in place. */
+typedef struct {
+    lua_Alloc f;
+    void *ud;
+    size_t used, limit;
+} lgait_memlimit;
+
+static void *limited_alloc(void *ud, void *ptr, size_t osize, size_t nsize)
+{
+    lgait_memlimit *ml = ud;
+    size_t old = ptr ? osize : 0;
+    if (nsize > old && nsize - old > ml->limit - ml->used) return NULL;
+    void *p = ml->f(ml->ud, ptr, osize, nsize);
+    if (p || nsize == 0) {
+        if (nsize >= old) ml->used += nsize - old;
+        else ml->used -= old - nsize < ml->used ? old - nsize : ml->used;
+    }
+    return p;
+}
+
+/* gait._resume_limited(co, bytes) -> as coroutine.resume(co), with the
+ * coroutine's allocations bounded to about `bytes` (used by the animal
+ * loader's sandbox: a file of data needs little memory, and s = s .. s
+ * doubles a string per instruction, faster than any instruction limit). */
+static int l_resume_limited(lua_State *L)
+{
+    lua_State *co = lua_tothread(L, 1);
+    luaL_argexpected(L, co != NULL, 1, "coroutine");
+    lua_Number lim = luaL_checknumber(L, 2);
+    luaL_argcheck(L, lim > 0, 2, "expected a positive number of bytes");
+    int cs = lua_status(co);
+    if (co == L || (cs != LUA_OK && cs != LUA_YIELD) || (cs == LUA_OK && lua_gettop(co) == 0)) {
+        lua_pushboolean(L, 0);
+        lua_pushliteral(L, "cannot resume dead coroutine");
+        return 2;
+    }
+    void *ud;
+    lua_Alloc f = lua_getallocf(L, &ud);
+    if (f == limited_alloc) return luaL_error(L, "gait._resume_limited: already inside a limited run");
+    lgait_memlimit ml = {f, ud, 0, lim < 1e15 ? (size_t)lim : (size_t)1e15};
+    int nres = 0;
+    lua_setallocf(L, limited_alloc, &ml);
+    int st = lua_resume(co, L, 0, &nres);
+    lua_setallocf(L, f, ud);
+    if (st == LUA_OK || st == LUA_YIELD) {
+        if (!lua_checkstack(L, nres + 1)) {
+            lua_pop(co, nres);
+            return luaL_error(L, "gait._resume_limited: too many results");
+        }
+        lua_pushboolean(L, 1);
+        lua_xmove(co, L, nres);
+        return nres + 1;
+    }
+    lua_pushboolean(L, 0);
+    lua_xmove(co, L, 1);
+    return 2;
+}
+
+void lgait_push_column(lua_State *L, const double *buf, size_t nrow, size_t ncol, size_t col)
+{
+    lua_createtable(L, (int)nrow, 0);
+    for (size_t i = 0; i < nrow; i++) {
+        lua_pushnumber(L, buf[i * ncol + col]);
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+}
+
+void lgait_set_state_columns(lua_State *L, const gait_model *m, const double *buf, size_t nrow,
+                             size_t ncol, size_t qcol, size_t fcol)
+{
+    const size_t nq = (size_t)m->nq, nf = (size_t)m->nfoot;
+    const char *groups[2] = {"q", "qd"};
+    for (size_t g = 0; g < 2; g++) {
+        lua_createtable(L, (int)nq, 0);
+        for (size_t i = 0; i < nq; i++) {
+            lgait_push_column(L, buf, nrow, ncol, qcol + g * nq + i);
+            lua_rawseti(L, -2, (lua_Integer)i + 1);
+        }
+        lua_setfield(L, -2, groups[g]);
+    }
+    const char *forces[2] = {"force_x", "force_y"};
+    for (size_t g = 0; g < 2; g++) {
+        lua_createtable(L, (int)nf, 0);
+        for (size_t f = 0; f < nf; f++) {
+            lgait_push_column(L, buf, nrow, ncol, fcol + 2 * f + g);
+            lua_rawseti(L, -2, (lua_Integer)f + 1);
+        }
+        lua_setfield(L, -2, forces[g]);
+    }
+    lua_createtable(L, (int)nq, 0);
+    for (size_t i = 0; i < nq; i++) {
+        lua_pushstring(L, m->qname[i]);
+        lua_rawseti(L, -2, (lua_Integer)i + 1);
+    }
+    lua_setfield(L, -2, "names");
+    lua_pushinteger(L, (lua_Integer)nrow);
+    lua_setfield(L, -2, "n");
+}
+
+/* gait.wall_clock() -> seconds on the monotonic clock: for timing a script's
+ * stages in wall time, where os.clock's CPU time counts every thread. */
+static int l_wall_clock(lua_State *L)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    lua_pushnumber(L, (lua_Number)ts.tv_sec + 1e-9 * (lua_Number)ts.tv_nsec);
+    return 1;
+}
+
+/* require "gait.core": the C functions of every area, in a fresh table.
+ * The public namespace is built from it by lua/gait/init.lua. */
+int luaopen_gait_core(lua_State *L)
+{
+    /* GSL's default handler aborts the process; the core checks return
+     * codes instead.  Process-wide, hence here and not in the core. */
+    gsl_set_error_handler_off();
+
+    lua_newtable(L);
+    lua_pushliteral(L, GAIT_VERSION);
+    lua_setfield(L, -2, "version");
+    lgait_open_model(L);
+    lgait_open_sim(L);
+    lgait_open_run(L);
+    lgait_open_search(L);
+    lgait_open_stats(L);
+    lgait_open_bench(L);
+    lgait_open_cycle(L);
+    lgait_open_params(L);
+    lua_pushcfunction(L, l_resume_limited);
+    lua_setfield(L, -2, "_resume_limited");
+    lua_pushcfunction(L, l_wall_clock);
+    lua_setfield(L, -2, "wall_clock");
+    return 1;
+}
+
+/* require "gait" found as gait.so (a LUA_PATH without ?/init.lua, or the
+ * executable): gait.core, then the Lua layer that builds the namespace.
+ * The module's name used to be the C module's own; this keeps such setups
+ * working. */
+int luaopen_gait(lua_State *L)
+{
+    luaL_requiref(L, "gait.core", luaopen_gait_core, 0);
+    lua_pop(L, 1);
+    lua_getglobal(L, "require");
+    lua_pushliteral(L, "gait.init");
+    if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
+        const char *msg = lua_tostring(L, -1);
+        return luaL_error(L, "gait: cannot load its Lua layer (lua/gait/init.lua): %s\n"
+                          "(set LUA_PATH to include the gait source tree's lua/?.lua)",
+                          msg ? msg : "?");
+    }
+    return 1;
+}

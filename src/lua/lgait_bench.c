@@ -1,0 +1,337 @@
+/*
+ * lgait_bench.c: gait._bench, the timing loops of scripts/bench.lua.
+ *
+ * The loops run in C so that what is timed is the core, not the Lua calls
+ * around it.  One call is one timed repetition; the script repeats calls and
+ * takes medians.  Nothing here is part of the user-facing surface.
+ *
+ *   gait._bench.forward(m, state, n [, ground]) -> wall s, CPU s
+ *       n evaluations of gait_forward at one state (no controller).
+ *   gait._bench.run(m, opts) -> { seconds =, cpu_seconds =, steps =,
+ *                                 evaluations =, events =, t =, status =,
+ *                                 hash =, state =, contacts = }
+ *       opts: state (default: the model's), steps (number of gait_step
+ *       calls) or duration (gait_advance to that time), dt (default 4e-4), ground (false: switched off; a table:
+ *       replaces the model's; nil: the model's).  A passive run (no
+ *       controller).  hash is FNV-1a (64 bit, hex) over the bytes of the
+ *       final t, q, qd and each foot's contact flag and anchor.
+ *   gait._bench.hash(state) -> hex FNV-1a of the bytes of q then qd.
+ *   gait._bench.cpus() -> { k, ... }: the CPUs this process may run on
+ *       (empty where the system does not say).
+ *   gait._bench.pin(k | nil) -> true if the calling thread now runs on CPU
+ *       k only (nil: on all of cpus() again).  The two virtual CPUs of the
+ *       machine the README measures on differ by up to a third in speed,
+ *       and which is the slower changes by the hour, so a timing names its
+ *       CPU.
+ *   gait._bench.probe(n) -> wall s, CPU s
+ *       n rounds of a fixed kernel that is not gait's: twelve independent
+ *       multiply-add recurrences in registers, bound by the core's
+ *       floating-point throughput as the step is.  Timed on each CPU next
+ *       to the step, it tells a core the host slows (a virtual CPU whose
+ *       physical core's sibling is busy) from code that got slower: on
+ *       such a core both slow down alike.
+ */
+#if defined(__linux__)
+#define _GNU_SOURCE  /* sched_getaffinity, sched_setaffinity: the bench's per-CPU timings */
+#include <sched.h>
+#endif
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+#include "lua/lgait.h"
+
+static double clock_s(clockid_t id)
+{
+    struct timespec ts;
+    clock_gettime(id, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Wall time, and the CPU time of this thread: on a shared machine the
+ * latter leaves out the time the thread waited for a core. */
+static double now(void) { return clock_s(CLOCK_MONOTONIC); }
+static double cpu(void) { return clock_s(CLOCK_THREAD_CPUTIME_ID); }
+
+#define FNV_OFFSET UINT64_C(14695981039346656037)
+#define FNV_PRIME UINT64_C(1099511628211)
+
+static uint64_t fnv1a(uint64_t h, const void *p, size_t n)
+{
+    const unsigned char *c = p;
+    for (size_t i = 0; i < n; i++) {
+        h ^= c[i];
+        h *= FNV_PRIME;
+    }
+    return h;
+}
+
+static void push_hash(lua_State *L, uint64_t h)
+{
+    char buf[17];
+    snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
+    lua_pushstring(L, buf);
+}
+
+/* The benchmark's data, freed by __gc even when a call raises. */
+typedef struct { gait_data *d; } lbdata;
+
+static int lbdata_gc(lua_State *L)
+{
+    lbdata *b = luaL_checkudata(L, 1, "gait.bench_data");
+    gait_data_free(b->d);
+    b->d = NULL;
+    return 0;
+}
+
+static gait_data *new_data(lua_State *L, const gait_model *m)
+{
+    lbdata *b = lua_newuserdatauv(L, sizeof *b, 0);
+    b->d = NULL;
+    if (luaL_newmetatable(L, "gait.bench_data")) {
+        lua_pushcfunction(L, lbdata_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    b->d = gait_data_new(m);
+    if (!b->d) luaL_error(L, "gait._bench: out of memory");
+    return b->d;
+}
+
+/* Loads state (index si, may be nil) and ground (index gi) into a reset d. */
+static void load(lua_State *L, const gait_model *m, gait_data *d, int si, int gi)
+{
+    gait_data_reset(d);
+    if (!lua_isnoneornil(L, si)) lgait_read_state(L, si, m, d->q, d->qd);
+    if (lua_istable(L, gi)) lgait_read_ground(L, gi, &d->ground);
+    else if (lua_isboolean(L, gi) && !lua_toboolean(L, gi)) d->ground.enabled = 0;
+    else if (!lua_isnoneornil(L, gi)) luaL_error(L, "gait._bench: ground: expected a table or false");
+}
+
+static int b_forward(lua_State *L)
+{
+    const gait_model *m = lgait_checkmodel(L, 1);
+    lua_Integer n = luaL_checkinteger(L, 3);
+    luaL_argcheck(L, n > 0, 3, "expected a positive number of evaluations");
+    gait_data *d = new_data(L, m);
+    load(L, m, d, 2, 4);
+    /* Separate input and output buffers, as the integrator has them. */
+    double *q = d->q, *qd = d->qd, *qdd = d->qdd;
+    gait_forward(m, d, d->t, q, qd, qdd);   /* warm the caches */
+    double c0 = cpu(), t0 = now();
+    for (lua_Integer i = 0; i < n; i++) gait_forward(m, d, d->t, q, qd, qdd);
+    double s = now() - t0, c = cpu() - c0;
+    if (!isfinite(qdd[0])) return luaL_error(L, "gait._bench.forward: accelerations not finite");
+    lua_pushnumber(L, s);
+    lua_pushnumber(L, c);
+    return 2;
+}
+
+static uint64_t state_hash(const gait_model *m, const gait_data *d)
+{
+    uint64_t h = FNV_OFFSET;
+    h = fnv1a(h, &d->t, sizeof d->t);
+    h = fnv1a(h, d->q, (size_t)m->nq * sizeof *d->q);
+    h = fnv1a(h, d->qd, (size_t)m->nq * sizeof *d->qd);
+    for (int f = 0; f < m->nfoot; f++) {
+        int32_t a = d->contact[f].active;
+        h = fnv1a(h, &a, sizeof a);
+        h = fnv1a(h, &d->contact[f].anchor, sizeof d->contact[f].anchor);
+    }
+    return h;
+}
+
+static int b_run(lua_State *L)
+{
+    const gait_model *m = lgait_checkmodel(L, 1);
+    luaL_checktype(L, 2, LUA_TTABLE);
+    lua_getfield(L, 2, "state");   /* 3 */
+    lua_getfield(L, 2, "ground");  /* 4 */
+    double dt = lgait_number_field(L, 2, "run", "dt", 0, GAIT_DEFAULT_DT);
+    luaL_argcheck(L, dt > 0, 2, "dt: expected a positive step");
+    double duration = lgait_number_field(L, 2, "run", "duration", 0, 0);
+    lua_Integer nstep = 0;
+    if (duration > 0) {
+        luaL_argcheck(L, duration / dt < 1e10, 2, "duration: too many steps");
+    } else {
+        lua_getfield(L, 2, "steps");
+        nstep = luaL_checkinteger(L, -1);
+        lua_pop(L, 1);
+        luaL_argcheck(L, nstep > 0, 2, "steps or duration: expected a positive number");
+    }
+
+    gait_data *d = new_data(L, m);
+    /* One untimed step sizes the integrator's buffers; then start over. */
+    load(L, m, d, 3, 4);
+    d->dt = dt;
+    gait_step(m, d);
+    load(L, m, d, 3, 4);
+    d->dt = dt;
+
+    int rc = GAIT_OK, done = 0;
+    double c0 = cpu(), t0 = now();
+    if (duration > 0) {
+        /* gait_advance lands on the end exactly and polls the interrupt. */
+        d->interrupt = &lgait_interrupted;
+        rc = gait_advance(m, d, duration);
+        done = rc == GAIT_OK;
+    } else {
+        lua_Integer k = 0;
+        while (k < nstep) {
+            lua_Integer end = k + 4096 < nstep ? k + 4096 : nstep;
+            for (; k < end && rc == GAIT_OK; k++) rc = gait_step(m, d);
+            if (rc != GAIT_OK || lgait_interrupted) break;
+        }
+        done = k == nstep && rc == GAIT_OK;
+    }
+    double s = now() - t0, c = cpu() - c0;
+
+    const char *status = "ok";
+    if (rc == GAIT_EDIVERGED) status = "diverged";
+    else if (rc == GAIT_EINTERRUPTED || (rc == GAIT_OK && !done)) {
+        status = "interrupted";
+        lgait_consume_interrupt(L);
+    } else if (rc != GAIT_OK) status = "failed";
+
+    lua_createtable(L, 0, 8);
+    lua_pushstring(L, status); lua_setfield(L, -2, "status");
+    lua_pushnumber(L, s); lua_setfield(L, -2, "seconds");
+    lua_pushnumber(L, c); lua_setfield(L, -2, "cpu_seconds");
+    lua_pushinteger(L, d->steps); lua_setfield(L, -2, "steps");
+    lua_pushinteger(L, d->evaluations); lua_setfield(L, -2, "evaluations");
+    lua_pushinteger(L, d->events); lua_setfield(L, -2, "events");
+    lua_pushnumber(L, d->t); lua_setfield(L, -2, "t");
+    push_hash(L, state_hash(m, d)); lua_setfield(L, -2, "hash");
+    lgait_push_state(L, m, d->q, d->qd); lua_setfield(L, -2, "state");
+    int touching = 0;
+    for (int f = 0; f < m->nfoot; f++) touching += d->contact[f].active != 0;
+    lua_pushinteger(L, touching); lua_setfield(L, -2, "contacts");
+    return 1;
+}
+
+static int b_hash(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    uint64_t h = FNV_OFFSET;
+    const char *keys[2] = {"q", "qd"};
+    for (int g = 0; g < 2; g++) {
+        lua_getfield(L, 1, keys[g]);
+        luaL_checktype(L, -1, LUA_TTABLE);
+        lua_Integer n = luaL_len(L, -1);
+        for (lua_Integer i = 1; i <= n; i++) {
+            lua_geti(L, -1, i);
+            double x = luaL_checknumber(L, -1);
+            h = fnv1a(h, &x, sizeof x);
+            lua_pop(L, 1);
+        }
+        lua_pop(L, 1);
+    }
+    push_hash(L, h);
+    return 1;
+}
+
+static int b_probe(lua_State *L)
+{
+    lua_Integer n = luaL_checkinteger(L, 1);
+    luaL_argcheck(L, n > 0, 1, "expected a positive number of rounds");
+    /* Twelve chains, each one multiply and one add per round: more work in
+     * flight than the core's floating-point units can start, so throughput,
+     * not latency, bounds it (a latency-bound loop runs alike on both
+     * CPUs of the README's machine while the step does not).  volatile
+     * seeds keep the compiler from folding the rounds; each chain converges
+     * to a fixed point, so nothing overflows or goes subnormal. */
+    volatile double seed = 0.5, rate = 0.999999;
+    const double r = rate, c = 1e-6;
+    double x0 = seed, x1 = seed + 1, x2 = seed + 2, x3 = seed + 3, x4 = seed + 4, x5 = seed + 5;
+    double x6 = seed + 6, x7 = seed + 7, x8 = seed + 8, x9 = seed + 9, x10 = seed + 10, x11 = seed + 11;
+    double c0 = cpu(), t0 = now();
+    for (lua_Integer i = 0; i < n; i++) {
+        x0 = x0 * r + c; x1 = x1 * r + c; x2 = x2 * r + c; x3 = x3 * r + c;
+        x4 = x4 * r + c; x5 = x5 * r + c; x6 = x6 * r + c; x7 = x7 * r + c;
+        x8 = x8 * r + c; x9 = x9 * r + c; x10 = x10 * r + c; x11 = x11 * r + c;
+    }
+    double s = now() - t0, t = cpu() - c0;
+    const double sum = x0 + x1 + x2 + x3 + x4 + x5 + x6 + x7 + x8 + x9 + x10 + x11;
+    if (!isfinite(sum)) return luaL_error(L, "gait._bench.probe: not finite");
+    lua_pushnumber(L, s);
+    lua_pushnumber(L, t);
+    return 2;
+}
+
+/* Monotonic wall clock, s: for timing what runs in Lua (searches). */
+static int b_now(lua_State *L)
+{
+    lua_pushnumber(L, now());
+    return 1;
+}
+
+#if defined(__linux__)
+/* The mask the process started with, for pin(nil). */
+static int start_mask(cpu_set_t *set)
+{
+    CPU_ZERO(set);
+    return sched_getaffinity(0, sizeof *set, set) == 0;
+}
+#endif
+
+static int b_cpus(lua_State *L)
+{
+    lua_newtable(L);
+#if defined(__linux__)
+    cpu_set_t set;
+    if (start_mask(&set)) {
+        int n = 0;
+        for (int k = 0; k < CPU_SETSIZE; k++)
+            if (CPU_ISSET(k, &set)) { lua_pushinteger(L, k); lua_rawseti(L, -2, ++n); }
+    }
+#endif
+    return 1;
+}
+
+static int b_pin(lua_State *L)
+{
+#if defined(__linux__)
+    /* The process's own mask is kept in the Lua registry the first time, so
+     * pin(nil) can give it back after pins have narrowed it. */
+    cpu_set_t set;
+    lua_getfield(L, LUA_REGISTRYINDEX, "gait.bench.mask");
+    if (lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        if (!start_mask(&set)) { lua_pushboolean(L, 0); return 1; }
+        cpu_set_t *keep = lua_newuserdatauv(L, sizeof set, 0);
+        *keep = set;
+        lua_setfield(L, LUA_REGISTRYINDEX, "gait.bench.mask");
+    } else {
+        set = *(cpu_set_t *)lua_touserdata(L, -1);
+        lua_pop(L, 1);
+    }
+    if (!lua_isnoneornil(L, 1)) {
+        lua_Integer k = luaL_checkinteger(L, 1);
+        if (k < 0 || k >= CPU_SETSIZE || !CPU_ISSET((int)k, &set)) { lua_pushboolean(L, 0); return 1; }
+        CPU_ZERO(&set);
+        CPU_SET((int)k, &set);
+    }
+    lua_pushboolean(L, sched_setaffinity(0, sizeof set, &set) == 0);
+#else
+    lua_pushboolean(L, 0);
+#endif
+    return 1;
+}
+
+void lgait_open_bench(lua_State *L)
+{
+    static const luaL_Reg fns[] = {
+        {"cpus", b_cpus},
+        {"pin", b_pin},
+        {"probe", b_probe},
+        {"now", b_now},
+        {"forward", b_forward},
+        {"run", b_run},
+        {"hash", b_hash},
+        {NULL, NULL}
+    };
+    luaL_newlib(L, fns);
+    lua_setfield(L, -2, "_bench");
+}

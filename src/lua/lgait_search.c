@@ -1,0 +1,471 @@
+/*
+ * lgait_search.c: gait._search (the genetic algorithm over a quadruped's
+ * parameters, driven by lua/gait/search.lua), gait._refine (the simplex
+ * from a given set, lua/gait/refine.lua), and gait._ga_test and
+ * gait._refine_test (the same algorithms on known test functions, for
+ * their own tests).
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "lua/lgait.h"
+
+static double opt_num(lua_State *L, int t, const char *key, double dflt)
+{
+    return lgait_number_field(L, t, "search", key, 0, dflt);
+}
+
+static int opt_int(lua_State *L, int t, const char *key, int dflt, int lo, int hi)
+{
+    double v = opt_num(L, t, key, dflt);
+    if (v != floor(v) || v < lo || v > hi)
+        return lgait_error(L, "search: %s: expected a whole number from %d to %d, got %g", key, lo, hi, v);
+    return (int)v;
+}
+
+static void read_vector(lua_State *L, int idx, const char *name, double *v, int n)
+{
+    luaL_checktype(L, idx, LUA_TTABLE);
+    if ((int)luaL_len(L, idx) != n) lgait_error(L, "search: %s: expected %d numbers, got %d", name, n, (int)luaL_len(L, idx));
+    for (int i = 0; i < n; i++) {
+        lua_geti(L, idx, i + 1);
+        int ok;
+        v[i] = lua_tonumberx(L, -1, &ok);
+        if (!ok || !isfinite(v[i])) lgait_error(L, "search: %s[%d]: expected a finite number", name, i + 1);
+        lua_pop(L, 1);
+    }
+}
+
+/* Common GA options from the table at t. */
+static void read_ga(lua_State *L, int t, gait_ga_opts *o)
+{
+    gait_ga_defaults(o);
+    o->population = opt_int(L, t, "population", o->population, 2, 100000);
+    o->generations = opt_int(L, t, "generations", o->generations, 1, 1000000);
+    o->elite = opt_int(L, t, "elite", o->elite, 0, o->population);
+    o->tournament = opt_int(L, t, "tournament", o->tournament, 1, o->population);
+    o->crossover = opt_num(L, t, "crossover", o->crossover);
+    o->mutation = opt_num(L, t, "mutation", o->mutation);
+    o->sigma = opt_num(L, t, "sigma", o->sigma);
+    o->seed = (unsigned long)opt_int(L, t, "seed", 1, 0, 2147483647);
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    o->threads = opt_int(L, t, "threads", cores > 0 ? (int)cores : 1, 1, 64);
+    o->target = opt_num(L, t, "target", -INFINITY);
+    o->stall = opt_int(L, t, "stall", 0, 0, 1000000);
+    o->stop_after = opt_int(L, t, "stop_after", 0, 0, 1000000);
+    if (!(o->crossover >= 0 && o->crossover <= 1)) lgait_error(L, "search: crossover: expected a probability, got %g", o->crossover);
+    if (!(o->mutation >= 0 && o->mutation <= 1)) lgait_error(L, "search: mutation: expected a probability, got %g", o->mutation);
+    if (!(o->sigma > 0 && o->sigma <= 1)) lgait_error(L, "search: sigma: expected a fraction of the range in (0, 1], got %g", o->sigma);
+}
+
+/* Progress on stderr, one updating line, when stderr is a terminal. */
+static void progress_line(void *ctx, const gait_ga_progress *p)
+{
+    (void)ctx;
+    double rate = p->elapsed > 0 ? p->evaluations / p->elapsed : 0;
+    double left = p->generation > 0 ? p->elapsed / p->generation * (p->generations - p->generation) : 0;
+    fprintf(stderr, "\rsearch: generation %d/%d  best %.6g  mean %.4g  %.1f eval/s  %.0f s left   ",
+            p->generation, p->generations, p->best, p->mean, rate, left);
+    if (p->generation == p->generations) fputc('\n', stderr);
+    fflush(stderr);
+}
+
+static void push_history(lua_State *L, const gait_ga_result *r)
+{
+    static const char *const names[3] = {"best", "mean", "spread"};
+    lua_createtable(L, 0, 3);
+    for (int k = 0; k < 3; k++) {
+        lua_createtable(L, r->history_len, 0);
+        for (int g = 0; g < r->history_len; g++) {
+            lua_pushnumber(L, r->history[3 * g + k]);
+            lua_rawseti(L, -2, g + 1);
+        }
+        lua_setfield(L, -2, names[k]);
+    }
+}
+
+static const char *const status_names[] = {"done", "target", "stalled", "interrupted", "paused"};
+
+static void push_result(lua_State *L, const gait_ga_result *r, int n)
+{
+    lua_createtable(L, 0, 10);
+    lua_pushstring(L, status_names[r->status]); lua_setfield(L, -2, "status");
+    lua_pushnumber(L, r->best_cost); lua_setfield(L, -2, "cost");
+    lua_createtable(L, n, 0);
+    for (int k = 0; k < n; k++) { lua_pushnumber(L, r->best[k]); lua_rawseti(L, -2, k + 1); }
+    lua_setfield(L, -2, "best");
+    lua_pushinteger(L, r->generations); lua_setfield(L, -2, "generations");
+    lua_pushinteger(L, r->resumed_from); lua_setfield(L, -2, "resumed_from");
+    lua_pushinteger(L, r->evaluations); lua_setfield(L, -2, "evaluations");
+    lua_pushnumber(L, r->wall); lua_setfield(L, -2, "wall_time");
+    push_history(L, r);
+    lua_setfield(L, -2, "history");
+}
+
+/* Scratch owned by a userdata, so an error anywhere frees it. */
+typedef struct {
+    gait_evaluator *ev[64];
+    int nev;
+    double *buf;
+} search_scratch;
+
+static int scratch_gc(lua_State *L)
+{
+    search_scratch *s = luaL_checkudata(L, 1, "gait.searchbuf");
+    for (int i = 0; i < s->nev; i++) gait_evaluator_free(s->ev[i]);
+    s->nev = 0;
+    free(s->buf);
+    s->buf = NULL;
+    return 0;
+}
+
+static search_scratch *new_scratch(lua_State *L)
+{
+    search_scratch *s = lua_newuserdatauv(L, sizeof *s, 0);
+    memset(s, 0, sizeof *s);
+    if (luaL_newmetatable(L, "gait.searchbuf")) {
+        lua_pushcfunction(L, scratch_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    return s;
+}
+
+/* The objective of gait._search, gait._refine and gait._evaluate from their
+ * arguments: (model, gait, params, names, ..., opts), opts at index O.
+ * Returns the number of parameters. */
+static int read_objective(lua_State *L, const char *fn, int O, gait_objective *obj)
+{
+    const gait_model *m = lgait_checkmodel(L, 1);
+    const char *gname = luaL_checkstring(L, 2);
+    if (strcmp(gname, "trot") && strcmp(gname, "gallop"))
+        return luaL_error(L, "%s: gait: expected \"trot\" or \"gallop\", got '%s'", fn, gname);
+    luaL_checktype(L, 3, LUA_TTABLE);
+    luaL_checktype(L, 4, LUA_TTABLE);
+    luaL_checktype(L, O, LUA_TTABLE);
+    int n = (int)luaL_len(L, 4);
+    if (n < 1 || n > GAIT_MAX_PARAMS)
+        return lgait_error(L, "%s: params: expected 1 to %d parameters, got %d", fn, GAIT_MAX_PARAMS, n);
+
+    memset(obj, 0, sizeof *obj);
+    obj->m = m;
+    lgait_read_ctrl_params(L, 3, gname, &obj->base);
+    lgait_read_start(L, 3, gname, &obj->start);
+    for (int k = 0; k < n; k++) {
+        lua_geti(L, 4, k + 1);
+        const char *name = lua_tostring(L, -1);
+        if (!name || gait_param_lookup(name, &obj->ref[k]) != GAIT_OK)
+            return lgait_error(L, "%s: params: unknown parameter '%s'", fn, name ? name : "?");
+        lua_pop(L, 1);
+    }
+    obj->n = n;
+    gait_measured_defaults(&obj->measure);
+    obj->measure.run.strides = opt_int(L, O, "strides", GAIT_DEFAULT_STRIDES, 3, 100000);
+    obj->measure.run.settle = opt_int(L, O, "settle", GAIT_DEFAULT_SETTLE, 0, 100000);
+    obj->measure.run.pitch_limit = opt_num(L, O, "pitch_limit", GAIT_DEFAULT_PITCH_LIMIT);
+    obj->measure.dt = opt_num(L, O, "dt", GAIT_DEFAULT_DT);
+    char err[200];
+    if (gait_measured_validate(&obj->measure, err, sizeof err)) return lgait_error(L, "%s: %s", fn, err);
+    obj->fore_stiffness = lgait_number_field(L, O, fn, "fore_stiffness", 1, 0);
+    obj->hind_stiffness = lgait_number_field(L, O, fn, "hind_stiffness", 1, 0);
+    obj->target_speed = opt_num(L, O, "target_speed", 0);
+    obj->target_k_leg = opt_num(L, O, "target_k_leg", 0);
+    obj->w_speed = opt_num(L, O, "w_speed", 10);
+    obj->w_k_leg = opt_num(L, O, "w_k_leg", 1);
+    obj->interrupt = &lgait_interrupted;
+    lua_getfield(L, O, "stability");
+    obj->stability = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    return n;
+}
+
+static int opt_quiet(lua_State *L, int t)
+{
+    lua_getfield(L, t, "quiet");
+    int quiet = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    return quiet;
+}
+
+/* gait._search(model, gait, params, names, lo, hi, opts) */
+static int l_search(lua_State *L)
+{
+    gait_objective obj;
+    const int n = read_objective(L, "search", 7, &obj), O = 7;
+    gait_ga_opts o;
+    read_ga(L, O, &o);
+    search_scratch *sc = new_scratch(L);
+    sc->buf = malloc((size_t)(4 * n + 3 * o.generations) * sizeof *sc->buf);
+    if (!sc->buf) return luaL_error(L, "search: out of memory");
+    double *lo = sc->buf, *hi = lo + n, *start = hi + n, *best = start + n, *hist = best + n;
+    read_vector(L, 5, "lo", lo, n);
+    read_vector(L, 6, "hi", hi, n);
+    lua_getfield(L, O, "start");
+    if (lua_istable(L, -1)) { read_vector(L, lua_gettop(L), "start", start, n); o.start = start; }
+    lua_pop(L, 1);
+    o.n = n;
+    o.lo = lo;
+    o.hi = hi;
+    lua_getfield(L, O, "checkpoint");
+    o.checkpoint = lua_isstring(L, -1) ? lua_tostring(L, -1) : NULL;  /* kept by opts */
+    lua_pop(L, 1);
+    lua_getfield(L, O, "resume");
+    o.resume = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    if (o.resume && !o.checkpoint) return luaL_error(L, "search: resume: expected a checkpoint file to resume from, got none");
+    lua_getfield(L, O, "tag");
+    o.tag = lua_isstring(L, -1) ? lua_tostring(L, -1) : "";
+    lua_pop(L, 1);
+    if (!opt_quiet(L, O) && isatty(STDERR_FILENO)) o.progress = progress_line;
+    o.interrupt = &lgait_interrupted;
+
+    for (int t = 0; t < o.threads; t++) {
+        sc->ev[t] = gait_evaluator_new(&obj);
+        if (!sc->ev[t]) return luaL_error(L, "search: out of memory");
+        sc->nev = t + 1;
+    }
+    gait_ga_result r;
+    memset(&r, 0, sizeof r);
+    r.best = best;
+    r.history = hist;
+    char err[256];
+    lgait_interrupted = 0;
+    int rc = gait_ga_run(&o, gait_objective_cost, (void **)sc->ev, &r, err, sizeof err);
+    if (r.status == GAIT_GA_INTERRUPTED) lgait_consume_interrupt(L);
+    if (rc != GAIT_OK) return lgait_error(L, "search: %s", err);
+    push_result(L, &r, n);
+    return 1;
+}
+
+/* Local-refinement options from the table at t. */
+static void read_refine(lua_State *L, int t, gait_refine_opts *o)
+{
+    gait_refine_defaults(o);
+    o->step = lgait_number_field(L, t, "refine", "step", 0, o->step);
+    o->tolerance = lgait_number_field(L, t, "refine", "tolerance", 0, o->tolerance);
+    o->target = lgait_number_field(L, t, "refine", "target", 0, o->target);
+    double e = lgait_number_field(L, t, "refine", "evaluations", 0, o->max_evaluations);
+    if (e != floor(e) || e < 1 || e > 1e7)
+        lgait_error(L, "refine: evaluations: expected a whole number from 1 to 10000000, got %g", e);
+    o->max_evaluations = (int)e;
+}
+
+static void push_refine_result(lua_State *L, const gait_refine_result *r, int n)
+{
+    static const char *const names[] = {"done", "target", "converged", "interrupted"};
+    lua_createtable(L, 0, 8);
+    lua_pushstring(L, names[r->status]); lua_setfield(L, -2, "status");
+    lua_pushnumber(L, r->best_cost); lua_setfield(L, -2, "cost");
+    lua_pushnumber(L, r->start_cost); lua_setfield(L, -2, "start_cost");
+    lua_createtable(L, n, 0);
+    for (int k = 0; k < n; k++) { lua_pushnumber(L, r->best[k]); lua_rawseti(L, -2, k + 1); }
+    lua_setfield(L, -2, "best");
+    lua_pushinteger(L, r->iterations); lua_setfield(L, -2, "iterations");
+    lua_pushinteger(L, r->evaluations); lua_setfield(L, -2, "evaluations");
+    lua_pushnumber(L, r->wall); lua_setfield(L, -2, "wall_time");
+}
+
+/* lo, hi, start and the optional steps of a refinement, n each, into buf
+ * (5 n); returns the steps or NULL. */
+static const double *read_box(lua_State *L, int lo_idx, int hi_idx, int opts, double *buf, int n)
+{
+    read_vector(L, lo_idx, "lo", buf, n);
+    read_vector(L, hi_idx, "hi", buf + n, n);
+    lua_getfield(L, opts, "start");
+    read_vector(L, lua_gettop(L), "start", buf + 2 * n, n);
+    lua_pop(L, 1);
+    lua_getfield(L, opts, "steps");
+    const double *steps = NULL;
+    if (!lua_isnil(L, -1)) { read_vector(L, lua_gettop(L), "steps", buf + 3 * n, n); steps = buf + 3 * n; }
+    lua_pop(L, 1);
+    return steps;
+}
+
+/* gait._refine(model, gait, params, names, lo, hi, opts): opts.start is
+ * required; opts.threads are the certificate's (the evaluations run one
+ * at a time). */
+static int l_refine(lua_State *L)
+{
+    gait_objective obj;
+    const int n = read_objective(L, "refine", 7, &obj), O = 7;
+    gait_refine_opts o;
+    read_refine(L, O, &o);
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    obj.cycle_threads = opt_int(L, O, "threads", cores > 0 ? (int)cores : 1, 1, 16);
+    search_scratch *sc = new_scratch(L);
+    sc->buf = malloc((size_t)(5 * n) * sizeof *sc->buf);
+    if (!sc->buf) return luaL_error(L, "refine: out of memory");
+    o.steps = read_box(L, 5, 6, O, sc->buf, n);
+    o.n = n;
+    o.lo = sc->buf;
+    o.hi = sc->buf + n;
+    o.start = sc->buf + 2 * n;
+    o.interrupt = &lgait_interrupted;
+    sc->ev[0] = gait_evaluator_new(&obj);
+    if (!sc->ev[0]) return luaL_error(L, "refine: out of memory");
+    sc->nev = 1;
+    gait_refine_result r;
+    memset(&r, 0, sizeof r);
+    r.best = sc->buf + 4 * n;
+    char err[256];
+    lgait_interrupted = 0;
+    int rc = gait_refine_run(&o, gait_objective_cost, sc->ev[0], &r, err, sizeof err);
+    if (r.status == GAIT_REFINE_INTERRUPTED) lgait_consume_interrupt(L);
+    if (rc != GAIT_OK) return lgait_error(L, "refine: %s", err);
+    push_refine_result(L, &r, n);
+    return 1;
+}
+
+/* ---- known test functions -------------------------------------------------- */
+
+typedef struct { int fn; const double *shift; } testfn;
+
+static double test_cost(void *ctx, const double *x, int n)
+{
+    const testfn *f = ctx;
+    double c = 0;
+    if (f->fn == 0) {
+        for (int k = 0; k < n; k++) c += (x[k] - f->shift[k]) * (x[k] - f->shift[k]);
+    } else {
+        for (int k = 0; k + 1 < n; k++) {
+            double a = x[k] - f->shift[k] + 1, b = x[k + 1] - f->shift[k + 1] + 1;
+            c += 100 * (b - a * a) * (b - a * a) + (1 - a) * (1 - a);
+        }
+    }
+    return c;
+}
+
+/* The known function of a test call (the table at 1): its index in
+ * test_cost, and its dimension n, the length of `shift`, which is left on
+ * the stack. */
+static int read_test_fn(lua_State *L, const char *where, int max_n, int *n)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    lua_getfield(L, 1, "fn");
+    const char *fn = luaL_checkstring(L, -1);
+    int which = strcmp(fn, "sphere") == 0 ? 0 : strcmp(fn, "rosenbrock") == 0 ? 1 : -1;
+    if (which < 0) return luaL_error(L, "%s: fn: expected \"sphere\" or \"rosenbrock\", got '%s'", where, fn);
+    lua_pop(L, 1);
+    lua_getfield(L, 1, "shift");
+    *n = lua_istable(L, -1) ? (int)luaL_len(L, -1) : 0;
+    if (*n < 1 || *n > max_n) return luaL_error(L, "%s: shift: expected 1 to %d numbers", where, max_n);
+    return which;
+}
+
+/* gait._ga_test{fn = "sphere"|"rosenbrock", shift = {...}, lo = {...}, hi = {...}, ...}:
+ * minimum 0 at x = shift. */
+static int l_ga_test(lua_State *L)
+{
+    int n;
+    const int which = read_test_fn(L, "ga_test", 64, &n), sh = lua_gettop(L);
+    gait_ga_opts o;
+    read_ga(L, 1, &o);
+    search_scratch *sc = new_scratch(L);
+    sc->buf = malloc((size_t)(4 * n + 3 * o.generations) * sizeof *sc->buf);
+    if (!sc->buf) return luaL_error(L, "ga_test: out of memory");
+    double *shift = sc->buf, *lo = shift + n, *hi = lo + n, *best = hi + n, *hist = best + n;
+    read_vector(L, sh, "shift", shift, n);
+    lua_getfield(L, 1, "lo"); read_vector(L, lua_gettop(L), "lo", lo, n); lua_pop(L, 1);
+    lua_getfield(L, 1, "hi"); read_vector(L, lua_gettop(L), "hi", hi, n); lua_pop(L, 1);
+    lua_getfield(L, 1, "checkpoint");
+    o.checkpoint = lua_isstring(L, -1) ? lua_tostring(L, -1) : NULL;
+    lua_pop(L, 1);
+    lua_getfield(L, 1, "resume");
+    o.resume = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    lua_getfield(L, 1, "tag");
+    o.tag = lua_isstring(L, -1) ? lua_tostring(L, -1) : which ? "rosenbrock" : "sphere";
+    lua_pop(L, 1);
+    o.n = n;
+    o.lo = lo;
+    o.hi = hi;
+    testfn f = {which, shift};
+    void *ctx[64];
+    for (int t = 0; t < 64; t++) ctx[t] = &f;
+    gait_ga_result r;
+    memset(&r, 0, sizeof r);
+    r.best = best;
+    r.history = hist;
+    char err[256];
+    if (gait_ga_run(&o, test_cost, ctx, &r, err, sizeof err) != GAIT_OK) return lgait_error(L, "ga_test: %s", err);
+    push_result(L, &r, n);
+    return 1;
+}
+
+/* gait._refine_test{fn = "sphere"|"rosenbrock", shift, lo, hi, start, step,
+ * steps, evaluations, tolerance, target}: the simplex on the same known
+ * functions. */
+static int l_refine_test(lua_State *L)
+{
+    int n;
+    const int which = read_test_fn(L, "refine_test", GAIT_MAX_PARAMS, &n), sh = lua_gettop(L);
+    gait_refine_opts o;
+    read_refine(L, 1, &o);
+    search_scratch *sc = new_scratch(L);
+    sc->buf = malloc((size_t)(6 * n) * sizeof *sc->buf);
+    if (!sc->buf) return luaL_error(L, "refine_test: out of memory");
+    double *shift = sc->buf + 5 * n;
+    read_vector(L, sh, "shift", shift, n);
+    lua_getfield(L, 1, "lo");
+    int lo_idx = lua_gettop(L);
+    lua_getfield(L, 1, "hi");
+    o.steps = read_box(L, lo_idx, lo_idx + 1, 1, sc->buf, n);
+    o.n = n;
+    o.lo = sc->buf;
+    o.hi = sc->buf + n;
+    o.start = sc->buf + 2 * n;
+    testfn f = {which, shift};
+    gait_refine_result r;
+    memset(&r, 0, sizeof r);
+    r.best = sc->buf + 4 * n;
+    char err[256];
+    if (gait_refine_run(&o, test_cost, &f, &r, err, sizeof err) != GAIT_OK) return lgait_error(L, "refine_test: %s", err);
+    push_refine_result(L, &r, n);
+    return 1;
+}
+
+/* gait._evaluate(model, gait, params, names, x, opts) -> the objective's
+ * evaluation of the one candidate x: cost, status, reason, measures, ...
+ * (the search's view of a candidate, for comparing it with gait.run). */
+static int l_evaluate(lua_State *L)
+{
+    gait_objective obj;
+    const int n = read_objective(L, "evaluate", 6, &obj);
+    search_scratch *sc = new_scratch(L);
+    sc->buf = malloc((size_t)n * sizeof *sc->buf);
+    if (!sc->buf) return luaL_error(L, "evaluate: out of memory");
+    read_vector(L, 5, "x", sc->buf, n);
+    sc->ev[0] = gait_evaluator_new(&obj);
+    if (!sc->ev[0]) return luaL_error(L, "evaluate: out of memory");
+    sc->nev = 1;
+    gait_evaluation ev;
+    int rc = gait_evaluate(sc->ev[0], sc->buf, &ev);
+    if (rc == GAIT_ENOMEM) return luaL_error(L, "evaluate: out of memory");
+    lua_createtable(L, 0, 40);
+    lua_pushnumber(L, ev.cost); lua_setfield(L, -2, "cost");
+    lua_pushboolean(L, rc == GAIT_OK); lua_setfield(L, -2, "in_domain");
+    lua_pushstring(L, gait_run_status_name(ev.status)); lua_setfield(L, -2, "status");
+    if (ev.reason[0]) { lua_pushstring(L, ev.reason); lua_setfield(L, -2, "reason"); }
+    lua_pushinteger(L, ev.strides); lua_setfield(L, -2, "strides");
+    if (ev.have_measures) lgait_push_measures(L, &ev.measures, obj.base.gait);
+    lua_pushboolean(L, ev.periodic); lua_setfield(L, -2, "periodic");
+    lua_pushnumber(L, ev.variation); lua_setfield(L, -2, "variation");
+    return 1;
+}
+
+void lgait_open_search(lua_State *L)
+{
+    lua_pushcfunction(L, l_search);
+    lua_setfield(L, -2, "_search");
+    lua_pushcfunction(L, l_evaluate);
+    lua_setfield(L, -2, "_evaluate");
+    lua_pushcfunction(L, l_ga_test);
+    lua_setfield(L, -2, "_ga_test");
+    lua_pushcfunction(L, l_refine);
+    lua_setfield(L, -2, "_refine");
+    lua_pushcfunction(L, l_refine_test);
+    lua_setfield(L, -2, "_refine_test");
+}

@@ -1,0 +1,408 @@
+/*
+ * quadruped/gait_quadruped.h: the quadruped layer of the gait core: the
+ * controller of Herr, Huang & McMahon 2002 and its parameter list, runs cut
+ * into strides, the paper's measures and the run policy.  On the engine.
+ */
+#ifndef GAIT_QUADRUPED_H
+#define GAIT_QUADRUPED_H
+
+#include "engine/gait_engine.h"
+
+/* ------------------------------------------------------------------------
+ * Quadruped control (control.c): the scheme of Herr, Huang & McMahon 2002
+ *
+ * A state machine per leg: stance (passive leg spring; hip torque drives the
+ * foot's tangential speed toward its target), swing (PD of the hip angle
+ * and the leg length: shorten for clearance, then lengthen), retraction
+ * (started by an internal clock: the leg swings back at a set foot speed
+ * until it lands).  Back and neck are passive springs while any foot is on
+ * the ground and PD-positioned in the air.  The controller senses joint
+ * angles and rates relative to the trunk and foot contact, never pitch.
+ * ---------------------------------------------------------------------- */
+
+typedef enum { GAIT_TROT, GAIT_GALLOP } gait_gait;
+
+/* Legs, in the order of the quadruped's feet. */
+enum { GAIT_HIND_LEFT, GAIT_HIND_RIGHT, GAIT_FORE_LEFT, GAIT_FORE_RIGHT, GAIT_NLEG };
+
+/* The controller's parameters, listed once.  This list generates the
+ * struct gait_ctrl_params and the descriptor table (gait_ctrl_param) from
+ * which the controller's validation, the binding's reader, the animal-file
+ * schema (lua/gait/animal.lua), the search's default ranges and the
+ * starting sets' scaling all read; doc/parameters.md shows how to add one.
+ *
+ * X(field, name, type, unit, dimension, domain, off, on, gaits, need,
+ *   range, a, b, searched):
+ *   type       REAL (double) or SWITCH (int 0/1, written as one of two words)
+ *   unit       SI unit as written in docs ("" for pure numbers)
+ *   dimension  what it scales with between animals (gait_dimension)
+ *   domain     the values a file and a run accept (gait_domain)
+ *   off, on    a switch's words for 0 and 1 (0, 0 for a number)
+ *   gaits      the gait tables that hold it: TROT, GALLOP or BOTH
+ *   need       REQUIRED (a table must give it) or DEFAULT(v): v when left out
+ *   range      the search's default range about the present value v:
+ *              SCALE {a v, b v}; SHIFT {v + a, v + b} cut to the domain;
+ *              UPTO {0, max(a v, b T)}, T = sqrt(L0 / g); NONE (not searched)
+ *   searched   the gaits whose default search varies it (BOTH, TROT,
+ *              GALLOP or NOGAIT) */
+#define GAIT_CTRL_PARAMS(X) \
+    /* stance: tangential foot speeds and the hip torque that drives them */ \
+    X(fore_target,     "fore_target",     REAL,   "m/s",   SPEED,    POSITIVE,  0, 0,           BOTH,   REQUIRED, SCALE, 0.9, 1.1, BOTH) \
+    X(hind_target,     "hind_target",     REAL,   "m/s",   SPEED,    POSITIVE,  0, 0,           BOTH,   REQUIRED, SCALE, 0.9, 1.1, BOTH) \
+    X(gain,            "gain",            REAL,   "N s",   GAIN,     NONNEG,    0, 0,           BOTH,   REQUIRED, SCALE, 0.6, 1.6, BOTH) \
+    /* measured foot speed from L0 (rest) or the current leg length */ \
+    X(foot_speed_rest, "foot_speed",      SWITCH, "",      NONE,     SWITCH,    "current", "rest", BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    /* swing targets relative to the trunk (+ forward), aerial back and neck */ \
+    X(hip_target,      "hip_target",      REAL,   "rad",   ANGLE,    ANGLE,     0, 0,           BOTH,   REQUIRED, SHIFT, -0.15, 0.15, BOTH) \
+    X(shoulder_target, "shoulder_target", REAL,   "rad",   ANGLE,    ANGLE,     0, 0,           BOTH,   REQUIRED, SHIFT, -0.15, 0.15, BOTH) \
+    X(back_target,     "back_target",     REAL,   "rad",   ANGLE,    ANGLE,     0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(neck_target,     "neck_target",     REAL,   "rad",   ANGLE,    ANGLE,     0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    /* fraction of L0 held in early swing; the hip's share of its way at \
+     * which the leg lengthens again (forelegs' own in the gallop) */ \
+    X(swing_length,    "swing_length",    REAL,   "",      FRACTION, FRACTION1, 0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(lengthen_at,     "lengthen_at",     REAL,   "",      FRACTION, FRACTION1, 0, 0,           BOTH,   REQUIRED, SHIFT, -0.1, 0.1, BOTH) \
+    /* trot: a swing leg lengthens no earlier than the aerial phase */ \
+    X(lengthen_aerial, "lengthen",        SWITCH, "",      NONE,     SWITCH,    "swing", "aerial", BOTH,   DEFAULT(0), NONE,  0,   0,   NOGAIT) \
+    /* aerial retraction foot speed, per stance target */ \
+    X(retract_speed,   "retract_speed",   REAL,   "",      FRACTION, NONNEG,    0, 0,           BOTH,   REQUIRED, SCALE, 0.7, 1.3, BOTH) \
+    /* trot: retraction after the aerial phase begins; gallop: the first \
+     * hind retraction after the start */ \
+    X(delay,           "delay",           REAL,   "s",     TIME,     NONNEG,    0, 0,           BOTH,   REQUIRED, UPTO,  2,   0.1, TROT) \
+    /* PD natural frequencies */ \
+    X(pd_hip,          "pd.hip",          REAL,   "rad/s", RATE,     POSITIVE,  0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(pd_shoulder,     "pd.shoulder",     REAL,   "rad/s", RATE,     POSITIVE,  0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(pd_back,         "pd.back",         REAL,   "rad/s", RATE,     POSITIVE,  0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(pd_neck,         "pd.neck",         REAL,   "rad/s", RATE,     POSITIVE,  0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(pd_leg,          "pd.leg",          REAL,   "rad/s", RATE,     POSITIVE,  0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    /* gallop: the clock's period, the first fore leg after the first hind */ \
+    X(period,          "period",          REAL,   "s",     TIME,     POSITIVE,  0, 0,           GALLOP, REQUIRED, SCALE, 0.8, 1.25, GALLOP) \
+    X(fore_delay,      "fore_delay",      REAL,   "s",     TIME,     NONNEG,    0, 0,           GALLOP, REQUIRED, SCALE, 0.7, 1.4, GALLOP) \
+    X(lengthen_at_fore, "lengthen_at_fore", REAL, "",      FRACTION, FRACTION1, 0, 0,           GALLOP, REQUIRED, NONE,  0,   0,   NOGAIT)
+
+#define GAIT__CTYPE_REAL double
+#define GAIT__CTYPE_SWITCH int
+#define GAIT__FIELD(field, name, type, ...) GAIT__CTYPE_##type field;
+typedef struct gait_ctrl_params {
+    gait_gait gait;
+    GAIT_CTRL_PARAMS(GAIT__FIELD)
+} gait_ctrl_params;
+#undef GAIT__FIELD
+
+/* What a parameter scales with between animals of leg length L0 and mass
+ * M (U = sqrt(g L0), T = sqrt(L0 / g)): a speed with U, a time with T, a
+ * rate with 1 / T, a gain (N s per m/s) with M U; angles and fractions
+ * not at all. */
+typedef enum {
+    GAIT_DIM_NONE, GAIT_DIM_SPEED, GAIT_DIM_TIME, GAIT_DIM_RATE, GAIT_DIM_GAIN,
+    GAIT_DIM_ANGLE, GAIT_DIM_FRACTION
+} gait_dimension;
+
+/* The values a parameter accepts. */
+typedef enum {
+    GAIT_DOMAIN_POSITIVE,     /* (0, inf) */
+    GAIT_DOMAIN_NONNEG,       /* [0, inf) */
+    GAIT_DOMAIN_FRACTION1,    /* (0, 1] */
+    GAIT_DOMAIN_ANGLE,        /* [-pi/2, pi/2] rad */
+    GAIT_DOMAIN_SWITCH        /* 0 or 1, written as one of two words */
+} gait_domain;
+
+typedef enum { GAIT_RANGE_NONE, GAIT_RANGE_SCALE, GAIT_RANGE_SHIFT, GAIT_RANGE_UPTO } gait_range_kind;
+
+/* Sets of gaits, as bits. */
+enum { GAIT_FOR_TROT = 1, GAIT_FOR_GALLOP = 2, GAIT_FOR_BOTH = 3 };
+
+/* One parameter as the table describes it. */
+typedef struct gait_param_desc {
+    const char *name;         /* as in animal files: "gain", "pd.hip" */
+    const char *field;        /* the struct field: "gain", "pd_hip" */
+    size_t offset;            /* in gait_ctrl_params */
+    int is_switch;            /* an int 0/1 (else a double) */
+    const char *off, *on;     /* a switch's words */
+    const char *unit;
+    gait_dimension dimension;
+    gait_domain domain;
+    int gaits;                /* GAIT_FOR_*: the gait tables that hold it */
+    int required;             /* a table must give it */
+    double dflt;              /* its value otherwise */
+    gait_range_kind range;
+    double range_a, range_b;
+    int searched;             /* GAIT_FOR_*: the gaits a default search varies it in */
+} gait_param_desc;
+
+/* The k-th controller parameter (from 0), NULL past the last. */
+const gait_param_desc *gait_ctrl_param(int k);
+int gait_ctrl_nparams(void);
+/* The parameter of a name, or NULL. */
+const gait_param_desc *gait_ctrl_param_find(const char *name);
+/* The domain's bounds and what it expects, in words ("a positive number"). */
+void gait_domain_bounds(gait_domain dom, double *lo, double *hi, int *lo_open, int *hi_open);
+const char *gait_domain_expect(gait_domain dom);
+/* 1 if v lies in the domain (finite). */
+int gait_domain_holds(gait_domain dom, double v);
+/* p for gait g with every optional parameter at its default and the
+ * required ones 0; and the check of every parameter of g against its
+ * domain (GAIT_EINVAL naming the parameter, what it expects and got). */
+void gait_ctrl_params_defaults(gait_ctrl_params *p, gait_gait g);
+int gait_ctrl_params_validate(const gait_ctrl_params *p, char *err, size_t errlen);
+/* The value of parameter d in p, as a double (a switch as 0 or 1), and
+ * the setting of it. */
+double gait_ctrl_param_get(const gait_ctrl_params *p, const gait_param_desc *d);
+void gait_ctrl_param_set(gait_ctrl_params *p, const gait_param_desc *d, double v);
+
+typedef enum { GAIT_LEG_STANCE, GAIT_LEG_SWING, GAIT_LEG_RETRACT } gait_leg_phase;
+
+typedef struct gait_leg_state {
+    gait_leg_phase phase;
+    int lengthening;          /* swing: lengthening has been triggered */
+    double liftoff_angle;     /* hip angle at the last lift-off */
+    int touchdowns;           /* touchdowns (while retracting) */
+    int bounces;              /* lift-offs ahead of the perpendicular: the foot
+                                 bounced and the stance went on */
+} gait_leg_state;
+
+/* The indices a controller needs, found by name in a quadruped model. */
+typedef struct gait_quad_layout {
+    int trunk, front, head;               /* bodies */
+    int back_q, neck_q;                   /* coordinates */
+    int hip_q[GAIT_NLEG], slide_q[GAIT_NLEG], upper[GAIT_NLEG], lower[GAIT_NLEG];
+    double hip_at[GAIT_NLEG][2];          /* hip joint in its trunk's frame */
+    double leg_length;                    /* L0: hip to foot at slide 0 */
+    double leg_inertia[GAIT_NLEG];        /* leg about its hip at full length, kg m^2 */
+    double lower_mass[GAIT_NLEG];
+    double back_inertia, neck_inertia;    /* parts beyond the joint, about it */
+} gait_quad_layout;
+
+/* A controller: parameters, layout and the state of one run. */
+typedef struct gait_controller {
+    gait_ctrl_params p;
+    gait_quad_layout lay;
+    gait_leg_state leg[GAIT_NLEG];
+    double t_retract[GAIT_NLEG];  /* scheduled retraction starts, or -1 */
+    double t_clock;               /* gallop: next first-hind retraction */
+    int armed[GAIT_NLEG];         /* gallop: second leg of a pair waits for the first's crossing */
+    int next_pair;                /* trot: pair (0: HL+FR, 1: HR+FL) to retract next */
+    long stride_events;           /* touchdowns of the reference leg (hind left) */
+    double aerial_start;          /* start of the last aerial phase */
+} gait_controller;
+
+/* Finds the quadruped's parts in m by its structure, not by body names
+ * (leg l: foot l's sliding lower segment and its pinned parent; the trunk
+ * and front trunk: the hind and fore legs' parents; the head: the front
+ * trunk's other child) and computes its gains' inertias.  Returns
+ * GAIT_EINVAL with a message naming what is missing or the bad parameter. */
+int gait_controller_init(gait_controller *c, const gait_model *m, const gait_ctrl_params *p,
+                         char *err, size_t errlen);
+
+/* The controller's callbacks (see gait_control); ctx is the controller. */
+void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, double t,
+                           const double *q, const double *qd, double *tau);
+void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, double t,
+                           const double *q, const double *qd, double *g);
+void gait_controller_event(void *ctx, const gait_model *m, gait_data *d, int which);
+void gait_controller_contact(void *ctx, const gait_model *m, gait_data *d, int foot, int down);
+int gait_controller_nguard(const gait_controller *c);
+/* Installs c's callbacks as d's control. */
+void gait_controller_hook(gait_controller *c, gait_data *d);
+
+/* Puts d in the starting state of a run (in the air, trunk level, the first
+ * legs to land at their targets) and hooks the controller into d. */
+typedef struct gait_start {
+    double speed;     /* m/s forward */
+    double vy;        /* m/s vertical */
+    double height;    /* m: clearance of the lowest foot */
+} gait_start;
+void gait_controller_start(gait_controller *c, const gait_model *m, gait_data *d,
+                           const gait_start *s);
+
+/* ------------------------------------------------------------------------
+ * Runs (run.c) and measures (metrics.c)
+ * ---------------------------------------------------------------------- */
+
+/* What happened to one leg during one stride (its stance that began in
+ * the stride). */
+typedef struct gait_leg_record {
+    int landed;               /* 1 if it touched down in this stride */
+    double touchdown, liftoff;/* s; liftoff < 0 if still on the ground at stride end */
+    double contact_time;      /* s */
+    double peak_force;        /* N, vertical, this leg */
+    double dy;                /* m: centre of mass at touchdown minus its lowest in this stance */
+    double angle_touchdown;   /* rad: hip-to-toe line from vertical at touchdown, + forward */
+    double excursion;         /* rad: angle swept by the hip-to-toe line during stance */
+    double length_touchdown;  /* m: hip-to-foot length at touchdown */
+    int retracting;           /* 1 if it landed while retracting (a valid touchdown) */
+    double swing_depth;       /* m: how much deeper than at its last lift-off the foot went
+                                 below ground in the swing before it (a foot passing through
+                                 the ground: the controller lets swing feet through) */
+    double touchdown_depth;   /* m: below ground when the contact began (a leg lengthened
+                                 into the ground in the air lands inside it) */
+    int bounces;              /* lift-offs ahead of the perpendicular during the stance */
+} gait_leg_record;
+
+/* One stride: from one touchdown of the reference leg to the next. */
+typedef struct gait_stride {
+    double t0, t1;            /* s */
+    double x0, x1;            /* m: centre of mass */
+    double speed;             /* m/s: (x1 - x0) / (t1 - t0) */
+    double height;            /* m: highest centre of mass in the stride */
+    double pitch;             /* rad: trunk angle at the stride's start */
+    double peak_force;        /* N: highest total vertical ground force */
+    double aerial_time;       /* s: time with no foot on the ground */
+    gait_leg_record leg[GAIT_NLEG];
+} gait_stride;
+
+typedef enum { GAIT_RUN_OK, GAIT_RUN_FELL, GAIT_RUN_DIVERGED, GAIT_RUN_INTERRUPTED } gait_run_status;
+
+/* "ok", "fell", "diverged", "interrupted" ("?" for anything else). */
+const char *gait_run_status_name(gait_run_status s);
+
+typedef struct gait_run_opts {
+    int strides;              /* strides measured (after settling) */
+    int settle;               /* strides run first and not measured */
+    double max_time;          /* s: stop (fell: no progress) past this */
+    int disturb_stride;       /* from this stride on (1-based; 0: none) ... */
+    double disturb_time;      /* ... or from this time (< 0: none) ... */
+    double disturb_ground;    /* ... the ground stiffness is multiplied by this */
+    double pitch_limit;       /* rad: |trunk pitch| beyond this is a fall */
+    /* Optional sampler, called at the start and then every sample_dt s
+     * (at the first step end past each sample time); sample_dt = 0: at
+     * every step end, event-cut steps included. */
+    void (*sample)(void *ctx, const gait_model *m, gait_data *d);
+    void *sample_ctx;
+    double sample_dt;
+} gait_run_opts;
+
+/* Fills o with the defaults (GAIT_DEFAULT_STRIDES after GAIT_DEFAULT_SETTLE,
+ * GAIT_DEFAULT_PITCH_LIMIT), and checks o: GAIT_OK, or GAIT_EINVAL with a
+ * message naming the field, what it expects and what it got. */
+void gait_run_defaults(gait_run_opts *o);
+int gait_run_validate(const gait_run_opts *o, char *err, size_t errlen);
+
+typedef struct gait_run_result {
+    gait_run_status status;
+    char reason[160];
+    double time;              /* s simulated */
+    int nstride;              /* complete strides recorded (settling included) */
+    int cap;                  /* capacity of strides[] */
+    gait_stride *strides;     /* caller-allocated, cap entries */
+} gait_run_result;
+
+/* Runs the controlled quadruped from d's current state (see
+ * gait_controller_start) until opts->settle + opts->strides strides are
+ * complete or it falls, diverges or is interrupted.  Strides beyond cap are
+ * not recorded but still run.  Returns GAIT_OK (the outcome is in r->status)
+ * or GAIT_ENOMEM. */
+int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
+             const gait_run_opts *opts, gait_run_result *r);
+
+/* The paper's measures over strides[first .. first + n - 1]. */
+typedef struct gait_measures {
+    int n;                    /* strides used */
+    double speed;             /* m/s, mean */
+    double stride_time, stride_frequency;   /* s, Hz */
+    double contact_time;      /* s: mean stance time over all legs */
+    double peak_force;        /* N: mean of the strides' peak total vertical force */
+    double dy;                /* m: mean stance drop of the centre of mass */
+    double theta;             /* rad: asin(u t_c / (2 L0)) */
+    double dl;                /* m: dy + L0 (1 - cos theta) */
+    double k_leg, k_vert;     /* N/m: F / dl, F / dy */
+    double cot;               /* J/(kg m): C0 / (u t_c), C0 = 1.8 J/kg */
+    double hind_excursion;    /* rad: mean over hind legs */
+    double fore_duty_factor;  /* fraction */
+    double force_per_weight;  /* mean single-leg peak vertical force / (M g) */
+    double duty_factor[GAIT_NLEG];
+    double stance_time[GAIT_NLEG], swing_time[GAIT_NLEG];
+    double touchdown_angle[GAIT_NLEG];      /* rad: measured hip-to-toe angle at touchdown */
+    double footfall_phase[GAIT_NLEG];       /* touchdown time / stride time, in [0, 1) */
+    double aerial_fraction;   /* fraction of the stride with no foot down */
+    /* validity */
+    int valid;                /* all checks below pass */
+    int touchdowns_retracting;/* 1: every touchdown came while retracting */
+    int full_length;          /* 1: every leg within 2 % of L0 at touchdown */
+    double length_error;      /* the largest |length at touchdown - L0| / L0 */
+    double pair_phase;        /* trot: phase of pair B's touchdown in the stride */
+    int clearance;            /* 1: no swing foot went more than 0.2 % of L0 deeper than at
+                                 its lift-off, and none landed more than 0.2 % of L0 deep */
+    double swing_depth, touchdown_depth;    /* m: the largest of the legs' records */
+    int distinct_footfalls;   /* gallop: the four mean footfall phases at least 3 % of a stride
+                                 apart, and no two feet within 1 % of it in any stride */
+    int gallop_order;         /* gallop: footfalls in the order first hind, second hind, first
+                                 fore, second fore (a trot, pace or lateral sequence is not) */
+    double alternation[3];    /* period-2 amplitude of height, speed and pitch over the
+                                 second half of the strides, per mean height, mean speed, 1 rad */
+    int period2;              /* 1: an alternation above 0.1 %: a period-2 gait (not valid) */
+    int valid_period2;        /* valid but for period2: the verdict when period 2 is asked for */
+} gait_measures;
+
+int gait_measure(const gait_stride *s, int n, gait_gait gait, double leg_length, double mass,
+                 double gravity, gait_measures *out, char *err, size_t errlen);
+
+/* The paper's periodicity test over n strides: no significant trend
+ * (P < alpha, t-test on the slope against stride number) in maximum height,
+ * speed or pitch; a significant trend whose change over the window is below
+ * rel_tol of the series' scale (mean height, mean speed, 1 rad for pitch)
+ * counts as none.  Fills p[3] and change[3] (height, speed, pitch); returns
+ * 1 when periodic, 0 when not, -1 when n < 3. */
+int gait_periodicity(const gait_stride *s, int n, double alpha, double rel_tol,
+                     double p[3], double change[3]);
+
+/* ------------------------------------------------------------------------
+ * The run policy (policy.c): run, cut into strides, measure, judge.  The
+ * one home of how a run is judged; gait.run, the search objective and the
+ * limit-cycle code all call it.
+ * ---------------------------------------------------------------------- */
+
+/* The gravity a model's scales are taken at: its own, or
+ * GAIT_DEFAULT_GRAVITY when it has none. */
+double gait_scale_gravity(const gait_model *m);
+
+/* The natural time unit of the controlled quadruped, sqrt(L0 / g). */
+double gait_time_unit(const gait_model *m, const gait_controller *c);
+
+/* Why the animal in d (kinematics current, as after gait_step) has fallen,
+ * or NULL: the hip, back, shoulder or head at the ground, a leg squeezed
+ * below half its length, or the trunk pitched beyond pitch_limit.  The
+ * returned text is static or written into buf. */
+const char *gait_fall_reason(const gait_model *m, const gait_data *d, const gait_controller *c,
+                             double pitch_limit, char *buf, size_t n);
+
+/* Why the state of d has run away (not finite, or speeds beyond any
+ * running: 100 sqrt(g L0) or 1000 sqrt(g / L0)), or NULL.  step_rc is what
+ * the step that led there returned. */
+const char *gait_runaway_reason(const gait_model *m, const gait_data *d, const gait_controller *c,
+                                int step_rc);
+
+typedef struct gait_measured_opts {
+    gait_run_opts run;        /* strides, settle, pitch limit, ... */
+    double dt;                /* s (GAIT_DEFAULT_DT) */
+    gait_integrator integrator;          /* GAIT_RK4 */
+    double tolerance;         /* adaptive only (GAIT_DEFAULT_TOLERANCE) */
+    double alpha, rel_tol;    /* the periodicity test's (GAIT_PERIODIC_*) */
+} gait_measured_opts;
+
+void gait_measured_defaults(gait_measured_opts *o);
+int gait_measured_validate(const gait_measured_opts *o, char *err, size_t errlen);
+
+typedef struct gait_measured {
+    gait_run_result run;      /* status, reason, time and the strides (settling included) */
+    int first, n;             /* measured: run.strides[first .. first + n - 1] (the strides
+                                 after settling, or all of them if the run stopped sooner) */
+    int complete;             /* the run is ok and every stride asked for was run */
+    int have_measures;        /* measures computed (n >= 1) */
+    gait_measures measures;
+    int periodicity;          /* gait_periodicity over the measured strides (-1: under 3) */
+    double p[3], change[3];   /* its p-values and changes (NAN when not computed) */
+    int periodic;             /* complete and periodicity == 1 */
+    int valid;                /* measures computed and valid */
+} gait_measured;
+
+/* Runs the quadruped from d's current state (set by gait_controller_start
+ * or a snapshot, limb springs included) with the integrator of o, then
+ * measures and judges it.  strides[0 .. cap - 1] is the caller's buffer
+ * (settle + strides + 1 entries hold a whole run).  Returns GAIT_OK (the
+ * outcome in r), GAIT_EINVAL for bad options or GAIT_ENOMEM, with a
+ * message in err. */
+int gait_run_measured(const gait_model *m, gait_data *d, gait_controller *c,
+                      const gait_measured_opts *o, gait_stride *strides, int cap,
+                      gait_measured *r, char *err, size_t errlen);
+
+#endif /* GAIT_QUADRUPED_H */

@@ -1,0 +1,139 @@
+/*
+ * policy.c: the run -> measure -> judge policy, in one place.
+ *
+ * gait.run, the search objective and the limit-cycle code once each
+ * rebuilt this sequence, and their copies drifted apart (a zero-gravity
+ * model fell to the search and ran for gait.run; the return map kept its
+ * own pitch limit and missed the head and leg checks).  They now all stop
+ * a run for the reasons below and judge it by gait_run_measured.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "quadruped/gait_quadruped.h"
+#include "engine/internal.h"
+
+const char *gait_run_status_name(gait_run_status s)
+{
+    static const char *const names[] = {"ok", "fell", "diverged", "interrupted"};
+    return (unsigned)s < sizeof names / sizeof names[0] ? names[s] : "?";
+}
+
+double gait_scale_gravity(const gait_model *m)
+{
+    return m->gravity > 0 ? m->gravity : GAIT_DEFAULT_GRAVITY;
+}
+
+double gait_time_unit(const gait_model *m, const gait_controller *c)
+{
+    return sqrt(c->lay.leg_length / gait_scale_gravity(m));
+}
+
+const char *gait_fall_reason(const gait_model *m, const gait_data *d, const gait_controller *c,
+                             double pitch_limit, char *buf, size_t n)
+{
+    const gait_quad_layout *L = &c->lay;
+    const double L0 = L->leg_length;
+    double p[2], cs, sn;
+    gait_eval_body(d, L->trunk, p, &cs, &sn);
+    if (p[1] < 0) return "the hip touched the ground";
+    gait_eval_body(d, L->front, p, &cs, &sn);
+    if (p[1] < 0) return "the back touched the ground";
+    if (p[1] + sn * L->hip_at[GAIT_FORE_LEFT][0] + cs * L->hip_at[GAIT_FORE_LEFT][1] < 0)
+        return "the shoulder touched the ground";
+    gait_eval_body_com(d, L->head, p);
+    if (p[1] < 0) return "the head touched the ground";
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        /* A telescoping leg has no stop: one squeezed below half its length
+         * has collapsed under the animal. */
+        if (d->q[L->slide_q[l]] < -0.5 * L0) {
+            snprintf(buf, n, "leg %d collapsed to %.2g of its length", l + 1, 1 + d->q[L->slide_q[l]] / L0);
+            return buf;
+        }
+    }
+    double pitch = d->q[m->body[L->trunk].qadr + 2];
+    if (fabs(pitch) > pitch_limit) {
+        snprintf(buf, n, "the trunk pitched to %.3g rad (limit %.3g)", pitch, pitch_limit);
+        return buf;
+    }
+    return NULL;
+}
+
+const char *gait_runaway_reason(const gait_model *m, const gait_data *d, const gait_controller *c,
+                                int step_rc)
+{
+    if (step_rc == GAIT_EDIVERGED) return "state not finite";
+    const double g = gait_scale_gravity(m), L0 = c->lay.leg_length;
+    const double v = 100 * sqrt(g * L0), w = 1000 * sqrt(g / L0);
+    for (int i = 0; i < m->nbody; i++) {
+        const gait_body *b = &m->body[i];
+        for (int k = 0; k < b->nq; k++) {
+            int angular = b->joint == GAIT_JOINT_PIN || (b->joint == GAIT_JOINT_FREE && k == 2);
+            if (fabs(d->qd[b->qadr + k]) > (angular ? w : v)) return "speeds beyond any running";
+        }
+    }
+    return NULL;
+}
+
+void gait_measured_defaults(gait_measured_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    gait_run_defaults(&o->run);
+    o->dt = GAIT_DEFAULT_DT;
+    o->integrator = GAIT_RK4;
+    o->tolerance = GAIT_DEFAULT_TOLERANCE;
+    o->alpha = GAIT_PERIODIC_ALPHA;
+    o->rel_tol = GAIT_PERIODIC_REL_TOL;
+}
+
+int gait_measured_validate(const gait_measured_opts *o, char *err, size_t errlen)
+{
+    int rc = gait_run_validate(&o->run, err, errlen);
+    if (rc) return rc;
+    if (!(o->dt > 0 && o->dt <= GAIT_MAX_DT))
+        return gait__fail(err, errlen, "dt: expected a step in (0, %g] s, got %g", GAIT_MAX_DT, o->dt);
+    if (o->integrator != GAIT_RK4 && o->integrator != GAIT_ADAPTIVE)
+        return gait__fail(err, errlen, "integrator: expected rk4 or adaptive, got %d", (int)o->integrator);
+    if (!(o->tolerance > 0 && o->tolerance < 1))
+        return gait__fail(err, errlen, "tolerance: expected a number in (0, 1), got %g", o->tolerance);
+    if (!(o->alpha > 0 && o->alpha < 1))
+        return gait__fail(err, errlen, "alpha: expected a significance level in (0, 1), got %g", o->alpha);
+    if (!(o->rel_tol >= 0 && isfinite(o->rel_tol)))
+        return gait__fail(err, errlen, "rel_tol: expected a finite number >= 0, got %g", o->rel_tol);
+    return GAIT_OK;
+}
+
+int gait_run_measured(const gait_model *m, gait_data *d, gait_controller *c,
+                      const gait_measured_opts *o, gait_stride *strides, int cap,
+                      gait_measured *r, char *err, size_t errlen)
+{
+    memset(r, 0, sizeof *r);
+    for (int k = 0; k < 3; k++) r->p[k] = r->change[k] = NAN;
+    r->periodicity = -1;
+    int rc = gait_measured_validate(o, err, errlen);
+    if (rc) return rc;
+    if (cap < 0 || (cap > 0 && !strides))
+        return gait__fail(err, errlen, "strides: expected a buffer of cap >= 0 records, got cap %d", cap);
+    d->dt = o->dt;
+    d->integrator = o->integrator;
+    d->tolerance = o->tolerance;
+    r->run.cap = cap;
+    r->run.strides = strides;
+    if (gait_run(m, d, c, &o->run, &r->run) != GAIT_OK) return gait__fail(err, errlen, "run: out of memory");
+
+    const gait_run_result *run = &r->run;
+    r->first = run->nstride > o->run.settle ? o->run.settle : 0;
+    r->n = run->nstride - r->first;
+    r->complete = run->status == GAIT_RUN_OK && r->n >= o->run.strides;
+    const gait_stride *s = run->strides + r->first;
+    if (r->n >= 1) {
+        char why[160];
+        r->have_measures = gait_measure(s, r->n, c->p.gait, c->lay.leg_length, m->total_mass,
+                                        gait_scale_gravity(m), &r->measures, why, sizeof why) == GAIT_OK;
+    }
+    if (r->n >= 3) r->periodicity = gait_periodicity(s, r->n, o->alpha, o->rel_tol, r->p, r->change);
+    r->periodic = r->complete && r->periodicity == 1;
+    r->valid = r->have_measures && r->measures.valid;
+    return GAIT_OK;
+}

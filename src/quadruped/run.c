@@ -1,0 +1,321 @@
+/*
+ * run.c: a controlled run of a quadruped, cut into strides and recorded.
+ *
+ * The run wraps the controller's callbacks so that every touchdown and
+ * lift-off, located exactly by the integrator, is also recorded, with the
+ * state at that instant.  Between events it watches the centre of mass, the
+ * ground forces and the legs' angles once per step, and it stops the run
+ * when the animal falls or the state diverges.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "quadruped/gait_quadruped.h"
+#include "engine/internal.h"
+
+/* A stance in progress: where its record lives and what it has seen. */
+typedef struct {
+    int active;
+    int stride;              /* index of the stride whose record it fills, -1: none */
+    double com_touchdown, com_min;
+    double angle_min, angle_max;
+    double t_touchdown;
+} stance_track;
+
+typedef struct {
+    gait_controller *c;
+    gait_run_result *r;
+    const gait_model *m;
+    int current;             /* stride being recorded, -1 before the first */
+    stance_track st[GAIT_NLEG];
+    double swing_depth[GAIT_NLEG];    /* deepest below ground of each swinging foot */
+    double liftoff_depth[GAIT_NLEG];  /* below ground at its last lift-off: a damped
+                                         ground lets go of a rising foot still inside it */
+    double t_air;            /* start of the current aerial phase, -1 if on the ground */
+    double t_last_stride;
+} run_ctx;
+
+void gait_run_defaults(gait_run_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->strides = GAIT_DEFAULT_STRIDES;
+    o->settle = GAIT_DEFAULT_SETTLE;
+    o->max_time = INFINITY;
+    o->disturb_stride = 0;
+    o->disturb_time = -1;
+    o->disturb_ground = 1;
+    o->pitch_limit = GAIT_DEFAULT_PITCH_LIMIT;
+}
+
+int gait_run_validate(const gait_run_opts *o, char *err, size_t errlen)
+{
+    if (o->strides < 1 || o->strides > 100000)
+        return gait__fail(err, errlen, "strides: expected a whole number from 1 to 100000, got %d", o->strides);
+    if (o->settle < 0 || o->settle > 100000)
+        return gait__fail(err, errlen, "settle: expected a whole number from 0 to 100000, got %d", o->settle);
+    if (!(o->max_time > 0))
+        return gait__fail(err, errlen, "max_time: expected a positive time in s, got %g", o->max_time);
+    if (o->disturb_stride < 0)
+        return gait__fail(err, errlen, "disturb.at_stride: expected a whole number >= 0, got %d", o->disturb_stride);
+    if (isnan(o->disturb_time))
+        return gait__fail(err, errlen, "disturb.at_time: expected a time in s (< 0: none), got %g", o->disturb_time);
+    if (!(o->disturb_ground > 0 && isfinite(o->disturb_ground)))
+        return gait__fail(err, errlen, "disturb.ground_stiffness: expected a positive factor, got %g", o->disturb_ground);
+    if (!(o->pitch_limit > 0))
+        return gait__fail(err, errlen, "pitch_limit: expected a positive angle in rad, got %g", o->pitch_limit);
+    if (o->sample && !(o->sample_dt >= 0 && isfinite(o->sample_dt)))
+        return gait__fail(err, errlen, "sample_dt: expected an interval >= 0 s, got %g", o->sample_dt);
+    return GAIT_OK;
+}
+
+/* Centre of mass from the kinematics of the last step or event. */
+static void com_of(const gait_model *m, const gait_data *d, double c[2])
+{
+    gait_eval_com(m, d, c);
+}
+
+/* Hip-to-toe line of leg l: angle from the vertical (+ foot forward), length. */
+static void leg_line(const run_ctx *x, const gait_data *d, int l, double *angle, double *length)
+{
+    double hip[2], foot[2];
+    gait_eval_body(d, x->c->lay.upper[l], hip, NULL, NULL);
+    gait_eval_foot(d, l, foot, NULL);
+    double dx = foot[0] - hip[0], dy = hip[1] - foot[1];
+    *angle = atan2(dx, dy);
+    *length = hypot(dx, dy);
+}
+
+static gait_stride *stride_at(run_ctx *x, int k)
+{
+    return k >= 0 && k < x->r->cap ? &x->r->strides[k] : NULL;
+}
+
+static void open_stride(run_ctx *x, const gait_data *d)
+{
+    const gait_model *m = x->m;
+    double com[2];
+    com_of(m, d, com);
+    gait_stride *prev = stride_at(x, x->current);
+    if (prev) {
+        prev->t1 = d->t;
+        prev->x1 = com[0];
+        prev->speed = (prev->x1 - prev->x0) / (prev->t1 - prev->t0);
+    }
+    if (x->current >= 0) x->r->nstride = x->current + 1;
+    x->current++;
+    x->t_last_stride = d->t;
+    gait_stride *s = stride_at(x, x->current);
+    if (!s) return;
+    memset(s, 0, sizeof *s);
+    s->t0 = d->t;
+    s->x0 = com[0];
+    s->height = com[1];
+    s->pitch = d->q[m->body[x->c->lay.trunk].qadr + 2];
+    for (int l = 0; l < GAIT_NLEG; l++) s->leg[l].liftoff = -1;
+}
+
+static void run_contact(void *ctx, const gait_model *m, gait_data *d, int foot, int down)
+{
+    run_ctx *x = ctx;
+    gait_controller *c = x->c;
+    gait_leg_phase before = c->leg[foot].phase;
+    long strides_before = c->stride_events;
+    int any_before = 0;
+    for (int f = 0; f < m->nfoot; f++) any_before |= f != foot && d->contact[f].active;
+    gait_controller_contact(c, m, d, foot, down);
+
+    stance_track *st = &x->st[foot];
+    double com[2];
+    com_of(m, d, com);
+    if (down) {
+        if (!any_before && x->t_air >= 0) {
+            gait_stride *s = stride_at(x, x->current);
+            if (s) s->aerial_time += d->t - x->t_air;
+            x->t_air = -1;
+        }
+        if (c->stride_events != strides_before) open_stride(x, d);
+        if (st->active) return;  /* a second contact of the same stance */
+        st->active = 1;
+        st->stride = x->current;
+        st->t_touchdown = d->t;
+        st->com_touchdown = st->com_min = com[1];
+        double a, len;
+        leg_line(x, d, foot, &a, &len);
+        st->angle_min = st->angle_max = a;
+        gait_stride *s = stride_at(x, st->stride);
+        if (s && !s->leg[foot].landed) {
+            gait_leg_record *lr = &s->leg[foot];
+            lr->landed = 1;
+            lr->touchdown = d->t;
+            lr->angle_touchdown = a;
+            lr->length_touchdown = len;
+            lr->retracting = before == GAIT_LEG_RETRACT;
+            double p[2];
+            gait_eval_foot(d, foot, p, NULL);
+            lr->swing_depth = fmax(0, x->swing_depth[foot] - x->liftoff_depth[foot]);
+            lr->touchdown_depth = fmax(0, -p[1]);
+        }
+    } else {
+        int any = 0;
+        for (int f = 0; f < m->nfoot; f++) any |= d->contact[f].active;
+        if (!any) x->t_air = d->t;
+        if (!st->active) return;
+        if (c->leg[foot].phase == GAIT_LEG_STANCE) {
+            /* A bounce: the stance goes on. */
+            gait_stride *s = stride_at(x, st->stride);
+            if (s) s->leg[foot].bounces++;
+            return;
+        }
+        st->active = 0;
+        double p[2];
+        gait_eval_foot(d, foot, p, NULL);
+        x->liftoff_depth[foot] = x->swing_depth[foot] = fmax(0, -p[1]);
+        gait_stride *s = stride_at(x, st->stride);
+        if (s && s->leg[foot].landed && s->leg[foot].liftoff < 0) {
+            gait_leg_record *lr = &s->leg[foot];
+            lr->liftoff = d->t;
+            lr->contact_time = d->t - st->t_touchdown;
+            lr->dy = st->com_touchdown - st->com_min;
+            lr->excursion = st->angle_max - st->angle_min;
+        }
+    }
+}
+
+static void run_force(void *ctx, const gait_model *m, const gait_data *d, double t,
+                      const double *q, const double *qd, double *tau)
+{
+    gait_controller_force(((run_ctx *)ctx)->c, m, d, t, q, qd, tau);
+}
+
+static void run_guard(void *ctx, const gait_model *m, const gait_data *d, double t,
+                      const double *q, const double *qd, double *g)
+{
+    gait_controller_guard(((run_ctx *)ctx)->c, m, d, t, q, qd, g);
+}
+
+static void run_event(void *ctx, const gait_model *m, gait_data *d, int which)
+{
+    gait_controller_event(((run_ctx *)ctx)->c, m, d, which);
+}
+
+/* Per-step bookkeeping: extrema of the stride and of each stance. */
+static void watch(run_ctx *x, const gait_data *d)
+{
+    const gait_model *m = x->m;
+    double com[2];
+    com_of(m, d, com);
+    double fy = 0;
+    for (int f = 0; f < m->nfoot; f++) fy += d->contact[f].force[1];
+    gait_stride *s = stride_at(x, x->current);
+    if (s) {
+        if (com[1] > s->height) s->height = com[1];
+        if (fy > s->peak_force) s->peak_force = fy;
+    }
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        if (x->c->leg[l].phase != GAIT_LEG_STANCE && !d->contact[l].active) {
+            double foot[2];
+            gait_eval_foot(d, l, foot, NULL);
+            if (-foot[1] > x->swing_depth[l]) x->swing_depth[l] = -foot[1];
+        }
+        stance_track *st = &x->st[l];
+        if (!st->active) continue;
+        if (com[1] < st->com_min) st->com_min = com[1];
+        double a, len;
+        leg_line(x, d, l, &a, &len);
+        if (a < st->angle_min) st->angle_min = a;
+        if (a > st->angle_max) st->angle_max = a;
+        gait_stride *ss = stride_at(x, st->stride);
+        if (ss && d->contact[l].force[1] > ss->leg[l].peak_force) ss->leg[l].peak_force = d->contact[l].force[1];
+    }
+}
+
+/* Why the run must stop as a fall, or NULL: the animal's posture
+ * (gait_fall_reason), then what only a run can see (a stance or a stride
+ * that never ends, the time limit). */
+static const char *fallen(run_ctx *x, const gait_data *d, const gait_run_opts *o, char *buf, size_t n)
+{
+    const char *why = gait_fall_reason(x->m, d, x->c, o->pitch_limit, buf, n);
+    if (why) return why;
+    const double tscale = gait_time_unit(x->m, x->c);
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        if (x->st[l].active && d->t - x->st[l].t_touchdown > 10 * tscale) {
+            snprintf(buf, n, "foot %d stayed on the ground for %.3g s", l + 1, d->t - x->st[l].t_touchdown);
+            return buf;
+        }
+    }
+    if (d->t - x->t_last_stride > 20 * tscale) {
+        snprintf(buf, n, "no stride for %.3g s", d->t - x->t_last_stride);
+        return buf;
+    }
+    if (d->t > o->max_time) {
+        snprintf(buf, n, "time limit %.3g s reached", o->max_time);
+        return buf;
+    }
+    return NULL;
+}
+
+int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
+             const gait_run_opts *o, gait_run_result *r)
+{
+    run_ctx x;
+    memset(&x, 0, sizeof x);
+    x.c = c;
+    x.r = r;
+    x.m = m;
+    x.current = -1;
+    x.t_air = d->t;
+    x.t_last_stride = d->t;
+    r->status = GAIT_RUN_OK;
+    r->reason[0] = 0;
+    r->nstride = 0;
+    d->control.ctx = &x;
+    d->control.force = run_force;
+    d->control.guard = run_guard;
+    d->control.event = run_event;
+    d->control.contact = run_contact;
+    d->control.nguard = gait_controller_nguard(c);
+
+    const int want = o->settle + o->strides;
+    int disturbed = 0;
+    long n = 0;
+    double next_sample = d->t;
+    if (o->sample) { o->sample(o->sample_ctx, m, d); next_sample += o->sample_dt; }
+    while (x.current < want) {
+        int rc = gait_step(m, d);
+        if (rc == GAIT_ENOMEM) return rc;
+        const char *runaway = gait_runaway_reason(m, d, c, rc);
+        if (runaway) {
+            r->status = GAIT_RUN_DIVERGED;
+            snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s", runaway, d->t);
+            break;
+        }
+        watch(&x, d);
+        if (o->sample && d->t >= next_sample) {
+            o->sample(o->sample_ctx, m, d);
+            next_sample += o->sample_dt;
+        }
+        if (!disturbed && ((o->disturb_stride > 0 && x.current + 1 >= o->disturb_stride) ||
+                           (o->disturb_time >= 0 && d->t >= o->disturb_time))) {
+            d->ground.stiffness *= o->disturb_ground;
+            d->ground.stiffness_x *= o->disturb_ground;
+            disturbed = 1;
+        }
+        char buf[120];
+        const char *why = fallen(&x, d, o, buf, sizeof buf);
+        if (why) {
+            r->status = GAIT_RUN_FELL;
+            snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", why, d->t);
+            break;
+        }
+        if (++n % 256 == 0 && d->interrupt && *d->interrupt) {
+            r->status = GAIT_RUN_INTERRUPTED;
+            snprintf(r->reason, sizeof r->reason, "interrupted at t = %.4g s", d->t);
+            break;
+        }
+    }
+    r->time = d->t;
+    if (r->nstride > r->cap) r->nstride = r->cap;
+    gait_controller_hook(c, d);
+    return GAIT_OK;
+}
