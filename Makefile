@@ -55,7 +55,7 @@ endif
 ifeq ($(LUA),)
 TEST_CMD = $(EXE) tests/run.lua $(TESTS)
 else
-TEST_CMD = LUA_PATH='$(CURDIR)/lua/?.lua;;' LUA_CPATH='$(CURDIR)/?.so;;' $(LUA) tests/run.lua $(TESTS)
+TEST_CMD = LUA_PATH='$(CURDIR)/lua/?.lua;$(CURDIR)/lua/?/init.lua;;' LUA_CPATH='$(CURDIR)/?.so;;' $(LUA) tests/run.lua $(TESTS)
 endif
 
 all: gait gait.so
