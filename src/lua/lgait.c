@@ -1,14 +1,14 @@
 /*
- * lgait.c: the `gait` Lua module.  luaopen_gait builds the table of C
- * functions, then loads the Lua layer (lua/gait/init.lua) on top of it.
- * Also the argument-reading helpers the binding files share.
+ * lgait.c: the helpers every binding file shares (reading arguments and
+ * fields with messages that name them, pushing columns and states, the
+ * interrupt flag), and the few functions of no area of their own.  The
+ * module is opened in lgait_open.c.
  */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <time.h>
 
-#include <gsl/gsl_errno.h>
 #include <lua.h>
 #include <lauxlib.h>
 
@@ -228,47 +228,12 @@ static int l_wall_clock(lua_State *L)
     return 1;
 }
 
-/* require "gait.core": the C functions of every area, in a fresh table.
- * The public namespace is built from it by lua/gait/init.lua. */
-int luaopen_gait_core(lua_State *L)
+/* The functions of no other area: gait._resume_limited and
+ * gait.wall_clock. */
+void lgait_open_misc(lua_State *L)
 {
-    /* GSL's default handler aborts the process; the core checks return
-     * codes instead.  Process-wide, hence here and not in the core. */
-    gsl_set_error_handler_off();
-
-    lua_newtable(L);
-    lua_pushliteral(L, GAIT_VERSION);
-    lua_setfield(L, -2, "version");
-    lgait_open_model(L);
-    lgait_open_sim(L);
-    lgait_open_run(L);
-    lgait_open_search(L);
-    lgait_open_stats(L);
-    lgait_open_bench(L);
-    lgait_open_cycle(L);
-    lgait_open_params(L);
     lua_pushcfunction(L, l_resume_limited);
     lua_setfield(L, -2, "_resume_limited");
     lua_pushcfunction(L, l_wall_clock);
     lua_setfield(L, -2, "wall_clock");
-    return 1;
-}
-
-/* require "gait" found as gait.so (a LUA_PATH without ?/init.lua, or the
- * executable): gait.core, then the Lua layer that builds the namespace.
- * The module's name used to be the C module's own; this keeps such setups
- * working. */
-int luaopen_gait(lua_State *L)
-{
-    luaL_requiref(L, "gait.core", luaopen_gait_core, 0);
-    lua_pop(L, 1);
-    lua_getglobal(L, "require");
-    lua_pushliteral(L, "gait.init");
-    if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
-        const char *msg = lua_tostring(L, -1);
-        return luaL_error(L, "gait: cannot load its Lua layer (lua/gait/init.lua): %s\n"
-                          "(set LUA_PATH to include the gait source tree's lua/?.lua)",
-                          msg ? msg : "?");
-    }
-    return 1;
 }

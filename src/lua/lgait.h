@@ -26,6 +26,7 @@ void lgait_open_sim(lua_State *L);
 void lgait_open_run(lua_State *L);
 void lgait_open_search(lua_State *L);
 void lgait_open_params(lua_State *L);
+void lgait_open_misc(lua_State *L);
 /* An animal's gait table at t: controller parameters and start. */
 void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_params *p);
 void lgait_read_start(lua_State *L, int t, const char *gname, gait_start *st);
