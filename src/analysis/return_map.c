@@ -56,12 +56,19 @@ int gait_run_to_section(const gait_model *m, gait_data *d, gait_controller *c, g
     section_marks k;
     marks_of(c, &k);
     const double t0 = d->t;
+    gait_energy_watch ew;
+    gait_energy_watch_start(&ew, m, d);
     int hits = 0;
     long steps = 0;
     char buf[120];
     while (hits < returns) {
         int rc = gait_step(m, d);
-        const char *runaway = rc == GAIT_ENOMEM ? "out of memory" : gait_runaway_reason(m, d, c, rc);
+        /* A run stops as gait_run stops one: the energy balance, then a
+         * runaway state, then a fall. */
+        char broken[200];
+        const char *runaway = rc == GAIT_ENOMEM ? "out of memory"
+                              : gait_energy_reason(&ew, m, d, rc, GAIT_ENERGY_TOLERANCE, broken, sizeof broken);
+        if (!runaway) runaway = gait_runaway_reason(m, d, c, rc);
         if (runaway) {
             snprintf(reason, reasonlen, "%s at t = %.6g s", runaway, d->t);
             return 1;

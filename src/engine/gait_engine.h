@@ -57,6 +57,22 @@ enum {
  * the scales of a model without any (weights, time and speed units), so
  * that a zero-gravity model is measured and judged like any other. */
 #define GAIT_DEFAULT_GRAVITY     9.81
+/* The energy balance of a run.  E = kinetic + gravitational energy, W =
+ * d->work_done (every force but gravity: actuators, joint springs and
+ * dampers, ground).  In exact arithmetic E(t) - E(0) = W(t) - W(0).  RK4
+ * integrates W with the same stages as the state, so the two differ by
+ * the integration error alone, which is a fraction (of order (omega dt)^5
+ * per step, omega the stiffest mode's frequency) of the energy each step
+ * moves: summed over a run it is bounded by that fraction of the peak |E|
+ * plus the gross work moved (the sum over steps of |work in the step|).
+ * A run whose |E - E(0) - (W - W(0))| exceeds GAIT_ENERGY_TOLERANCE times
+ * (peak |E| + gross work) so far has stopped being a solution of its
+ * equations: it ends GAIT_RUN_DIVERGED with the balance in the reason.
+ * A blow-up makes energy from nothing and drives the ratio to 1; the
+ * twelve stored gaits reach at most 0.047 (the chipmunk's gallop at its
+ * 0.1 ms step, an error that falls at fourth order with the step; 1.6e-5
+ * to 0.025 for the others), measured in doc/energy.md. */
+#define GAIT_ENERGY_TOLERANCE 0.25
 
 /* ------------------------------------------------------------------------
  * Model: a planar tree of rigid bodies
@@ -219,6 +235,12 @@ struct gait_data {
     double tolerance;         /* adaptive integrator's relative and absolute tolerance */
     const volatile sig_atomic_t *interrupt;  /* checked in long loops; may be NULL */
     long steps, evaluations, events;         /* counters */
+    /* J: work done on the bodies by every force but gravity (joint
+     * actuation, springs and dampers; ground forces) since the reset,
+     * integrated by RK4 with the state (the same stages, so to the same
+     * order); NaN once the adaptive integrator has stepped.  Kinetic plus
+     * gravitational energy changes by exactly this much. */
+    double work_done;
     void *work;               /* private workspace of the dynamics and integrators */
 };
 
@@ -360,5 +382,40 @@ int gait_trend_test(const double *y, int n, gait_trend *out, char *err, size_t e
  * e.g. rel_tol = 1e-3 for 0.1 % of the mean over the window).  A NaN p counts
  * as a change.  0 otherwise; 1 for ntrend = 0. */
 int gait_periodic(const gait_trend *tr, int ntrend, double alpha, double rel_tol);
+
+/* ------------------------------------------------------------------------
+ * Files (engine/atomic_file.c): the one writer every file gait writes goes through
+ * ---------------------------------------------------------------------- */
+
+/* A write replaces path only with the whole new content: a temporary beside
+ * the target, created O_CREAT | O_EXCL under an unpredictable name, every
+ * write and the close checked, fsync, rename, fsync of the directory.  A
+ * symlink is written through (its target replaced, the link kept); an
+ * existing target keeps its permission bits.  A failed write leaves the
+ * old file as it was and no temporary behind. */
+typedef struct gait_write_opts {
+    const char *kind;    /* if set, an existing non-empty target must begin with
+                            this text (gait's own kind of file)... */
+    int force;           /* ...unless force is nonzero */
+    const char *format;  /* install: "png", "svg", "gif", "pdf" or "eps": the
+                            file is checked to be a whole one; NULL: non-empty */
+    long fail_after;     /* tests only: the write fails with ENOSPC after this
+                            many bytes (install: the file is cut to it); -1 off */
+} gait_write_opts;
+
+void gait_write_defaults(gait_write_opts *o);
+/* GAIT_EINVAL for a path that is empty, starts with '|' (gnuplot and popen
+ * would run it as a command) or holds a line break. */
+int gait_check_output_path(const char *path, char *err, size_t errlen);
+/* Writes len bytes of data to path atomically.  GAIT_OK, GAIT_EINVAL (bad
+ * path, foreign file) or GAIT_EIO, with a message naming path. */
+int gait_write_atomic(const char *path, const void *data, size_t len, const gait_write_opts *o,
+                      char *err, size_t errlen);
+/* For a file another program writes (gnuplot): creates an empty temporary
+ * beside path's target and puts its name in tmp; gait_install_temp then
+ * checks it (non-empty; o->format) and renames it over path, or removes
+ * it and reports why. */
+int gait_reserve_temp(const char *path, char *tmp, size_t tmplen, char *err, size_t errlen);
+int gait_install_temp(const char *tmp, const char *path, const gait_write_opts *o, char *err, size_t errlen);
 
 #endif /* GAIT_ENGINE_H */

@@ -249,6 +249,7 @@ static int l_run(lua_State *L)
     o->settle = (int)nst;
     o->max_time = num(L, O, "run", "max_time", 0, o->max_time);
     o->pitch_limit = num(L, O, "run", "pitch_limit", 0, o->pitch_limit);
+    o->energy_tolerance = num(L, O, "run", "energy_tolerance", 0, o->energy_tolerance);
     lua_getfield(L, O, "disturb");
     if (lua_istable(L, -1)) {
         int t = lua_gettop(L);
@@ -324,6 +325,7 @@ static int l_run(lua_State *L)
     if (r.run.reason[0]) { lua_pushstring(L, r.run.reason); lua_setfield(L, -2, "reason"); }
     lua_pushstring(L, gname); lua_setfield(L, -2, "gait");
     setnum(L, "time", r.run.time);
+    setnum(L, "energy_error", r.run.energy_error);
     lua_pushinteger(L, o->settle); lua_setfield(L, -2, "settle");
     lua_pushinteger(L, d->steps); lua_setfield(L, -2, "steps");
     setnum(L, "dt", d->dt);
@@ -442,4 +444,6 @@ void lgait_open_run(lua_State *L)
     lua_setfield(L, -2, "_run");
     lua_pushcfunction(L, l_measure);
     lua_setfield(L, -2, "measure");
+    lua_pushnumber(L, GAIT_ENERGY_TOLERANCE);
+    lua_setfield(L, -2, "energy_tolerance");
 }

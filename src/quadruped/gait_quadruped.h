@@ -263,6 +263,8 @@ typedef struct gait_run_opts {
     double disturb_time;      /* ... or from this time (< 0: none) ... */
     double disturb_ground;    /* ... the ground stiffness is multiplied by this */
     double pitch_limit;       /* rad: |trunk pitch| beyond this is a fall */
+    double energy_tolerance;  /* the energy balance's bound (GAIT_ENERGY_TOLERANCE;
+                                 0 or less: measured, not enforced) */
     /* Optional sampler, called at the start and then every sample_dt s
      * (at the first step end past each sample time); sample_dt = 0: at
      * every step end, event-cut steps included. */
@@ -272,7 +274,8 @@ typedef struct gait_run_opts {
 } gait_run_opts;
 
 /* Fills o with the defaults (GAIT_DEFAULT_STRIDES after GAIT_DEFAULT_SETTLE,
- * GAIT_DEFAULT_PITCH_LIMIT), and checks o: GAIT_OK, or GAIT_EINVAL with a
+ * GAIT_DEFAULT_PITCH_LIMIT, the energy balance checked at
+ * GAIT_ENERGY_TOLERANCE), and checks o: GAIT_OK, or GAIT_EINVAL with a
  * message naming the field, what it expects and what it got. */
 void gait_run_defaults(gait_run_opts *o);
 int gait_run_validate(const gait_run_opts *o, char *err, size_t errlen);
@@ -281,6 +284,8 @@ typedef struct gait_run_result {
     gait_run_status status;
     char reason[160];
     double time;              /* s simulated */
+    double energy_error;      /* largest |E - E(0) - (W - W(0))| / (peak |E| + gross
+                                 work) seen (GAIT_ENERGY_TOLERANCE); NaN: adaptive */
     int nstride;              /* complete strides recorded (settling included) */
     int cap;                  /* capacity of strides[] */
     gait_stride *strides;     /* caller-allocated, cap entries */
@@ -370,6 +375,24 @@ const char *gait_fall_reason(const gait_model *m, const gait_data *d, const gait
  * the step that led there returned. */
 const char *gait_runaway_reason(const gait_model *m, const gait_data *d, const gait_controller *c,
                                 int step_rc);
+
+/* The energy balance of a run as of its last step (GAIT_ENERGY_TOLERANCE):
+ * E motion energy, W the work of the non-gravity forces, gross the sum of
+ * each step's |work|.  Off (on = 0) for the adaptive integrator, which
+ * does not integrate W. */
+typedef struct gait_energy_watch {
+    double e0, w0, peak, worst, wlast, gross;
+    int on;
+} gait_energy_watch;
+
+/* Starts watching d's balance from its present state. */
+void gait_energy_watch_start(gait_energy_watch *ew, const gait_model *m, gait_data *d);
+
+/* After a step that returned step_rc: why the balance is broken beyond
+ * tol (the reason in buf), or NULL; ew->worst keeps the largest relative
+ * error seen.  tol <= 0 measures without judging. */
+const char *gait_energy_reason(gait_energy_watch *ew, const gait_model *m, const gait_data *d, int step_rc,
+                               double tol, char *buf, size_t n);
 
 typedef struct gait_measured_opts {
     gait_run_opts run;        /* strides, settle, pitch limit, ... */

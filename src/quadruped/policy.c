@@ -76,6 +76,36 @@ const char *gait_runaway_reason(const gait_model *m, const gait_data *d, const g
     return NULL;
 }
 
+void gait_energy_watch_start(gait_energy_watch *ew, const gait_model *m, gait_data *d)
+{
+    gait_energy e;
+    gait_energy_of(m, d, &e);
+    ew->e0 = e.kinetic + e.gravity;
+    ew->w0 = d->work_done;
+    ew->peak = fabs(ew->e0);
+    ew->worst = 0;
+    ew->wlast = ew->w0;
+    ew->gross = 0;
+    ew->on = isfinite(ew->e0) && isfinite(ew->w0) && d->integrator == GAIT_RK4;
+}
+
+const char *gait_energy_reason(gait_energy_watch *ew, const gait_model *m, const gait_data *d, int step_rc,
+                               double tol, char *buf, size_t n)
+{
+    if (!ew->on || step_rc != GAIT_OK) return NULL;
+    double e = gait__motion_energy(m, d);
+    if (fabs(e) > ew->peak) ew->peak = fabs(e);
+    ew->gross += fabs(d->work_done - ew->wlast);
+    ew->wlast = d->work_done;
+    const double residual = e - ew->e0 - (d->work_done - ew->w0);
+    const double rel = fabs(residual) / (ew->peak + ew->gross);
+    if (!(rel <= ew->worst)) ew->worst = rel;   /* NaN too */
+    if (!(tol > 0) || rel <= tol) return NULL;
+    snprintf(buf, n, "energy not conserved: %.3g J beyond the work done (%.2g of the %.3g J of peak "
+             "energy and work moved; bound %.2g)", residual, rel, ew->peak + ew->gross, tol);
+    return buf;
+}
+
 void gait_measured_defaults(gait_measured_opts *o)
 {
     memset(o, 0, sizeof *o);

@@ -46,6 +46,7 @@ void gait_run_defaults(gait_run_opts *o)
     o->disturb_time = -1;
     o->disturb_ground = 1;
     o->pitch_limit = GAIT_DEFAULT_PITCH_LIMIT;
+    o->energy_tolerance = GAIT_ENERGY_TOLERANCE;
 }
 
 int gait_run_validate(const gait_run_opts *o, char *err, size_t errlen)
@@ -276,6 +277,8 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
     d->control.contact = run_contact;
     d->control.nguard = gait_controller_nguard(c);
 
+    gait_energy_watch ew;
+    gait_energy_watch_start(&ew, m, d);
     const int want = o->settle + o->strides;
     int disturbed = 0;
     long n = 0;
@@ -284,7 +287,11 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
     while (x.current < want) {
         int rc = gait_step(m, d);
         if (rc == GAIT_ENOMEM) return rc;
-        const char *runaway = gait_runaway_reason(m, d, c, rc);
+        /* The energy balance first: a blow-up breaks it before speeds
+         * run away. */
+        char broken[200];
+        const char *runaway = gait_energy_reason(&ew, m, d, rc, o->energy_tolerance, broken, sizeof broken);
+        if (!runaway) runaway = gait_runaway_reason(m, d, c, rc);
         if (runaway) {
             r->status = GAIT_RUN_DIVERGED;
             snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s", runaway, d->t);
@@ -315,6 +322,7 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
         }
     }
     r->time = d->t;
+    r->energy_error = ew.on ? ew.worst : NAN;
     if (r->nstride > r->cap) r->nstride = r->cap;
     gait_controller_hook(c, d);
     return GAIT_OK;
