@@ -174,7 +174,8 @@ T.test("the sandbox: no io, os, require, load, dofile, debug, string.dump", func
 end)
 
 T.test("an endless loop stops at the instruction limit", function()
-  T.errors(function() gait.animal(bad .. "loop.lua") end, "loop%.lua:%d: instruction limit %(1e7%) exceeded")
+  -- the instruction limit, or on a slow host (valgrind) the wall-clock net
+  T.errors(function() gait.animal(bad .. "loop.lua") end, "loop%.lua:%d: %a+ limit.- exceeded: an animal file must be plain data")
   -- and the caller's own code is not limited afterwards
   local n = 0
   for i = 1, 2e7 do n = n + i end
@@ -202,7 +203,7 @@ end)
 T.test("a negative mass", function()
   local p, text = variant("mass = 134,", "mass = -134,")
   local msg = T.errors(function() gait.animal(p) end,
-    "^" .. esc(p) .. ":%d+: mass: expected a positive number, got %-134$")
+    "^" .. esc(p) .. ":%d+: mass: expected a positive number of at most 1e6 kg, got %-134$")
   T.equal(tonumber(msg:match(":(%d+):")), line_with(text, "mass = -134"))
   os.remove(p)
 end)
@@ -221,7 +222,8 @@ end)
 T.test("fractions, ranges and enumerations", function()
   local cases = {
     { "upper_leg = 0.65,", "upper_leg = 1.2,", "mass_fraction%.upper_leg: expected a fraction in %(0, 1%), got 1%.2" },
-    { "dt = 0.0004,", "dt = 0.5,", "dt: expected a time step in %(0, 0%.01%] s, got 0%.5" },
+    { "dt = 0.0004,", "dt = 0.5,", "dt: expected a time step in %[1e%-6, 0%.01%] s, got 0%.5" },
+    { "dt = 0.0004,", "dt = 1e-300,", "dt: expected a time step in %[1e%-6, 0%.01%] s, got 1e%-300" },
     { 'foot_speed = "current"', 'foot_speed = "now"', 'trot%.foot_speed: expected "current" or "rest", got "now" %(a string%)' },
     { 'foot_speed = "current"', 'foot_speed = "current", lengthen = "late"', 'trot%.lengthen: expected "swing" or "aerial", got "late" %(a string%)' },
     { "friction = false", "friction = true", "ground%.friction: expected false %(no limit%) or a positive number, got true" },
@@ -269,7 +271,7 @@ T.test("a table is checked like a file", function()
   b.fore.stiffness = 1
   T.equal(t.fore.stiffness, k, "the animal does not alias the table it was made from")
   t.mass = -1
-  T.errors(function() gait.animal(t) end, "^gait%.animal: mass: expected a positive number, got %-1$")
+  T.errors(function() gait.animal(t) end, "^gait%.animal: mass: expected a positive number of at most 1e6 kg, got %-1$")
   t.mass, t.gallop, t.trot = 25.2, nil, nil
   T.errors(function() gait.animal(t) end, "trot: expected a table %(an animal needs trot or gallop parameters%)")
 end)
@@ -288,7 +290,7 @@ T.test("fields are editable and edits are checked before use", function()
   rmdir_all(dir)
   a.trot.gain = 171
   a.mass = "heavy"
-  T.errors(function() a:model() end, "mass: expected a positive number, got \"heavy\"")
+  T.errors(function() a:model() end, "mass: expected a positive number of at most 1e6 kg, got \"heavy\"")
 end)
 
 T.test("gait methods: colon calls, missing gaits", function()

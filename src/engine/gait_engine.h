@@ -46,7 +46,9 @@ enum {
  * ---------------------------------------------------------------------- */
 
 #define GAIT_DEFAULT_DT          4e-4   /* s: the fixed RK4 step */
+#define GAIT_MIN_DT              1e-6   /* s: the smallest step a run accepts */
 #define GAIT_MAX_DT              0.05   /* s: the largest step accepted */
+#define GAIT_MAX_STEPS           1e9    /* steps: the most a run of gait.run takes */
 #define GAIT_DEFAULT_TOLERANCE   1e-8   /* the adaptive integrator's, in a run */
 #define GAIT_DEFAULT_STRIDES     20     /* strides measured */
 #define GAIT_DEFAULT_SETTLE      10     /* strides run first and not measured */

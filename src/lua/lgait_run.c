@@ -156,8 +156,9 @@ void lgait_push_measures(lua_State *L, const gait_measures *me, gait_gait g)
 typedef struct {
     double *buf;
     size_t rows, cap, ncol;
+    size_t max_bytes;    /* the trace's cap (option trace_bytes) */
     const gait_controller *c;
-    int failed;
+    int failed;          /* 1: out of memory, 2: the cap was reached */
 } trace_buf;
 
 static size_t trace_cols(const gait_model *m) { return 3 + 2 * (size_t)m->nq + 2 * (size_t)m->nfoot + GAIT_NLEG; }
@@ -168,6 +169,9 @@ static void sample_row(void *ctx, const gait_model *m, gait_data *d)
     if (tb->failed) return;
     if (tb->rows == tb->cap) {
         size_t cap = tb->cap ? 2 * tb->cap : 1024;
+        size_t row_bytes = tb->ncol * sizeof *tb->buf;
+        if (cap * row_bytes > tb->max_bytes) cap = tb->max_bytes / row_bytes;
+        if (cap <= tb->rows) { tb->failed = 2; return; }
         double *nb = realloc(tb->buf, cap * tb->ncol * sizeof *nb);
         if (!nb) { tb->failed = 1; return; }
         tb->buf = nb;
@@ -271,6 +275,14 @@ static int l_run(lua_State *L)
     lua_pop(L, 1);
     mo.dt = num(L, O, "run", "dt", 0, mo.dt);
     mo.tolerance = num(L, O, "run", "tolerance", 0, mo.tolerance);
+    /* Every run ends: at most GAIT_MAX_STEPS steps, whether max_time is
+     * given or not (the step checked first, as the core checks it). */
+    if (mo.dt >= GAIT_MIN_DT && mo.dt <= GAIT_MAX_DT) {
+        if (isinf(o->max_time) && o->max_time > 0) o->max_time = GAIT_MAX_STEPS * mo.dt;
+        else if (!(o->max_time > 0) || o->max_time / mo.dt > GAIT_MAX_STEPS)
+            return lgait_error(L, "run: max_time: expected a positive time of at most 1e9 steps "
+                               "(1e9 * dt = %g s), got %g s", GAIT_MAX_STEPS * mo.dt, o->max_time);
+    }
     if (gait_measured_validate(&mo, err, sizeof err)) return lgait_error(L, "run: %s", err);
 
     run_res *rr = lua_newuserdatauv(L, sizeof *rr, 0);
@@ -306,7 +318,11 @@ static int l_run(lua_State *L)
     lua_pop(L, 1);
     if (!every_step && sample != -1 && !(sample > 0 && isfinite(sample)))
         return lgait_error(L, "run: trace: expected true or a positive interval in s, got %g", sample);
+    double trace_bytes = num(L, O, "run", "trace_bytes", 0, 256.0 * 1048576);
+    if (!(trace_bytes >= 1048576 && trace_bytes <= 1e15))
+        return lgait_error(L, "run: trace_bytes: expected a number of bytes from 2^20 to 1e15, got %g", trace_bytes);
     if (every_step || sample > 0) {
+        rr->tb.max_bytes = (size_t)trace_bytes;
         rr->tb.ncol = trace_cols(m);
         rr->tb.c = c;
         o->sample = sample_row;
@@ -317,7 +333,11 @@ static int l_run(lua_State *L)
     d->interrupt = &lgait_interrupted;
     gait_measured r;
     if (gait_run_measured(m, d, c, &mo, rr->strides, cap, &r, err, sizeof err)) return lgait_error(L, "run: %s", err);
-    if (rr->tb.failed) return luaL_error(L, "run: out of memory for the trace");
+    if (rr->tb.failed == 1) return luaL_error(L, "run: out of memory for the trace");
+    if (rr->tb.failed == 2)
+        return lgait_error(L, "run: trace: the trace reached its cap (trace_bytes = %.0f bytes, %zu rows "
+                           "to %.6g s): sample less often (trace = an interval in s) or raise trace_bytes",
+                           trace_bytes, rr->tb.rows, rr->tb.rows ? rr->tb.buf[(rr->tb.rows - 1) * rr->tb.ncol] : 0.0);
     if (r.run.status == GAIT_RUN_INTERRUPTED) lgait_consume_interrupt(L);
 
     lua_createtable(L, 0, 32);
