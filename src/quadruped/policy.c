@@ -122,7 +122,7 @@ int gait_measured_validate(const gait_measured_opts *o, char *err, size_t errlen
     int rc = gait_run_validate(&o->run, err, errlen);
     if (rc) return rc;
     if (!(o->dt >= GAIT_MIN_DT && o->dt <= GAIT_MAX_DT))
-        return gait__fail(err, errlen, "dt: expected a step in [%g, %g] s, got %g", GAIT_MIN_DT, GAIT_MAX_DT, o->dt);
+        return gait__fail(err, errlen, "dt: expected a step in [1e-6, %g] s, got %g", GAIT_MAX_DT, o->dt);
     if (o->integrator != GAIT_RK4 && o->integrator != GAIT_ADAPTIVE)
         return gait__fail(err, errlen, "integrator: expected rk4 or adaptive, got %d", (int)o->integrator);
     if (!(o->tolerance > 0 && o->tolerance < 1))
