@@ -146,19 +146,21 @@ static void push_parameters(lua_State *L)
     }
 }
 
-/* gait.defaults: the named defaults of gait.h. */
+/* gait.defaults: the named defaults of gait.h, by name. */
+static const struct { const char *name; double value; } named_defaults[] = {
+    {"dt", GAIT_DEFAULT_DT}, {"min_dt", GAIT_MIN_DT}, {"max_dt", GAIT_MAX_DT},
+    {"max_steps", GAIT_MAX_STEPS}, {"tolerance", GAIT_DEFAULT_TOLERANCE},
+    {"strides", GAIT_DEFAULT_STRIDES}, {"settle", GAIT_DEFAULT_SETTLE},
+    {"pitch_limit", GAIT_DEFAULT_PITCH_LIMIT}, {"periodic_alpha", GAIT_PERIODIC_ALPHA},
+    {"periodic_rel_tol", GAIT_PERIODIC_REL_TOL}, {"gravity", GAIT_DEFAULT_GRAVITY},
+    {"energy_tolerance", GAIT_ENERGY_TOLERANCE},
+};
+
 static void push_defaults(lua_State *L)
 {
-    lua_createtable(L, 0, 10);
-    set_number(L, "dt", GAIT_DEFAULT_DT);
-    set_number(L, "max_dt", GAIT_MAX_DT);
-    set_number(L, "tolerance", GAIT_DEFAULT_TOLERANCE);
-    set_number(L, "strides", GAIT_DEFAULT_STRIDES);
-    set_number(L, "settle", GAIT_DEFAULT_SETTLE);
-    set_number(L, "pitch_limit", GAIT_DEFAULT_PITCH_LIMIT);
-    set_number(L, "periodic_alpha", GAIT_PERIODIC_ALPHA);
-    set_number(L, "periodic_rel_tol", GAIT_PERIODIC_REL_TOL);
-    set_number(L, "gravity", GAIT_DEFAULT_GRAVITY);
+    const int n = (int)(sizeof named_defaults / sizeof named_defaults[0]);
+    lua_createtable(L, 0, n);
+    for (int k = 0; k < n; k++) set_number(L, named_defaults[k].name, named_defaults[k].value);
 }
 
 void lgait_open_params(lua_State *L)
