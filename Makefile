@@ -13,6 +13,11 @@ endif
 OPT      ?= -O2 -ffp-contract=fast $(if $(MARCH),-march=$(MARCH))
 CFLAGS   ?= $(OPT) -g
 WARN     := -std=c11 -Wall -Wextra -Wpedantic -Wshadow -Wstrict-prototypes
+# WERROR=1 (CI): any warning fails the build.
+WERROR   ?=
+ifeq ($(WERROR),1)
+WARN     += -Werror
+endif
 SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 PREFIX   ?= /usr/local
 DESTDIR  ?=
@@ -25,12 +30,16 @@ TESTS    ?=
 PKG_CFLAGS = $(eval PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS)))$(PKG_CFLAGS)
 GSL_LIBS   = $(eval GSL_LIBS := $(shell pkg-config --libs gsl))$(GSL_LIBS)
 LUA_LIBS   = $(eval LUA_LIBS := $(shell pkg-config --libs lua5.4))$(LUA_LIBS)
-CPPFLAGS  += -D_POSIX_C_SOURCE=200809L $(PKG_CFLAGS)
+CPPFLAGS  += -D_POSIX_C_SOURCE=200809L -Isrc $(PKG_CFLAGS)
 LIBS       = $(GSL_LIBS) -lpthread -lm
 EXE_LIBS   = $(LUA_LIBS) $(LIBS) -lreadline
 
-CORE_SRC := $(filter-out src/main.c src/lgait%.c,$(wildcard src/*.c))
-BIND_SRC := $(wildcard src/lgait*.c)
+# The layers, each on the ones before (tests/layers.lua checks the
+# includes): engine, quadruped, analysis (the core, no Lua), lua (the
+# binding), then main.c (the front).
+CORE_SRC := $(wildcard src/engine/*.c src/quadruped/*.c src/analysis/*.c)
+BIND_SRC := $(wildcard src/lua/*.c)
+HEADERS  := $(wildcard src/*.h src/*/*.h)
 CORE_OBJ := $(CORE_SRC:src/%.c=build/%.o)
 BIND_OBJ := $(BIND_SRC:src/%.c=build/%.o)
 SAN_OBJ  := $(CORE_SRC:src/%.c=build-san/%.o) $(BIND_SRC:src/%.c=build-san/%.o)
@@ -46,7 +55,7 @@ endif
 ifeq ($(LUA),)
 TEST_CMD = $(EXE) tests/run.lua $(TESTS)
 else
-TEST_CMD = LUA_PATH='$(CURDIR)/lua/?.lua;;' LUA_CPATH='$(CURDIR)/?.so;;' $(LUA) tests/run.lua $(TESTS)
+TEST_CMD = LUA_PATH='$(CURDIR)/lua/?.lua;$(CURDIR)/lua/?/init.lua;;' LUA_CPATH='$(CURDIR)/?.so;;' $(LUA) tests/run.lua $(TESTS)
 endif
 
 all: gait gait.so
@@ -59,10 +68,12 @@ build-san/.deps: mk/deps.sh | build-san
 	sh mk/deps.sh san
 	@touch $@
 
-build/%.o: src/%.c src/gait.h src/lgait.h | build build/.deps
+build/%.o: src/%.c $(HEADERS) | build build/.deps
+	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(WARN) $(CFLAGS) -MMD -MP -fPIC -c $< -o $@
 
-build-san/%.o: src/%.c src/gait.h src/lgait.h | build-san build-san/.deps
+build-san/%.o: src/%.c $(HEADERS) | build-san build-san/.deps
+	@mkdir -p $(dir $@)
 	$(SAN_CC) $(CPPFLAGS) $(WARN) $(CFLAGS) $(SANFLAGS) -MMD -MP -fPIC -c $< -o $@
 
 build build-san:
@@ -146,7 +157,8 @@ FUZZ_HARNESSES := model animal sandbox
 build-fuzz:
 	mkdir -p $@
 
-build-fuzz/%.o: src/%.c src/gait.h src/lgait.h | build-fuzz build-san/.deps
+build-fuzz/%.o: src/%.c $(HEADERS) | build-fuzz build-san/.deps
+	@mkdir -p $(dir $@)
 	$(FUZZ_CC) $(CPPFLAGS) $(WARN) $(CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer-no-link -MMD -MP -c $< -o $@
 
 build-fuzz/fuzz_model: fuzz/fuzz_model.c $(FUZZ_OBJ)
@@ -192,6 +204,23 @@ VG_FLAGS := --error-exitcode=1 --leak-check=full --show-leak-kinds=definite,indi
 memcheck: gait gait.so
 	$(VALGRIND) $(VG_FLAGS) ./gait tests/run.lua $(TESTS)
 
+# LuaRocks (gait-*.rockspec, build type make): `luarocks make` runs
+# `make rock` and `make rock-install` with the tree's directories, so that
+# require "gait" finds ROCK_LUADIR/gait/init.lua and it finds
+# ROCK_LIBDIR/gait/core.so.  The animals go beside the Lua layer
+# (gait.find_animal looks there).
+ROCK_LIBDIR ?=
+ROCK_LUADIR ?=
+ROCK_BINDIR ?=
+rock: gait gait.so
+
+rock-install: rock
+	@[ -n '$(ROCK_LIBDIR)' ] && [ -n '$(ROCK_LUADIR)' ] || { echo 'rock-install: set ROCK_LIBDIR and ROCK_LUADIR (luarocks make does)'; exit 2; }
+	install -D -m 755 gait.so '$(ROCK_LIBDIR)/gait/core.so'
+	cd lua && find gait -name '*.lua' -exec install -D -m 644 {} '$(ROCK_LUADIR)/'{} \;
+	cd animals && find . -name '*.lua' -exec install -D -m 644 {} '$(ROCK_LUADIR)/gait/animals/'{} \;
+	if [ -n '$(ROCK_BINDIR)' ]; then install -D -m 755 gait '$(ROCK_BINDIR)/gait'; fi
+
 BINDIR   = $(DESTDIR)$(PREFIX)/bin
 LMODDIR  = $(DESTDIR)$(PREFIX)/lib/lua/5.4
 SHAREDIR = $(DESTDIR)$(PREFIX)/share/gait
@@ -217,6 +246,8 @@ help:
 	@echo 'make test            run every tests/*.lua suite with ./gait (TESTS=tests/x.lua: one)'
 	@echo 'make test LUA=lua5.4 the same suites under stock lua5.4 loading ./gait.so'
 	@echo 'make test SAN=1      the suites with an ASan/UBSan build (clang, build-san/)'
+	@echo 'make test WERROR=1   the suites with warnings as errors (CI)'
+	@echo 'make fuzz-regress    replay tests/fuzz/regress_* through the fuzz harnesses (clang)'
 	@echo 'make fuzz            run the libFuzzer harnesses FUZZ_TIME=$(FUZZ_TIME) s each (clang)'
 	@echo 'make memcheck        run the suites under valgrind (leaks and errors fail)'
 	@echo 'make bench           run scripts/bench.lua'
@@ -224,9 +255,10 @@ help:
 	@echo 'make search-all      search all twelve gaits from scratch, timed (scripts/search_all.lua)'
 	@echo 'make install         install under PREFIX=$(PREFIX) (DESTDIR= for staging)'
 	@echo 'make uninstall       remove what make install installed'
+	@echo 'luarocks make        build and install gait into a LuaRocks tree (gait-*.rockspec)'
 	@echo 'make clean           remove build products'
 
--include $(wildcard build/*.d build-san/*.d build-fuzz/*.d)
+-include $(wildcard build/*.d build/*/*.d build-san/*.d build-san/*/*.d build-fuzz/*.d build-fuzz/*/*.d)
 
 FORCE:
-.PHONY: all test bench paper search-all install uninstall clean help fuzz fuzz-regress memcheck FORCE
+.PHONY: all test bench paper search-all install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE

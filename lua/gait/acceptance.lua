@@ -21,7 +21,8 @@
 -- <measures> } (valid: the strict verdict).  The verdict: { passes =,
 -- checks = { { name =, pass =, value =, bound =, margin = }, ... } } with
 -- margin = bound - |value| (>= 0 passes), in the check's own units.
-local gait = require "gait"
+local run = require "gait.run"
+local cycle = require "gait.cycle"
 
 local A = {}
 
@@ -65,7 +66,7 @@ local function outcome_checks(checks, label, o)
       finite(mu) and A.bounds.multiplier - mu or -math.huge)
 end
 
-function gait.acceptance_judge(case)
+function A.judge(case)
   if type(case) ~= "table" then error("gait.acceptance_judge: expected a case table, got " .. type(case), 2) end
   local g = case.gait
   if g ~= "trot" and g ~= "gallop" then
@@ -77,7 +78,7 @@ function gait.acceptance_judge(case)
   checks[#checks + 1] = { name = "base: speed against Table 1", pass = math.abs(du) <= A.bounds.speed,
                           value = du, bound = A.bounds.speed, margin = A.bounds.speed - math.abs(du) }
   if g == "trot" then
-    local dk = rel(base.k_leg, gait.farley_k_leg(case.mass))
+    local dk = rel(base.k_leg, run.farley_k_leg(case.mass))
     checks[#checks + 1] = { name = "base: k_leg against Farley et al. 1993", pass = math.abs(dk) <= A.bounds.k_leg,
                             value = dk, bound = A.bounds.k_leg, margin = A.bounds.k_leg - math.abs(dk) }
   end
@@ -102,12 +103,12 @@ end
 
 -- One outcome: the 20-stride run and the cycle certificate of animal a.
 local function outcome(a, g, o)
-  local r = gait.run(a, g, { strides = 20, dt = o.dt })
+  local r = run.run(a, g, { strides = 20, dt = o.dt })
   local out = { status = r.status, reason = r.reason, periodic = r.periodic, valid = r.valid_strict,
                 valid_old = r.valid, speed = r.speed, validity = r.validity }
   for _, k in ipairs(A.measures[g]) do out[k] = r[k] end
   if o.cycle ~= false and r.status == "ok" then
-    local ok, c = pcall(gait.cycle, a, g, { dt = o.dt, threads = o.threads })
+    local ok, c = pcall(cycle.cycle, a, g, { dt = o.dt, threads = o.threads })
     if ok and c.found then out.max_multiplier = c.max_multiplier
     else out.cycle_reason = ok and c.reason or tostring(c) end
   end
@@ -116,7 +117,7 @@ end
 
 -- opts: cycle (false: no certificates, every max|multiplier| check then
 -- fails), threads (of the cycles' maps).
-function gait.acceptance(a, g, opts)
+function A.acceptance(a, g, opts)
   if type(a) ~= "table" or a.leg_length == nil then
     error("gait.acceptance: expected an animal (gait.animal), got " .. type(a), 2)
   end
@@ -132,12 +133,10 @@ function gait.acceptance(a, g, opts)
     v.apply(b, o)
     case.variants[v.name] = outcome(b, g, o)
   end
-  local verdict = gait.acceptance_judge(case)
+  local verdict = A.judge(case)
   verdict.case = case
   return verdict
 end
-
-gait.acceptance_rules = A
 
 local ok, help = pcall(require, "gait.help")
 if ok and help.register then
@@ -148,4 +147,4 @@ if ok and help.register then
     "judges a case {gait, mass, speed, base, variants} of given outcomes by gait.acceptance's rules")
 end
 
-return gait
+return A

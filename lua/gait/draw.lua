@@ -9,7 +9,7 @@
 -- A stick figure: every body a segment from its joint to its children's
 -- joints and its feet (the trunk halves, the legs' upper and telescoping
 -- lower segments), joints as open circles, feet as filled ones, the ground
--- line at y = 0 (src/ground.c) with ticks every half leg length so that
+-- line at y = 0 (src/engine/ground.c) with ticks every half leg length so that
 -- motion shows, and ground reaction forces as arrows from the feet (one body
 -- weight = half a leg length).  Far-side legs (the "right" ones) are drawn
 -- lighter.  The neck and head need the animal's shape, which the model does
@@ -20,7 +20,8 @@
 -- SVG is written by this file (no gnuplot needed); PNG and GIF go through
 -- gnuplot (pngcairo, gif animate).  Every file is written to a temporary
 -- name and renamed.
-local gait = require "gait"
+local core = require "gait.core"
+local quadruped = require "gait.quadruped"
 local plot = require "gait.plot"
 
 local format = string.format
@@ -46,7 +47,7 @@ end
 
 -- Every file goes through the core's atomic writer (gait.files).
 local function write_atomic(who, path, text)
-  local ok, err = gait._write_atomic(path, text)
+  local ok, err = core._write_atomic(path, text)
   if not ok then fail(format("%s: %s", who, err), 3) end
   return path
 end
@@ -84,8 +85,8 @@ end
 -- the neck's and head's angles, from the animal (gait.quadruped_def's
 -- layout).  Used only if the animal's bodies are the model's bodies.
 local function shape_of(animal, def, gname)
-  if type(animal) ~= "table" or type(gait.quadruped_def) ~= "function" then return nil end
-  local ok, adef, L = pcall(gait.quadruped_def, animal, { gait = gname or "trot" })
+  if type(animal) ~= "table" then return nil end
+  local ok, adef, L = pcall(quadruped.def, animal, { gait = gname or "trot" })
   if not ok or #adef.bodies ~= #def.bodies then return nil end
   for i, b in ipairs(adef.bodies) do
     local o = def.bodies[i]
@@ -230,7 +231,6 @@ function D.scene(model, state, opts)
   sc.bounds = b
   return sc
 end
-gait.draw_scene = D.scene
 
 -- The window a picture shows: the scene's bounds plus a margin, or a fixed
 -- size centred on the scene (animations keep one size for every frame).
@@ -425,7 +425,7 @@ end
 local function gp_render(who, path, term, scenes, views, width)
   -- gnuplot writes a temporary gait created beside the target; gait then
   -- checks it is a whole picture before renaming it over the target.
-  local tmpout, rerr = gait._reserve_temp(path)
+  local tmpout, rerr = core._reserve_temp(path)
   if not tmpout then fail(format("%s: %s", who, rerr), 3) end
   local kind = term:match("^gif") and "gif" or "png"
   local datafile, script = os.tmpname(), os.tmpname()
@@ -456,7 +456,7 @@ local function gp_render(who, path, term, scenes, views, width)
     if code == 127 or code == 126 then return nil, plot.missing end
     fail(format("%s: gnuplot failed (exit %s): %s", who, tostring(code), (err:gsub("%s+$", ""))), 3)
   end
-  local iok, ierr = gait._install_temp(tmpout, path, { format = kind })
+  local iok, ierr = core._install_temp(tmpout, path, { format = kind })
   if not iok then fail(format("%s: %s", who, ierr), 3) end
   return path
 end
@@ -499,13 +499,14 @@ function D.draw(model, state, path, opts)
   local p, msg = write_scene(who, sc, path, opts)
   return p, msg
 end
-gait.draw = D.draw
 
 ---------------------------------------------------------------------------
 -- Runs: states from the trace
 ---------------------------------------------------------------------------
 
-local Run = gait.Run
+-- The methods r:draw, r:animate and r:plot of a run (gait.run's Run
+-- takes them from here).
+local Run = {}
 
 -- Index i with t[i] <= t < t[i + 1] (binary search on the sorted times).
 local function bracket(ts, n, t)
@@ -542,14 +543,12 @@ local function trace_at(who, r, t)
   return { q = q, qd = qd }, forces
 end
 
--- The run's animal, if its file still builds the bodies the run used.
+-- The animal that ran (gait.run keeps a copy), if it builds the bodies of
+-- the run's model.
 local function run_shape(r)
   if r._draw_shape ~= nil then return r._draw_shape or nil end
   local shape = false
-  if type(r.animal) == "string" and type(gait.animal) == "function" then
-    local ok, a = pcall(gait.animal, r.animal)
-    if ok then shape = shape_of(a, r.model:description(), r.gait) or false end
-  end
+  if type(r.subject) == "table" then shape = shape_of(r.subject, r.model:description(), r.gait) or false end
   rawset(r, "_draw_shape", shape)
   return shape or nil
 end
@@ -768,5 +767,7 @@ if ok and type(help) == "table" and help.register then
   pcall(help.register, "gait.draw_scene", "scene = gait.draw_scene(model, state [, opts])",
     "the stick figure's geometry in world metres: segments, joints, feet, arrows, ground, bounds")
 end
+
+D.run_draw, D.run_animate, D.run_plot = Run.draw, Run.animate, Run.plot
 
 return D

@@ -10,6 +10,7 @@
 -- A half-written file is never left behind: a write that fails removes its
 -- temporary and raises an error naming the file (prefixed by `who`, e.g.
 -- "paper.lua").
+local core = require "gait.core"
 local format = string.format
 
 local M = {}
@@ -36,8 +37,7 @@ end
 -- that does not.
 function M.write_atomic(path, text, who, opts)
   if type(path) ~= "string" then fail(who, "path: expected a file name, got %s", type(path)) end
-  local gait = require "gait"
-  local ok, err = gait._write_atomic(path, text, opts)
+  local ok, err = core._write_atomic(path, text, opts)
   if not ok then fail(who, "%s", err) end
   return path
 end

@@ -11,7 +11,6 @@
 -- standard output.  Files are written under a temporary name and renamed, so
 -- a reader never sees half a picture.  gnuplot is optional: where it is
 -- missing, gait.plot returns nil and a message saying how to install it.
-local gait = require "gait"
 
 local format = string.format
 local M = {}
@@ -35,6 +34,7 @@ local function describe(v)
 end
 
 -- Quoting: sh single quotes, gnuplot single quotes (no escapes but '').
+local core = require "gait.core"
 local files = require "gait.files"
 local shq = files.shq
 local function gpq(s) return "'" .. tostring(s):gsub("'", "''") .. "'" end
@@ -216,7 +216,7 @@ end
 local function slurp(path) return files.read(path) or "" end
 
 local function write_file(path, text)
-  local ok, msg = gait._write_atomic(path, text)
+  local ok, msg = core._write_atomic(path, text)
   if not ok then fail("cannot write a temporary file: " .. msg) end
 end
 
@@ -259,7 +259,7 @@ local function draw(spec, state)
     cmd[#cmd + 1] = spec.enhanced and "set termoption enhanced" or "set termoption noenhanced"
     if spec.output then
       -- Same directory as the target, so the final rename is atomic.
-      local tmpout, rerr = gait._reserve_temp(spec.output)
+      local tmpout, rerr = core._reserve_temp(spec.output)
       if not tmpout then fail(rerr) end
       state[#state + 1] = tmpout
       state.tmpout = tmpout
@@ -314,7 +314,7 @@ local function draw(spec, state)
       -- gnuplot exits 0 on a full disk: the picture itself is checked.
       local formats = { pngcairo = "png", png = "png", svg = "svg", pdfcairo = "pdf", pdf = "pdf",
                         epscairo = "eps", postscript = "eps", gif = "gif" }
-      local installed, rmsg = gait._install_temp(state.tmpout, spec.output,
+      local installed, rmsg = core._install_temp(state.tmpout, spec.output,
                                                  { format = formats[term:match("^%S+")] })
       if not installed then fail(rmsg) end
       return spec.output
@@ -373,7 +373,6 @@ function M.fit(f, opts)
   return result, msg
 end
 
-gait.plot = M.plot
 
 local ok, help = pcall(require, "gait.help")
 if ok and type(help) == "table" and help.register then

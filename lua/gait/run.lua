@@ -18,8 +18,12 @@
 -- forces from the legs' body support, *_ground from the ground force:
 -- doc/measures.md), valid and valid_strict,
 -- periodic and p_values, validity; r:trace(), r:csv(path), r:plot(what).
-local gait = require "gait"
+local core = require "gait.core"
 local files = require "gait.files"
+local quadruped = require "gait.quadruped"
+local draw = require "gait.draw"
+
+local M = {}
 
 local Run = { __name = "gait.run" }
 Run.__index = Run
@@ -31,7 +35,7 @@ local known_opts = {
   state = true,  -- a full starting state: a limit cycle's run_state (gait.cycle)
 }
 
-function gait.run(a, g, opts)
+function M.run(a, g, opts)
   if getmetatable(a) == nil or type(a) ~= "table" or a.leg_length == nil then
     error("gait.run: expected an animal (gait.animal), got " .. type(a), 2)
   end
@@ -47,19 +51,23 @@ function gait.run(a, g, opts)
   if type(params) ~= "table" then
     error(string.format("gait.run: %s: the animal %s has no %s parameters", g, tostring(a.name), g), 2)
   end
-  local m = gait.quadruped(a, { gait = g })
+  local m, layout = quadruped.build(a, { gait = g })
   local o = {}
   for k, v in pairs(opts) do o[k] = v end
   o.dt = o.dt or a.dt
   o.start_speed, o.speed = opts.speed, nil
-  -- c:apply(a) of gait.cycle made the cycle this animal's start.
-  if o.state == nil and gait._cycle_start then o.state = gait._cycle_start(a, g) end
-  local r = gait._run(m, g, params, o)
+  -- A starting state the animal holds for this gait (c:apply(a) of
+  -- gait.cycle puts its fixed point there): part of the animal's data.
+  if o.state == nil then o.state = params.state end
+  local r = core._run(m, g, params, o)
   r.animal = a.name
   r.mass = a.mass
   r.leg_length = a.leg_length
   r.target_speed = opts.speed or params.speed
   r.model = m
+  r.layout = layout   -- the bodies' and coordinates' roles (legs, trunk, ...)
+  -- The animal as it ran (a copy): what r:draw draws.
+  r.subject = type(a.copy) == "function" and a:copy() or a
   return setmetatable(r, Run)
 end
 
@@ -111,7 +119,7 @@ function Run:__tostring()
     if self.gait == "trot" then
       lines[#lines + 1] = string.format("  k_leg %s kN/m, k_vert %s kN/m, touchdown angle %s deg, peak force %s N (%s Mg)",
         fmt(self.k_leg, 1e-3), fmt(self.k_vert, 1e-3), fmt(self.touchdown_angle, 180 / math.pi),
-        fmt(self.peak_force), fmt(self.peak_force and self.peak_force / (self.mass * 9.81)))
+        fmt(self.peak_force), fmt(self.peak_force and self.peak_force / (self.mass * core.defaults.gravity)))
       lines[#lines + 1] = string.format("  from the ground-force peak %s N: k_leg %s kN/m, k_vert %s kN/m",
         fmt(self.peak_force_ground), fmt(self.k_leg_ground, 1e-3), fmt(self.k_vert_ground, 1e-3))
     else
@@ -137,10 +145,13 @@ function Run:series(what)
   return out
 end
 
-gait.Run = Run
+-- Pictures of a run (lua/gait/draw.lua).
+Run.draw, Run.animate, Run.plot = draw.run_draw, draw.run_animate, draw.run_plot
+
+M.Run = Run
 
 -- Farley et al.'s (1993) leg stiffness, 0.715 M^0.67 kN/m, in N/m.
-function gait.farley_k_leg(mass) return 715 * mass ^ 0.67 end
+function M.farley_k_leg(mass) return 715 * mass ^ 0.67 end
 
 -- The acceptance of a stored gait (tests/gaits.lua states it in full): a
 -- 20-stride run r of a[g] that is ok, periodic and valid, at the judged
@@ -149,10 +160,10 @@ function gait.farley_k_leg(mass) return 715 * mass ^ 0.67 end
 -- gaits were searched by; gait.acceptance (lua/gait/acceptance.lua) is the
 -- stricter judgement on the body-support force they are to be searched by.
 -- Returns passes, the relative speed error, the relative k_leg error.
-function gait.accepts(a, g, r)
+function M.accepts(a, g, r)
   local du = r.speed and (r.speed - a[g].speed) / a[g].speed
   local dk = g == "trot" and r.k_leg_ground and
-    (r.k_leg_ground - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
+    (r.k_leg_ground - M.farley_k_leg(a.mass)) / M.farley_k_leg(a.mass)
   local passes = r.status == "ok" and r.periodic and r.valid and du ~= nil and math.abs(du) <= 0.05 and
     (g == "gallop" or (dk ~= nil and math.abs(dk) <= 0.15))
   return passes and true or false, du, dk or nil
@@ -174,4 +185,4 @@ if ok and help.register then
     "rule defaults: duty_max 0.5, flight_min 0.05, gap_min 0.05, lag_min 0.01 (fractions of a stride)")
 end
 
-return gait
+return M

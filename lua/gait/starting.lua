@@ -13,10 +13,12 @@
 -- This is where a search "from scratch" begins (scripts/search_all.lua).
 -- which (optional): a set by name ("D5", "C1"; "G1", "G3"), or k for the
 -- k-th nearest, in place of the nearest.
-local gait = require "gait"
+local core = require "gait.core"
+
+local M = {}
 
 local sqrt = math.sqrt
-local G = 9.81
+local G = core.defaults.gravity
 
 -- Table 1 in SI units (shared/data/table1.csv): limb springs (N/m); per
 -- gait the speed the run is judged at, the fore and hind stance targets
@@ -96,7 +98,7 @@ local function checked_row(who, a, g)
   return t1
 end
 
-function gait.starting(a, g, which)
+function M.starting(a, g, which)
   local t1 = checked_row("gait.starting", a, g)
   local L0, M = a.leg_length, a.mass
   local T, U, W = sqrt(L0 / G), sqrt(G * L0), sqrt(G / L0)
@@ -122,21 +124,32 @@ function gait.starting(a, g, which)
   p.speed = row[1]
   p.fore_target, p.hind_target = row[2] * set.target_factor, row[3] * set.target_factor
   p.neck_stiffness, p.back_stiffness = row[4], row[5]
-  p.gain = set.gain * M * U
-  p.hip_target, p.shoulder_target = set.hip_target, set.shoulder_target
   p.back_target, p.neck_target = 0, 0
-  p.swing_length, p.lengthen_at, p.retract_speed = set.swing_length, set.lengthen_at, set.retract_speed
-  p.foot_speed = set.foot_speed
-  p.pd = {}
-  for k, v in pairs(set.pd) do p.pd[k] = v * W end
+  -- The set's controller parameters are dimensionless: each is scaled to
+  -- this animal by its dimension in the core's list (gait.parameters).
+  local function scaled(dimension, v)
+    if type(v) ~= "number" then return v end
+    if dimension == "gain" then return v * M * U end
+    if dimension == "rate" then return v * W end
+    if dimension == "time" then return v * T end
+    return v
+  end
+  local fresh = {}
+  for _, q in ipairs(core.parameters) do
+    local group, key = q.name:match("^(%a+)%.(.+)$")
+    local from = group and set[group] or set
+    local v = from and from[key or q.name]
+    if q.gaits[g] and v ~= nil then
+      if group and not fresh[group] then p[group], fresh[group] = {}, true end
+      local to = group and p[group] or p
+      to[key or q.name] = scaled(q.dimension, v)
+    end
+  end
   if g == "trot" then
-    p.delay = set.delay * T
     p.lengthen = nil
     p.start = { speed = set.start.speed * U, vy = set.start.vy * U, height = set.start.height * L0 }
   else
     p.delay = 0
-    p.period, p.fore_delay = set.period * T, set.fore_delay * T
-    p.lengthen_at_fore = set.lengthen_at_fore
     -- The notes start gallops from their fixed points; without one, the
     -- judged speed and the trot set's vertical state.
     p.start = { speed = row[1], vy = -0.060 * U, height = 0.041 * L0 }
@@ -160,7 +173,7 @@ end
 -- as M^0.67, close to M / L0 across Table 1).
 local spring_modes = { [true] = "table1", table1 = "table1", size = "size" }
 
-function gait.transfer(from, to, g, springs)
+function M.transfer(from, to, g, springs)
   local f, t = checked_row("gait.transfer", from, g), checked_row("gait.transfer", to, g)
   if type(from[g]) ~= "table" then error("gait.transfer: " .. from.name .. " has no " .. g .. " parameters", 2) end
   local mode = springs and spring_modes[springs]
@@ -204,4 +217,4 @@ if ok and help.register then
     "a copy of animal `to` running from's gait, moved to to's units (times, gains, PD, start) and Table 1 (targets; springs by Table 1 or by M g / L0)")
 end
 
-return gait
+return M

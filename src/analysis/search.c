@@ -1,0 +1,554 @@
+/*
+ * search.c: a real-coded genetic algorithm on POSIX threads, seeded,
+ * checkpointed and resumable.
+ *
+ * Determinism: every random draw of generation g, child i comes from its own
+ * GSL generator seeded from (seed, g, i), and the population is ranked by
+ * (cost, index); evaluations are independent and themselves deterministic.
+ * So the result is bit-identical whatever the number of threads, and a
+ * search resumed from a checkpoint ends where an uninterrupted one does.
+ *
+ * Operators (Goldberg 1989; Deb & Agrawal 1995 for SBX): tournament
+ * selection, simulated binary crossover, Gaussian mutation clipped to the
+ * range, elitism.  Genes are kept normalised to [0, 1].
+ */
+#define _DEFAULT_SOURCE   /* flock */
+#include <errno.h>
+#include <fcntl.h>
+#include <limits.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <gsl/gsl_randist.h>
+#include <gsl/gsl_rng.h>
+
+#include "analysis/gait_analysis.h"
+
+#include "engine/internal.h"
+
+#define CHECKPOINT_MAGIC "gait-checkpoint 1"
+/* What any gait checkpoint begins with: a file that does not is not one
+ * of gait's and is not replaced without force. */
+#define CHECKPOINT_KIND "gait-checkpoint "
+
+void gait_ga_defaults(gait_ga_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    o->population = 40;
+    o->generations = 30;
+    o->elite = 2;
+    o->tournament = 3;
+    o->crossover = 0.9;
+    o->eta = 10;
+    o->mutation = 0.2;
+    o->sigma = 0.1;
+    o->seed = 1;
+    o->threads = 1;
+    o->target = -INFINITY;
+    o->stall = 0;
+    o->fail_after = -1;
+}
+
+/* SplitMix64: decorrelated seeds for the per-child generators. */
+static uint64_t mix(uint64_t x)
+{
+    x += 0x9e3779b97f4a7c15ULL;
+    x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+    return x ^ (x >> 31);
+}
+
+static unsigned long child_seed(unsigned long seed, int gen, int i)
+{
+    return (unsigned long)(mix(mix((uint64_t)seed) ^ mix(((uint64_t)gen << 32) | (uint32_t)i)) & 0xffffffffUL);
+}
+
+/* ---- parallel evaluation ----------------------------------------------- */
+
+typedef struct {
+    const gait_ga_opts *o;
+    gait_cost_fn cost;
+    void **ctx;
+    double *genes, *costs, *x;   /* x: one physical vector per thread */
+    int count;
+    int next;
+    pthread_mutex_t lock;
+} eval_job;
+
+typedef struct { eval_job *job; int worker; } eval_arg;
+
+static void to_physical(const gait_ga_opts *o, const double *u, double *x)
+{
+    for (int k = 0; k < o->n; k++) x[k] = o->lo[k] + u[k] * (o->hi[k] - o->lo[k]);
+}
+
+static void *eval_worker(void *p)
+{
+    eval_arg *a = p;
+    eval_job *j = a->job;
+    double *x = j->x + (size_t)a->worker * (size_t)j->o->n;
+    for (;;) {
+        pthread_mutex_lock(&j->lock);
+        int i = j->next++;
+        pthread_mutex_unlock(&j->lock);
+        if (i >= j->count) break;
+        to_physical(j->o, j->genes + (size_t)i * (size_t)j->o->n, x);
+        double c = j->cost(j->ctx[a->worker], x, j->o->n);
+        /* A cost that is not a number ranks last, never first. */
+        j->costs[i] = isnan(c) ? INFINITY : c;
+    }
+    return NULL;
+}
+
+static int evaluate(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, double *genes,
+                    double *costs, int count, double *xbuf)
+{
+    eval_job j = {o, cost, ctx, genes, costs, xbuf, count, 0, PTHREAD_MUTEX_INITIALIZER};
+    int nt = o->threads < 1 ? 1 : o->threads;
+    if (nt > count) nt = count;
+    pthread_t th[64];
+    eval_arg args[64];
+    if (nt > 64) nt = 64;
+    int started = 0;
+    for (int t = 1; t < nt; t++) {
+        args[t] = (eval_arg){&j, t};
+        if (pthread_create(&th[t], NULL, eval_worker, &args[t]) != 0) break;
+        started = t;
+    }
+    args[0] = (eval_arg){&j, 0};
+    eval_worker(&args[0]);
+    for (int t = 1; t <= started; t++) pthread_join(th[t], NULL);
+    pthread_mutex_destroy(&j.lock);
+    return GAIT_OK;
+}
+
+/* ---- ranking and breeding ------------------------------------------------ */
+
+typedef struct { double cost; int index; } ranked;
+
+static int by_cost(const void *a, const void *b)
+{
+    const ranked *x = a, *y = b;
+    if (x->cost < y->cost) return -1;
+    if (x->cost > y->cost) return 1;
+    return (x->index > y->index) - (x->index < y->index);
+}
+
+static int tournament(const gait_ga_opts *o, const ranked *rank_of, gsl_rng *r)
+{
+    /* rank_of[i].index = rank position of individual i: lower wins. */
+    int best = (int)gsl_rng_uniform_int(r, (unsigned long)o->population);
+    for (int k = 1; k < o->tournament; k++) {
+        int c = (int)gsl_rng_uniform_int(r, (unsigned long)o->population);
+        if (rank_of[c].index < rank_of[best].index) best = c;
+    }
+    return best;
+}
+
+static double clip01(double v) { return v < 0 ? 0 : v > 1 ? 1 : v; }
+
+static void breed(const gait_ga_opts *o, int gen, const double *pop, const ranked *order,
+                  double *next, ranked *rank_of)
+{
+    const int n = o->n, P = o->population;
+    for (int r = 0; r < P; r++) {
+        rank_of[order[r].index].index = r;
+        rank_of[order[r].index].cost = order[r].cost;
+    }
+    int elite = o->elite < P ? o->elite : P;
+    for (int e = 0; e < elite; e++)
+        memcpy(next + (size_t)e * n, pop + (size_t)order[e].index * n, (size_t)n * sizeof *next);
+    /* Mutation anneals from sigma to a fiftieth of it over the search:
+     * broad exploration first, then refinement near the best. */
+    const double sigma = o->sigma * pow(0.02, (double)gen / (o->generations > 1 ? o->generations - 1 : 1));
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    for (int i = elite; i < P; i++) {
+        gsl_rng_set(r, child_seed(o->seed, gen, i));
+        const double *a = pop + (size_t)tournament(o, rank_of, r) * n;
+        const double *b = pop + (size_t)tournament(o, rank_of, r) * n;
+        double *c = next + (size_t)i * n;
+        int cross = gsl_rng_uniform(r) < o->crossover;
+        for (int k = 0; k < n; k++) {
+            double v = a[k];
+            if (cross && gsl_rng_uniform(r) < 0.5) {
+                /* Simulated binary crossover: spread factor beta with density
+                 * shaped by eta around the parents. */
+                double u = gsl_rng_uniform(r);
+                double beta = u <= 0.5 ? pow(2 * u, 1 / (o->eta + 1)) : pow(1 / (2 * (1 - u)), 1 / (o->eta + 1));
+                v = 0.5 * ((1 + beta) * a[k] + (1 - beta) * b[k]);
+            }
+            if (gsl_rng_uniform(r) < o->mutation) v += gsl_ran_gaussian(r, sigma);
+            c[k] = clip01(v);
+        }
+    }
+    gsl_rng_free(r);
+}
+
+static void initial_population(const gait_ga_opts *o, double *pop)
+{
+    gsl_rng *r = gsl_rng_alloc(gsl_rng_mt19937);
+    for (int i = 0; i < o->population; i++) {
+        gsl_rng_set(r, child_seed(o->seed, -1, i));
+        for (int k = 0; k < o->n; k++) {
+            /* Individual 0 starts from the given point, if any. */
+            if (i == 0 && o->start) pop[k] = clip01((o->start[k] - o->lo[k]) / (o->hi[k] - o->lo[k]));
+            else pop[(size_t)i * o->n + k] = gsl_rng_uniform(r);
+        }
+    }
+    gsl_rng_free(r);
+}
+
+/* ---- checkpoints --------------------------------------------------------- */
+
+static int write_checkpoint(const gait_ga_opts *o, int gen, long evals, const double *pop,
+                            const double *cost, const double *hist, char *err, size_t errlen)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f) return gait__fail(err, errlen, "checkpoint: %s: out of memory", o->checkpoint), GAIT_ENOMEM;
+    fprintf(f, "%s\ntag %s\nn %d population %d seed %lu\ngeneration %d evaluations %ld\n",
+            CHECKPOINT_MAGIC, o->tag ? o->tag : "", o->n, o->population, o->seed, gen, evals);
+    for (int g = 0; g <= gen; g++)
+        fprintf(f, "history %.17g %.17g %.17g\n", hist[3 * g], hist[3 * g + 1], hist[3 * g + 2]);
+    for (int i = 0; i < o->population; i++) {
+        fprintf(f, "ind %.17g", cost[i]);
+        for (int k = 0; k < o->n; k++) fprintf(f, " %.17g", pop[(size_t)i * o->n + k]);
+        fputc('\n', f);
+    }
+    fputs("end\n", f);
+    int bad = ferror(f);
+    if (fclose(f) != 0 || bad) {
+        free(buf);
+        return gait__fail(err, errlen, "checkpoint: %s: out of memory", o->checkpoint), GAIT_ENOMEM;
+    }
+    gait_write_opts wo;
+    gait_write_defaults(&wo);
+    wo.kind = CHECKPOINT_KIND;
+    wo.force = o->force;
+    wo.fail_after = o->fail_after;
+    char why[512];
+    int rc = gait_write_atomic(o->checkpoint, buf, len, &wo, why, sizeof why);
+    free(buf);
+    if (rc != GAIT_OK) return gait__fail(err, errlen, "checkpoint: %s", why), rc;
+    return GAIT_OK;
+}
+
+/* A checkpoint path that holds another kind of file (an animal file given
+ * by mistake) is refused before anything is written beside it. */
+static int check_foreign(const gait_ga_opts *o, char *err, size_t errlen)
+{
+    FILE *f = fopen(o->checkpoint, "rb");
+    if (!f) return GAIT_OK;   /* none yet (or unreadable: the write will say) */
+    char head[sizeof CHECKPOINT_KIND] = {0};
+    size_t got = fread(head, 1, sizeof head - 1, f);
+    fclose(f);
+    if (got == 0 || (got == sizeof head - 1 && memcmp(head, CHECKPOINT_KIND, got) == 0)) return GAIT_OK;
+    if (o->resume)
+        return gait__fail(err, errlen, "checkpoint: %s: expected a gait checkpoint (first line exactly '%s'), "
+                          "got another file", o->checkpoint, CHECKPOINT_MAGIC);
+    if (o->force) return GAIT_OK;
+    return gait__fail(err, errlen, "checkpoint: %s: expected a gait checkpoint to replace, got another file "
+                      "(not overwritten; pass force = true to replace it)", o->checkpoint);
+}
+
+/* The lock a search holds on its checkpoint: flock on "<checkpoint>.lock"
+ * (the checkpoint itself is replaced by rename, so its inode cannot carry
+ * a lock).  The file holds the holder's pid for the message; the kernel
+ * drops the lock when the holder dies, even by kill -9.  The holder
+ * removes the file when done; a lock taken on a file removed meanwhile is
+ * retried on the new one, so two searches never both hold the path. */
+static int lock_checkpoint(const char *ck, char *path, size_t pathlen, int *fd_out, char *err, size_t errlen)
+{
+    if (snprintf(path, pathlen, "%s.lock", ck) >= (int)pathlen)
+        return gait__fail(err, errlen, "checkpoint: %s: path too long", ck);
+    int fd = -1;
+    for (int attempt = 0; attempt < 100; attempt++) {
+        fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
+        if (fd < 0)
+            return gait__fail(err, errlen, "checkpoint: %s: cannot open its lock %s: %s", ck, path, strerror(errno));
+        if (flock(fd, LOCK_EX | LOCK_NB) != 0) break;
+        struct stat held, now;
+        if (fstat(fd, &held) == 0 && stat(path, &now) == 0 && held.st_ino == now.st_ino && held.st_dev == now.st_dev)
+            goto locked;
+        close(fd);
+        fd = -1;
+    }
+    if (fd < 0) return gait__fail(err, errlen, "checkpoint: %s: cannot lock %s: it keeps being replaced", ck, path);
+    {
+        int e = errno;
+        char pid[32] = {0};
+        ssize_t got = pread(fd, pid, sizeof pid - 1, 0);
+        close(fd);
+        if (e != EWOULDBLOCK) return gait__fail(err, errlen, "checkpoint: %s: cannot lock %s: %s", ck, path, strerror(e));
+        pid[got > 0 ? strcspn(pid, "\n") : 0] = 0;
+        return gait__fail(err, errlen, "checkpoint: %s: in use by pid %s (another search holds %s)", ck,
+                          pid[0] ? pid : "?", path);
+    }
+locked:;
+    char text[32];
+    int len = snprintf(text, sizeof text, "%ld\n", (long)getpid());
+    /* Over the old text, then cut: an old lock's page takes the pid even
+     * on a full disk. */
+    if (pwrite(fd, text, (size_t)len, 0) != len || ftruncate(fd, len) != 0) {
+        int e = errno;
+        unlink(path);
+        close(fd);
+        return gait__fail(err, errlen, "checkpoint: %s: cannot write its lock %s: %s", ck, path, strerror(e));
+    }
+    *fd_out = fd;
+    return GAIT_OK;
+}
+
+/* Reads one line without its line end ("\n" or "\r\n"); 0 at the end of
+ * the file or on a line too long for buf. */
+static int read_line(FILE *f, char *buf, size_t n)
+{
+    if (!fgets(buf, (int)n, f)) return 0;
+    size_t len = strlen(buf);
+    if (len == 0 || buf[len - 1] != '\n') return feof(f) && len > 0 ? 1 : 0;
+    buf[--len] = 0;
+    if (len > 0 && buf[len - 1] == '\r') buf[--len] = 0;
+    return 1;
+}
+
+static int only_space(const char *s)
+{
+    while (*s == ' ' || *s == '\t') s++;
+    return *s == 0;
+}
+
+static int read_checkpoint(const gait_ga_opts *o, int *gen, long *evals, double *pop, double *cost,
+                           double *hist, char *err, size_t errlen)
+{
+    FILE *f = fopen(o->checkpoint, "r");
+    if (!f) return gait__fail(err, errlen, "checkpoint: %s: cannot read: %s", o->checkpoint, strerror(errno));
+    char line[8192];
+    int rc = GAIT_EINVAL;
+#define BAD(...) do { gait__fail(err, errlen, __VA_ARGS__); goto done; } while (0)
+    if (!read_line(f, line, sizeof line) || strcmp(line, CHECKPOINT_MAGIC) != 0)
+        BAD("checkpoint: %s: expected a gait checkpoint (first line exactly '%s'), got another file",
+            o->checkpoint, CHECKPOINT_MAGIC);
+    if (!read_line(f, line, sizeof line) || strncmp(line, "tag ", 4) != 0)
+        BAD("checkpoint: %s: line 2: expected 'tag ...', got a truncated or corrupt file", o->checkpoint);
+    if (strcmp(line + 4, o->tag ? o->tag : "") != 0)
+        BAD("checkpoint: %s: tag: expected '%s', got '%s' (a search of another animal, gait, parameter set, "
+            "option, seed or gait version)", o->checkpoint, o->tag ? o->tag : "", line + 4);
+    int n, P;
+    unsigned long seed;
+    char tail;
+    if (!read_line(f, line, sizeof line) ||
+        sscanf(line, "n %d population %d seed %lu %c", &n, &P, &seed, &tail) != 3)
+        BAD("checkpoint: %s: line 3: expected 'n N population P seed S', got a corrupt line", o->checkpoint);
+    if (n != o->n || P != o->population || seed != o->seed)
+        BAD("checkpoint: %s: expected n %d, population %d, seed %lu, got n %d, population %d, seed %lu",
+            o->checkpoint, o->n, o->population, o->seed, n, P, seed);
+    if (!read_line(f, line, sizeof line) ||
+        sscanf(line, "generation %d evaluations %ld %c", gen, evals, &tail) != 2 ||
+        *gen < 0 || *gen >= o->generations || *evals < 0)
+        BAD("checkpoint: %s: line 4: expected 'generation G evaluations E' with G below %d, got a corrupt line",
+            o->checkpoint, o->generations);
+    for (int g = 0; g <= *gen; g++) {
+        if (!read_line(f, line, sizeof line) ||
+            sscanf(line, "history %lf %lf %lf %c", &hist[3 * g], &hist[3 * g + 1], &hist[3 * g + 2], &tail) != 3)
+            BAD("checkpoint: %s: history of generation %d: expected three numbers, got a truncated file", o->checkpoint, g);
+    }
+    for (int i = 0; i < P; i++) {
+        if (!read_line(f, line, sizeof line) || strncmp(line, "ind ", 4) != 0)
+            BAD("checkpoint: %s: individual %d: expected 'ind ...', got a truncated file", o->checkpoint, i + 1);
+        char *s = line + 4, *e;
+        cost[i] = strtod(s, &e);
+        /* +inf is a failed evaluation's cost; NaN and -inf are no cost. */
+        if (e == s || isnan(cost[i]) || cost[i] == -INFINITY)
+            BAD("checkpoint: %s: individual %d: expected a cost (a number, or inf), got '%.40s'",
+                o->checkpoint, i + 1, s);
+        for (int k = 0; k < n; k++) {
+            s = e;
+            double v = strtod(s, &e);
+            if (e == s || !(v >= 0 && v <= 1))
+                BAD("checkpoint: %s: individual %d, gene %d: expected a number in [0, 1], got a corrupt value",
+                    o->checkpoint, i + 1, k + 1);
+            pop[(size_t)i * n + k] = v;
+        }
+        if (!only_space(e))
+            BAD("checkpoint: %s: individual %d: expected %d genes, got more after them", o->checkpoint, i + 1, n);
+    }
+    if (!read_line(f, line, sizeof line) || strcmp(line, "end") != 0)
+        BAD("checkpoint: %s: expected 'end' after the population, got a truncated file", o->checkpoint);
+    rc = GAIT_OK;
+done:
+#undef BAD
+    fclose(f);
+    return rc;
+}
+
+/* The best k individuals of a read checkpoint, evaluated again: a file
+ * edited, or written for another problem under the same tag, costs
+ * something else (evaluations are deterministic, so equal means equal).
+ * GAIT_OK, or GAIT_EINVAL naming the first that differs; *interrupted is
+ * set if the caller's flag cut the evaluations short. */
+static int verify_elite(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, const double *pop,
+                        const double *costs, const ranked *order, double *genes, double *xbuf,
+                        int *interrupted, char *err, size_t errlen)
+{
+    const int n = o->n, k = o->elite > 1 ? (o->elite < o->population ? o->elite : o->population) : 1;
+    double again[64];
+    for (int start = 0; start < k; start += 64) {
+        int m = k - start < 64 ? k - start : 64;
+        for (int j = 0; j < m; j++)
+            memcpy(genes + (size_t)j * n, pop + (size_t)order[start + j].index * n, (size_t)n * sizeof *genes);
+        evaluate(o, cost, ctx, genes, again, m, xbuf);
+        if (o->interrupt && *o->interrupt) { *interrupted = 1; return GAIT_OK; }
+        for (int j = 0; j < m; j++) {
+            double stored = costs[order[start + j].index];
+            if (!(again[j] == stored))
+                return gait__fail(err, errlen,
+                                  "checkpoint: %s: individual %d (rank %d): its cost recomputes to %.17g, the file "
+                                  "says %.17g (an edited checkpoint, or one of another problem)",
+                                  o->checkpoint, order[start + j].index + 1, start + j + 1, again[j], stored);
+        }
+    }
+    return GAIT_OK;
+}
+
+/* ---- the search ---------------------------------------------------------- */
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_result *res,
+                char *err, size_t errlen)
+{
+    const int n = o->n, P = o->population;
+    if (n < 1) return gait__fail(err, errlen, "params: expected at least one parameter, got none");
+    for (int k = 0; k < n; k++)
+        if (!(isfinite(o->lo[k]) && isfinite(o->hi[k]) && o->lo[k] < o->hi[k]))
+            return gait__fail(err, errlen, "params[%d]: expected a range {lo, hi} with lo < hi, got {%g, %g}",
+                              k + 1, o->lo[k], o->hi[k]);
+    if (P < 2 || P > 100000) return gait__fail(err, errlen, "population: expected 2 to 100000, got %d", P);
+    if (o->generations < 1 || o->generations > 1000000)
+        return gait__fail(err, errlen, "generations: expected 1 to 1000000, got %d", o->generations);
+    if (o->tournament < 1) return gait__fail(err, errlen, "tournament: expected at least 1, got %d", o->tournament);
+    if (o->elite < 0 || o->elite > P) return gait__fail(err, errlen, "elite: expected 0 to %d, got %d", P, o->elite);
+
+    double *pop = malloc((size_t)P * n * sizeof *pop);
+    double *next = malloc((size_t)P * n * sizeof *next);
+    double *costs = malloc((size_t)P * sizeof *costs);
+    ranked *order = malloc((size_t)P * sizeof *order);
+    ranked *rank_of = malloc((size_t)P * sizeof *rank_of);
+    double *xbuf = malloc((size_t)(o->threads > 0 ? o->threads : 1) * n * sizeof *xbuf);
+    double *hist = malloc((size_t)o->generations * 3 * sizeof *hist);
+    int rc = GAIT_OK, lock = -1;
+    char lock_path[PATH_MAX];
+    if (!pop || !next || !costs || !order || !rank_of || !xbuf || !hist) {
+        gait__fail(err, errlen, "search: out of memory");
+        rc = GAIT_ENOMEM;
+        goto out;
+    }
+    double t0 = now();
+    int gen = 0;
+    long evals = 0;
+    res->status = GAIT_GA_DONE;
+    res->best_cost = INFINITY;
+    res->generations = res->history_len = 0;
+    if (o->checkpoint && ((rc = check_foreign(o, err, errlen)) != GAIT_OK ||
+                          (rc = lock_checkpoint(o->checkpoint, lock_path, sizeof lock_path, &lock, err, errlen)) != GAIT_OK))
+        goto out;
+    if (o->resume && o->checkpoint) {
+        int g, cut = 0;
+        if ((rc = read_checkpoint(o, &g, &evals, pop, costs, hist, err, errlen)) != GAIT_OK) goto out;
+        for (int i = 0; i < P; i++) order[i] = (ranked){costs[i], i};
+        qsort(order, (size_t)P, sizeof *order, by_cost);
+        if ((rc = verify_elite(o, cost, ctx, pop, costs, order, next, xbuf, &cut, err, errlen)) != GAIT_OK) goto out;
+        if (cut) {
+            /* Interrupted while checking: nothing new was run. */
+            res->status = GAIT_GA_INTERRUPTED;
+            gen = g + 1;
+            res->resumed_from = g + 1;
+            goto finish;
+        }
+        gen = g + 1;
+        res->resumed_from = g + 1;
+        if (gen >= o->generations) goto finish;
+        breed(o, gen, pop, order, next, rank_of);
+        double *t = pop; pop = next; next = t;
+    } else {
+        initial_population(o, pop);
+        res->resumed_from = 0;
+    }
+    int stall = 0, ran = 0;
+    double last_best = INFINITY;
+    for (; gen < o->generations; gen++) {
+        if (o->stop_after > 0 && ran == o->stop_after) { res->status = GAIT_GA_PAUSED; break; }
+        ran++;
+        evaluate(o, cost, ctx, pop, costs, P, xbuf);
+        if (o->interrupt && *o->interrupt) {
+            /* This generation's costs may come from cut-short runs: the
+             * result and the checkpoint stay those of the last complete one. */
+            res->status = GAIT_GA_INTERRUPTED;
+            break;
+        }
+        evals += P;
+        for (int i = 0; i < P; i++) order[i] = (ranked){costs[i], i};
+        qsort(order, (size_t)P, sizeof *order, by_cost);
+        double mean = 0, m2 = 0;
+        int finite = 0;
+        for (int i = 0; i < P; i++)
+            if (isfinite(costs[i])) { mean += costs[i]; finite++; }
+        mean = finite ? mean / finite : INFINITY;
+        for (int i = 0; i < P; i++)
+            if (isfinite(costs[i])) m2 += (costs[i] - mean) * (costs[i] - mean);
+        hist[3 * gen] = order[0].cost;
+        hist[3 * gen + 1] = mean;
+        hist[3 * gen + 2] = finite > 1 ? sqrt(m2 / (finite - 1)) : 0;
+        res->generations = gen + 1;
+        res->history_len = gen + 1;
+        if (order[0].cost < res->best_cost || gen == 0 || !isfinite(res->best_cost)) {
+            res->best_cost = order[0].cost;
+            to_physical(o, pop + (size_t)order[0].index * n, res->best);
+        }
+        if (o->checkpoint && (rc = write_checkpoint(o, gen, evals, pop, costs, hist, err, errlen)) != GAIT_OK) goto out;
+        if (o->progress) {
+            gait_ga_progress pr = {gen + 1, o->generations, hist[3 * gen], mean, evals, now() - t0};
+            o->progress(o->progress_ctx, &pr);
+        }
+        if (order[0].cost < last_best) { last_best = order[0].cost; stall = 0; }
+        else stall++;
+        if (order[0].cost <= o->target) { res->status = GAIT_GA_TARGET; break; }
+        if (o->stall > 0 && stall >= o->stall) { res->status = GAIT_GA_STALLED; break; }
+        if (gen + 1 < o->generations) {
+            breed(o, gen + 1, pop, order, next, rank_of);
+            double *t = pop; pop = next; next = t;
+        }
+    }
+    goto report;
+finish:
+    /* Resumed from the last generation: its ranking is the answer. */
+    res->generations = gen;
+    res->history_len = gen;
+    res->best_cost = order[0].cost;
+    to_physical(o, pop + (size_t)order[0].index * n, res->best);
+report:
+    if (res->history) memcpy(res->history, hist, (size_t)res->history_len * 3 * sizeof *hist);
+    res->evaluations = evals;
+    res->wall = now() - t0;
+out:
+    if (lock >= 0) {
+        unlink(lock_path);   /* while still holding it (see lock_checkpoint) */
+        close(lock);         /* releases the flock */
+    }
+    free(pop); free(next); free(costs); free(order); free(rank_of); free(xbuf); free(hist);
+    return rc;
+}

@@ -1,0 +1,92 @@
+/*
+ * lgait.h: shared declarations of the Lua binding (not part of the core API).
+ *
+ * The binding is split by area, one lgait_<area>.c per concern; each exports
+ * one lgait_open_<area>(L) that adds its functions to the gait table on top
+ * of the stack and registers its metatables.
+ */
+#ifndef LGAIT_H
+#define LGAIT_H
+
+#include <lua.h>
+#include <lauxlib.h>
+#include <signal.h>
+
+#include "gait.h"
+
+/* Raised by SIGINT while gait code runs; the core's long loops poll it. */
+extern volatile sig_atomic_t lgait_interrupted;
+
+/* Metatable names of gait's userdata. */
+#define LGAIT_MODEL "gait.model"
+#define LGAIT_RUN   "gait.simulation"
+
+void lgait_open_model(lua_State *L);
+void lgait_open_sim(lua_State *L);
+void lgait_open_run(lua_State *L);
+void lgait_open_search(lua_State *L);
+void lgait_open_params(lua_State *L);
+void lgait_open_misc(lua_State *L);
+/* An animal's gait table at t: controller parameters and start. */
+void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_params *p);
+void lgait_read_start(lua_State *L, int t, const char *gname, gait_start *st);
+/* The paper's measures, validity included, into the table on top. */
+void lgait_push_measures(lua_State *L, const gait_measures *me, gait_gait g);
+/* The arguments (model, "trot"|"gallop", params, opts) of a controlled call:
+ * checks the gait name and the tables at 2..4, reads the parameters and
+ * returns an initialised controller in a userdata Lua frees (pushed). */
+gait_controller *lgait_controller_args(lua_State *L, const char *where, const gait_model *m,
+                                       const char **gname, gait_ctrl_params *p);
+
+/* Model userdata at idx (raises a Lua error if it is not one). */
+const gait_model *lgait_checkmodel(lua_State *L, int idx);
+/* Ground description table at t into g (raises on bad fields). */
+void lgait_read_ground(lua_State *L, int t, gait_ground *g);
+/* States are tables {q = {...}, qd = {...}} in coordinate order. */
+void lgait_push_state(lua_State *L, const gait_model *m, const double *q, const double *qd);
+void lgait_read_state(lua_State *L, int idx, const gait_model *m, double *q, double *qd);
+/* Traces are row-major buffers of ncol doubles per row.  Pushes column col
+ * as an array; sets q, qd (nq columns each from qcol), force_x and force_y
+ * (per foot, interleaved from fcol), names and n in the table on top. */
+void lgait_push_column(lua_State *L, const double *buf, size_t nrow, size_t ncol, size_t col);
+void lgait_set_state_columns(lua_State *L, const gait_model *m, const double *buf, size_t nrow,
+                             size_t ncol, size_t qcol, size_t fcol);
+/* Called when a C loop stopped on the interrupt flag: clears the flag and
+ * the REPL's pending hook, so the partial result reaches the caller. */
+void lgait_consume_interrupt(lua_State *L);
+/* gait._stats: power-law fits and trend tests (lgait_stats.c). */
+void lgait_open_stats(lua_State *L);
+/* gait._bench: timing loops of scripts/bench.lua (lgait_bench.c). */
+void lgait_open_bench(lua_State *L);
+/* gait._cycle, gait._cycle_hopper: limit cycles (lgait_cycle.c). */
+void lgait_open_cycle(lua_State *L);
+/* gait._write_atomic and friends: the core's atomic writer (lgait_files.c). */
+void lgait_open_files(lua_State *L);
+/* The test hook's verdict for the next write of len bytes: -1 (write it)
+ * or the byte count after which it fails; consumes one allowed write. */
+long lgait_take_write_failure(lua_State *L, size_t len);
+/* Starts d and c (initialised with the run's parameters) from the run state
+ * table at idx (a gait.cycle result's run_state): lgait_cycle.c. */
+void lgait_apply_run_state(lua_State *L, int idx, const gait_model *m, gait_controller *c, gait_data *d);
+
+/* gait._load_data: animal files in a Lua state of their own (lgait_sandbox.c). */
+void lgait_open_sandbox(lua_State *L);
+
+/* Reads t[key] as a finite number; `where` names the table for messages. */
+double lgait_number_field(lua_State *L, int t, const char *where, const char *key,
+                          int required, double dflt);
+/* Pushes t[key], which must be a table (else the error names it and
+ * `expected`); returns its stack index. */
+int lgait_table_field(lua_State *L, int t, const char *where, const char *key, const char *expected);
+/* Reads t[key] as an array of exactly n finite numbers into v. */
+void lgait_numbers_field(lua_State *L, int t, const char *where, const char *key, double *v, int n);
+/* Reads t[key] as a 2-vector {x, y}. */
+void lgait_vec2_field(lua_State *L, int t, const char *where, const char *key,
+                      int required, double dflt[2]);
+/* luaL_error with the whole of C's printf formats (Lua's own lacks %g). */
+int lgait_error(lua_State *L, const char *fmt, ...);
+/* Raises "where.key: expected what, got <type or value>". */
+int lgait_field_error(lua_State *L, const char *where, const char *key,
+                      const char *expected, int idx);
+
+#endif
