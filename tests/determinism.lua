@@ -130,3 +130,17 @@ T.test("the same bits on every CPU the process may use (the bench pins runs to e
   for i = 2, #hashes do T.equal(hashes[i], hashes[1], "CPU " .. cpus[i] .. " against CPU " .. cpus[1]) end
   T.equal(B.pin(-1), false, "no CPU -1")
 end)
+
+T.test("the bench's run starts from the state and ground it is given", function()
+  -- The bench's hash run once started from the model's rest state: the
+  -- options it had read by absolute stack index were shifted by the
+  -- model's guard.  One step from a given state must move that state.
+  local m = gait.quadruped(gait.animal "goat")
+  local s = m:state()
+  s.qd[1] = 3.0
+  local r = gait._bench.run(m, { state = s, steps = 1, ground = false })
+  T.near(r.state.q[1], 3.0 * r.t, 1e-9, "x advanced at the given speed")
+  T.near(r.state.qd[1], 3.0, 1e-9, "no ground: nothing slows it in the air")
+  local rest = gait._bench.run(m, { steps = 1 })
+  T.truthy(rest.hash ~= r.hash, "a different start gives another hash")
+end)

@@ -147,8 +147,11 @@ static int b_run(lua_State *L)
 {
     const gait_model *m = lgait_checkmodel(L, 1);
     luaL_checktype(L, 2, LUA_TTABLE);
-    lua_getfield(L, 2, "state");   /* 3 */
-    lua_getfield(L, 2, "ground");  /* 4 */
+    /* lgait_checkmodel leaves its guard above the arguments: index by top */
+    lua_getfield(L, 2, "state");
+    const int si = lua_gettop(L);
+    lua_getfield(L, 2, "ground");
+    const int gi = lua_gettop(L);
     double dt = lgait_number_field(L, 2, "run", "dt", 0, GAIT_DEFAULT_DT);
     luaL_argcheck(L, dt > 0, 2, "dt: expected a positive step");
     double duration = lgait_number_field(L, 2, "run", "duration", 0, 0);
@@ -164,10 +167,10 @@ static int b_run(lua_State *L)
 
     gait_data *d = new_data(L, m);
     /* One untimed step sizes the integrator's buffers; then start over. */
-    load(L, m, d, 3, 4);
+    load(L, m, d, si, gi);
     d->dt = dt;
     gait_step(m, d);
-    load(L, m, d, 3, 4);
+    load(L, m, d, si, gi);
     d->dt = dt;
 
     int rc = GAIT_OK, done = 0;
