@@ -141,7 +141,8 @@ search-all: gait
 # animal loading and the separate-state loader alone (sandbox), built with
 # clang and ASan/UBSan in build-fuzz/.
 # `make fuzz` runs each for FUZZ_TIME seconds from the seed corpus in
-# tests/fuzz/seed_* (the grown corpus stays in build-fuzz/corpus_*), after
+# tests/fuzz/seed_* (the sandbox shares seed_animal: both read animal files;
+# the grown corpus stays in build-fuzz/corpus_*), after
 # replaying the regression inputs tests/fuzz/regress_*; `make fuzz-regress`
 # only replays them.  A finding is written to build-fuzz/ (crash-*, leak-*,
 # timeout-*) and fails the target.
@@ -186,7 +187,7 @@ fuzz: $(FUZZ_BIN) fuzz-regress
 	    echo "fuzz: $$h for $(FUZZ_TIME) s (log: build-fuzz/fuzz_$$h.log)"; \
 	    build-fuzz/fuzz_$$h $(FUZZ_OPTS) -max_total_time=$(FUZZ_TIME) -print_final_stats=1 \
 	        $$([ -f fuzz/$$h.dict ] && echo -dict=fuzz/$$h.dict) -max_len=$$([ $$h = model ] && echo 1024 || echo 8192) \
-	        -artifact_prefix=build-fuzz/ build-fuzz/corpus_$$h tests/fuzz/seed_$$h \
+	        -artifact_prefix=build-fuzz/ build-fuzz/corpus_$$h tests/fuzz/seed_$$([ $$h = sandbox ] && echo animal || echo $$h) \
 	        >build-fuzz/fuzz_$$h.log 2>&1 || { tail -40 build-fuzz/fuzz_$$h.log; exit 1; }; \
 	    grep -E '^stat::(number_of_executed_units|average_exec_per_sec|peak_rss_mb)' build-fuzz/fuzz_$$h.log; \
 	    echo "corpus: $$(ls build-fuzz/corpus_$$h | wc -l) inputs"; \

@@ -1,3 +1,0 @@
--- Bad animal file for tests/animal.lua: tries to load a module.
-local os = require "os"
-return {}
