@@ -165,13 +165,13 @@ build-fuzz/%.o: src/%.c $(HEADERS) | build-fuzz build-san/.deps
 build-fuzz/fuzz_model: fuzz/fuzz_model.c $(FUZZ_OBJ)
 	$(FUZZ_CC) $(CPPFLAGS) -Isrc $(WARN) $(CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer -o $@ $^ $(LIBS)
 
-build-fuzz/fuzz_animal: fuzz/fuzz_animal.c $(FUZZ_OBJ) $(FUZZ_BOBJ)
+build-fuzz/fuzz_animal: fuzz/fuzz_animal.c fuzz/fuzz_lua.h $(FUZZ_OBJ) $(FUZZ_BOBJ)
 	$(FUZZ_CC) $(CPPFLAGS) -Isrc -DGAIT_SRCDIR='"$(CURDIR)"' $(WARN) $(CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer \
-	    -o $@ $^ $(LUA_LIBS) $(LIBS)
+	    -o $@ $(filter-out %.h,$^) $(LUA_LIBS) $(LIBS)
 
-build-fuzz/fuzz_sandbox: fuzz/fuzz_sandbox.c $(FUZZ_OBJ) $(FUZZ_BOBJ)
+build-fuzz/fuzz_sandbox: fuzz/fuzz_sandbox.c fuzz/fuzz_lua.h $(FUZZ_OBJ) $(FUZZ_BOBJ)
 	$(FUZZ_CC) $(CPPFLAGS) -Isrc -DGAIT_SRCDIR='"$(CURDIR)"' $(WARN) $(CFLAGS) $(FUZZ_SAN) -fsanitize=fuzzer \
-	    -o $@ $^ $(LUA_LIBS) $(LIBS)
+	    -o $@ $(filter-out %.h,$^) $(LUA_LIBS) $(LIBS)
 
 fuzz-regress: $(FUZZ_BIN)
 	@for h in $(FUZZ_HARNESSES); do \

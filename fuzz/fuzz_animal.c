@@ -18,22 +18,12 @@
  * Build and run: make fuzz (FUZZ_TIME seconds per harness).
  */
 #include <stdint.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
-#include <lua.h>
-#include <lauxlib.h>
-#include <lualib.h>
+#include "fuzz_lua.h"
 
-#ifndef GAIT_SRCDIR
-#define GAIT_SRCDIR "."
-#endif
-
-int luaopen_gait(lua_State *L);
-
-static lua_State *L;
+static fuzz_lua Z;
 
 /* Lua-level coverage: liblua5.4 is not instrumented, so the lines of the
  * Lua layer (the schema checker, the sandbox, the quadruped builder) that a
@@ -51,8 +41,6 @@ static void line_hook(lua_State *l, lua_Debug *ar)
     h ^= h >> 17;
     lua_lines[h & (NCOUNTER - 1)]++;
 }
-static char path[64];
-static int driver_ref = LUA_NOREF;
 
 /* The checks, in Lua: driver(path) returns nothing or raises a message
  * starting with "fuzz_animal:" that explains the broken invariant. */
@@ -103,45 +91,14 @@ int LLVMFuzzerInitialize(int *argc, char ***argv);
 int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc; (void)argv;
-    const char *tmp = getenv("TMPDIR");
-    snprintf(path, sizeof path, "%.40s/fuzz_animal_%ld.lua", tmp && *tmp ? tmp : "/tmp", (long)getpid());
-    L = luaL_newstate();
-    if (!L) abort();
-    luaL_openlibs(L);
-    lua_getglobal(L, "package");
-    lua_pushliteral(L, GAIT_SRCDIR "/lua/?.lua;" GAIT_SRCDIR "/lua/?/init.lua");
-    lua_setfield(L, -2, "path");
-    lua_pop(L, 1);
-    luaL_requiref(L, "gait", luaopen_gait, 1);
-    if (luaL_loadbuffer(L, driver, sizeof driver - 1, "=fuzz_animal") != LUA_OK) {
-        fprintf(stderr, "fuzz_animal: driver: %s\n", lua_tostring(L, -1));
-        abort();
-    }
-    lua_pushvalue(L, -2);
-    lua_pushstring(L, path);
-    if (lua_pcall(L, 2, 1, 0) != LUA_OK) {
-        fprintf(stderr, "fuzz_animal: driver: %s\n", lua_tostring(L, -1));
-        abort();
-    }
-    driver_ref = luaL_ref(L, LUA_REGISTRYINDEX);
-    lua_settop(L, 0);
-    if (!getenv("FUZZ_ANIMAL_NO_LINES")) lua_sethook(L, line_hook, LUA_MASKLINE, 0);
+    fuzz_lua_open(&Z, "fuzz_animal", driver, sizeof driver - 1);
+    if (!getenv("FUZZ_ANIMAL_NO_LINES")) lua_sethook(Z.L, line_hook, LUA_MASKLINE, 0);
     return 0;
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    FILE *f = fopen(path, "wb");
-    if (!f) abort();
-    if (size && fwrite(data, 1, size, f) != size) abort();
-    if (fclose(f)) abort();
-    lua_rawgeti(L, LUA_REGISTRYINDEX, driver_ref);
-    if (lua_pcall(L, 0, 0, 0) != LUA_OK) {
-        fprintf(stderr, "%s\n", lua_tostring(L, -1));
-        abort();
-    }
-    lua_settop(L, 0);
-    remove(path);
+    fuzz_lua_run(&Z, data, size, 0);
     return 0;
 }

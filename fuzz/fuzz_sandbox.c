@@ -17,24 +17,12 @@
  * Build and run: make fuzz (FUZZ_TIME seconds per harness).
  */
 #include <stdint.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
-#include <lua.h>
-#include <lauxlib.h>
-#include <lualib.h>
+#include "fuzz_lua.h"
 
-#ifndef GAIT_SRCDIR
-#define GAIT_SRCDIR "."
-#endif
-
-int luaopen_gait(lua_State *L);
-
-static lua_State *L;
-static char path[64];
-static int driver_ref = LUA_NOREF;
+static fuzz_lua Z;
 
 static const char driver[] =
     "local gait, path = ...\n"
@@ -80,45 +68,13 @@ int LLVMFuzzerInitialize(int *argc, char ***argv);
 int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
     (void)argc; (void)argv;
-    const char *tmp = getenv("TMPDIR");
-    snprintf(path, sizeof path, "%.40s/fuzz_sandbox_%ld.lua", tmp && *tmp ? tmp : "/tmp", (long)getpid());
-    L = luaL_newstate();
-    if (!L) abort();
-    luaL_openlibs(L);
-    lua_getglobal(L, "package");
-    lua_pushliteral(L, GAIT_SRCDIR "/lua/?.lua;" GAIT_SRCDIR "/lua/?/init.lua");
-    lua_setfield(L, -2, "path");
-    lua_pop(L, 1);
-    luaL_requiref(L, "gait", luaopen_gait, 1);
-    if (luaL_loadbuffer(L, driver, sizeof driver - 1, "=fuzz_sandbox") != LUA_OK) {
-        fprintf(stderr, "fuzz_sandbox: driver: %s\n", lua_tostring(L, -1));
-        abort();
-    }
-    lua_pushvalue(L, -2);
-    lua_pushstring(L, path);
-    if (lua_pcall(L, 2, 1, 0) != LUA_OK) {
-        fprintf(stderr, "fuzz_sandbox: driver: %s\n", lua_tostring(L, -1));
-        abort();
-    }
-    driver_ref = luaL_ref(L, LUA_REGISTRYINDEX);
-    lua_settop(L, 0);
+    fuzz_lua_open(&Z, "fuzz_sandbox", driver, sizeof driver - 1);
     return 0;
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    FILE *f = fopen(path, "wb");
-    if (!f) abort();
-    if (size && fwrite(data, 1, size, f) != size) abort();
-    if (fclose(f)) abort();
-    lua_rawgeti(L, LUA_REGISTRYINDEX, driver_ref);
-    lua_pushlstring(L, (const char *)data, size);
-    if (lua_pcall(L, 1, 0, 0) != LUA_OK) {
-        fprintf(stderr, "%s\n", lua_tostring(L, -1));
-        abort();
-    }
-    lua_settop(L, 0);
-    remove(path);
+    fuzz_lua_run(&Z, data, size, 1);
     return 0;
 }
