@@ -26,8 +26,17 @@ PKG_CFLAGS = $(eval PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS)))$(PKG_CFL
 GSL_LIBS   = $(eval GSL_LIBS := $(shell pkg-config --libs gsl))$(GSL_LIBS)
 LUA_LIBS   = $(eval LUA_LIBS := $(shell pkg-config --libs lua5.4))$(LUA_LIBS)
 CPPFLAGS  += -D_POSIX_C_SOURCE=200809L $(PKG_CFLAGS)
-LIBS       = $(GSL_LIBS) -lpthread -lm
+LIBS       = $(GSL_LIBS) $(MPI_LIBS) -lpthread -lm
 EXE_LIBS   = $(LUA_LIBS) $(LIBS) -lreadline
+
+# Open MPI, optional (mk/deps.sh installs it where it can): found with
+# pkg-config ompi-c, else mpicc --showme; MPI=0 builds without it.  Only
+# src/lgait_mpi.c includes mpi.h; build/mpi records the choice so that
+# object is rebuilt when it changes.
+MPI        ?=
+MPI_FOUND   = $(eval MPI_FOUND := $(if $(filter 0,$(MPI)),,$(shell pkg-config --exists ompi-c 2>/dev/null && echo yes || { command -v mpicc >/dev/null 2>&1 && echo yes; })))$(MPI_FOUND)
+MPI_CFLAGS  = $(eval MPI_CFLAGS := $(if $(MPI_FOUND),-DGAIT_HAVE_MPI $(shell pkg-config --cflags ompi-c 2>/dev/null || mpicc --showme:compile)))$(MPI_CFLAGS)
+MPI_LIBS    = $(eval MPI_LIBS := $(if $(MPI_FOUND),$(shell pkg-config --libs ompi-c 2>/dev/null || mpicc --showme:link)))$(MPI_LIBS)
 
 CORE_SRC := $(filter-out src/main.c src/lgait%.c,$(wildcard src/*.c))
 BIND_SRC := $(wildcard src/lgait*.c)
@@ -77,6 +86,13 @@ build-san/prefix: FORCE | build-san
 build/main.o: build/prefix
 build-san/main.o: build-san/prefix
 build/main.o build-san/main.o: CPPFLAGS += -DGAIT_PREFIX='"$(PREFIX)"'
+build/mpi: FORCE | build build/.deps
+	@echo '$(MPI_CFLAGS)' | cmp -s - $@ || echo '$(MPI_CFLAGS)' > $@
+build-san/mpi: FORCE | build-san build-san/.deps
+	@echo '$(MPI_CFLAGS)' | cmp -s - $@ || echo '$(MPI_CFLAGS)' > $@
+build/lgait_mpi.o: build/mpi
+build-san/lgait_mpi.o: build-san/mpi
+build/lgait_mpi.o build-san/lgait_mpi.o: CPPFLAGS += $(MPI_CFLAGS)
 
 gait.so: $(CORE_OBJ) $(BIND_OBJ)
 	$(CC) -shared -o $@ $^ $(LIBS)

@@ -6,7 +6,7 @@
 # Missing required packages are installed with apt-get when we are root (or
 # passwordless sudo works); otherwise we print the one command to run and
 # fail.  Optional packages (gnuplot-nox for plots, tmux for the REPL tests)
-# are installed on the same occasion, but only warned about otherwise.
+# and Open MPI for sweeps across ranks) are installed on the same occasion, but only warned about otherwise.
 set -u
 
 need=""
@@ -27,6 +27,8 @@ if [ "${1:-}" = san ]; then
 fi
 command -v gnuplot >/dev/null 2>&1 || want="$want gnuplot-nox"
 command -v tmux >/dev/null 2>&1 || want="$want tmux"
+# Open MPI, for gait.jobs across ranks (mpirun); without it, threads only.
+command -v mpicc >/dev/null 2>&1 && command -v mpirun >/dev/null 2>&1 || want="$want libopenmpi-dev openmpi-bin"
 
 [ -z "$need$want" ] && exit 0
 

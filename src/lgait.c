@@ -244,6 +244,8 @@ int luaopen_gait(lua_State *L)
     lgait_open_stats(L);
     lgait_open_bench(L);
     lgait_open_cycle(L);
+    lgait_open_jobs(L);
+    lgait_open_mpi(L);
     lua_pushcfunction(L, l_resume_limited);
     lua_setfield(L, -2, "_resume_limited");
     lua_pushcfunction(L, l_wall_clock);

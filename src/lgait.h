@@ -56,6 +56,12 @@ void lgait_open_stats(lua_State *L);
 void lgait_open_bench(lua_State *L);
 /* gait._cycle, gait._cycle_hopper: limit cycles (lgait_cycle.c). */
 void lgait_open_cycle(lua_State *L);
+/* gait._jobs_threads and friends: gait.jobs' thread pool (lgait_jobs.c). */
+void lgait_open_jobs(lua_State *L);
+/* gait._mpi, and the end of MPI at exit (ok: finalise; else abort every
+ * rank): lgait_mpi.c, a stub without MPI. */
+void lgait_open_mpi(lua_State *L);
+void lgait_mpi_exit(int ok);
 /* Starts d and c (initialised with the run's parameters) from the run state
  * table at idx (a gait.cycle result's run_state): lgait_cycle.c. */
 void lgait_apply_run_state(lua_State *L, int idx, const gait_model *m, gait_controller *c, gait_data *d);

@@ -715,5 +715,6 @@ int main(int argc, char **argv)
     int ok = lua_toboolean(L, -1);
     report(L, status);
     lua_close(L);
+    lgait_mpi_exit(status == LUA_OK && ok);
     return (status == LUA_OK && ok) ? EXIT_SUCCESS : EXIT_FAILURE;
 }

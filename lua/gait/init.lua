@@ -15,5 +15,7 @@ require "gait.search"
 require "gait.refine"
 require "gait.continuation"
 require "gait.starting"
+gait.mpi = require("gait.mpi").info
+gait.jobs = require("gait.jobs").run
 
 return gait

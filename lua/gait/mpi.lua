@@ -1,0 +1,22 @@
+-- gait.mpi: which MPI rank this process is, for scripts and gait.jobs.
+--
+--   gait.mpi.available   gait was built with Open MPI
+--   gait.mpi.rank        0 .. size-1 (0 without mpirun)
+--   gait.mpi.size        the number of ranks (1 without mpirun)
+--
+-- The message calls (send, recv, probe, bcast) are gait.jobs' own; they
+-- exist only when size > 1.  See src/lgait_mpi.c.
+local gait = require "gait"
+local c = gait._mpi
+
+local M = {
+  info = { available = c.available, rank = c.rank, size = c.size },
+  rank = c.rank,
+  size = c.size,
+  send = c.send,
+  recv = c.recv,
+  probe = c.probe,
+  bcast = c.bcast,
+}
+
+return M

@@ -1,0 +1,181 @@
+/*
+ * lgait_mpi.c: gait._mpi, the few MPI calls gait.jobs needs, on Open MPI.
+ *
+ * Compiled with MPI only when the Makefile finds it (GAIT_HAVE_MPI); without
+ * it, and in a process mpirun (or srun) did not start, gait._mpi is
+ * { available = false, rank = 0, size = 1 } and gait.jobs runs on threads.
+ * MPI is started once per process, by the first state that opens gait (the
+ * main one: worker threads' states open gait later and only read it).  Only
+ * the main thread calls MPI (MPI_THREAD_FUNNELED).
+ *
+ *   gait._mpi.send(dest, text)        to rank dest
+ *   gait._mpi.recv() -> source, text  from any rank (blocks)
+ *   gait._mpi.probe() -> bool         a message is waiting
+ *   gait._mpi.bcast(text | nil) -> text   rank 0's text on every rank
+ *
+ * Ranks other than 0 send their standard output to /dev/null, so a script
+ * prints once (GAIT_MPI_OUTPUT=all keeps every rank's).  Errors go to
+ * stderr from every rank.
+ */
+#include <fcntl.h>
+#include <limits.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include <lua.h>
+#include <lauxlib.h>
+
+#include "lgait.h"
+
+#ifdef GAIT_HAVE_MPI
+#include <mpi.h>
+
+/* MPI is a process-wide resource; these mirror it and are set once, by the
+ * main thread, before any worker thread exists. */
+static int mpi_started = 0;
+static int mpi_rank = 0, mpi_size = 1;
+
+enum { JOBS_TAG = 26 };
+
+static int under_mpirun(void)
+{
+    return getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMIX_RANK") || getenv("PMI_RANK");
+}
+
+/* For gait.so in another interpreter: finalise at a normal exit. */
+static void finalize_at_exit(void)
+{
+    int done = 0;
+    MPI_Finalized(&done);
+    if (!done) MPI_Finalize();
+}
+
+static void start_mpi(void)
+{
+    if (mpi_started || !under_mpirun()) return;
+    int provided;
+    MPI_Init_thread(NULL, NULL, MPI_THREAD_FUNNELED, &provided);
+    MPI_Comm_rank(MPI_COMM_WORLD, &mpi_rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &mpi_size);
+    mpi_started = 1;
+    atexit(finalize_at_exit);
+    const char *out = getenv("GAIT_MPI_OUTPUT");
+    if (mpi_rank != 0 && !(out && strcmp(out, "all") == 0)) {
+        int fd = open("/dev/null", O_WRONLY);
+        if (fd >= 0) {
+            dup2(fd, STDOUT_FILENO);
+            close(fd);
+        }
+    }
+}
+
+void lgait_mpi_exit(int ok)
+{
+    if (!mpi_started) return;
+    int done = 0;
+    MPI_Finalized(&done);
+    if (done) return;
+    /* A rank that failed must take the others down: they may be waiting
+     * for it, and MPI_Finalize would wait for them. */
+    if (!ok) MPI_Abort(MPI_COMM_WORLD, EXIT_FAILURE);
+    MPI_Finalize();
+}
+
+static int checked_len(lua_State *L, size_t len)
+{
+    if (len > INT_MAX) luaL_error(L, "gait.jobs: a message of %d MB is too long for MPI", (int)(len >> 20));
+    return (int)len;
+}
+
+static int l_send(lua_State *L)
+{
+    int dest = (int)luaL_checkinteger(L, 1);
+    size_t len;
+    const char *s = luaL_checklstring(L, 2, &len);
+    if (dest < 0 || dest >= mpi_size) return luaL_error(L, "gait._mpi.send: no rank %d", dest);
+    MPI_Send(s, checked_len(L, len), MPI_BYTE, dest, JOBS_TAG, MPI_COMM_WORLD);
+    return 0;
+}
+
+static int l_recv(lua_State *L)
+{
+    MPI_Status st;
+    MPI_Probe(MPI_ANY_SOURCE, JOBS_TAG, MPI_COMM_WORLD, &st);
+    int count = 0;
+    MPI_Get_count(&st, MPI_BYTE, &count);
+    luaL_Buffer b;
+    char *buf = luaL_buffinitsize(L, &b, (size_t)count);
+    MPI_Recv(buf, count, MPI_BYTE, st.MPI_SOURCE, JOBS_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    luaL_pushresultsize(&b, (size_t)count);
+    lua_pushinteger(L, st.MPI_SOURCE);
+    lua_insert(L, -2);
+    return 2;
+}
+
+static int l_probe(lua_State *L)
+{
+    int flag = 0;
+    MPI_Iprobe(MPI_ANY_SOURCE, JOBS_TAG, MPI_COMM_WORLD, &flag, MPI_STATUS_IGNORE);
+    lua_pushboolean(L, flag);
+    return 1;
+}
+
+static int l_bcast(lua_State *L)
+{
+    long long len = 0;
+    size_t slen = 0;
+    const char *s = NULL;
+    if (mpi_rank == 0) {
+        s = luaL_checklstring(L, 1, &slen);
+        len = checked_len(L, slen);
+    }
+    MPI_Bcast(&len, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+    if (mpi_rank == 0) {
+        MPI_Bcast((void *)s, (int)len, MPI_BYTE, 0, MPI_COMM_WORLD);
+        lua_pushvalue(L, 1);
+        return 1;
+    }
+    luaL_Buffer b;
+    char *buf = luaL_buffinitsize(L, &b, (size_t)len);
+    MPI_Bcast(buf, (int)len, MPI_BYTE, 0, MPI_COMM_WORLD);
+    luaL_pushresultsize(&b, (size_t)len);
+    return 1;
+}
+
+void lgait_open_mpi(lua_State *L)
+{
+    start_mpi();
+    lua_createtable(L, 0, 7);
+    lua_pushboolean(L, 1); /* built with MPI; size > 1 only under mpirun */
+    lua_setfield(L, -2, "available");
+    lua_pushinteger(L, mpi_rank);
+    lua_setfield(L, -2, "rank");
+    lua_pushinteger(L, mpi_size);
+    lua_setfield(L, -2, "size");
+    static const luaL_Reg fns[] = {
+        {"send", l_send}, {"recv", l_recv}, {"probe", l_probe}, {"bcast", l_bcast}, {NULL, NULL}};
+    if (mpi_started) luaL_setfuncs(L, fns, 0);
+    lua_setfield(L, -2, "_mpi");
+}
+
+#else
+
+void lgait_mpi_exit(int ok)
+{
+    (void)ok;
+}
+
+void lgait_open_mpi(lua_State *L)
+{
+    lua_createtable(L, 0, 3);
+    lua_pushboolean(L, 0);
+    lua_setfield(L, -2, "available");
+    lua_pushinteger(L, 0);
+    lua_setfield(L, -2, "rank");
+    lua_pushinteger(L, 1);
+    lua_setfield(L, -2, "size");
+    lua_setfield(L, -2, "_mpi");
+}
+
+#endif
