@@ -5,8 +5,9 @@
 #
 # Missing required packages are installed with apt-get when we are root (or
 # passwordless sudo works); otherwise we print the one command to run and
-# fail.  Optional packages (gnuplot-nox for plots, tmux for the REPL tests)
-# and Open MPI for sweeps across ranks) are installed on the same occasion, but only warned about otherwise.
+# fail.  Optional packages (gnuplot-nox for plots, tmux for the REPL tests,
+# Open MPI for sweeps across ranks) are installed on the same occasion, but
+# only warned about otherwise.
 set -u
 
 need=""
