@@ -13,11 +13,14 @@
  *   gait._jobs_lock(path) -> handle   (an exclusive lock on path; h:unlock())
  *   gait._isatty(fd) -> bool;  gait._cores() -> processors online
  */
+/* flock(2): a lock another descriptor in this same process also meets. */
+#define _DEFAULT_SOURCE
 #include <errno.h>
 #include <fcntl.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -317,19 +320,24 @@ static int l_jobs_threads(lua_State *L)
     return 1;
 }
 
-/* The checkpoint's lock: a POSIX record lock on a file beside it, held
- * while the sweep runs, so two runs never rewrite one checkpoint. */
+/* The checkpoint's lock: flock on a file beside it (the checkpoint itself
+ * is replaced by each rewrite), held while the sweep runs, so two runs never
+ * rewrite one checkpoint. */
 typedef struct {
     int fd;
 } job_lock;
 
-static int lock_release(lua_State *L)
+static void release(job_lock *k)
 {
-    job_lock *k = luaL_checkudata(L, 1, "gait.jobs_lock");
     if (k->fd >= 0) {
-        close(k->fd); /* closing drops the record lock */
+        close(k->fd); /* closing drops the lock */
         k->fd = -1;
     }
+}
+
+static int lock_release(lua_State *L)
+{
+    release(luaL_checkudata(L, 1, "gait.jobs_lock"));
     return 0;
 }
 
@@ -343,14 +351,10 @@ static int l_jobs_lock(lua_State *L)
     if (fd < 0)
         return luaL_error(L, "%s: cannot open the lock file: %s", path, strerror(errno));
     k->fd = fd;
-    struct flock fl;
-    memset(&fl, 0, sizeof fl);
-    fl.l_type = F_WRLCK;
-    fl.l_whence = SEEK_SET;
-    if (fcntl(fd, F_SETLK, &fl) != 0) {
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
         int e = errno;
-        lock_release(L);
-        if (e == EACCES || e == EAGAIN)
+        release(k);
+        if (e == EWOULDBLOCK)
             return luaL_error(L, "%s: locked: another run is using this checkpoint", path);
         return luaL_error(L, "%s: cannot lock: %s", path, strerror(e));
     }
