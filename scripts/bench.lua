@@ -377,6 +377,56 @@ section("5. Limit cycle: find and certify the horse_small trot (gait.cycle)", fu
   }
 end)
 
+-- ---- 6. sweeps (issue 26: gait.jobs, bench/sweep.lua) ----------------------
+
+-- bench/sweep.lua's 12 jobs, each a 30-stride horse_small trot, run as a
+-- child: on 1 rank with 1 thread, on 1 rank with 2 worker threads (a module
+-- function), and under mpirun on 2 ranks of 1 thread (a Lua function, one
+-- job at a time per rank).  The sweep's own wall time on rank 0 (mpirun's
+-- start-up is left out), median of the repetitions; the results' hash must
+-- agree across the three.
+section("6. Sweep: 12 jobs of 30-stride horse_small trots through gait.jobs, 1 and 2 ranks, 2 threads", function()
+  local exe = GAIT_EXECUTABLE or "./gait"
+  local dir = (arg and arg[0] or "scripts/bench.lua"):match("^(.*)/scripts/[^/]*$") or "."
+  local sweep = dir .. "/bench/sweep.lua"
+  local q = function(s) return "'" .. s:gsub("'", "'\\''") .. "'" end
+  local mpirun = "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 mpirun --oversubscribe --bind-to none"
+  local has_mpi = gait.mpi.available and os.execute("command -v mpirun >/dev/null 2>&1")
+  local function timed(prefix, how, threads)
+    local hash
+    local T = repeat_timed(math.max(1, reps // 2), function()
+      local p = io.popen(string.format("%s%s %s %s %d 2>&1", prefix, q(exe), q(sweep), how, threads))
+      local out = p:read("a")
+      p:close()
+      local wall, h = out:match("sweep ([%d.]+) (%x+)")
+      if not wall then error("bench: sweep failed: " .. out, 0) end
+      hash = hash or h
+      if h ~= hash then hash = "differ" end
+      return tonumber(wall), tonumber(wall)
+    end)
+    return T, hash
+  end
+  local one, h1 = timed("", "lua", 1)
+  local threads2, h2 = timed("", "module", 2)
+  local rows = {
+    { "1 rank, 1 thread", fmt_si(one.wall, 3), "s", "wall, spread " .. spread(one.walls, 1) },
+    { "1 rank, 2 threads", fmt_si(threads2.wall, 3), "s",
+      string.format("speed-up %.3g x; spread %s", one.wall / threads2.wall, spread(threads2.walls, 1)) },
+  }
+  local same = h1 == h2
+  if has_mpi then
+    local ranks2, h3 = timed(mpirun .. " -n 2 ", "lua", 1)
+    same = same and h1 == h3
+    rows[#rows + 1] = { "2 ranks, 1 thread each", fmt_si(ranks2.wall, 3), "s",
+      string.format("speed-up %.3g x (target >= 1.8); spread %s", one.wall / ranks2.wall, spread(ranks2.walls, 1)) }
+  else
+    rows[#rows + 1] = { "2 ranks", "-", "", "skipped: gait built without MPI or mpirun missing" }
+  end
+  rows[#rows + 1] = { "results identical", same and "yes" or "NO", "", "hash of the 12 results, every run" }
+  if not same then results.deterministic = false end
+  return rows
+end)
+
 -- ---- report ---------------------------------------------------------------
 
 print(string.format("gait %s benchmark: medians of %d repetitions, one thread.", gait.version, reps))
