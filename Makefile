@@ -193,11 +193,12 @@ fuzz: $(FUZZ_BIN) fuzz-regress
 # Every suite under valgrind (memcheck): leaks and memory errors fail it.
 # Child processes the suites start (./gait -e ..., lua5.4) are followed too.
 # fuzz/valgrind.supp holds suppressions for third-party noise only, each
-# with the reason.
+# with the reason.  MPI ranks (tests/jobs_mpi.lua's mpirun) run natively
+# here; doc/sweeps.md gives the command that runs them under memcheck.
 VALGRIND ?= valgrind
 VG_FLAGS := --error-exitcode=1 --leak-check=full --show-leak-kinds=definite,indirect \
 	--errors-for-leak-kinds=definite,indirect --suppressions=fuzz/valgrind.supp \
-	--trace-children=yes --trace-children-skip='*/sh,*/bash,*/tmux,*/ls,*/rm,*/mkdir,*/gnuplot*,*/cat,*/sleep,*/kill' \
+	--trace-children=yes --trace-children-skip='*/sh,*/bash,*/tmux,*/ls,*/rm,*/mkdir,*/gnuplot*,*/cat,*/sleep,*/kill,*/timeout,*/mpirun' \
 	--child-silent-after-fork=yes -q
 memcheck: gait gait.so
 	$(VALGRIND) $(VG_FLAGS) ./gait tests/run.lua $(TESTS)
