@@ -535,6 +535,15 @@ typedef struct gait_ga_opts {
     const volatile sig_atomic_t *interrupt;
     void (*progress)(void *ctx, const gait_ga_progress *p);
     void *progress_ctx;
+    /* A generation shared among `parts` processes running the same search
+     * (MPI ranks): this one evaluates the candidates whose index is `part`
+     * modulo `parts`, leaves +inf for the others, and share() must replace
+     * each +inf by the cost another part found (an element-wise minimum
+     * over the parts), so every part ranks the same costs.  Part 0 alone
+     * writes the checkpoint.  Default: one part, share NULL. */
+    int part, parts;
+    void (*share)(void *ctx, double *costs, int count);
+    void *share_ctx;
 } gait_ga_opts;
 
 void gait_ga_defaults(gait_ga_opts *o);

@@ -62,6 +62,9 @@ void lgait_open_jobs(lua_State *L);
  * rank): lgait_mpi.c, a stub without MPI. */
 void lgait_open_mpi(lua_State *L);
 void lgait_mpi_exit(int ok);
+/* Shares o's generations among the MPI ranks when the search runs on every
+ * rank (MPI up, size > 1, main thread, not inside gait.jobs); else no-op. */
+void lgait_mpi_split(gait_ga_opts *o);
 /* Starts d and c (initialised with the run's parameters) from the run state
  * table at idx (a gait.cycle result's run_state): lgait_cycle.c. */
 void lgait_apply_run_state(lua_State *L, int idx, const gait_model *m, gait_controller *c, gait_data *d);

@@ -12,6 +12,11 @@
  *   gait._mpi.recv() -> source, text  from any rank (blocks)
  *   gait._mpi.probe() -> bool         a message is waiting
  *   gait._mpi.bcast(text | nil) -> text   rank 0's text on every rank
+ *   gait._mpi.solo(on)                gait.jobs running jobs: searches stay local
+ *
+ * gait.search called on every rank shares each generation's candidates
+ * among the ranks (lgait_mpi_split, from lgait_search.c); inside a
+ * gait.jobs job, or on a worker thread, a search is the rank's own.
  *
  * Ranks other than 0 send their standard output to /dev/null, so a script
  * prints once (GAIT_MPI_OUTPUT=all keeps every rank's).  Errors go to
@@ -19,6 +24,7 @@
  */
 #include <fcntl.h>
 #include <limits.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -35,6 +41,10 @@
  * main thread, before any worker thread exists. */
 static int mpi_started = 0;
 static int mpi_rank = 0, mpi_size = 1;
+static pthread_t mpi_thread;
+/* > 0 while gait.jobs runs jobs: a search inside a job is that rank's
+ * alone.  Only the main thread changes or reads it. */
+static int mpi_solo = 0;
 
 enum { JOBS_TAG = 26 };
 
@@ -59,6 +69,7 @@ static void start_mpi(void)
     MPI_Comm_rank(MPI_COMM_WORLD, &mpi_rank);
     MPI_Comm_size(MPI_COMM_WORLD, &mpi_size);
     mpi_started = 1;
+    mpi_thread = pthread_self();
     atexit(finalize_at_exit);
     const char *out = getenv("GAIT_MPI_OUTPUT");
     if (mpi_rank != 0 && !(out && strcmp(out, "all") == 0)) {
@@ -143,6 +154,31 @@ static int l_bcast(lua_State *L)
     return 1;
 }
 
+/* The generation's costs: each rank filled its own candidates' and left
+ * +inf for the rest, so the element-wise minimum is every rank's. */
+static void share_costs(void *ctx, double *costs, int count)
+{
+    (void)ctx;
+    MPI_Allreduce(MPI_IN_PLACE, costs, count, MPI_DOUBLE, MPI_MIN, MPI_COMM_WORLD);
+}
+
+void lgait_mpi_split(gait_ga_opts *o)
+{
+    if (!mpi_started || mpi_size < 2 || mpi_solo > 0 || !pthread_equal(pthread_self(), mpi_thread)) return;
+    o->part = mpi_rank;
+    o->parts = mpi_size;
+    o->share = share_costs;
+    o->share_ctx = NULL;
+}
+
+/* gait._mpi.solo(true | false): entering or leaving gait.jobs' jobs. */
+static int l_solo(lua_State *L)
+{
+    mpi_solo += lua_toboolean(L, 1) ? 1 : -1;
+    if (mpi_solo < 0) mpi_solo = 0;
+    return 0;
+}
+
 void lgait_open_mpi(lua_State *L)
 {
     start_mpi();
@@ -154,7 +190,8 @@ void lgait_open_mpi(lua_State *L)
     lua_pushinteger(L, mpi_size);
     lua_setfield(L, -2, "size");
     static const luaL_Reg fns[] = {
-        {"send", l_send}, {"recv", l_recv}, {"probe", l_probe}, {"bcast", l_bcast}, {NULL, NULL}};
+        {"send", l_send}, {"recv", l_recv}, {"probe", l_probe}, {"bcast", l_bcast}, {"solo", l_solo},
+        {NULL, NULL}};
     if (mpi_started) luaL_setfuncs(L, fns, 0);
     lua_setfield(L, -2, "_mpi");
 }
@@ -164,6 +201,11 @@ void lgait_open_mpi(lua_State *L)
 void lgait_mpi_exit(int ok)
 {
     (void)ok;
+}
+
+void lgait_mpi_split(gait_ga_opts *o)
+{
+    (void)o;
 }
 
 void lgait_open_mpi(lua_State *L)

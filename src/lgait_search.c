@@ -220,6 +220,7 @@ static int l_search(lua_State *L)
     lua_pop(L, 1);
     if (!opt_quiet(L, O) && isatty(STDERR_FILENO)) o.progress = progress_line;
     o.interrupt = &lgait_interrupted;
+    lgait_mpi_split(&o);
 
     for (int t = 0; t < o.threads; t++) {
         sc->ev[t] = gait_evaluator_new(&obj);
@@ -381,6 +382,7 @@ static int l_ga_test(lua_State *L)
     o.n = n;
     o.lo = lo;
     o.hi = hi;
+    lgait_mpi_split(&o);
     testfn f = {which, shift};
     void *ctx[64];
     for (int t = 0; t < 64; t++) ctx[t] = &f;
@@ -391,6 +393,8 @@ static int l_ga_test(lua_State *L)
     char err[256];
     if (gait_ga_run(&o, test_cost, ctx, &r, err, sizeof err) != GAIT_OK) return lgait_error(L, "ga_test: %s", err);
     push_result(L, &r, n);
+    lua_pushinteger(L, o.parts); /* the ranks that shared the generations */
+    lua_setfield(L, -2, "ranks");
     return 1;
 }
 

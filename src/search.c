@@ -45,6 +45,8 @@ void gait_ga_defaults(gait_ga_opts *o)
     o->threads = 1;
     o->target = -INFINITY;
     o->stall = 0;
+    o->part = 0;
+    o->parts = 1;
 }
 
 /* SplitMix64: decorrelated seeds for the per-child generators. */
@@ -69,6 +71,7 @@ typedef struct {
     void **ctx;
     double *genes, *costs, *x;   /* x: one physical vector per thread */
     int count;
+    int part, parts;             /* this process evaluates i = part + k parts */
     int next;
     pthread_mutex_t lock;
 } eval_job;
@@ -87,8 +90,9 @@ static void *eval_worker(void *p)
     double *x = j->x + (size_t)a->worker * (size_t)j->o->n;
     for (;;) {
         pthread_mutex_lock(&j->lock);
-        int i = j->next++;
+        int k = j->next++;
         pthread_mutex_unlock(&j->lock);
+        int i = j->part + k * j->parts;
         if (i >= j->count) break;
         to_physical(j->o, j->genes + (size_t)i * (size_t)j->o->n, x);
         double c = j->cost(j->ctx[a->worker], x, j->o->n);
@@ -101,7 +105,9 @@ static void *eval_worker(void *p)
 static int evaluate(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, double *genes,
                     double *costs, int count, double *xbuf)
 {
-    eval_job j = {o, cost, ctx, genes, costs, xbuf, count, 0, PTHREAD_MUTEX_INITIALIZER};
+    int parts = o->parts > 1 && o->share ? o->parts : 1, part = parts > 1 ? o->part : 0;
+    eval_job j = {o, cost, ctx, genes, costs, xbuf, count, part, parts, 0, PTHREAD_MUTEX_INITIALIZER};
+    for (int i = 0; i < count; i++) costs[i] = INFINITY;
     int nt = o->threads < 1 ? 1 : o->threads;
     if (nt > count) nt = count;
     pthread_t th[64];
@@ -117,6 +123,7 @@ static int evaluate(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, double
     eval_worker(&args[0]);
     for (int t = 1; t <= started; t++) pthread_join(th[t], NULL);
     pthread_mutex_destroy(&j.lock);
+    if (parts > 1) o->share(o->share_ctx, costs, count);
     return GAIT_OK;
 }
 
@@ -372,7 +379,7 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
             res->best_cost = order[0].cost;
             to_physical(o, pop + (size_t)order[0].index * n, res->best);
         }
-        if (o->checkpoint && (rc = write_checkpoint(o, gen, evals, pop, costs, hist, err, errlen)) != GAIT_OK) goto out;
+        if (o->checkpoint && o->part == 0 && (rc = write_checkpoint(o, gen, evals, pop, costs, hist, err, errlen)) != GAIT_OK) goto out;
         if (o->progress) {
             gait_ga_progress pr = {gen + 1, o->generations, hist[3 * gen], mean, evals, now() - t0};
             o->progress(o->progress_ctx, &pr);

@@ -167,3 +167,45 @@ T.test("gait.mpi under mpirun: every rank its number, one size", function()
   T.equal(out, "printed\n", "stdout of rank 0 only")
   for r = 0, 2 do T.truthy(err:find("rank " .. r .. " of 3 true", 1, true), err) end
 end)
+
+-- The GA on ranks: gait.search on every rank shares each generation's
+-- candidates among them; the best cost and parameters must not depend on
+-- how many ranks (or threads) evaluated them.
+local GA = [[
+local a = gait.animal "goat"
+local s = gait.search(a, "trot", { population = 8, generations = 3, seed = 5, strides = 4, settle = 2,
+                                   quiet = true, threads = tonumber(arg[2]) or 1 })
+local p = {}
+for k, v in pairs(s.params) do p[#p + 1] = string.format("%s=%a", k, v) end
+table.sort(p)
+local t = gait._ga_test{ fn = "rosenbrock", shift = { 0.1, 0.2, 0.3 }, lo = { -2, -2, -2 }, hi = { 2, 2, 2 },
+                         population = 20, generations = 15, seed = 3, threads = 1 }
+-- Inside a job a search is the rank's own.
+local inside = gait.jobs({ { seed = 1 }, { seed = 2 }, { seed = 3 } }, function(job)
+  local r = gait._ga_test{ fn = "sphere", shift = { 0.5, -0.5 }, lo = { -2, -2 }, hi = { 2, 2 },
+                           population = 10, generations = 5, seed = job.seed, threads = 1 }
+  return { cost = r.cost, best = r.best, ranks = r.ranks }
+end)
+local f = assert(io.open(arg[1] .. "." .. gait.mpi.rank, "w"))
+f:write(string.format("search cost %a %s\nga_test cost %a best %a %a %a\n", s.cost, table.concat(p, " "),
+                      t.cost, t.best[1], t.best[2], t.best[3]))
+for i, r in ipairs(inside) do f:write(string.format("job %d cost %a ranks %d\n", i, r.cost, r.ranks)) end
+f:close()
+io.stderr:write("ga_test ranks " .. t.ranks .. "\n")
+]]
+
+T.test("the GA on 1, 2 and 3 ranks: the same best cost and parameters, bit for bit, on every rank", function()
+  local dir = T.tmpdir()
+  local ref
+  for _, n in ipairs({ 1, 2, 3 }) do
+    local res = dir .. "/ga" .. n
+    local _, err, code = mpirun(n, GA, q(res) .. (n == 3 and " 2" or " 1"))
+    T.equal(code, 0, err)
+    local _, shared = err:gsub("ga_test ranks " .. n .. "\n", "")
+    T.equal(shared, n, "every rank's search was shared among the " .. n .. " ranks: " .. err)
+    ref = ref or T.read(res .. ".0")
+    for r = 0, n - 1 do same_bytes(T.read(res .. "." .. r), ref, n .. " ranks, rank " .. r) end
+  end
+  T.truthy(ref:find("job 3 cost 0x[%x.p+-]+ ranks 1\n"), "searches inside jobs stay on their rank: " .. ref)
+  T.remove_tree(dir)
+end)

@@ -248,6 +248,8 @@ function M.run(list, fn, opts)
     while mpi.probe() do record(unpack_result(select(2, mpi.recv()))) end
   end
 
+  -- A search inside a job is the rank's own, not shared among the ranks.
+  if mpi.solo then mpi.solo(true) end
   local ok, complete = pcall(run_here, mine, texts, fn, fnspec, threads, function(i, jok, text)
     if root then
       record(i, jok, text)
@@ -256,6 +258,7 @@ function M.run(list, fn, opts)
       mpi.send(0, pack_result(i, jok, text))
     end
   end)
+  if mpi.solo then mpi.solo(false) end
   if ok and complete and root and mpi.size > 1 then
     ok, complete = pcall(function()
       while count < n do record(unpack_result(select(2, mpi.recv()))) end

@@ -17,6 +17,7 @@ local M = {
   recv = c.recv,
   probe = c.probe,
   bcast = c.bcast,
+  solo = c.solo,
 }
 
 return M
