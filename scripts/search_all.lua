@@ -1,8 +1,11 @@
 -- scripts/search_all.lua: all twelve gaits searched from scratch, timed.
 --
---   gait scripts/search_all.lua [--seed N] [--threads N] [--attempts N]
+--   gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N]
 --                               [--out DIR] [--from FILE] [--quiet]
 --                               [animal | animal:gait ...]
+--
+-- --seeds runs one whole search per seed through gait.jobs (threads, and
+-- ranks under mpirun), each in DIR/seed_N; see scripts/search_seeds.lua.
 --
 -- Every gait starts from gait.starting (Table 1's springs and targets, and
 -- control-notes' dimensionless set nearest in Froude speed), never from the
@@ -30,7 +33,7 @@
 local gait = rawget(_G, "gait") or require "gait"
 local files = require "gait.files"
 
-local usage = "usage: gait scripts/search_all.lua [--seed N] [--threads N] [--attempts N] [--out DIR] [--from FILE] [--quiet] [animal[:gait] ...]"
+local usage = "usage: gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N] [--out DIR] [--from FILE] [--quiet] [animal[:gait] ...]"
 local function die(msg)
   io.stderr:write("search_all.lua: ", msg, "\n", usage, "\n")
   os.exit(1)
@@ -38,6 +41,29 @@ end
 
 local seed, threads, attempts, out_dir, quiet, from_file = 1, nil, 3, "out/search_all", false, nil
 local wanted = {}
+-- --seeds 1-5: one run per seed through gait.jobs (scripts/search_seeds.lua),
+-- with the other arguments passed on but --out and --threads.
+do
+  local seeds, pass, dir, cores, one_seed = nil, {}, out_dir, nil, false
+  local i = 1
+  while arg[i] do
+    local a = arg[i]
+    if a == "--seeds" then seeds = arg[i + 1] or die("--seeds: expected seeds such as 1-5"); i = i + 2
+    elseif a == "--out" then dir = arg[i + 1]; i = i + 2
+    elseif a == "--threads" then cores = tonumber(arg[i + 1]); i = i + 2
+    else one_seed = one_seed or a == "--seed"; pass[#pass + 1] = a; i = i + 1 end
+  end
+  if seeds then
+    if one_seed then die("--seed and --seeds: give one of them") end
+    local script = arg[0] or "scripts/search_all.lua"
+    local driver_path = script:gsub("search_all%.lua$", "search_seeds.lua")
+    local driver = dofile(driver_path)
+    local list, err = driver.parse(seeds)
+    if not list then die(err) end
+    driver.main(list, pass, dir or out_dir, cores, script, driver_path)
+    return
+  end
+end
 do
   local i = 1
   while arg[i] do

@@ -20,7 +20,7 @@
  *
  * Ranks other than 0 send their standard output to /dev/null, so a script
  * prints once (GAIT_MPI_OUTPUT=all keeps every rank's).  Errors go to
- * stderr from every rank.
+ * stderr from every rank.  GAIT_MPI=off: never start MPI.
  */
 #include <fcntl.h>
 #include <limits.h>
@@ -48,8 +48,12 @@ static int mpi_solo = 0;
 
 enum { JOBS_TAG = 26 };
 
+/* GAIT_MPI=off: a child a rank starts (scripts/search_seeds.lua) inherits
+ * the rank's environment but must not join its MPI job. */
 static int under_mpirun(void)
 {
+    const char *off = getenv("GAIT_MPI");
+    if (off && strcmp(off, "off") == 0) return 0;
     return getenv("OMPI_COMM_WORLD_SIZE") || getenv("PMIX_RANK") || getenv("PMI_RANK");
 }
 
