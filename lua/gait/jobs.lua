@@ -281,4 +281,14 @@ function M.run(list, fn, opts)
   return res
 end
 
+local ok, help = pcall(require, "gait.help")
+if ok and help.register then
+  pcall(help.register, "gait.jobs", "res = gait.jobs(list, fn, opts)",
+    "independent jobs (plain tables) on threads and MPI ranks; res[i] = fn(list[i]), in job order",
+    "fn: a Lua function, \"module.function\" or { file = ..., name = ... } (one Lua state per thread); " ..
+    "a job that raises gives { failed = true, error, job }; opts: checkpoint, threads, progress, quiet (doc/sweeps.md)")
+  pcall(help.register, "gait.mpi", "gait.mpi.rank, gait.mpi.size, gait.mpi.available",
+    "this process's MPI rank (0 of 1 without mpirun); available: gait was built with Open MPI")
+end
+
 return M
