@@ -13,6 +13,7 @@
  *   gait._mpi.probe() -> bool         a message is waiting
  *   gait._mpi.bcast(text | nil) -> text   rank 0's text on every rank
  *   gait._mpi.solo(on)                gait.jobs running jobs: searches stay local
+ *   gait._mpi.abort(status)           every rank ends
  *
  * gait.search called on every rank shares each generation's candidates
  * among the ranks (lgait_mpi_split, from lgait_search.c); inside a
@@ -25,6 +26,7 @@
 #include <fcntl.h>
 #include <limits.h>
 #include <pthread.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -175,6 +177,16 @@ void lgait_mpi_split(gait_ga_opts *o)
     o->share_ctx = NULL;
 }
 
+/* gait._mpi.abort(status): ends every rank now (os.exit with a failure
+ * status under mpirun; see lua/gait/mpi.lua). */
+static int l_abort(lua_State *L)
+{
+    int status = (int)luaL_optinteger(L, 1, EXIT_FAILURE);
+    fflush(NULL);
+    MPI_Abort(MPI_COMM_WORLD, status ? status : EXIT_FAILURE);
+    return 0;
+}
+
 /* gait._mpi.solo(true | false): entering or leaving gait.jobs' jobs. */
 static int l_solo(lua_State *L)
 {
@@ -195,6 +207,7 @@ void lgait_open_mpi(lua_State *L)
     lua_setfield(L, -2, "size");
     static const luaL_Reg fns[] = {
         {"send", l_send}, {"recv", l_recv}, {"probe", l_probe}, {"bcast", l_bcast}, {"solo", l_solo},
+        {"abort", l_abort},
         {NULL, NULL}};
     if (mpi_started) luaL_setfuncs(L, fns, 0);
     lua_setfield(L, -2, "_mpi");

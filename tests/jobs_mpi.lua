@@ -156,6 +156,13 @@ T.test("a rank that raises an error ends every rank with a nonzero status, not a
   ]])
   T.truthy(code ~= 0 and code ~= 124, "a nonzero status, not the timeout: " .. tostring(code))
   T.truthy(err:find("rank two gives up", 1, true), err)
+  -- os.exit with a failure status on one rank, likewise.
+  local _, err2, code2 = mpirun(2, [[
+    if gait.mpi.rank == 1 then io.stderr:write("rank one exits\n"); os.exit(3) end
+    gait.jobs({ { id = 1, animal = "goat", strides = 3 } }, require("jobs_sweep").run)
+  ]])
+  T.truthy(code2 ~= 0 and code2 ~= 124, "a nonzero status, not the timeout: " .. tostring(code2))
+  T.truthy(err2:find("rank one exits", 1, true), err2)
 end)
 
 T.test("gait.mpi under mpirun: every rank its number, one size", function()

@@ -20,4 +20,17 @@ local M = {
   solo = c.solo,
 }
 
+-- os.exit with a failure status on one rank would finalise MPI, which
+-- waits for the other ranks, while they wait for this one's jobs: under
+-- mpirun a failure status ends every rank instead, as an error does.
+if c.size > 1 and c.abort then
+  local exit = os.exit
+  os.exit = function(code, close)
+    if code == false or (math.type(code) == "integer" and code ~= 0) then
+      c.abort(code == false and 1 or code)
+    end
+    return exit(code, close)
+  end
+end
+
 return M
