@@ -20,6 +20,7 @@ volatile sig_atomic_t lgait_interrupted = 0;
 
 void lgait_consume_interrupt(lua_State *L)
 {
+    if (!lgait_jobs_note_interrupt(L)) return; /* a gait.jobs worker leaves it to the sweep */
     lgait_interrupted = 0;
     lua_sethook(L, NULL, 0, 0);
 }

@@ -58,6 +58,10 @@ void lgait_open_bench(lua_State *L);
 void lgait_open_cycle(lua_State *L);
 /* gait._jobs_threads and friends: gait.jobs' thread pool (lgait_jobs.c). */
 void lgait_open_jobs(lua_State *L);
+/* Called as an interrupt is consumed in L: 0 in a gait.jobs worker's state
+ * (the flag stays up for the sweep to see and stop on), else 1, counting
+ * it for gait._interrupts(). */
+int lgait_jobs_note_interrupt(lua_State *L);
 /* gait._mpi, and the end of MPI at exit (ok: finalise; else abort every
  * rank): lgait_mpi.c, a stub without MPI. */
 void lgait_open_mpi(lua_State *L);

@@ -12,6 +12,8 @@
  *       complete is false when SIGINT stopped the sweep early.
  *   gait._jobs_lock(path) -> handle   (an exclusive lock on path; h:unlock())
  *   gait._isatty(fd) -> bool;  gait._cores() -> processors online
+ *   gait._interrupts() -> SIGINTs consumed so far (by the calling thread's
+ *       states): a job whose count changed was cut short, not finished.
  */
 /* flock(2): a lock another descriptor in this same process also meets. */
 #define _DEFAULT_SOURCE
@@ -31,6 +33,28 @@
 #include "lgait.h"
 
 int luaopen_gait(lua_State *L);
+
+/* The registry key marking a worker thread's state. */
+#define WORKER_KEY "gait.jobs_worker"
+
+/* Interrupts consumed by states of the main thread; worker states never
+ * consume one (lgait_jobs_note_interrupt), so only that thread counts. */
+static long interrupts_consumed = 0;
+
+int lgait_jobs_note_interrupt(lua_State *L)
+{
+    int worker = lua_getfield(L, LUA_REGISTRYINDEX, WORKER_KEY) != LUA_TNIL;
+    lua_pop(L, 1);
+    if (worker) return 0;
+    interrupts_consumed++;
+    return 1;
+}
+
+static int l_interrupts(lua_State *L)
+{
+    lua_pushinteger(L, interrupts_consumed);
+    return 1;
+}
 
 typedef struct {
     char *text;
@@ -86,6 +110,8 @@ static void pool_free(pool *p)
 static int worker_open(lua_State *W)
 {
     pool *p = lua_touserdata(W, 1);
+    lua_pushboolean(W, 1);
+    lua_setfield(W, LUA_REGISTRYINDEX, WORKER_KEY);
     luaL_openlibs(W);
     lua_getglobal(W, "package");
     lua_pushlstring(W, p->path.text, p->path.len);
@@ -271,20 +297,23 @@ static int l_jobs_threads(lua_State *L)
     int interrupted = 0, failed = 0;
     for (;;) {
         pthread_mutex_lock(&p.mu);
-        while (reported == p.nfinished && p.alive > 0) {
+        while (reported == p.nfinished && p.alive > 0 && !lgait_interrupted)
             wait_a_while(&p);
-            if (lgait_interrupted && !p.stop) {
-                p.stop = 1;
-                interrupted = 1;
-            }
+        if (lgait_interrupted && !interrupted) {
+            p.stop = 1;
+            interrupted = 1;
         }
+        while (interrupted && p.alive > 0) /* the running jobs stop on the flag too */
+            wait_a_while(&p);
         size_t upto = p.nfinished;
         int done = p.alive == 0 && reported == upto;
         pthread_mutex_unlock(&p.mu);
         if (done) break;
         for (; reported < upto; reported++) {
             size_t i = p.order[reported];
-            if (failed) continue;
+            /* After SIGINT a result may come from a cut-short run: dropped,
+             * so the job runs again on resume. */
+            if (failed || interrupted) continue;
             lua_pushvalue(L, 4);
             lua_pushinteger(L, (lua_Integer)i + 1);
             lua_pushboolean(L, p.ok[i]);
@@ -395,4 +424,6 @@ void lgait_open_jobs(lua_State *L)
     lua_setfield(L, -2, "_isatty");
     lua_pushcfunction(L, l_cores);
     lua_setfield(L, -2, "_cores");
+    lua_pushcfunction(L, l_interrupts);
+    lua_setfield(L, -2, "_interrupts");
 }

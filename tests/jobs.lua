@@ -239,3 +239,35 @@ T.test("gait.mpi without mpirun: rank 0 of 1", function()
   T.equal(gait.mpi.size, 1)
   T.equal(type(gait.mpi.available), "boolean")
 end)
+
+-- SIGINT stops a sweep: the jobs cut short are not recorded as finished,
+-- the checkpoint keeps only whole jobs, and the error says so.
+for _, how in ipairs({ "module", "lua" }) do
+  T.test("SIGINT during a sweep (" .. how .. " function): an error, and no cut-short job in the checkpoint", function()
+    if not exe then T.skip("needs the gait executable") end
+    local dir = T.tmpdir()
+    local ckpt = dir .. "/i.ckpt"
+    local script = dir .. "/s.lua"
+    T.write(script, string.format([[
+      package.path = %q .. package.path
+      local list = {}
+      for i = 1, 6 do list[i] = { id = i, animal = "goat", strides = i == 1 and 3 or 2000 } end
+      local fn = %q == "module" and "jobs_sweep.run" or require("jobs_sweep").run
+      gait.jobs(list, fn, { threads = 2, checkpoint = %q, quiet = true })
+      print("not reached")
+    ]], here .. "/data/?.lua;", how, ckpt))
+    local out, err = dir .. "/out", dir .. "/err"
+    os.execute(string.format("sh -c %s", T.shq(string.format(
+      "%s %s >%s 2>%s </dev/null & pid=$!; sleep 2; kill -INT $pid; wait $pid; echo $? >%s",
+      T.shq(exe), T.shq(script), T.shq(out), T.shq(err), T.shq(dir .. "/rc")))))
+    local rc = tonumber(T.read(dir .. "/rc"))
+    local e = T.read(err) or ""
+    T.truthy(rc ~= 0, "nonzero exit: " .. tostring(rc))
+    T.equal(T.read(out), "")
+    T.truthy(e:find("gait.jobs: interrupted after 1 of 6 jobs; " .. ckpt .. " keeps them", 1, true), e)
+    local c = assert(plain.decode(T.read(ckpt) or "", "checkpoint"))
+    T.truthy(c.done[1], "the short job 1 was recorded")
+    for i, r in pairs(c.done) do T.truthy(r.status ~= "interrupted", "job " .. i .. " cut short but recorded") end
+    T.remove_tree(dir)
+  end)
+end

@@ -173,7 +173,10 @@ local function run_here(idx, texts, fn, fnspec, threads, on_done)
   end
   local run = M.runner(fn)
   for _, i in ipairs(idx) do
+    local seen = gait._interrupts()
     local ok, text = run(texts[i])
+    -- SIGINT during the job: its runs were cut short; not recorded.
+    if gait._interrupts() ~= seen then return false end
     on_done(i, ok, text)
   end
   return true
