@@ -163,6 +163,12 @@ T.test("a rank that raises an error ends every rank with a nonzero status, not a
   ]])
   T.truthy(code2 ~= 0 and code2 ~= 124, "a nonzero status, not the timeout: " .. tostring(code2))
   T.truthy(err2:find("rank one exits", 1, true), err2)
+  -- A rank whose job list differs from rank 0's.
+  local _, err3, code3 = mpirun(2, [[
+    gait.jobs({ { id = 1, animal = "goat", strides = 3 + gait.mpi.rank } }, require("jobs_sweep").run)
+  ]])
+  T.truthy(code3 ~= 0 and code3 ~= 124, "a nonzero status, not the timeout: " .. tostring(code3))
+  T.truthy(err3:find("gait.jobs: rank 1's job list or function differs from rank 0's", 1, true), err3)
 end)
 
 T.test("gait.mpi under mpirun: every rank its number, one size", function()
