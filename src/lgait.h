@@ -17,6 +17,9 @@
 /* Raised by SIGINT while gait code runs; the core's long loops poll it. */
 extern volatile sig_atomic_t lgait_interrupted;
 
+/* The registry key marking a gait.jobs worker thread's state. */
+#define LGAIT_WORKER_KEY "gait.jobs_worker"
+
 /* Metatable names of gait's userdata. */
 #define LGAIT_MODEL "gait.model"
 #define LGAIT_RUN   "gait.simulation"

@@ -34,8 +34,7 @@
 
 int luaopen_gait(lua_State *L);
 
-/* The registry key marking a worker thread's state. */
-#define WORKER_KEY "gait.jobs_worker"
+#define WORKER_KEY LGAIT_WORKER_KEY
 
 /* Interrupts consumed by states of the main thread; worker states never
  * consume one (lgait_jobs_note_interrupt), so only that thread counts. */

@@ -36,6 +36,15 @@
 
 #include "lgait.h"
 
+/* _mpi.worker: this state is a gait.jobs worker thread's. */
+static void set_worker(lua_State *L)
+{
+    int worker = lua_getfield(L, LUA_REGISTRYINDEX, LGAIT_WORKER_KEY) != LUA_TNIL;
+    lua_pop(L, 1);
+    lua_pushboolean(L, worker);
+    lua_setfield(L, -2, "worker");
+}
+
 #ifdef GAIT_HAVE_MPI
 #include <mpi.h>
 
@@ -198,7 +207,8 @@ static int l_solo(lua_State *L)
 void lgait_open_mpi(lua_State *L)
 {
     start_mpi();
-    lua_createtable(L, 0, 7);
+    lua_createtable(L, 0, 8);
+    set_worker(L);
     lua_pushboolean(L, 1); /* built with MPI; size > 1 only under mpirun */
     lua_setfield(L, -2, "available");
     lua_pushinteger(L, mpi_rank);
@@ -227,7 +237,8 @@ void lgait_mpi_split(gait_ga_opts *o)
 
 void lgait_open_mpi(lua_State *L)
 {
-    lua_createtable(L, 0, 3);
+    lua_createtable(L, 0, 4);
+    set_worker(L);
     lua_pushboolean(L, 0);
     lua_setfield(L, -2, "available");
     lua_pushinteger(L, 0);

@@ -58,7 +58,8 @@ end
 list[%d].fail = "on purpose"
 local fn = arg[3] == "module" and "jobs_sweep.run_or_die" or require("jobs_sweep").run_or_die
 local r = gait.jobs(list, fn, { threads = tonumber(arg[4]) or 1, checkpoint = arg[5] })
-files.write_atomic(arg[1] .. "." .. gait.mpi.rank, plain.encode(r))
+-- Every rank's own file (gait's writers write on rank 0 only).
+local f = assert(io.open(arg[1] .. "." .. gait.mpi.rank, "wb")); f:write(plain.encode(r)); f:close()
 print("ranks " .. gait.mpi.size .. ", failed " .. tostring(r[%d].failed))
 ]]
 local FAIL_AT = 7
@@ -171,14 +172,25 @@ T.test("a rank that raises an error ends every rank with a nonzero status, not a
   T.truthy(err3:find("gait.jobs: rank 1's job list or function differs from rank 0's", 1, true), err3)
 end)
 
-T.test("gait.mpi under mpirun: every rank its number, one size", function()
-  local out, err, code = mpirun(3, [[
-    io.stderr:write(string.format("rank %d of %d %s\n", gait.mpi.rank, gait.mpi.size, tostring(gait.mpi.available)))
+T.test("gait.mpi under mpirun: every rank its number, one size; rank 0 prints and writes", function()
+  local dir = T.tmpdir()
+  local out, err, code = mpirun(3, string.format([[
+    local files = require "gait.files"
+    io.stderr:write(string.format("rank %%d of %%d %%s\n", gait.mpi.rank, gait.mpi.size, tostring(gait.mpi.available)))
     print("printed")
-  ]])
+    files.write_atomic(%q, "written by rank " .. gait.mpi.rank .. "\n")
+    -- A job's files are written on its own rank.
+    gait.jobs({ { n = 1 }, { n = 2 }, { n = 3 } }, function(job)
+      files.write_atomic(%q .. job.n, "job " .. job.n .. " on rank " .. gait.mpi.rank .. "\n")
+      return {}
+    end)
+  ]], dir .. "/one", dir .. "/job"))
   T.equal(code, 0, err)
   T.equal(out, "printed\n", "stdout of rank 0 only")
   for r = 0, 2 do T.truthy(err:find("rank " .. r .. " of 3 true", 1, true), err) end
+  T.equal(T.read(dir .. "/one"), "written by rank 0\n")
+  for n = 1, 3 do T.equal(T.read(dir .. "/job" .. n), "job " .. n .. " on rank " .. (n - 1) .. "\n") end
+  T.remove_tree(dir)
 end)
 
 -- The GA on ranks: gait.search on every rank shares each generation's

@@ -7,7 +7,8 @@
 --   files.csv_field(v), files.shq(s)
 --   files.read(path)                         -- the whole file, or nil, message
 --
--- A half-written file is never left behind: a write that fails removes its
+-- Under mpirun only rank 0 writes, but inside gait.jobs' jobs (see
+-- gait.mpi.writes).  A half-written file is never left behind: a write that fails removes its
 -- temporary and raises an error naming the file (prefixed by `who`, e.g.
 -- "paper.lua").
 local format = string.format
@@ -30,6 +31,9 @@ local function fail(who, fmt, ...)
 end
 
 function M.write_atomic(path, text, who)
+  -- Under mpirun only rank 0 writes (gait.mpi.writes; doc/sweeps.md).
+  local has_mpi, mpi = pcall(require, "gait.mpi")
+  if has_mpi and not mpi.writes() then return path end
   local tmp = format("%s.tmp%d", path, math.random(1, 1 << 30))
   local f, err = io.open(tmp, "wb")
   if not f then fail(who, "%s: cannot write: %s", path, tostring(err)) end

@@ -251,8 +251,9 @@ function M.run(list, fn, opts)
     while mpi.probe() do record(unpack_result(select(2, mpi.recv()))) end
   end
 
-  -- A search inside a job is the rank's own, not shared among the ranks.
-  if mpi.solo then mpi.solo(true) end
+  -- A search inside a job is the rank's own, not shared among the ranks,
+  -- and a job's files are written on its rank.
+  mpi.solo(true)
   local ok, complete = pcall(run_here, mine, texts, fn, fnspec, threads, function(i, jok, text)
     if root then
       record(i, jok, text)
@@ -261,7 +262,7 @@ function M.run(list, fn, opts)
       mpi.send(0, pack_result(i, jok, text))
     end
   end)
-  if mpi.solo then mpi.solo(false) end
+  mpi.solo(false)
   if ok and complete and root and mpi.size > 1 then
     ok, complete = pcall(function()
       while count < n do record(unpack_result(select(2, mpi.recv()))) end

@@ -17,8 +17,22 @@ local M = {
   recv = c.recv,
   probe = c.probe,
   bcast = c.bcast,
-  solo = c.solo,
 }
+
+-- gait.jobs running jobs here: searches stay on this rank (c.solo) and
+-- files are written on every rank (a job's output is its own).
+local in_jobs = 0
+function M.solo(on)
+  in_jobs = math.max(0, in_jobs + (on and 1 or -1))
+  if c.solo then c.solo(on) end
+end
+
+-- Whether gait's writers write here: every rank runs the same script, so
+-- by default only rank 0 does; jobs, worker threads and
+-- GAIT_MPI_OUTPUT=all write on every rank.
+function M.writes()
+  return c.rank == 0 or c.worker or in_jobs > 0 or os.getenv("GAIT_MPI_OUTPUT") == "all"
+end
 
 -- os.exit with a failure status on one rank would finalise MPI, which
 -- waits for the other ranks, while they wait for this one's jobs: under
