@@ -32,7 +32,7 @@ local TIMEOUT = 180
 local function mpirun(n, text, args, env)
   if not exe then T.skip("needs the gait executable") end
   if not have_mpirun() then T.skip("mpirun not found (Debian: openmpi-bin, libopenmpi-dev; mk/deps.sh installs them)") end
-  if not gait.mpi.available then T.skip("gait was built without MPI (install libopenmpi-dev, then make clean; make)") end
+  if not gait.mpi.available then T.skip("gait was built without MPI (install libopenmpi-dev and openmpi-bin, then make)") end
   local dir = T.tmpdir()
   local script, out, err = dir .. "/s.lua", dir .. "/out", dir .. "/err"
   T.write(script, "package.path = " .. string.format("%q", here .. "/data/?.lua;") .. " .. package.path\n" .. text)
