@@ -5,7 +5,8 @@
 --                          [--quick] [--animals a,b,...] [--no-figures]
 --
 -- Runs the trot and the gallop of the six animals (each in a worker process
--- of its own, N at a time, default 2), then prints
+-- of its own, N at a time, default 2, through gait.jobs: under mpirun
+-- spread over the ranks), then prints
 --   1. the parameters used, in the layout of the paper's Table 1;
 --   2. each run's status, periodicity and measures in the paper's units;
 --   3. the regressions on body mass of the nine quantities of Figs. 2 and 3
@@ -251,34 +252,27 @@ local function executable()
   return exe
 end
 
--- Each queue is one shell running its jobs one after another; the queues
--- run at the same time, so `jobs` processes keep the cores busy.  io.popen
--- blocks only the reading side: reading queue 1 to its end while queue 2
--- runs is what makes them parallel.
+-- Each run is a worker process of its own, `jobs` of them at a time, as
+-- gait.jobs jobs (threads; ranks under mpirun); a worker records even its
+-- own errors in its result file, which run_all reads.
 local function run_queues(o, jobs)
   local exe, script = executable(), arg[0]
-  local queues = {}
-  for q = 1, math.min(o.jobs, #jobs) do queues[q] = {} end
+  local list = {}
   for i, job in ipairs(jobs) do
-    local q = queues[(i - 1) % #queues + 1]
     local log = format("%s/runs/%s-%s.log", o.out, job.animal, job.gait)
-    q[#q + 1] = format("%s %s --worker %s %s --out %s --strides %d --settle %d >%s 2>&1",
-      shq(exe), shq(script), shq(job.animal), shq(job.gait), shq(o.out), o.strides, o.settle, shq(log))
+    list[i] = { command = format("%s %s --worker %s %s --out %s --strides %d --settle %d >%s 2>&1 </dev/null",
+      shq(exe), shq(script), shq(job.animal), shq(job.gait), shq(o.out), o.strides, o.settle, shq(log)) }
   end
-  local handles = {}
-  for i, q in ipairs(queues) do
-    handles[i] = assert(io.popen(table.concat(q, "; "), "r"))
-  end
-  for _, h in ipairs(handles) do
-    h:read("a")
-    h:close()
-  end
+  gait.jobs(list, "gait.jobs.shell", { threads = o.jobs, quiet = true })
 end
 
 local function run_all(o, jobs)
   -- Results of an earlier run in the same directory must not pass for
-  -- this run's.
-  for _, job in ipairs(jobs) do os.remove(result_path(o.out, job.animal, job.gait)) end
+  -- this run's.  Under mpirun rank 0 removes them, before gait.jobs hands
+  -- out the runs: another rank doing it could remove a fresh result.
+  if gait.mpi.rank == 0 then
+    for _, job in ipairs(jobs) do os.remove(result_path(o.out, job.animal, job.gait)) end
+  end
   run_queues(o, jobs)
   -- A worker that wrote nothing did not run at all (its executable was
   -- being rebuilt, say: every run records even its own errors): try those

@@ -27,6 +27,7 @@
 #include <limits.h>
 #include <pthread.h>
 #include <stdio.h>
+#include <sys/stat.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -88,11 +89,12 @@ static void start_mpi(void)
     atexit(finalize_at_exit);
     const char *out = getenv("GAIT_MPI_OUTPUT");
     if (mpi_rank != 0 && !(out && strcmp(out, "all") == 0)) {
-        int fd = open("/dev/null", O_WRONLY);
-        if (fd >= 0) {
-            dup2(fd, STDOUT_FILENO);
-            close(fd);
-        }
+        /* Only onto the real device: a /dev/null that is a file or a link
+         * (a broken machine) would collect every rank's output. */
+        int fd = open("/dev/null", O_WRONLY | O_NOFOLLOW);
+        struct stat st;
+        if (fd >= 0 && fstat(fd, &st) == 0 && S_ISCHR(st.st_mode)) dup2(fd, STDOUT_FILENO);
+        if (fd >= 0) close(fd);
     }
 }
 

@@ -271,3 +271,21 @@ for _, how in ipairs({ "module", "lua" }) do
     T.remove_tree(dir)
   end)
 end
+
+T.test("gait.jobs.shell: commands as jobs, their exit status as the result", function()
+  local dir = T.tmpdir()
+  local list = {
+    { command = "echo one >" .. T.shq(dir .. "/one") },
+    { command = "exit 3" },
+    { command = "echo $GAIT_MPI >" .. T.shq(dir .. "/env") },
+    { nothing = true },
+  }
+  local r = gait.jobs(list, "gait.jobs.shell", { threads = 2, quiet = true })
+  T.same(r[1], { ok = true, exit = "exit", code = 0 })
+  T.same(r[2], { ok = false, exit = "exit", code = 3 })
+  T.equal(T.read(dir .. "/one"), "one\n")
+  T.equal(T.read(dir .. "/env"), "off\n", "a gait started by the command stays out of MPI")
+  T.equal(r[4].failed, true)
+  T.truthy(r[4].error:find("gait.jobs.shell: command: expected a shell command, got nil", 1, true), r[4].error)
+  T.remove_tree(dir)
+end)

@@ -84,6 +84,17 @@ function M.runner(f)
   end
 end
 
+-- "gait.jobs.shell": a job that is a shell command, { command = "..." };
+-- the result is { ok, exit = "exit" | "signal", code }.  A gait the
+-- command starts stays out of this rank's MPI job (GAIT_MPI=off).
+function M.shell(job)
+  if type(job.command) ~= "string" then
+    error(format("gait.jobs.shell: command: expected a shell command, got %s", type(job.command)), 0)
+  end
+  local ok, how, code = os.execute("export GAIT_MPI=off; " .. job.command)
+  return { ok = ok == true, exit = how, code = code }
+end
+
 -- Called by src/lgait_jobs.c in each worker thread's own state.
 function M.worker(spec_text)
   local spec = assert(plain.decode(spec_text, "job function"))
