@@ -34,15 +34,13 @@
 
 int luaopen_gait(lua_State *L);
 
-#define WORKER_KEY LGAIT_WORKER_KEY
-
 /* Interrupts consumed by states of the main thread; worker states never
  * consume one (lgait_jobs_note_interrupt), so only that thread counts. */
 static long interrupts_consumed = 0;
 
 int lgait_jobs_note_interrupt(lua_State *L)
 {
-    int worker = lua_getfield(L, LUA_REGISTRYINDEX, WORKER_KEY) != LUA_TNIL;
+    int worker = lua_getfield(L, LUA_REGISTRYINDEX, LGAIT_WORKER_KEY) != LUA_TNIL;
     lua_pop(L, 1);
     if (worker) return 0;
     interrupts_consumed++;
@@ -110,7 +108,7 @@ static int worker_open(lua_State *W)
 {
     pool *p = lua_touserdata(W, 1);
     lua_pushboolean(W, 1);
-    lua_setfield(W, LUA_REGISTRYINDEX, WORKER_KEY);
+    lua_setfield(W, LUA_REGISTRYINDEX, LGAIT_WORKER_KEY);
     luaL_openlibs(W);
     lua_getglobal(W, "package");
     lua_pushlstring(W, p->path.text, p->path.len);
