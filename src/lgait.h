@@ -72,9 +72,17 @@ void lgait_mpi_exit(int ok);
 /* Shares o's generations among the MPI ranks when the search runs on every
  * rank (MPI up, size > 1, main thread, not inside gait.jobs); else no-op. */
 void lgait_mpi_split(gait_ga_opts *o);
+/* gait._write_atomic and friends: the core's atomic writer (lgait_files.c). */
+void lgait_open_files(lua_State *L);
+/* The test hook's verdict for the next write of len bytes: -1 (write it)
+ * or the byte count after which it fails; consumes one allowed write. */
+long lgait_take_write_failure(lua_State *L, size_t len);
 /* Starts d and c (initialised with the run's parameters) from the run state
  * table at idx (a gait.cycle result's run_state): lgait_cycle.c. */
 void lgait_apply_run_state(lua_State *L, int idx, const gait_model *m, gait_controller *c, gait_data *d);
+
+/* gait._load_data: animal files in a Lua state of their own (lgait_sandbox.c). */
+void lgait_open_sandbox(lua_State *L);
 
 /* Reads t[key] as a finite number; `where` names the table for messages. */
 double lgait_number_field(lua_State *L, int t, const char *where, const char *key,

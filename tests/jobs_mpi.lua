@@ -198,8 +198,9 @@ end)
 -- how many ranks (or threads) evaluated them.
 local GA = [[
 local a = gait.animal "goat"
+-- With a checkpoint: rank 0 alone locks and writes it.
 local s = gait.search(a, "trot", { population = 8, generations = 3, seed = 5, strides = 4, settle = 2,
-                                   quiet = true, threads = tonumber(arg[2]) or 1 })
+                                   quiet = true, threads = tonumber(arg[2]) or 1, checkpoint = arg[1] .. ".ckpt" })
 local p = {}
 for k, v in pairs(s.params) do p[#p + 1] = string.format("%s=%a", k, v) end
 table.sort(p)
