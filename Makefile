@@ -31,8 +31,17 @@ PKG_CFLAGS = $(eval PKG_CFLAGS := $(shell pkg-config --cflags $(PKGS)))$(PKG_CFL
 GSL_LIBS   = $(eval GSL_LIBS := $(shell pkg-config --libs gsl))$(GSL_LIBS)
 LUA_LIBS   = $(eval LUA_LIBS := $(shell pkg-config --libs lua5.4))$(LUA_LIBS)
 CPPFLAGS  += -D_POSIX_C_SOURCE=200809L -Isrc $(PKG_CFLAGS)
-LIBS       = $(GSL_LIBS) -lpthread -lm
+LIBS       = $(GSL_LIBS) $(MPI_LIBS) -lpthread -lm
 EXE_LIBS   = $(LUA_LIBS) $(LIBS) -lreadline
+
+# Open MPI, optional (mk/deps.sh installs it where it can): found with
+# pkg-config ompi-c, else mpicc --showme; MPI=0 builds without it.  Only
+# src/lua/lgait_mpi.c includes mpi.h; build/mpi records the choice so that
+# object is rebuilt when it changes.
+MPI        ?=
+MPI_FOUND   = $(eval MPI_FOUND := $(if $(filter 0,$(MPI)),,$(shell pkg-config --exists ompi-c 2>/dev/null && echo yes || { command -v mpicc >/dev/null 2>&1 && echo yes; })))$(MPI_FOUND)
+MPI_CFLAGS  = $(eval MPI_CFLAGS := $(if $(MPI_FOUND),-DGAIT_HAVE_MPI $(shell pkg-config --cflags ompi-c 2>/dev/null || mpicc --showme:compile)))$(MPI_CFLAGS)
+MPI_LIBS    = $(eval MPI_LIBS := $(if $(MPI_FOUND),$(shell pkg-config --libs ompi-c 2>/dev/null || mpicc --showme:link)))$(MPI_LIBS)
 
 # The layers, each on the ones before (tests/layers.lua checks the
 # includes): engine, quadruped, analysis (the core, no Lua), lua (the
@@ -88,6 +97,13 @@ build-san/prefix: FORCE | build-san
 build/main.o: build/prefix
 build-san/main.o: build-san/prefix
 build/main.o build-san/main.o: CPPFLAGS += -DGAIT_PREFIX='"$(PREFIX)"'
+build/mpi: FORCE | build build/.deps
+	@echo '$(MPI_CFLAGS)' | cmp -s - $@ || echo '$(MPI_CFLAGS)' > $@
+build-san/mpi: FORCE | build-san build-san/.deps
+	@echo '$(MPI_CFLAGS)' | cmp -s - $@ || echo '$(MPI_CFLAGS)' > $@
+build/lua/lgait_mpi.o: build/mpi
+build-san/lua/lgait_mpi.o: build-san/mpi
+build/lua/lgait_mpi.o build-san/lua/lgait_mpi.o: CPPFLAGS += $(MPI_CFLAGS)
 
 gait.so: $(CORE_OBJ) $(BIND_OBJ)
 	$(CC) -shared -o $@ $^ $(LIBS)
@@ -196,11 +212,12 @@ fuzz: $(FUZZ_BIN) fuzz-regress
 # Every suite under valgrind (memcheck): leaks and memory errors fail it.
 # Child processes the suites start (./gait -e ..., lua5.4) are followed too.
 # fuzz/valgrind.supp holds suppressions for third-party noise only, each
-# with the reason.
+# with the reason.  MPI ranks (tests/jobs_mpi.lua's mpirun) run natively
+# here; doc/sweeps.md gives the command that runs them under memcheck.
 VALGRIND ?= valgrind
 VG_FLAGS := --error-exitcode=1 --leak-check=full --show-leak-kinds=definite,indirect \
 	--errors-for-leak-kinds=definite,indirect --suppressions=fuzz/valgrind.supp \
-	--trace-children=yes --trace-children-skip='*/sh,*/bash,*/tmux,*/ls,*/rm,*/mkdir,*/gnuplot*,*/cat,*/sleep,*/kill' \
+	--trace-children=yes --trace-children-skip='*/sh,*/bash,*/tmux,*/ls,*/rm,*/mkdir,*/gnuplot*,*/cat,*/sleep,*/kill,*/timeout,*/mpirun' \
 	--child-silent-after-fork=yes -q
 memcheck: gait gait.so
 	$(VALGRIND) $(VG_FLAGS) ./gait tests/run.lua $(TESTS)

@@ -7,10 +7,12 @@
 --   files.csv_field(v), files.shq(s)
 --   files.read(path)                         -- the whole file, or nil, message
 --
--- A half-written file is never left behind: a write that fails removes its
+-- Under mpirun only rank 0 writes, but inside gait.jobs' jobs (see
+-- gait.mpi.writes).  A half-written file is never left behind: a write that fails removes its
 -- temporary and raises an error naming the file (prefixed by `who`, e.g.
 -- "paper.lua").
 local core = require "gait.core"
+local mpi = require "gait.mpi"
 local format = string.format
 
 local M = {}
@@ -37,6 +39,8 @@ end
 -- that does not.
 function M.write_atomic(path, text, who, opts)
   if type(path) ~= "string" then fail(who, "path: expected a file name, got %s", type(path)) end
+  -- Under mpirun only rank 0 writes (gait.mpi.writes; doc/sweeps.md).
+  if not mpi.writes() then return path end
   local ok, err = core._write_atomic(path, text, opts)
   if not ok then fail(who, "%s", err) end
   return path

@@ -17,6 +17,9 @@
 /* Raised by SIGINT while gait code runs; the core's long loops poll it. */
 extern volatile sig_atomic_t lgait_interrupted;
 
+/* The registry key marking a gait.jobs worker thread's state. */
+#define LGAIT_WORKER_KEY "gait.jobs_worker"
+
 /* Metatable names of gait's userdata. */
 #define LGAIT_MODEL "gait.model"
 #define LGAIT_RUN   "gait.simulation"
@@ -60,6 +63,19 @@ void lgait_open_stats(lua_State *L);
 void lgait_open_bench(lua_State *L);
 /* gait._cycle, gait._cycle_hopper: limit cycles (lgait_cycle.c). */
 void lgait_open_cycle(lua_State *L);
+/* gait._jobs_threads and friends: gait.jobs' thread pool (lgait_jobs.c). */
+void lgait_open_jobs(lua_State *L);
+/* Called as an interrupt is consumed in L: 0 in a gait.jobs worker's state
+ * (the flag stays up for the sweep to see and stop on), else 1, counting
+ * it for gait._interrupts(). */
+int lgait_jobs_note_interrupt(lua_State *L);
+/* gait._mpi, and the end of MPI at exit (ok: finalise; else abort every
+ * rank): lgait_mpi.c, a stub without MPI. */
+void lgait_open_mpi(lua_State *L);
+void lgait_mpi_exit(int ok);
+/* Shares o's generations among the MPI ranks when the search runs on every
+ * rank (MPI up, size > 1, main thread, not inside gait.jobs); else no-op. */
+void lgait_mpi_split(gait_ga_opts *o);
 /* gait._write_atomic and friends: the core's atomic writer (lgait_files.c). */
 void lgait_open_files(lua_State *L);
 /* The test hook's verdict for the next write of len bytes: -1 (write it)

@@ -30,6 +30,8 @@ int luaopen_gait_core(lua_State *L)
     lgait_open_params(L);
     lgait_open_files(L);
     lgait_open_sandbox(L);
+    lgait_open_jobs(L);
+    lgait_open_mpi(L);
     lgait_open_misc(L);
     return 1;
 }

@@ -227,6 +227,7 @@ static int l_search(lua_State *L)
     o.fail_after = lgait_take_write_failure(L, 1024);
     if (!opt_quiet(L, O) && isatty(STDERR_FILENO)) o.progress = progress_line;
     o.interrupt = &lgait_interrupted;
+    lgait_mpi_split(&o);
 
     for (int t = 0; t < o.threads; t++) {
         sc->ev[t] = gait_evaluator_new(&obj);
@@ -388,6 +389,7 @@ static int l_ga_test(lua_State *L)
     o.n = n;
     o.lo = lo;
     o.hi = hi;
+    lgait_mpi_split(&o);
     testfn f = {which, shift};
     void *ctx[64];
     for (int t = 0; t < 64; t++) ctx[t] = &f;
@@ -398,6 +400,8 @@ static int l_ga_test(lua_State *L)
     char err[256];
     if (gait_ga_run(&o, test_cost, ctx, &r, err, sizeof err) != GAIT_OK) return lgait_error(L, "ga_test: %s", err);
     push_result(L, &r, n);
+    lua_pushinteger(L, o.parts); /* the ranks that shared the generations */
+    lua_setfield(L, -2, "ranks");
     return 1;
 }
 
