@@ -381,6 +381,10 @@ if ok and type(help) == "table" and help.register then
     "Fields are plain editable data (a.fore.stiffness = 40e3).  Methods: a:trot(opts),\n" ..
     "a:gallop(opts) (gait.run), a:model(gait) (gait.quadruped), a:copy(), a:check(),\n" ..
     "a:save(path [, comment]) (a readable file, written atomically).")
+  pcall(help.methods, "a", methods, Animal)
+  pcall(help.register, "a:run", "r = a:run(\"trot\"|\"gallop\", opts)", "checks the animal, then gait.run(a, gait, opts)")
+  pcall(help.register, "a:copy", "b = a:copy()", "an independent copy of the animal (its source and comments kept for a:save)")
+  pcall(help.register, "a:check", "a:check()", "checks every field of the animal; an error names the field, what it expects and what it got")
   pcall(help.register, "a:trot", "r = a:trot(opts)", "runs the animal's trot: gait.run(a, \"trot\", opts)")
   pcall(help.register, "a:gallop", "r = a:gallop(opts)", "runs the animal's gallop: gait.run(a, \"gallop\", opts)")
   pcall(help.register, "a:model", "m, layout = a:model([gait])", "the quadruped model of the animal (gait.quadruped)")

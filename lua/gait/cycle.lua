@@ -169,6 +169,11 @@ if ok and help.register then
     "opts: settle, state, section, returns, fd_step, tolerance, max_iter, threads, dt, check_strides, multipliers.\n" ..
     "c.found, c.residual, c.period, c.multipliers, c.max_multiplier, c.stable, c.valid;\n" ..
     "c:apply(animal) starts later runs on the cycle; gait.run(a, g, {state = c.run_state}).")
+  pcall(help.register, "gait.cycle_hopper", "c = gait.cycle_hopper{ restitution =, lift =, height =, gravity =, dt = }",
+    "the limit cycle of a bouncing mass with a closed-form apex map h' = e^2 h + c (a check of the shooting)")
+  pcall(help.methods, "c", Cycle)
+  pcall(help.register, "c:apply", "a = c:apply(animal [, false])",
+    "makes the cycle's fixed point the animal's starting state for this gait (a[g].state); false removes it")
 end
 
 return M

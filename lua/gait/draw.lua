@@ -766,6 +766,12 @@ if ok and type(help) == "table" and help.register then
     "A standing animal: local m = gait.quadruped(a); gait.draw(m, m:state(), 'a.svg', {animal = a}).")
   pcall(help.register, "gait.draw_scene", "scene = gait.draw_scene(model, state [, opts])",
     "the stick figure's geometry in world metres: segments, joints, feet, arrows, ground, bounds")
+  pcall(help.register, "r:draw", "path = r:draw(t, path [, {animal =, forces =, label =, width =}])",
+    "the animal at time t of a traced run, as .svg or .png")
+  pcall(help.register, "r:animate", "path = r:animate(path [, {stride =, frames =, duration =, t0 =, t1 =, ...}])",
+    "one stride of a traced run as a looping animation (.svg with SMIL, .gif through gnuplot)")
+  pcall(help.register, "r:plot", "r:plot(what [, path | {output =, title =, size =, ...}])",
+    "plots a traced series (\"com_y\", \"forces\", \"angles\", a coordinate name) on the terminal or to a file")
 end
 
 D.run_draw, D.run_animate, D.run_plot = Run.draw, Run.animate, Run.plot

@@ -176,6 +176,8 @@ if ok and type(help) == "table" and help.register then
   pcall(help.register, "gait.figures.paper", "files = require('gait.figures').paper(dir, fits)",
     "draws the paper's Fig. 2 (A-D, trot) and Fig. 3 (A-C, gallop) as PNG and SVG, each panel also alone",
     "fits: the quantity fits of scripts/paper.lua (quantity, gait, masses, values, fit, ref).")
+  pcall(help.register, "gait.figures.panel", "panel = gait.figures.panel(id, fits)",
+    "one panel of the paper's figures (\"2A\" ... \"3C\") as a plot description for gait.plot")
 end
 
 return F

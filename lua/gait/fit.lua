@@ -302,6 +302,11 @@ if ok and type(help) == "table" and help.register then
   help.register("gait.reference", "r = gait.reference(quantity [, gait])",
     "The paper's regressions for a quantity (k_vert, cot, ...): r.model, r.data "
     .. "(a, b, se_b or r2, reference), in the paper's units r.units; r.to_si converts a.")
+  help.methods("f", Fit.__index, Fit)
+  help.register("f:predict", "y = f:predict(M)", "the fitted (or the paper's) power law a M^b at mass M")
+  help.register("f:plot", "f:plot([path | opts])", "the fitted line over the data on log-log axes")
+  -- A reference law (gait.reference(q).model) shares the fit's predict.
+  help.methods("f", Law.__index, Law)
 end
 
 return M

@@ -7,7 +7,12 @@
 --   H.text(x)     -> string        what help(x) prints
 --   gait.help(x)  prints it; help() with no argument lists every entry
 --
--- Entries are keyed by dotted name ("gait.fit"; methods may use "a:trot").
+-- Entries are keyed by dotted name ("gait.fit") or, for methods, by the
+-- object's usual variable and the method ("r:plot").  Each object type names
+-- its method table once, beside the table:
+--   H.methods("r", Run [, metatable])   "r:plot" denotes Run.plot
+-- so `help(r.csv)` finds "r:csv" by value, and `?x:plot` finds "r:plot" for
+-- any x whose metatable is Run (H.kind(x) -> "r").
 -- Lookup by value resolves each name to its value when asked, so a function
 -- registered before it exists, or replaced later, is still found.
 
@@ -20,6 +25,38 @@ local entries = {}
 local namespace = core
 
 function H.bind(ns) namespace = ns end
+
+-- prefix -> method table; metatable -> prefix.
+local method_tables, kinds, type_names = {}, {}, {}
+
+function H.methods(prefix, tbl, mt)
+  if type(prefix) ~= "string" or not prefix:match("^[%a_][%w_]*$") then
+    error("help.methods: prefix must be a name, got " .. tostring(prefix), 2)
+  end
+  if type(tbl) ~= "table" then error("help.methods: method table of '" .. prefix .. "' must be a table", 2) end
+  -- A second type under a prefix (a refinement shares the search's apply)
+  -- only adds its metatable; the first one's table stays the listed one.
+  if method_tables[prefix] == nil then method_tables[prefix] = tbl end
+  local name = rawget(mt or tbl, "__name")
+  if type(name) == "string" then
+    type_names[prefix] = type_names[prefix] and (type_names[prefix] .. ", " .. name) or name
+  end
+  kinds[mt or tbl] = prefix
+end
+
+-- The prefix of an object's methods ("r" for a run), or nil.
+function H.kind(x)
+  local mt = getmetatable(x)
+  if mt == nil then return nil end
+  return kinds[mt]
+end
+
+-- Every registered method table: { prefix = table }.
+function H.method_tables()
+  local out = {}
+  for k, v in pairs(method_tables) do out[k] = v end
+  return out
+end
 
 function H.register(name, usage, summary, details)
   if type(name) ~= "string" or name == "" then error("help.register: name must be a non-empty string", 2) end
@@ -34,6 +71,11 @@ end
 -- The value a dotted name denotes now: gait.* from the module itself (it
 -- need not be a global), anything else from _G.
 local function resolve(name)
+  local obj, meth = name:match("^([%a_][%w_]*):([%a_][%w_]*)$")
+  if obj then
+    local t = method_tables[obj]
+    return t and rawget(t, meth)
+  end
   if name:find(":") then return nil end
   local v
   for part in name:gmatch("[^.]+") do
@@ -82,11 +124,40 @@ local function listing(prefix)
   return lines
 end
 
-function H.text(x)
-  if x == nil then
-    local lines = listing()
-    table.insert(lines, 1, "gait " .. tostring(core.version) .. ": help(f) or ?f shows the usage of f.")
-    return table.concat(lines, "\n")
+-- The areas help() lists, in order: gait.* functions, then each object
+-- type's methods under the object's variable name.
+local function areas()
+  local lines = { "gait " .. tostring(core.version) .. ": help(f) or ?f shows the usage of f; ?r:plot a method." }
+  local function section(title, prefix)
+    local l = listing(prefix)
+    if #l == 0 then return end
+    lines[#lines + 1] = ""
+    lines[#lines + 1] = title
+    for _, x in ipairs(l) do lines[#lines + 1] = x end
+  end
+  section("functions:", "gait.")
+  local prefixes = {}
+  for p in pairs(method_tables) do prefixes[#prefixes + 1] = p end
+  table.sort(prefixes)
+  for _, p in ipairs(prefixes) do
+    local name = type_names[p]
+    section("methods of " .. p .. (name and (" (" .. name .. ")") or "") .. ":", p .. ":")
+  end
+  return table.concat(lines, "\n")
+end
+
+-- env: where `?x:m` looks x up (the prompt's variables); _G by default.
+function H.text(x, env)
+  if x == nil then return areas() end
+  if type(x) == "string" and not entries[x] then
+    -- ?x:m with x any object of a registered kind (a run named r2, ...).
+    local var, meth = x:match("^([%a_][%w_]*):([%a_][%w_]*)$")
+    if var and not method_tables[var] then
+      local ok, v = pcall(function() return (env or _G)[var] end)
+      if not ok then v = nil end
+      local k = v ~= nil and H.kind(v)
+      if k and entries[k .. ":" .. meth] then x = k .. ":" .. meth end
+    end
   end
   local e = H.lookup(x)
   if e then
@@ -108,7 +179,7 @@ function H.text(x)
   return "no help for this " .. type(x) .. "; help() lists what there is"
 end
 
-function H.help(x) print(H.text(x)) end
+function H.help(x, env) print(H.text(x, env)) end
 
 H.register("gait.help", "help([f])  or  ?f at the prompt",
   "lists gait's functions, or shows the usage of one")
@@ -118,5 +189,31 @@ H.register("gait.model", "gait.model{ bodies = {...}, feet = {...}, ground = {..
   "Each body names its parent and its joint (free, pin, slide or fixed), with mass,\n" ..
   "inertia and centre of mass; feet are contact points on bodies.  Errors name the\n" ..
   "field at fault.")
+
+-- The model's methods and the simulation's are C functions (src/lua/
+-- lgait_model.c, lgait_sim.c); their entries are written here, beside
+-- gait.model's.
+local reg = debug.getregistry()
+local function c_methods(prefix, name)
+  local mt = reg[name]
+  if type(mt) == "table" and type(rawget(mt, "__index")) == "table" then H.methods(prefix, mt.__index, mt) end
+end
+c_methods("m", "gait.model")
+c_methods("sim", "gait.simulation")
+H.register("m:state", "s = m:state([q [, qd]])", "a state of the model (zero coordinates and rates by default)")
+H.register("m:coordinates", "names = m:coordinates()", "the names of the model's generalised coordinates, in order")
+H.register("m:energy", "e = m:energy(s)", "kinetic, potential and total energy (J) at state s")
+H.register("m:momentum", "p = m:momentum(s)", "linear momentum (kg m/s) at state s")
+H.register("m:com", "c = m:com(s)", "the centre of mass (m) and its velocity (m/s) at state s")
+H.register("m:dynamics", "qdd = m:dynamics(s, tau)",
+  "forward dynamics with given joint forces, no ground or passive elements")
+H.register("m:inverse", "tau = m:inverse(s, qdd)", "inverse dynamics: the joint forces that give accelerations qdd")
+H.register("m:mass_matrix", "rows = m:mass_matrix(s)", "the joint-space mass matrix at state s, as rows")
+H.register("m:feet", "feet = m:feet(s)", "each foot's position (m) and velocity (m/s) at state s")
+H.register("m:poses", "bodies = m:poses(s)", "each body's world pose at state s: name, x, y (m), angle (rad)")
+H.register("m:description", "t = m:description()", "the table the model was built from, checked and completed")
+H.register("m:simulate", "sim = m:simulate(s, opts)",
+  "integrates the model from state s (passive, or under a controller); sim:trace() holds the samples")
+H.register("sim:trace", "tr = sim:trace()", "the samples a simulation kept")
 
 return H

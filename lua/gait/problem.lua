@@ -122,4 +122,10 @@ function P.listing(self, first)
   return table.concat(lines, "\n")
 end
 
+local ok, help = pcall(require, "gait.help")
+if ok and help.register then
+  pcall(help.register, "gait.parameter_slot", "t, k = gait.parameter_slot(animal, gait, name)",
+    "the table and key a parameter name stands for: \"fore.stiffness\" is a.fore, \"stiffness\"; \"gain\" a[gait], \"gain\"")
+end
+
 return P

@@ -214,7 +214,7 @@ function M.compile(text, env)
       local f = load("return " .. q, "=stdin", "t", env)
       local ok, v = false, nil
       if f then ok, v = pcall(f) end
-      help.help((ok and v ~= nil) and v or q)
+      help.help((ok and v ~= nil) and v or q, env)
     end, nil, "help"
   end
 

@@ -183,6 +183,13 @@ if ok and help.register then
   pcall(help.register, "gait.classify_gallop", "c = gait.classify_gallop(strides, {duty_max=, flight_min=, gap_min=, lag_min=})",
     "whether stride records gallop (doc/measures.md): c.gallop, each condition and the worst stride's duty_max, flight_min, gap_min, lag_min",
     "rule defaults: duty_max 0.5, flight_min 0.05, gap_min 0.05, lag_min 0.01 (fractions of a stride)")
+  pcall(help.methods, "r", Run)
+  pcall(help.register, "r:trace", "tr = r:trace()",
+    "the run's sampled time series (t, com_x, com_y, q, qd, feet forces); the run needs trace = true")
+  pcall(help.register, "r:csv", "path = r:csv(path)",
+    "writes the run's trace as CSV (one row per sample), atomically; the run needs trace = true")
+  pcall(help.register, "r:series", "values = r:series(field)",
+    "one per-stride field (\"height\", \"speed\", ...) of every stride, as an array")
 end
 
 return M
