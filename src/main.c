@@ -291,17 +291,20 @@ static int l_call(lua_State *L)
 }
 
 /* Readline's completion hook: asks the Lua completer (registry field
- * gait.completer) for candidates; inside an open string, completes file
- * names instead. */
+ * gait.completer) for candidates.  Inside an open string it is asked too,
+ * with the quote character: it answers nil where it knows nothing to offer
+ * (then file names are completed) and a list, perhaps empty, where it does
+ * (animal names, a run's series names). */
 static char **complete(const char *text, int start, int end)
 {
     lua_State *L = globalL;
     char **matches = NULL;
+    int quote = rl_completion_quote_character;
+    int answered = 0;
     (void)end;
     rl_attempted_completion_over = 1;
-    if (rl_completion_quote_character != 0)
-        return rl_completion_matches(text, rl_filename_completion_function);
-    rl_completion_suppress_append = 1;
+    if (quote == 0)
+        rl_completion_suppress_append = 1;
 
     int top = lua_gettop(L);
     lua_getfield(L, LUA_REGISTRYINDEX, "gait.completer");
@@ -309,7 +312,14 @@ static char **complete(const char *text, int start, int end)
         lua_pushstring(L, text);
         lua_pushstring(L, rl_line_buffer);
         lua_pushinteger(L, start);
-        if (lua_pcall(L, 3, 1, 0) == LUA_OK && lua_istable(L, -1)) {
+        if (quote != 0) {
+            char q[2] = { (char)quote, 0 };
+            lua_pushstring(L, q);
+        } else {
+            lua_pushnil(L);
+        }
+        if (lua_pcall(L, 4, 1, 0) == LUA_OK && lua_istable(L, -1)) {
+            answered = 1;
             lua_Integer n = luaL_len(L, -1);
             if (n > 0 && (matches = calloc((size_t)n + 2, sizeof *matches)) != NULL) {
                 /* matches[0] is what replaces text: the longest common
@@ -331,10 +341,13 @@ static char **complete(const char *text, int start, int end)
         }
     }
     lua_settop(L, top);
+    if (quote != 0 && !answered)
+        return rl_completion_matches(text, rl_filename_completion_function);
     return matches;
 }
 
-/* setcompleter(f): f(text, line, start) returns a list of candidates. */
+/* setcompleter(f): f(text, line, start, quote) returns a list of candidates
+ * (quote: the open string's quote character, or nil). */
 static int l_setcompleter(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TFUNCTION);

@@ -73,6 +73,48 @@ T.test("locals persist, shadow globals and see the old value while declared", fu
 end)
 
 -- ------------------------------------------------------------------------
+-- Completion, without a terminal.
+
+local complete = require "gait.complete"
+local gait = require "gait"
+
+local function has(list, x)
+  for _, v in ipairs(list) do if v == x then return true end end
+  return false
+end
+
+T.test("after : the methods, callable gait tables too, no _private or __meta", function()
+  local env = { a = gait.animal("goat"), r = setmetatable({}, gait.Run) }
+  local c = complete.candidates("a:", env)
+  for _, m in ipairs{ "a:trot", "a:gallop", "a:check", "a:copy", "a:model", "a:save" } do
+    T.truthy(has(c, m), m .. " offered: " .. table.concat(c, " "))
+  end
+  T.truthy(not has(c, "a:name") and not has(c, "a:fore"), "data fields are not methods: " .. table.concat(c, " "))
+  T.same(complete.candidates("a:tr", env), { "a:trot(" })
+  c = complete.candidates("r:", env)
+  T.truthy(has(c, "r:plot") and has(c, "r:csv"), table.concat(c, " "))
+  for _, x in ipairs(c) do T.truthy(not x:find(":_"), x .. " offered") end
+  c = complete.candidates("gait.", { gait = gait })
+  T.truthy(has(c, "gait.run") and not has(c, "gait._bench"), "gait. offers " .. table.concat(c, " "))
+  -- Typing "_" asks for them.
+  T.truthy(has(complete.candidates("gait._", { gait = gait }), "gait._bench"))
+  T.same(complete.candidates("r:__", env), { "r:__tostring(" })
+end)
+
+T.test("inside gait.animal \" the animal names, inside r:plot(\" the series", function()
+  local names = complete.animal_names()
+  for _, n in ipairs(gait.paper_animals) do T.truthy(has(names, n), n .. " on the search path") end
+  T.same(complete.in_string("go", 'a = gait.animal ', {}), { "goat" })
+  T.same(complete.in_string("go", 'a = gait.animal(', {}), { "goat" })
+  local env = { r = setmetatable({}, gait.Run) }
+  T.same(complete.in_string("aer", "r:plot(", env), { "aerial_time" })
+  T.truthy(has(complete.in_string("", "r:plot(", env), "strides"))
+  -- Elsewhere nothing: readline completes file names.
+  T.equal(complete.in_string("te", "io.open(", env), nil)
+  T.equal(complete.in_string("x", "q:plot(", env), nil, "q is no run")
+end)
+
+-- ------------------------------------------------------------------------
 -- The real prompt, through tmux.
 
 local socket = ("gait-test-%d-%d"):format(os.time(), math.random(1, 1e9))
@@ -207,6 +249,23 @@ T.test("Tab completes gait.mo to gait.model", function()
     s:type("prin", true)
     s:keys("Tab")
     s:wait("gait> print(")
+  end)
+end)
+
+T.test("Tab completes a:tr to a:trot(, animal and series names in strings", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "go', true)
+    s:keys("Tab")
+    s:wait('gait> a = gait.animal "goat"')
+    s:keys("Enter")
+    s:type("a:tr", true)
+    s:keys("Tab")
+    s:wait("gait> a:trot(")
+    s:keys("C-u")
+    s:type("r = setmetatable({}, gait.Run)")
+    s:type('r:plot("aer', true)
+    s:keys("Tab")
+    s:wait('gait> r:plot("aerial_time"')
   end)
 end)
 

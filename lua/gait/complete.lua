@@ -8,10 +8,22 @@
 -- result are offered: its own string keys and, through metatables, the keys
 -- of __index tables (so userdata methods appear), or with an __index
 -- function the metatable's own keys and the names a __complete(obj)
--- metamethod returns; after ":" only functions.
+-- metamethod returns; after ":" only what can be called (functions, and
+-- tables with __call such as an animal's trot and gallop).  Names starting
+-- with "_" (private fields, metamethods) are offered only once "_" is typed.
 -- With no separator, the names visible at the prompt and Lua's keywords.
 -- A lone candidate gets a suffix telling what it is: "(" a function, "."
--- a table.  (File names inside strings are completed in C by readline.)
+-- a table.
+--
+--   complete.in_string(text, before, env) -> { ... } | nil
+-- Inside an open string: `before` is the line up to the quote.  After
+-- gait.animal( the animal names of gait.find_animal's search path, after
+-- r:plot( the run's series names; nil elsewhere (readline then completes
+-- file names).
+
+local path = require "gait.path"
+local files = require "gait.files"
+local draw = require "gait.draw"
 
 local M = {}
 
@@ -56,6 +68,12 @@ local function collect(v, set, depth)
   end
 end
 
+local function callable(v)
+  if type(v) == "function" then return true end
+  local mt = getmetatable(v)
+  return type(mt) == "table" and rawget(mt, "__call") ~= nil
+end
+
 function M.candidates(text, env)
   env = env or _G
   local before, chain = text:match("^(.-)([%a_][%w_%.:]*)$")
@@ -82,10 +100,11 @@ function M.candidates(text, env)
   end
 
   local out = {}
+  local private = partial:sub(1, 1) == "_"
   for k in pairs(names) do
-    if k:sub(1, #partial) == partial then
+    if k:sub(1, #partial) == partial and (private or k:sub(1, 1) ~= "_") then
       local v = subject ~= nil and index(subject, k) or (base == "" and index(env, k))
-      if sep ~= ":" or type(v) == "function" then out[#out + 1] = { k = k, v = v } end
+      if sep ~= ":" or callable(v) then out[#out + 1] = { k = k, v = v } end
     end
   end
   table.sort(out, function(a, b) return a.k < b.k end)
@@ -101,6 +120,46 @@ function M.candidates(text, env)
     end
   end
   return list
+end
+
+-- The animal names on the search path, each once, sorted.
+function M.animal_names()
+  local seen, out = {}, {}
+  for _, d in ipairs(path.dirs()) do
+    local p = io.popen("ls -1 " .. files.shq(d) .. " 2>/dev/null")
+    if p then
+      for f in p:lines() do
+        local n = f:match("^(.+)%.lua$")
+        if n and not seen[n] then seen[n] = true; out[#out + 1] = n end
+      end
+      p:close()
+    end
+  end
+  table.sort(out)
+  return out
+end
+
+function M.in_string(text, before, env)
+  env = env or _G
+  local names
+  if before:match("gait%.animal%s*%(?%s*$") then
+    names = M.animal_names()
+  else
+    local var = before:match("([%a_][%w_%.]*):plot%s*%(%s*$")
+    if not var then return nil end
+    local obj
+    for part in var:gmatch("[^.]+") do
+      obj = (obj == nil) and index(env, part) or index(obj, part)
+      if obj == nil then return nil end
+    end
+    if type(obj) ~= "table" or index(obj, "plot") ~= draw.run_plot then return nil end
+    names = draw.series_names(obj)
+  end
+  local out = {}
+  for _, n in ipairs(names) do
+    if n:sub(1, #text) == text then out[#out + 1] = n end
+  end
+  return out
 end
 
 return M

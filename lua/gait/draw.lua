@@ -659,6 +659,22 @@ local function kinds()
   return table.concat(s, ", ") .. ", or a coordinate name (r.model:coordinates())"
 end
 
+-- The names r:plot takes, sorted (the prompt completes them inside
+-- r:plot(").  The coordinates need the run's model.
+function D.series_names(r)
+  local s = {}
+  for k in pairs(STRIDE_SERIES) do s[#s + 1] = k end
+  s[#s + 1] = "strides"
+  for k in pairs(TIME_SERIES) do s[#s + 1] = k end
+  local m = type(r) == "table" and rawget(r, "model")
+  if m ~= nil then
+    local ok, names = pcall(function() return m:coordinates() end)
+    if ok and type(names) == "table" then for _, n in ipairs(names) do s[#s + 1] = n end end
+  end
+  table.sort(s)
+  return s
+end
+
 local function stride_panel(r, what)
   local d = STRIDE_SERIES[what]
   local x, y = {}, {}

@@ -286,7 +286,15 @@ function M.run(C)
   local env = M.newenv()
   M.env = env
   C.loadhistory()
-  C.setcompleter(function(text) return complete.candidates(text, env) end)
+  C.setcompleter(function(text, line, start, quote)
+    if quote then
+      -- The line before the string: `start` counts the characters before
+      -- text, the last of which is the quote.
+      local before = (line or ""):sub(1, start or 0):gsub("[\"']$", "")
+      return complete.in_string(text, before, env)
+    end
+    return complete.candidates(text, env)
+  end)
   if C.tty then print("help() lists gait's functions, ?name shows one; Ctrl-D leaves.") end
   while true do
     local line, why = C.readline(rawget(_G, "_PROMPT") or M.PROMPT)
