@@ -254,6 +254,11 @@ static int l_loadhistory(lua_State *L)
         close(fd);
     using_history();
     stifle_history(HISTORY_LINES);
+    /* A function typed over several lines is one entry: written with its
+     * newlines after a timestamp line, read back as one.  Files written
+     * before, with no timestamps, still read a line an entry. */
+    history_write_timestamps = 1;
+    history_multiline_entries = 1;
     read_history(path);
     lua_pushstring(L, path);
     lua_setfield(L, LUA_REGISTRYINDEX, "gait.history_path");

@@ -205,6 +205,40 @@ end
 -- ------------------------------------------------------------------------
 -- Compiling a typed chunk.
 
+-- Splits src at its last top-level ";" (outside blocks, brackets, strings
+-- and comments): the statements before it and the text after, or nil when
+-- there is none or nothing but blanks follows it.
+function M.split_last(src)
+  local toks = lex(src)
+  if not toks then return nil end
+  local depth, last = 0, nil
+  for _, t in ipairs(toks) do
+    if t.kind == "name" and opens[t.text] then depth = depth + 1
+    elseif t.kind == "name" and closes[t.text] then depth = depth - 1
+    elseif t.kind == "op" then
+      if t.text == "(" or t.text == "{" or t.text == "[" then depth = depth + 1
+      elseif t.text == ")" or t.text == "}" or t.text == "]" then depth = depth - 1
+      elseif t.text == ";" and depth == 0 then last = t end
+    end
+  end
+  if not last then return nil end
+  local tail = src:sub(last.e + 1)
+  if not tail:find("%S") then return nil end
+  return src:sub(1, last.s - 1), tail
+end
+
+-- The chunk as the prompt runs it: the names it declares are marked
+-- pending first (see newenv).
+function M.declaring(chunk, names, env)
+  local pending = getmetatable(env).__pending
+  return function(...)
+    for _, n in ipairs(names) do pending[n] = true end
+    -- Not a tail call: this frame marks where tracebacks are cut.
+    local r = table.pack(chunk(...))
+    return table.unpack(r, 1, r.n)
+  end
+end
+
 function M.compile(text, env)
   local q = text:match("^%s*%?(.*)$")
   if q then
@@ -224,20 +258,22 @@ function M.compile(text, env)
   if f then return f, nil, quiet and "quiet" or "expr" end
   if eq then text = "return " .. eq end
 
+  -- `stmt; expr`: the statements run and the last expression prints, as
+  -- in IPython; `stmt; expr;` runs them quietly.
+  local head, tail = M.split_last(quiet and text:gsub(";%s*$", "") or text)
+  if head and load("return " .. tail, "=stdin", "t", env) then
+    local code, names = M.rewrite(head)
+    local chunk = load((code or head) .. "; return " .. tail, "=stdin", "t", env)
+    if chunk then return M.declaring(chunk, names or {}, env), nil, quiet and "quiet" or "expr" end
+  end
+
   local code, names = M.rewrite(text)
   local chunk, err = load(code or text, "=stdin", "t", env)
   if not chunk then
     if err:match("<eof>$") then return nil, err, "incomplete" end
     return nil, err, "error"
   end
-  names = names or {}
-  local pending = getmetatable(env).__pending
-  return function(...)
-    for _, n in ipairs(names) do pending[n] = true end
-    -- Not a tail call: this frame marks where tracebacks are cut.
-    local r = table.pack(chunk(...))
-    return table.unpack(r, 1, r.n)
-  end, nil, "stat"
+  return M.declaring(chunk, names or {}, env), nil, "stat"
 end
 
 -- Error text without the REPL's own frames: the traceback is cut where it
@@ -303,22 +339,27 @@ function M.run(C)
       goto continue
     end
     do
-      if line:find("%S") then C.addhistory(line) end
       local chunk = line
+      -- The whole statement, however many lines it took, is one history
+      -- entry (an abandoned one too: it can be recalled and finished).
+      local function remember()
+        if chunk:find("%S") then C.addhistory(chunk) end
+      end
       local fn, err, mode = M.compile(chunk, env)
       while mode == "incomplete" do
         local more, why2 = C.readline(rawget(_G, "_PROMPT2") or M.PROMPT2)
         if not more then
+          remember()
           -- Ctrl-C or Ctrl-D abandon the statement; at the end of piped
           -- input there is nothing more to read.
           if why2 == "eof" and not C.tty then return end
           if why2 == "eof" then io.write("\n") end
           goto continue
         end
-        if more:find("%S") then C.addhistory(more) end
         chunk = chunk .. "\n" .. more
         fn, err, mode = M.compile(chunk, env)
       end
+      remember()
       M.execute(C, env, fn, err, mode)
     end
     ::continue::
