@@ -134,6 +134,42 @@ T.test("inside gait.animal \" the animal names, inside r:plot(\" the series", fu
 end)
 
 -- ------------------------------------------------------------------------
+-- Printing a gait's parameters.
+
+local pretty = require "gait.pretty"
+
+T.test("a gait's parameter table prints every value with its unit", function()
+  local a = gait.animal("goat")
+  for _, g in ipairs{ "trot", "gallop" } do
+    local text = pretty.format(a[g])
+    T.truthy(text:find("^" .. g .. " parameters:\n"), text)
+    local shown = 0
+    for _, q in ipairs(gait.parameters) do
+      local group, key = q.name:match("^(%a+)%.(.+)$")
+      local v = group and a[g][group] and a[g][group][key] or (not group and rawget(a[g], q.name))
+      if type(v) == "number" then
+        local line = ("\n  %-16s %s%s"):format(q.name, ("%.6g"):format(v), q.unit ~= "" and (" " .. q.unit) or "")
+        T.truthy(text:find(line .. "\n", 1, true) or text:sub(-#line) == line, q.name .. ": " .. line .. " in\n" .. text)
+        shown = shown + 1
+      end
+    end
+    T.less(5, shown, g .. ": parameters checked")
+    T.truthy(text:find("\n  speed            " .. ("%.6g"):format(a[g].speed) .. " m/s\n", 1, true), text)
+  end
+end)
+
+T.test("an unknown field of a gait's parameters is refused at once, with a suggestion", function()
+  local a = gait.animal("goat")
+  T.errors(function() a.trot.gaim = 1 end, "trot%.gaim: unknown field %(did you mean 'gain'%?%)")
+  T.errors(function() a.gallop.hip_targt = 1 end, "gallop%.hip_targt: unknown field %(did you mean 'hip_target'%?%)")
+  T.errors(function() a.trot.period = 1 end, "trot%.period: unknown field")   -- a gallop parameter
+  T.errors(function() a:copy().trot.zzz = 1 end, "trot%.zzz: unknown field$")
+  -- Known fields, present or not, are set as before.
+  a.trot.gain = 30; T.equal(a.trot.gain, 30)
+  a.gallop.state = nil; a.gallop.state = { q = { 1 } }; T.equal(a.gallop.state.q[1], 1)
+end)
+
+-- ------------------------------------------------------------------------
 -- The real prompt, through tmux.
 
 local socket = ("gait-test-%d-%d"):format(os.time(), math.random(1, 1e9))
@@ -275,6 +311,17 @@ T.test("a function typed over three lines is one history entry", function()
     s:wait_line("64")
   end, hist)
   os.remove(hist)
+end)
+
+T.test("a.trot prints with units; a.trot.gaim = 1 says did you mean", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "goat"')
+    s:type("a.trot")
+    s:wait("trot parameters:")
+    s:wait(" N s")
+    s:type("a.trot.gaim = 1")
+    s:wait("trot.gaim: unknown field (did you mean 'gain'?)")
+  end)
 end)
 
 T.test("a local stays visible to later lines", function()

@@ -111,7 +111,45 @@ local function deep_copy(v)
   return t
 end
 
--- a:trot(opts) indexes the trot parameters, so they are callable.
+-- The fields of a gait table, from the schema: { {name=, spec=}, ... }.
+local gait_fields = {}
+for _, x in ipairs(A.schema.fields) do
+  if x.name == "trot" or x.name == "gallop" then gait_fields[x.name] = x.spec.fields end
+end
+
+-- Units of a gait table's values: the controller's from its parameter list
+-- (gait.parameters), the animal's own values of a gait table by hand.
+local units = { speed = "m/s", neck_stiffness = "N m/rad", back_stiffness = "N m/rad",
+                ["start.speed"] = "m/s", ["start.vy"] = "m/s", ["start.height"] = "m" }
+for _, p in ipairs(core.parameters) do units[p.name] = p.unit end
+
+local function value_line(name, v)
+  local unit = units[name]
+  local text = type(v) == "number" and fmt("%.6g", v) or (type(v) == "string" and fmt("%q", v) or tostring(v))
+  return fmt("  %-16s %s%s", name, text, (unit and unit ~= "") and (" " .. unit) or "")
+end
+
+-- a.trot at the prompt: every value with its unit, in the schema's order.
+local function parameters_text(t, g)
+  local lines = { fmt("%s parameters:", g) }
+  for _, x in ipairs(gait_fields[g]) do
+    local v = rawget(t, x.name)
+    if type(v) == "table" and x.name == "state" then
+      lines[#lines + 1] = fmt("  %-16s %s", "state", "a limit cycle's starting state (c:apply)")
+    elseif type(v) == "table" then
+      for _, y in ipairs(x.spec.fields or {}) do
+        if rawget(v, y.name) ~= nil then lines[#lines + 1] = value_line(x.name .. "." .. y.name, rawget(v, y.name)) end
+      end
+    elseif v ~= nil then
+      lines[#lines + 1] = value_line(x.name, v)
+    end
+  end
+  return table.concat(lines, "\n")
+end
+
+-- a:trot(opts) indexes the trot parameters, so they are callable.  A new
+-- field must be one the gait table takes: a.trot.gaim = 1 is refused at
+-- once, not at the next run.
 for _, g in ipairs(A.gaits) do
   GaitMT[g] = { __name = "gait.parameters",
     __call = function(_, self, opts)
@@ -119,6 +157,16 @@ for _, g in ipairs(A.gaits) do
         error(fmt("gait: call %s parameters as a:%s(opts), with a colon", g, g), 2)
       end
       return methods.run(self, g, opts)
+    end,
+    __tostring = function(t) return parameters_text(t, g) end,
+    __newindex = function(t, k, v)
+      local known = false
+      for _, x in ipairs(gait_fields[g]) do if x.name == k then known = true end end
+      if not known then
+        error(fmt("%s.%s: unknown field%s", g, tostring(k),
+          type(k) == "string" and schema.suggestion(k, gait_fields[g]) or ""), 2)
+      end
+      rawset(t, k, v)
     end }
 end
 

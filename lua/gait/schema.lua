@@ -472,6 +472,8 @@ end
 
 A.scan = scan
 A.locate = locate
+-- " (did you mean 'x'?)" for a misspelt key among fields ({ {name=}, ... }), or "".
+A.suggestion = suggestion
 A.check_animal = check_animal
 A.label = label
 -- animal -> { source, src, original, header }: where an animal came from,
