@@ -45,6 +45,25 @@ T.test("statements cut short ask for more, syntax errors do not", function()
   T.equal(fn, nil); T.equal(mode, "error"); T.truthy(err:find("unexpected symbol"), err)
 end)
 
+T.test("stmt; expr runs the statements and returns the last expression", function()
+  local G = setmetatable({}, { __index = _G })
+  local env = repl.newenv(G)
+  local r, _, mode = run(env, "sx = 1; sx + 1")
+  T.equal(mode, "expr"); T.equal(r[2], 2); T.equal(rawget(G, "sx"), 1)
+  r, _, mode = run(env, "local lb = 2; lb = lb * 5; lb, lb + 1")
+  T.equal(mode, "expr"); T.equal(r[2], 10); T.equal(r[3], 11)
+  T.equal(run(env, "lb")[2], 10, "the local declared before the ; persists")
+  T.equal(rawget(G, "lb"), nil)
+  -- A ; that ends the line, or sits inside brackets, strings or blocks,
+  -- is no split.
+  T.equal(select(3, repl.compile("sy = 1; sy + 1;", env)), "quiet")
+  T.equal(select(3, repl.compile("st = {1; 2}", env)), "stat")
+  T.equal(select(3, repl.compile("ss = 'a;b'", env)), "stat")
+  T.equal(select(3, repl.compile("do sz = 1; sz = 2 end", env)), "stat")
+  T.equal(select(3, repl.compile("sa = 1; sb = 2", env)), "stat", "a statement after the ; prints nothing")
+  T.same({ repl.split_last("a = f(1; 2); b -- c;") }, { "a = f(1; 2)", " b -- c;" })
+end)
+
 T.test("top-level locals become REPL variables, nested ones stay local", function()
   local src, names = repl.rewrite("local a, b <const> = 1, 2 do local c = 3 end local function f() local d end local e")
   T.equal(src, " a, b  = 1, 2 do local c = 3 end  function f() local d end  e = nil;")
@@ -70,6 +89,84 @@ T.test("locals persist, shadow globals and see the old value while declared", fu
   run(env, "local n = 0 function bump() n = n + 1 end")
   run(env, "bump() bump()")
   T.equal(run(env, "n")[2], 2)
+end)
+
+-- ------------------------------------------------------------------------
+-- Completion, without a terminal.
+
+local complete = require "gait.complete"
+local gait = require "gait"
+
+local function has(list, x)
+  for _, v in ipairs(list) do if v == x then return true end end
+  return false
+end
+
+T.test("after : the methods, callable gait tables too, no _private or __meta", function()
+  local env = { a = gait.animal("goat"), r = setmetatable({}, gait.Run) }
+  local c = complete.candidates("a:", env)
+  for _, m in ipairs{ "a:trot", "a:gallop", "a:check", "a:copy", "a:model", "a:save" } do
+    T.truthy(has(c, m), m .. " offered: " .. table.concat(c, " "))
+  end
+  T.truthy(not has(c, "a:name") and not has(c, "a:fore"), "data fields are not methods: " .. table.concat(c, " "))
+  T.same(complete.candidates("a:tr", env), { "a:trot(" })
+  c = complete.candidates("r:", env)
+  T.truthy(has(c, "r:plot") and has(c, "r:csv"), table.concat(c, " "))
+  for _, x in ipairs(c) do T.truthy(not x:find(":_"), x .. " offered") end
+  c = complete.candidates("gait.", { gait = gait })
+  T.truthy(has(c, "gait.run") and not has(c, "gait._bench"), "gait. offers " .. table.concat(c, " "))
+  -- Typing "_" asks for them.
+  T.truthy(has(complete.candidates("gait._", { gait = gait }), "gait._bench"))
+  T.same(complete.candidates("r:__", env), { "r:__tostring(" })
+end)
+
+T.test("inside gait.animal \" the animal names, inside r:plot(\" the series", function()
+  local names = complete.animal_names()
+  for _, n in ipairs(gait.paper_animals) do T.truthy(has(names, n), n .. " on the search path") end
+  T.same(complete.in_string("go", 'a = gait.animal ', {}), { "goat" })
+  T.same(complete.in_string("go", 'a = gait.animal(', {}), { "goat" })
+  local env = { r = setmetatable({}, gait.Run) }
+  T.same(complete.in_string("aer", "r:plot(", env), { "aerial_time" })
+  T.truthy(has(complete.in_string("", "r:plot(", env), "strides"))
+  -- Elsewhere nothing: readline completes file names.
+  T.equal(complete.in_string("te", "io.open(", env), nil)
+  T.equal(complete.in_string("x", "q:plot(", env), nil, "q is no run")
+end)
+
+-- ------------------------------------------------------------------------
+-- Printing a gait's parameters.
+
+local pretty = require "gait.pretty"
+
+T.test("a gait's parameter table prints every value with its unit", function()
+  local a = gait.animal("goat")
+  for _, g in ipairs{ "trot", "gallop" } do
+    local text = pretty.format(a[g])
+    T.truthy(text:find("^" .. g .. " parameters:\n"), text)
+    local shown = 0
+    for _, q in ipairs(gait.parameters) do
+      local group, key = q.name:match("^(%a+)%.(.+)$")
+      local v = group and a[g][group] and a[g][group][key] or (not group and rawget(a[g], q.name))
+      if type(v) == "number" then
+        local line = ("\n  %-16s %s%s"):format(q.name, ("%.6g"):format(v), q.unit ~= "" and (" " .. q.unit) or "")
+        T.truthy(text:find(line .. "\n", 1, true) or text:sub(-#line) == line, q.name .. ": " .. line .. " in\n" .. text)
+        shown = shown + 1
+      end
+    end
+    T.less(5, shown, g .. ": parameters checked")
+    T.truthy(text:find("\n  speed            " .. ("%.6g"):format(a[g].speed) .. " m/s\n", 1, true), text)
+  end
+end)
+
+T.test("an unknown field of a gait's parameters is refused at once, with a suggestion", function()
+  local a = gait.animal("goat")
+  T.errors(function() a.trot.gaim = 1 end, "trot%.gaim: unknown field %(did you mean 'gain'%?%)")
+  T.errors(function() a.gallop.hip_targt = 1 end, "gallop%.hip_targt: unknown field %(did you mean 'hip_target'%?%)")
+  T.errors(function() a.trot.period = 1 end, "trot%.period: unknown field")   -- a gallop parameter
+  T.errors(function() a:copy().trot.zzz = 1 end, "trot%.zzz: unknown field$")
+  -- Known fields, present or not, are set as before.
+  a.trot.gain = 30; T.equal(a.trot.gain, 30)
+  a.gallop.state = nil; a.gallop.state = { q = { 1 } }; T.equal(a.gallop.state.q[1], 1)
 end)
 
 -- ------------------------------------------------------------------------
@@ -185,6 +282,48 @@ T.test("expressions print, = too, a trailing ; does not", function()
   end)
 end)
 
+T.test("stmt; expr on one line prints the expression", function()
+  with_repl(function(s)
+    s:type("ta = {}; ta.x = 20; ta.x + 1")
+    s:wait_line("21")
+  end)
+end)
+
+T.test("a function typed over three lines is one history entry", function()
+  local hist = os.tmpname()
+  with_repl(function(s)
+    s:type("function cube(x)")
+    s:wait("...>")
+    s:type("  local y = x * x")
+    s:type("  return y * x end")
+    s:type("cube(3)")
+    s:wait_line("27")
+  end, hist)
+  local text = T.read(hist) or ""
+  T.truthy(text:find("function cube(x)\n  local y = x * x\n  return y * x end\n", 1, true), "history file holds: " .. text)
+  -- A second prompt recalls it whole: Up twice passes cube(3), then the
+  -- function; Enter defines it again.
+  with_repl(function(s)
+    s:keys("Up", "Up")
+    s:wait("  return y * x end")
+    s:keys("Enter")
+    s:type("cube(4)")
+    s:wait_line("64")
+  end, hist)
+  os.remove(hist)
+end)
+
+T.test("a.trot prints with units; a.trot.gaim = 1 says did you mean", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "goat"')
+    s:type("a.trot")
+    s:wait("trot parameters:")
+    s:wait(" N s")
+    s:type("a.trot.gaim = 1")
+    s:wait("trot.gaim: unknown field (did you mean 'gain'?)")
+  end)
+end)
+
 T.test("a local stays visible to later lines", function()
   with_repl(function(s)
     s:type("local a = 41")
@@ -207,6 +346,23 @@ T.test("Tab completes gait.mo to gait.model", function()
     s:type("prin", true)
     s:keys("Tab")
     s:wait("gait> print(")
+  end)
+end)
+
+T.test("Tab completes a:tr to a:trot(, animal and series names in strings", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "go', true)
+    s:keys("Tab")
+    s:wait('gait> a = gait.animal "goat"')
+    s:keys("Enter")
+    s:type("a:tr", true)
+    s:keys("Tab")
+    s:wait("gait> a:trot(")
+    s:keys("C-u")
+    s:type("r = setmetatable({}, gait.Run)")
+    s:type('r:plot("aer', true)
+    s:keys("Tab")
+    s:wait('gait> r:plot("aerial_time"')
   end)
 end)
 

@@ -659,6 +659,22 @@ local function kinds()
   return table.concat(s, ", ") .. ", or a coordinate name (r.model:coordinates())"
 end
 
+-- The names r:plot takes, sorted (the prompt completes them inside
+-- r:plot(").  The coordinates need the run's model.
+function D.series_names(r)
+  local s = {}
+  for k in pairs(STRIDE_SERIES) do s[#s + 1] = k end
+  s[#s + 1] = "strides"
+  for k in pairs(TIME_SERIES) do s[#s + 1] = k end
+  local m = type(r) == "table" and rawget(r, "model")
+  if m ~= nil then
+    local ok, names = pcall(function() return m:coordinates() end)
+    if ok and type(names) == "table" then for _, n in ipairs(names) do s[#s + 1] = n end end
+  end
+  table.sort(s)
+  return s
+end
+
 local function stride_panel(r, what)
   local d = STRIDE_SERIES[what]
   local x, y = {}, {}
@@ -766,6 +782,12 @@ if ok and type(help) == "table" and help.register then
     "A standing animal: local m = gait.quadruped(a); gait.draw(m, m:state(), 'a.svg', {animal = a}).")
   pcall(help.register, "gait.draw_scene", "scene = gait.draw_scene(model, state [, opts])",
     "the stick figure's geometry in world metres: segments, joints, feet, arrows, ground, bounds")
+  pcall(help.register, "r:draw", "path = r:draw(t, path [, {animal =, forces =, label =, width =}])",
+    "the animal at time t of a traced run, as .svg or .png")
+  pcall(help.register, "r:animate", "path = r:animate(path [, {stride =, frames =, duration =, t0 =, t1 =, ...}])",
+    "one stride of a traced run as a looping animation (.svg with SMIL, .gif through gnuplot)")
+  pcall(help.register, "r:plot", "r:plot(what [, path | {output =, title =, size =, ...}])",
+    "plots a traced series (\"com_y\", \"forces\", \"angles\", a coordinate name) on the terminal or to a file")
 end
 
 D.run_draw, D.run_animate, D.run_plot = Run.draw, Run.animate, Run.plot
