@@ -9,11 +9,12 @@
 -- max_time (s; at most 1e9 steps), pitch_limit (rad), trace_bytes (the
 -- trace's cap, default 256 MB), energy_tolerance (the energy balance's
 -- bound relative to the run's peak energy; 0: unchecked; gait.h
--- GAIT_ENERGY_TOLERANCE).
+-- GAIT_ENERGY_TOLERANCE), efficiency (cot_work's muscle efficiency, in
+-- (0, 1], default 0.25: GAIT_DEFAULT_EFFICIENCY).
 --
 -- The result: status ("ok" | "fell" | "diverged" | "interrupted"), reason,
 -- strides (per-stride records), the measures in SI (speed, k_leg, k_vert,
--- touchdown_angle, peak_force, contact_time, cot, stride_frequency,
+-- touchdown_angle, peak_force, contact_time, cot, cot_work (doc/measures.md), stride_frequency,
 -- hind_excursion, fore_duty_factor, force_per_weight, duty_factor[leg], ...;
 -- forces from the legs' body support, *_ground from the ground force:
 -- doc/measures.md), valid and valid_strict,
@@ -32,6 +33,7 @@ local known_opts = {
   strides = true, settle = true, dt = true, integrator = true, tolerance = true, speed = true,
   trace = true, trace_bytes = true, disturb = true, max_time = true, pitch_limit = true,
   energy_tolerance = true,
+  efficiency = true,  -- cot_work's muscle efficiency (gait.defaults.efficiency)
   state = true,  -- a full starting state: a limit cycle's run_state (gait.cycle)
 }
 
@@ -173,13 +175,15 @@ local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.run", "r = gait.run(animal, \"trot\"|\"gallop\", opts)",
     "runs an animal under the paper's controller; returns a result with status, strides and the paper's measures",
-    "opts: strides, settle, dt, integrator, tolerance, speed, trace, disturb = {at_stride=, ground_stiffness=}, max_time (at most 1e9 steps), pitch_limit, trace_bytes (default 256 MB), energy_tolerance")
+    "opts: strides, settle, dt, integrator, tolerance, speed, trace, disturb = {at_stride=, ground_stiffness=}, max_time (at most 1e9 steps), pitch_limit, trace_bytes (default 256 MB), energy_tolerance, efficiency (cot_work's, default 0.25)")
   pcall(help.register, "gait.accepts", "passes, du, dk = gait.accepts(animal, gait, r)",
     "the stored gaits' acceptance of a 20-stride run r: ok, periodic, valid, speed within 5 %, trot k_leg within 15 % of Farley's")
   pcall(help.register, "gait.farley_k_leg", "k = gait.farley_k_leg(mass)",
     "Farley et al.'s (1993) leg stiffness 0.715 M^0.67 kN/m, in N/m")
-  pcall(help.register, "gait.measure", "m = gait.measure(strides, {gait=, leg_length=, mass=, gravity=})",
-    "the paper's measures (k_leg, k_vert, cot, duty factors, ...) of stride records")
+  pcall(help.register, "gait.measure", "m = gait.measure(strides, {gait=, leg_length=, mass=, gravity=, efficiency=})",
+    "the paper's measures (k_leg, k_vert, cot, cot_work, duty factors, ...) of stride records")
+  pcall(help.register, "gait.cot_taylor", "c = gait.cot_taylor(mass, speed)",
+    "the measured metabolic cost of transport of Taylor, Heglund & Maloiy (1982), 10.7 M^-0.316 + 6.03 M^-0.303 / u J/(kg m)")
   pcall(help.register, "gait.classify_gallop", "c = gait.classify_gallop(strides, {duty_max=, flight_min=, gap_min=, lag_min=})",
     "whether stride records gallop (doc/measures.md): c.gallop, each condition and the worst stride's duty_max, flight_min, gap_min, lag_min",
     "rule defaults: duty_max 0.5, flight_min 0.05, gap_min 0.05, lag_min 0.01 (fractions of a stride)")

@@ -59,6 +59,8 @@ enum {
  * the scales of a model without any (weights, time and speed units), so
  * that a zero-gravity model is measured and judged like any other. */
 #define GAIT_DEFAULT_GRAVITY     9.81
+/* Muscle efficiency of cot_work: positive work / metabolic energy. */
+#define GAIT_DEFAULT_EFFICIENCY  0.25
 /* The energy balance of a run.  E = kinetic + gravitational energy, W =
  * d->work_done (every force but gravity: actuators, joint springs and
  * dampers, ground).  In exact arithmetic E(t) - E(0) = W(t) - W(0).  RK4

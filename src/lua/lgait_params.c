@@ -153,7 +153,7 @@ static const struct { const char *name; double value; } named_defaults[] = {
     {"strides", GAIT_DEFAULT_STRIDES}, {"settle", GAIT_DEFAULT_SETTLE},
     {"pitch_limit", GAIT_DEFAULT_PITCH_LIMIT}, {"periodic_alpha", GAIT_PERIODIC_ALPHA},
     {"periodic_rel_tol", GAIT_PERIODIC_REL_TOL}, {"gravity", GAIT_DEFAULT_GRAVITY},
-    {"energy_tolerance", GAIT_ENERGY_TOLERANCE},
+    {"energy_tolerance", GAIT_ENERGY_TOLERANCE}, {"efficiency", GAIT_DEFAULT_EFFICIENCY},
 };
 
 static void push_defaults(lua_State *L)

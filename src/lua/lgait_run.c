@@ -70,6 +70,7 @@ static void push_stride(lua_State *L, const gait_stride *s)
     setnum(L, "pitch", s->pitch); setnum(L, "peak_force", s->peak_force);
     setnum(L, "peak_force_ground", s->peak_force_ground);
     setnum(L, "aerial_time", s->aerial_time);
+    setnum(L, "positive_work", s->positive_work);
     setnum(L, "aerial_fraction", s->t1 > s->t0 ? s->aerial_time / (s->t1 - s->t0) : NAN);
     lua_createtable(L, GAIT_NLEG, 0);
     for (int l = 0; l < GAIT_NLEG; l++) {
@@ -119,6 +120,8 @@ void lgait_push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     setnum(L, "peak_force", me->peak_force);
     setnum(L, "peak_force_ground", me->peak_force_ground);
     setnum(L, "cot", me->cot);
+    setnum(L, "cot_work", me->cot_work);
+    setnum(L, "positive_work", me->positive_work);
     setnum(L, "aerial_fraction", me->aerial_fraction);
     setnum_array(L, "duty_factor", me->duty_factor, GAIT_NLEG);
     setnum_array(L, "stance_time", me->stance_time, GAIT_NLEG);
@@ -284,6 +287,7 @@ static int l_run(lua_State *L)
     o->max_time = num(L, O, "run", "max_time", 0, o->max_time);
     o->pitch_limit = num(L, O, "run", "pitch_limit", 0, o->pitch_limit);
     o->energy_tolerance = num(L, O, "run", "energy_tolerance", 0, o->energy_tolerance);
+    mo.efficiency = num(L, O, "run", "efficiency", 0, mo.efficiency);
     lua_getfield(L, O, "disturb");
     if (lua_istable(L, -1)) {
         int t = lua_gettop(L);
@@ -437,6 +441,9 @@ static gait_stride *read_strides(lua_State *L, double L0, int *count)
         st->peak_force = fld(L, t, where, "peak_force", 1);
         st->peak_force_ground = lgait_number_field(L, t, where, "peak_force_ground", 0, st->peak_force);
         st->aerial_time = fld(L, t, where, "aerial_time", 0);
+        st->positive_work = fld(L, t, where, "positive_work", 0);
+        st->x0 = fld(L, t, where, "x0", 0);
+        st->x1 = lgait_number_field(L, t, where, "x1", 0, st->x0 + st->speed * (st->t1 - st->t0));
         lua_getfield(L, t, "legs");
         if (!lua_istable(L, -1)) { lgait_error(L, "%s: legs: expected 4 leg records", where); return NULL; }
         int lt = lua_gettop(L);
@@ -487,11 +494,12 @@ static int l_measure(lua_State *L)
     double L0 = fld(L, 2, "measure", "leg_length", 1);
     double mass = fld(L, 2, "measure", "mass", 1);
     double grav = lgait_number_field(L, 2, "measure", "gravity", 0, GAIT_DEFAULT_GRAVITY);
+    double eff = lgait_number_field(L, 2, "measure", "efficiency", 0, GAIT_DEFAULT_EFFICIENCY);
     int n;
     gait_stride *s = read_strides(L, L0, &n);
     gait_measures me;
     char err[200];
-    if (gait_measure(s, n, g, L0, mass, grav, &me, err, sizeof err)) return lgait_error(L, "measure: %s", err);
+    if (gait_measure(s, n, g, L0, mass, grav, eff, &me, err, sizeof err)) return lgait_error(L, "measure: %s", err);
     lua_createtable(L, 0, 24);
     lgait_push_measures(L, &me, g);
     double pv[3], ch[3];
@@ -528,8 +536,23 @@ static int l_classify_gallop(lua_State *L)
     return 1;
 }
 
+/* gait.cot_taylor(mass, speed) -> J/(kg m), Taylor, Heglund & Maloiy (1982) */
+static int l_cot_taylor(lua_State *L)
+{
+    if (lua_type(L, 1) != LUA_TNUMBER) lgait_field_error(L, "gait.cot_taylor", "mass", "a mass in kg", 1);
+    if (lua_type(L, 2) != LUA_TNUMBER) lgait_field_error(L, "gait.cot_taylor", "speed", "a speed in m/s", 2);
+    double cot;
+    char err[160];
+    if (gait_cot_taylor(lua_tonumber(L, 1), lua_tonumber(L, 2), &cot, err, sizeof err))
+        return lgait_error(L, "gait.cot_taylor: %s", err);
+    lua_pushnumber(L, cot);
+    return 1;
+}
+
 void lgait_open_run(lua_State *L)
 {
+    lua_pushcfunction(L, l_cot_taylor);
+    lua_setfield(L, -2, "cot_taylor");
     lua_pushcfunction(L, l_classify_gallop);
     lua_setfield(L, -2, "classify_gallop");
     lua_pushcfunction(L, l_run);

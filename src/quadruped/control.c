@@ -152,21 +152,36 @@ static double speed_radius(const gait_controller *c, const double *q, int l)
 }
 
 /* Leg-length PD that cancels the passive leg spring: in the air the leg is
- * positioned, not springy. */
-static double slide_force(const gait_controller *c, const gait_model *m, const gait_data *d,
-                          const double *q, const double *qd, int l, double target)
+ * positioned, not springy.  In two parts: the one that switches the limb
+ * spring off (passive, Table 1's) and the PD's, the actuator's. */
+static void slide_parts(const gait_controller *c, const gait_model *m, const gait_data *d,
+                        const double *q, const double *qd, int l, double target,
+                        double *cancel, double *active)
 {
     const int s = c->lay.slide_q[l];
     const gait_body *lo = &m->body[c->lay.lower[l]];
     const double w = c->p.pd_leg, ml = c->lay.lower_mass[l];
-    return d->stiffness[c->lay.lower[l]] * (q[s] - lo->rest) + ml * (w * w * (target - q[s]) - 2 * w * qd[s]);
+    *cancel = d->stiffness[c->lay.lower[l]] * (q[s] - lo->rest);
+    *active = ml * (w * w * (target - q[s]) - 2 * w * qd[s]);
 }
 
-void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, double t,
-                           const double *q, const double *qd, double *tau)
+/* Applies one joint's controller torque: cancel (a passive spring
+ * switched off, Table 1's stiffness) plus active (the actuator's).  With
+ * tau the sum is added to tau[i]; with pw the active part's positive power
+ * is added to *pw.  One routine for both, so that the power counted is the
+ * torque applied. */
+static void apply(double *tau, double *pw, const double *qd, int i, double cancel, double active)
 {
-    (void)t;
-    gait_controller *c = ctx;
+    if (tau) tau[i] += cancel + active;
+    if (pw) {
+        double p = active * qd[i];
+        if (p > 0) *pw += p;
+    }
+}
+
+static void torques(const gait_controller *c, const gait_model *m, const gait_data *d,
+                    const double *q, const double *qd, double *tau, double *pw)
+{
     const gait_quad_layout *L = &c->lay;
     const gait_ctrl_params *p = &c->p;
     int any_contact = 0;
@@ -178,22 +193,25 @@ void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, d
         const double r = speed_radius(c, q, l);
         const double w = is_fore(l) ? p->pd_shoulder : p->pd_hip;
         const double I = L->leg_inertia[l];
+        double cancel, active;
         switch (c->leg[l].phase) {
         case GAIT_LEG_STANCE:
             /* The foot sweeps backward at -r omega; a slow foot is driven back. */
-            tau[h] += -p->gain * (vt + r * qd[h]);
+            apply(tau, pw, qd, h, 0, -p->gain * (vt + r * qd[h]));
             break;
         case GAIT_LEG_SWING: {
             double target = is_fore(l) ? p->shoulder_target : p->hip_target;
-            tau[h] += I * (w * w * (target - q[h]) - 2 * w * qd[h]);
+            apply(tau, pw, qd, h, 0, I * (w * w * (target - q[h]) - 2 * w * qd[h]));
             double len = c->leg[l].lengthening ? 0 : (p->swing_length - 1) * L->leg_length;
-            tau[L->slide_q[l]] += slide_force(c, m, d, q, qd, l, len);
+            slide_parts(c, m, d, q, qd, l, len, &cancel, &active);
+            apply(tau, pw, qd, L->slide_q[l], cancel, active);
             break;
         }
         case GAIT_LEG_RETRACT: {
             double omega = -p->retract_speed * vt / r;
-            tau[h] += 2 * w * I * (omega - qd[h]);
-            tau[L->slide_q[l]] += slide_force(c, m, d, q, qd, l, 0);
+            apply(tau, pw, qd, h, 0, 2 * w * I * (omega - qd[h]));
+            slide_parts(c, m, d, q, qd, l, 0, &cancel, &active);
+            apply(tau, pw, qd, L->slide_q[l], cancel, active);
             break;
         }
         }
@@ -206,10 +224,24 @@ void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, d
         for (int k = 0; k < 2; k++) {
             const gait_body *b = &m->body[j[k].body];
             const int i = j[k].q;
-            tau[i] += d->stiffness[j[k].body] * (q[i] - b->rest) +
-                      j[k].I * (j[k].w * j[k].w * (j[k].target - q[i]) - 2 * j[k].w * qd[i]);
+            apply(tau, pw, qd, i, d->stiffness[j[k].body] * (q[i] - b->rest),
+                  j[k].I * (j[k].w * j[k].w * (j[k].target - q[i]) - 2 * j[k].w * qd[i]));
         }
     }
+}
+
+void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, double t,
+                           const double *q, const double *qd, double *tau)
+{
+    (void)t;
+    torques(ctx, m, d, q, qd, tau, NULL);
+}
+
+double gait_controller_positive_power(const gait_controller *c, const gait_model *m, const gait_data *d)
+{
+    double pw = 0;
+    torques(c, m, d, d->q, d->qd, NULL, &pw);
+    return pw;
 }
 
 /* ---- events -------------------------------------------------------------- */

@@ -196,6 +196,14 @@ int gait_controller_init(gait_controller *c, const gait_model *m, const gait_ctr
 /* The controller's callbacks (see gait_control); ctx is the controller. */
 void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, double t,
                            const double *q, const double *qd, double *tau);
+/* The actuators' positive power at d's state: the sum over the actuated
+ * joints of max(tau_active omega, 0), tau_active the controller's torque
+ * less the part that switches a passive spring (limb, back, neck) off.
+ * The passive springs and the ground do no work here (doc/measures.md). */
+double gait_controller_positive_power(const gait_controller *c, const gait_model *m, const gait_data *d);
+/* The integral of max(P, 0) over a step of length h whose power goes
+ * linearly from p0 to p1: exact for a linear P, a zero crossing included. */
+double gait_positive_work_step(double p0, double p1, double h);
 void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, double t,
                            const double *q, const double *qd, double *g);
 void gait_controller_event(void *ctx, const gait_model *m, gait_data *d, int which);
@@ -251,6 +259,8 @@ typedef struct gait_stride {
     double peak_force;        /* N: highest total body-support force of the stance legs */
     double peak_force_ground; /* N: highest total vertical ground force */
     double aerial_time;       /* s: time with no foot on the ground */
+    double positive_work;     /* J: the actuators' positive work in the stride
+                                 (gait_controller_positive_power, trapezoid per step) */
     gait_leg_record leg[GAIT_NLEG];
 } gait_stride;
 
@@ -353,6 +363,8 @@ typedef struct gait_measures {
     double k_leg, k_vert;     /* N/m: F / dl, F / dy, F the body-support peak */
     double k_leg_ground, k_vert_ground;     /* N/m: the same from the ground-force peak */
     double cot;               /* J/(kg m): C0 / (u t_c), C0 = 1.8 J/kg */
+    double positive_work;     /* J: mean actuators' positive work per stride */
+    double cot_work;          /* J/(kg m): summed positive work / (efficiency M distance) */
     double hind_excursion;    /* rad: mean over hind legs */
     double fore_duty_factor;  /* fraction */
     double force_per_weight;  /* mean single-leg peak body-support force / (M g) */
@@ -387,8 +399,16 @@ typedef struct gait_measures {
     int valid_strict;         /* valid, landing and, in the gallop, gallop.gallop */
 } gait_measures;
 
+/* efficiency: the muscles', turning positive work into metabolic cost
+ * (GAIT_DEFAULT_EFFICIENCY), in (0, 1]. */
 int gait_measure(const gait_stride *s, int n, gait_gait gait, double leg_length, double mass,
-                 double gravity, gait_measures *out, char *err, size_t errlen);
+                 double gravity, double efficiency, gait_measures *out, char *err, size_t errlen);
+
+/* The measured metabolic cost of transport of Taylor, Heglund & Maloiy
+ * (1982), J/(kg m): 10.7 M^-0.316 + 6.03 M^-0.303 / u, mass M in kg and
+ * speed u in m/s, both positive and finite (GAIT_EINVAL otherwise, with
+ * the argument named in err). */
+int gait_cot_taylor(double mass, double speed, double *cot, char *err, size_t errlen);
 
 /* The paper's periodicity test over n strides: no significant trend
  * (P < alpha, t-test on the slope against stride number) in maximum height,
@@ -449,6 +469,7 @@ typedef struct gait_measured_opts {
     gait_integrator integrator;          /* GAIT_RK4 */
     double tolerance;         /* adaptive only (GAIT_DEFAULT_TOLERANCE) */
     double alpha, rel_tol;    /* the periodicity test's (GAIT_PERIODIC_*) */
+    double efficiency;        /* cot_work's muscle efficiency (GAIT_DEFAULT_EFFICIENCY) */
 } gait_measured_opts;
 
 void gait_measured_defaults(gait_measured_opts *o);

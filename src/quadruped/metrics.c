@@ -6,7 +6,9 @@
  * 1993): F peak vertical ground force, dy stance drop of the centre of mass,
  * t_c contact time of a foot, u mean speed, theta = asin(u t_c / (2 L0)),
  * dl = dy + L0 (1 - cos theta), k_leg = F / dl, k_vert = F / dy,
- * COT = C0 / (u t_c) with C0 = 1.8 J/kg (Kram & Taylor 1990).
+ * COT = C0 / (u t_c) with C0 = 1.8 J/kg (Kram & Taylor 1990); beside it
+ * cot_work = W+ / (efficiency M d), W+ the actuators' positive work over
+ * the strides and d the distance they cover.
  */
 #include <math.h>
 #include <string.h>
@@ -16,6 +18,10 @@
 #include "engine/internal.h"
 
 #define C0_COST 1.8          /* J/kg, Kram & Taylor (1990) */
+#define TAYLOR_A 10.7        /* J/(kg m) at 1 kg: Taylor, Heglund & Maloiy (1982) */
+#define TAYLOR_A_EXP (-0.316)
+#define TAYLOR_B 6.03        /* W/kg at 1 kg, the speed-independent part */
+#define TAYLOR_B_EXP (-0.303)
 #define TWO_PI 6.283185307179586
 #define FULL_LENGTH_TOL 0.02 /* a leg within 2 % of L0 at touchdown is at full length */
 #define PAIR_PHASE_TOL 0.1   /* trot: pair B lands within 0.1 of half a stride */
@@ -48,15 +54,40 @@ static void judge_strict(const gait_stride *s, int n, gait_gait gait, gait_measu
     out->valid_strict = out->valid && out->landing && (gait != GAIT_GALLOP || out->gallop.gallop);
 }
 
+double gait_positive_work_step(double p0, double p1, double h)
+{
+    if (p0 >= 0 && p1 >= 0) return 0.5 * h * (p0 + p1);
+    if (p0 <= 0 && p1 <= 0) return 0;
+    /* A zero crossing: the positive triangle of the linear power. */
+    double up = fmax(p0, p1);
+    return 0.5 * h * up * up / (fabs(p0) + fabs(p1));
+}
+
+/* Taylor, Heglund & Maloiy (1982), J. Exp. Biol. 97, 1-21: the metabolic
+ * rate of running birds and mammals, E/M = 10.7 M^-0.316 u + 6.03 M^-0.303
+ * W/kg (their oxygen fit, 0.533 and 0.300 ml O2 s^-1 kg^-1, at 20.1 J per
+ * ml O2), divided by the speed. */
+int gait_cot_taylor(double mass, double speed, double *cot, char *err, size_t errlen)
+{
+    if (!(mass > 0 && isfinite(mass)))
+        return gait__fail(err, errlen, "mass: expected a positive mass in kg, got %g", mass);
+    if (!(speed > 0 && isfinite(speed)))
+        return gait__fail(err, errlen, "speed: expected a positive speed in m/s, got %g", speed);
+    *cot = TAYLOR_A * pow(mass, TAYLOR_A_EXP) + TAYLOR_B * pow(mass, TAYLOR_B_EXP) / speed;
+    return GAIT_OK;
+}
+
 int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double mass,
-                 double gravity, gait_measures *out, char *err, size_t errlen)
+                 double gravity, double efficiency, gait_measures *out, char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
     if (n < 1) return gait__fail(err, errlen, "strides: expected at least 1, got %d", n);
     if (!(L0 > 0) || !(mass > 0) || !(gravity > 0))
         return gait__fail(err, errlen, "measures: expected positive leg length, mass and gravity, got %g, %g, %g",
                           L0, mass, gravity);
-    double speed = 0, T = 0, F = 0, Fg = 0, air = 0;
+    if (!(efficiency > 0 && efficiency <= 1))
+        return gait__fail(err, errlen, "efficiency: expected a fraction in (0, 1], got %g", efficiency);
+    double speed = 0, T = 0, F = 0, Fg = 0, air = 0, work = 0, dist = 0;
     double stance[GAIT_NLEG] = {0}, angle[GAIT_NLEG] = {0}, exc[GAIT_NLEG] = {0}, peak[GAIT_NLEG] = {0};
     double peak_ground[GAIT_NLEG] = {0};
     double ps[GAIT_NLEG] = {0}, pc[GAIT_NLEG] = {0};
@@ -83,6 +114,8 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
                     !(phase_gap((st->leg[a].touchdown - st->t0) / dur, (st->leg[b].touchdown - st->t0) / dur) >= FOOTFALL_TOGETHER))
                     distinct_each = 0;
         speed += st->speed;
+        work += st->positive_work;
+        dist += st->x1 - st->x0;
         T += dur;
         F += st->peak_force;
         Fg += st->peak_force_ground;
@@ -149,6 +182,8 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
     out->k_leg_ground = out->peak_force_ground / out->dl;
     out->k_vert_ground = out->peak_force_ground / out->dy;
     out->cot = C0_COST / (u * out->contact_time);
+    out->positive_work = work / n;
+    out->cot_work = work / (efficiency * mass * dist);
     out->hind_excursion = 0.5 * ((nst[GAIT_HIND_LEFT] ? exc[GAIT_HIND_LEFT] / nst[GAIT_HIND_LEFT] : NAN) +
                                  (nst[GAIT_HIND_RIGHT] ? exc[GAIT_HIND_RIGHT] / nst[GAIT_HIND_RIGHT] : NAN));
     out->fore_duty_factor = 0.5 * (out->duty_factor[GAIT_FORE_LEFT] + out->duty_factor[GAIT_FORE_RIGHT]);

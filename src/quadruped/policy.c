@@ -115,6 +115,7 @@ void gait_measured_defaults(gait_measured_opts *o)
     o->tolerance = GAIT_DEFAULT_TOLERANCE;
     o->alpha = GAIT_PERIODIC_ALPHA;
     o->rel_tol = GAIT_PERIODIC_REL_TOL;
+    o->efficiency = GAIT_DEFAULT_EFFICIENCY;
 }
 
 int gait_measured_validate(const gait_measured_opts *o, char *err, size_t errlen)
@@ -131,6 +132,8 @@ int gait_measured_validate(const gait_measured_opts *o, char *err, size_t errlen
         return gait__fail(err, errlen, "alpha: expected a significance level in (0, 1), got %g", o->alpha);
     if (!(o->rel_tol >= 0 && isfinite(o->rel_tol)))
         return gait__fail(err, errlen, "rel_tol: expected a finite number >= 0, got %g", o->rel_tol);
+    if (!(o->efficiency > 0 && o->efficiency <= 1))
+        return gait__fail(err, errlen, "efficiency: expected a fraction in (0, 1], got %g", o->efficiency);
     return GAIT_OK;
 }
 
@@ -160,7 +163,7 @@ int gait_run_measured(const gait_model *m, gait_data *d, gait_controller *c,
     if (r->n >= 1) {
         char why[160];
         r->have_measures = gait_measure(s, r->n, c->p.gait, c->lay.leg_length, m->total_mass,
-                                        gait_scale_gravity(m), &r->measures, why, sizeof why) == GAIT_OK;
+                                        gait_scale_gravity(m), o->efficiency, &r->measures, why, sizeof why) == GAIT_OK;
     }
     if (r->n >= 3) r->periodicity = gait_periodicity(s, r->n, o->alpha, o->rel_tol, r->p, r->change);
     r->periodic = r->complete && r->periodicity == 1;

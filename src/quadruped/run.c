@@ -314,9 +314,19 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
     long n = 0;
     double next_sample = d->t;
     if (o->sample) { o->sample(o->sample_ctx, m, d); next_sample += o->sample_dt; }
+    /* The actuators' positive work, by the trapezoid between step ends
+     * (the power is a function of the state, so no stage sums are
+     * needed); a step goes to the stride it began in. */
+    double power = gait_controller_positive_power(c, m, d), t_prev = d->t;
     while (x.current < want) {
+        const int began_in = x.current;
         int rc = gait_step(m, d);
         if (rc == GAIT_ENOMEM) return rc;
+        const double p1 = gait_controller_positive_power(c, m, d);
+        gait_stride *ws = stride_at(&x, began_in);
+        if (ws) ws->positive_work += gait_positive_work_step(power, p1, d->t - t_prev);
+        power = p1;
+        t_prev = d->t;
         /* The energy balance first: a blow-up breaks it before speeds
          * run away. */
         char broken[200];
