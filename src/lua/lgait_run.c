@@ -549,8 +549,34 @@ static int l_cot_taylor(lua_State *L)
     return 1;
 }
 
+/* gait.core._positive_work(t, p) -> the integral of max(p, 0) over the
+ * samples p[i] at times t[i], the rule a run applies between step ends
+ * (gait_positive_work_step); for tests of that rule. */
+static int l_positive_work(lua_State *L)
+{
+    luaL_checktype(L, 1, LUA_TTABLE);
+    luaL_checktype(L, 2, LUA_TTABLE);
+    lua_Integer n = luaL_len(L, 1);
+    if (luaL_len(L, 2) != n) return lgait_error(L, "_positive_work: p: expected %lld samples, got %lld",
+                                               (long long)n, (long long)luaL_len(L, 2));
+    double w = 0, t0 = 0, p0 = 0;
+    for (lua_Integer i = 1; i <= n; i++) {
+        lua_geti(L, 1, i);
+        lua_geti(L, 2, i);
+        double t = luaL_checknumber(L, -2), p = luaL_checknumber(L, -1);
+        lua_pop(L, 2);
+        if (i > 1) w += gait_positive_work_step(p0, p, t - t0);
+        t0 = t;
+        p0 = p;
+    }
+    lua_pushnumber(L, w);
+    return 1;
+}
+
 void lgait_open_run(lua_State *L)
 {
+    lua_pushcfunction(L, l_positive_work);
+    lua_setfield(L, -2, "_positive_work");
     lua_pushcfunction(L, l_cot_taylor);
     lua_setfield(L, -2, "cot_taylor");
     lua_pushcfunction(L, l_classify_gallop);
