@@ -190,8 +190,8 @@ end
 
 -- SI measures a run result may carry (lua/gait/run.lua, src/lua/lgait_run.c).
 local MEASURES = {
-  "speed", "stride_time", "stride_frequency", "contact_time", "peak_force", "cot",
-  "aerial_fraction", "k_leg", "k_vert", "touchdown_angle", "dy", "dl",
+  "speed", "stride_time", "stride_frequency", "contact_time", "peak_force", "cot", "cot_work",
+  "positive_work", "aerial_fraction", "k_leg", "k_vert", "touchdown_angle", "dy", "dl",
   "hind_excursion", "fore_duty_factor", "force_per_weight",
   "peak_force_ground", "k_leg_ground", "k_vert_ground", "force_per_weight_ground",
 }
@@ -619,6 +619,35 @@ local function print_forces(out, o, results)
   out:line("")
 end
 
+-- The cost of transport by two models beside the measured one: the
+-- paper's Kram-Taylor rule (cot), the actuators' positive work over a
+-- muscle efficiency (cot_work, doc/measures.md), and Taylor, Heglund &
+-- Maloiy's (1982) line at the run's own speed.
+local function print_costs(out, o, results)
+  out:line("7. Cost of transport, J/(kg m): the Kram-Taylor rule C0/(u t_c) (cot), the actuators' positive work")
+  out:line("   / (%g M d) (cot_work), and Taylor, Heglund & Maloiy (1982), 10.7 M^-0.316 + 6.03 M^-0.303 / u,",
+           gait.defaults.efficiency)
+  out:line("   at the run's speed u (taylor); the ratios are model / taylor")
+  out:line("")
+  local cols = { { "animal", 12, "l" }, { "gait", 6, "l" }, { "M kg", 7 }, { "u m/s", 6 }, { "cot", 7 },
+                 { "cot_work", 8 }, { "taylor", 7 }, { "cot/T", 6 }, { "work/T", 6 } }
+  local rows = {}
+  for _, g in ipairs(o.gaits) do
+    for _, animal in ipairs(o.animals) do
+      local r = find(results, animal, g)
+      local me = r and r.measures or {}
+      local u, M = me.speed, r and r.mass
+      local taylor = finite(u) and u > 0 and finite(M) and M > 0 and gait.cot_taylor(M, u) or nil
+      local function ratio(v) return taylor and finite(v) and v / taylor or nil end
+      rows[#rows + 1] = { animal, g, cell(M), cell(u), cell(finite(me.cot) and me.cot or nil),
+                          cell(finite(me.cot_work) and me.cot_work or nil), cell(taylor),
+                          cell(ratio(me.cot)), cell(ratio(me.cot_work)) }
+    end
+  end
+  print_table(out, cols, rows)
+  out:line("")
+end
+
 -- The gallop exponents over the runs that gallop by the definition, at
 -- each flight threshold.
 local GALLOP_QUANTITIES = {}
@@ -688,6 +717,7 @@ local MEASURE_COLUMNS = {
   { "touchdown_angle_deg", "touchdown_angle", 180 / math.pi },
   { "peak_force_N", "peak_force", 1 },
   { "cot_J_kg_m", "cot", 1 },
+  { "cot_work_J_kg_m", "cot_work", 1 },
   { "stride_frequency_per_min", "stride_frequency", 60 },
   { "hind_excursion_deg", "hind_excursion", 180 / math.pi },
   { "fore_duty_factor_percent", "fore_duty_factor", 100 },
@@ -813,6 +843,7 @@ local function main(argv)
   if #kfit.animals > 0 or kfit.ref then print_kleg(out, o, results, kfit) end
   print_forces(out, o, results)
   print_gallop_definition(out, o, results)
+  print_costs(out, o, results)
 
   write_csvs(o, results, fits, kfit)
   local written = { "table.txt", "params.csv", "measures.csv", "strides.csv", "fits.csv" }

@@ -129,6 +129,25 @@ local function check_outputs(dir, out, strides)
   -- measures.csv: one row per animal and gait, and the printed numbers.
   local measures = parse_csv(slurp(dir .. "/measures.csv"))
   T.equal(#measures, 12, "measures.csv rows")
+
+  -- The costs: both models and Taylor's line at the run's own speed, for
+  -- every animal and gait, the printed numbers those of measures.csv.
+  local costs = {}
+  local at = out:find("7. Cost of transport", 1, true)
+  T.truthy(at, "the cost section is printed")
+  for l in out:sub(at):gmatch("[^\n]+") do
+    local w = words(l)
+    if #w == 9 and (w[2] == "trot" or w[2] == "gallop") then costs[w[1] .. "/" .. w[2]] = w end
+  end
+  for _, row in ipairs(measures) do
+    local w = costs[row.animal .. "/" .. row.gait]
+    T.truthy(w, row.animal .. " " .. row.gait .. ": a cost row")
+    local cw, u, M = tonumber(row.cot_work_J_kg_m), tonumber(row.speed_m_s), tonumber(row.mass_kg)
+    T.truthy(cw and cw > 0, "cot_work in measures.csv")
+    T.rel(tonumber(w[6]), cw, 0.01, "printed cot_work")
+    local taylor = 10.7 * M ^ -0.316 + 6.03 * M ^ -0.303 / u
+    T.rel(tonumber(w[7]), taylor, 0.01, "printed Taylor line at the run's speed")
+  end
   for _, g in ipairs { "trot", "gallop" } do
     local lines = {}
     for _, l in ipairs(block(out, "2. Runs", g == "trot" and "Trotting" or "Galloping")) do
