@@ -215,5 +215,9 @@ H.register("m:description", "t = m:description()", "the table the model was buil
 H.register("m:simulate", "sim = m:simulate(s, opts)",
   "integrates the model from state s (passive, or under a controller); sim:trace() holds the samples")
 H.register("sim:trace", "tr = sim:trace()", "the samples a simulation kept")
+-- The lock a gait.jobs checkpoint holds while its sweep runs (lgait_jobs.c).
+c_methods("lock", "gait.jobs_lock")
+H.register("lock:unlock", "lock:unlock()",
+  "releases a gait.jobs checkpoint's lock (also on collection or when a <close> variable holding it goes)")
 
 return H
