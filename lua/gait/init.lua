@@ -11,13 +11,13 @@ local core = require "gait.core"
 local A = {}
 for _, name in ipairs{ "help", "path", "fit", "plot", "quadruped", "animal", "run", "cycle", "figures",
                        "draw", "search", "refine", "problem", "continuation", "starting",
-                       "acceptance" } do
+                       "acceptance", "allometry" } do
   A[name] = require("gait." .. name)
 end
 local help, path, fit, plot, quadruped = A.help, A.path, A.fit, A.plot, A.quadruped
 local animal, run, cycle, figures, draw = A.animal, A.run, A.cycle, A.figures, A.draw
 local search, refine, problem, continuation, starting = A.search, A.refine, A.problem, A.continuation, A.starting
-local acceptance = A.acceptance
+local acceptance, allometry = A.acceptance, A.allometry
 
 local gait = {}
 for k, v in pairs(core) do gait[k] = v end
@@ -40,6 +40,7 @@ gait.parameter_slot = problem.slot
 gait.continue = continuation.continue
 gait.starting, gait.transfer = starting.starting, starting.transfer
 gait.acceptance, gait.acceptance_judge, gait.acceptance_rules = acceptance.acceptance, acceptance.judge, acceptance
+gait.scale = allometry.scale
 
 help.bind(gait)
 return gait

@@ -1,0 +1,180 @@
+-- gait.allometry: animals of other sizes.
+--
+--   b = gait.scale(a, { mass = M', leg_length = L0' [, name = ...] })
+--
+-- moves animal a to body mass M' and leg length L0' by dynamic similarity
+-- (Froude scaling, g fixed): with m = M'/M and l = L0'/L0 a quantity of
+-- unit kg^i m^j s^k is multiplied by m^i l^(j + k/2), since the time unit
+-- sqrt(L0/g) goes as l^(1/2).  So lengths go by l, times and speeds by
+-- sqrt(l), rates by 1/sqrt(l), linear stiffnesses by m/l, torsional ones
+-- by m l, the stance gain (hip torque per foot speed, N s = kg m/s) by
+-- m sqrt(l), dampings (N s/m) by m/sqrt(l), densities by m/l^3.  Every
+-- dimensionless group (u / sqrt(g L0), k L0 / (M g), ...) is unchanged,
+-- and with it the whole run in units of L0, M and sqrt(L0/g): the step dt
+-- is scaled too, so even the integration error is similar and a scaled
+-- run agrees with the original to round-off.
+--
+-- The controller's parameters scale by their dimension in the core's list
+-- (gait.parameters, from GAIT_CTRL_PARAMS): a parameter added there is
+-- scaled with no edit here.  The animal's own fields (body, springs,
+-- ground, step, each gait's speed, stiffnesses and start) scale by the
+-- units below; a numeric field of the schema that neither covers is an
+-- error, not a silent copy.
+local core = require "gait.core"
+local schema = require "gait.schema"
+local animal = require "gait.animal"
+
+local M = {}
+
+local fmt = string.format
+local show = schema.show
+
+-- Each dimension's SI unit as { kg, m, s } exponents.
+local SI = {
+  none = { 0, 0, 0 }, angle = { 0, 0, 0 }, fraction = { 0, 0, 0 },
+  length = { 0, 1, 0 }, mass = { 1, 0, 0 },
+  speed = { 0, 1, -1 }, time = { 0, 0, 1 }, rate = { 0, 0, -1 },
+  gain = { 1, 1, -1 },         -- N s: hip torque per foot speed, M sqrt(g L0)
+  damping = { 1, 0, -1 },      -- N s/m
+  stiffness = { 1, 0, -2 },    -- N/m
+  torsional = { 1, 2, -2 },    -- N m/rad
+  density = { 1, -3, 0 },      -- kg/m^3
+  slowness = { 0, -1, 1 },     -- s/m (the Hunt-Crossley c)
+}
+M.units = SI
+-- The same as exponents { of m, of l }.
+local EXP = {}
+for d, u in pairs(SI) do EXP[d] = { u[1], u[2] + u[3] / 2 } end
+M.exponents = EXP
+
+-- The units of the animal's own numeric fields, by path.  shape and com are
+-- in units of L0 and mass_fraction in units of M: pure numbers.
+local OWN = {
+  mass = "mass", leg_length = "length",
+  shape = "none", mass_fraction = "none", com = "none",
+  density = "density",
+  ["fore.stiffness"] = "stiffness", ["hind.stiffness"] = "stiffness",
+  ["ground.stiffness"] = "stiffness", ["ground.damping"] = "damping",
+  ["ground.friction"] = "none", ["ground.stiffness_x"] = "stiffness",
+  ["ground.damping_x"] = "damping", ["ground.release"] = "length",
+  ["ground.dissipation"] = "slowness",
+  dt = "time",
+}
+-- Within a gait table: the animal's own values.
+local GAIT_OWN = {
+  speed = "speed", neck_stiffness = "torsional", back_stiffness = "torsional",
+  ["start.speed"] = "speed", ["start.vy"] = "speed", ["start.height"] = "length",
+}
+
+-- The controller's parameters: name ("pd.hip") -> dimension.
+local CTRL = {}
+for _, p in ipairs(core.parameters) do CTRL[p.name] = p.dimension end
+
+-- The dimension of the field at path (a list) of an animal, or nil.
+local function dimension(path)
+  local full = table.concat(path, ".")
+  if #path >= 2 and (path[1] == "trot" or path[1] == "gallop") then
+    local rest = table.concat(path, ".", 2)
+    return GAIT_OWN[rest] or CTRL[rest]
+  end
+  return OWN[full] or OWN[path[1]]
+end
+M.dimension = dimension
+
+local function finite(x) return type(x) == "number" and x == x and x > -math.huge and x < math.huge end
+
+-- Copy of table t with every number scaled by m^i l^j of its dimension.
+local function scaled(t, path, m, l)
+  local out = {}
+  for k, v in pairs(t) do
+    local p = { table.unpack(path) }
+    p[#p + 1] = k
+    if type(v) == "table" then
+      out[k] = scaled(v, p, m, l)
+    elseif type(v) == "number" then
+      local d = dimension(p)
+      local e = d and EXP[d]
+      if not e then
+        error(fmt("gait.scale: %s: no unit known to scale it by (dimension %s)", table.concat(p, "."),
+          tostring(d)), 0)
+      end
+      out[k] = v * m ^ e[1] * l ^ e[2]
+    else
+      out[k] = v
+    end
+  end
+  return out
+end
+
+local function positive(opts, key, lo, hi, what)
+  local v = opts[key]
+  if v == nil then return nil end
+  if not finite(v) or v <= lo or v > hi then
+    error(fmt("gait.scale: %s: expected %s, got %s", key, what, show(v)), 3)
+  end
+  return v
+end
+
+-- gait.scale(a, { mass =, leg_length = [, name =] }).  Either size may be
+-- left out: it then follows the other by geometric similarity at the
+-- animal's density (M' / M = (L0' / L0)^3).
+function M.scale(a, opts)
+  if type(a) ~= "table" and type(a) ~= "string" then
+    error("gait.scale: animal: expected an animal (gait.animal, a table or a name), got " .. show(a), 2)
+  end
+  a = animal.new(a)   -- a checked copy
+  if type(opts) ~= "table" then
+    error("gait.scale: expected a table { mass = kg, leg_length = m } as argument 2, got " .. show(opts), 2)
+  end
+  for k in pairs(opts) do
+    if k ~= "mass" and k ~= "leg_length" and k ~= "name" then
+      error(fmt("gait.scale: %s: unknown option (expected mass, leg_length, name)", tostring(k)), 2)
+    end
+  end
+  local mass = positive(opts, "mass", 0, 1e6, "a body mass in (0, 1e6] kg")
+  -- 100 m: no leg is longer; the step and stiffnesses would leave their
+  -- domains long before a shorter bound mattered.
+  local L0 = positive(opts, "leg_length", 0, 100, "a leg length in (0, 100] m")
+  if mass == nil and L0 == nil then
+    error("gait.scale: expected mass or leg_length (or both) in argument 2, got neither", 2)
+  end
+  mass = mass or a.mass * (L0 / a.leg_length) ^ 3
+  L0 = L0 or a.leg_length * (mass / a.mass) ^ (1 / 3)
+  local m, l = mass / a.mass, L0 / a.leg_length
+
+  local t = {}
+  for k, v in pairs(a) do
+    if k == "name" or k == "description" then
+      t[k] = v
+    elseif type(v) == "table" then
+      t[k] = scaled(v, { k }, m, l)
+    elseif type(v) == "number" then
+      t[k] = scaled({ [k] = v }, {}, m, l)[k]
+    else
+      t[k] = v
+    end
+  end
+  -- A limit cycle's starting state is the engine's raw state, not in the
+  -- schema's units: it is dropped, so the run starts from `start`.
+  for _, g in ipairs(schema.gaits) do
+    if t[g] then t[g].state = nil end
+  end
+  t.mass, t.leg_length = mass, L0
+  if opts.name ~= nil then t.name = opts.name end
+  t.description = fmt("%s scaled by dynamic similarity to %s kg, L0 %s m", a.name,
+    schema.number_text(mass), schema.number_text(L0))
+  local ok, b = pcall(animal.new, t)
+  if not ok then error("gait.scale: the scaled animal is not valid: " .. tostring(b), 2) end
+  return b
+end
+
+local ok, help = pcall(require, "gait.help")
+if ok and type(help) == "table" and help.register then
+  pcall(help.register, "gait.scale", "b = gait.scale(a, { mass = kg, leg_length = m [, name =] })",
+    "the animal moved to another size by dynamic similarity (Froude scaling; doc/animals.md)",
+    "Lengths by L0'/L0, times and speeds by sqrt(L0'/L0), stiffnesses by (M'/M)/(L0'/L0), torsional\n" ..
+    "ones by (M'/M)(L0'/L0), gains by (M'/M)/sqrt(L0'/L0), dt too; a missing size follows the other\n" ..
+    "at the animal's density.")
+end
+
+return M

@@ -1,0 +1,155 @@
+-- gait.scale: an animal moved to another size by dynamic similarity.  The
+-- dimensionless groups are written out here from their physics, not read
+-- from the module's table of units, so a wrong exponent there fails here.
+local T = require "gait.test"
+
+local G = gait.defaults.gravity
+local sqrt = math.sqrt
+
+-- Every numeric leaf of t as path -> value.
+local function leaves(t, path, out)
+  out = out or {}
+  for k, v in pairs(t) do
+    local p = path and (path .. "." .. k) or k
+    if type(v) == "table" then leaves(v, p, out) else out[p] = v end
+  end
+  return out
+end
+
+-- The dimensionless groups of an animal: each field over its unit made of
+-- M, L0 and g (U = sqrt(g L0) a speed, Tu = sqrt(L0/g) a time).
+local function groups(a)
+  local M, L = a.mass, a.leg_length
+  local U, Tu = sqrt(G * L), sqrt(L / G)
+  local W = M * G                         -- a weight
+  local out = {
+    ["fore.k L0/(M g)"] = a.fore.stiffness * L / W,
+    ["hind.k L0/(M g)"] = a.hind.stiffness * L / W,
+    ["ground.k L0/(M g)"] = a.ground.stiffness * L / W,
+    ["ground.c Tu/M"] = a.ground.damping * Tu / M,
+    ["dt/Tu"] = a.dt / Tu,
+    ["density L0^3/M"] = a.density.trunk * L ^ 3 / M,
+  }
+  local per = { speed = 1 / U, time = 1 / Tu, rate = Tu, gain = 1 / (M * U) }
+  for _, g in ipairs{ "trot", "gallop" } do
+    local t = a[g]
+    if t then
+      out[g .. ".speed/U"] = t.speed / U
+      out[g .. ".neck/(M g L0)"] = t.neck_stiffness / (W * L)
+      out[g .. ".back/(M g L0)"] = t.back_stiffness / (W * L)
+      out[g .. ".start.speed/U"] = t.start.speed / U
+      out[g .. ".start.vy/U"] = t.start.vy / U
+      out[g .. ".start.height/L0"] = t.start.height / L
+      for _, p in ipairs(gait.parameters) do
+        local group, key = p.name:match("^(%a+)%.(.+)$")
+        local v = group and t[group] and t[group][key] or (not group and t[p.name])
+        if type(v) == "number" then out[g .. "." .. p.name .. " (" .. p.dimension .. ")"] = v * (per[p.dimension] or 1) end
+      end
+    end
+  end
+  return out
+end
+
+local function close(x, y, tol)
+  return math.abs(x - y) <= tol * math.max(math.abs(x), math.abs(y), 1e-300)
+end
+
+T.test("scale: there and back is the identity to 1e-12 for every field of every stored animal", function()
+  for _, name in ipairs(gait.paper_animals) do
+    local a = gait.animal(name)
+    local b = gait.scale(a, { mass = a.mass * 3.7, leg_length = a.leg_length * 0.45 })
+    local c = gait.scale(b, { mass = a.mass, leg_length = a.leg_length })
+    local la, lc = leaves(a), leaves(c)
+    la.description, lc.description = nil, nil
+    for k, v in pairs(la) do
+      if type(v) == "number" then
+        if not close(lc[k], v, 1e-12) then T.fail(("%s: %s: %s back as %s"):format(name, k, v, tostring(lc[k]))) end
+      else
+        T.equal(lc[k], v, name .. ": " .. k)
+      end
+    end
+    for k in pairs(lc) do T.truthy(la[k] ~= nil, name .. ": " .. k .. " appeared") end
+  end
+end)
+
+T.test("scale: every dimensionless group is unchanged to 1e-12, every dimensional field changed", function()
+  for _, name in ipairs(gait.paper_animals) do
+    local a = gait.animal(name)
+    local b = gait.scale(a, { mass = a.mass * 0.2, leg_length = a.leg_length * 1.9 })
+    local ga, gb = groups(a), groups(b)
+    local n = 0
+    for k, v in pairs(ga) do
+      n = n + 1
+      if not close(gb[k], v, 1e-12) then T.fail(("%s: %s was %.17g, scaled %.17g"):format(name, k, v, gb[k])) end
+    end
+    T.less(20, n, name .. ": groups compared")
+    T.rel(b.mass, a.mass * 0.2, 1e-15)
+    T.rel(b.leg_length, a.leg_length * 1.9, 1e-15)
+    T.truthy(b.trot.gain ~= a.trot.gain and b.dt ~= a.dt, name .. ": gain and dt changed")
+  end
+end)
+
+T.test("scale: the result is an animal that saves and loads back the same", function()
+  local b = gait.scale("goat", { mass = 60, leg_length = 0.6, name = "goat60" })
+  T.equal(getmetatable(b), getmetatable(gait.animal "goat"), "an animal object")
+  T.equal(b.name, "goat60")
+  local dir = T.tmpdir()
+  local path = dir .. "/goat60.lua"
+  b:save(path)
+  local c = gait.animal(path)
+  T.remove_tree(dir)
+  local lb, lc = leaves(b), leaves(c)
+  for k, v in pairs(lb) do T.equal(lc[k], v, k) end
+end)
+
+T.test("scale: mass alone gives the leg length of geometric similarity", function()
+  local a = gait.animal "goat"
+  local b = gait.scale(a, { mass = 8 * a.mass })
+  T.rel(b.leg_length, 2 * a.leg_length, 1e-15)
+  T.rel(b.density.trunk, a.density.trunk, 1e-15)
+end)
+
+-- Dynamic similarity: with every field scaled, dt too, the discrete run in
+-- units of L0, M and sqrt(L0/g) is the same map; the only difference is
+-- the rounding of the scaled inputs (1e-16 relative), grown by the run's
+-- sensitivity over 30 strides.  1e-9 leaves that room and is a thousand
+-- times below what a 0.1 % change of dt alone does (about 6e-6).
+T.test("scale: a goat at 1.5 x mass, leg by 1.5^(1/3), trots with the original's dimensionless measures", function()
+  local a = gait.animal "goat"
+  local b = gait.scale(a, { mass = 1.5 * a.mass, leg_length = a.leg_length * 1.5 ^ (1 / 3) })
+  local function measures(x, r)
+    local L = x.leg_length
+    local m = { frequency = r.stride_frequency * sqrt(L / G), froude = r.speed / sqrt(G * L) }
+    for i = 1, 4 do m["duty factor " .. i] = r.duty_factor[i] end
+    return m
+  end
+  local ra, rb = a:trot{ strides = 20 }, b:trot{ strides = 20 }
+  T.truthy(ra.ok ~= false and rb.periodic and rb.valid, "the scaled trot runs periodic and valid")
+  T.equal(#rb.strides, #ra.strides, "strides")
+  local ma, mb = measures(a, ra), measures(b, rb)
+  for k, v in pairs(ma) do T.rel(mb[k], v, 1e-9, k) end
+  -- The same comparison fails when the step is not scaled: the test can fail.
+  local c = b:copy()
+  c.dt = a.dt * 1.001 * sqrt(b.leg_length / a.leg_length)
+  local mc = measures(c, c:trot{ strides = 20 })
+  T.truthy(not close(mc.frequency, ma.frequency, 1e-7), "a step 0.1 % off is seen")
+end)
+
+T.test("scale: bad arguments are refused naming the argument", function()
+  local a = gait.animal "goat"
+  T.errors(function() gait.scale(a, { mass = 0 }) end, "gait.scale: mass: expected a body mass in %(0, 1e6%] kg, got 0")
+  T.errors(function() gait.scale(a, { mass = -3 }) end, "mass: expected .*got %-3")
+  T.errors(function() gait.scale(a, { mass = 0 / 0 }) end, "mass: expected .*got nan")
+  T.errors(function() gait.scale(a, { mass = math.huge }) end, "mass: expected .*got inf")
+  T.errors(function() gait.scale(a, { mass = "heavy" }) end, "mass: expected .*got \"heavy\"")
+  T.errors(function() gait.scale(a, { leg_length = 0 }) end, "leg_length: expected a leg length in %(0, 100%] m, got 0")
+  T.errors(function() gait.scale(a, { leg_length = 500 }) end, "leg_length: expected .*got 500")
+  T.errors(function() gait.scale(a, { mass = 30, leg_length = 0 / 0 }) end, "leg_length: expected .*got nan")
+  T.errors(function() gait.scale(a, { mas = 30 }) end, "gait.scale: mas: unknown option")
+  T.errors(function() gait.scale(a, {}) end, "expected mass or leg_length")
+  T.errors(function() gait.scale(a) end, "argument 2")
+  T.errors(function() gait.scale(42, { mass = 1 }) end, "gait.scale: animal: expected an animal")
+  T.errors(function() gait.scale(a, { mass = 30, name = "no spaces" }) end, "name: expected a name")
+  -- A size whose step leaves the schema's domain: named by the check.
+  T.errors(function() gait.scale(a, { mass = 1e-3, leg_length = 1e-6 }) end, "dt: expected a time step")
+end)
