@@ -153,3 +153,111 @@ T.test("scale: bad arguments are refused naming the argument", function()
   -- A size whose step leaves the schema's domain: named by the check.
   T.errors(function() gait.scale(a, { mass = 1e-3, leg_length = 1e-6 }) end, "dt: expected a time step")
 end)
+
+------------------------------------------------------------------------------
+-- gait.allometric
+
+local function between(x, a, b, tol)
+  local lo, hi = math.min(a, b), math.max(a, b)
+  local slack = tol * math.max(math.abs(lo), math.abs(hi), 1e-300)
+  return x >= lo - slack and x <= hi + slack
+end
+
+-- groups() without the fields allometric takes from the nearer animal or
+-- from Farley's law rather than interpolating.
+local function interpolated_groups(a)
+  local g = groups(a)
+  for _, k in ipairs{ "fore.k L0/(M g)", "hind.k L0/(M g)", "ground.k L0/(M g)", "ground.c Tu/M", "dt/Tu" } do
+    g[k] = nil
+  end
+  return g
+end
+
+T.test("allometric: at each stored animal's mass it is that animal (dimensionless values to 1e-12)", function()
+  for _, name in ipairs(gait.paper_animals) do
+    local a = gait.animal(name)
+    local b = gait.allometric{ mass = a.mass }
+    T.rel(b.leg_length, a.leg_length, 0.1, name .. ": leg length within 10 %")
+    T.rel(b.leg_length, a.leg_length, 1e-12, name .. ": leg length at a node")
+    for k, v in pairs(a.mass_fraction) do T.rel(b.mass_fraction[k], v, 1e-12, name .. ": mass_fraction." .. k) end
+    for k, v in pairs(groups(a)) do
+      if not close(groups(b)[k], v, 1e-12) then T.fail(("%s: %s %.17g, allometric %.17g"):format(name, k, v, groups(b)[k])) end
+    end
+  end
+end)
+
+T.test("allometric: between two animals every dimensionless value lies between theirs", function()
+  local g, h = gait.animal "goat", gait.animal "horse_small"
+  local mass = sqrt(g.mass * h.mass)
+  local b = gait.allometric{ mass = mass }
+  -- log L0 half-way in log mass: the geometric mean of the two legs
+  T.rel(b.leg_length, sqrt(g.leg_length * h.leg_length), 1e-12, "leg length")
+  local gg, gh, gb = interpolated_groups(g), interpolated_groups(h), interpolated_groups(b)
+  local n = 0
+  for k, v in pairs(gb) do
+    if gg[k] and gh[k] then
+      n = n + 1
+      if not between(v, gg[k], gh[k], 1e-12) then T.fail(("%s: %.6g not between %.6g and %.6g"):format(k, v, gg[k], gh[k])) end
+      T.rel(v, 0.5 * (gg[k] + gh[k]), 1e-9, k .. ": half-way")
+    end
+  end
+  T.less(20, n, "groups compared")
+  for k, v in pairs(b.mass_fraction) do T.truthy(between(v, g.mass_fraction[k], h.mass_fraction[k], 1e-12), k) end
+  -- limb springs: Farley's k_leg times the mean of the two ratios to it
+  for _, limb in ipairs{ "fore", "hind" } do
+    local ratio = 0.5 * (g[limb].stiffness / (715 * g.mass ^ 0.67) + h[limb].stiffness / (715 * h.mass ^ 0.67))
+    T.rel(b[limb].stiffness, 715 * mass ^ 0.67 * ratio, 1e-12, limb .. ".stiffness")
+  end
+end)
+
+T.test("allometric: outside the stored masses the leg length follows the power law fitted to all six", function()
+  local lm, ll = {}, {}
+  for i, name in ipairs(gait.paper_animals) do
+    local a = gait.animal(name)
+    lm[i], ll[i] = math.log(a.mass), math.log(a.leg_length)
+  end
+  -- least squares in log-log, by its closed form
+  local n, sx, sy, sxx, sxy = #lm, 0, 0, 0, 0
+  for i = 1, n do sx, sy, sxx, sxy = sx + lm[i], sy + ll[i], sxx + lm[i] ^ 2, sxy + lm[i] * ll[i] end
+  local slope = (n * sxy - sx * sy) / (n * sxx - sx * sx)
+  local icept = (sy - slope * sx) / n
+  for _, case in ipairs{ { 0.02, "chipmunk" }, { 2000, "horse_large" } } do
+    local b = gait.allometric{ mass = case[1] }
+    T.rel(b.leg_length, math.exp(icept + slope * math.log(case[1])), 1e-9, case[1] .. " kg leg length")
+    local ge, gb = interpolated_groups(gait.animal(case[2])), interpolated_groups(b)
+    for k, v in pairs(ge) do T.rel(gb[k], v, 1e-12, case[1] .. " kg: " .. k .. " from the end animal") end
+  end
+  local b = gait.allometric{ mass = 60, leg_length = 0.6, name = "goat60" }
+  T.equal(b.leg_length, 0.6, "a given leg length is kept")
+  T.equal(b.name, "goat60")
+end)
+
+-- Leave-one-out: the atlas without one of the four inner animals, an animal
+-- generated at its mass, its trot run without tuning (10 settling + 20
+-- measured strides; "ok" is a run that neither fell nor tipped past the
+-- pitch limit).
+T.test("allometric: leave-one-out, each inner animal's mass trots 20 strides upright untuned", function()
+  for _, leave in ipairs{ "dog_small", "dog_large", "goat", "horse_small" } do
+    local list = {}
+    for _, n in ipairs(gait.paper_animals) do if n ~= leave then list[#list + 1] = n end end
+    local a = gait.allometric{ mass = gait.animal(leave).mass, animals = list }
+    T.truthy(not a.description:find(leave, 1, true), leave .. " is not in the atlas")
+    local r = a:trot{ strides = 20 }
+    T.equal(r.status, "ok", leave .. ": " .. tostring(r.reason))
+    T.less(19, r.measured or #r.strides, leave .. ": strides measured")
+  end
+end)
+
+T.test("allometric: bad arguments are refused naming the argument", function()
+  T.errors(function() gait.allometric(25) end, "gait.allometric: expected a table")
+  T.errors(function() gait.allometric{} end, "mass: expected a body mass in %[0.02, 2000%] kg, got nil")
+  T.errors(function() gait.allometric{ mass = 0.01 } end, "mass: expected .*got 0.01")
+  T.errors(function() gait.allometric{ mass = 5000 } end, "mass: expected .*got 5000")
+  T.errors(function() gait.allometric{ mass = 0 / 0 } end, "mass: expected .*got nan")
+  T.errors(function() gait.allometric{ mass = 10, leg_length = -1 } end, "leg_length: expected .*got %-1")
+  T.errors(function() gait.allometric{ mass = 10, leg = 1 } end, "leg: unknown option")
+  T.errors(function() gait.allometric{ mass = 10, animals = { "goat" } } end, "animals: expected at least two")
+  T.errors(function() gait.allometric{ mass = 10, animals = { "goat", "no_such_animal" } } end, "animals%[2%]")
+  T.errors(function() gait.allometric{ mass = 10, animals = "goat" } end, "animals: expected a list")
+  T.errors(function() gait.allometric{ mass = 10, name = "a b" } end, "name: expected a name")
+end)

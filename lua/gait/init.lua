@@ -40,7 +40,7 @@ gait.parameter_slot = problem.slot
 gait.continue = continuation.continue
 gait.starting, gait.transfer = starting.starting, starting.transfer
 gait.acceptance, gait.acceptance_judge, gait.acceptance_rules = acceptance.acceptance, acceptance.judge, acceptance
-gait.scale = allometry.scale
+gait.scale, gait.allometric = allometry.scale, allometry.allometric
 
 help.bind(gait)
 return gait
