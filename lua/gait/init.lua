@@ -11,13 +11,13 @@ local core = require "gait.core"
 local A = {}
 for _, name in ipairs{ "help", "path", "fit", "plot", "quadruped", "animal", "run", "cycle", "figures",
                        "draw", "search", "refine", "problem", "continuation", "starting",
-                       "acceptance", "mpi", "jobs" } do
+                       "acceptance", "mpi", "jobs", "allometry" } do
   A[name] = require("gait." .. name)
 end
 local help, path, fit, plot, quadruped = A.help, A.path, A.fit, A.plot, A.quadruped
 local animal, run, cycle, figures, draw = A.animal, A.run, A.cycle, A.figures, A.draw
 local search, refine, problem, continuation, starting = A.search, A.refine, A.problem, A.continuation, A.starting
-local acceptance, mpi, jobs = A.acceptance, A.mpi, A.jobs
+local acceptance, mpi, jobs, allometry = A.acceptance, A.mpi, A.jobs, A.allometry
 
 local gait = {}
 for k, v in pairs(core) do gait[k] = v end
@@ -41,6 +41,7 @@ gait.continue = continuation.continue
 gait.starting, gait.transfer = starting.starting, starting.transfer
 gait.acceptance, gait.acceptance_judge, gait.acceptance_rules = acceptance.acceptance, acceptance.judge, acceptance
 gait.mpi, gait.jobs = mpi.info, jobs.run
+gait.scale, gait.allometric = allometry.scale, allometry.allometric
 
 help.bind(gait)
 return gait
