@@ -249,6 +249,15 @@ static double cut_at_event(const gait_model *m, gait_data *d, double t, double h
         trial_step(m, d, t, w->x0, hi, w->x1);
         guards(m, d, t + hi, w->x1, w->g1);
     }
+    /* A crossing is located only to EVENT_TOL of the step: one found
+     * closer to the step's start than that (a guard within rounding of 0,
+     * as a foot at the ground with no release band) is taken at that
+     * distance, and no shorter than moves time on.  A cut at t + hi == t
+     * would apply the event without moving, and two such guards (a
+     * touchdown and its lift-off) could then toggle for ever.  The guards
+     * fire only if still non-negative there (fire). */
+    double least = fmin(h, fmax(EVENT_TOL * h, nextafter(t, INFINITY) - t));
+    if (hi < least) hi = least;
     trial_step(m, d, t, w->x0, hi, w->x1);
     guards(m, d, t + hi, w->x1, w->g1);
     return hi;
