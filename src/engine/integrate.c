@@ -225,12 +225,17 @@ static double cut_at_event(const gait_model *m, gait_data *d, double t, double h
     locate_ctx c = {m, d, t, w->x0, -1};
     double hi = h;
     for (;;) {
-        /* Locate the crossing that a linear guess puts first. */
+        /* Locate the crossing that a linear guess puts first.  A guard
+         * that starts at -inf (an absurd state, but a finite-step one)
+         * has no linear guess, inf / inf: it fired all the same, so it
+         * is guessed at the bracket's end rather than never chosen. */
         double best = INFINITY;
+        c.which = -1;
         for (int i = 0; i < w->nguard; i++) {
             if (!(w->g0[i] < 0 && w->g1[i] >= 0)) continue;
             double est = hi * (-w->g0[i]) / (w->g1[i] - w->g0[i]);
-            if (est < best) { best = est; c.which = i; }
+            if (!(est <= hi)) est = hi;
+            if (c.which < 0 || est < best) { best = est; c.which = i; }
         }
         double lo;
         hi = locate(&c, hi, &lo);
