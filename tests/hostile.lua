@@ -105,14 +105,36 @@ T.test("a file that is not a regular file is refused, a FIFO without blocking", 
   rmdir_all(d)
 end)
 
+-- Root reads a mode-000 file, so there the load is tried in a child gait
+-- that has dropped to the user nobody (util-linux's setpriv), the only way
+-- the refusal can be seen where CI runs.
+local function load_as_nobody(path)
+  if not exe then return nil, "needs the gait executable" end
+  if not os.execute("command -v setpriv >/dev/null 2>&1") then return nil, "no setpriv" end
+  local code = string.format("local ok, e = pcall(gait.animal, %q) io.write(tostring(ok), ' ', tostring(e))", path)
+  local p = io.popen(string.format("timeout %d setpriv --reuid=65534 --regid=65534 --clear-groups %s -e %s 2>&1 </dev/null",
+    HANG, quote(exe), quote(code)))
+  local out = p:read("a")
+  p:close()
+  local ok, err = out:match("^(%a+) (.*)$")
+  if not ok then return nil, "the user nobody cannot run " .. exe .. ": " .. out end
+  return ok == "true", err
+end
+
 T.test("an unreadable file says why", function()
   local d = tmpdir()
   local p = d .. "/secret.lua"
   write(p, "return {}\n")
-  os.execute("chmod 000 " .. quote(p))
+  os.execute("chmod 755 " .. quote(d) .. " && chmod 000 " .. quote(p))
   local f = io.open(p, "r")
-  if f then f:close() rmdir_all(d) T.skip("this user can read a mode-000 file (root)") end
-  local ok, err = pcall(gait.animal, p)
+  local ok, err
+  if f then
+    f:close()
+    ok, err = load_as_nobody(p)
+    if ok == nil then rmdir_all(d) T.skip("root reads a mode-000 file, and " .. err) end
+  else
+    ok, err = pcall(gait.animal, p)
+  end
   rmdir_all(d)
   T.equal(ok, false)
   T.truthy(err:find("cannot open .*secret%.lua: Permission denied"), err)
