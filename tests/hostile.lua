@@ -216,9 +216,11 @@ print(ok, err)
 print(("abc"):upper())
 ]], here .. "/animal_bad/loop.lua"))
   -- the signal goes once the script says it is loading (a slow start under
-  -- valgrind would otherwise take it before its handler is in place)
+  -- valgrind would otherwise take it before its handler is in place).
+  -- --foreground: without it timeout passes a SIGINT on to the child and
+  -- again to its process group, and a script exits at its second Ctrl-C.
   os.execute(string.format("sh -c %s", quote(string.format(
-    "timeout %d %s %s >%s 2>&1 </dev/null & pid=$!; n=0; " ..
+    "timeout --foreground %d %s %s >%s 2>&1 </dev/null & pid=$!; n=0; " ..
     "while ! grep -q loading %s && [ $n -lt 1200 ]; do sleep 0.1; n=$((n+1)); done; " ..
     "sleep 0.5; kill -INT $pid; wait $pid",
     HANG, quote(exe), quote(script), quote(out), quote(out)))))
