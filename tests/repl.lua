@@ -133,6 +133,28 @@ T.test("inside gait.animal \" the animal names, inside r:plot(\" the series", fu
   T.equal(complete.in_string("x", "q:plot(", env), nil, "q is no run")
 end)
 
+T.test("inside { of a known function its option names, not yet given", function()
+  local env = { a = gait.animal("goat"), gait = gait, r = setmetatable({}, gait.Run) }
+  local run = require "gait.run"
+  local c = complete.in_table("", "a:trot{", env)
+  local want = {}
+  for k in pairs(run.known_opts) do want[#want + 1] = k end
+  table.sort(want)
+  T.same(c, want, "a:trot{ offers gait.run's options")
+  T.same(complete.in_table("str", "a:trot{", env), { "strides = " })
+  T.same(complete.in_table("st", "a:gallop{ trace = true, ", env), { "state", "strides" })
+  T.truthy(not has(complete.in_table("", "a:trot{strides = 5, ", env), "strides"), "a given option is not offered again")
+  T.same(complete.in_table("at_s", "a:trot{disturb = {", env), { "at_stride = " })
+  T.same(complete.in_table("gen", 'gait.search(a, "trot", {', env), { "generations = " })
+  T.same(complete.in_table("outp", 'r:plot("strides", {', env), { "output = " })
+  T.same(complete.in_table("ma", "b = gait.animal{", env), { "mass", "mass_fraction" })
+  -- Not in a key's place, not a known function, or a string: nothing.
+  T.equal(complete.in_table("st", "a:trot{strides = ", env), nil)
+  T.equal(complete.in_table("st", "x = {", env), nil)
+  T.equal(complete.in_table("st", "print({", env), nil)
+  T.equal(complete.in_table("st", "a:trot{ label = '{", env), nil)
+end)
+
 -- ------------------------------------------------------------------------
 -- Printing a gait's parameters.
 
@@ -363,6 +385,18 @@ T.test("Tab completes a:tr to a:trot(, animal and series names in strings", func
     s:type('r:plot("aer', true)
     s:keys("Tab")
     s:wait('gait> r:plot("aerial_time"')
+  end)
+end)
+
+T.test("Tab inside { of a:trot completes an option name", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "goat"')
+    s:type("a:trot{stri", true)
+    s:keys("Tab")
+    s:wait("gait> a:trot{strides =")
+    s:type("2, sett", true)
+    s:keys("Tab")
+    s:wait("gait> a:trot{strides = 2, settle =")
   end)
 end)
 

@@ -288,6 +288,8 @@ end
 
 local ok, help = pcall(require, "gait.help")
 if ok and type(help) == "table" and help.register then
+  pcall(help.options, "gait.scale", { "mass", "leg_length", "name" })
+  pcall(help.options, "gait.allometric", { "mass", "leg_length", "name", "animals" })
   pcall(help.register, "gait.scale", "b = gait.scale(a, { mass = kg, leg_length = m [, name =] })",
     "the animal moved to another size by dynamic similarity (Froude scaling; doc/animals.md)",
     "Lengths by L0'/L0, times and speeds by sqrt(L0'/L0), stiffnesses by (M'/M)/(L0'/L0), torsional\n" ..

@@ -435,6 +435,20 @@ if ok and type(help) == "table" and help.register then
   pcall(help.register, "a:check", "a:check()", "checks every field of the animal; an error names the field, what it expects and what it got")
   pcall(help.register, "a:trot", "r = a:trot(opts)", "runs the animal's trot: gait.run(a, \"trot\", opts)")
   pcall(help.register, "a:gallop", "r = a:gallop(opts)", "runs the animal's gallop: gait.run(a, \"gallop\", opts)")
+  -- gait.animal{ takes the schema's fields; a table field its own.
+  local top, nested = {}, {}
+  for _, x in ipairs(A.schema.fields) do
+    top[#top + 1] = x.name
+    if x.spec.kind == "table" then
+      nested[x.name] = {}
+      for _, y in ipairs(x.spec.fields) do table.insert(nested[x.name], y.name) end
+    end
+  end
+  pcall(help.options, "gait.animal", top, nested)
+  -- a:trot{ takes gait.run's options.
+  for _, m in ipairs{ "a:trot", "a:gallop", "a:run" } do
+    pcall(help.options, m, run.known_opts, { disturb = { "at_stride", "at_time", "ground_stiffness" } })
+  end
   pcall(help.register, "a:model", "m, layout = a:model([gait])", "the quadruped model of the animal (gait.quadruped)")
   pcall(help.register, "a:save", "a:save(path [, comment])",
     "writes the animal as a readable file (temp file, then rename), keeping the source's comments")

@@ -20,8 +20,14 @@
 -- gait.animal( the animal names of gait.find_animal's search path, after
 -- r:plot( the run's series names; nil elsewhere (readline then completes
 -- file names).
+--
+--   complete.in_table(text, before, env) -> { "strides = ", ... } | nil
+-- In a key's place inside `{` given to a function with registered options
+-- (help.options: `a:trot{st`, `gait.search(a, "trot", {gen`, or one level
+-- down, `a:trot{disturb = {at`): the options not given yet; nil elsewhere.
 
 local path = require "gait.path"
+local help = require "gait.help"
 local files = require "gait.files"
 local draw = require "gait.draw"
 
@@ -136,6 +142,100 @@ function M.animal_names()
     end
   end
   table.sort(out)
+  return out
+end
+
+-- The brackets still open at the end of src, outside strings: a stack of
+-- { ch =, pos = }; nil when src ends inside a string or a comment.
+local function open_brackets(src)
+  local stack, i, n = {}, 1, #src
+  while i <= n do
+    local c = src:sub(i, i)
+    if c == '"' or c == "'" then
+      local j = i + 1
+      while j <= n and src:sub(j, j) ~= c do
+        if src:sub(j, j) == "\\" then j = j + 1 end
+        j = j + 1
+      end
+      if j > n then return nil end
+      i = j + 1
+    elseif src:sub(i, i + 1) == "--" then
+      return nil
+    elseif c == "[" and src:match("^%[=*%[", i) then
+      local eq = src:match("^%[(=*)%[", i)
+      local _, e = src:find("]" .. eq .. "]", i, true)
+      if not e then return nil end
+      i = e + 1
+    else
+      if c == "(" or c == "{" or c == "[" then stack[#stack + 1] = { ch = c, pos = i }
+      elseif c == ")" or c == "}" or c == "]" then stack[#stack] = nil end
+      i = i + 1
+    end
+  end
+  return stack
+end
+
+local function value_of(chain, env)
+  local v
+  for part in chain:gmatch("[^.]+") do
+    v = (v == nil) and index(env, part) or index(v, part)
+    if v == nil then return nil end
+  end
+  return v
+end
+
+-- The help entry a called expression names: "a:trot" for any animal a
+-- (by its kind), "gait.run" by name or by value.
+local function entry_of(chain, env)
+  local obj, meth = chain:match("^([%a_][%w_%.]*):([%a_][%w_]*)$")
+  if obj then
+    local k = help.kind(value_of(obj, env))
+    return k and (k .. ":" .. meth)
+  end
+  if not chain:match("^[%a_][%w_%.]*$") then return nil end
+  if help.options_of(chain) then return chain end
+  local v = value_of(chain, env)
+  local e = v ~= nil and help.lookup(v)
+  return e and e.name or nil
+end
+
+function M.in_table(text, before, env)
+  env = env or _G
+  if not text:match("^[%a_]?[%w_]*$") then return nil end
+  local stack = open_brackets(before)
+  if not stack or #stack == 0 or stack[#stack].ch ~= "{" then return nil end
+  local depth = #stack
+  local inside = before:sub(stack[depth].pos + 1)
+  -- A key's place: right after the brace or a separator.
+  local last = inside:match("(%S)%s*$")
+  if last and last ~= "," and last ~= ";" then return nil end
+  -- One level down: `opt = {` inside the options table.
+  local lead = before:sub(1, stack[depth].pos - 1)
+  local sub = lead:match("([%a_][%w_]*)%s*=%s*$")
+  if sub then
+    if depth < 2 or stack[depth - 1].ch ~= "{" then return nil end
+    depth = depth - 1
+    lead = before:sub(1, stack[depth].pos - 1)
+  end
+  -- f{ ... or f(x, y, { ...
+  local callee = lead:match("([%a_][%w_%.:]*)%s*$")
+  if not callee and lead:match("[(,]%s*$") and depth >= 2 and stack[depth - 1].ch == "(" then
+    callee = before:sub(1, stack[depth - 1].pos - 1):match("([%a_][%w_%.:]*)%s*$")
+  end
+  if not callee then return nil end
+  local name = entry_of(callee, env)
+  local names = name and help.options_of(name, sub)
+  if not names then return nil end
+  local given = {}
+  for k in inside:gmatch("([%a_][%w_]*)%s*=[^=]") do given[k] = true end
+  local out = {}
+  for _, n in ipairs(names) do
+    if n:sub(1, #text) == text and not given[n] and (text:sub(1, 1) == "_" or n:sub(1, 1) ~= "_") then
+      out[#out + 1] = n
+    end
+  end
+  if #out == 0 then return nil end
+  if #out == 1 then out[1] = out[1] .. " = " end
   return out
 end
 

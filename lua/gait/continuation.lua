@@ -88,6 +88,11 @@ end
 
 local ok, help = pcall(require, "gait.help")
 if ok and help.register then
+  -- Its own options, and the cycle's it passes on.
+  local all = {}
+  for k in pairs(known) do all[k] = true end
+  for k in pairs(cycle.known_opts) do all[k] = true end
+  pcall(help.options, "gait.continue", all)
   pcall(help.register, "gait.continue", "path = gait.continue(animal, \"trot\"|\"gallop\", opts)",
     "follows the gait's stable limit cycle while scaling parameters together (Newton from the last cycle)",
     "opts: params = {names}, factor (1.1), step (0.01), min_step (0.001), speed (stop there).\n" ..

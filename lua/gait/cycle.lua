@@ -41,6 +41,8 @@ local known_opts = {
   multipliers = true,
 }
 
+M.known_opts = known_opts
+
 function M.cycle(a, g, opts)
   if type(a) ~= "table" or a.leg_length == nil then
     error("gait.cycle: expected an animal (gait.animal), got " .. type(a), 2)
@@ -171,6 +173,7 @@ if ok and help.register then
     "c:apply(animal) starts later runs on the cycle; gait.run(a, g, {state = c.run_state}).")
   pcall(help.register, "gait.cycle_hopper", "c = gait.cycle_hopper{ restitution =, lift =, height =, gravity =, dt = }",
     "the limit cycle of a bouncing mass with a closed-form apex map h' = e^2 h + c (a check of the shooting)")
+  pcall(help.options, "gait.cycle", known_opts)
   pcall(help.methods, "c", Cycle)
   pcall(help.register, "c:apply", "a = c:apply(animal [, false])",
     "makes the cycle's fixed point the animal's starting state for this gait (a[g].state); false removes it")

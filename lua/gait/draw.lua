@@ -786,6 +786,10 @@ if ok and type(help) == "table" and help.register then
     "the animal at time t of a traced run, as .svg or .png")
   pcall(help.register, "r:animate", "path = r:animate(path [, {stride =, frames =, duration =, t0 =, t1 =, ...}])",
     "one stride of a traced run as a looping animation (.svg with SMIL, .gif through gnuplot)")
+  pcall(help.options, "gait.draw", draw_opts)
+  pcall(help.options, "r:draw", rdraw_opts)
+  pcall(help.options, "r:animate", anim_opts)
+  pcall(help.options, "r:plot", plot.top_keys)
   pcall(help.register, "r:plot", "r:plot(what [, path | {output =, title =, size =, ...}])",
     "plots a traced series (\"com_y\", \"forces\", \"angles\", a coordinate name) on the terminal or to a file")
 end

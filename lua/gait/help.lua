@@ -58,6 +58,42 @@ function H.method_tables()
   return out
 end
 
+-- The option names a function's options table takes, for completion inside
+-- `{` at the prompt: H.options("gait.run", known [, nested]) with known a
+-- set (the function's own table of known options, so the two cannot drift)
+-- or a list; nested: { disturb = set | list } for an option whose value is
+-- a table of its own.
+local option_sets = {}
+
+local function names_of(set)
+  local out = {}
+  if set[1] ~= nil then
+    for _, n in ipairs(set) do out[#out + 1] = n end
+  else
+    for n in pairs(set) do if type(n) == "string" then out[#out + 1] = n end end
+  end
+  table.sort(out)
+  return out
+end
+
+function H.options(name, known, nested)
+  if type(name) ~= "string" or type(known) ~= "table" then
+    error("help.options: expected a name and a table of option names", 2)
+  end
+  option_sets[name] = { known = known, nested = nested or {} }
+end
+
+-- The sorted option names of entry `name` (or of option `sub` of it), or nil.
+function H.options_of(name, sub)
+  local o = option_sets[name]
+  if not o then return nil end
+  if sub then
+    local n = o.nested[sub]
+    return n and names_of(n) or nil
+  end
+  return names_of(o.known)
+end
+
 function H.register(name, usage, summary, details)
   if type(name) ~= "string" or name == "" then error("help.register: name must be a non-empty string", 2) end
   if type(usage) ~= "string" then error("help.register: usage of '" .. name .. "' must be a string", 2) end

@@ -305,6 +305,7 @@ if ok and help.register then
     "independent jobs (plain tables) on threads and MPI ranks; res[i] = fn(list[i]), in job order",
     "fn: a Lua function, \"module.function\" or { file = ..., name = ... } (one Lua state per thread); " ..
     "a job that raises gives { failed = true, error, job }; opts: checkpoint, threads, progress, quiet (doc/sweeps.md)")
+  pcall(help.options, "gait.jobs", OPTS)
   pcall(help.register, "gait.mpi", "gait.mpi.rank, gait.mpi.size, gait.mpi.available",
     "this process's MPI rank (0 of 1 without mpirun); available: gait was built with Open MPI")
 end

@@ -55,6 +55,7 @@ local top_keys = {
   gnuplot = true, echo = true, enhanced = true,
 }
 for k in pairs(panel_keys) do top_keys[k] = true end
+M.top_keys = top_keys
 
 local function check_keys(t, known, where)
   for k in pairs(t) do
@@ -376,6 +377,7 @@ end
 
 local ok, help = pcall(require, "gait.help")
 if ok and type(help) == "table" and help.register then
+  help.options("gait.plot", top_keys)
   help.register("gait.plot",
     "gait.plot{series = {{x =, y =, title =, with = \"points\"}, {fn =, range = {lo, hi}}}, "
     .. "logx =, logy =, xlabel =, ylabel =, title =, output = \"f.png\" | \"f.svg\" | nil}",

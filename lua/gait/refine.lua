@@ -122,6 +122,7 @@ if ok and help.register then
     "local refinement by the Nelder-Mead simplex from the animal's present values, in gait.search's cost",
     "opts: params = {name = {lo, hi}}, step, evaluations, tolerance, target, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability")
   -- Its one method is the search's apply (gait.problem), documented as s:apply.
+  pcall(help.options, "gait.refine", known)
   pcall(help.methods, "s", Refine)
 end
 

@@ -329,7 +329,8 @@ function M.run(C)
       local before = (line or ""):sub(1, start or 0):gsub("[\"']$", "")
       return complete.in_string(text, before, env)
     end
-    return complete.candidates(text, env)
+    -- Inside `{` of a function with options, its option names.
+    return complete.in_table(text, (line or ""):sub(1, start or 0), env) or complete.candidates(text, env)
   end)
   if C.tty then print("help() lists gait's functions, ?name shows one; Ctrl-D leaves.") end
   while true do

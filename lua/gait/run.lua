@@ -151,6 +151,7 @@ end
 Run.draw, Run.animate, Run.plot = draw.run_draw, draw.run_animate, draw.run_plot
 
 M.Run = Run
+M.known_opts = known_opts
 
 -- Farley et al.'s (1993) leg stiffness, 0.715 M^0.67 kN/m, in N/m.
 function M.farley_k_leg(mass) return 715 * mass ^ 0.67 end
@@ -187,6 +188,7 @@ if ok and help.register then
   pcall(help.register, "gait.classify_gallop", "c = gait.classify_gallop(strides, {duty_max=, flight_min=, gap_min=, lag_min=})",
     "whether stride records gallop (doc/measures.md): c.gallop, each condition and the worst stride's duty_max, flight_min, gap_min, lag_min",
     "rule defaults: duty_max 0.5, flight_min 0.05, gap_min 0.05, lag_min 0.01 (fractions of a stride)")
+  pcall(help.options, "gait.run", known_opts, { disturb = { "at_stride", "at_time", "ground_stiffness" } })
   pcall(help.methods, "r", Run)
   pcall(help.register, "r:trace", "tr = r:trace()",
     "the run's sampled time series (t, com_x, com_y, q, qd, feet forces); the run needs trace = true")

@@ -180,6 +180,7 @@ if ok and help.register then
     "seconds on the monotonic clock, for timing in wall time (os.clock is CPU time, summed over threads)")
   pcall(help.register, "gait.search_defaults", "ranges = gait.search_defaults(animal, gait)",
     "the default parameter ranges of a search around the animal's present values")
+  pcall(help.options, "gait.search", known)
   pcall(help.methods, "s", Search)
   pcall(help.register, "s:apply", "a = s:apply(animal)",
     "writes the search's (or refinement's) best parameters into the animal, in place")
