@@ -36,6 +36,32 @@ T.test("an expression compiles as such and returns its values", function()
   T.equal(select(3, repl.compile("2 * 3;", env)), "quiet")
 end)
 
+T.test("an expression ending in a call is a call: all-nil results print nothing", function()
+  local env = repl.newenv()
+  for _, t in ipairs{ "f()", "a:m{1}", "f 'x'", "gait.x.y(1)(2)", "(f())", "x = 1; f()" } do
+    T.equal(select(3, repl.compile(t, env)), "call", t)
+  end
+  for _, t in ipairs{ "x", "{f()}", "'a' .. 'b'", "1 + f(2) * 3", "x.y", "f()[1]" } do
+    T.equal(select(3, repl.compile(t, env)), "expr", t)
+  end
+  T.equal(select(3, repl.compile("f();", env)), "quiet")
+  -- What execute prints, with call() a plain pcall.
+  local C = { call = pcall }
+  local function printed(text)
+    local fn, err, mode = repl.compile(text, env)
+    local saved, out = io.write, {}
+    io.write = function(...) for _, s in ipairs{ ... } do out[#out + 1] = s end end
+    local ok, e = pcall(repl.execute, C, env, fn, err, mode)
+    io.write = saved
+    assert(ok, e)
+    return table.concat(out)
+  end
+  T.equal(printed("(function() end)()"), "", "no values")
+  T.equal(printed("(function() return nil, nil end)()"), "", "only nils")
+  T.equal(printed("(function() return nil, 2 end)()"), "nil\t2\n")
+  T.equal(printed("nothing_here"), "nil\n", "a name prints even when nil")
+end)
+
 T.test("statements cut short ask for more, syntax errors do not", function()
   local env = repl.newenv()
   T.equal(select(3, repl.compile("function f(x)", env)), "incomplete")
@@ -343,6 +369,20 @@ T.test("a.trot prints with units; a.trot.gaim = 1 says did you mean", function()
     s:wait(" N s")
     s:type("a.trot.gaim = 1")
     s:wait("trot.gaim: unknown field (did you mean 'gain'?)")
+  end)
+end)
+
+T.test("r:plot on the terminal prints the plot, not true nil", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "goat"')
+    s:type('r = a:trot{strides = 3, settle = 1}')
+    s:type('r:plot("height")')
+    s:wait("maximum height of the centre of mass")
+    s:type("= 'after' .. 'plot'")
+    local screen = s:wait_line("afterplot")
+    for line in screen:gmatch("[^\n]+") do
+      T.truthy(not line:match("^%s*true") and not line:match("^nil%s+nil"), "printed: " .. line)
+    end
   end)
 end)
 

@@ -9,8 +9,10 @@
 -- Data and commands go to temporary files and gnuplot runs on them.  With no
 -- output file the picture is drawn as text (gnuplot's dumb terminal) on
 -- standard output.  Files are written under a temporary name and renamed, so
--- a reader never sees half a picture.  gnuplot is optional: where it is
--- missing, gait.plot returns nil and a message saying how to install it.
+-- a reader never sees half a picture.  gait.plot returns the output's path,
+-- nothing when it drew on the terminal, or the text with echo = false.
+-- gnuplot is optional: where it is missing, gait.plot returns nil and a
+-- message saying how to install it.
 
 local format = string.format
 local M = {}
@@ -323,7 +325,8 @@ local function draw(spec, state)
     if spec.echo == false then return out end
     io.stdout:write(out)
     io.stdout:flush()
-    return true
+    -- Drawn: nothing to return (nothing prints at the prompt).
+    return
   end
 end
 

@@ -5,7 +5,9 @@
 -- typed line means is here, and testable without a terminal:
 --
 --   repl.compile(text, env) -> fn, err, mode
---     mode "expr" (prints its values), "quiet" (trailing ;), "stat",
+--     mode "expr" (prints its values), "call" (an expression ending in a
+--     call: prints its values unless they are all nil, as IPython does not
+--     print None), "quiet" (trailing ;), "stat",
 --     "help" (?name), "incomplete" (read another line), "error"
 --
 -- Locals typed at the prompt.  lua.c compiles each line as its own chunk, so
@@ -239,6 +241,21 @@ function M.declaring(chunk, names, env)
   end
 end
 
+-- Whether expression text ends in a call (f(x), a:m{...}, f "s"), as
+-- opposed to a name, a constant or a table constructor.
+function M.is_call(text)
+  local toks = lex(text)
+  if not toks or #toks == 0 then return false end
+  local first, last = toks[1], toks[#toks]
+  if first.kind ~= "name" and first.text ~= "(" then return false end
+  return last.text == ")" or last.text == "}" or last.kind == "string"
+end
+
+local function expr_mode(text, quiet)
+  if quiet then return "quiet" end
+  return M.is_call((text:gsub(";%s*$", ""))) and "call" or "expr"
+end
+
 function M.compile(text, env)
   local q = text:match("^%s*%?(.*)$")
   if q then
@@ -255,7 +272,7 @@ function M.compile(text, env)
   local quiet = text:match(";%s*$") ~= nil
   local eq = text:match("^%s*=(.*)$")
   local f = load("return " .. (eq or text), "=stdin", "t", env)
-  if f then return f, nil, quiet and "quiet" or "expr" end
+  if f then return f, nil, expr_mode(eq or text, quiet) end
   if eq then text = "return " .. eq end
 
   -- `stmt; expr`: the statements run and the last expression prints, as
@@ -264,7 +281,7 @@ function M.compile(text, env)
   if head and load("return " .. tail, "=stdin", "t", env) then
     local code, names = M.rewrite(head)
     local chunk = load((code or head) .. "; return " .. tail, "=stdin", "t", env)
-    if chunk then return M.declaring(chunk, names or {}, env), nil, quiet and "quiet" or "expr" end
+    if chunk then return M.declaring(chunk, names or {}, env), nil, expr_mode(tail, quiet) end
   end
 
   local code, names = M.rewrite(text)
@@ -309,7 +326,13 @@ function M.execute(C, env, fn, err, mode)
     if C.tty and tostring(r[2]):find("^interrupted!") then io.write("\n") end
     return report(r[2])
   end
-  if mode == "expr" and r.n > 1 then
+  local shown = r.n > 1
+  if mode == "call" then
+    -- A call that returns nothing useful (all nil) prints nothing.
+    shown = false
+    for i = 2, r.n do if r[i] ~= nil then shown = true end end
+  end
+  if (mode == "expr" or mode == "call") and shown then
     local ok, e = C.call(pretty.print, table.unpack(r, 2, r.n))
     if not ok then report("error while printing the result: " .. tostring(e)) end
   end
