@@ -77,6 +77,52 @@ T.test("a run reports its strides, settling and measures in SI", function()
   T.truthy(tostring(r):find("kN/m"), "the printer shows paper units")
 end)
 
+-- The summary of a fall against the run's own records: the strides it
+-- completed, where the fall came, and what the measures were taken from.
+local function summary_agrees(r)
+  local text = tostring(r)
+  local done = #r.strides
+  T.truthy(text:find("^gait%.run: %S+ trot, fell %("), text)
+  T.truthy(text:find(r.reason, 1, true), "the reason: " .. text)
+  for _, s in ipairs(r.strides) do T.less(s.t1, r.time + 1e-12, "a recorded stride ends before the fall") end
+  if done < r.settle then
+    T.truthy(text:find(("fell in stride %d of the %d settling strides"):format(done + 1, r.settle), 1, true), text)
+  else
+    T.truthy(text:find(("fell in measured stride %d of %d, after %d settling"):format(done - r.settle + 1,
+      r.strides_asked, r.settle), 1, true), text)
+  end
+  T.truthy(not text:find("strides measured after", 1, true), "no claim of a full protocol: " .. text)
+  return text
+end
+
+T.test("a fall's summary says when, why, where in the protocol and what was measured", function()
+  local a = gait.animal "horse_small"
+  a.trot.gain = 0
+  local r = a:trot{ strides = 20 }
+  summary_agrees(r)
+  -- The goat without stance torque falls before its first stride ends.
+  a = gait.animal "goat"
+  a.trot.gain = 0
+  r = a:trot{ strides = 20 }
+  T.equal(#r.strides, 0)
+  local text = summary_agrees(r)
+  T.truthy(text:find("no stride complete, nothing measured", 1, true), text)
+  -- Falling in the measured strides: a ground too soft from stride 4 on.
+  local b = gait.animal "goat"
+  r = b:trot{ strides = 3, settle = 2, disturb = { at_stride = 3, ground_stiffness = 0.02 } }
+  T.equal(r.status, "fell")
+  T.less(r.settle, #r.strides, "it fell after the settling")
+  text = summary_agrees(r)
+  T.truthy(text:find(("measures below from %d strides after %d settling"):format(r.measured, r.settle), 1, true), text)
+  T.equal(r.measured, #r.strides - r.settle)
+  -- Stopped during the settling with strides complete: those are measured.
+  r = b:trot{ strides = 3, settle = 4, max_time = 1.1 }
+  T.equal(r.status, "fell")
+  T.less(0, #r.strides); T.less(#r.strides, r.settle + 1)
+  text = summary_agrees(r)
+  T.truthy(text:find(("measures below from the %d strides it completed, all settling"):format(#r.strides), 1, true), text)
+end)
+
 T.test("bad run options are errors naming the option", function()
   local a = gait.animal "horse_small"
   T.errors(function() a:trot{ strides = 0 } end, "strides: expected a whole number from 3 to 100000, got 0")

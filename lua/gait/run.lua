@@ -66,6 +66,7 @@ function M.run(a, g, opts)
   r.mass = a.mass
   r.leg_length = a.leg_length
   r.target_speed = opts.speed or params.speed
+  r.strides_asked = opts.strides or math.tointeger(core.defaults.strides)
   r.model = m
   r.layout = layout   -- the bodies' and coordinates' roles (legs, trunk, ...)
   -- The animal as it ran (a copy): what r:draw draws.
@@ -107,14 +108,51 @@ local function fmt(v, scale, digits)
   return string.format("%." .. (digits or 3) .. "g", v * (scale or 1))
 end
 
+local function plural(n, what) return string.format("%d %s%s", n, what, n == 1 and "" or "s") end
+
+-- What a run that stopped short did: where it stopped among the strides
+-- asked for, and which strides the measures below come from (the policy,
+-- src/quadruped/policy.c, measures the strides after settling, or every
+-- complete stride when it stopped during the settling).
+function M.progress_text(r)
+  local done, settle, asked = #(r.strides or {}), r.settle or 0, r.strides_asked
+  local measured = r.measured or 0
+  local where
+  if done < settle then
+    where = string.format("in stride %d of the %d settling strides%s", done + 1, settle,
+      asked and string.format(" (%d to measure after them)", asked) or "")
+  else
+    where = string.format("in measured stride %d%s, after %d settling", done - settle + 1,
+      asked and (" of " .. asked) or "", settle)
+  end
+  local what
+  if measured == 0 then
+    what = "no stride complete, nothing measured"
+  elseif done <= settle then
+    what = string.format("measures below from the %s it completed, all settling", plural(measured, "stride"))
+  else
+    what = string.format("measures below from %s after %d settling", plural(measured, "stride"), settle)
+  end
+  return string.format("%s %s\n%.3g s simulated (dt %.3g ms): %s",
+    r.status == "fell" and "fell" or ("stopped (" .. tostring(r.status) .. ")"), where,
+    r.time or 0, (r.dt or 0) * 1e3, what)
+end
+
 -- One screen, in the paper's units.
 function Run:__tostring()
   local lines = {}
   local head = string.format("gait.run: %s %s, %s", tostring(self.animal), self.gait, self.status)
+  if self.status ~= "ok" and self.time and not (self.reason or ""):find("t = ", 1, true) then
+    head = head .. string.format(" at t = %.4g s", self.time)
+  end
   if self.reason then head = head .. " (" .. self.reason .. ")" end
   lines[1] = head
-  lines[#lines + 1] = string.format("  %d strides measured after %d settling, %.3g s simulated, dt %.3g ms",
-    self.measured or 0, self.settle or 0, self.time or 0, (self.dt or 0) * 1e3)
+  if self.status == "ok" then
+    lines[#lines + 1] = string.format("  %d strides measured after %d settling, %.3g s simulated, dt %.3g ms",
+      self.measured or 0, self.settle or 0, self.time or 0, (self.dt or 0) * 1e3)
+  else
+    lines[#lines + 1] = "  " .. M.progress_text(self):gsub("\n", "\n  ")
+  end
   if self.speed then
     lines[#lines + 1] = string.format("  speed %s m/s (target %s), stride %s Hz, contact %s s, cot %s J/(kg m)",
       fmt(self.speed), fmt(self.target_speed), fmt(self.stride_frequency), fmt(self.contact_time), fmt(self.cot))
