@@ -182,6 +182,63 @@ T.test("inside { of a known function its option names, not yet given", function(
 end)
 
 -- ------------------------------------------------------------------------
+-- Tracebacks.
+
+-- The traceback of typed text, as the prompt reports it.
+local function traceback_of(text, env)
+  local fn, err = repl.compile(text, env)
+  assert(fn, err)
+  local ok, msg = xpcall(fn, repl.handler)
+  T.equal(ok, false, text .. " raised")
+  return msg
+end
+
+local function lines_of(s)
+  local out = {}
+  for l in (s .. "\n"):gmatch("(.-)\n") do out[#out + 1] = l end
+  return out
+end
+
+T.test("a traceback: the typed line and gait's entry point by its public name, at most 5 lines", function()
+  local G = setmetatable({ a = gait.animal("goat") }, { __index = _G })
+  local env = repl.newenv(G)
+  local msg = traceback_of("a:trot{strides = 2}", env)
+  T.same(lines_of(msg), { "run: strides: expected a whole number from 3 to 100000, got 2",
+    "  in a:trot (animal.lua:" .. msg:match("animal%.lua:(%d+)") .. ")", "  stdin:1: in the typed chunk" })
+  msg = traceback_of('gait.run(a, "trot", {stides = 3})', env)
+  T.truthy(msg:find("^stdin:1: gait%.run: opts: unknown option 'stides'\n  in gait%.run %(run%.lua:%d+%)\n"), msg)
+  msg = traceback_of('gait.cycle(a, "trot", {bad = 1})', env)
+  T.truthy(msg:find("\n  in gait%.cycle %(cycle%.lua:%d+%)\n"), msg)
+  -- The user's own functions between: each frame, gait's internals not.
+  repl.compile("function tb_f(x) local r = gait.run(x, 'trot', {strides = 1}) return r end", env)()
+  msg = traceback_of("tb_f(a)", env)
+  T.same(lines_of(msg), { "run: strides: expected a whole number from 3 to 100000, got 1",
+    "  in gait.run (run.lua:" .. msg:match("run%.lua:(%d+)") .. ")", "  stdin:1: in global 'tb_f'",
+    "  stdin:1: in the typed chunk" })
+  for _, bad in ipairs{ "gait.run.run", "gait.init", "gait.fit.run", "'_run'", "xpcall" } do
+    T.truthy(not msg:find(bad, 1, true), bad .. " in\n" .. msg)
+  end
+  -- A deep recursion: its frame once, counted; never more than 5 lines.
+  repl.compile("function tb_h(n) if n == 0 then error('deep') end tb_h(n - 1) end", env)()
+  msg = traceback_of("tb_h(10)", env)
+  T.same(lines_of(msg), { "stdin:1: deep", "  stdin:1: in global 'tb_h' (11 times)", "  stdin:1: in the typed chunk" })
+  -- Six functions deep: cut to 5 lines, the last saying how to see all.
+  repl.compile("function tb_c6() error('deep') end", env)()
+  for i = 5, 1, -1 do repl.compile(("function tb_c%d() return 1 + tb_c%d() end"):format(i, i + 1), env)() end
+  msg = traceback_of("tb_c1()", env)
+  T.equal(#lines_of(msg), 5, msg)
+  T.truthy(lines_of(msg)[5]:find('more %(gait%.traceback = "full" shows them%)'), msg)
+  -- gait.traceback = "full": every frame, gait's own too.
+  local saved = rawget(gait, "traceback")
+  gait.traceback = "full"
+  local ok, full = pcall(traceback_of, "a:trot{strides = 2}", env)
+  gait.traceback = saved
+  assert(ok, full)
+  T.less(3, #lines_of(full), full)
+  T.truthy(full:find("\n  in gait%.run %(run%.lua:%d+%)\n  in a:trot"), full)
+end)
+
+-- ------------------------------------------------------------------------
 -- Printing a gait's parameters.
 
 local pretty = require "gait.pretty"
@@ -510,6 +567,18 @@ T.test("syntax and runtime errors are reported and the REPL goes on", function()
     s:wait("stdin:1: boom")
     s:type("= 3 * 3")
     s:wait_line("9")
+  end)
+end)
+
+T.test("an error at the prompt: a short traceback naming a:trot", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "goat"')
+    s:type("a:trot{strides = 2}")
+    s:wait("run: strides: expected a whole number from 3 to 100000, got 2")
+    s:wait("  in a:trot (animal.lua:")
+    local screen = s:wait("  stdin:1: in the typed chunk")
+    T.truthy(not screen:find("stack traceback", 1, true), screen)
+    T.truthy(not screen:find("gait.run.run", 1, true), screen)
   end)
 end)
 

@@ -156,7 +156,9 @@ for _, g in ipairs(A.gaits) do
       if getmetatable(self) ~= Animal then
         error(fmt("gait: call %s parameters as a:%s(opts), with a colon", g, g), 2)
       end
-      return methods.run(self, g, opts)
+      -- Not a tail call: a traceback names a:trot, the call the user typed.
+      local r = methods.run(self, g, opts)
+      return r
     end,
     __tostring = function(t) return parameters_text(t, g) end,
     __newindex = function(t, k, v)
@@ -430,6 +432,7 @@ if ok and type(help) == "table" and help.register then
     "a:gallop(opts) (gait.run), a:model(gait) (gait.quadruped), a:copy(), a:check(),\n" ..
     "a:save(path [, comment]) (a readable file, written atomically).")
   pcall(help.methods, "a", methods, Animal)
+  for _, g in ipairs(A.gaits) do pcall(help.alias, GaitMT[g].__call, "a:" .. g) end
   pcall(help.register, "a:run", "r = a:run(\"trot\"|\"gallop\", opts)", "checks the animal, then gait.run(a, gait, opts)")
   pcall(help.register, "a:copy", "b = a:copy()", "an independent copy of the animal (its source and comments kept for a:save)")
   pcall(help.register, "a:check", "a:check()", "checks every field of the animal; an error names the field, what it expects and what it got")

@@ -127,6 +127,18 @@ local function resolve(name)
 end
 H.resolve = resolve
 
+-- Public names of functions that are no entry's value (the __call of an
+-- animal's trot table is what a:trot runs): for tracebacks.
+local aliases = setmetatable({}, { __mode = "k" })
+function H.alias(fn, name) aliases[fn] = name end
+
+-- The public name of function fn, or nil.
+function H.name_of(fn)
+  if aliases[fn] then return aliases[fn] end
+  local e = H.lookup(fn)
+  return e and e.name or nil
+end
+
 function H.lookup(x)
   if type(x) == "string" then return entries[x] end
   if type(x) ~= "function" and type(x) ~= "table" and type(x) ~= "userdata" then return nil end

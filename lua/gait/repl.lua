@@ -256,6 +256,21 @@ local function expr_mode(text, quiet)
   return M.is_call((text:gsub(";%s*$", ""))) and "call" or "expr"
 end
 
+-- The chunk `head return expr` without its tail call: `return f(x)` would
+-- replace the typed line's frame with f's, and the traceback would lose
+-- the line (and gait's entry point).  The values are packed by a function
+-- passed in as the chunk's vararg (the user's `table` may be shadowed) and
+-- unpacked outside.  Same line numbers: nothing is added before expr.
+local function untail(head, expr, env)
+  local g = load(head .. " local __gait_pack = ...; return __gait_pack(" .. expr .. "\n)", "=stdin", "t", env)
+  if not g then return nil end
+  local pack, unpack = table.pack, table.unpack
+  return function()
+    local r = g(pack)
+    return unpack(r, 1, r.n)
+  end
+end
+
 function M.compile(text, env)
   local q = text:match("^%s*%?(.*)$")
   if q then
@@ -272,7 +287,7 @@ function M.compile(text, env)
   local quiet = text:match(";%s*$") ~= nil
   local eq = text:match("^%s*=(.*)$")
   local f = load("return " .. (eq or text), "=stdin", "t", env)
-  if f then return f, nil, expr_mode(eq or text, quiet) end
+  if f then return untail("", eq or text, env) or f, nil, expr_mode(eq or text, quiet) end
   if eq then text = "return " .. eq end
 
   -- `stmt; expr`: the statements run and the last expression prints, as
@@ -280,7 +295,7 @@ function M.compile(text, env)
   local head, tail = M.split_last(quiet and text:gsub(";%s*$", "") or text)
   if head and load("return " .. tail, "=stdin", "t", env) then
     local code, names = M.rewrite(head)
-    local chunk = load((code or head) .. "; return " .. tail, "=stdin", "t", env)
+    local chunk = untail((code or head) .. ";", tail, env)
     if chunk then return M.declaring(chunk, names or {}, env), nil, expr_mode(tail, quiet) end
   end
 
@@ -310,6 +325,106 @@ function M.trim(msg)
   return table.concat(out, "\n")
 end
 
+-- ------------------------------------------------------------------------
+-- Tracebacks of typed code: the user's frames (typed lines, the user's
+-- own files) and, for each call into gait, only its public entry point,
+-- named as the user calls it (help.name_of: "gait.run", "a:trot"), not as
+-- Lua guesses from package.loaded ("gait.run.run").  At most M.max_lines
+-- lines in all; gait.traceback = "full" shows every frame.
+
+M.max_lines = 5
+
+local function gait_source(src)
+  return src:find("[/\\]gait[/\\][%w_]+%.lua$") ~= nil
+end
+
+-- Whether a frame is the REPL's own (where the typed chunk was called).
+local function repl_source(src)
+  return src:find("[/\\]gait[/\\]repl%.lua$") ~= nil
+end
+
+local function message_text(msg)
+  if type(msg) == "string" then return msg end
+  local mt = getmetatable(msg)
+  if type(mt) == "table" and mt.__tostring then
+    local ok, s = pcall(tostring, msg)
+    if ok and type(s) == "string" then return s end
+  end
+  return ("(error object is a %s value)"):format(type(msg))
+end
+
+local function traceback_mode()
+  local g = package.loaded.gait or rawget(_G, "gait")
+  return type(g) == "table" and rawget(g, "traceback") or nil
+end
+
+local function user_line(info)
+  local where = info.short_src .. ":" .. (info.currentline or "?")
+  if info.what == "main" then return where .. ": in the typed chunk" end
+  if info.name then return ("%s: in %s '%s'"):format(where, info.namewhat ~= "" and info.namewhat or "function", info.name) end
+  return where .. ": in a function defined at line " .. tostring(info.linedefined)
+end
+
+local function entry_line(info)
+  local name = help.name_of(info.func)
+  if not name then
+    name = info.name and ("'" .. info.name .. "'") or "a gait function"
+  end
+  if info.what == "C" then return "  in " .. name end
+  return ("  in %s (%s:%s)"):format(name, info.short_src:match("[^/\\]+$"), tostring(info.currentline))
+end
+
+-- The xpcall handler of typed code: the message with a short traceback.
+function M.handler(msg)
+  local text = message_text(msg)
+  local full = traceback_mode() == "full"
+  -- Frames from where the error was raised out to the typed chunk.
+  local frames = {}
+  local level = 2
+  while true do
+    local info = debug.getinfo(level, "Slnf")
+    if not info then break end
+    if info.func == xpcall or (info.what ~= "C" and repl_source(info.source)) then break end
+    info.user = info.what ~= "C" and not gait_source(info.source)
+    frames[#frames + 1] = info
+    level = level + 1
+  end
+  -- Innermost first: each user frame, and the outermost gait frame of each
+  -- run of gait (or C) frames below a user frame: the entry point.
+  -- With gait.traceback = "full", every frame, named alike.
+  local lines = {}
+  local function add(l)
+    -- A recursion's repeated frame once, with a count.
+    local last = lines[#lines]
+    if last and last.text == l then last.n = last.n + 1 else lines[#lines + 1] = { text = l, n = 1 } end
+  end
+  for i, f in ipairs(frames) do
+    if f.user then
+      add("  " .. user_line(f))
+    elseif full or frames[i + 1] == nil or frames[i + 1].user then
+      -- The error function itself is no entry point.
+      if full or not (f.what == "C" and f.func == error) then add(entry_line(f)) end
+    end
+  end
+  for i, l in ipairs(lines) do lines[i] = l.n > 1 and (l.text .. (" (%d times)"):format(l.n)) or l.text end
+  local out = {}
+  for line in (text .. "\n"):gmatch("(.-)\n") do out[#out + 1] = line end
+  if full then
+    for _, l in ipairs(lines) do out[#out + 1] = l end
+    return table.concat(out, "\n")
+  end
+  local room = M.max_lines - #out
+  if #lines > 0 and room > 0 then
+    if #lines > room then
+      local n = #lines - room + 1
+      for i = room, #lines do lines[i] = nil end
+      lines[room] = ('  ... %d more (gait.traceback = "full" shows them)'):format(n)
+    end
+    for _, l in ipairs(lines) do out[#out + 1] = l end
+  end
+  return table.concat(out, "\n")
+end
+
 local function report(msg)
   io.stdout:flush()
   io.stderr:write(M.trim(msg), "\n")
@@ -319,7 +434,12 @@ end
 -- Runs what compile gave and prints the outcome.
 function M.execute(C, env, fn, err, mode)
   if not fn then return report(err) end
-  local r = table.pack(C.call(fn))
+  -- xpcall inside the interruptible call: the handler writes the traceback
+  -- (C's would name frames as Lua guesses); an error escaping the wrapper
+  -- itself (an interrupt landing there) still comes back through C.
+  local cr = table.pack(C.call(function() return table.pack(xpcall(fn, M.handler)) end))
+  local r = cr
+  if cr[1] then r = cr[2] end
   clear_pending(env)
   if not r[1] then
     -- The terminal echoed ^C without a newline.
