@@ -293,7 +293,13 @@ local function start(history)
   local s = setmetatable({ name = "s" .. counter }, Session)
   -- The shell lingers after gait exits so that its last words stay visible.
   local cmd = ("env GAIT_HISTORY=%s %s; sleep 30"):format(quote(history), quote(exe))
-  local out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 50 %s"):format(socket, s.name, quote(cmd)))
+  local out, ok
+  for _ = 1, 3 do
+    out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 50 %s"):format(socket, s.name, quote(cmd)))
+    -- The server exits with its last session; a new session racing that
+    -- exit fails so, and the next attempt starts a fresh server.
+    if ok or not out:find("server exited unexpectedly", 1, true) then break end
+  end
   if not ok then error("tmux new-session failed: " .. out) end
   -- capture-pane drops trailing blanks: the prompt shows as "gait>".
   s:wait("gait>")
@@ -580,6 +586,47 @@ T.test("an error at the prompt: a short traceback naming a:trot", function()
     T.truthy(not screen:find("stack traceback", 1, true), screen)
     T.truthy(not screen:find("gait.run.run", 1, true), screen)
   end)
+end)
+
+T.test("a run's progress line on a terminal: after gait.progress_after, not when quiet", function()
+  local log = os.tmpname()
+  with_repl(function(s)
+    -- Everything the pane receives, cleared lines too.
+    sh(("tmux -L %s pipe-pane -t %s %s"):format(socket, s.name, quote("cat >> " .. log)))
+    s:type('a = gait.animal "goat"')
+    s:type("r = a:trot{strides = 5, settle = 2}; 'short' .. 'done'")
+    s:wait_line("shortdone")
+    s:type("gait.progress_after = 0")
+    s:type("r = a:trot{strides = 300, settle = 2, quiet = true}; 'quiet' .. 'done'")
+    s:wait_line("quietdone")
+    s:type("r = a:trot{strides = 300, settle = 2}; 'loud' .. 'done'")
+    s:wait("run: stride ")
+    s:wait_line("louddone")
+    s:type("#r.strides")
+    s:wait_line("302")
+    sh(("tmux -L %s pipe-pane -t %s"):format(socket, s.name))
+  end)
+  local text = T.read(log) or ""
+  os.remove(log)
+  local before = text:match("^(.-)quietdone")
+  T.truthy(before, "the log holds the quiet run's end")
+  T.truthy(not before:find("run: stride", 1, true),
+    "a short run (under 2 s) and a quiet one print no progress:\n" .. before:gsub("\r", "\\r"))
+  local loud = text:match("quietdone(.-)louddone") or ""
+  T.truthy(loud:find("run: stride %d+ of 302, [%d.]+ s simulated, "), "the progress line:\n" .. loud)
+  T.truthy(loud:find("\r\27%[K"), "the line is cleared at the end")
+  -- The strides counted grow, up to the strides asked for.
+  local last = -1
+  for k in loud:gmatch("run: stride (%d+) of 302") do
+    T.less(last, tonumber(k) + 1, "strides done never go back"); last = tonumber(k)
+  end
+  T.less(last, 303)
+end)
+
+T.test("no progress line when stdout is not a terminal", function()
+  if not exe then T.skip("needs the gait executable") end
+  local out = sh(quote(exe) .. " -e " .. quote("gait.progress_after = 0; local r = gait.animal('goat'):trot{strides = 100, settle = 2}; print(#r.strides)"))
+  T.equal(out, "102\n")
 end)
 
 T.test("help() lists, ?name shows usage", function()

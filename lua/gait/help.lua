@@ -25,6 +25,8 @@ local entries = {}
 local namespace = core
 
 function H.bind(ns) namespace = ns end
+-- The public namespace (settings such as gait.progress_after live there).
+function H.namespace() return namespace end
 
 -- prefix -> method table; metatable -> prefix.
 local method_tables, kinds, type_names = {}, {}, {}

@@ -42,6 +42,10 @@ gait.starting, gait.transfer = starting.starting, starting.transfer
 gait.acceptance, gait.acceptance_judge, gait.acceptance_rules = acceptance.acceptance, acceptance.judge, acceptance
 gait.mpi, gait.jobs = mpi.info, jobs.run
 gait.scale, gait.allometric = allometry.scale, allometry.allometric
+-- Settings read when used: a run's progress line after this many seconds
+-- on a terminal (false: never); gait.traceback = "full" for every frame at
+-- the prompt.
+gait.progress_after = run.progress_after
 
 help.bind(gait)
 return gait

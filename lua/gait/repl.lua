@@ -330,7 +330,8 @@ end
 -- own files) and, for each call into gait, only its public entry point,
 -- named as the user calls it (help.name_of: "gait.run", "a:trot"), not as
 -- Lua guesses from package.loaded ("gait.run.run").  At most M.max_lines
--- lines in all; gait.traceback = "full" shows every frame.
+-- lines in all; gait.traceback = "full" shows every frame (its help entry
+-- is written below).
 
 M.max_lines = 5
 
@@ -424,6 +425,9 @@ function M.handler(msg)
   end
   return table.concat(out, "\n")
 end
+
+help.register("gait.traceback", 'gait.traceback = "full"',
+  "errors at the prompt show every frame; unset (nil), the user's frames and gait's entry point, at most 5 lines")
 
 local function report(msg)
   io.stdout:flush()

@@ -6,6 +6,8 @@
 -- dt (default the animal's), integrator ("rk4" | "adaptive"), tolerance,
 -- speed (overrides the start speed), trace (true: every step; or an interval
 -- in s), disturb = { at_stride = 10 | at_time = s, ground_stiffness = 0.8 },
+-- quiet (no progress line: one shows on a terminal once a run has taken
+-- gait.progress_after s, default 2, false for never),
 -- max_time (s; at most 1e9 steps), pitch_limit (rad), trace_bytes (the
 -- trace's cap, default 256 MB), energy_tolerance (the energy balance's
 -- bound relative to the run's peak energy; 0: unchecked; gait.h
@@ -23,6 +25,7 @@ local core = require "gait.core"
 local files = require "gait.files"
 local quadruped = require "gait.quadruped"
 local draw = require "gait.draw"
+local help = require "gait.help"
 
 local M = {}
 
@@ -35,7 +38,22 @@ local known_opts = {
   energy_tolerance = true,
   efficiency = true,  -- cot_work's muscle efficiency (gait.defaults.efficiency)
   state = true,  -- a full starting state: a limit cycle's run_state (gait.cycle)
+  quiet = true,  -- no progress line
 }
+
+-- The progress line's delay (gait.progress_after, s of wall clock), or
+-- nil for none: only on a terminal, and not for a quiet run.
+local function progress_after(opts)
+  if opts.quiet or not core._isatty(1) then return nil end
+  local after = rawget(help.namespace(), "progress_after")
+  if after == nil then return M.progress_after end
+  if after == false then return nil end
+  if type(after) ~= "number" or not (after >= 0) then
+    error("gait.progress_after: expected a time >= 0 s (or false), got " .. tostring(after), 3)
+  end
+  return after
+end
+M.progress_after = 2
 
 function M.run(a, g, opts)
   if getmetatable(a) == nil or type(a) ~= "table" or a.leg_length == nil then
@@ -58,6 +76,7 @@ function M.run(a, g, opts)
   for k, v in pairs(opts) do o[k] = v end
   o.dt = o.dt or a.dt
   o.start_speed, o.speed = opts.speed, nil
+  o.quiet, o.progress = nil, progress_after(opts)
   -- A starting state the animal holds for this gait (c:apply(a) of
   -- gait.cycle puts its fixed point there): part of the animal's data.
   if o.state == nil then o.state = params.state end
@@ -215,6 +234,8 @@ if ok and help.register then
   pcall(help.register, "gait.run", "r = gait.run(animal, \"trot\"|\"gallop\", opts)",
     "runs an animal under the paper's controller; returns a result with status, strides and the paper's measures",
     "opts: strides, settle, dt, integrator, tolerance, speed, trace, disturb = {at_stride=, ground_stiffness=}, max_time (at most 1e9 steps), pitch_limit, trace_bytes (default 256 MB), energy_tolerance, efficiency (cot_work's, default 0.25)")
+  pcall(help.register, "gait.progress_after", "gait.progress_after = 2",
+    "seconds of wall clock after which a run shows its progress line on a terminal (strides, simulated time, time left); false: never; a run's quiet = true: not for it")
   pcall(help.register, "gait.accepts", "passes, du, dk = gait.accepts(animal, gait, r)",
     "the stored gaits' acceptance of a 20-stride run r: ok, periodic, valid, speed within 5 %, trot k_leg within 15 % of Farley's")
   pcall(help.register, "gait.farley_k_leg", "k = gait.farley_k_leg(mass)",

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "lua/lgait.h"
 
@@ -244,12 +245,71 @@ static void push_run_trace(lua_State *L, const gait_model *m, const trace_buf *t
     lua_setfield(L, -2, "phase");
 }
 
+/* ---- the progress line ----------------------------------------------------- */
+
+/* A run's progress on the terminal (option progress = s of wall clock
+ * before the first line; lua/gait/run.lua asks for it only when stdout is
+ * a terminal and the run is not quiet): strides done, simulated time, time
+ * left, rewritten in place at most 4 times a second and cleared at the
+ * end.  It rides on the run's sampler, which reads the state and changes
+ * nothing, so a run with the line is step for step the run without it. */
+typedef struct {
+    trace_buf *tb;               /* the trace's sampler too, or NULL */
+    const gait_controller *c;
+    double after;                /* s of wall clock before the first line */
+    double t0, next;             /* wall clock: the start, the next line */
+    double sim0;                 /* s simulated at the start */
+    int want;                    /* strides asked for, settling included */
+    long events0;                /* the controller's stride count at the start */
+    int shown;
+} run_progress;
+
+static double wall_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void progress_sample(void *ctx, const gait_model *m, gait_data *d)
+{
+    run_progress *p = ctx;
+    if (p->tb) sample_row(p->tb, m, d);
+    double now = wall_now();
+    if (now < p->next) return;
+    p->next = now + 0.25;
+    double elapsed = now - p->t0;
+    if (elapsed < p->after) return;
+    /* Strides begin at the reference leg's touchdowns: the first one
+     * starts stride 1, so the count of complete strides is one less. */
+    long done = p->c->stride_events - p->events0 - 1;
+    if (done < 0) done = 0;
+    if (done > p->want) done = p->want;
+    char left[32] = "time left unknown";
+    if (done > 0) {
+        double s = elapsed / (double)done * (double)(p->want - done);
+        if (s < 1) snprintf(left, sizeof left, "under 1 s left");
+        else snprintf(left, sizeof left, "about %.0f s left", s);
+    }
+    printf("\r  run: stride %ld of %d, %.2f s simulated, %s   ", done, p->want, d->t - p->sim0, left);
+    fflush(stdout);
+    p->shown = 1;
+}
+
+static void progress_clear(run_progress *p)
+{
+    if (!p->shown) return;
+    printf("\r\033[K");
+    fflush(stdout);
+}
+
 /* ---- gait._run ------------------------------------------------------------- */
 
 typedef struct {
     gait_data *d;
     gait_stride *strides;
     trace_buf tb;
+    run_progress pr;
 } run_res;
 
 static int run_res_gc(lua_State *L)
@@ -364,9 +424,32 @@ static int l_run(lua_State *L)
         o->sample_dt = every_step ? 0 : fmax(sample, mo.dt);
     }
 
+    lua_getfield(L, O, "progress");
+    if (!lua_isnil(L, -1)) {
+        double after = lua_tonumber(L, -1);
+        if (!lua_isnumber(L, -1) || !(after >= 0 && isfinite(after)))
+            return lgait_error(L, "run: progress: expected a time >= 0 s, got %s", luaL_tolstring(L, -1, NULL));
+        run_progress *pr = &rr->pr;
+        pr->tb = o->sample ? &rr->tb : NULL;
+        pr->c = c;
+        pr->after = after;
+        pr->t0 = wall_now();
+        pr->next = pr->t0;
+        pr->sim0 = d->t;
+        pr->want = o->settle + o->strides;
+        pr->events0 = c->stride_events;
+        o->sample = progress_sample;
+        o->sample_ctx = pr;
+        /* Without a trace, a look at the clock every 10 ms simulated. */
+        if (!pr->tb) o->sample_dt = fmax(0.01, mo.dt);
+    }
+    lua_pop(L, 1);
+
     d->interrupt = &lgait_interrupted;
     gait_measured r;
-    if (gait_run_measured(m, d, c, &mo, rr->strides, cap, &r, err, sizeof err)) return lgait_error(L, "run: %s", err);
+    int rc = gait_run_measured(m, d, c, &mo, rr->strides, cap, &r, err, sizeof err);
+    progress_clear(&rr->pr);
+    if (rc) return lgait_error(L, "run: %s", err);
     if (rr->tb.failed == 1) return luaL_error(L, "run: out of memory for the trace");
     if (rr->tb.failed == 2)
         return lgait_error(L, "run: trace: the trace reached its cap (trace_bytes = %.0f bytes, %zu rows "

@@ -61,13 +61,34 @@ static void read_ga(lua_State *L, int t, gait_ga_opts *o)
     if (!(o->sigma > 0 && o->sigma <= 1)) lgait_error(L, "search: sigma: expected a fraction of the range in (0, 1], got %g", o->sigma);
 }
 
-/* Progress on stderr, one updating line, when stderr is a terminal. */
+/* What the progress line remembers between generations. */
+typedef struct {
+    int generation;           /* the last one shown (0: none yet) */
+    double elapsed;           /* s at it */
+    double per_generation;    /* s: a running mean that weighs recent generations */
+} search_progress;
+
+/* Progress on stderr, one updating line, when stderr is a terminal.  The
+ * time left comes from the generations' recent durations: the mean over
+ * all of them (elapsed / generation) lagged behind a search whose
+ * generations slow down as more of the population survives to run every
+ * stride (it stayed at 16 s from generation 3 to 5), and counted the
+ * generations of a resumed checkpoint as if this process had run them. */
 static void progress_line(void *ctx, const gait_ga_progress *p)
 {
-    (void)ctx;
+    search_progress *sp = ctx;
     double rate = p->elapsed > 0 ? p->evaluations / p->elapsed : 0;
-    double left = p->generation > 0 ? p->elapsed / p->generation * (p->generations - p->generation) : 0;
-    fprintf(stderr, "\rsearch: generation %d/%d  best %.6g  mean %.4g  %.1f eval/s  %.0f s left   ",
+    if (sp->generation > 0 && p->generation > sp->generation) {
+        double g = (p->elapsed - sp->elapsed) / (p->generation - sp->generation);
+        sp->per_generation = sp->per_generation > 0 ? 0.5 * sp->per_generation + 0.5 * g : g;
+    }
+    sp->generation = p->generation;
+    sp->elapsed = p->elapsed;
+    char left[40] = "time left unknown";
+    double s = sp->per_generation * (p->generations - p->generation);
+    if (sp->per_generation > 0)
+        snprintf(left, sizeof left, s < 1 ? "under 1 s left" : "about %.0f s left", s);
+    fprintf(stderr, "\rsearch: generation %d/%d  best %.6g  mean %.4g  %.1f eval/s  %s   ",
             p->generation, p->generations, p->best, p->mean, rate, left);
     if (p->generation == p->generations) fputc('\n', stderr);
     fflush(stderr);
@@ -225,7 +246,8 @@ static int l_search(lua_State *L)
     /* The test hook (lgait_files.c): every checkpoint write of this
      * search fails half-way through a kilobyte, as on a full disk. */
     o.fail_after = lgait_take_write_failure(L, 1024);
-    if (!opt_quiet(L, O) && isatty(STDERR_FILENO)) o.progress = progress_line;
+    search_progress sp = {0, 0, 0};
+    if (!opt_quiet(L, O) && isatty(STDERR_FILENO)) { o.progress = progress_line; o.progress_ctx = &sp; }
     o.interrupt = &lgait_interrupted;
     lgait_mpi_split(&o);
 
