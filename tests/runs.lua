@@ -123,6 +123,78 @@ T.test("a fall's summary says when, why, where in the protocol and what was meas
   T.truthy(text:find(("measures below from the %d strides it completed, all settling"):format(#r.strides), 1, true), text)
 end)
 
+-- A CSV of plain fields (gait writes no quoted ones) into its header and
+-- columns keyed by the header's names, numbers read back as numbers.
+local function read_csv(path)
+  local text = assert(T.read(path), path)
+  local header, cols, n = nil, {}, 0
+  for line in text:gmatch("([^\n]*)\n") do
+    local fields = {}
+    for f in (line .. ","):gmatch("([^,]*),") do fields[#fields + 1] = f end
+    if not header then
+      header = fields
+      for _, h in ipairs(header) do cols[h] = {} end
+    else
+      n = n + 1
+      T.equal(#fields, #header, "row " .. n .. " has a field per column")
+      for i, h in ipairs(header) do cols[h][n] = fields[i] ~= "" and tonumber(fields[i]) or nil end
+    end
+  end
+  return header, cols, n
+end
+
+T.test("r:csv without a trace: read back by its header, units in it, the feet by name", function()
+  local a = gait.animal "goat"
+  local r = a:trot{ strides = 3, settle = 1 }
+  local dir = T.tmpdir()
+  T.equal(r:csv(dir .. "/run.csv"), dir .. "/run.csv")
+  local header, col, n = read_csv(dir .. "/run.csv")
+  for _, h in ipairs(header) do T.truthy(h:find(" %[[%w/]+%]$"), "a unit in " .. h) end
+  for _, leg in ipairs{ "hind_left", "hind_right", "fore_left", "fore_right" } do
+    T.truthy(col[leg .. ".force_y [N]"], leg .. "'s vertical force")
+  end
+  T.truthy(not table.concat(header, ","):find("foot"), "no foot1..4: " .. table.concat(header, ","))
+  -- The trace it ran again for is the one a traced run keeps, bit for bit.
+  local traced = a:trot{ strides = 3, settle = 1, trace = true }:trace()
+  T.equal(n, traced.n)
+  for i = 1, n, 97 do
+    T.equal(col["t [s]"][i], traced.t[i]); T.equal(col["com_y [m]"][i], traced.com_y[i])
+    T.equal(col["hind_left.angle [rad]"][i], traced.q[6][i])
+  end
+  T.equal(col["t [s]"][n], r.time, "the last row at the run's end")
+  -- Physics through the file: over the run the feet's vertical impulse is
+  -- the weight's impulse plus the change of vertical momentum.
+  local impulse, t = 0, col["t [s]"]
+  for i = 2, n do
+    local f0, f1 = 0, 0
+    for _, leg in ipairs{ "hind_left", "hind_right", "fore_left", "fore_right" } do
+      f0 = f0 + col[leg .. ".force_y [N]"][i - 1]; f1 = f1 + col[leg .. ".force_y [N]"][i]
+    end
+    impulse = impulse + 0.5 * (f0 + f1) * (t[i] - t[i - 1])
+  end
+  local m = r.model
+  local s0 = m:state(); for i = 1, #s0.q do s0.q[i] = col[header[3 + i]][1]; s0.qd[i] = col[header[3 + #s0.q + i]][1] end
+  local s1 = m:state(); for i = 1, #s1.q do s1.q[i] = col[header[3 + i]][n]; s1.qd[i] = col[header[3 + #s1.q + i]][n] end
+  local dp = select(2, m:momentum(s1)) - select(2, m:momentum(s0))
+  local weight = r.mass * gait.defaults.gravity * (t[n] - t[1])
+  T.rel(impulse, weight + dp, 0.01, "vertical impulse = M g T + change of momentum")
+  -- The per-stride file: one row per stride, the measured ones marked.
+  T.equal(r:strides_csv(dir .. "/strides.csv"), dir .. "/strides.csv")
+  local sh, sc, sn = read_csv(dir .. "/strides.csv")
+  for _, h in ipairs(sh) do T.truthy(h:find(" %[[%w/]+%]$"), "a unit in " .. h) end
+  T.equal(sn, #r.strides)
+  local measured = 0
+  for i = 1, sn do
+    measured = measured + sc["measured [1]"][i]
+    T.equal(sc["speed [m/s]"][i], r.strides[i].speed)
+    T.equal(sc["fore_right.contact_time [s]"][i], r.strides[i].legs[4].contact_time)
+    if i > 1 then T.equal(sc["t0 [s]"][i], sc["t1 [s]"][i - 1], "strides follow each other") end
+  end
+  T.equal(measured, r.measured)
+  T.equal(sc["measured [1]"][1], 0, "the settling stride is not measured")
+  T.remove_tree(dir)
+end)
+
 T.test("bad run options are errors naming the option", function()
   local a = gait.animal "horse_small"
   T.errors(function() a:trot{ strides = 0 } end, "strides: expected a whole number from 3 to 100000, got 0")

@@ -718,7 +718,11 @@ local function time_panels(who, r, what)
     panel.series = { { x = tr.t, y = y, with = "lines", title = "pitch" } }
     panel.ylabel, panel.title, panel.key = "pitch (deg)", "trunk pitch", false
   elseif what == "forces" then
-    local legs = { "hind left", "hind right", "fore left", "fore right" }
+    -- Each foot by its leg's name in the layout, as r:csv names it.
+    local legs = {}
+    for _, leg in ipairs(r.layout and r.layout.legs or {}) do
+      if leg.foot then legs[leg.foot] = leg.name:gsub("_", " ") end
+    end
     panel.series = {}
     for f = 1, #tr.force_y do
       panel.series[f] = { x = tr.t, y = tr.force_y[f], with = "lines", title = legs[f] or ("foot " .. f) }

@@ -88,38 +88,143 @@ function M.run(a, g, opts)
   r.strides_asked = opts.strides or math.tointeger(core.defaults.strides)
   r.model = m
   r.layout = layout   -- the bodies' and coordinates' roles (legs, trunk, ...)
-  -- The animal as it ran (a copy): what r:draw draws.
+  -- The animal as it ran (a copy): what r:draw draws, and with the
+  -- options what r:csv runs again when it needs a trace.
   r.subject = type(a.copy) == "function" and a:copy() or a
+  r.opts = {}
+  for k, v in pairs(opts) do r.opts[k] = v end
   return setmetatable(r, Run)
 end
 
 -- The sampled time series of the run (ask for it with trace = true).
 function Run:trace()
   if not self._trace then
-    error("r:trace(): this run kept no trace; run it with trace = true (or an interval in s)", 2)
+    error("r:trace(): this run kept no trace; run it with trace = true (or an interval in s), " ..
+      "or r:csv(path), which runs it again with one", 2)
   end
   return self._trace
 end
 
--- Writes the trace as CSV, atomically (a temporary file, then a rename).
-function Run:csv(path)
-  local tr = self:trace()
-  local cols, names = { tr.t, tr.com_x, tr.com_y }, { "t", "com_x", "com_y" }
-  for i, n in ipairs(tr.names) do cols[#cols + 1] = tr.q[i]; names[#names + 1] = n end
-  for i, n in ipairs(tr.names) do cols[#cols + 1] = tr.qd[i]; names[#names + 1] = n .. "_rate" end
-  for f = 1, #tr.force_x do
-    cols[#cols + 1] = tr.force_x[f]; names[#names + 1] = "foot" .. f .. "_fx"
-    cols[#cols + 1] = tr.force_y[f]; names[#names + 1] = "foot" .. f .. "_fy"
+-- The run again, from the same animal and options, with a trace at every
+-- step; its trace becomes this run's.  The trace's sampler reads the state
+-- and changes nothing, so the second run is the first step for step: that
+-- is checked (status, strides, end time, final state), not assumed.
+local function retrace(self, who)
+  if type(self.subject) ~= "table" or type(self.opts) ~= "table" then
+    error(who .. ": this run kept no trace and no animal to run again; run it with trace = true", 3)
   end
-  local lines = { table.concat(names, ",") }
+  local o = {}
+  for k, v in pairs(self.opts) do o[k] = v end
+  o.trace = true
+  local r = M.run(self.subject, self.gait, o)
+  local same = r.status == self.status and #r.strides == #self.strides and r.time == self.time
+  for i = 1, #(self.state and self.state.q or {}) do
+    if r.state.q[i] ~= self.state.q[i] then same = false end
+  end
+  if not same then
+    error(string.format("%s: the run again with a trace differs from this one (%s at %.6g s, not %s at %.6g s); " ..
+      "run it with trace = true", who, r.status, r.time, self.status, self.time), 3)
+  end
+  self._trace = r._trace
+  return self._trace
+end
+
+-- Units of a trace column by its coordinate's kind (the last part of the
+-- name): positions and slides in m, angles in rad.
+local function coordinate_unit(name)
+  if name:match("%.angle$") then return "rad" end
+  return "m"
+end
+
+-- The legs' names (hind_left, ...) by foot index, as the layout has them.
+local function foot_names(self, n)
+  local out = {}
+  for _, leg in ipairs(self.layout and self.layout.legs or {}) do
+    if leg.foot then out[leg.foot] = leg.name end
+  end
+  for f = 1, n do out[f] = out[f] or ("foot_" .. f) end
+  return out
+end
+
+local function write_csv(who, path, header, cols, n)
+  local lines = {}
+  local head = {}
+  for i, h in ipairs(header) do head[i] = files.csv_field(h) end
+  lines[1] = table.concat(head, ",")
   local row = {}
-  for i = 1, tr.n do
-    for c = 1, #cols do row[c] = string.format("%.17g", cols[c][i]) end
+  for i = 1, n do
+    for c = 1, #cols do
+      local v = cols[c][i]
+      -- Missing values (a leg that did not lift off) are empty fields.
+      row[c] = (v == nil or v ~= v) and "" or files.csv_field(v)
+    end
     lines[#lines + 1] = table.concat(row, ",")
   end
-  local ok, err = pcall(files.write_atomic, path, table.concat(lines, "\n") .. "\n", "r:csv")
-  if not ok then error(err, 2) end
+  local ok, err = pcall(files.write_atomic, path, table.concat(lines, "\n") .. "\n", who)
+  if not ok then error(err, 3) end
   return path
+end
+
+-- Writes the trace as CSV, atomically (a temporary file, then a rename):
+-- one row per sample, each header "name [unit]".  A run without a trace
+-- is run again with one first (see retrace).
+function Run:csv(path)
+  if type(path) ~= "string" then error("r:csv: path: expected a file name, got " .. type(path), 2) end
+  local tr = self._trace or retrace(self, "r:csv")
+  local cols, names = { tr.t, tr.com_x, tr.com_y }, { "t [s]", "com_x [m]", "com_y [m]" }
+  for i, n in ipairs(tr.names) do cols[#cols + 1] = tr.q[i]; names[#names + 1] = n .. " [" .. coordinate_unit(n) .. "]" end
+  for i, n in ipairs(tr.names) do
+    cols[#cols + 1] = tr.qd[i]; names[#names + 1] = n .. "_rate [" .. coordinate_unit(n) .. "/s]"
+  end
+  local feet = foot_names(self, #tr.force_x)
+  for f = 1, #tr.force_x do
+    cols[#cols + 1] = tr.force_x[f]; names[#names + 1] = feet[f] .. ".force_x [N]"
+    cols[#cols + 1] = tr.force_y[f]; names[#names + 1] = feet[f] .. ".force_y [N]"
+  end
+  return write_csv("r:csv", path, names, cols, tr.n)
+end
+
+-- A stride's own columns, then each leg's, with units.
+local STRIDE_COLUMNS = {
+  { "t0", "s" }, { "t1", "s" }, { "x0", "m" }, { "x1", "m" }, { "speed", "m/s" }, { "height", "m" },
+  { "pitch", "rad" }, { "peak_force", "N" }, { "peak_force_ground", "N" }, { "aerial_time", "s" },
+  { "aerial_fraction", "1" }, { "positive_work", "J" },
+}
+local LEG_COLUMNS = {
+  { "landed", "1" }, { "touchdown", "s" }, { "liftoff", "s" }, { "contact_time", "s" }, { "peak_force", "N" },
+  { "peak_force_ground", "N" }, { "dy", "m" }, { "angle_touchdown", "rad" }, { "excursion", "rad" },
+  { "length_touchdown", "m" }, { "length_rate_touchdown", "m/s" }, { "swing_depth", "m" },
+  { "touchdown_depth", "m" }, { "retracting", "1" },
+}
+
+-- Writes the run's strides as CSV, atomically: one row per stride,
+-- settling included (column measured: 1 for the strides the measures come
+-- from, as the run policy picks them), each leg's record under its name.
+function Run:strides_csv(path)
+  if type(path) ~= "string" then error("r:strides_csv: path: expected a file name, got " .. type(path), 2) end
+  local strides = self.strides or {}
+  local n = #strides
+  local first = n > (self.settle or 0) and (self.settle or 0) or 0
+  local header, cols = { "stride [1]", "measured [1]" }, { {}, {} }
+  for i = 1, n do cols[1][i] = i; cols[2][i] = i > first and 1 or 0 end
+  for _, c in ipairs(STRIDE_COLUMNS) do
+    local col = {}
+    for i, s in ipairs(strides) do col[i] = s[c[1]] end
+    header[#header + 1] = c[1] .. " [" .. c[2] .. "]"; cols[#cols + 1] = col
+  end
+  local legs = foot_names(self, 4)
+  for l = 1, 4 do
+    for _, c in ipairs(LEG_COLUMNS) do
+      local col = {}
+      for i, s in ipairs(strides) do
+        local v = s.legs and s.legs[l] and s.legs[l][c[1]]
+        if type(v) == "boolean" then v = v and 1 or 0 end
+        col[i] = v
+      end
+      header[#header + 1] = legs[l] .. "." .. c[1] .. " [" .. c[2] .. "]"; cols[#cols + 1] = col
+    end
+  end
+  return write_csv("r:strides_csv", path, header, cols, n)
 end
 
 local function fmt(v, scale, digits)
@@ -252,7 +357,10 @@ if ok and help.register then
   pcall(help.register, "r:trace", "tr = r:trace()",
     "the run's sampled time series (t, com_x, com_y, q, qd, feet forces); the run needs trace = true")
   pcall(help.register, "r:csv", "path = r:csv(path)",
-    "writes the run's trace as CSV (one row per sample), atomically; the run needs trace = true")
+    "writes the run's trace as CSV (one row per sample, headers \"name [unit]\", feet by leg name), atomically; a run without a trace is run again with one",
+    "columns: t [s], com_x/com_y [m], each coordinate [m or rad] and its _rate, each leg's ground force (hind_left.force_x [N], ...); doc/files.md")
+  pcall(help.register, "r:strides_csv", "path = r:strides_csv(path)",
+    "writes the run's strides as CSV (one row per stride, settling included, measured = 1 for the measured ones; each leg's record by name), atomically")
   pcall(help.register, "r:series", "values = r:series(field)",
     "one per-stride field (\"height\", \"speed\", ...) of every stride, as an array")
 end
