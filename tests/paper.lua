@@ -98,7 +98,7 @@ local function words(line)
 end
 
 local ANIMALS = gait.paper_animals
-local PANELS = { "2A", "2B", "2C", "2D", "3A", "3B", "3C" }
+local PANELS = { "2A", "2B", "2C", "2D", "3A", "3B", "3C", "3D" }
 local PNG = "\137PNG\r\n\26\n"
 
 -- Columns of the measures table after animal, status, strides, periodic, p.
@@ -240,9 +240,9 @@ local function check_outputs(dir, out, strides)
     local svg = slurp(dir .. "/fig1_" .. animal .. ".svg")
     T.truthy(svg and svg:find("<svg", 1, true), "fig1_" .. animal .. ".svg is SVG")
   end
-  -- The figures: seven panels and the two composite figures, PNG and SVG.
+  -- The figures: eight panels and the two composite figures, PNG and SVG.
   if have_gnuplot then
-    for _, name in ipairs { "2A", "2B", "2C", "2D", "3A", "3B", "3C", "2", "3" } do
+    for _, name in ipairs { "2A", "2B", "2C", "2D", "3A", "3B", "3C", "3D", "2", "3" } do
       local png = slurp(dir .. "/fig" .. name .. ".png")
       T.truthy(png, "fig" .. name .. ".png written")
       T.equal(png:sub(1, 8), PNG, "fig" .. name .. ".png signature")
@@ -333,11 +333,10 @@ T.test("gait.figures: panels are the paper's, and unknown ones are named", funct
   local F = require "gait.figures"
   local fits = {}
   for _, l in ipairs(F.layout) do
-    for _, q in ipairs { l.quantity, l.second } do
-      fits[#fits + 1] = { quantity = q, gait = l.gait, label = q, masses = { 1, 10, 100 },
-                          values = { 1, 2, 4 }, fit = gait.fit({ 1, 10, 100 }, { 1, 2, 4 }),
-                          ref = gait.reference(q, l.gait) }
-    end
+    local q = l.quantity
+    fits[#fits + 1] = { quantity = q, gait = l.gait, label = q, masses = { 1, 10, 100 },
+                        values = { 1, 2, 4 }, fit = gait.fit({ 1, 10, 100 }, { 1, 2, 4 }),
+                        ref = gait.reference(q, l.gait) }
   end
   local ids = {}
   for _, l in ipairs(F.layout) do ids[#ids + 1] = l.id end
@@ -345,16 +344,35 @@ T.test("gait.figures: panels are the paper's, and unknown ones are named", funct
   for _, id in ipairs(PANELS) do
     local p = F.panel(id, fits)
     T.truthy(p.logx and p.logy, id .. " log-log")
-    -- Our points, our fit and the experimental line (twice in 3C).
-    T.equal(#p.series, id == "3C" and 6 or 3, id .. " series")
+    -- Our points, our fit, the experimental line and the paper's model
+    -- line, each on the panel's one y axis.
+    T.equal(#p.series, 4, id .. " series")
+    T.truthy(p.series[3].with:find("dt 2") and p.series[4].with:find("dt 4"), id .. ": the two reference lines dashed")
+    T.truthy(p.series[4].title:find("paper's model", 1, true), p.series[4].title)
+    for _, s in ipairs(p.series) do T.equal(s.axes, nil, id .. ": no second y axis") end
+    -- The y range holds every value drawn.
+    for _, s in ipairs(p.series) do
+      for k = 0, 10 do
+        local y = s.fn and s.fn(s.range[1] * (s.range[2] / s.range[1]) ^ (k / 10)) or s.y[k + 1]
+        if y then T.truthy(y >= p.yrange[1] and y <= p.yrange[2], ("%s: %g in [%g, %g]"):format(id, y, p.yrange[1], p.yrange[2])) end
+      end
+    end
+    T.truthy(not p.ylabel:find("%^%-"), id .. ": exponents typeset: " .. p.ylabel)
   end
+  T.truthy(F.panel("2A", fits).ylabel:find("k_{vert}", 1, true), "k_vert's subscript typeset")
+  -- Narrow log axes are labelled between the decades, wide ones not.
+  local ticks = F.log_ticks(24, 47)
+  T.truthy(#ticks >= 3, "ticks in [24, 47]: " .. table.concat(ticks, " "))
+  for _, v in ipairs(ticks) do T.truthy(v >= 24 and v <= 47, v .. " in range") end
+  T.same({ F.log_ticks(0.7, 2.4) }, { { 0.8, 1, 1.5, 2 }, '("0.8" 0.8, "1" 1, "1.5" 1.5, "2" 2)' })
+  T.equal(F.log_ticks(0.1, 1000), nil, "four decades: the decades")
   T.errors(function() F.panel("2E", fits) end, "unknown panel \"2E\"")
   T.errors(function() F.panel("2A", {}) end, "needs the fit of k_vert")
   T.errors(function() F.paper(nil, fits) end, "dir: expected a directory name")
   if have_gnuplot then
     local dir = tmpdir()
     local files = F.paper(dir, fits)
-    T.equal(#files, 18, "7 panels and 2 figures, PNG and SVG")
+    T.equal(#files, 20, "8 panels and 2 figures, PNG and SVG")
     cleanup(dir)
   end
 end)

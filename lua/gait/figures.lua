@@ -12,34 +12,39 @@
 --     ref = gait.reference(quantity, gait) }
 --
 -- Fig. 2 (trot, 2 x 2): A k_vert, B touchdown angle, C peak vertical force,
--- D cost of transport.  Fig. 3 (gallop, 1 x 3): A stride frequency,
--- B hindlimb excursion angle, C forelimb duty factor (left axis) and peak
--- force per body weight (right axis).  Every panel is log-log against body
--- mass, with our points, our fit line over our mass range and the
--- experimental regression over the animals' range (dashed), as the paper
--- draws them.  F.paper writes fig2.png/.svg, fig3.png/.svg and each panel
--- alone (fig2A.png ... fig3C.svg); it returns the paths, or nil and the
--- message of gait.plot when gnuplot is missing.
+-- D cost of transport.  Fig. 3 (gallop, 2 x 2): A stride frequency,
+-- B hindlimb excursion angle, C forelimb duty factor, D peak force per body
+-- weight (the paper's 3C carries the last two on two y axes; here they are
+-- two panels, each read against its own axis).  Every panel is log-log
+-- against body mass, with our points and our fit line over our mass range,
+-- the experimental regression over the animals' range (dashed) and the
+-- paper's own model line (the table's "model a, b", dash-dotted), in
+-- typeset units (gnuplot's enhanced text).  Narrow y axes (under about two
+-- decades) span the values drawn and are labelled between the decades; the
+-- legend sits below the axes, clear of the data.  F.paper writes
+-- fig2.png/.svg, fig3.png/.svg and each panel alone (fig2A.png ...
+-- fig3D.svg); it returns the paths, or nil and the message of gait.plot
+-- when gnuplot is missing.
 local plot = require "gait.plot"
 
 local format = string.format
 local F = {}
 
--- Which quantity each panel shows.  3C carries two, on two y axes.
+-- Which quantity each panel shows; labels in gnuplot's enhanced text.
 F.layout = {
-  { id = "2A", gait = "trot", quantity = "k_vert", title = "vertical stiffness", ylabel = "vertical stiffness k_vert (kN/m)" },
+  { id = "2A", gait = "trot", quantity = "k_vert", title = "vertical stiffness", ylabel = "vertical stiffness k_{vert} (kN m^{-1})" },
   { id = "2B", gait = "trot", quantity = "touchdown_angle", title = "limb angle from the vertical at touchdown", ylabel = "limb angle at touchdown (deg)" },
   { id = "2C", gait = "trot", quantity = "peak_force", title = "peak vertical ground-reaction force", ylabel = "peak vertical force F (N)" },
-  { id = "2D", gait = "trot", quantity = "cot", title = "metabolic cost of transport", ylabel = "cost of transport (J kg^-1 m^-1)" },
-  { id = "3A", gait = "gallop", quantity = "stride_frequency", title = "stride frequency", ylabel = "stride frequency (min^-1)" },
+  { id = "2D", gait = "trot", quantity = "cot", title = "metabolic cost of transport", ylabel = "cost of transport (J kg^{-1} m^{-1})" },
+  { id = "3A", gait = "gallop", quantity = "stride_frequency", title = "stride frequency", ylabel = "stride frequency (min^{-1})" },
   { id = "3B", gait = "gallop", quantity = "hind_excursion_angle", title = "hindlimb excursion angle", ylabel = "hindlimb excursion angle (deg)" },
-  { id = "3C", gait = "gallop", quantity = "fore_duty_factor", title = "forelimb duty factor and peak force per weight", ylabel = "forelimb duty factor (%)",
-    second = "force_per_weight", y2label = "peak force per body weight F/(Mg)" },
+  { id = "3C", gait = "gallop", quantity = "fore_duty_factor", title = "forelimb duty factor", ylabel = "forelimb duty factor (%)" },
+  { id = "3D", gait = "gallop", quantity = "force_per_weight", title = "peak force per body weight", ylabel = "peak force per body weight F/(Mg)" },
 }
 F.figures = {
-  { name = "fig2", panels = { "2A", "2B", "2C", "2D" }, layout = { 2, 2 }, size = { 1100, 900 },
+  { name = "fig2", panels = { "2A", "2B", "2C", "2D" }, layout = { 2, 2 }, size = { 1100, 1000 },
     title = "Fig. 2: trotting at the preferred trotting speed" },
-  { name = "fig3", panels = { "3A", "3B", "3C" }, layout = { 1, 3 }, size = { 1500, 520 },
+  { name = "fig3", panels = { "3A", "3B", "3C", "3D" }, layout = { 2, 2 }, size = { 1100, 1000 },
     title = "Fig. 3: galloping at the trot-gallop transition speed" },
 }
 
@@ -55,33 +60,96 @@ local function find_fit(fits, quantity, g)
   return nil
 end
 
-local function short_law(a, b)
-  return format("%.3g M^{%.3g}", a, b):gsub("[{}]", "")
+-- Free text in enhanced mode: the characters gnuplot would read as markup.
+local function plain(s) return (tostring(s):gsub("[_^@&~{}]", "\\%0")) end
+F.plain = plain
+
+-- "3.64 M^{0.569}" typeset, the exponent raised.
+local function law(a, b)
+  return format("%.3g M^{%.3g}", a, b)
 end
 
--- The series of one quantity: our points, our fit, the data's regression.
--- axes: nil or "x1y2"; tag distinguishes two quantities in one panel.
-local function quantity_series(f, axes, tag)
+local BLUE, GREY, GREEN = "'#1f4e9c'", "'#555555'", "'#2e8b3a'"
+
+-- The series of one quantity: our points and fit, the data's regression,
+-- the paper's model line.
+local function quantity_series(f)
   local s = {}
-  tag = tag and (tag .. ": ") or ""
-  local pt = axes and "points pt 6 ps 1.6 lc rgb '#b03020'" or "points pt 7 ps 1.6 lc rgb '#1f4e9c'"
-  s[#s + 1] = { x = f.masses, y = f.values, with = pt, axes = axes,
-                title = format("%sours (n = %d)", tag, #f.masses) }
+  s[#s + 1] = { x = f.masses, y = f.values, with = "points pt 7 ps 1.6 lc rgb " .. BLUE,
+                title = format("ours (n = %d)", #f.masses) }
   if f.fit then
     local lo, hi = math.huge, -math.huge
     for _, m in ipairs(f.masses) do lo, hi = math.min(lo, m), math.max(hi, m) end
     local a, b = f.fit.a, f.fit.b
-    s[#s + 1] = { fn = function(m) return a * m ^ b end, range = { lo, hi }, axes = axes,
-                  with = axes and "lines lw 2 lc rgb '#b03020'" or "lines lw 2 lc rgb '#1f4e9c'",
-                  title = format("%sours %s, r2 = %.2f", tag, short_law(a, b), f.fit.r2) }
+    s[#s + 1] = { fn = function(m) return a * m ^ b end, range = { lo, hi },
+                  with = "lines lw 2 lc rgb " .. BLUE,
+                  title = format("ours %s, r^2 = %.2f", law(a, b), f.fit.r2) }
   end
   local d = f.ref and f.ref.data
   if d then
-    s[#s + 1] = { fn = function(m) return d.a * m ^ d.b end, range = F.data_range, axes = axes,
-                  with = "lines dt 2 lw 2 lc rgb " .. (axes and "'#e08060'" or "'#555555'"),
-                  title = format("%sdata %s (%s)", tag, short_law(d.a, d.b), d.reference or "experiment") }
+    s[#s + 1] = { fn = function(m) return d.a * m ^ d.b end, range = F.data_range,
+                  with = "lines dt 2 lw 2 lc rgb " .. GREY,
+                  title = format("data %s (%s)", law(d.a, d.b), plain(d.reference or "experiment")) }
+  end
+  local pm = f.ref and f.ref.model
+  if pm then
+    s[#s + 1] = { fn = function(m) return pm.a * m ^ pm.b end, range = F.data_range,
+                  with = "lines dt 4 lw 2 lc rgb " .. GREEN,
+                  title = format("paper's model %s (Herr et al. 2002)", law(pm.a, pm.b)) }
   end
   return s
+end
+
+-- Labelled ticks for a log axis from lo to hi: the decades when the axis
+-- spans more than about two of them, else 1-2-5 (or finer) values between,
+-- so a reader can tell 37 from 75.  Returns a gnuplot tic list or nil.
+function F.log_ticks(lo, hi)
+  if not (lo > 0 and hi > lo) then return nil end
+  if hi / lo > 150 then return nil end
+  local sets = { { 1, 2, 5 }, { 1, 2, 3, 5 }, { 1, 1.5, 2, 3, 4, 5, 6, 8 },
+                 { 1, 1.2, 1.5, 2, 2.5, 3, 3.5, 4, 4.5, 5, 6, 7, 8, 9 } }
+  for k, mantissas in ipairs(sets) do
+    local ticks = {}
+    for e = math.floor(math.log(lo, 10)) - 1, math.ceil(math.log(hi, 10)) do
+      for _, m in ipairs(mantissas) do
+        local v = m * 10 ^ e
+        -- Round the decimal noise off (3 * 10^-1 is 0.30000000000000004).
+        v = tonumber(format("%.6g", v))
+        if v >= lo * (1 - 1e-9) and v <= hi * (1 + 1e-9) then ticks[#ticks + 1] = v end
+      end
+    end
+    if #ticks >= 4 or k == #sets then
+      local parts = {}
+      for i, v in ipairs(ticks) do parts[i] = format('"%g" %.6g', v, v) end
+      return ticks, "(" .. table.concat(parts, ", ") .. ")"
+    end
+  end
+  return nil
+end
+
+-- The y range of a log panel: every value its series draw over the x
+-- range, widened a little; nil leaves gnuplot's decades.
+local function y_span(series)
+  local lo, hi = math.huge, -math.huge
+  for _, s in ipairs(series) do
+    if s.fn then
+      for i = 0, 40 do
+        local r = s.range
+        local y = s.fn(r[1] * (r[2] / r[1]) ^ (i / 40))
+        if y > 0 and y < math.huge then lo, hi = math.min(lo, y), math.max(hi, y) end
+      end
+    else
+      for _, y in ipairs(s.y) do
+        if y > 0 and y < math.huge then lo, hi = math.min(lo, y), math.max(hi, y) end
+      end
+    end
+  end
+  if not (lo > 0 and hi >= lo) then return nil end
+  if hi / lo < 1.5 then
+    local mid = math.sqrt(lo * hi)
+    lo, hi = mid / 1.3, mid * 1.3
+  end
+  return lo / 1.12, hi * 1.12
 end
 
 -- One panel (gait.plot description, without output) by its id ("2A"...).
@@ -103,27 +171,22 @@ function F.panel(id, fits)
   local panel = {
     title = format("%s  %s (%s)", id:sub(2), L.title, L.gait),
     xlabel = "body mass M (kg)", ylabel = L.ylabel, logx = true, logy = true,
-    xrange = F.xrange, key = "top left font ',9' spacing 1.1",
+    xrange = F.xrange,
+    -- Below the axes: never over the points or the lines.
+    key = "outside below center vertical Left reverse font ',9' spacing 1.0 samplen 3 height 2",
   }
-  local series = quantity_series(f, nil, L.second and "DF" or nil)
-  if L.second then
-    local f2 = find_fit(fits, L.second, L.gait)
-    if not f2 then
-      error(format("gait.figures: panel %s needs the fit of %s (%s), which is not in fits", id, L.second, L.gait), 2)
+  panel.series = quantity_series(f)
+  local lo, hi = y_span(panel.series)
+  if lo then
+    local ticks, tics = F.log_ticks(lo, hi)
+    if tics then
+      panel.yrange = { lo, hi }
+      panel.commands = { "set ytics " .. tics }
+    else
+      -- A wide axis: whole decades, labelled.
+      panel.yrange = { 10 ^ math.floor(math.log(lo, 10)), 10 ^ math.ceil(math.log(hi, 10)) }
     end
-    panel.logy2, panel.y2label = true, L.y2label
-    panel.key = "bottom left font ',9' spacing 1.1"
-    -- The duty factor sits near 30-50 %, F/Mg near 2-3: ranges that keep
-    -- the two sets apart on the page, widened to whatever the runs gave.
-    local function span(ff, lo, hi)
-      for _, v in ipairs(ff.values) do lo, hi = math.min(lo, v / 1.5), math.max(hi, v * 1.5) end
-      return { lo, hi }
-    end
-    panel.yrange = span(f, 10, 100)
-    panel.y2range = span(f2, 0.5, 10)
-    for _, s in ipairs(quantity_series(f2, "x1y2", "F/Mg")) do series[#series + 1] = s end
   end
-  panel.series = series
   return panel
 end
 
@@ -156,13 +219,15 @@ function F.paper(dir, fits, opts)
         for i, id in ipairs(fig.panels) do
           local spec = copy(panels[i])
           spec.output = format("%s/fig%s.%s", dir, id, ext)
-          spec.size = { 700, 520 }
+          spec.size = { 700, 600 }
+          spec.enhanced = true
           local path, msg = plot.plot(spec)
           if not path then return nil, msg end
           written[#written + 1] = path
         end
         local path, msg = plot.plot { panels = panels, layout = fig.layout, title = fig.title,
-                                      size = fig.size, output = format("%s/%s.%s", dir, fig.name, ext) }
+                                      size = fig.size, output = format("%s/%s.%s", dir, fig.name, ext),
+                                      enhanced = true }
         if not path then return nil, msg end
         written[#written + 1] = path
       end
@@ -174,10 +239,10 @@ end
 local ok, help = pcall(require, "gait.help")
 if ok and type(help) == "table" and help.register then
   pcall(help.register, "gait.figures.paper", "files = require('gait.figures').paper(dir, fits)",
-    "draws the paper's Fig. 2 (A-D, trot) and Fig. 3 (A-C, gallop) as PNG and SVG, each panel also alone",
+    "draws the paper's Fig. 2 (A-D, trot) and Fig. 3 (A-D, gallop) as PNG and SVG, each panel also alone",
     "fits: the quantity fits of scripts/paper.lua (quantity, gait, masses, values, fit, ref).")
   pcall(help.register, "gait.figures.panel", "panel = gait.figures.panel(id, fits)",
-    "one panel of the paper's figures (\"2A\" ... \"3C\") as a plot description for gait.plot")
+    "one panel of the paper's figures (\"2A\" ... \"3D\") as a plot description for gait.plot (enhanced text)")
 end
 
 return F
