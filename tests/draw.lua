@@ -206,6 +206,21 @@ T.test("r:plot: per-stride and time series, to a file or the terminal", function
   local text = r:plot("height", { echo = false })
   T.truthy(type(text) == "string" and text:find("stride", 1, true), "dumb terminal text")
   T.errors(function() r:plot("wobble") end, "unknown series \"wobble\"")
+  -- The settling strides apart from the measured ones, each labelled.
+  local settled = gait.animal("horse_small"):trot { strides = 3, settle = 2 }
+  local strides = settled:plot("height", { echo = false })
+  T.truthy(strides:find("settling", 1, true) and strides:find("measured", 1, true), strides)
+  T.truthy(not r:plot("height", { echo = false }):find("settling", 1, true), "no settling: no mark")
+  -- No two joint or foot lines in one colour.
+  for _, what in ipairs{ "joints", "forces" } do
+    local svg = slurp(r:plot(what, dir .. "/" .. what .. "2.svg"))
+    local colours, n = {}, 0
+    for c in svg:gmatch("stroke='(rgb%([^)]*%))'") do
+      if not colours[c] and c ~= "rgb(  0,   0,   0)" and c ~= "rgb(255, 255, 255)" then colours[c] = true; n = n + 1 end
+    end
+    local lines = what == "joints" and 6 or 4
+    T.less(lines - 1, n, what .. ": distinct colours " .. n)
+  end
   T.errors(function() r:plot(nil) end, "what: expected one of")
   T.errors(function() r:plot("height", 5) end, "expected a file name or an options table")
   cleanup(dir)

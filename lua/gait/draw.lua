@@ -276,13 +276,29 @@ local function svg_body(sc, v, mp)
     n3(max(0, mp.h - Y(sc.ground)))))
   add(format('<line class="ground" x1="0" y1="%s" x2="%s" y2="%s" stroke="#6b4f2a" stroke-width="2"/>',
     gy, n3(mp.w), gy))
-  -- Ticks fixed to the ground, so a moving animal is seen to move.
+  -- Ticks fixed to the ground, so a moving animal is seen to move, each
+  -- labelled with its distance along the ground in m.
   local step = sc.leg_length / 2
+  local text = '<text class="%s" x="%s" y="%s" font-family="sans-serif" font-size="%d" fill="%s"%s>%s</text>'
   for k = math.ceil(v.xmin / step), math.floor(v.xmax / step) do
     local x = n3(X(k * step))
     add(format('<line class="tick" x1="%s" y1="%s" x2="%s" y2="%s" stroke="#6b4f2a" stroke-width="1"/>',
       x, gy, x, n3(Y(sc.ground) + 6)))
+    add(format(text, "tick-label", x, n3(Y(sc.ground) + 20), 11, "#6b4f2a", ' text-anchor="middle"',
+      format("%.3g", k * step)))
   end
+  add(format(text, "ground-label", "8", n3(min(mp.h - 6, Y(sc.ground) + 38)), 11, "#6b4f2a", "",
+    format("ground (y = 0); x in m, ticks every L0/2 = %.3g m", step)))
+  -- A scale bar: a round length of about a quarter of the view.
+  local span = v.xmax - v.xmin
+  local bar = 10 ^ math.floor(math.log(span / 4, 10))
+  for _, m in ipairs{ 5, 2 } do if m * bar <= span / 4 then bar = m * bar break end end
+  local x2, yb = mp.w - 16, 30
+  local x1 = x2 - bar * mp.s
+  add(format('<path class="scale" d="M%s,%s v8 M%s,%s H%s M%s,%s v8" stroke="#333333" stroke-width="2" fill="none"/>',
+    n3(x1), yb - 4, n3(x1), yb, n3(x2), n3(x2), yb - 4))
+  add(format(text, "scale-label", n3((x1 + x2) / 2), yb - 8, 12, "#333333", ' text-anchor="middle"',
+    format("%g m", bar)))
   -- Far side first, so the near side covers it.
   for pass = 1, 2 do
     for _, s in ipairs(sc.segments) do
@@ -675,11 +691,63 @@ function D.series_names(r)
   return s
 end
 
+-- Distinct colours, and dash patterns as well for print in grey: no two
+-- series of a plot alike (gnuplot's own cycle repeats its blues).
+local PALETTE = { "#1f4e9c", "#c0392b", "#2e8b3a", "#8e44ad", "#e67e22", "#17a2b8", "#6d4c41", "#d63384" }
+local function line_style(k)
+  return format("lw 1.5 lc rgb '%s' dt %d", PALETTE[(k - 1) % #PALETTE + 1], (k - 1) // #PALETTE + 1)
+end
+-- The legend below the axes, clear of the data.
+local KEY_BELOW = "outside below center horizontal height 1"
+-- The joints under their anatomical names.
+local JOINT_TITLES = {
+  ["front_trunk.angle"] = "back (front trunk)", ["head.angle"] = "neck (head)",
+  ["hind_left.angle"] = "hind left hip", ["hind_right.angle"] = "hind right hip",
+  ["fore_left.angle"] = "fore left shoulder", ["fore_right.angle"] = "fore right shoulder",
+}
+
+-- A round step giving about n intervals over span.
+local function nice_step(span, n)
+  if not (span > 0) then return nil end
+  local raw = span / n
+  local e = 10 ^ math.floor(math.log(raw, 10))
+  for _, m in ipairs{ 1, 2, 2.5, 5, 10 } do if m * e >= raw then return m * e end end
+  return 10 * e
+end
+
+-- Every stride, the settling ones apart (open grey points, left of a
+-- dotted line) from the measured ones the run's measures come from (the
+-- run policy's choice: after the settling, or all when it stopped sooner).
+-- Ticks at round steps, few enough that labels keep apart in a small panel.
 local function stride_panel(r, what)
   local d = STRIDE_SERIES[what]
-  local x, y = {}, {}
-  for i, s in ipairs(r.strides) do x[i] = i; y[i] = (s[what] or 0 / 0) * d[3] end
-  return { series = { { x = x, y = y, with = "linespoints pt 7", title = what } },
+  local n = #r.strides
+  local settle = r.settle or 0
+  local first = n > settle and settle or 0
+  local xs, ys, xm, ym = {}, {}, {}, {}
+  local lo, hi = math.huge, -math.huge
+  for i, s in ipairs(r.strides) do
+    local v = (s[what] or 0 / 0) * d[3]
+    if v == v then lo, hi = min(lo, v), max(hi, v) end
+    if i <= first then xs[#xs + 1], ys[#ys + 1] = i, v else xm[#xm + 1], ym[#ym + 1] = i, v end
+  end
+  local series = {}
+  if #xs > 0 then
+    series[#series + 1] = { x = xs, y = ys, with = "linespoints pt 6 lc rgb '#888888'", title = "settling" }
+  end
+  series[#series + 1] = { x = xm, y = ym, with = "linespoints pt 7 lc rgb '#1f4e9c'", title = "measured" }
+  local commands = {}
+  local xstep = math.max(1, math.floor((nice_step(n, 6) or 1) + 0.5))
+  commands[#commands + 1] = format("set xtics %d; set mxtics 1", xstep)
+  local ystep = nice_step(hi - lo, 3)
+  if ystep then commands[#commands + 1] = format("set ytics %.6g", ystep) end
+  if first > 0 then
+    commands[#commands + 1] = format("set arrow from %g, graph 0 to %g, graph 0.95 nohead dt 3 lc rgb '#888888'",
+      first + 0.5, first + 0.5)
+    commands[#commands + 1] = format("set label 'settling  ' at %g, graph 0.9 right tc rgb '#555555'", first + 0.5)
+    commands[#commands + 1] = format("set label '  measured' at %g, graph 0.9 left tc rgb '#555555'", first + 0.5)
+  end
+  return { series = series, commands = commands, xrange = { 0.5, max(n, 1) + 0.5 },
            xlabel = "stride", ylabel = format("%s (%s)", what, d[2]), title = d[1], key = false }
 end
 
@@ -725,19 +793,22 @@ local function time_panels(who, r, what)
     end
     panel.series = {}
     for f = 1, #tr.force_y do
-      panel.series[f] = { x = tr.t, y = tr.force_y[f], with = "lines", title = legs[f] or ("foot " .. f) }
+      panel.series[f] = { x = tr.t, y = tr.force_y[f], with = "lines " .. line_style(f), title = legs[f] or ("foot " .. f) }
     end
     panel.ylabel, panel.title = "vertical ground force (N)", "vertical ground reaction forces"
+    panel.key = KEY_BELOW
   elseif what == "joints" then
     panel.series = {}
     for i, n in ipairs(names) do
       if n:find("%.angle$") and n ~= "rear_trunk.angle" then
         local y = {}
         for k = 1, tr.n do y[k] = tr.q[i][k] * 180 / math.pi end
-        panel.series[#panel.series + 1] = { x = tr.t, y = y, with = "lines", title = n }
+        local k = #panel.series + 1
+        panel.series[k] = { x = tr.t, y = y, with = "lines " .. line_style(k), title = JOINT_TITLES[n] or n }
       end
     end
     panel.ylabel, panel.title = "angle (deg)", "joint angles relative to the parent body"
+    panel.key = KEY_BELOW
   else
     local col = qcol(what)
     panel.series = { { x = tr.t, y = col, with = "lines", title = what } }

@@ -142,6 +142,7 @@ local function emit_panel(panel, where, cmd, data, datafile)
   cmd[#cmd + 1] = "unset logscale; unset title; unset xlabel; unset ylabel; unset y2label"
   cmd[#cmd + 1] = "set autoscale; unset y2tics; set ytics mirror; set key default"
   cmd[#cmd + 1] = "set xtics autofreq; set ytics autofreq; set mxtics default; set mytics default"
+  cmd[#cmd + 1] = "unset arrow; unset label"
   if panel.logx then cmd[#cmd + 1] = "set logscale x" end
   if panel.logy then cmd[#cmd + 1] = "set logscale y" end
   if panel.logy2 then cmd[#cmd + 1] = "set logscale y2" end
