@@ -634,7 +634,8 @@ T.test("help() lists, ?name shows usage", function()
     s:type("?gait.model")
     s:wait("gait.model{")
     s:type("help()")
-    s:wait("gait.version")
+    -- The list is longer than the screen: its last sections show.
+    s:wait("methods of sim")
   end)
 end)
 

@@ -34,7 +34,8 @@ enum { GAIT_HIND_LEFT, GAIT_HIND_RIGHT, GAIT_FORE_LEFT, GAIT_FORE_RIGHT, GAIT_NL
  * X(field, name, type, unit, dimension, domain, off, on, gaits, need,
  *   range, a, b, searched):
  *   type       REAL (double) or SWITCH (int 0/1, written as one of two words)
- *   unit       SI unit as written in docs ("" for pure numbers)
+ *   unit       SI unit as written in docs ("" for pure numbers; a fraction
+ *              says of what: "L0", "of swing")
  *   dimension  what it scales with between animals (gait_dimension)
  *   domain     the values a file and a run accept (gait_domain)
  *   off, on    a switch's words for 0 and 1 (0, 0 for a number)
@@ -59,12 +60,12 @@ enum { GAIT_HIND_LEFT, GAIT_HIND_RIGHT, GAIT_FORE_LEFT, GAIT_FORE_RIGHT, GAIT_NL
     X(neck_target,     "neck_target",     REAL,   "rad",   ANGLE,    ANGLE,     0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
     /* fraction of L0 held in early swing; the hip's share of its way at \
      * which the leg lengthens again (forelegs' own in the gallop) */ \
-    X(swing_length,    "swing_length",    REAL,   "",      FRACTION, FRACTION1, 0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
-    X(lengthen_at,     "lengthen_at",     REAL,   "",      FRACTION, FRACTION1, 0, 0,           BOTH,   REQUIRED, SHIFT, -0.1, 0.1, BOTH) \
+    X(swing_length,    "swing_length",    REAL,   "L0",    FRACTION, FRACTION1, 0, 0,           BOTH,   REQUIRED, NONE,  0,   0,   NOGAIT) \
+    X(lengthen_at,     "lengthen_at",     REAL,   "of swing", FRACTION, FRACTION1, 0, 0,           BOTH,   REQUIRED, SHIFT, -0.1, 0.1, BOTH) \
     /* trot: a swing leg lengthens no earlier than the aerial phase */ \
     X(lengthen_aerial, "lengthen",        SWITCH, "",      NONE,     SWITCH,    "swing", "aerial", BOTH,   DEFAULT(0), NONE,  0,   0,   NOGAIT) \
     /* aerial retraction foot speed, per stance target */ \
-    X(retract_speed,   "retract_speed",   REAL,   "",      FRACTION, NONNEG,    0, 0,           BOTH,   REQUIRED, SCALE, 0.7, 1.3, BOTH) \
+    X(retract_speed,   "retract_speed",   REAL,   "of stance target", FRACTION, NONNEG,    0, 0,           BOTH,   REQUIRED, SCALE, 0.7, 1.3, BOTH) \
     /* trot: retraction after the aerial phase begins; gallop: the first \
      * hind retraction after the start */ \
     X(delay,           "delay",           REAL,   "s",     TIME,     NONNEG,    0, 0,           BOTH,   REQUIRED, UPTO,  2,   0.1, TROT) \
@@ -77,7 +78,7 @@ enum { GAIT_HIND_LEFT, GAIT_HIND_RIGHT, GAIT_FORE_LEFT, GAIT_FORE_RIGHT, GAIT_NL
     /* gallop: the clock's period, the first fore leg after the first hind */ \
     X(period,          "period",          REAL,   "s",     TIME,     POSITIVE,  0, 0,           GALLOP, REQUIRED, SCALE, 0.8, 1.25, GALLOP) \
     X(fore_delay,      "fore_delay",      REAL,   "s",     TIME,     NONNEG,    0, 0,           GALLOP, REQUIRED, SCALE, 0.7, 1.4, GALLOP) \
-    X(lengthen_at_fore, "lengthen_at_fore", REAL, "",      FRACTION, FRACTION1, 0, 0,           GALLOP, REQUIRED, NONE,  0,   0,   NOGAIT)
+    X(lengthen_at_fore, "lengthen_at_fore", REAL, "of fore swing", FRACTION, FRACTION1, 0, 0,           GALLOP, REQUIRED, NONE,  0,   0,   NOGAIT)
 
 #define GAIT__CTYPE_REAL double
 #define GAIT__CTYPE_SWITCH int
