@@ -241,6 +241,10 @@ if ok and type(help) == "table" and help.register then
   pcall(help.register, "gait.figures.paper", "files = require('gait.figures').paper(dir, fits)",
     "draws the paper's Fig. 2 (A-D, trot) and Fig. 3 (A-D, gallop) as PNG and SVG, each panel also alone",
     "fits: the quantity fits of scripts/paper.lua (quantity, gait, masses, values, fit, ref).")
+  pcall(help.register, "gait.figures.log_ticks", "ticks, tics = gait.figures.log_ticks(lo, hi)",
+    "labelled ticks for a narrow log axis (under a ratio of 150): 1-2-5 or finer values between the decades, and the gnuplot tic list; nil for a wide axis")
+  pcall(help.register, "gait.figures.plain", "s = gait.figures.plain(text)",
+    "text escaped for gnuplot's enhanced mode (_ ^ @ & ~ { } printed as themselves)")
   pcall(help.register, "gait.figures.panel", "panel = gait.figures.panel(id, fits)",
     "one panel of the paper's figures (\"2A\" ... \"3D\") as a plot description for gait.plot (enhanced text)")
 end
