@@ -36,6 +36,32 @@ T.test("an expression compiles as such and returns its values", function()
   T.equal(select(3, repl.compile("2 * 3;", env)), "quiet")
 end)
 
+T.test("an expression ending in a call is a call: all-nil results print nothing", function()
+  local env = repl.newenv()
+  for _, t in ipairs{ "f()", "a:m{1}", "f 'x'", "gait.x.y(1)(2)", "(f())", "x = 1; f()" } do
+    T.equal(select(3, repl.compile(t, env)), "call", t)
+  end
+  for _, t in ipairs{ "x", "{f()}", "'a' .. 'b'", "1 + f(2) * 3", "x.y", "f()[1]" } do
+    T.equal(select(3, repl.compile(t, env)), "expr", t)
+  end
+  T.equal(select(3, repl.compile("f();", env)), "quiet")
+  -- What execute prints, with call() a plain pcall.
+  local C = { call = pcall }
+  local function printed(text)
+    local fn, err, mode = repl.compile(text, env)
+    local saved, out = io.write, {}
+    io.write = function(...) for _, s in ipairs{ ... } do out[#out + 1] = s end end
+    local ok, e = pcall(repl.execute, C, env, fn, err, mode)
+    io.write = saved
+    assert(ok, e)
+    return table.concat(out)
+  end
+  T.equal(printed("(function() end)()"), "", "no values")
+  T.equal(printed("(function() return nil, nil end)()"), "", "only nils")
+  T.equal(printed("(function() return nil, 2 end)()"), "nil\t2\n")
+  T.equal(printed("nothing_here"), "nil\n", "a name prints even when nil")
+end)
+
 T.test("statements cut short ask for more, syntax errors do not", function()
   local env = repl.newenv()
   T.equal(select(3, repl.compile("function f(x)", env)), "incomplete")
@@ -133,6 +159,85 @@ T.test("inside gait.animal \" the animal names, inside r:plot(\" the series", fu
   T.equal(complete.in_string("x", "q:plot(", env), nil, "q is no run")
 end)
 
+T.test("inside { of a known function its option names, not yet given", function()
+  local env = { a = gait.animal("goat"), gait = gait, r = setmetatable({}, gait.Run) }
+  local run = require "gait.run"
+  local c = complete.in_table("", "a:trot{", env)
+  local want = {}
+  for k in pairs(run.known_opts) do want[#want + 1] = k end
+  table.sort(want)
+  T.same(c, want, "a:trot{ offers gait.run's options")
+  T.same(complete.in_table("str", "a:trot{", env), { "strides = " })
+  T.same(complete.in_table("st", "a:gallop{ trace = true, ", env), { "state", "strides" })
+  T.truthy(not has(complete.in_table("", "a:trot{strides = 5, ", env), "strides"), "a given option is not offered again")
+  T.same(complete.in_table("at_s", "a:trot{disturb = {", env), { "at_stride = " })
+  T.same(complete.in_table("gen", 'gait.search(a, "trot", {', env), { "generations = " })
+  T.same(complete.in_table("outp", 'r:plot("strides", {', env), { "output = " })
+  T.same(complete.in_table("ma", "b = gait.animal{", env), { "mass", "mass_fraction" })
+  -- Not in a key's place, not a known function, or a string: nothing.
+  T.equal(complete.in_table("st", "a:trot{strides = ", env), nil)
+  T.equal(complete.in_table("st", "x = {", env), nil)
+  T.equal(complete.in_table("st", "print({", env), nil)
+  T.equal(complete.in_table("st", "a:trot{ label = '{", env), nil)
+end)
+
+-- ------------------------------------------------------------------------
+-- Tracebacks.
+
+-- The traceback of typed text, as the prompt reports it.
+local function traceback_of(text, env)
+  local fn, err = repl.compile(text, env)
+  assert(fn, err)
+  local ok, msg = xpcall(fn, repl.handler)
+  T.equal(ok, false, text .. " raised")
+  return msg
+end
+
+local function lines_of(s)
+  local out = {}
+  for l in (s .. "\n"):gmatch("(.-)\n") do out[#out + 1] = l end
+  return out
+end
+
+T.test("a traceback: the typed line and gait's entry point by its public name, at most 5 lines", function()
+  local G = setmetatable({ a = gait.animal("goat") }, { __index = _G })
+  local env = repl.newenv(G)
+  local msg = traceback_of("a:trot{strides = 2}", env)
+  T.same(lines_of(msg), { "run: strides: expected a whole number from 3 to 100000, got 2",
+    "  in a:trot (animal.lua:" .. msg:match("animal%.lua:(%d+)") .. ")", "  stdin:1: in the typed chunk" })
+  msg = traceback_of('gait.run(a, "trot", {stides = 3})', env)
+  T.truthy(msg:find("^stdin:1: gait%.run: opts: unknown option 'stides'\n  in gait%.run %(run%.lua:%d+%)\n"), msg)
+  msg = traceback_of('gait.cycle(a, "trot", {bad = 1})', env)
+  T.truthy(msg:find("\n  in gait%.cycle %(cycle%.lua:%d+%)\n"), msg)
+  -- The user's own functions between: each frame, gait's internals not.
+  repl.compile("function tb_f(x) local r = gait.run(x, 'trot', {strides = 1}) return r end", env)()
+  msg = traceback_of("tb_f(a)", env)
+  T.same(lines_of(msg), { "run: strides: expected a whole number from 3 to 100000, got 1",
+    "  in gait.run (run.lua:" .. msg:match("run%.lua:(%d+)") .. ")", "  stdin:1: in global 'tb_f'",
+    "  stdin:1: in the typed chunk" })
+  for _, bad in ipairs{ "gait.run.run", "gait.init", "gait.fit.run", "'_run'", "xpcall" } do
+    T.truthy(not msg:find(bad, 1, true), bad .. " in\n" .. msg)
+  end
+  -- A deep recursion: its frame once, counted; never more than 5 lines.
+  repl.compile("function tb_h(n) if n == 0 then error('deep') end tb_h(n - 1) end", env)()
+  msg = traceback_of("tb_h(10)", env)
+  T.same(lines_of(msg), { "stdin:1: deep", "  stdin:1: in global 'tb_h' (11 times)", "  stdin:1: in the typed chunk" })
+  -- Six functions deep: cut to 5 lines, the last saying how to see all.
+  repl.compile("function tb_c6() error('deep') end", env)()
+  for i = 5, 1, -1 do repl.compile(("function tb_c%d() return 1 + tb_c%d() end"):format(i, i + 1), env)() end
+  msg = traceback_of("tb_c1()", env)
+  T.equal(#lines_of(msg), 5, msg)
+  T.truthy(lines_of(msg)[5]:find('more %(gait%.traceback = "full" shows them%)'), msg)
+  -- gait.traceback = "full": every frame, gait's own too.
+  local saved = rawget(gait, "traceback")
+  gait.traceback = "full"
+  local ok, full = pcall(traceback_of, "a:trot{strides = 2}", env)
+  gait.traceback = saved
+  assert(ok, full)
+  T.less(3, #lines_of(full), full)
+  T.truthy(full:find("\n  in gait%.run %(run%.lua:%d+%)\n  in a:trot"), full)
+end)
+
 -- ------------------------------------------------------------------------
 -- Printing a gait's parameters.
 
@@ -188,7 +293,13 @@ local function start(history)
   local s = setmetatable({ name = "s" .. counter }, Session)
   -- The shell lingers after gait exits so that its last words stay visible.
   local cmd = ("env GAIT_HISTORY=%s %s; sleep 30"):format(quote(history), quote(exe))
-  local out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 50 %s"):format(socket, s.name, quote(cmd)))
+  local out, ok
+  for _ = 1, 3 do
+    out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 50 %s"):format(socket, s.name, quote(cmd)))
+    -- The server exits with its last session; a new session racing that
+    -- exit fails so, and the next attempt starts a fresh server.
+    if ok or not out:find("server exited unexpectedly", 1, true) then break end
+  end
   if not ok then error("tmux new-session failed: " .. out) end
   -- capture-pane drops trailing blanks: the prompt shows as "gait>".
   s:wait("gait>")
@@ -324,6 +435,20 @@ T.test("a.trot prints with units; a.trot.gaim = 1 says did you mean", function()
   end)
 end)
 
+T.test("r:plot on the terminal prints the plot, not true nil", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "goat"')
+    s:type('r = a:trot{strides = 3, settle = 1}')
+    s:type('r:plot("height")')
+    s:wait("maximum height of the centre of mass")
+    s:type("= 'after' .. 'plot'")
+    local screen = s:wait_line("afterplot")
+    for line in screen:gmatch("[^\n]+") do
+      T.truthy(not line:match("^%s*true") and not line:match("^nil%s+nil"), "printed: " .. line)
+    end
+  end)
+end)
+
 T.test("a local stays visible to later lines", function()
   with_repl(function(s)
     s:type("local a = 41")
@@ -363,6 +488,18 @@ T.test("Tab completes a:tr to a:trot(, animal and series names in strings", func
     s:type('r:plot("aer', true)
     s:keys("Tab")
     s:wait('gait> r:plot("aerial_time"')
+  end)
+end)
+
+T.test("Tab inside { of a:trot completes an option name", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "goat"')
+    s:type("a:trot{stri", true)
+    s:keys("Tab")
+    s:wait("gait> a:trot{strides =")
+    s:type("2, sett", true)
+    s:keys("Tab")
+    s:wait("gait> a:trot{strides = 2, settle =")
   end)
 end)
 
@@ -439,12 +576,66 @@ T.test("syntax and runtime errors are reported and the REPL goes on", function()
   end)
 end)
 
+T.test("an error at the prompt: a short traceback naming a:trot", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "goat"')
+    s:type("a:trot{strides = 2}")
+    s:wait("run: strides: expected a whole number from 3 to 100000, got 2")
+    s:wait("  in a:trot (animal.lua:")
+    local screen = s:wait("  stdin:1: in the typed chunk")
+    T.truthy(not screen:find("stack traceback", 1, true), screen)
+    T.truthy(not screen:find("gait.run.run", 1, true), screen)
+  end)
+end)
+
+T.test("a run's progress line on a terminal: after gait.progress_after, not when quiet", function()
+  local log = os.tmpname()
+  with_repl(function(s)
+    -- Everything the pane receives, cleared lines too.
+    sh(("tmux -L %s pipe-pane -t %s %s"):format(socket, s.name, quote("cat >> " .. log)))
+    s:type('a = gait.animal "goat"')
+    s:type("r = a:trot{strides = 5, settle = 2}; 'short' .. 'done'")
+    s:wait_line("shortdone")
+    s:type("gait.progress_after = 0")
+    s:type("r = a:trot{strides = 300, settle = 2, quiet = true}; 'quiet' .. 'done'")
+    s:wait_line("quietdone")
+    s:type("r = a:trot{strides = 300, settle = 2}; 'loud' .. 'done'")
+    s:wait("run: stride ")
+    s:wait_line("louddone")
+    s:type("#r.strides")
+    s:wait_line("302")
+    sh(("tmux -L %s pipe-pane -t %s"):format(socket, s.name))
+  end)
+  local text = T.read(log) or ""
+  os.remove(log)
+  local before = text:match("^(.-)quietdone")
+  T.truthy(before, "the log holds the quiet run's end")
+  T.truthy(not before:find("run: stride", 1, true),
+    "a short run (under 2 s) and a quiet one print no progress:\n" .. before:gsub("\r", "\\r"))
+  local loud = text:match("quietdone(.-)louddone") or ""
+  T.truthy(loud:find("run: stride %d+ of 302, [%d.]+ s simulated, "), "the progress line:\n" .. loud)
+  T.truthy(loud:find("\r\27%[K"), "the line is cleared at the end")
+  -- The strides counted grow, up to the strides asked for.
+  local last = -1
+  for k in loud:gmatch("run: stride (%d+) of 302") do
+    T.less(last, tonumber(k) + 1, "strides done never go back"); last = tonumber(k)
+  end
+  T.less(last, 303)
+end)
+
+T.test("no progress line when stdout is not a terminal", function()
+  if not exe then T.skip("needs the gait executable") end
+  local out = sh(quote(exe) .. " -e " .. quote("gait.progress_after = 0; local r = gait.animal('goat'):trot{strides = 100, settle = 2}; print(#r.strides)"))
+  T.equal(out, "102\n")
+end)
+
 T.test("help() lists, ?name shows usage", function()
   with_repl(function(s)
     s:type("?gait.model")
     s:wait("gait.model{")
     s:type("help()")
-    s:wait("gait.version")
+    -- The list is longer than the screen: its last sections show.
+    s:wait("methods of sim")
   end)
 end)
 

@@ -156,7 +156,9 @@ for _, g in ipairs(A.gaits) do
       if getmetatable(self) ~= Animal then
         error(fmt("gait: call %s parameters as a:%s(opts), with a colon", g, g), 2)
       end
-      return methods.run(self, g, opts)
+      -- Not a tail call: a traceback names a:trot, the call the user typed.
+      local r = methods.run(self, g, opts)
+      return r
     end,
     __tostring = function(t) return parameters_text(t, g) end,
     __newindex = function(t, k, v)
@@ -430,11 +432,26 @@ if ok and type(help) == "table" and help.register then
     "a:gallop(opts) (gait.run), a:model(gait) (gait.quadruped), a:copy(), a:check(),\n" ..
     "a:save(path [, comment]) (a readable file, written atomically).")
   pcall(help.methods, "a", methods, Animal)
+  for _, g in ipairs(A.gaits) do pcall(help.alias, GaitMT[g].__call, "a:" .. g) end
   pcall(help.register, "a:run", "r = a:run(\"trot\"|\"gallop\", opts)", "checks the animal, then gait.run(a, gait, opts)")
   pcall(help.register, "a:copy", "b = a:copy()", "an independent copy of the animal (its source and comments kept for a:save)")
   pcall(help.register, "a:check", "a:check()", "checks every field of the animal; an error names the field, what it expects and what it got")
   pcall(help.register, "a:trot", "r = a:trot(opts)", "runs the animal's trot: gait.run(a, \"trot\", opts)")
   pcall(help.register, "a:gallop", "r = a:gallop(opts)", "runs the animal's gallop: gait.run(a, \"gallop\", opts)")
+  -- gait.animal{ takes the schema's fields; a table field its own.
+  local top, nested = {}, {}
+  for _, x in ipairs(A.schema.fields) do
+    top[#top + 1] = x.name
+    if x.spec.kind == "table" then
+      nested[x.name] = {}
+      for _, y in ipairs(x.spec.fields) do table.insert(nested[x.name], y.name) end
+    end
+  end
+  pcall(help.options, "gait.animal", top, nested)
+  -- a:trot{ takes gait.run's options.
+  for _, m in ipairs{ "a:trot", "a:gallop", "a:run" } do
+    pcall(help.options, m, run.known_opts, { disturb = { "at_stride", "at_time", "ground_stiffness" } })
+  end
   pcall(help.register, "a:model", "m, layout = a:model([gait])", "the quadruped model of the animal (gait.quadruped)")
   pcall(help.register, "a:save", "a:save(path [, comment])",
     "writes the animal as a readable file (temp file, then rename), keeping the source's comments")

@@ -9,8 +9,10 @@
 -- Data and commands go to temporary files and gnuplot runs on them.  With no
 -- output file the picture is drawn as text (gnuplot's dumb terminal) on
 -- standard output.  Files are written under a temporary name and renamed, so
--- a reader never sees half a picture.  gnuplot is optional: where it is
--- missing, gait.plot returns nil and a message saying how to install it.
+-- a reader never sees half a picture.  gait.plot returns the output's path,
+-- nothing when it drew on the terminal, or the text with echo = false.
+-- gnuplot is optional: where it is missing, gait.plot returns nil and a
+-- message saying how to install it.
 
 local format = string.format
 local M = {}
@@ -55,6 +57,7 @@ local top_keys = {
   gnuplot = true, echo = true, enhanced = true,
 }
 for k in pairs(panel_keys) do top_keys[k] = true end
+M.top_keys = top_keys
 
 local function check_keys(t, known, where)
   for k in pairs(t) do
@@ -138,6 +141,8 @@ local function emit_panel(panel, where, cmd, data, datafile)
   -- Each panel starts from gnuplot's defaults, so panels do not inherit.
   cmd[#cmd + 1] = "unset logscale; unset title; unset xlabel; unset ylabel; unset y2label"
   cmd[#cmd + 1] = "set autoscale; unset y2tics; set ytics mirror; set key default"
+  cmd[#cmd + 1] = "set xtics autofreq; set ytics autofreq; set mxtics default; set mytics default"
+  cmd[#cmd + 1] = "unset arrow; unset label"
   if panel.logx then cmd[#cmd + 1] = "set logscale x" end
   if panel.logy then cmd[#cmd + 1] = "set logscale y" end
   if panel.logy2 then cmd[#cmd + 1] = "set logscale y2" end
@@ -322,7 +327,8 @@ local function draw(spec, state)
     if spec.echo == false then return out end
     io.stdout:write(out)
     io.stdout:flush()
-    return true
+    -- Drawn: nothing to return (nothing prints at the prompt).
+    return
   end
 end
 
@@ -376,6 +382,7 @@ end
 
 local ok, help = pcall(require, "gait.help")
 if ok and type(help) == "table" and help.register then
+  help.options("gait.plot", top_keys)
   help.register("gait.plot",
     "gait.plot{series = {{x =, y =, title =, with = \"points\"}, {fn =, range = {lo, hi}}}, "
     .. "logx =, logy =, xlabel =, ylabel =, title =, output = \"f.png\" | \"f.svg\" | nil}",
