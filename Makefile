@@ -45,9 +45,11 @@ MPI_LIBS    = $(eval MPI_LIBS := $(if $(MPI_FOUND),$(shell pkg-config --libs omp
 
 # The layers, each on the ones before (tests/layers.lua checks the
 # includes): engine, quadruped, analysis (the core, no Lua), lua (the
-# binding), then main.c (the front).
+# binding), then the front: the command line (main.c), the prompt
+# (prompt.c) and the interruptible calls both make (interrupt.c).
 CORE_SRC := $(wildcard src/engine/*.c src/quadruped/*.c src/analysis/*.c)
 BIND_SRC := $(wildcard src/lua/*.c)
+FRONT_SRC := $(wildcard src/*.c)
 HEADERS  := $(wildcard src/*.h src/*/*.h)
 CORE_OBJ := $(CORE_SRC:src/%.c=build/%.o)
 BIND_OBJ := $(BIND_SRC:src/%.c=build/%.o)
@@ -108,10 +110,10 @@ build/lua/lgait_mpi.o build-san/lua/lgait_mpi.o: CPPFLAGS += $(MPI_CFLAGS)
 gait.so: $(CORE_OBJ) $(BIND_OBJ)
 	$(CC) -shared -o $@ $^ $(LIBS)
 
-gait: $(CORE_OBJ) $(BIND_OBJ) build/main.o
+gait: $(CORE_OBJ) $(BIND_OBJ) $(FRONT_SRC:src/%.c=build/%.o)
 	$(CC) $(LDFLAGS) -o $@ $^ $(EXE_LIBS)
 
-build-san/gait: $(SAN_OBJ) build-san/main.o
+build-san/gait: $(SAN_OBJ) $(FRONT_SRC:src/%.c=build-san/%.o)
 	$(SAN_CC) $(SANFLAGS) $(LDFLAGS) -o $@ $^ $(EXE_LIBS)
 
 # gait.so is needed in every mode: tests/repl.lua checks stock lua5.4 too.

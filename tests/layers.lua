@@ -1,7 +1,9 @@
 -- tests/layers.lua: src/ shows its layers, and the #include lines run only
 -- downward: engine <- quadruped <- analysis <- lua (the binding) <- front
--- (src/main*.c).  The core (engine, quadruped, analysis) builds without
--- Lua's headers on the include path.
+-- (the files directly in src/: the command line main.c, the prompt
+-- prompt.c, the interruptible calls interrupt.c, and their private
+-- headers).  The core (engine, quadruped, analysis) builds without Lua's
+-- headers on the include path; readline belongs to the front alone.
 local T = require "gait.test"
 
 local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
@@ -36,8 +38,8 @@ T.test("src/: the core in engine/, quadruped/, analysis/; the binding in lua/; t
   for l in pairs(rank) do T.less(0, seen[l] or 0, "layer " .. l .. " has files") end
 end)
 
-T.test("#include lines run only downward, and only the binding and the front include Lua", function()
-  local checked = 0
+T.test("#include lines run only downward, only the binding and the front include Lua, only the front readline", function()
+  local checked, readline = 0, 0
   for _, f in ipairs(files()) do
     local from = layer_of(f)
     local i = 0
@@ -51,12 +53,16 @@ T.test("#include lines run only downward, and only the binding and the front inc
         T.truthy(io.open(src .. "/" .. quoted) ~= nil, where .. ": resolves from src/")
         T.truthy(rank[to] <= rank[from], where .. ": " .. from .. " includes the " .. to .. " layer above it")
         checked = checked + 1
-      elseif angled and (angled:match("^lua") or angled:match("^lauxlib") or angled:match("^readline")) then
+      elseif angled and (angled:match("^lua") or angled:match("^lauxlib")) then
         T.truthy(rank[from] >= rank.lua, where .. ": the " .. from .. " layer includes " .. angled)
+      elseif angled and angled:match("^readline/") then
+        T.truthy(from == "front", where .. ": the " .. from .. " layer includes " .. angled)
+        readline = readline + 1
       end
     end
   end
   T.less(20, checked, "the include lines were read")
+  T.less(0, readline, "the prompt's readline includes were read")
 end)
 
 T.test("the core compiles without Lua's headers on the include path", function()
