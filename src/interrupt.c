@@ -25,6 +25,8 @@ static volatile sig_atomic_t exit_on_second = 1;
 /* SIGINTs a script has received: the first stops what runs (a simulation
  * keeps its partial result and the script goes on), a second exits. */
 static volatile sig_atomic_t script_sigints = 0;
+/* Raised by a SIGINT during the present (or last) front_docall. */
+static volatile sig_atomic_t call_sigint = 0;
 
 void front_interrupt_init(lua_State *L)
 {
@@ -45,7 +47,7 @@ static void stop_hook(lua_State *L, lua_Debug *ar)
     lgait_interrupted = 0;
     /* No position prefix: luaL_error would name the interrupted code's
      * caller; the traceback shows where it stopped. */
-    lua_pushliteral(L, "interrupted!");
+    lua_pushliteral(L, FRONT_INTERRUPTED);
     lua_error(L);
 }
 
@@ -56,6 +58,7 @@ static void stop_hook(lua_State *L, lua_Debug *ar)
 static void on_sigint_run(int sig)
 {
     (void)sig;
+    call_sigint = 1;
     if (exit_on_second && (lgait_interrupted || ++script_sigints >= 2))
         _exit(128 + SIGINT);
     lgait_interrupted = 1;
@@ -93,6 +96,7 @@ int front_docall(lua_State *L, int narg, int nres)
     lua_pushcfunction(L, msghandler);
     lua_insert(L, base);
     lgait_interrupted = 0;
+    call_sigint = 0;
     front_set_sigint(on_sigint_run, &old);
     int status = lua_pcall(L, narg, nres, base);
     sigaction(SIGINT, &old, NULL);
@@ -100,6 +104,11 @@ int front_docall(lua_State *L, int narg, int nres)
     lgait_interrupted = 0;
     lua_remove(L, base);
     return status;
+}
+
+int front_docall_saw_sigint(void)
+{
+    return call_sigint;
 }
 
 void front_message(const char *msg)

@@ -11,6 +11,8 @@
 #include <lua.h>
 
 #define GAIT_PROGNAME "gait"
+/* The error a Ctrl-C raises in Lua code, before its traceback. */
+#define FRONT_INTERRUPTED "interrupted!"
 
 /* L is the state the SIGINT hook is set on: the program's one state. */
 void front_interrupt_init(lua_State *L);
@@ -23,6 +25,8 @@ void front_set_sigint(void (*handler)(int), struct sigaction *old);
 /* Calls the function below its narg arguments with SIGINT interrupting it
  * and a traceback added to an error; returns lua_pcall's status. */
 int front_docall(lua_State *L, int narg, int nres);
+/* Whether a SIGINT arrived during the last front_docall. */
+int front_docall_saw_sigint(void);
 /* "gait: msg" on stderr. */
 void front_message(const char *msg);
 /* Prints the error on top of the stack, if any; returns 1 on success. */

@@ -163,6 +163,16 @@ static int l_call(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TFUNCTION);
     int status = front_docall(L, lua_gettop(L) - 1, LUA_MULTRET);
+    /* The terminal echoed ^C without a newline.  A call that took the
+     * interrupt and returned (a run's partial result) would leave what
+     * comes next, the prompt or the result, glued to it; the hook's
+     * error is started on a line of its own by repl.lua. */
+    if (front_docall_saw_sigint() && isatty(STDIN_FILENO) &&
+        (status == LUA_OK || lua_type(L, -1) != LUA_TSTRING ||
+         strncmp(lua_tostring(L, -1), FRONT_INTERRUPTED, strlen(FRONT_INTERRUPTED)) != 0)) {
+        fputc('\n', stdout);
+        fflush(stdout);
+    }
     lua_pushboolean(L, status == LUA_OK);
     lua_insert(L, 1);
     return lua_gettop(L);

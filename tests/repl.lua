@@ -188,7 +188,14 @@ local function start(history)
   local s = setmetatable({ name = "s" .. counter }, Session)
   -- The shell lingers after gait exits so that its last words stay visible.
   local cmd = ("env GAIT_HISTORY=%s %s; sleep 30"):format(quote(history), quote(exe))
-  local out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 50 %s"):format(socket, s.name, quote(cmd)))
+  -- Killing the last session ends the socket's server; a new session
+  -- asked for while it exits sees "server exited unexpectedly", and the
+  -- next attempt starts a fresh server.
+  local out, ok
+  for _ = 1, 3 do
+    out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 50 %s"):format(socket, s.name, quote(cmd)))
+    if ok or not out:find("server exited unexpectedly", 1, true) then break end
+  end
   if not ok then error("tmux new-session failed: " .. out) end
   -- capture-pane drops trailing blanks: the prompt shows as "gait>".
   s:wait("gait>")
@@ -425,6 +432,27 @@ T.test("Ctrl-C at the prompt drops the line being typed", function()
     s:keys("C-c")
     s:type("= 2 + 3")
     s:wait_line("5")
+  end)
+end)
+
+T.test("Ctrl-C ending a run early: the next prompt starts on a line of its own, not after ^C", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "horse_small"')
+    -- The marker is printed only once the run is about to start.
+    s:type('print("run" .. "ning"); r = a:trot{strides = 100000}')
+    s:wait_line("running")
+    s:keys("C-c")
+    -- Typed only at the new prompt, so the terminal does not echo it
+    -- after ^C before the prompt is drawn.
+    s:wait("gait>", 3)
+    s:type("= #r.strides < 100000")
+    local screen = s:wait_line("true")
+    T.truthy(not screen:find("^Cgait>", 1, true), "the prompt follows ^C on its line:\n" .. screen)
+    local alone = false
+    for line in screen:gmatch("[^\n]*") do
+      if line:gsub("%s+$", "") == "^C" then alone = true end
+    end
+    T.truthy(alone, "^C ends its line:\n" .. screen)
   end)
 end)
 
