@@ -1,6 +1,6 @@
 /*
  * fuzz_sandbox.c: libFuzzer harness over the separate-state loader,
- * gait._load_data (src/lgait_sandbox.c), alone: no schema, no model.
+ * gait._load_data (src/lua/lgait_sandbox.c), alone: no schema, no model.
  *
  * Each input is the text of a file, run in its own limited Lua state with
  * small limits (1e5 instructions, 4 MB, 2 s of wall clock as the net).

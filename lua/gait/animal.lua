@@ -38,7 +38,7 @@ A.memory_limit = 16 * 2^20   -- bytes the file's Lua state may hold
 A.time_limit = 0.5           -- seconds of wall clock, a net under the limits above
 
 -- Runs the file at path in a Lua state of its own (gait._load_data,
--- src/lgait_sandbox.c): returns a plain-data copy of what it returned and
+-- src/lua/lgait_sandbox.c): returns a plain-data copy of what it returned and
 -- the file's text, or raises a message naming the file.
 local function run_sandboxed(path)
   local ok, v, text = core._load_data(path, { instructions = A.instruction_limit,
