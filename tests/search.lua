@@ -105,7 +105,55 @@ T.test("GA: bad ranges and options are errors", function()
   T.errors(function() gait._ga_test{ fn = "sphere", shift = {0}, lo = {0}, hi = {1}, population = 1 } end,
     "population: expected a whole number from 2")
   T.errors(function() gait._ga_test{ fn = "sphere", shift = {0}, lo = {0}, hi = {1}, mutation = 2 } end,
-    "mutation: expected a probability, got 2")
+    "mutation: expected a probability in %[0, 1%], got 2")
+end)
+
+-- The text of an error message, matched as plain text.
+local function plain(s) return (s:gsub("[%^%$%(%)%%%.%[%]%*%+%-%?]", "%%%0")) end
+
+T.test("GA options: the core's gait_ga_validate names each bad option, what it expects and what it got", function()
+  local function ga(extra)
+    local o = { fn = "sphere", shift = {0}, lo = {0}, hi = {1}, population = 8, generations = 2, threads = 1 }
+    for k, v in pairs(extra) do o[k] = v end
+    return function() gait._ga_test(o) end
+  end
+  local cases = {
+    { { population = 1 }, "population: expected a whole number from 2 to 100000, got 1" },
+    { { population = 4.5 }, "population: expected a whole number, got 4.5" },
+    { { generations = 0 }, "generations: expected a whole number from 1 to 1000000, got 0" },
+    { { elite = 9 }, "elite: expected a whole number from 0 to 8 (the population), got 9" },
+    { { tournament = 0 }, "tournament: expected a whole number from 1 to 8 (the population), got 0" },
+    { { crossover = 1.5 }, "crossover: expected a probability in [0, 1], got 1.5" },
+    { { mutation = -0.1 }, "mutation: expected a probability in [0, 1], got -0.1" },
+    { { sigma = 0 }, "sigma: expected a fraction of the range in (0, 1], got 0" },
+    { { threads = 65 }, "threads: expected a whole number from 1 to 64, got 65" },
+    { { stall = -1 }, "stall: expected a whole number from 0 to 1000000 (0: never), got -1" },
+    { { stop_after = -2 }, "stop_after: expected a whole number from 0 to 1000000 (0: no limit), got -2" },
+    { { resume = true }, "resume: expected a checkpoint file to resume from, got none" },
+  }
+  for _, c in ipairs(cases) do T.errors(ga(c[1]), "^ga_test: " .. plain(c[2])) end
+  -- At the edges of the ranges the options are accepted.
+  local r = gait._ga_test{ fn = "sphere", shift = {0}, lo = {0}, hi = {1}, population = 2, generations = 1,
+                           elite = 2, tournament = 2, crossover = 1, mutation = 0, sigma = 1, threads = 1 }
+  T.equal(r.generations, 1)
+end)
+
+T.test("gait.search and gait.refine: a misspelt option says did you mean, a bad value names the function", function()
+  local a = gait.animal "horse_small"
+  local o = { population = 4, generations = 1, strides = 3, settle = 1, quiet = true }
+  T.errors(function() gait.search(a, "trot", { populaton = 4 }) end,
+    plain("gait.search: opts: unknown option 'populaton' (did you mean 'population'?)"))
+  T.errors(function() gait.search(a, "trot", { mutaton = 0.1 }) end, plain("(did you mean 'mutation'?)"))
+  T.errors(function() gait.refine(a, "trot", { evaluatons = 10 }) end,
+    plain("gait.refine: opts: unknown option 'evaluatons' (did you mean 'evaluations'?)"))
+  -- Nothing near: no guess.
+  local err = T.errors(function() gait.search(a, "trot", { zzzzzz = 1 }) end, plain("unknown option 'zzzzzz'"))
+  T.truthy(not err:find("did you mean", 1, true), err)
+  o.crossover = 2
+  T.errors(function() gait.search(a, "trot", o) end, "^" .. plain("gait.search: crossover: expected a probability in [0, 1], got 2"))
+  o.crossover, o.sigma = nil, "wide"
+  -- Checked in Lua, so the message names the caller's line.
+  T.errors(function() gait.search(a, "trot", o) end, "search%.lua:%d+: " .. plain("gait.search: sigma: expected a finite number, got wide"))
 end)
 
 -- The quadruped objective, on few short strides to keep the suite fast.

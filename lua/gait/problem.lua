@@ -5,6 +5,7 @@
 local core = require "gait.core"
 local quadruped = require "gait.quadruped"
 local run = require "gait.run"
+local schema = require "gait.schema"
 
 local P = {}
 
@@ -53,7 +54,13 @@ function P.problem(fname, a, g, opts, known, defaults)
   if opts ~= nil and type(opts) ~= "table" then error(fname .. ": opts: expected a table, got " .. type(opts), 3) end
   opts = opts or {}
   for k in pairs(opts) do
-    if not known[k] then error(fname .. ": opts: unknown option '" .. tostring(k) .. "'", 3) end
+    if not known[k] then
+      local names = {}
+      for name in pairs(known) do names[#names + 1] = { name = name } end
+      table.sort(names, function(x, y) return x.name < y.name end)
+      error(string.format("%s: opts: unknown option '%s'%s", fname, tostring(k),
+        type(k) == "string" and schema.suggestion(k, names) or ""), 3)
+    end
   end
   local ranges = opts.params or defaults(a, g)
   local names = {}

@@ -140,7 +140,8 @@ function M.search(a, g, opts)
   o.mutation, o.sigma, o.stop_after = opts.mutation, opts.sigma, opts.stop_after
   o.force = opts.force
   -- The C layer checks these too, but its message would name this file.
-  for _, k in ipairs{ "population", "generations", "seed", "threads", "stall", "stop_after" } do
+  for _, k in ipairs{ "population", "generations", "seed", "threads", "stall", "stop_after", "elite", "tournament",
+                      "crossover", "mutation", "sigma", "target" } do
     local v = o[k]
     if v ~= nil and (type(v) ~= "number" or v ~= v or v == math.huge or v == -math.huge) then
       error(string.format("gait.search: %s: expected a finite number, got %s", k, tostring(v)), 2)

@@ -59,7 +59,13 @@ typedef struct gait_ga_opts {
     void *share_ctx;
 } gait_ga_opts;
 
+/* At most this many evaluation threads (the caller gives a context each). */
+#define GAIT_GA_MAX_THREADS 64
+
 void gait_ga_defaults(gait_ga_opts *o);
+/* GAIT_OK, or GAIT_EINVAL naming the first bad option, what it expects and
+ * what it got.  gait_ga_run calls it first. */
+int gait_ga_validate(const gait_ga_opts *o, char *err, size_t errlen);
 
 typedef enum { GAIT_GA_DONE, GAIT_GA_TARGET, GAIT_GA_STALLED, GAIT_GA_INTERRUPTED, GAIT_GA_PAUSED } gait_ga_status;
 

@@ -435,20 +435,69 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_result *res,
-                char *err, size_t errlen)
+/* A whole-number option from lo to hi. */
+static int check_count(const char *name, int v, int lo, int hi, const char *what, char *err, size_t errlen)
+{
+    if (v >= lo && v <= hi) return GAIT_OK;
+    return gait__fail(err, errlen, "%s: expected a whole number from %d to %d%s, got %d", name, lo, hi, what, v);
+}
+
+/* A number option in [lo, hi], or (lo, hi] when open_lo. */
+static int check_real(const char *name, double v, double lo, double hi, int open_lo, const char *what,
+                      char *err, size_t errlen)
+{
+    if ((open_lo ? v > lo : v >= lo) && v <= hi) return GAIT_OK;
+    return gait__fail(err, errlen, "%s: expected %s in %s%g, %g], got %g", name, what, open_lo ? "(" : "[", lo, hi,
+                      v);
+}
+
+int gait_ga_validate(const gait_ga_opts *o, char *err, size_t errlen)
 {
     const int n = o->n, P = o->population;
+    int rc;
     if (n < 1) return gait__fail(err, errlen, "params: expected at least one parameter, got none");
+    if (!o->lo || !o->hi) return gait__fail(err, errlen, "params: expected the ranges lo and hi, got none");
     for (int k = 0; k < n; k++)
         if (!(isfinite(o->lo[k]) && isfinite(o->hi[k]) && o->lo[k] < o->hi[k]))
             return gait__fail(err, errlen, "params[%d]: expected a range {lo, hi} with lo < hi, got {%g, %g}",
                               k + 1, o->lo[k], o->hi[k]);
-    if (P < 2 || P > 100000) return gait__fail(err, errlen, "population: expected 2 to 100000, got %d", P);
-    if (o->generations < 1 || o->generations > 1000000)
-        return gait__fail(err, errlen, "generations: expected 1 to 1000000, got %d", o->generations);
-    if (o->tournament < 1) return gait__fail(err, errlen, "tournament: expected at least 1, got %d", o->tournament);
-    if (o->elite < 0 || o->elite > P) return gait__fail(err, errlen, "elite: expected 0 to %d, got %d", P, o->elite);
+    if (o->start)
+        for (int k = 0; k < n; k++)
+            if (!isfinite(o->start[k]))
+                return gait__fail(err, errlen, "start[%d]: expected a finite number, got %g", k + 1, o->start[k]);
+    if ((rc = check_count("population", P, 2, 100000, "", err, errlen)) ||
+        (rc = check_count("generations", o->generations, 1, 1000000, "", err, errlen)) ||
+        (rc = check_count("elite", o->elite, 0, P, " (the population)", err, errlen)) ||
+        (rc = check_count("tournament", o->tournament, 1, P, " (the population)", err, errlen)) ||
+        (rc = check_real("crossover", o->crossover, 0, 1, 0, "a probability", err, errlen)) ||
+        (rc = check_real("mutation", o->mutation, 0, 1, 0, "a probability", err, errlen)) ||
+        (rc = check_real("sigma", o->sigma, 0, 1, 1, "a fraction of the range", err, errlen)) ||
+        (rc = check_count("threads", o->threads, 1, GAIT_GA_MAX_THREADS, "", err, errlen)) ||
+        (rc = check_count("stall", o->stall, 0, 1000000, " (0: never)", err, errlen)) ||
+        (rc = check_count("stop_after", o->stop_after, 0, 1000000, " (0: no limit)", err, errlen)))
+        return rc;
+    if (!(o->eta >= 0 && isfinite(o->eta)))
+        return gait__fail(err, errlen, "eta: expected a finite distribution index >= 0, got %g", o->eta);
+    if (isnan(o->target)) return gait__fail(err, errlen, "target: expected a cost to stop at, got nan");
+    if (o->resume && !o->checkpoint)
+        return gait__fail(err, errlen, "resume: expected a checkpoint file to resume from, got none");
+    if (o->fail_after < -1)
+        return gait__fail(err, errlen, "fail_after: expected a byte count, or -1 for none, got %ld", o->fail_after);
+    if (o->parts < 1 || o->part < 0 || o->part >= o->parts)
+        return gait__fail(err, errlen, "part: expected a part from 0 to parts - 1 of parts >= 1, got part %d of %d",
+                          o->part, o->parts);
+    if (o->parts > 1 && !o->share)
+        return gait__fail(err, errlen, "share: expected a function sharing the costs among %d parts, got none",
+                          o->parts);
+    return GAIT_OK;
+}
+
+int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_result *res,
+                char *err, size_t errlen)
+{
+    const int n = o->n, P = o->population;
+    int vrc = gait_ga_validate(o, err, errlen);
+    if (vrc != GAIT_OK) return vrc;
 
     double *pop = malloc((size_t)P * n * sizeof *pop);
     double *next = malloc((size_t)P * n * sizeof *next);

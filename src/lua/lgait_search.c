@@ -5,6 +5,7 @@
  * gait._refine_test (the same algorithms on known test functions, for
  * their own tests).
  */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -39,26 +40,52 @@ static void read_vector(lua_State *L, int idx, const char *name, double *v, int 
     }
 }
 
-/* Common GA options from the table at t. */
-static void read_ga(lua_State *L, int t, gait_ga_opts *o)
+/* A whole number that fits an int; its range is the core's to check. */
+static int opt_whole(lua_State *L, int t, const char *where, const char *key, int dflt)
+{
+    double v = lgait_number_field(L, t, where, key, 0, dflt);
+    if (v != floor(v) || v < INT_MIN || v > INT_MAX)
+        return lgait_error(L, "%s: %s: expected a whole number, got %g", where, key, v);
+    return (int)v;
+}
+
+/* The GA options of the table at t, read and not judged: gait_ga_validate
+ * (the core's) judges them once the ranges are in. */
+static void read_ga(lua_State *L, int t, const char *where, gait_ga_opts *o)
 {
     gait_ga_defaults(o);
-    o->population = opt_int(L, t, "population", o->population, 2, 100000);
-    o->generations = opt_int(L, t, "generations", o->generations, 1, 1000000);
-    o->elite = opt_int(L, t, "elite", o->elite, 0, o->population);
-    o->tournament = opt_int(L, t, "tournament", o->tournament, 1, o->population);
-    o->crossover = opt_num(L, t, "crossover", o->crossover);
-    o->mutation = opt_num(L, t, "mutation", o->mutation);
-    o->sigma = opt_num(L, t, "sigma", o->sigma);
-    o->seed = (unsigned long)opt_int(L, t, "seed", 1, 0, 2147483647);
+    o->population = opt_whole(L, t, where, "population", o->population);
+    o->generations = opt_whole(L, t, where, "generations", o->generations);
+    o->elite = opt_whole(L, t, where, "elite", o->elite);
+    o->tournament = opt_whole(L, t, where, "tournament", o->tournament);
+    o->crossover = lgait_number_field(L, t, where, "crossover", 0, o->crossover);
+    o->mutation = lgait_number_field(L, t, where, "mutation", 0, o->mutation);
+    o->sigma = lgait_number_field(L, t, where, "sigma", 0, o->sigma);
+    /* The seed is an unsigned long to the core: a negative one has no
+     * value there to judge. */
+    const int seed = opt_whole(L, t, where, "seed", 1);
+    if (seed < 0) lgait_error(L, "%s: seed: expected a whole number from 0 to %d, got %d", where, INT_MAX, seed);
+    o->seed = (unsigned long)seed;
     long cores = sysconf(_SC_NPROCESSORS_ONLN);
-    o->threads = opt_int(L, t, "threads", cores > 0 ? (int)cores : 1, 1, 64);
-    o->target = opt_num(L, t, "target", -INFINITY);
-    o->stall = opt_int(L, t, "stall", 0, 0, 1000000);
-    o->stop_after = opt_int(L, t, "stop_after", 0, 0, 1000000);
-    if (!(o->crossover >= 0 && o->crossover <= 1)) lgait_error(L, "search: crossover: expected a probability, got %g", o->crossover);
-    if (!(o->mutation >= 0 && o->mutation <= 1)) lgait_error(L, "search: mutation: expected a probability, got %g", o->mutation);
-    if (!(o->sigma > 0 && o->sigma <= 1)) lgait_error(L, "search: sigma: expected a fraction of the range in (0, 1], got %g", o->sigma);
+    o->threads = opt_whole(L, t, where, "threads",
+                           cores < 1 ? 1 : cores > GAIT_GA_MAX_THREADS ? GAIT_GA_MAX_THREADS : (int)cores);
+    o->target = lgait_number_field(L, t, where, "target", 0, -INFINITY);
+    o->stall = opt_whole(L, t, where, "stall", 0);
+    o->stop_after = opt_whole(L, t, where, "stop_after", 0);
+    lua_getfield(L, t, "checkpoint");
+    o->checkpoint = lua_isstring(L, -1) ? lua_tostring(L, -1) : NULL;  /* kept by the table */
+    lua_pop(L, 1);
+    lua_getfield(L, t, "resume");
+    o->resume = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+}
+
+/* Judges the options read, ranges included, before anything is sized by
+ * them. */
+static void check_ga(lua_State *L, const char *where, const gait_ga_opts *o)
+{
+    char err[256];
+    if (gait_ga_validate(o, err, sizeof err) != GAIT_OK) lgait_error(L, "%s: %s", where, err);
 }
 
 /* Progress on stderr, one updating line, when stderr is a terminal. */
@@ -107,9 +134,9 @@ static void push_result(lua_State *L, const gait_ga_result *r, int n)
 
 /* Scratch owned by a userdata, so an error anywhere frees it. */
 typedef struct {
-    gait_evaluator *ev[64];
+    gait_evaluator *ev[GAIT_GA_MAX_THREADS];
     int nev;
-    double *buf;
+    double *buf, *hist;
 } search_scratch;
 
 static int scratch_gc(lua_State *L)
@@ -118,7 +145,8 @@ static int scratch_gc(lua_State *L)
     for (int i = 0; i < s->nev; i++) gait_evaluator_free(s->ev[i]);
     s->nev = 0;
     free(s->buf);
-    s->buf = NULL;
+    free(s->hist);
+    s->buf = s->hist = NULL;
     return 0;
 }
 
@@ -194,13 +222,13 @@ static int opt_quiet(lua_State *L, int t)
 static int l_search(lua_State *L)
 {
     gait_objective obj;
-    const int n = read_objective(L, "search", 7, &obj), O = 7;
+    const int n = read_objective(L, "gait.search", 7, &obj), O = 7;
     gait_ga_opts o;
-    read_ga(L, O, &o);
+    read_ga(L, O, "gait.search", &o);
     search_scratch *sc = new_scratch(L);
-    sc->buf = malloc((size_t)(4 * n + 3 * o.generations) * sizeof *sc->buf);
+    sc->buf = malloc((size_t)(4 * n) * sizeof *sc->buf);
     if (!sc->buf) return luaL_error(L, "search: out of memory");
-    double *lo = sc->buf, *hi = lo + n, *start = hi + n, *best = start + n, *hist = best + n;
+    double *lo = sc->buf, *hi = lo + n, *start = hi + n, *best = start + n;
     read_vector(L, 5, "lo", lo, n);
     read_vector(L, 6, "hi", hi, n);
     lua_getfield(L, O, "start");
@@ -209,13 +237,6 @@ static int l_search(lua_State *L)
     o.n = n;
     o.lo = lo;
     o.hi = hi;
-    lua_getfield(L, O, "checkpoint");
-    o.checkpoint = lua_isstring(L, -1) ? lua_tostring(L, -1) : NULL;  /* kept by opts */
-    lua_pop(L, 1);
-    lua_getfield(L, O, "resume");
-    o.resume = lua_toboolean(L, -1);
-    lua_pop(L, 1);
-    if (o.resume && !o.checkpoint) return luaL_error(L, "search: resume: expected a checkpoint file to resume from, got none");
     lua_getfield(L, O, "tag");
     o.tag = lua_isstring(L, -1) ? lua_tostring(L, -1) : "";
     lua_pop(L, 1);
@@ -228,6 +249,9 @@ static int l_search(lua_State *L)
     if (!opt_quiet(L, O) && isatty(STDERR_FILENO)) o.progress = progress_line;
     o.interrupt = &lgait_interrupted;
     lgait_mpi_split(&o);
+    check_ga(L, "gait.search", &o);
+    sc->hist = malloc((size_t)(3 * o.generations) * sizeof *sc->hist);
+    if (!sc->hist) return luaL_error(L, "search: out of memory");
 
     for (int t = 0; t < o.threads; t++) {
         sc->ev[t] = gait_evaluator_new(&obj);
@@ -237,12 +261,12 @@ static int l_search(lua_State *L)
     gait_ga_result r;
     memset(&r, 0, sizeof r);
     r.best = best;
-    r.history = hist;
+    r.history = sc->hist;
     char err[1024];
     lgait_interrupted = 0;
     int rc = gait_ga_run(&o, gait_objective_cost, (void **)sc->ev, &r, err, sizeof err);
     if (r.status == GAIT_GA_INTERRUPTED) lgait_consume_interrupt(L);
-    if (rc != GAIT_OK) return lgait_error(L, "search: %s", err);
+    if (rc != GAIT_OK) return lgait_error(L, "gait.search: %s", err);
     push_result(L, &r, n);
     return 1;
 }
@@ -369,20 +393,14 @@ static int l_ga_test(lua_State *L)
     int n;
     const int which = read_test_fn(L, "ga_test", 64, &n), sh = lua_gettop(L);
     gait_ga_opts o;
-    read_ga(L, 1, &o);
+    read_ga(L, 1, "ga_test", &o);
     search_scratch *sc = new_scratch(L);
-    sc->buf = malloc((size_t)(4 * n + 3 * o.generations) * sizeof *sc->buf);
+    sc->buf = malloc((size_t)(4 * n) * sizeof *sc->buf);
     if (!sc->buf) return luaL_error(L, "ga_test: out of memory");
-    double *shift = sc->buf, *lo = shift + n, *hi = lo + n, *best = hi + n, *hist = best + n;
+    double *shift = sc->buf, *lo = shift + n, *hi = lo + n, *best = hi + n;
     read_vector(L, sh, "shift", shift, n);
     lua_getfield(L, 1, "lo"); read_vector(L, lua_gettop(L), "lo", lo, n); lua_pop(L, 1);
     lua_getfield(L, 1, "hi"); read_vector(L, lua_gettop(L), "hi", hi, n); lua_pop(L, 1);
-    lua_getfield(L, 1, "checkpoint");
-    o.checkpoint = lua_isstring(L, -1) ? lua_tostring(L, -1) : NULL;
-    lua_pop(L, 1);
-    lua_getfield(L, 1, "resume");
-    o.resume = lua_toboolean(L, -1);
-    lua_pop(L, 1);
     lua_getfield(L, 1, "tag");
     o.tag = lua_isstring(L, -1) ? lua_tostring(L, -1) : which ? "rosenbrock" : "sphere";
     lua_pop(L, 1);
@@ -390,13 +408,16 @@ static int l_ga_test(lua_State *L)
     o.lo = lo;
     o.hi = hi;
     lgait_mpi_split(&o);
+    check_ga(L, "ga_test", &o);
+    sc->hist = malloc((size_t)(3 * o.generations) * sizeof *sc->hist);
+    if (!sc->hist) return luaL_error(L, "ga_test: out of memory");
     testfn f = {which, shift};
-    void *ctx[64];
-    for (int t = 0; t < 64; t++) ctx[t] = &f;
+    void *ctx[GAIT_GA_MAX_THREADS];
+    for (int t = 0; t < GAIT_GA_MAX_THREADS; t++) ctx[t] = &f;
     gait_ga_result r;
     memset(&r, 0, sizeof r);
     r.best = best;
-    r.history = hist;
+    r.history = sc->hist;
     char err[256];
     if (gait_ga_run(&o, test_cost, ctx, &r, err, sizeof err) != GAIT_OK) return lgait_error(L, "ga_test: %s", err);
     push_result(L, &r, n);
