@@ -65,6 +65,16 @@ T.test("#include lines run only downward, only the binding and the front include
   T.less(0, readline, "the prompt's readline includes were read")
 end)
 
+T.test("no file under src/ is over 650 lines (the layout's bound is about 600)", function()
+  local n = 0
+  for _, f in ipairs(files()) do
+    local lines = select(2, (T.read(src .. "/" .. f) or ""):gsub("\n", ""))
+    T.less(lines, 651, "src/" .. f .. ": " .. lines .. " lines: split it by its concerns (doc/layout.md)")
+    n = n + 1
+  end
+  T.less(30, n, "the files were read")
+end)
+
 T.test("the core compiles without Lua's headers on the include path", function()
   if not os.execute("command -v cc >/dev/null 2>&1 && pkg-config --exists gsl") then
     T.skip("no cc or no pkg-config gsl here")
