@@ -565,6 +565,27 @@ T.test("Ctrl-C at the prompt drops the line being typed", function()
   end)
 end)
 
+T.test("Ctrl-C ending a run early: the next prompt starts on a line of its own, not after ^C", function()
+  with_repl(function(s)
+    s:type('a = gait.animal "horse_small"')
+    -- The marker is printed only once the run is about to start.
+    s:type('print("run" .. "ning"); r = a:trot{strides = 100000}')
+    s:wait_line("running")
+    s:keys("C-c")
+    -- Typed only at the new prompt, so the terminal does not echo it
+    -- after ^C before the prompt is drawn.
+    s:wait("gait>", 3)
+    s:type("= #r.strides < 100000")
+    local screen = s:wait_line("true")
+    T.truthy(not screen:find("^Cgait>", 1, true), "the prompt follows ^C on its line:\n" .. screen)
+    local alone = false
+    for line in screen:gmatch("[^\n]*") do
+      if line:gsub("%s+$", "") == "^C" then alone = true end
+    end
+    T.truthy(alone, "^C ends its line:\n" .. screen)
+  end)
+end)
+
 T.test("syntax and runtime errors are reported and the REPL goes on", function()
   with_repl(function(s)
     s:type("x = = 1")
