@@ -33,8 +33,14 @@ void lgait_open_misc(lua_State *L);
 /* An animal's gait table at t: controller parameters and start. */
 void lgait_read_ctrl_params(lua_State *L, int t, const char *gname, gait_ctrl_params *p);
 void lgait_read_start(lua_State *L, int t, const char *gname, gait_start *st);
+/* gait.measure, gait.classify_gallop, gait.cot_taylor (lgait_measure.c). */
+void lgait_open_measure(lua_State *L);
 /* The paper's measures, validity included, into the table on top. */
 void lgait_push_measures(lua_State *L, const gait_measures *me, gait_gait g);
+/* One stride record as a new table on the stack. */
+void lgait_push_stride(lua_State *L, const gait_stride *s);
+/* t[k] = v in the table on top. */
+void lgait_setnum(lua_State *L, const char *k, double v);
 /* The arguments (model, "trot"|"gallop", params, opts) of a controlled call:
  * checks the gait name and the tables at 2..4, reads the parameters and
  * returns an initialised controller in a userdata Lua frees (pushed). */
