@@ -1,6 +1,6 @@
 -- dog_large: a virtual animal of gait (Herr, Huang & McMahon 2002 re-implementation).
--- Sources: Table 1 (shared/data/table1.csv), shared/data/morphology.md ([V] read in a published source,
--- [D] derived, [E] estimate), shared/data/control-notes.md (parameter sets D5, C1, G1, G3).
+-- Sources: Table 1 (doc/design/table1.csv), doc/design/morphology.md ([V] read in a published source,
+-- [D] derived, [E] estimate), doc/design/control-notes.md (parameter sets D5, C1, G1, G3).
 -- Units: SI.  Scales of this animal: L0 = 0.5 m, M = 23.9 kg, g = 9.81 m/s^2,
 -- time unit sqrt(L0/g) = 0.22576 s, speed unit sqrt(g L0) = 2.2147 m/s, gain unit M sqrt(g L0) = 52.932 N s,
 -- frequency unit sqrt(g/L0) = 4.4294 rad/s.

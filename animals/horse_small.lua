@@ -1,6 +1,6 @@
 -- horse_small: a virtual animal of gait (Herr, Huang & McMahon 2002 re-implementation).
--- Sources: Table 1 (shared/data/table1.csv), shared/data/morphology.md ([V] read in a published source,
--- [D] derived, [E] estimate), shared/data/control-notes.md (parameter sets D5, C1, G1, G3).
+-- Sources: Table 1 (doc/design/table1.csv), doc/design/morphology.md ([V] read in a published source,
+-- [D] derived, [E] estimate), doc/design/control-notes.md (parameter sets D5, C1, G1, G3).
 -- Units: SI.  Scales of this animal: L0 = 0.75 m, M = 134 kg, g = 9.81 m/s^2,
 -- time unit sqrt(L0/g) = 0.2765 s, speed unit sqrt(g L0) = 2.7125 m/s, gain unit M sqrt(g L0) = 363.47 N s,
 -- frequency unit sqrt(g/L0) = 3.6166 rad/s.

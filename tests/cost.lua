@@ -95,7 +95,7 @@ T.test("a run's cot_work converges with the step (horse trot at 0.4 and 0.2 ms w
   T.rel(coarse.cot_work, fine.cot_work, 0.01)
 end)
 
--- Table 1 of Herr, Huang & McMahon (2002) (data/table1.csv): mass, trot
+-- Table 1 of Herr, Huang & McMahon (2002) (doc/design/table1.csv): mass, trot
 -- speed, gallop speed.
 local TABLE1 = {
   { "chipmunk", 0.115, 1.2, 1.8 }, { "dog_small", 5.09, 1.9, 2.8 }, { "dog_large", 23.9, 2.9, 4.0 },

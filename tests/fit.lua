@@ -177,14 +177,13 @@ T.test("gait.reference gives the paper's model and data regressions", function()
   T.equal(gait.reference("fore_duty_factor").units, "percent")
 end)
 
-T.test("gait.reference agrees with data/regressions.csv row by row", function()
+T.test("gait.reference agrees with doc/design/regressions.csv row by row", function()
   local path
-  for _, p in ipairs { "data/regressions.csv", "../shared/data/regressions.csv",
-                       "/work/shared/data/regressions.csv" } do
+  for _, p in ipairs { "doc/design/regressions.csv" } do
     local f = io.open(p)
     if f then f:close(); path = p; break end
   end
-  if not path then T.skip("data/regressions.csv not found") end
+  if not path then T.skip("doc/design/regressions.csv not found") end
   local rows = 0
   for line in io.lines(path) do
     if not line:find("^#") and not line:find("^quantity,") and line:find(",") then

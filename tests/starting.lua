@@ -1,5 +1,5 @@
 -- gait.starting: the controller before any search, from Table 1 and the
--- dimensionless sets of shared/data/control-notes.md.  The expected values
+-- dimensionless sets of doc/design/control-notes.md.  The expected values
 -- are the notes' own converted figures (their tables list each set in the
 -- horses' or the chipmunk's units), so the scaling is checked against an
 -- independent conversion, to the notes' rounding.

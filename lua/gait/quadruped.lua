@@ -84,7 +84,7 @@ local function opt(t, k, default)
 end
 
 -- Defaults of the optional description fields (units of L0 or fractions).
--- Estimates [E] (morphology.md): segment centres of mass at 43 % of the limb
+-- Estimates [E] (doc/design/morphology.md): segment centres of mass at 43 % of the limb
 -- segment from its proximal end (morphology.md: 40-45 %), head and neck
 -- centres at their middles, trunk centres at the middle of each trunk half.
 Q.defaults = {

@@ -6,7 +6,7 @@
 -- was known before searching: Table 1 of Herr, Huang & McMahon (2002) for
 -- the limb, back and neck stiffnesses and the stance target speeds, and
 -- for everything the paper did not publish, the dimensionless parameter
--- set of shared/data/control-notes.md found at the nearest Froude speed
+-- set of doc/design/control-notes.md found at the nearest Froude speed
 -- u / sqrt(g L0), scaled by the animal's own units (time sqrt(L0/g),
 -- speed sqrt(g L0), gain M sqrt(g L0), frequency sqrt(g/L0)).  The body
 -- (mass, lengths, mass distribution, ground, step) is the animal's own.
@@ -20,7 +20,7 @@ local M = {}
 local sqrt = math.sqrt
 local G = core.defaults.gravity
 
--- Table 1 in SI units (shared/data/table1.csv): limb springs (N/m); per
+-- Table 1 in SI units (doc/design/table1.csv): limb springs (N/m); per
 -- gait the speed the run is judged at, the fore and hind stance targets
 -- (m/s), and the neck and back stiffnesses (N m/rad).
 local table1 = {

@@ -217,7 +217,7 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     out->max_multiplier = NAN;
     if (o->stability && out->valid && out->periodic) {
         /* Certify: a candidate that passes the 20-stride test can still be a
-         * transient about an unstable orbit (control-notes.md, pitfall 4).
+         * transient about an unstable orbit (doc/design/control-notes.md, pitfall 4).
          * Stable cycles stay in their band, mildly preferring the more
          * stable; unstable ones, or no fixed point, drop a band. */
         gait_cycle_opts co;

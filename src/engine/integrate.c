@@ -9,7 +9,7 @@
  * the event applied, and stepping goes on.  Inside every step the right-hand
  * side is then smooth, which keeps RK4 at its order, makes measures
  * independent of the step and the stride map differentiable
- * (control-notes.md, second experiment).
+ * (doc/design/control-notes.md, second experiment).
  */
 #include <math.h>
 #include <string.h>

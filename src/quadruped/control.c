@@ -263,7 +263,7 @@ static int may_lengthen(const gait_controller *c, const gait_data *d, int l)
 }
 
 /* Positive once the hip has passed its lengthening point: this fraction of
- * its target (control-notes.md). */
+ * its target (doc/design/control-notes.md). */
 static double past_lengthening_point(const gait_controller *c, const double *q, int l)
 {
     double target = is_fore(l) ? c->p.shoulder_target : c->p.hip_target;
