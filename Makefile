@@ -67,7 +67,7 @@ else
 TEST_CMD = LUA_PATH='$(CURDIR)/lua/?.lua;$(CURDIR)/lua/?/init.lua;;' LUA_CPATH='$(CURDIR)/?.so;;' $(LUA) tests/run.lua $(TESTS)
 endif
 
-all: gait gait.so
+all: gait gait.so gait.3
 
 # Missing Debian packages are installed (or named) before anything compiles.
 build/.deps: mk/deps.sh | build
@@ -110,6 +110,12 @@ gait.so: $(CORE_OBJ) $(BIND_OBJ)
 
 gait: $(CORE_OBJ) $(BIND_OBJ) build/main.o
 	$(CC) $(LDFLAGS) -o $@ $^ $(EXE_LIBS)
+
+# gait(3), the Lua functions' page, is written from the help entries that
+# ?name shows (scripts/manpage.lua); it is committed, and tests/manpage.lua
+# fails when the committed page is not what the entries give.
+gait.3: gait scripts/manpage.lua $(wildcard lua/gait/*.lua)
+	./gait scripts/manpage.lua > $@.tmp && mv $@.tmp $@
 
 build-san/gait: $(SAN_OBJ) build-san/main.o
 	$(SAN_CC) $(SANFLAGS) $(LDFLAGS) -o $@ $^ $(EXE_LIBS)
@@ -243,17 +249,19 @@ BINDIR   = $(DESTDIR)$(PREFIX)/bin
 LMODDIR  = $(DESTDIR)$(PREFIX)/lib/lua/5.4
 SHAREDIR = $(DESTDIR)$(PREFIX)/share/gait
 MANDIR   = $(DESTDIR)$(PREFIX)/share/man/man1
+MAN3DIR  = $(DESTDIR)$(PREFIX)/share/man/man3
 
-install: gait gait.so
-	install -d $(BINDIR) $(LMODDIR) $(SHAREDIR)/lua $(SHAREDIR)/animals $(MANDIR)
+install: gait gait.so gait.3
+	install -d $(BINDIR) $(LMODDIR) $(SHAREDIR)/lua $(SHAREDIR)/animals $(MANDIR) $(MAN3DIR)
 	install -m 755 gait $(BINDIR)/gait
 	install -m 644 gait.so $(LMODDIR)/gait.so
 	cd lua && find . -name '*.lua' -exec install -D -m 644 {} $(SHAREDIR)/lua/{} \;
 	cd animals && find . -name '*.lua' -exec install -D -m 644 {} $(SHAREDIR)/animals/{} \;
 	install -m 644 gait.1 $(MANDIR)/gait.1
+	install -m 644 gait.3 $(MAN3DIR)/gait.3
 
 uninstall:
-	rm -f $(BINDIR)/gait $(LMODDIR)/gait.so $(MANDIR)/gait.1
+	rm -f $(BINDIR)/gait $(LMODDIR)/gait.so $(MANDIR)/gait.1 $(MAN3DIR)/gait.3
 	rm -rf $(SHAREDIR)
 
 clean:
@@ -271,6 +279,7 @@ help:
 	@echo 'make bench           run scripts/bench.lua'
 	@echo 'make paper           reproduce the paper (scripts/paper.lua; OUT=dir, default out/)'
 	@echo 'make search-all      search all twelve gaits from scratch, timed (scripts/search_all.lua)'
+	@echo 'make gait.3          the Lua functions'"'"' man page, from the help entries'
 	@echo 'make install         install under PREFIX=$(PREFIX) (DESTDIR= for staging)'
 	@echo 'make uninstall       remove what make install installed'
 	@echo 'luarocks make        build and install gait into a LuaRocks tree (gait-*.rockspec)'

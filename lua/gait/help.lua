@@ -220,4 +220,8 @@ c_methods("lock", "gait.jobs_lock")
 H.register("lock:unlock", "lock:unlock()",
   "releases a gait.jobs checkpoint's lock (also on collection or when a <close> variable holding it goes)")
 
+-- The functions that make a prefix's objects ("gait.run" for r), or nil:
+-- what help() heads a method list with; scripts/manpage.lua reads it too.
+function H.type_name(prefix) return type_names[prefix] end
+
 return H
