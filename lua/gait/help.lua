@@ -212,7 +212,7 @@ H.register("m:mass_matrix", "rows = m:mass_matrix(s)", "the joint-space mass mat
 H.register("m:feet", "feet = m:feet(s)", "each foot's position (m) and velocity (m/s) at state s")
 H.register("m:poses", "bodies = m:poses(s)", "each body's world pose at state s: name, x, y (m), angle (rad)")
 H.register("m:description", "t = m:description()", "the table the model was built from, checked and completed")
-H.register("m:simulate", "sim = m:simulate(s, opts)",
+H.register("m:simulate", "sim = m:simulate{ state = s, duration = t, dt =, integrator =, sample =, ... }",
   "integrates the model from state s (passive, or under a controller); sim:trace() holds the samples")
 H.register("sim:trace", "tr = sim:trace()", "the samples a simulation kept")
 -- The lock a gait.jobs checkpoint holds while its sweep runs (lgait_jobs.c).
