@@ -787,7 +787,7 @@ if ok and type(help) == "table" and help.register then
   pcall(help.register, "r:animate", "path = r:animate(path [, {stride =, frames =, duration =, t0 =, t1 =, ...}])",
     "one stride of a traced run as a looping animation (.svg with SMIL, .gif through gnuplot)")
   pcall(help.register, "r:plot", "r:plot(what [, path | {output =, title =, size =, ...}])",
-    "plots a traced series (\"com_y\", \"forces\", \"angles\", a coordinate name) on the terminal or to a file")
+    "plots a per-stride series (\"height\", \"speed\", \"pitch\", \"strides\") or a traced one (\"com\", \"forces\", \"joints\", \"speed_t\", a coordinate name) on the terminal or to a file")
 end
 
 D.run_draw, D.run_animate, D.run_plot = Run.draw, Run.animate, Run.plot
