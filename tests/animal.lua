@@ -87,7 +87,7 @@ T.test("all six animal files load with their Table 1 values", function()
     T.equal(a.name, n)
     T.equal(a.mass, t1[1], n .. " mass")
     T.equal(a.leg_length, t1[2], n .. " L0")
-    -- Searches may move the limb springs (scripts/search.lua, README "The
+    -- Searches may move the limb springs (scripts/search.lua, doc/search.md "The
     -- stored gaits"): within a band about Table 1's, never far from it.
     T.rel(a.fore.stiffness, t1[3], 0.6, n .. " fore stiffness")
     T.rel(a.hind.stiffness, t1[4], 0.6, n .. " hind stiffness")

@@ -1,5 +1,5 @@
 -- scripts/search_all.lua: the from-scratch recipe, end to end on one gait,
--- and its command line.  The full twelve-gait run is a measurement (README
+-- and its command line.  The full twelve-gait run is a measurement (doc/search.md,
 -- "The stored gaits"), too long for a test; the large horse's trot is the
 -- quickest of the twelve to find, so the suite runs the whole recipe on it:
 -- it must start from gait.starting, end on a gait that passes the stored

@@ -1,5 +1,5 @@
--- tests/data/goat_seed4.lua: the goat as scripts/search_all.lua --seed 4 left it in the sixth
--- session's first runs, before the rescue by the simplex: its trot (attempt 3 of 3) runs 6.6 % fast
+-- tests/data/goat_seed4.lua: the goat as scripts/search_all.lua --seed 4 left it in the fifth
+-- round of searches (2026-12-14), before the rescue by the simplex: its trot (attempt 3 of 3) runs 6.6 % fast
 -- and fails the acceptance; its gallop (attempt 1) runs 9.9 % fast.  tests/refine.lua rescues the trot.
 -- goat: a virtual animal of gait (Herr, Huang & McMahon 2002 re-implementation).
 -- Sources: Table 1 (shared/data/table1.csv), shared/data/morphology.md ([V] read in a published source,
