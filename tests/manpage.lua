@@ -89,14 +89,17 @@ T.test("make install puts gait.3 in share/man/man3 beside gait.1", function()
     if not T.read(built) then T.skip("no " .. built .. " here (make first)") end
   end
   local dir = T.tmpdir()
-  local ok = os.execute("make -s install DESTDIR=" .. T.shq(dir) .. " >/dev/null 2>&1")
+  -- A make of its own: not the jobserver or variables of a make running the tests.
+  local h = io.popen("env -u MAKEFLAGS -u MFLAGS -u MAKELEVEL make -s install DESTDIR=" .. T.shq(dir) .. " 2>&1")
+  local log = h:read("a")
+  local ok = h:close()
   local function installed(rel)
     local path = io.popen("find " .. T.shq(dir) .. " -path '*/" .. rel .. "' 2>/dev/null"):read("l")
     return path and T.read(path)
   end
   local page, one = installed("share/man/man3/gait.3"), installed("share/man/man1/gait.1")
   T.remove_tree(dir)
-  T.truthy(ok, "make install")
+  T.truthy(ok, "make install: " .. log)
   T.equal(page, T.read("gait.3"))
   T.truthy(one, "gait.1 installed too")
 end)
