@@ -866,7 +866,7 @@ if ok and type(help) == "table" and help.register then
   pcall(help.options, "r:animate", anim_opts)
   pcall(help.options, "r:plot", plot.top_keys)
   pcall(help.register, "r:plot", "r:plot(what [, path | {output =, title =, size =, ...}])",
-    "plots a traced series (\"com_y\", \"forces\", \"angles\", a coordinate name) on the terminal or to a file")
+    "plots a per-stride series (\"height\", \"speed\", \"pitch\", \"strides\") or a traced one (\"com\", \"forces\", \"joints\", \"speed_t\", a coordinate name) on the terminal or to a file")
 end
 
 D.run_draw, D.run_animate, D.run_plot = Run.draw, Run.animate, Run.plot
