@@ -74,7 +74,29 @@ void front_set_sigint(void (*handler)(int), struct sigaction *old)
     sigaction(SIGINT, &sa, old);
 }
 
-/* Message handler: adds a traceback to the error message. */
+/* gait's short traceback of the error at index msg (lua/gait/traceback.lua:
+ * the user's frames and gait's entry points by their public names), pushed;
+ * 0 if that module cannot be had (a stripped install) or fails. */
+static int short_traceback(lua_State *L, int msg)
+{
+    lua_getglobal(L, "require");
+    lua_pushliteral(L, "gait.traceback");
+    if (lua_pcall(L, 1, 1, 0) != LUA_OK || !lua_istable(L, -1)) {
+        lua_pop(L, 1);
+        return 0;
+    }
+    lua_getfield(L, -1, "format");
+    lua_remove(L, -2);
+    lua_pushvalue(L, msg);
+    lua_pushinteger(L, 3);  /* format, this handler, then the frame that raised */
+    if (lua_pcall(L, 2, 1, 0) != LUA_OK || lua_type(L, -1) != LUA_TSTRING) {
+        lua_pop(L, 1);
+        return 0;
+    }
+    return 1;
+}
+
+/* Message handler: the error message with a traceback. */
 static int msghandler(lua_State *L)
 {
     const char *msg = lua_tostring(L, 1);
@@ -83,6 +105,7 @@ static int msghandler(lua_State *L)
             return 1;
         msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
     }
+    if (short_traceback(L, 1)) return 1;
     luaL_traceback(L, L, msg, 1);
     return 1;
 }

@@ -75,8 +75,27 @@ T.test("a runtime error prints message and traceback, exits 1", function()
   local out, code = gait_run({ f })
   os.remove(f)
   T.equal(code, 1)
-  T.truthy(out:find("^gait: [^\n]*:1: kaboom\nstack traceback:\n"), out)
-  T.truthy(out:find("in local 'deep'", 1, true) or out:find("in upvalue 'deep'", 1, true), out)
+  T.truthy(out:find("^gait: [^\n]*:1: kaboom\n  [^\n]*:1: in local 'deep'\n  [^\n]*:2: in main chunk\n$"), out)
+end)
+
+-- A script's error inside gait: gait's public entry point by its name,
+-- not Lua's guess from package.loaded ("gait.run.run"), and the front
+-- end's own C frames left out; gait.traceback = "full" shows gait's frames.
+T.test("a script's traceback names gait's entry point, at most 5 lines", function()
+  local call = "local a = gait.animal 'goat'\nlocal function go() a:trot{ strides = 1 } end\ngo()\n"
+  local f = script(call)
+  local out, code = gait_run({ f })
+  T.equal(code, 1)
+  local lines = {}
+  for l in out:gmatch("[^\n]+") do lines[#lines + 1] = l end
+  T.truthy(#lines <= 5, out)
+  T.truthy(out:find("^gait: run: strides: expected a whole number from 3 to 100000, got 1\n" ..
+    "  in a:trot %(animal%.lua:%d+%)\n  [^\n]*:2: in local 'go'\n  [^\n]*:3: in main chunk\n$"), out)
+  f = script("gait.traceback = 'full'\n" .. call)
+  out = gait_run({ f })
+  os.remove(f)
+  T.truthy(out:find("\n  in gait%.run %(run%.lua:%d+%)\n  in a:trot"), out)
+  T.truthy(not out:find("gait.run.run", 1, true), out)
 end)
 
 T.test("stdin runs as a script when it is not a terminal, and with -", function()

@@ -11,7 +11,7 @@ local core = require "gait.core"
 local A = {}
 for _, name in ipairs{ "help", "path", "fit", "plot", "quadruped", "animal", "run", "cycle", "figures",
                        "draw", "search", "refine", "problem", "continuation", "starting",
-                       "acceptance", "mpi", "jobs", "allometry" } do
+                       "acceptance", "mpi", "jobs", "allometry", "traceback" } do
   A[name] = require("gait." .. name)
 end
 local help, path, fit, plot, quadruped = A.help, A.path, A.fit, A.plot, A.quadruped

@@ -30,6 +30,7 @@
 local pretty = require "gait.pretty"
 local help = require "gait.help"
 local complete = require "gait.complete"
+local traceback = require "gait.traceback"
 
 local M = {}
 
@@ -325,109 +326,11 @@ function M.trim(msg)
   return table.concat(out, "\n")
 end
 
--- ------------------------------------------------------------------------
--- Tracebacks of typed code: the user's frames (typed lines, the user's
--- own files) and, for each call into gait, only its public entry point,
--- named as the user calls it (help.name_of: "gait.run", "a:trot"), not as
--- Lua guesses from package.loaded ("gait.run.run").  At most M.max_lines
--- lines in all; gait.traceback = "full" shows every frame (its help entry
--- is written below).
-
-M.max_lines = 5
-
-local function gait_source(src)
-  return src:find("[/\\]gait[/\\][%w_]+%.lua$") ~= nil
-end
-
--- Whether a frame is the REPL's own (where the typed chunk was called).
-local function repl_source(src)
-  return src:find("[/\\]gait[/\\]repl%.lua$") ~= nil
-end
-
-local function message_text(msg)
-  if type(msg) == "string" then return msg end
-  local mt = getmetatable(msg)
-  if type(mt) == "table" and mt.__tostring then
-    local ok, s = pcall(tostring, msg)
-    if ok and type(s) == "string" then return s end
-  end
-  return ("(error object is a %s value)"):format(type(msg))
-end
-
-local function traceback_mode()
-  local g = package.loaded.gait or rawget(_G, "gait")
-  return type(g) == "table" and rawget(g, "traceback") or nil
-end
-
-local function user_line(info)
-  local where = info.short_src .. ":" .. (info.currentline or "?")
-  if info.what == "main" then return where .. ": in the typed chunk" end
-  if info.name then return ("%s: in %s '%s'"):format(where, info.namewhat ~= "" and info.namewhat or "function", info.name) end
-  return where .. ": in a function defined at line " .. tostring(info.linedefined)
-end
-
-local function entry_line(info)
-  local name = help.name_of(info.func)
-  if not name then
-    name = info.name and ("'" .. info.name .. "'") or "a gait function"
-  end
-  if info.what == "C" then return "  in " .. name end
-  return ("  in %s (%s:%s)"):format(name, info.short_src:match("[^/\\]+$"), tostring(info.currentline))
-end
-
--- The xpcall handler of typed code: the message with a short traceback.
+-- Tracebacks of typed code (lua/gait/traceback.lua): the walk stops at
+-- the xpcall below, and a main chunk is the typed one.
 function M.handler(msg)
-  local text = message_text(msg)
-  local full = traceback_mode() == "full"
-  -- Frames from where the error was raised out to the typed chunk.
-  local frames = {}
-  local level = 2
-  while true do
-    local info = debug.getinfo(level, "Slnf")
-    if not info then break end
-    if info.func == xpcall or (info.what ~= "C" and repl_source(info.source)) then break end
-    info.user = info.what ~= "C" and not gait_source(info.source)
-    frames[#frames + 1] = info
-    level = level + 1
-  end
-  -- Innermost first: each user frame, and the outermost gait frame of each
-  -- run of gait (or C) frames below a user frame: the entry point.
-  -- With gait.traceback = "full", every frame, named alike.
-  local lines = {}
-  local function add(l)
-    -- A recursion's repeated frame once, with a count.
-    local last = lines[#lines]
-    if last and last.text == l then last.n = last.n + 1 else lines[#lines + 1] = { text = l, n = 1 } end
-  end
-  for i, f in ipairs(frames) do
-    if f.user then
-      add("  " .. user_line(f))
-    elseif full or frames[i + 1] == nil or frames[i + 1].user then
-      -- The error function itself is no entry point.
-      if full or not (f.what == "C" and f.func == error) then add(entry_line(f)) end
-    end
-  end
-  for i, l in ipairs(lines) do lines[i] = l.n > 1 and (l.text .. (" (%d times)"):format(l.n)) or l.text end
-  local out = {}
-  for line in (text .. "\n"):gmatch("(.-)\n") do out[#out + 1] = line end
-  if full then
-    for _, l in ipairs(lines) do out[#out + 1] = l end
-    return table.concat(out, "\n")
-  end
-  local room = M.max_lines - #out
-  if #lines > 0 and room > 0 then
-    if #lines > room then
-      local n = #lines - room + 1
-      for i = room, #lines do lines[i] = nil end
-      lines[room] = ('  ... %d more (gait.traceback = "full" shows them)'):format(n)
-    end
-    for _, l in ipairs(lines) do out[#out + 1] = l end
-  end
-  return table.concat(out, "\n")
+  return traceback.format(msg, 3, true)
 end
-
-help.register("gait.traceback", 'gait.traceback = "full"',
-  "errors at the prompt show every frame; unset (nil), the user's frames and gait's entry point, at most 5 lines")
 
 local function report(msg)
   io.stdout:flush()
