@@ -103,8 +103,24 @@ static int find_parts(const gait_model *m, gait_quad_layout *L, char *err, size_
 int gait_controller_init(gait_controller *c, const gait_model *m, const gait_ctrl_params *p,
                          char *err, size_t errlen)
 {
+    return gait_controller_init_impl(c, m, p, NULL, NULL, err, errlen);
+}
+
+int gait_controller_init_impl(gait_controller *c, const gait_model *m, const gait_ctrl_params *p,
+                              const gait_ctrl_impl *impl, const gait_action_host *host,
+                              char *err, size_t errlen)
+{
     memset(c, 0, sizeof *c);
-    if (gait_ctrl_params_validate(p, err, errlen)) return GAIT_EINVAL;
+    if (!impl) impl = p->gait == GAIT_GALLOP ? &gait_ctrl_gallop : &gait_ctrl_trot;
+    if (impl->nstate < 0 || impl->nstate > GAIT_CTRL_NSTATE || impl->nparam < 0 || impl->nparam > GAIT_CTRL_NEXTRA)
+        return gait__fail(err, errlen, "controller %s: expected at most %d per-leg numbers and %d added "
+                          "parameters, got %d and %d", impl->name, GAIT_CTRL_NSTATE, GAIT_CTRL_NEXTRA,
+                          impl->nstate, impl->nparam);
+    if (impl == &gait_ctrl_actions && !(host && host->decide))
+        return gait__fail(err, errlen, "controller %s: expected a host that decides its actions", impl->name);
+    if (gait_ctrl_params_validate_impl(p, impl, err, errlen)) return GAIT_EINVAL;
+    c->impl = impl;
+    c->host = host;
     c->p = *p;
     gait_quad_layout *L = &c->lay;
     if (find_parts(m, L, err, errlen)) return GAIT_EINVAL;
@@ -179,8 +195,8 @@ static void apply(double *tau, double *pw, const double *qd, int i, double cance
     }
 }
 
-static void torques(const gait_controller *c, const gait_model *m, const gait_data *d,
-                    const double *q, const double *qd, double *tau, double *pw)
+static void builtin_force(const gait_controller *c, const gait_model *m, const gait_data *d,
+                          const double *q, const double *qd, double *tau, double *pw)
 {
     const gait_quad_layout *L = &c->lay;
     const gait_ctrl_params *p = &c->p;
@@ -234,13 +250,14 @@ void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, d
                            const double *q, const double *qd, double *tau)
 {
     (void)t;
-    torques(ctx, m, d, q, qd, tau, NULL);
+    const gait_controller *c = ctx;
+    c->impl->force(c, m, d, q, qd, tau, NULL);
 }
 
 double gait_controller_positive_power(const gait_controller *c, const gait_model *m, const gait_data *d)
 {
     double pw = 0;
-    torques(c, m, d, d->q, d->qd, NULL, &pw);
+    c->impl->force(c, m, d, d->q, d->qd, NULL, &pw);
     return pw;
 }
 
@@ -270,11 +287,10 @@ static double past_lengthening_point(const gait_controller *c, const double *q, 
     return q[c->lay.hip_q[l]] - lengthen_threshold(c, l) * target;
 }
 
-void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, double t,
-                           const double *q, const double *qd, double *g)
+static void builtin_guard(const gait_controller *c, const gait_model *m, const gait_data *d, double t,
+                          const double *q, const double *qd, double *g)
 {
     (void)m; (void)d; (void)qd;
-    gait_controller *c = ctx;
     for (int l = 0; l < GAIT_NLEG; l++) {
         const gait_leg_state *s = &c->leg[l];
         g[G_LENGTHEN + l] = -1;
@@ -293,7 +309,7 @@ void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, d
     }
 }
 
-int gait_controller_nguard(const gait_controller *c)
+static int builtin_nguard(const gait_controller *c)
 {
     return c->p.gait == GAIT_TROT ? G_CLOCK + 2 : G_GALLOP_END;
 }
@@ -329,9 +345,8 @@ static void retract(gait_controller *c, const gait_model *m, gait_data *d, int l
     }
 }
 
-void gait_controller_event(void *ctx, const gait_model *m, gait_data *d, int which)
+static void builtin_event(gait_controller *c, const gait_model *m, gait_data *d, int which)
 {
-    gait_controller *c = ctx;
     if (which < G_CLOCK) {
         c->leg[which - G_LENGTHEN].lengthening = 1;
         return;
@@ -365,9 +380,8 @@ void gait_controller_event(void *ctx, const gait_model *m, gait_data *d, int whi
     }
 }
 
-void gait_controller_contact(void *ctx, const gait_model *m, gait_data *d, int foot, int down)
+static void builtin_contact(gait_controller *c, const gait_model *m, gait_data *d, int foot, int down)
 {
-    gait_controller *c = ctx;
     gait_leg_state *s = &c->leg[foot];
     if (down) {
         if (s->phase == GAIT_LEG_RETRACT) {
@@ -412,6 +426,64 @@ void gait_controller_contact(void *ctx, const gait_model *m, gait_data *d, int f
         for (int l = 0; l < GAIT_NLEG; l++)
             if (pair_of(l) == p) retract(c, m, d, l);
     }
+}
+
+/* The clock's start: the run starts in the air, so the first aerial phase
+ * begins now.  A clock due at once fires here, as a guard cannot cross at
+ * t = 0. */
+static void builtin_start(gait_controller *c, const gait_model *m, gait_data *d)
+{
+    const gait_ctrl_params *p = &c->p;
+    if (p->gait == GAIT_TROT) {
+        c->t_retract[0] = p->delay;
+        c->t_retract[1] = -1;
+        if (p->delay <= 0) builtin_event(c, m, d, G_CLOCK);
+    } else {
+        c->t_clock = p->delay;
+        if (p->delay <= 0) builtin_event(c, m, d, G_H1);
+    }
+}
+
+const gait_ctrl_impl gait_ctrl_trot = {
+    .name = "trot", .start = builtin_start, .contact = builtin_contact, .nguard = builtin_nguard,
+    .guard = builtin_guard, .event = builtin_event, .force = builtin_force,
+};
+const gait_ctrl_impl gait_ctrl_gallop = {
+    .name = "gallop", .start = builtin_start, .contact = builtin_contact, .nguard = builtin_nguard,
+    .guard = builtin_guard, .event = builtin_event, .force = builtin_force,
+};
+
+/* ---- the interface's entry points ---------------------------------------- */
+
+void gait_controller_guard(void *ctx, const gait_model *m, const gait_data *d, double t,
+                           const double *q, const double *qd, double *g)
+{
+    const gait_controller *c = ctx;
+    c->impl->guard(c, m, d, t, q, qd, g);
+}
+
+int gait_controller_nguard(const gait_controller *c) { return c->impl->nguard(c); }
+
+void gait_controller_event(void *ctx, const gait_model *m, gait_data *d, int which)
+{
+    gait_controller *c = ctx;
+    c->impl->event(c, m, d, which);
+}
+
+void gait_controller_contact(void *ctx, const gait_model *m, gait_data *d, int foot, int down)
+{
+    gait_controller *c = ctx;
+    c->impl->contact(c, m, d, foot, down);
+}
+
+void gait_controller_prestep(gait_controller *c, const gait_model *m, gait_data *d)
+{
+    if (c->impl->step) c->impl->step(c, m, d);
+}
+
+const char *gait_controller_failure(const gait_controller *c)
+{
+    return c->impl->failure ? c->impl->failure(c) : NULL;
 }
 
 /* ---- start --------------------------------------------------------------- */
@@ -472,15 +544,7 @@ void gait_controller_start(gait_controller *c, const gait_model *m, gait_data *d
     c->stride_events = 0;
     c->aerial_start = 0;
     c->next_pair = 0;
+    memset(c->state, 0, sizeof c->state);
     gait_controller_hook(c, d);
-    /* The run starts in the air: the first aerial phase begins now.  A
-     * clock due at once fires here, as a guard cannot cross at t = 0. */
-    if (p->gait == GAIT_TROT) {
-        c->t_retract[0] = p->delay;
-        c->t_retract[1] = -1;
-        if (p->delay <= 0) gait_controller_event(c, m, d, G_CLOCK);
-    } else {
-        c->t_clock = p->delay;
-        if (p->delay <= 0) gait_controller_event(c, m, d, G_H1);
-    }
+    c->impl->start(c, m, d);
 }

@@ -82,9 +82,13 @@ enum { GAIT_HIND_LEFT, GAIT_HIND_RIGHT, GAIT_FORE_LEFT, GAIT_FORE_RIGHT, GAIT_NL
 #define GAIT__CTYPE_REAL double
 #define GAIT__CTYPE_SWITCH int
 #define GAIT__FIELD(field, name, type, ...) GAIT__CTYPE_##type field;
+/* Parameters a controller implementation may add to the list (its own
+ * descriptors, offsets into extra: gait_ctrl_extra_offset). */
+#define GAIT_CTRL_NEXTRA 16
 typedef struct gait_ctrl_params {
     gait_gait gait;
     GAIT_CTRL_PARAMS(GAIT__FIELD)
+    double extra[GAIT_CTRL_NEXTRA];
 } gait_ctrl_params;
 #undef GAIT__FIELD
 
@@ -149,6 +153,10 @@ int gait_ctrl_params_validate(const gait_ctrl_params *p, char *err, size_t errle
 double gait_ctrl_param_get(const gait_ctrl_params *p, const gait_param_desc *d);
 void gait_ctrl_param_set(gait_ctrl_params *p, const gait_param_desc *d, double v);
 
+/* The offset in gait_ctrl_params of added parameter k (0 ..
+ * GAIT_CTRL_NEXTRA - 1): what an added descriptor's offset holds. */
+size_t gait_ctrl_extra_offset(int k);
+
 typedef enum { GAIT_LEG_STANCE, GAIT_LEG_SWING, GAIT_LEG_RETRACT } gait_leg_phase;
 
 typedef struct gait_leg_state {
@@ -172,8 +180,113 @@ typedef struct gait_quad_layout {
     double back_inertia, neck_inertia;    /* parts beyond the joint, about it */
 } gait_quad_layout;
 
+/* ------------------------------------------------------------------------
+ * Controller implementations (the interface) and held actions (actions.c)
+ *
+ * A controller implementation is named, declares the parameters it adds
+ * to the built-in list (descriptors, like gait_ctrl_param's) and the
+ * per-leg numbers it keeps, and supplies callbacks: at the start of a run
+ * (after the starting posture is set), at each touchdown and lift-off,
+ * for its guards (a scheduled time, a joint angle crossing: the integrator
+ * locates where one goes from negative to non-negative and calls event),
+ * for the joint forces (and the actuators' positive power), and
+ * optionally before each step.  The paper's trot and gallop are two
+ * (gait_ctrl_trot, gait_ctrl_gallop); gait_ctrl_actions is the one for
+ * controllers decided elsewhere (a Lua function): at each event a host
+ * decides one action per joint, held by the C side until the next event.
+ * ---------------------------------------------------------------------- */
+
+/* The actuated joints of the quadruped, as actions name them: the hips
+ * (hip or shoulder pin) and leg lengths (slides) of legs 0..3, back, neck. */
+enum { GAIT_AJ_HIP = 0, GAIT_AJ_LENGTH = GAIT_NLEG, GAIT_AJ_BACK = 2 * GAIT_NLEG, GAIT_AJ_NECK, GAIT_NAJ };
+
+/* One held action on one joint (I the inertia the joint moves, as the
+ * built-in laws use, r the leg's length, or L0 with rest):
+ *   PASSIVE   nothing: the joint's passive spring alone
+ *   TORQUE    a: constant torque (force on a slide)
+ *   PD        a: target, b: natural frequency w; the passive spring is
+ *             cancelled ("positioned, not springy"): I (w^2 (a - q) - 2 w qd)
+ *   SPRING    a: stiffness, b: rest: a (b - q), added to the passive one
+ *   SPEED     hips: the paper's stance law, a: target foot speed, b: gain
+ *             (N s): -b (a + r qd)
+ *   SPEED_AIR hips: a swing at foot speed a, b: natural frequency w:
+ *             2 w I (-a / r - qd) */
+typedef enum {
+    GAIT_ACT_PASSIVE, GAIT_ACT_TORQUE, GAIT_ACT_PD, GAIT_ACT_SPRING, GAIT_ACT_SPEED, GAIT_ACT_SPEED_AIR
+} gait_action_kind;
+
+typedef struct gait_action {
+    gait_action_kind kind;
+    double a, b;
+    int rest;                 /* SPEED, SPEED_AIR: r is L0, not the present length */
+} gait_action;
+
+/* Scheduled times and angle crossings a held-action controller may ask for. */
+#define GAIT_ACT_NSLOT 8
+/* Per-leg numbers a controller may keep. */
+#define GAIT_CTRL_NSTATE 8
+
+typedef enum { GAIT_EV_START, GAIT_EV_TOUCHDOWN, GAIT_EV_LIFTOFF, GAIT_EV_TIMER, GAIT_EV_CROSS } gait_event_kind;
+
+typedef struct gait_ctrl_event {
+    gait_event_kind kind;
+    int leg;                  /* touchdown, lift-off: the foot's leg */
+    int slot;                 /* timer, crossing: the slot that fired */
+} gait_ctrl_event;
+
+typedef struct gait_controller gait_controller;
+
+/* The decisions of a held-action controller, made outside the core.  decide
+ * is called at the start and at every event with the controller, whose
+ * held actions (act), slots and legs' phases it may change (through
+ * gait_action_set_phase for phases); step, if not NULL, before each step,
+ * may set step_tau.  Either returns nonzero when it failed: the run then
+ * stops with status "error" and the host's reason (why). */
+typedef struct gait_action_host {
+    void *ctx;
+    int (*decide)(void *ctx, gait_controller *c, const gait_model *m, gait_data *d, const gait_ctrl_event *ev);
+    int (*step)(void *ctx, gait_controller *c, const gait_model *m, gait_data *d);
+    const char *(*why)(void *ctx);
+} gait_action_host;
+
+typedef struct gait_ctrl_impl {
+    const char *name;
+    int nparam;                       /* added parameters, offsets from gait_ctrl_extra_offset */
+    const gait_param_desc *param;
+    int nstate;                       /* per-leg numbers (at most GAIT_CTRL_NSTATE), in c->state */
+    const char *const *state_names;
+    void (*start)(gait_controller *c, const gait_model *m, gait_data *d);
+    void (*contact)(gait_controller *c, const gait_model *m, gait_data *d, int foot, int down);
+    int (*nguard)(const gait_controller *c);
+    void (*guard)(const gait_controller *c, const gait_model *m, const gait_data *d, double t,
+                  const double *q, const double *qd, double *g);
+    void (*event)(gait_controller *c, const gait_model *m, gait_data *d, int which);
+    /* tau: the forces added into it (NULL: none); pw: the actuators'
+     * positive power added into it (NULL: none), from the same torques. */
+    void (*force)(const gait_controller *c, const gait_model *m, const gait_data *d,
+                  const double *q, const double *qd, double *tau, double *pw);
+    void (*step)(gait_controller *c, const gait_model *m, gait_data *d);   /* may be NULL */
+    /* Why the run must stop ("controller error: ..."), or NULL; may be NULL. */
+    const char *(*failure)(const gait_controller *c);
+} gait_ctrl_impl;
+
+extern const gait_ctrl_impl gait_ctrl_trot, gait_ctrl_gallop, gait_ctrl_actions;
+
+/* The held actions, slots and failure of a gait_ctrl_actions controller. */
+typedef struct gait_action_state {
+    gait_action act[GAIT_NAJ];
+    double step_tau[GAIT_NAJ];        /* set by the host's step; added to the held actions */
+    double at[GAIT_ACT_NSLOT];        /* scheduled times, or -1 */
+    int cross_joint[GAIT_ACT_NSLOT];  /* GAIT_AJ_* whose coordinate is watched */
+    int cross_dir[GAIT_ACT_NSLOT];    /* +1: rising through the angle, -1: falling, 0: off */
+    double cross_at[GAIT_ACT_NSLOT];
+    int failed;                       /* the host failed: the run stops */
+} gait_action_state;
+
 /* A controller: parameters, layout and the state of one run. */
-typedef struct gait_controller {
+struct gait_controller {
+    const gait_ctrl_impl *impl;       /* gait_ctrl_trot, gait_ctrl_gallop, ... */
+    const gait_action_host *host;     /* gait_ctrl_actions only */
     gait_ctrl_params p;
     gait_quad_layout lay;
     gait_leg_state leg[GAIT_NLEG];
@@ -183,7 +296,19 @@ typedef struct gait_controller {
     int next_pair;                /* trot: pair (0: HL+FR, 1: HR+FL) to retract next */
     long stride_events;           /* touchdowns of the reference leg (hind left) */
     double aerial_start;          /* start of the last aerial phase */
-} gait_controller;
+    double state[GAIT_NLEG][GAIT_CTRL_NSTATE];  /* the implementation's per-leg numbers */
+    gait_action_state hold;       /* gait_ctrl_actions */
+};
+
+/* Sets leg l's phase as the built-in controllers do: a swing leg's foot
+ * passes through the ground (ghost), a retracting one meets it, and a
+ * touchdown while retracting counts (touchdowns; hind left: stride_events);
+ * a lift-off that keeps the stance counts a bounce. */
+void gait_action_set_phase(gait_controller *c, gait_data *d, int l, gait_leg_phase phase);
+/* The parameter of a name among the built-in ones and those impl adds. */
+const gait_param_desc *gait_ctrl_param_find_impl(const gait_ctrl_impl *impl, const char *name);
+/* gait_ctrl_params_validate, and impl's added parameters against their domains. */
+int gait_ctrl_params_validate_impl(const gait_ctrl_params *p, const gait_ctrl_impl *impl, char *err, size_t errlen);
 
 /* Finds the quadruped's parts in m by its structure, not by body names
  * (leg l: foot l's sliding lower segment and its pinned parent; the trunk
@@ -192,6 +317,15 @@ typedef struct gait_controller {
  * GAIT_EINVAL with a message naming what is missing or the bad parameter. */
 int gait_controller_init(gait_controller *c, const gait_model *m, const gait_ctrl_params *p,
                          char *err, size_t errlen);
+/* The same for implementation impl (NULL: the built-in one of p->gait);
+ * host: gait_ctrl_actions' decisions (NULL for the others). */
+int gait_controller_init_impl(gait_controller *c, const gait_model *m, const gait_ctrl_params *p,
+                              const gait_ctrl_impl *impl, const gait_action_host *host,
+                              char *err, size_t errlen);
+/* Before each step: the implementation's step callback, if any. */
+void gait_controller_prestep(gait_controller *c, const gait_model *m, gait_data *d);
+/* Why the run must stop because the controller failed, or NULL. */
+const char *gait_controller_failure(const gait_controller *c);
 
 /* The controller's callbacks (see gait_control); ctx is the controller. */
 void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, double t,
@@ -264,9 +398,11 @@ typedef struct gait_stride {
     gait_leg_record leg[GAIT_NLEG];
 } gait_stride;
 
-typedef enum { GAIT_RUN_OK, GAIT_RUN_FELL, GAIT_RUN_DIVERGED, GAIT_RUN_INTERRUPTED } gait_run_status;
+/* GAIT_RUN_ERROR: the controller failed (a host's callback raised, or
+ * returned what it may not); the reason says how. */
+typedef enum { GAIT_RUN_OK, GAIT_RUN_FELL, GAIT_RUN_DIVERGED, GAIT_RUN_INTERRUPTED, GAIT_RUN_ERROR } gait_run_status;
 
-/* "ok", "fell", "diverged", "interrupted" ("?" for anything else). */
+/* "ok", "fell", "diverged", "interrupted", "error" ("?" for anything else). */
 const char *gait_run_status_name(gait_run_status s);
 
 typedef struct gait_run_opts {

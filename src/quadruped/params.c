@@ -125,3 +125,32 @@ int gait_ctrl_params_validate(const gait_ctrl_params *p, char *err, size_t errle
     }
     return GAIT_OK;
 }
+
+size_t gait_ctrl_extra_offset(int k)
+{
+    return offsetof(gait_ctrl_params, extra) + (size_t)k * sizeof(double);
+}
+
+const gait_param_desc *gait_ctrl_param_find_impl(const gait_ctrl_impl *impl, const char *name)
+{
+    const gait_param_desc *d = gait_ctrl_param_find(name);
+    for (int k = 0; !d && impl && name && k < impl->nparam; k++)
+        if (strcmp(impl->param[k].name, name) == 0) d = &impl->param[k];
+    return d;
+}
+
+int gait_ctrl_params_validate_impl(const gait_ctrl_params *p, const gait_ctrl_impl *impl, char *err, size_t errlen)
+{
+    if (gait_ctrl_params_validate(p, err, errlen)) return GAIT_EINVAL;
+    for (int k = 0; impl && k < impl->nparam; k++) {
+        const gait_param_desc *d = &impl->param[k];
+        /* An added descriptor names a slot of extra, and only one. */
+        if (d->offset != gait_ctrl_extra_offset(k) || d->is_switch)
+            return gait__fail(err, errlen, "controller %s: parameter %s: expected a number in slot %d of the "
+                              "added parameters", impl->name, d->name, k + 1);
+        double v = gait_ctrl_param_get(p, d);
+        if (!gait_domain_holds(d->domain, v))
+            return gait__fail(err, errlen, "%s: expected %s, got %g", d->name, gait_domain_expect(d->domain), v);
+    }
+    return GAIT_OK;
+}

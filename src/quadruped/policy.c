@@ -16,7 +16,7 @@
 
 const char *gait_run_status_name(gait_run_status s)
 {
-    static const char *const names[] = {"ok", "fell", "diverged", "interrupted"};
+    static const char *const names[] = {"ok", "fell", "diverged", "interrupted", "error"};
     return (unsigned)s < sizeof names / sizeof names[0] ? names[s] : "?";
 }
 

@@ -318,10 +318,25 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
      * (the power is a function of the state, so no stage sums are
      * needed); a step goes to the stride it began in. */
     double power = gait_controller_positive_power(c, m, d), t_prev = d->t;
-    while (x.current < want) {
+    /* A controller that failed as the run started (its start decision)
+     * runs no step. */
+    const char *failed = gait_controller_failure(c);
+    if (failed) {
+        r->status = GAIT_RUN_ERROR;
+        snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", failed, d->t);
+    }
+    while (!failed && x.current < want) {
         const int began_in = x.current;
+        gait_controller_prestep(c, m, d);
         int rc = gait_step(m, d);
         if (rc == GAIT_ENOMEM) return rc;
+        /* A controller that failed in this step: its reason, before the
+         * state it may have spoiled is judged. */
+        if ((failed = gait_controller_failure(c))) {
+            r->status = GAIT_RUN_ERROR;
+            snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", failed, d->t);
+            break;
+        }
         const double p1 = gait_controller_positive_power(c, m, d);
         gait_stride *ws = stride_at(&x, began_in);
         if (ws) ws->positive_work += gait_positive_work_step(power, p1, d->t - t_prev);
