@@ -28,6 +28,7 @@
 -- and the certificate, 2n maps; "one-sided", n maps, what a search's
 -- stability check uses).
 local core = require "gait.core"
+local controller = require "gait.controller"
 local quadruped = require "gait.quadruped"
 
 local M = {}
@@ -64,6 +65,11 @@ function M.cycle(a, g, opts)
   o.dt = o.dt or a.dt
   o.start_speed, o.speed = opts.speed, nil
   if o.state == nil then o.state = params.state end
+  -- A controller written in Lua runs in this state's Lua: one thread.
+  if params.controller ~= nil then
+    o.controller = controller.find(params.controller)
+    o.threads = 1
+  end
   local c = core._cycle(m, g, params, o)
   c.animal = a.name
   c.mass = a.mass

@@ -9,7 +9,7 @@ local core = require "gait.core"
 
 -- The areas, in an order in which each one's own requires are loaded first.
 local A = {}
-for _, name in ipairs{ "help", "path", "fit", "plot", "quadruped", "animal", "run", "cycle", "figures",
+for _, name in ipairs{ "help", "path", "fit", "plot", "quadruped", "animal", "controller", "run", "cycle", "figures",
                        "draw", "search", "refine", "problem", "continuation", "starting",
                        "acceptance", "mpi", "jobs", "allometry" } do
   A[name] = require("gait." .. name)
@@ -31,6 +31,7 @@ gait.plot = plot.plot
 gait.figures = figures
 gait.quadruped, gait.quadruped_def = quadruped.build, quadruped.def
 gait.animal, gait.paper_animals = animal.new, animal.paper_animals
+gait.controller, gait.controllers, gait.find_controller = A.controller.controller, A.controller.controllers, A.controller.find
 gait.run, gait.Run, gait.accepts, gait.farley_k_leg = run.run, run.Run, run.accepts, run.farley_k_leg
 gait.cycle, gait.cycle_hopper, gait.Cycle = cycle.cycle, cycle.cycle_hopper, cycle.Cycle
 gait.draw, gait.draw_scene = draw.draw, draw.scene

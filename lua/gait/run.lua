@@ -23,6 +23,7 @@ local core = require "gait.core"
 local files = require "gait.files"
 local quadruped = require "gait.quadruped"
 local draw = require "gait.draw"
+local controller = require "gait.controller"
 
 local M = {}
 
@@ -61,6 +62,8 @@ function M.run(a, g, opts)
   -- A starting state the animal holds for this gait (c:apply(a) of
   -- gait.cycle puts its fixed point there): part of the animal's data.
   if o.state == nil then o.state = params.state end
+  -- A controller written in Lua, named by the gait table (doc/controllers.md).
+  if params.controller ~= nil then o.controller = controller.find(params.controller) end
   local r = core._run(m, g, params, o)
   r.animal = a.name
   r.mass = a.mass

@@ -119,6 +119,10 @@ local function gait_spec(g)
   -- A full starting state (a limit cycle's run_state, set by c:apply): a
   -- run of this gait starts from it instead of from `start`.
   fields[#fields + 1] = f("state", DATA, true)
+  -- The controller that runs this gait: a name registered with
+  -- gait.controller or the path of a Lua file that returns one
+  -- (doc/controllers.md); the built-in one of the gait when absent.
+  fields[#fields + 1] = f("controller", TEXT, true)
   return tbl(fields)
 end
 

@@ -85,6 +85,16 @@ long lgait_take_write_failure(lua_State *L, size_t len);
  * table at idx (a gait.cycle result's run_state): lgait_cycle.c. */
 void lgait_apply_run_state(lua_State *L, int idx, const gait_model *m, gait_controller *c, gait_data *d);
 
+/* gait._controller_impl: controllers written in Lua (lgait_control.c).
+ * lgait_lua_controller makes the host of the controller table at spec
+ * (gait.controller's: impl, init, event, step, budget), whose callbacks see
+ * a copy of the gait table at params; the host's userdata is pushed and
+ * must stay on the stack for the run.  *impl: its implementation. */
+void lgait_open_control(lua_State *L);
+const gait_action_host *lgait_lua_controller(lua_State *L, int spec, int params, const gait_ctrl_impl **impl);
+/* The full failure (traceback included) of a Lua controller, or NULL. */
+const char *lgait_controller_error(const gait_controller *c);
+
 /* gait._load_data: animal files in a Lua state of their own (lgait_sandbox.c). */
 void lgait_open_sandbox(lua_State *L);
 

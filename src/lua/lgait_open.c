@@ -27,6 +27,7 @@ int luaopen_gait_core(lua_State *L)
     lgait_open_stats(L);
     lgait_open_bench(L);
     lgait_open_cycle(L);
+    lgait_open_control(L);
     lgait_open_params(L);
     lgait_open_files(L);
     lgait_open_sandbox(L);

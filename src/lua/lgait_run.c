@@ -26,9 +26,25 @@ gait_controller *lgait_controller_args(lua_State *L, const char *where, const ga
     luaL_checktype(L, 3, LUA_TTABLE);
     luaL_checktype(L, 4, LUA_TTABLE);
     lgait_read_ctrl_params(L, 3, *gname, p);
+    /* opts.controller: a controller written in Lua (gait.controller), its
+     * added parameters read from the gait table by their descriptors. */
+    const gait_ctrl_impl *impl = NULL;
+    const gait_action_host *host = NULL;
+    lua_getfield(L, 4, "controller");
+    if (!lua_isnil(L, -1)) {
+        if (!lua_istable(L, -1)) lgait_field_error(L, where, "controller", "a controller (gait.controller)", -1);
+        host = lgait_lua_controller(L, -1, 3, &impl);   /* pushes its host */
+        lua_remove(L, -2);
+        for (int k = 0; k < impl->nparam; k++) {
+            const gait_param_desc *d = &impl->param[k];
+            gait_ctrl_param_set(p, d, lgait_number_field(L, 3, *gname, d->name, d->required, d->dflt));
+        }
+    } else {
+        lua_pop(L, 1);
+    }
     gait_controller *c = lua_newuserdatauv(L, sizeof *c, 0);  /* freed by Lua */
     char err[200];
-    if (gait_controller_init(c, m, p, err, sizeof err)) lgait_error(L, "%s: %s", *gname, err);
+    if (gait_controller_init_impl(c, m, p, impl, host, err, sizeof err)) lgait_error(L, "%s: %s", *gname, err);
     return c;
 }
 
@@ -378,6 +394,9 @@ static int l_run(lua_State *L)
     lua_pushstring(L, gait_run_status_name(r.run.status)); lua_setfield(L, -2, "status");
     if (r.run.reason[0]) { lua_pushstring(L, r.run.reason); lua_setfield(L, -2, "reason"); }
     lua_pushstring(L, gname); lua_setfield(L, -2, "gait");
+    lua_pushstring(L, c->impl->name); lua_setfield(L, -2, "controller");
+    const char *cerr = lgait_controller_error(c);
+    if (cerr) { lua_pushstring(L, cerr); lua_setfield(L, -2, "error"); }
     setnum(L, "time", r.run.time);
     setnum(L, "energy_error", r.run.energy_error);
     lua_pushinteger(L, o->settle); lua_setfield(L, -2, "settle");

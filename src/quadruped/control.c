@@ -116,7 +116,7 @@ int gait_controller_init_impl(gait_controller *c, const gait_model *m, const gai
         return gait__fail(err, errlen, "controller %s: expected at most %d per-leg numbers and %d added "
                           "parameters, got %d and %d", impl->name, GAIT_CTRL_NSTATE, GAIT_CTRL_NEXTRA,
                           impl->nstate, impl->nparam);
-    if (impl == &gait_ctrl_actions && !(host && host->decide))
+    if (impl->contact == gait_ctrl_actions.contact && !(host && host->decide))
         return gait__fail(err, errlen, "controller %s: expected a host that decides its actions", impl->name);
     if (gait_ctrl_params_validate_impl(p, impl, err, errlen)) return GAIT_EINVAL;
     c->impl = impl;

@@ -322,7 +322,7 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
      * runs no step. */
     const char *failed = gait_controller_failure(c);
     if (failed) {
-        r->status = GAIT_RUN_ERROR;
+        r->status = d->interrupt && *d->interrupt ? GAIT_RUN_INTERRUPTED : GAIT_RUN_ERROR;
         snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", failed, d->t);
     }
     while (!failed && x.current < want) {
@@ -333,7 +333,7 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
         /* A controller that failed in this step: its reason, before the
          * state it may have spoiled is judged. */
         if ((failed = gait_controller_failure(c))) {
-            r->status = GAIT_RUN_ERROR;
+            r->status = d->interrupt && *d->interrupt ? GAIT_RUN_INTERRUPTED : GAIT_RUN_ERROR;
             snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", failed, d->t);
             break;
         }
