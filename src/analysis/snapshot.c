@@ -57,6 +57,15 @@ int gait__forward_q(const gait_controller *c, const gait_model *m)
     return m->body[c->lay.trunk].qadr;
 }
 
+/* The controller's pending timer i (see gait_snapshot.timer): a
+ * held-action controller's first GAIT_NLEG time slots (its later ones are
+ * not part of a section state). */
+static double *timer_slot(gait_controller *c, int i)
+{
+    if (c->host) return &c->hold.at[i < GAIT_NLEG ? i : 0];
+    return i < GAIT_NLEG ? &c->t_retract[i] : &c->t_clock;
+}
+
 int gait_snapshot_take(gait_snapshot *s, const gait_model *m, const gait_data *d,
                        const gait_controller *c, gait_section section, char *err, size_t errlen)
 {
@@ -82,8 +91,8 @@ int gait_snapshot_take(gait_snapshot *s, const gait_model *m, const gait_data *d
         s->stretch[f] = s->contact[f].active && s->contact[f].touchdown_time != d->t;
         n += s->stretch[f];
     }
-    for (int l = 0; l < GAIT_NLEG; l++) n += s->timer[l] = c->t_retract[l] >= 0;
-    n += s->timer[GAIT_NLEG] = c->p.gait == GAIT_GALLOP;
+    for (int l = 0; l < GAIT_NLEG; l++) n += s->timer[l] = *timer_slot((gait_controller *)c, l) >= 0;
+    n += s->timer[GAIT_NLEG] = !c->host && c->p.gait == GAIT_GALLOP;
     s->n = n;
     if (n > GAIT_CYCLE_NMAX) return gait__fail(err, errlen, "cycle: section state of %d numbers is too large", n);
     return GAIT_OK;
@@ -100,17 +109,12 @@ void gait_snapshot_restore(const gait_snapshot *s, const gait_model *m, gait_dat
     gait_controller_hook(c, d);
 }
 
-/* The controller's pending timer i (see gait_snapshot.timer). */
-static double *timer_slot(gait_controller *c, int i)
-{
-    return i < GAIT_NLEG ? &c->t_retract[i] : &c->t_clock;
-}
 
 /* The timers' part of a section state, as time left after t. */
 static void pack_timers(const gait_snapshot *s, const gait_controller *c, double t, double *x)
 {
     for (int i = 0; i <= GAIT_NLEG; i++)
-        if (s->timer[i]) *x++ = (i < GAIT_NLEG ? c->t_retract[i] : c->t_clock) - t;
+        if (s->timer[i]) *x++ = *timer_slot((gait_controller *)c, i) - t;
 }
 
 static void unpack_timers(const gait_snapshot *s, gait_controller *c, double t, const double *x)
@@ -253,5 +257,7 @@ void gait_snapshot_shift(gait_snapshot *s, const gait_model *m, double dt, doubl
         if (c->t_retract[l] >= 0) c->t_retract[l] += dt;
     c->t_clock += dt;
     c->aerial_start += dt;
+    for (int k = 0; k < GAIT_ACT_NSLOT; k++)
+        if (c->hold.at[k] >= 0) c->hold.at[k] += dt;
 }
 
