@@ -184,11 +184,11 @@ static void budget_hook(lua_State *L, lua_Debug *ar)
     if (!h) return;
     if (lgait_interrupted) {
         h->interrupted = 1;
-        luaL_error(L, "interrupted");
+        lgait_error(L, "interrupted");
     }
     h->count += HOOK_EVERY;
     if (h->count > h->budget)
-        luaL_error(L, "the controller's %s callback ran past its budget of %ld instructions (a loop?)",
+        lgait_error(L, "the controller's %s callback ran past its budget of %ld instructions (a loop?)",
                    h->fname, h->budget);
 }
 
@@ -244,8 +244,8 @@ static double finite_num(lua_State *L, int idx, const char *what)
 {
     int isnum;
     double v = lua_tonumberx(L, idx, &isnum);
-    if (!isnum) luaL_error(L, "%s: expected a number, got %s", what, luaL_typename(L, idx));
-    if (!isfinite(v)) luaL_error(L, "%s: expected a finite number, got %f", what, v);
+    if (!isnum) lgait_error(L, "%s: expected a number, got %s", what, luaL_typename(L, idx));
+    if (!isfinite(v)) lgait_error(L, "%s: expected a finite number, got %f", what, v);
     return v;
 }
 
@@ -273,7 +273,7 @@ static void only_keys(lua_State *L, int t, const char *const *allowed, const cha
             list[0] = 0;
             for (int k = 0; allowed[k] && used < sizeof list; k++)
                 used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "", allowed[k]);
-            luaL_error(L, "%s: unknown field '%s' (expected %s)", what,
+            lgait_error(L, "%s: unknown field '%s' (expected %s)", what,
                        lua_type(L, -2) == LUA_TSTRING ? lua_tostring(L, -2) : luaL_typename(L, -2), list);
         }
         lua_pop(L, 1);
@@ -286,7 +286,7 @@ static void read_action(lua_State *L, int idx, int joint, gait_action *a, const 
     idx = lua_absindex(L, idx);
     if (lua_isboolean(L, idx) && !lua_toboolean(L, idx)) { memset(a, 0, sizeof *a); return; }
     if (!lua_istable(L, idx))
-        luaL_error(L, "%s: expected an action ({torque=}, {pd=}, {spring=}, {speed=}) or false, got %s", what,
+        lgait_error(L, "%s: expected an action ({torque=}, {pd=}, {spring=}, {speed=}) or false, got %s", what,
                    luaL_typename(L, idx));
     static const char *const laws[] = {"torque", "pd", "spring", "speed", NULL};
     only_keys(L, idx, laws, what);
@@ -308,13 +308,13 @@ static void read_action(lua_State *L, int idx, int joint, gait_action *a, const 
         lua_getfield(L, idx, two[k].law);
         if (!lua_isnil(L, -1)) {
             SAY(w, "%s.%s", what, two[k].law);
-            if (!lua_istable(L, -1)) luaL_error(L, "%s: expected a table {%s =, %s =}", w, two[k].a, two[k].b);
+            if (!lua_istable(L, -1)) lgait_error(L, "%s: expected a table {%s =, %s =}", w, two[k].a, two[k].b);
             const char *const keys[] = {two[k].a, two[k].b, NULL};
             only_keys(L, lua_gettop(L), keys, w);
             x.kind = two[k].kind;
             x.a = field_num(L, -1, two[k].a, w);
             x.b = field_num(L, -1, two[k].b, w);
-            if (x.kind == GAIT_ACT_PD && !(x.b > 0)) luaL_error(L, "%s.omega_n: expected a positive rate, got %g", w, x.b);
+            if (x.kind == GAIT_ACT_PD && !(x.b > 0)) lgait_error(L, "%s.omega_n: expected a positive rate, got %g", w, x.b);
             n++;
         }
         lua_pop(L, 1);
@@ -322,8 +322,8 @@ static void read_action(lua_State *L, int idx, int joint, gait_action *a, const 
     lua_getfield(L, idx, "speed");
     if (!lua_isnil(L, -1)) {
         SAY(w, "%s.speed", what);
-        if (joint >= GAIT_AJ_LENGTH) luaL_error(L, "%s: a speed law drives a hip, not this joint", w);
-        if (!lua_istable(L, -1)) luaL_error(L, "%s: expected a table {target =, gain = | omega_n =, radius =}", w);
+        if (joint >= GAIT_AJ_LENGTH) lgait_error(L, "%s: a speed law drives a hip, not this joint", w);
+        if (!lua_istable(L, -1)) lgait_error(L, "%s: expected a table {target =, gain = | omega_n =, radius =}", w);
         static const char *const keys[] = {"target", "gain", "omega_n", "radius", NULL};
         int t = lua_gettop(L);
         only_keys(L, t, keys, w);
@@ -336,13 +336,13 @@ static void read_action(lua_State *L, int idx, int joint, gait_action *a, const 
         lua_getfield(L, t, "radius");
         const char *r = lua_isnil(L, -1) ? "current" : lua_tostring(L, -1);
         if (!r || (strcmp(r, "current") && strcmp(r, "rest")))
-            luaL_error(L, "%s.radius: expected \"current\" or \"rest\"", w);
+            lgait_error(L, "%s.radius: expected \"current\" or \"rest\"", w);
         x.rest = strcmp(r, "rest") == 0;
         lua_pop(L, 1);
         n++;
     }
     lua_pop(L, 1);
-    if (n != 1) luaL_error(L, "%s: expected exactly one law (torque, pd, spring or speed), got %d", what, n);
+    if (n != 1) lgait_error(L, "%s: expected exactly one law (torque, pd, spring or speed), got %d", what, n);
     *a = x;
 }
 
@@ -350,7 +350,7 @@ static int leg_index(lua_State *L, int idx, const char *what)
 {
     int isnum;
     lua_Integer l = lua_tointegerx(L, idx, &isnum);
-    if (!isnum || l < 1 || l > GAIT_NLEG) luaL_error(L, "%s: expected a leg 1 to 4 as key", what);
+    if (!isnum || l < 1 || l > GAIT_NLEG) lgait_error(L, "%s: expected a leg 1 to 4 as key", what);
     return (int)l - 1;
 }
 
@@ -358,7 +358,7 @@ static int slot_index(lua_State *L, int idx, const char *what)
 {
     int isnum;
     lua_Integer k = lua_tointegerx(L, idx, &isnum);
-    if (!isnum || k < 1 || k > GAIT_ACT_NSLOT) luaL_error(L, "%s: expected a slot 1 to %d as key", what, GAIT_ACT_NSLOT);
+    if (!isnum || k < 1 || k > GAIT_ACT_NSLOT) lgait_error(L, "%s: expected a slot 1 to %d as key", what, GAIT_ACT_NSLOT);
     return (int)k - 1;
 }
 
@@ -369,7 +369,7 @@ static int joint_of(lua_State *L, int t, int *leg, const char *what)
     int k = -1;
     for (int i = 0; j && i < 4; i++)
         if (strcmp(j, joint_names[i]) == 0) k = i;
-    if (k < 0) luaL_error(L, "%s.joint: expected \"hip\", \"length\", \"back\" or \"neck\"", what);
+    if (k < 0) lgait_error(L, "%s.joint: expected \"hip\", \"length\", \"back\" or \"neck\"", what);
     lua_pop(L, 1);
     *leg = 0;
     if (k < 2) {
@@ -378,7 +378,7 @@ static int joint_of(lua_State *L, int t, int *leg, const char *what)
         SAY(w, "%s.leg", what);
         int isnum;
         lua_Integer l = lua_tointegerx(L, -1, &isnum);
-        if (!isnum || l < 1 || l > GAIT_NLEG) luaL_error(L, "%s: expected a leg 1 to 4", w);
+        if (!isnum || l < 1 || l > GAIT_NLEG) lgait_error(L, "%s: expected a leg 1 to 4", w);
         *leg = (int)l - 1;
         lua_pop(L, 1);
     }
@@ -393,7 +393,7 @@ static void read_decisions(lua_State *L, int idx, lua_host *h)
     const char *fn = h->fname;
     char w[160];
     if (lua_isnil(L, idx)) return;
-    if (!lua_istable(L, idx)) luaL_error(L, "%s: expected a table of decisions or nothing, got %s", fn, luaL_typename(L, idx));
+    if (!lua_istable(L, idx)) lgait_error(L, "%s: expected a table of decisions or nothing, got %s", fn, luaL_typename(L, idx));
     static const char *const keys[] = {"hip", "length", "back", "neck", "phase", "state", "at", "cross", NULL};
     SAY(w, "%s's return", fn);
     only_keys(L, idx, keys, w);
@@ -401,7 +401,7 @@ static void read_decisions(lua_State *L, int idx, lua_host *h)
         lua_getfield(L, idx, joint_names[jn]);
         if (!lua_isnil(L, -1)) {
             SAY(w, "%s: %s", fn, joint_names[jn]);
-            if (!lua_istable(L, -1)) luaL_error(L, "%s: expected a table of actions by leg", w);
+            if (!lua_istable(L, -1)) lgait_error(L, "%s: expected a table of actions by leg", w);
             int t = lua_gettop(L);
             lua_pushnil(L);
             while (lua_next(L, t)) {
@@ -425,12 +425,12 @@ static void read_decisions(lua_State *L, int idx, lua_host *h)
     lua_getfield(L, idx, "state");
     if (!lua_isnil(L, -1)) {
         SAY(w, "%s: state", fn);
-        if (!lua_istable(L, -1)) luaL_error(L, "%s: expected a table of per-leg tables", w);
+        if (!lua_istable(L, -1)) lgait_error(L, "%s: expected a table of per-leg tables", w);
         int t = lua_gettop(L);
         lua_pushnil(L);
         while (lua_next(L, t)) {
             int l = leg_index(L, -2, w);
-            if (!lua_istable(L, -1)) luaL_error(L, "%s[%d]: expected a table of numbers", w, l + 1);
+            if (!lua_istable(L, -1)) lgait_error(L, "%s[%d]: expected a table of numbers", w, l + 1);
             int lt = lua_gettop(L);
             lua_pushnil(L);
             while (lua_next(L, lt)) {
@@ -438,7 +438,7 @@ static void read_decisions(lua_State *L, int idx, lua_host *h)
                 for (int i = 0; lua_type(L, -2) == LUA_TSTRING && i < h->li->impl.nstate; i++)
                     if (strcmp(h->li->sname[i], lua_tostring(L, -2)) == 0) k = i;
                 if (k < 0)
-                    luaL_error(L, "%s[%d]: '%s' is not one of the controller's declared state names", w, l + 1,
+                    lgait_error(L, "%s[%d]: '%s' is not one of the controller's declared state names", w, l + 1,
                                lua_type(L, -2) == LUA_TSTRING ? lua_tostring(L, -2) : luaL_typename(L, -2));
                 char ws[200];
                 SAY(ws, "%s[%d].%s", w, l + 1, h->li->sname[k]);
@@ -453,7 +453,7 @@ static void read_decisions(lua_State *L, int idx, lua_host *h)
     lua_getfield(L, idx, "at");
     if (!lua_isnil(L, -1)) {
         SAY(w, "%s: at", fn);
-        if (!lua_istable(L, -1)) luaL_error(L, "%s: expected a table {[slot] = time or false}", w);
+        if (!lua_istable(L, -1)) lgait_error(L, "%s: expected a table {[slot] = time or false}", w);
         int t = lua_gettop(L);
         lua_pushnil(L);
         while (lua_next(L, t)) {
@@ -465,7 +465,7 @@ static void read_decisions(lua_State *L, int idx, lua_host *h)
                 SAY(ws, "%s[%d]", w, k + 1);
                 double v = finite_num(L, -1, ws);
                 /* A time not after now could never be crossed. */
-                if (!(v > h->d->t)) luaL_error(L, "%s: expected a time after now (t = %.17g s), got %.17g", ws, h->d->t, v);
+                if (!(v > h->d->t)) lgait_error(L, "%s: expected a time after now (t = %.17g s), got %.17g", ws, h->d->t, v);
                 hs->at[k] = v;
             }
             lua_pop(L, 1);
@@ -475,7 +475,7 @@ static void read_decisions(lua_State *L, int idx, lua_host *h)
     lua_getfield(L, idx, "cross");
     if (!lua_isnil(L, -1)) {
         SAY(w, "%s: cross", fn);
-        if (!lua_istable(L, -1)) luaL_error(L, "%s: expected a table {[slot] = {joint =, leg =, above = | below =} or false}", w);
+        if (!lua_istable(L, -1)) lgait_error(L, "%s: expected a table {[slot] = {joint =, leg =, above = | below =} or false}", w);
         int t = lua_gettop(L);
         lua_pushnil(L);
         while (lua_next(L, t)) {
@@ -485,7 +485,7 @@ static void read_decisions(lua_State *L, int idx, lua_host *h)
             if (lua_isboolean(L, -1) && !lua_toboolean(L, -1)) {
                 hs->cross_dir[k] = 0;
             } else {
-                if (!lua_istable(L, -1)) luaL_error(L, "%s: expected a table {joint =, leg =, above = | below =} or false", ws);
+                if (!lua_istable(L, -1)) lgait_error(L, "%s: expected a table {joint =, leg =, above = | below =} or false", ws);
                 int ct = lua_gettop(L);
                 static const char *const ck[] = {"joint", "leg", "above", "below", NULL};
                 only_keys(L, ct, ck, ws);
@@ -505,7 +505,7 @@ static void read_decisions(lua_State *L, int idx, lua_host *h)
     lua_getfield(L, idx, "phase");
     if (!lua_isnil(L, -1)) {
         SAY(w, "%s: phase", fn);
-        if (!lua_istable(L, -1)) luaL_error(L, "%s: expected a table {[leg] = \"stance\" | \"swing\" | \"retract\"}", w);
+        if (!lua_istable(L, -1)) lgait_error(L, "%s: expected a table {[leg] = \"stance\" | \"swing\" | \"retract\"}", w);
         int t = lua_gettop(L);
         for (int l = 0; l < GAIT_NLEG; l++) {
             lua_geti(L, t, l + 1);
@@ -515,7 +515,7 @@ static void read_decisions(lua_State *L, int idx, lua_host *h)
                 if (s && strcmp(s, "stance") == 0) ph = GAIT_LEG_STANCE;
                 else if (s && strcmp(s, "swing") == 0) ph = GAIT_LEG_SWING;
                 else if (s && strcmp(s, "retract") == 0) ph = GAIT_LEG_RETRACT;
-                else luaL_error(L, "%s[%d]: expected \"stance\", \"swing\" or \"retract\"", w, l + 1);
+                else lgait_error(L, "%s[%d]: expected \"stance\", \"swing\" or \"retract\"", w, l + 1);
                 gait_action_set_phase(c, h->d, l, ph);
             }
             lua_pop(L, 1);
@@ -529,7 +529,7 @@ static void read_step(lua_State *L, int idx, lua_host *h)
     gait_action_state *hs = &h->c->hold;
     memset(hs->step_tau, 0, sizeof hs->step_tau);
     if (lua_isnil(L, idx)) return;
-    if (!lua_istable(L, idx)) luaL_error(L, "step: expected a table of torques or nothing, got %s", luaL_typename(L, idx));
+    if (!lua_istable(L, idx)) lgait_error(L, "step: expected a table of torques or nothing, got %s", luaL_typename(L, idx));
     static const char *const keys[] = {"hip", "length", "back", "neck", NULL};
     only_keys(L, idx, keys, "step's return");
     for (int jn = 0; jn < 4; jn++) {
@@ -537,7 +537,7 @@ static void read_step(lua_State *L, int idx, lua_host *h)
         char w[80];
         SAY(w, "step: %s", joint_names[jn]);
         if (jn < 2 && !lua_isnil(L, -1)) {
-            if (!lua_istable(L, -1)) luaL_error(L, "%s: expected a table of torques by leg", w);
+            if (!lua_istable(L, -1)) lgait_error(L, "%s: expected a table of torques by leg", w);
             for (int l = 0; l < GAIT_NLEG; l++) {
                 lua_geti(L, -1, l + 1);
                 char wl[100];
@@ -715,8 +715,19 @@ const char *lgait_controller_error(const gait_controller *c)
     return host_why(c->host->ctx);
 }
 
+/* gait.core._raise_interrupt(): raises the interrupt flag as SIGINT does,
+ * for tests of Ctrl-C inside a controller's callback. */
+static int l_raise_interrupt(lua_State *L)
+{
+    (void)L;
+    lgait_interrupted = 1;
+    return 0;
+}
+
 void lgait_open_control(lua_State *L)
 {
+    lua_pushcfunction(L, l_raise_interrupt);
+    lua_setfield(L, -2, "_raise_interrupt");
     luaL_newmetatable(L, IMPL_MT);
     lua_pop(L, 1);
     luaL_newmetatable(L, HOST_MT);

@@ -1,0 +1,142 @@
+-- Controllers written in Lua (gait.controller, src/lua/lgait_control.c,
+-- src/quadruped/actions.c): the paper's trot in Lua against the built-in
+-- one, the run's status when a callback fails, and the limit cycle of a
+-- gait the Lua trot runs.
+local T = require "gait.test"
+
+local TROT = "scripts/controllers/trot.lua"
+local KEYS = { "t0", "t1", "x0", "x1", "speed", "height", "pitch", "peak_force", "peak_force_ground",
+               "aerial_time", "positive_work" }
+local LEG_KEYS = { "touchdown", "contact_time", "peak_force", "dy", "angle_touchdown", "excursion",
+                   "length_touchdown", "length_rate_touchdown" }
+
+local function worst_difference(r1, r2)
+  local worst = 0
+  local function cmp(x, y)
+    local d = math.abs(x - y) / math.max(1, math.abs(x))
+    if d > worst then worst = d end
+  end
+  for i = 1, #r1.strides do
+    local s1, s2 = r1.strides[i], r2.strides[i]
+    for _, k in ipairs(KEYS) do cmp(s1[k], s2[k]) end
+    for l = 1, 4 do
+      for _, k in ipairs(LEG_KEYS) do cmp(s1.legs[l][k], s2.legs[l][k]) end
+    end
+  end
+  for _, k in ipairs{ "speed", "stride_frequency", "k_leg", "k_vert", "cot_work", "contact_time" } do
+    cmp(r1[k], r2[k])
+  end
+  return worst
+end
+
+for _, name in ipairs{ "horse_small", "chipmunk" } do
+  T.test(name .. ": the Lua trot gives the built-in trot's run, every stride to 1e-12", function()
+    local a = gait.animal(gait.find_animal(name))
+    local r1 = gait.run(a, "trot", { strides = 20 })
+    a.trot.controller = TROT
+    local r2 = gait.run(a, "trot", { strides = 20 })
+    T.equal(r1.status, "ok", r1.reason)
+    T.equal(r2.status, "ok", tostring(r2.error or r2.reason))
+    T.equal(r2.controller, "trot_lua")
+    T.equal(#r2.strides, #r1.strides, "strides")
+    T.less(worst_difference(r1, r2), 1e-12, "largest relative difference")
+  end)
+end
+
+-- A controller whose event does `bad`; init sets the swing posture.
+local function broken(name, bad, init_bad)
+  return gait.controller{
+    name = name,
+    init = function(v)
+      if init_bad then return init_bad(v) end
+      -- Every foot meets the ground, so the first touchdown asks event.
+      return { phase = { "retract", "retract", "retract", "retract" } }
+    end,
+    event = function(v, ev) return bad(v, ev) end,
+  }
+end
+
+local function run_with(cname, opts)
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = cname
+  return gait.run(a, "trot", opts or { strides = 3, settle = 0, max_time = 3 })
+end
+
+local CASES = {
+  { "raises", function() error("my controller is broken") end, "my controller is broken" },
+  { "returns NaN", function() return { hip = { { torque = 0 / 0 } } } end, "expected a finite number" },
+  { "returns a wrong shape", function() return { hips = {} } end, "unknown field 'hips'" },
+  { "returns a string", function() return "stance" end, "expected a table of decisions" },
+  { "returns two laws", function() return { back = { torque = 1, pd = { angle = 0, omega_n = 1 } } } end,
+    "exactly one law" },
+  { "schedules the past", function(v) return { at = { [1] = v.t - 1 } } end, "expected a time after now" },
+  { "loops", function() while true do end end, "budget" },
+}
+
+for _, case in ipairs(CASES) do
+  T.test("a Lua controller that " .. case[1] .. " ends the run with status error and the reason", function()
+    broken("bad_" .. case[1]:gsub("%W", "_"), case[2])
+    -- The event callback runs at the first touchdown (a clock in slot 1
+    -- would be another event: none is set).
+    local r = run_with("bad_" .. case[1]:gsub("%W", "_"))
+    T.equal(r.status, "error", r.reason)
+    T.truthy(tostring(r.error):find(case[3], 1, true), "reason: " .. tostring(r.error))
+    T.truthy(tostring(r.reason):find("controller", 1, true), "short reason: " .. tostring(r.reason))
+  end)
+end
+
+T.test("an error in init ends the run before its first step", function()
+  broken("bad_init", function() end, function() error("no start") end)
+  local r = run_with("bad_init")
+  T.equal(r.status, "error")
+  T.equal(r.steps, 0)
+  T.truthy(r.error:find("no start", 1, true), r.error)
+  T.truthy(r.error:find("stack traceback", 1, true), "the traceback comes with it")
+end)
+
+T.test("a step callback that returns NaN ends the run with status error", function()
+  gait.controller{ name = "bad_step", init = function() end, event = function() end,
+                   step = function(v) return { back = v.t > 0.01 and 0 / 0 or 0 } end }
+  local r = run_with("bad_step")
+  T.equal(r.status, "error")
+  T.truthy(r.error:find("step: back", 1, true), r.error)
+end)
+
+T.test("the interrupt flag inside a looping callback ends the run as interrupted", function()
+  gait.controller{ name = "ctrl_c", init = function() return { phase = { "retract", "retract", "retract", "retract" } } end,
+                   event = function() gait._raise_interrupt(); while true do end end }
+  local r = run_with("ctrl_c")
+  T.equal(r.status, "interrupted", r.reason)
+end)
+
+T.test("gait.controller refuses bad specs with the field named", function()
+  T.errors(function() gait.controller{ name = "x" } end, "init: expected a function")
+  T.errors(function() gait.controller{ name = "trot", init = print, event = print } end, "built%-in")
+  T.errors(function() gait.controller{ name = "y", init = print, event = print, params = { gain = {} } } end,
+    "taken")
+  T.errors(function() gait.controller{ name = "z", init = print, event = print, colour = 1 } end, "unknown field")
+  T.errors(function() run_with("no_such_controller") end, "no controller named")
+end)
+
+T.test("an added parameter's default is checked against its domain", function()
+  T.errors(function()
+    gait.controller{ name = "with_k", params = { k_extra = { domain = "nonneg", default = -1 } },
+                     init = function() end, event = function() end }
+  end, "k_extra: default: expected a number >= 0")
+  local c = gait.controller{ name = "with_k", params = { k_extra = { domain = "nonneg", default = 0.5 } },
+                             init = function() end, event = function() end }
+  T.equal(c.params[1].name, "k_extra")
+end)
+
+T.test("gait.cycle certifies the Lua trot with the built-in trot's multipliers to 1e-6", function()
+  local a = gait.animal(gait.find_animal("horse_small"))
+  local c1 = gait.cycle(a, "trot", { section = "touchdown", threads = 1 })
+  a.trot.controller = TROT
+  local c2 = gait.cycle(a, "trot", { section = "touchdown" })
+  T.truthy(c1.found and c2.found, tostring(c2.reason))
+  T.equal(#c2.multipliers, #c1.multipliers)
+  for i = 1, #c1.multipliers do
+    T.near(c2.multipliers[i].re, c1.multipliers[i].re, 1e-6, "multiplier " .. i)
+    T.near(c2.multipliers[i].im, c1.multipliers[i].im, 1e-6, "multiplier " .. i)
+  end
+end)
