@@ -128,6 +128,24 @@ T.test("an added parameter's default is checked against its domain", function()
   T.equal(c.params[1].name, "k_extra")
 end)
 
+T.test("added parameters come from controller_params, checked by their descriptors", function()
+  local seen
+  gait.controller{ name = "with_k2", params = { k_extra = { domain = "nonneg", default = 0.5 } },
+                   init = function(v) seen = v.params.k_extra end, event = function() end }
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = "with_k2"
+  local o = { strides = 3, settle = 0, max_time = 0.05 }
+  gait.run(a, "trot", o)
+  T.equal(seen, 0.5, "the default")
+  a.trot.controller_params = { k_extra = 2 }
+  gait.run(a, "trot", o)
+  T.equal(seen, 2, "the gait table's value")
+  a.trot.controller_params = { k_extra = -1 }
+  T.errors(function() gait.run(a, "trot", o) end, "k_extra: expected a number >= 0, got %-1")
+  a.trot.controller_params = { k_exta = 1 }
+  T.errors(function() gait.run(a, "trot", o) end, "k_exta: not a parameter of controller with_k2")
+end)
+
 T.test("gait.cycle certifies the Lua trot with the built-in trot's multipliers to 1e-6", function()
   local a = gait.animal(gait.find_animal("horse_small"))
   local c1 = gait.cycle(a, "trot", { section = "touchdown", threads = 1 })

@@ -123,6 +123,9 @@ local function gait_spec(g)
   -- gait.controller or the path of a Lua file that returns one
   -- (doc/controllers.md); the built-in one of the gait when absent.
   fields[#fields + 1] = f("controller", TEXT, true)
+  -- Its own parameters (those it adds to gait.parameters), by name; the
+  -- run checks them against the controller's descriptors.
+  fields[#fields + 1] = f("controller_params", DATA, true)
   return tbl(fields)
 end
 

@@ -92,6 +92,11 @@ void lgait_apply_run_state(lua_State *L, int idx, const gait_model *m, gait_cont
  * must stay on the stack for the run.  *impl: its implementation. */
 void lgait_open_control(lua_State *L);
 const gait_action_host *lgait_lua_controller(lua_State *L, int spec, int params, const gait_ctrl_impl **impl);
+/* The added parameters of impl from the gait table at t (its
+ * controller_params table) into p, checked against their descriptors,
+ * and into the view the host's callbacks see. */
+void lgait_read_added_params(lua_State *L, int t, const char *gname, const gait_ctrl_impl *impl,
+                             const gait_action_host *host, gait_ctrl_params *p);
 /* The full failure (traceback included) of a Lua controller, or NULL. */
 const char *lgait_controller_error(const gait_controller *c);
 

@@ -65,7 +65,7 @@ static int pick(lua_State *L, int t, const char *key, const char *const *names, 
 static void copy_name(lua_State *L, int t, const char *key, char *out, size_t n, const char *where)
 {
     lua_getfield(L, t, key);
-    size_t len;
+    size_t len = 0;
     const char *s = lua_type(L, -1) == LUA_TSTRING ? lua_tolstring(L, -1, &len) : NULL;
     if (!s || len == 0 || len >= n) {
         char expected[64];
@@ -142,7 +142,7 @@ static int l_controller_impl(lua_State *L)
     if (ns > GAIT_CTRL_NSTATE) return lgait_error(L, "gait.controller: state: expected at most %d names, got %lld", GAIT_CTRL_NSTATE, (long long)ns);
     for (int k = 0; k < (int)ns; k++) {
         lua_geti(L, st, k + 1);
-        size_t len;
+        size_t len = 0;
         const char *s = lua_type(L, -1) == LUA_TSTRING ? lua_tolstring(L, -1, &len) : NULL;
         if (!s || !len || len >= sizeof li->sname[k]) return lgait_field_error(L, "gait.controller", "state[k]", "a name", -1);
         memcpy(li->sname[k], s, len + 1);
@@ -707,6 +707,47 @@ const gait_action_host *lgait_lua_controller(lua_State *L, int spec, int params,
     lua_rawsetp(L, LUA_REGISTRYINDEX, h);
     *impl = &li->impl;
     return &h->host;   /* the host userdata stays on the stack */
+}
+
+void lgait_read_added_params(lua_State *L, int t, const char *gname, const gait_ctrl_impl *impl,
+                             const gait_action_host *host, gait_ctrl_params *p)
+{
+    t = lua_absindex(L, t);
+    char where[96];
+    SAY(where, "%s.controller_params", gname);
+    lua_getfield(L, t, "controller_params");
+    if (lua_isnil(L, -1)) {
+        lua_pop(L, 1);
+        lua_newtable(L);
+    } else if (!lua_istable(L, -1)) {
+        lgait_field_error(L, gname, "controller_params", "a table of the controller's added parameters", -1);
+    }
+    const int cp = lua_gettop(L);
+    /* Only the controller's own names: a misspelt one is not a default. */
+    lua_pushnil(L);
+    while (lua_next(L, cp)) {
+        const char *k = lua_type(L, -2) == LUA_TSTRING ? lua_tostring(L, -2) : NULL;
+        int known = 0;
+        for (int i = 0; k && i < impl->nparam; i++) known |= strcmp(impl->param[i].name, k) == 0;
+        if (!known) {
+            lua_pop(L, 1);
+            lgait_error(L, "%s: %s: not a parameter of controller %s", where, k ? k : luaL_typename(L, -1), impl->name);
+        }
+        lua_pop(L, 1);
+    }
+    lua_rawgetp(L, LUA_REGISTRYINDEX, host->ctx);
+    lua_getfield(L, -1, "view");
+    lua_getfield(L, -1, "params");
+    const int vp = lua_gettop(L);
+    for (int k = 0; k < impl->nparam; k++) {
+        const gait_param_desc *d = &impl->param[k];
+        double v = lgait_number_field(L, cp, where, d->name, d->required, d->dflt);
+        if (!gait_domain_holds(d->domain, v))
+            lgait_error(L, "%s: %s: expected %s, got %g", where, d->name, gait_domain_expect(d->domain), v);
+        gait_ctrl_param_set(p, d, v);
+        set_num(L, vp, d->name, v);
+    }
+    lua_pop(L, 4);
 }
 
 const char *lgait_controller_error(const gait_controller *c)

@@ -35,10 +35,7 @@ gait_controller *lgait_controller_args(lua_State *L, const char *where, const ga
         if (!lua_istable(L, -1)) lgait_field_error(L, where, "controller", "a controller (gait.controller)", -1);
         host = lgait_lua_controller(L, -1, 3, &impl);   /* pushes its host */
         lua_remove(L, -2);
-        for (int k = 0; k < impl->nparam; k++) {
-            const gait_param_desc *d = &impl->param[k];
-            gait_ctrl_param_set(p, d, lgait_number_field(L, 3, *gname, d->name, d->required, d->dflt));
-        }
+        lgait_read_added_params(L, 3, *gname, impl, host, p);
     } else {
         lua_pop(L, 1);
     }
