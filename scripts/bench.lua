@@ -427,6 +427,45 @@ section("6. Sweep: 12 jobs of 30-stride horse_small trots through gait.jobs, 1 a
   return rows
 end)
 
+-- ---- 7. controllers written in Lua (issue 28: doc/controllers.md) ---------
+
+-- One 30-stride horse_small trot (10 settling) under the built-in trot, the
+-- same trot written in Lua (scripts/controllers/trot.lua: Lua called at
+-- events only) and that trot with a step callback (Lua called before every
+-- step, setting one torque of 0).  The first two runs are the same run bit
+-- for bit; the factors are the Lua controllers' cost.  Through gait.run, so
+-- the CPU time includes its few Lua calls.
+section("7. Controllers in Lua: 30-stride horse_small trot, built-in vs Lua (event-only, per-step)", function()
+  local dir = (arg and arg[0] or "scripts/bench.lua"):match("^(.*)/scripts/[^/]*$") or "."
+  local trot_path = dir .. "/scripts/controllers/trot.lua"
+  local spec = dofile(trot_path)
+  local stepping = {}
+  for k, v in pairs(spec) do stepping[k] = v end
+  stepping.name = "trot_lua_step"
+  stepping.step = function() return { back = 0 } end
+  gait.controller(stepping)
+  local a = gait.animal "horse_small"
+  local function timed(controller)
+    a.trot.controller = controller
+    return repeat_timed(reps, function()
+      local t0, c0 = B.now(), B.cpu()
+      local r = gait.run(a, "trot", { strides = 20, settle = 10 })
+      return B.now() - t0, B.cpu() - c0, r
+    end)
+  end
+  local TC, rc = timed(nil)
+  local TE, re = timed(trot_path)
+  local TS, rs = timed("trot_lua_step")
+  local same = rc.status == "ok" and re.status == "ok" and rs.status == "ok" and rc.speed == re.speed
+  return {
+    { "built-in trot", fmt_si(TC.cpu * 1e3, 3), "ms", string.format("%d steps; wall %s ms", rc.steps, fmt_si(TC.wall * 1e3, 3)) },
+    { "Lua trot, event-only", fmt_si(TE.cpu * 1e3, 3), "ms",
+      string.format("factor %.3g x (target <= 1.2); the same run: %s", TE.cpu / TC.cpu, same and "yes" or "NO") },
+    { "Lua trot with a step callback", fmt_si(TS.cpu * 1e3, 3), "ms",
+      string.format("factor %.3g x; %.3g us per step callback", TS.cpu / TC.cpu, (TS.cpu - TE.cpu) / rs.steps * 1e6) },
+  }
+end)
+
 -- ---- report ---------------------------------------------------------------
 
 print(string.format("gait %s benchmark: medians of %d repetitions, one thread.", gait.version, reps))

@@ -323,6 +323,14 @@ static int b_pin(lua_State *L)
     return 1;
 }
 
+/* CPU time of the calling thread, s: for timing runs made through gait.run
+ * (the controllers' section), where the machine may be shared. */
+static int b_cpu(lua_State *L)
+{
+    lua_pushnumber(L, cpu());
+    return 1;
+}
+
 void lgait_open_bench(lua_State *L)
 {
     static const luaL_Reg fns[] = {
@@ -330,6 +338,7 @@ void lgait_open_bench(lua_State *L)
         {"pin", b_pin},
         {"probe", b_probe},
         {"now", b_now},
+        {"cpu", b_cpu},
         {"forward", b_forward},
         {"run", b_run},
         {"hash", b_hash},
