@@ -152,9 +152,42 @@ T.test("gait.cycle certifies the Lua trot with the built-in trot's multipliers t
   a.trot.controller = TROT
   local c2 = gait.cycle(a, "trot", { section = "touchdown" })
   T.truthy(c1.found and c2.found, tostring(c2.reason))
+  T.equal(c1.controller, "trot")
+  T.equal(c2.controller, "trot_lua", "the cycle ran the Lua controller")
+  T.truthy(c2.valid, "a valid gait")
   T.equal(#c2.multipliers, #c1.multipliers)
   for i = 1, #c1.multipliers do
     T.near(c2.multipliers[i].re, c1.multipliers[i].re, 1e-6, "multiplier " .. i)
     T.near(c2.multipliers[i].im, c1.multipliers[i].im, 1e-6, "multiplier " .. i)
+  end
+end)
+
+T.test("gait.cycle of a failing Lua controller is not found, with the controller's reason", function()
+  gait.controller{ name = "boom", init = function() error("boom in the cycle") end, event = function() end }
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = "boom"
+  local c = gait.cycle(a, "trot")
+  T.equal(c.found, false)
+  T.truthy(tostring(c.reason):find("boom in the cycle", 1, true), tostring(c.reason))
+  T.errors(function() gait.cycle(a, "trot", { section = "aerial" }) end, "touchdown section only")
+end)
+
+T.test("a controller in a file loads in each gait.jobs worker's own state", function()
+  local path = T.tmpdir() .. "/ctl.lua"
+  T.write(path, "return dofile('" .. TROT .. "')")
+  local a = gait.animal(gait.find_animal("horse_small"))
+  local base = gait.run(a, "trot", { strides = 5, settle = 0 })
+  local jobs = { { path = path }, { path = path } }
+  local out = gait.jobs(jobs, function(job)
+    local g = require "gait"
+    local b = g.animal(g.find_animal("horse_small"))
+    b.trot.controller = job.path
+    local r = g.run(b, "trot", { strides = 5, settle = 0 })
+    return { status = r.status, speed = r.speed, controller = r.controller }
+  end, { threads = 2 })
+  for i = 1, 2 do
+    T.equal(out[i].status, "ok")
+    T.equal(out[i].controller, "trot_lua")
+    T.equal(out[i].speed, base.speed, "the built-in run's speed, bit for bit")
   end
 end)

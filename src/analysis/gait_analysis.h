@@ -341,6 +341,11 @@ typedef struct gait_cycle_opts {
     double fore_stiffness, hind_stiffness;  /* N/m: limb springs in force (0: the model's),
                                                as a search varies them (gait_data.stiffness) */
     gait_shoot_opts shoot;
+    /* The controller's implementation and host (gait_controller_init_impl);
+     * NULL: the built-in one of the gait.  A host's decisions are not
+     * thread-safe: with a host, shoot.threads must be 1. */
+    const gait_ctrl_impl *impl;
+    const gait_action_host *host;
 } gait_cycle_opts;
 
 void gait_cycle_defaults(gait_cycle_opts *o);

@@ -62,7 +62,13 @@ int gait_run_to_section(const gait_model *m, gait_data *d, gait_controller *c, g
     long steps = 0;
     char buf[120];
     while (hits < returns) {
+        gait_controller_prestep(c, m, d);
         int rc = gait_step(m, d);
+        const char *failed = gait_controller_failure(c);
+        if (failed) {
+            snprintf(reason, reasonlen, "%s at t = %.4g s", failed, d->t);
+            return 1;
+        }
         /* A run stops as gait_run stops one: the energy balance, then a
          * runaway state, then a fall. */
         char broken[200];
@@ -240,6 +246,8 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
     if (rc) return rc;
 
     const int nw = o->shoot.threads;
+    if (o->host && nw > 1)
+        return gait__fail(err, errlen, "threads: a controller decided by a host runs on 1 thread, got %d", nw);
     quad_worker w[16];
     void *ctx[16];
     memset(w, 0, sizeof w);
@@ -252,11 +260,19 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
         ctx[k] = &w[k];
         if (!w[k].d) { rc = gait__fail(err, errlen, "cycle: out of memory"); goto out_free; }
         w[k].d->interrupt = o->shoot.interrupt;
-        if (gait_controller_init(&w[k].c, m, p, err, errlen)) { rc = GAIT_EINVAL; goto out_free; }
+        if (gait_controller_init_impl(&w[k].c, m, p, o->impl, o->host, err, errlen)) { rc = GAIT_EINVAL; goto out_free; }
         set_limb_stiffness(o, &w[k].c, w[k].d);
     }
     gait_snapshot *s = &orbit->fixed;
-    gait_section sec = gait_section_resolve(start ? start->section : o->section, p->gait);
+    gait_section sec = start ? start->section : o->section;
+    /* The aerial and clock sections read the built-in controllers' clocks;
+     * any controller sets the phases the touchdown section counts. */
+    if (o->host && sec == GAIT_SECTION_DEFAULT) sec = GAIT_SECTION_TOUCHDOWN;
+    sec = gait_section_resolve(sec, p->gait);
+    if (o->host && sec != GAIT_SECTION_TOUCHDOWN) {
+        rc = gait__fail(err, errlen, "section: a controller decided by a host has the touchdown section only");
+        goto out_free;
+    }
     if (sec == GAIT_SECTION_CLOCK && p->gait != GAIT_GALLOP) {
         rc = gait__fail(err, errlen, "section: the clock section is the gallop's (the trot's clock follows the aerial phase)");
         goto out_free;

@@ -336,6 +336,8 @@ static int l_cycle(lua_State *L)
     }
     gait_cycle_result *r = lua_newuserdatauv(L, sizeof *r, 0);
     gait_cycle_orbit *orb = lua_newuserdatauv(L, sizeof *orb, 0);
+    o.impl = c->impl;
+    o.host = c->host;
     int rc = gait_cycle_find(m, &p, &st, start, &o, r, orb, err, sizeof err);
     if (rc) return lgait_error(L, "cycle: %s", err);
     if (lgait_interrupted) lgait_consume_interrupt(L);
@@ -343,6 +345,7 @@ static int l_cycle(lua_State *L)
     lua_createtable(L, 0, 32);
     push_result(L, r);
     lua_pushstring(L, gname); lua_setfield(L, -2, "gait");
+    lua_pushstring(L, c->impl->name); lua_setfield(L, -2, "controller");
     gait_section sec = gait_section_resolve(has_state ? start->section : o.section, p.gait);
     lua_pushstring(L, section_names[sec]); lua_setfield(L, -2, "section");
     lua_pushinteger(L, o.returns); lua_setfield(L, -2, "returns");
