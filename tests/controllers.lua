@@ -191,3 +191,27 @@ T.test("a controller in a file loads in each gait.jobs worker's own state", func
     T.equal(out[i].speed, base.speed, "the built-in run's speed, bit for bit")
   end
 end)
+
+T.test("SIGINT while a callback loops ends the run as interrupted; the script goes on", function()
+  local exe = rawget(_G, "GAIT_EXECUTABLE")
+  if not exe then T.skip("needs the gait executable") end
+  local dir = T.tmpdir()
+  local script, out, err = dir .. "/s.lua", dir .. "/out", dir .. "/err"
+  T.write(script, [[
+gait.controller{ name = "spin", budget = 1e15,
+  init = function() return { phase = { "retract", "retract", "retract", "retract" } } end,
+  event = function() while true do end end }
+local a = gait.animal(gait.find_animal("horse_small"))
+a.trot.controller = "spin"
+local r = gait.run(a, "trot", { strides = 3, settle = 0 })
+print(r.status, r.error and r.error:match("^[^\n]*"))
+print("after", gait.run(gait.animal(gait.find_animal("horse_small")), "trot", { strides = 3, settle = 0 }).status)
+]])
+  os.execute(string.format("sh -c %s", T.shq(string.format(
+    "%s %s >%s 2>%s </dev/null & pid=$!; sleep 1.5; kill -INT $pid; wait $pid",
+    T.shq(exe), T.shq(script), T.shq(out), T.shq(err)))))
+  local o = T.read(out) or ""
+  T.remove_tree(dir)
+  T.truthy(o:find("^interrupted\t"), o)
+  T.truthy(o:find("after\tok", 1, true), o)
+end)

@@ -12,7 +12,12 @@
 -- GAIT_ENERGY_TOLERANCE), efficiency (cot_work's muscle efficiency, in
 -- (0, 1], default 0.25: GAIT_DEFAULT_EFFICIENCY).
 --
--- The result: status ("ok" | "fell" | "diverged" | "interrupted"), reason,
+-- The gait table may name its controller: controller = a name registered
+-- with gait.controller or a .lua file's path (doc/controllers.md).
+--
+-- The result: status ("ok" | "fell" | "diverged" | "interrupted" | "error":
+-- a Lua controller failed, the message with its traceback in r.error),
+-- controller (its name), reason,
 -- strides (per-stride records), the measures in SI (speed, k_leg, k_vert,
 -- touchdown_angle, peak_force, contact_time, cot, cot_work (doc/measures.md), stride_frequency,
 -- hind_excursion, fore_duty_factor, force_per_weight, duty_factor[leg], ...;
@@ -114,6 +119,10 @@ end
 function Run:__tostring()
   local lines = {}
   local head = string.format("gait.run: %s %s, %s", tostring(self.animal), self.gait, self.status)
+  if self.controller and self.controller ~= self.gait then
+    head = string.format("gait.run: %s %s (controller %s), %s", tostring(self.animal), self.gait, self.controller,
+      self.status)
+  end
   if self.reason then head = head .. " (" .. self.reason .. ")" end
   lines[1] = head
   lines[#lines + 1] = string.format("  %d strides measured after %d settling, %.3g s simulated, dt %.3g ms",
