@@ -215,3 +215,9 @@ print("after", gait.run(gait.animal(gait.find_animal("horse_small")), "trot", { 
   T.truthy(o:find("^interrupted\t"), o)
   T.truthy(o:find("after\tok", 1, true), o)
 end)
+
+T.test("gait.search refuses a gait table naming a Lua controller rather than search the built-in one", function()
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = TROT
+  T.errors(function() gait.search(a, "trot", { generations = 1, population = 2 }) end, "built%-in controllers only")
+end)

@@ -146,6 +146,13 @@ static int read_objective(lua_State *L, const char *fn, int O, gait_objective *o
     luaL_checktype(L, 3, LUA_TTABLE);
     luaL_checktype(L, 4, LUA_TTABLE);
     luaL_checktype(L, O, LUA_TTABLE);
+    /* The objective builds the built-in controller: a gait table naming
+     * another would be searched under the wrong one (doc/controllers.md). */
+    lua_getfield(L, 3, "controller");
+    if (!lua_isnil(L, -1))
+        return lgait_error(L, "%s: %s.controller: the search runs the built-in controllers only, got '%s'", fn, gname,
+                           lua_isstring(L, -1) ? lua_tostring(L, -1) : luaL_typename(L, -1));
+    lua_pop(L, 1);
     int n = (int)luaL_len(L, 4);
     if (n < 1 || n > GAIT_MAX_PARAMS)
         return lgait_error(L, "%s: params: expected 1 to %d parameters, got %d", fn, GAIT_MAX_PARAMS, n);
