@@ -29,7 +29,9 @@ local function worst_difference(r1, r2)
   return worst
 end
 
-for _, name in ipairs{ "horse_small", "chipmunk" } do
+-- The goat lengthens its swing legs no earlier than the aerial phase
+-- (lengthen = "aerial"): the trot's other branch.
+for _, name in ipairs{ "horse_small", "chipmunk", "goat" } do
   T.test(name .. ": the Lua trot gives the built-in trot's run, every stride to 1e-12", function()
     local a = gait.animal(gait.find_animal(name))
     local r1 = gait.run(a, "trot", { strides = 20 })

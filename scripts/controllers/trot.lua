@@ -15,7 +15,7 @@ local function pd_of(p, l) return is_fore(l) and p.pd.shoulder or p.pd.hip end
 
 -- The decisions after an event: every joint's action from the legs'
 -- phases and lengthening flags, every lengthening watch, the state.
-local function decide(v, ph, len, shared, out)
+local function decide(v, ph, len, aired, shared, out)
   local p = v.params
   out = out or {}
   out.hip, out.length, out.cross, out.state = {}, {}, {}, {}
@@ -33,17 +33,19 @@ local function decide(v, ph, len, shared, out)
                                radius = p.foot_speed } }
       out.length[l] = { pd = { angle = 0, omega_n = p.pd.leg } }
     end
-    -- The lengthening point is watched while the leg may lengthen.
+    -- The lengthening point is watched while the leg may lengthen: with
+    -- lengthen = "aerial", once the aerial phase after its lift-off began
+    -- and its pair retracts next.
     local may = true
     if p.lengthen == "aerial" then
-      may = pair_of(l) == shared.next_pair and shared.aerial_start > v.legs[l].liftoff_time
+      may = pair_of(l) == shared.next_pair and aired[l] == 1
     end
     if ph[l] == "swing" and len[l] == 0 and p.lengthen_at < 1 and may then
       out.cross[l] = { joint = "hip", leg = l, above = p.lengthen_at * swing_target(p, l) }
     else
       out.cross[l] = false
     end
-    out.state[l] = { lengthening = len[l], next_pair = shared.next_pair, aerial_start = shared.aerial_start }
+    out.state[l] = { lengthening = len[l], next_pair = shared.next_pair, aired = aired[l] }
   end
   -- Back and neck: passive springs on the ground, positioned in the air.
   out.back = not any and { pd = { angle = p.back_target, omega_n = p.pd.back } } or false
@@ -52,13 +54,13 @@ local function decide(v, ph, len, shared, out)
 end
 
 local function current(v)
-  local ph, len = {}, {}
+  local ph, len, aired = {}, {}, {}
   for l = 1, 4 do
     ph[l] = v.legs[l].phase
     len[l] = v.legs[l].state.lengthening
+    aired[l] = v.legs[l].state.aired
   end
-  local s = v.legs[1].state
-  return ph, len, { next_pair = s.next_pair, aerial_start = s.aerial_start }
+  return ph, len, aired, { next_pair = v.legs[1].state.next_pair }
 end
 
 -- A clock that fires while the leg still stands is missed, as in the C one.
@@ -77,25 +79,29 @@ end
 return {
   name = "trot_lua",
   doc = "the paper's trot, in Lua",
-  state = { "lengthening", "next_pair", "aerial_start" },
+  -- Per leg: lengthening triggered; the pair to retract next (the same in
+  -- every leg); 1 once an aerial phase began after the leg's lift-off.
+  -- No times: a cycle's section state shifts scheduled times, not these.
+  state = { "lengthening", "next_pair", "aired" },
   init = function(v)
     local p = v.params
-    local ph, len = {}, {}
+    local ph, len, aired = {}, {}, {}
     local phase = {}
     for l = 1, 4 do
       ph[l] = "swing"
       len[l] = pair_of(l) == 1 and 1 or 0
+      aired[l] = 0   -- the run starts in the air at t = 0, no lift-off before it
     end
-    local shared = { next_pair = 1, aerial_start = 0 }
+    local shared = { next_pair = 1 }
     local out = {}
     if p.delay > 0 then out.at = { [1] = v.t + p.delay } else retract_pair(ph, len, phase, 1) end
-    decide(v, ph, len, shared, out)
+    decide(v, ph, len, aired, shared, out)
     out.phase = phase
     return out
   end,
   event = function(v, ev)
     local p = v.params
-    local ph, len, shared = current(v)
+    local ph, len, aired, shared = current(v)
     local phase, out = {}, {}
     if ev.kind == "cross" then
       len[ev.slot] = 1
@@ -109,14 +115,19 @@ return {
       -- A foot that leaves the ground ahead of the perpendicular bounced:
       -- the stance goes on.
       if ph[l] == "stance" and v.legs[l].hip <= 0 then
-        ph[l], len[l] = "swing", 0
+        ph[l], len[l], aired[l] = "swing", 0, 0
         phase[l] = "swing"
         local any = false
         for f = 1, 4 do any = any or v.legs[f].contact end
         if not any then
           -- The aerial phase begins: the other pair retracts after the delay.
           local q = 3 - pair_of(l)
-          shared.aerial_start, shared.next_pair = v.t, q
+          shared.next_pair = q
+          -- The built-in one compares this aerial phase's start with each
+          -- leg's last lift-off; the leg lifting now lifted at this instant.
+          for k = 1, 4 do
+            if k ~= l and v.t > v.legs[k].liftoff_time then aired[k] = 1 end
+          end
           if p.lengthen == "aerial" then
             for k = 1, 4 do
               if ph[k] == "swing" and len[k] == 0 and p.lengthen_at < 1 and pair_of(k) == q and
@@ -129,7 +140,7 @@ return {
         end
       end
     end
-    decide(v, ph, len, shared, out)
+    decide(v, ph, len, aired, shared, out)
     out.phase = phase
     return out
   end,

@@ -127,6 +127,21 @@ static int same_discrete(const gait_snapshot *s, const gait_data *d, const gait_
             return 0;
         }
     }
+    /* A held-action controller's schedule and its per-leg numbers (which
+     * a periodic gait repeats: doc/controllers.md). */
+    for (int k = 0; k < GAIT_ACT_NSLOT; k++) {
+        if ((s->c.hold.at[k] >= 0) != (c->hold.at[k] >= 0) || s->c.hold.cross_dir[k] != c->hold.cross_dir[k]) {
+            snprintf(why, n, "the return ended in another discrete state: the controller's slot %d", k + 1);
+            return 0;
+        }
+    }
+    for (int l = 0; l < GAIT_NLEG; l++)
+        for (int k = 0; k < c->impl->nstate; k++)
+            if (s->c.state[l][k] != c->state[l][k]) {
+                snprintf(why, n, "the return ended in another discrete state: leg %s's %s", leg_name[l],
+                         c->impl->state_names[k]);
+                return 0;
+            }
     if (s->c.next_pair != c->next_pair) {
         snprintf(why, n, "the return ended in another discrete state: pair %d next, not %d", c->next_pair + 1, s->c.next_pair + 1);
         return 0;
