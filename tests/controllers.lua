@@ -223,3 +223,26 @@ T.test("gait.search refuses a gait table naming a Lua controller rather than sea
   a.trot.controller = TROT
   T.errors(function() gait.search(a, "trot", { generations = 1, population = 2 }) end, "built%-in controllers only")
 end)
+
+T.test("the view is read-only, its parameters a copy: a write ends the run with the reason", function()
+  local a = gait.animal(gait.find_animal("horse_small"))
+  local hip = a.trot.pd.hip
+  for i, write in ipairs{ function(v) v.t = 0 end, function(v) v.legs[1].hip = 0 end,
+                          function(v) v.legs[1].state.x = 1 end, function(v) v.params.pd.hip = 1 end } do
+    gait.controller{ name = "writer" .. i, init = function(v) write(v) end, event = function() end }
+    a.trot.controller = "writer" .. i
+    local r = gait.run(a, "trot", { strides = 3, settle = 0, max_time = 0.05 })
+    T.equal(r.status, "error")
+    T.truthy(r.error:find("read-only", 1, true), r.error)
+  end
+  T.equal(a.trot.pd.hip, hip, "the animal's own value")
+  local n, seen
+  gait.controller{ name = "reader", event = function() end, init = function(v)
+    n, seen = #v.legs, {}
+    for k in pairs(v.params.pd) do seen[#seen + 1] = k end
+  end }
+  a.trot.controller = "reader"
+  gait.run(a, "trot", { strides = 3, settle = 0, max_time = 0.05 })
+  T.equal(n, 4, "#v.legs")
+  T.truthy(#seen >= 5, "pairs over v.params.pd")
+end)

@@ -200,9 +200,11 @@ static void set_num(lua_State *L, int t, const char *k, double v)
     lua_setfield(L, t, k);
 }
 
-/* The view (at the top of the host's registry table, index vt) updated in
- * place from c and d: the same tables every call, their fields overwritten. */
-static void update_view(lua_State *L, int vt, const lua_host *h)
+/* The view updated in place from c and d: the same tables every call,
+ * their fields overwritten.  vt: the view's own table; lt, st: the lists
+ * of the legs' and their states' own tables (the callbacks see read-only
+ * proxies of them). */
+static void update_view(lua_State *L, int vt, int lt, int stt, const lua_host *h)
 {
     const gait_controller *c = h->c;
     const gait_data *d = h->d;
@@ -217,8 +219,6 @@ static void update_view(lua_State *L, int vt, const lua_host *h)
     set_num(L, vt, "back_rate", d->qd[Y->back_q]);
     set_num(L, vt, "neck", d->q[Y->neck_q]);
     set_num(L, vt, "neck_rate", d->qd[Y->neck_q]);
-    lua_getfield(L, vt, "legs");
-    const int lt = lua_gettop(L);
     for (int l = 0; l < GAIT_NLEG; l++) {
         lua_geti(L, lt, l + 1);
         const int t = lua_gettop(L);
@@ -232,12 +232,11 @@ static void update_view(lua_State *L, int vt, const lua_host *h)
         set_num(L, t, "liftoff_time", d->contact[l].liftoff_time);
         lua_pushstring(L, phase_names[c->leg[l].phase]);
         lua_setfield(L, t, "phase");
-        lua_getfield(L, t, "state");
+        lua_geti(L, stt, l + 1);
         const int st = lua_gettop(L);
         for (int k = 0; k < h->li->impl.nstate; k++) set_num(L, st, h->li->sname[k], c->state[l][k]);
         lua_pop(L, 2);
     }
-    lua_pop(L, 1);
 }
 
 static double finite_num(lua_State *L, int idx, const char *what)
@@ -562,10 +561,12 @@ static int protected_call(lua_State *L)
     const int R = 1;
     lua_getfield(L, R, "view");
     const int vt = lua_gettop(L);
-    update_view(L, vt, h);
+    lua_getfield(L, R, "legs");
+    lua_getfield(L, R, "states");
+    update_view(L, vt, vt + 1, vt + 2, h);
     lua_getfield(L, R, "spec");
     lua_getfield(L, -1, h->fname);
-    lua_pushvalue(L, vt);
+    lua_getfield(L, R, "view_ro");
     int nargs = 1;
     if (h->ev && h->ev->kind != GAIT_EV_START) {
         lua_getfield(L, R, "ev");
@@ -651,27 +652,119 @@ static int host_gc(lua_State *L)
     return 0;
 }
 
-/* The view's tables, made once per run. */
-static void new_view(lua_State *L, const lua_impl *li, int params)
+/* ---- the view: read-only proxies of tables the C side refills ---------- */
+
+static int ro_newindex(lua_State *L)
+{
+    return lgait_error(L, "the controller's view is read-only (field '%s'): return decisions instead",
+                       lua_isstring(L, 2) ? lua_tostring(L, 2) : luaL_typename(L, 2));
+}
+
+static int ro_len(lua_State *L)
+{
+    lua_pushinteger(L, (lua_Integer)lua_rawlen(L, lua_upvalueindex(1)));
+    return 1;
+}
+
+static int ro_next(lua_State *L)
+{
+    lua_settop(L, 2);
+    if (lua_next(L, lua_upvalueindex(1))) return 2;
+    lua_pushnil(L);
+    return 1;
+}
+
+static int ro_pairs(lua_State *L)
+{
+    lua_pushvalue(L, lua_upvalueindex(1));
+    lua_pushcclosure(L, ro_next, 1);
+    lua_pushnil(L);
+    lua_pushnil(L);
+    return 3;
+}
+
+/* Replaces the table on top by a read-only proxy of it: reads (and pairs,
+ * #) go through to it, writes raise. */
+static void readonly(lua_State *L)
+{
+    const int t = lua_gettop(L);
+    lua_newtable(L);
+    lua_createtable(L, 0, 5);
+    lua_pushvalue(L, t);
+    lua_setfield(L, -2, "__index");
+    lua_pushcfunction(L, ro_newindex);
+    lua_setfield(L, -2, "__newindex");
+    lua_pushvalue(L, t);
+    lua_pushcclosure(L, ro_len, 1);
+    lua_setfield(L, -2, "__len");
+    lua_pushvalue(L, t);
+    lua_pushcclosure(L, ro_pairs, 1);
+    lua_setfield(L, -2, "__pairs");
+    lua_pushliteral(L, "read-only");
+    lua_setfield(L, -2, "__metatable");
+    lua_setmetatable(L, -2);
+    lua_replace(L, t);
+}
+
+/* A copy of the table at idx, its tables copied too (to depth 8), each
+ * behind a read-only proxy: the parameters as the run started with them. */
+static void readonly_copy(lua_State *L, int idx, int depth)
+{
+    idx = lua_absindex(L, idx);
+    if (depth > 8) lgait_error(L, "controller: params: nested deeper than 8 tables");
+    luaL_checkstack(L, 6, "controller: params");
+    lua_newtable(L);
+    const int out = lua_gettop(L);
+    lua_pushnil(L);
+    while (lua_next(L, idx)) {
+        lua_pushvalue(L, -2);
+        if (lua_istable(L, -2)) {
+            readonly_copy(L, -2, depth + 1);
+            readonly(L);
+        } else {
+            lua_pushvalue(L, -2);
+        }
+        lua_rawset(L, out);
+        lua_pop(L, 1);
+    }
+}
+
+/* The view's tables, made once per run, into the host's registry table at
+ * R: view (its own table), view_ro (what the callbacks get), legs and
+ * states (the legs' and states' own tables), params (the parameters' copy,
+ * before its proxy, for the added ones). */
+static void new_view(lua_State *L, int R, const lua_impl *li, int params)
 {
     lua_createtable(L, 0, 12);
-    lua_createtable(L, GAIT_NLEG, 0);
+    const int v = lua_gettop(L);
+    lua_createtable(L, GAIT_NLEG, 0);      /* legs' own */
+    lua_createtable(L, GAIT_NLEG, 0);      /* states' own */
+    lua_createtable(L, GAIT_NLEG, 0);      /* the list of leg proxies */
     for (int l = 0; l < GAIT_NLEG; l++) {
         lua_createtable(L, 0, 10);
+        lua_pushvalue(L, -1);
+        lua_rawseti(L, v + 1, l + 1);
         lua_createtable(L, 0, li->impl.nstate);
+        lua_pushvalue(L, -1);
+        lua_rawseti(L, v + 2, l + 1);
+        readonly(L);
         lua_setfield(L, -2, "state");
-        lua_rawseti(L, -2, l + 1);
+        readonly(L);
+        lua_rawseti(L, v + 3, l + 1);
     }
-    lua_setfield(L, -2, "legs");
-    /* The parameters, a copy: what the callbacks read is what the run started with. */
-    lua_newtable(L);
-    lua_pushnil(L);
-    while (lua_next(L, params)) {
-        lua_pushvalue(L, -2);
-        lua_insert(L, -2);
-        lua_settable(L, -4);
-    }
-    lua_setfield(L, -2, "params");
+    readonly(L);
+    lua_setfield(L, v, "legs");
+    lua_setfield(L, R, "states");
+    lua_setfield(L, R, "legs");
+    readonly_copy(L, params, 0);
+    lua_pushvalue(L, -1);
+    lua_setfield(L, R, "params");
+    readonly(L);
+    lua_setfield(L, v, "params");
+    lua_pushvalue(L, v);
+    lua_setfield(L, R, "view");
+    readonly(L);
+    lua_setfield(L, R, "view_ro");
 }
 
 const gait_action_host *lgait_lua_controller(lua_State *L, int spec, int params, const gait_ctrl_impl **impl)
@@ -700,8 +793,7 @@ const gait_action_host *lgait_lua_controller(lua_State *L, int spec, int params,
     lua_createtable(L, 0, 3);
     lua_pushvalue(L, spec);
     lua_setfield(L, -2, "spec");
-    new_view(L, li, params);
-    lua_setfield(L, -2, "view");
+    new_view(L, lua_gettop(L), li, params);
     lua_newtable(L);
     lua_setfield(L, -2, "ev");
     lua_rawsetp(L, LUA_REGISTRYINDEX, h);
@@ -736,8 +828,8 @@ void lgait_read_added_params(lua_State *L, int t, const char *gname, const gait_
         lua_pop(L, 1);
     }
     lua_rawgetp(L, LUA_REGISTRYINDEX, host->ctx);
-    lua_getfield(L, -1, "view");
-    lua_getfield(L, -1, "params");
+    lua_pushnil(L);   /* (keeps the pops below as they were) */
+    lua_getfield(L, -2, "params");
     const int vp = lua_gettop(L);
     for (int k = 0; k < impl->nparam; k++) {
         const gait_param_desc *d = &impl->param[k];
