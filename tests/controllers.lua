@@ -246,3 +246,18 @@ T.test("the view is read-only, its parameters a copy: a write ends the run with 
   T.equal(n, 4, "#v.legs")
   T.truthy(#seen >= 5, "pairs over v.params.pd")
 end)
+
+T.test("an animal naming a controller file and its parameters saves, loads and runs it", function()
+  local dir = T.tmpdir()
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = "scripts/controllers/pitch_trot.lua"
+  a.trot.controller_params = { k_pitch = 0.25 }
+  a:save(dir .. "/h.lua")
+  local b = gait.animal(dir .. "/h.lua")
+  T.remove_tree(dir)
+  T.equal(b.trot.controller, "scripts/controllers/pitch_trot.lua")
+  T.equal(b.trot.controller_params.k_pitch, 0.25)
+  local r1, r2 = gait.run(a, "trot", { strides = 5, settle = 0 }), gait.run(b, "trot", { strides = 5, settle = 0 })
+  T.equal(r2.controller, "pitch_trot")
+  T.equal(r2.speed, r1.speed, "the same run from the saved animal")
+end)
