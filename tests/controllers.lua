@@ -13,6 +13,7 @@ local LEG_KEYS = { "touchdown", "contact_time", "peak_force", "dy", "angle_touch
 local function worst_difference(r1, r2)
   local worst = 0
   local function cmp(x, y)
+    if x == nil and y == nil then return end   -- a measure of the other gait
     local d = math.abs(x - y) / math.max(1, math.abs(x))
     if d > worst then worst = d end
   end
@@ -40,6 +41,20 @@ for _, name in ipairs{ "horse_small", "chipmunk", "goat" } do
     T.equal(r1.status, "ok", r1.reason)
     T.equal(r2.status, "ok", tostring(r2.error or r2.reason))
     T.equal(r2.controller, "trot_lua")
+    T.equal(#r2.strides, #r1.strides, "strides")
+    T.less(worst_difference(r1, r2), 1e-12, "largest relative difference")
+  end)
+end
+
+for _, name in ipairs{ "horse_small", "chipmunk" } do
+  T.test(name .. ": the Lua gallop gives the built-in gallop's run, every stride to 1e-12", function()
+    local a = gait.animal(gait.find_animal(name))
+    local r1 = gait.run(a, "gallop", { strides = 20 })
+    a.gallop.controller = "scripts/controllers/gallop.lua"
+    local r2 = gait.run(a, "gallop", { strides = 20 })
+    T.equal(r1.status, "ok", r1.reason)
+    T.equal(r2.status, "ok", tostring(r2.error or r2.reason))
+    T.equal(r2.controller, "gallop_lua")
     T.equal(#r2.strides, #r1.strides, "strides")
     T.less(worst_difference(r1, r2), 1e-12, "largest relative difference")
   end)

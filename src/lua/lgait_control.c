@@ -577,6 +577,8 @@ static int protected_call(lua_State *L)
         lua_setfield(L, et, "leg");
         if (h->ev->slot >= 0) lua_pushinteger(L, h->ev->slot + 1); else lua_pushnil(L);
         lua_setfield(L, et, "slot");
+        if (h->ev->kind == GAIT_EV_TIMER) lua_pushnumber(L, h->ev->at); else lua_pushnil(L);
+        lua_setfield(L, et, "at");
         nargs = 2;
     }
     lua_call(L, nargs, 1);

@@ -127,10 +127,11 @@ static void actions_guard(const gait_controller *c, const gait_model *m, const g
     }
 }
 
-static void ask(gait_controller *c, const gait_model *m, gait_data *d, gait_event_kind kind, int leg, int slot)
+static void ask(gait_controller *c, const gait_model *m, gait_data *d, gait_event_kind kind, int leg, int slot,
+                double at)
 {
     if (c->hold.failed) return;
-    const gait_ctrl_event ev = {kind, leg, slot};
+    const gait_ctrl_event ev = {kind, leg, slot, at};
     if (c->host->decide(c->host->ctx, c, m, d, &ev)) c->hold.failed = 1;
 }
 
@@ -139,17 +140,19 @@ static void actions_event(gait_controller *c, const gait_model *m, gait_data *d,
     /* Each slot fires once: it stays off until the host sets it again. */
     if (which < GAIT_ACT_NSLOT) {
         c->hold.cross_dir[which] = 0;
-        ask(c, m, d, GAIT_EV_CROSS, -1, which);
+        ask(c, m, d, GAIT_EV_CROSS, -1, which, NAN);
     } else {
-        c->hold.at[which - GAIT_ACT_NSLOT] = -1;
-        ask(c, m, d, GAIT_EV_TIMER, -1, which - GAIT_ACT_NSLOT);
+        const int k = which - GAIT_ACT_NSLOT;
+        const double at = c->hold.at[k];
+        c->hold.at[k] = -1;
+        ask(c, m, d, GAIT_EV_TIMER, -1, k, at);
     }
 }
 
 static void actions_contact(gait_controller *c, const gait_model *m, gait_data *d, int foot, int down)
 {
     const gait_leg_phase before = c->leg[foot].phase;
-    ask(c, m, d, down ? GAIT_EV_TOUCHDOWN : GAIT_EV_LIFTOFF, foot, -1);
+    ask(c, m, d, down ? GAIT_EV_TOUCHDOWN : GAIT_EV_LIFTOFF, foot, -1, NAN);
     if (!down && before == GAIT_LEG_STANCE && c->leg[foot].phase == GAIT_LEG_STANCE) c->leg[foot].bounces++;
 }
 
@@ -158,7 +161,7 @@ static void actions_start(gait_controller *c, const gait_model *m, gait_data *d)
     gait_action_state *h = &c->hold;
     memset(h, 0, sizeof *h);
     for (int k = 0; k < GAIT_ACT_NSLOT; k++) h->at[k] = -1;
-    ask(c, m, d, GAIT_EV_START, -1, -1);
+    ask(c, m, d, GAIT_EV_START, -1, -1, NAN);
 }
 
 static void actions_step(gait_controller *c, const gait_model *m, gait_data *d)

@@ -232,6 +232,8 @@ typedef struct gait_ctrl_event {
     gait_event_kind kind;
     int leg;                  /* touchdown, lift-off: the foot's leg */
     int slot;                 /* timer, crossing: the slot that fired */
+    double at;                /* timer: the time it was scheduled for (the event is
+                                 located within the step, so d->t is near it, not it) */
 } gait_ctrl_event;
 
 typedef struct gait_controller gait_controller;
