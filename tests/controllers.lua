@@ -276,3 +276,22 @@ T.test("an animal naming a controller file and its parameters saves, loads and r
   T.equal(r2.controller, "pitch_trot")
   T.equal(r2.speed, r1.speed, "the same run from the saved animal")
 end)
+
+T.test("a callback that runs another controlled run keeps its own budget after it", function()
+  local inner_status
+  gait.controller{ name = "inner", init = function() end, event = function() end }
+  gait.controller{ name = "outer", budget = 1e5,
+    init = function()
+      local b = gait.animal(gait.find_animal("horse_small"))
+      b.trot.controller = "inner"
+      inner_status = gait.run(b, "trot", { strides = 3, settle = 0, max_time = 0.02 }).status
+      while true do end
+    end,
+    event = function() end }
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = "outer"
+  local r = gait.run(a, "trot", { strides = 3, settle = 0, max_time = 0.05 })
+  T.equal(inner_status, "fell", "the inner run reached its time limit")
+  T.equal(r.status, "error")
+  T.truthy(r.error:find("budget", 1, true), r.error)
+end)

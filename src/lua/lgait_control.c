@@ -606,6 +606,11 @@ static int call_lua(lua_host *h, gait_controller *c, const gait_model *m, gait_d
     const int top = lua_gettop(L);
     lua_Hook old = lua_gethook(L);
     int old_mask = lua_gethookmask(L), old_count = lua_gethookcount(L);
+    /* A callback may run another controlled run: the outer call's host
+     * comes back as the hook's when the inner one returns. */
+    lua_rawgetp(L, LUA_REGISTRYINDEX, &hook_key);
+    void *outer = lua_touserdata(L, -1);
+    lua_pop(L, 1);
     lua_pushlightuserdata(L, h);
     lua_rawsetp(L, LUA_REGISTRYINDEX, &hook_key);
     h->count = 0;
@@ -617,7 +622,7 @@ static int call_lua(lua_host *h, gait_controller *c, const gait_model *m, gait_d
     lua_pushlightuserdata(L, h);
     int rc = lua_pcall(L, 2, 0, top + 1);
     lua_sethook(L, old, old_mask, old_count);
-    lua_pushnil(L);
+    if (outer) lua_pushlightuserdata(L, outer); else lua_pushnil(L);
     lua_rawsetp(L, LUA_REGISTRYINDEX, &hook_key);
     if (rc != LUA_OK) {
         const char *msg = lua_tostring(L, -1);
