@@ -14,7 +14,12 @@
 -- GAIT_ENERGY_TOLERANCE), efficiency (cot_work's muscle efficiency, in
 -- (0, 1], default 0.25: GAIT_DEFAULT_EFFICIENCY).
 --
--- The result: status ("ok" | "fell" | "diverged" | "interrupted"), reason,
+-- The gait table may name its controller: controller = a name registered
+-- with gait.controller or a .lua file's path (doc/controllers.md).
+--
+-- The result: status ("ok" | "fell" | "diverged" | "interrupted" | "error":
+-- a Lua controller failed, the message with its traceback in r.error),
+-- controller (its name), reason,
 -- strides (per-stride records), the measures in SI (speed, k_leg, k_vert,
 -- touchdown_angle, peak_force, contact_time, cot, cot_work (doc/measures.md), stride_frequency,
 -- hind_excursion, fore_duty_factor, force_per_weight, duty_factor[leg], ...;
@@ -26,6 +31,7 @@ local files = require "gait.files"
 local quadruped = require "gait.quadruped"
 local draw = require "gait.draw"
 local help = require "gait.help"
+local controller = require "gait.controller"
 
 local M = {}
 
@@ -80,6 +86,8 @@ function M.run(a, g, opts)
   -- A starting state the animal holds for this gait (c:apply(a) of
   -- gait.cycle puts its fixed point there): part of the animal's data.
   if o.state == nil then o.state = params.state end
+  -- A controller written in Lua, named by the gait table (doc/controllers.md).
+  if params.controller ~= nil then o.controller = controller.find(params.controller) end
   local r = core._run(m, g, params, o)
   r.animal = a.name
   r.mass = a.mass
@@ -266,6 +274,10 @@ end
 function Run:__tostring()
   local lines = {}
   local head = string.format("gait.run: %s %s, %s", tostring(self.animal), self.gait, self.status)
+  if self.controller and self.controller ~= self.gait then
+    head = string.format("gait.run: %s %s (controller %s), %s", tostring(self.animal), self.gait, self.controller,
+      self.status)
+  end
   if self.status ~= "ok" and self.time and not (self.reason or ""):find("t = ", 1, true) then
     head = head .. string.format(" at t = %.4g s", self.time)
   end

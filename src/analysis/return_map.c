@@ -62,7 +62,13 @@ int gait_run_to_section(const gait_model *m, gait_data *d, gait_controller *c, g
     long steps = 0;
     char buf[120];
     while (hits < returns) {
+        gait_controller_prestep(c, m, d);
         int rc = gait_step(m, d);
+        const char *failed = gait_controller_failure(c);
+        if (failed) {
+            snprintf(reason, reasonlen, "%s at t = %.4g s", failed, d->t);
+            return 1;
+        }
         /* A run stops as gait_run stops one: the energy balance, then a
          * runaway state, then a fall. */
         char broken[200];
@@ -121,6 +127,21 @@ static int same_discrete(const gait_snapshot *s, const gait_data *d, const gait_
             return 0;
         }
     }
+    /* A held-action controller's schedule and its per-leg numbers (which
+     * a periodic gait repeats: doc/controllers.md). */
+    for (int k = 0; k < GAIT_ACT_NSLOT; k++) {
+        if ((s->c.hold.at[k] >= 0) != (c->hold.at[k] >= 0) || s->c.hold.cross_dir[k] != c->hold.cross_dir[k]) {
+            snprintf(why, n, "the return ended in another discrete state: the controller's slot %d", k + 1);
+            return 0;
+        }
+    }
+    for (int l = 0; l < GAIT_NLEG; l++)
+        for (int k = 0; k < c->impl->nstate; k++)
+            if (s->c.state[l][k] != c->state[l][k]) {
+                snprintf(why, n, "the return ended in another discrete state: leg %s's %s", leg_name[l],
+                         c->impl->state_names[k]);
+                return 0;
+            }
     if (s->c.next_pair != c->next_pair) {
         snprintf(why, n, "the return ended in another discrete state: pair %d next, not %d", c->next_pair + 1, s->c.next_pair + 1);
         return 0;
@@ -240,6 +261,8 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
     if (rc) return rc;
 
     const int nw = o->shoot.threads;
+    if (o->host && nw > 1)
+        return gait__fail(err, errlen, "threads: a controller decided by a host runs on 1 thread, got %d", nw);
     quad_worker w[16];
     void *ctx[16];
     memset(w, 0, sizeof w);
@@ -252,11 +275,19 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
         ctx[k] = &w[k];
         if (!w[k].d) { rc = gait__fail(err, errlen, "cycle: out of memory"); goto out_free; }
         w[k].d->interrupt = o->shoot.interrupt;
-        if (gait_controller_init(&w[k].c, m, p, err, errlen)) { rc = GAIT_EINVAL; goto out_free; }
+        if (gait_controller_init_impl(&w[k].c, m, p, o->impl, o->host, err, errlen)) { rc = GAIT_EINVAL; goto out_free; }
         set_limb_stiffness(o, &w[k].c, w[k].d);
     }
     gait_snapshot *s = &orbit->fixed;
-    gait_section sec = gait_section_resolve(start ? start->section : o->section, p->gait);
+    gait_section sec = start ? start->section : o->section;
+    /* The aerial and clock sections read the built-in controllers' clocks;
+     * any controller sets the phases the touchdown section counts. */
+    if (o->host && sec == GAIT_SECTION_DEFAULT) sec = GAIT_SECTION_TOUCHDOWN;
+    sec = gait_section_resolve(sec, p->gait);
+    if (o->host && sec != GAIT_SECTION_TOUCHDOWN) {
+        rc = gait__fail(err, errlen, "section: a controller decided by a host has the touchdown section only");
+        goto out_free;
+    }
     if (sec == GAIT_SECTION_CLOCK && p->gait != GAIT_GALLOP) {
         rc = gait__fail(err, errlen, "section: the clock section is the gallop's (the trot's clock follows the aerial phase)");
         goto out_free;
