@@ -57,6 +57,7 @@ T.test("hopper: bad arguments are errors naming the field", function()
   T.errors(function() gait.cycle_hopper{ restitution = 1.2, lift = 0.1, height = 0.1 } end, "restitution")
   T.errors(function() gait.cycle_hopper{ restitution = 0.5, lift = -1, height = 0.1 } end, "lift")
   T.errors(function() gait.cycle_hopper{ restitution = 0.5, lift = 0.1, height = 0.1, threads = 0 } end, "threads")
+  T.errors(function() gait.cycle_hopper{ restitution = 0.5, lift = 0.1, height = 0.1, lift_gain = -1 } end, "lift_gain")
 end)
 
 -- The stored trots -------------------------------------------------------------

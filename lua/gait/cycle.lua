@@ -151,8 +151,9 @@ end
 
 -- The reference system with a closed-form return map (see README,
 -- Stability): a mass bouncing with restitution e and a lift c per bounce,
--- apex map h' = e^2 h + c.  opts: restitution, lift, height (start),
--- gravity, dt, and the shooting options.
+-- less a lift gain k on the height fallen: apex map h' = (e^2 - k) h + c,
+-- multiplier e^2 - k (through -1 at k = 1 + e^2).  opts: restitution,
+-- lift, lift_gain (0), height (start), gravity, dt, and the shooting options.
 function M.cycle_hopper(opts)
   if type(opts) ~= "table" then error("gait.cycle_hopper: expected a table of options", 2) end
   local c = core._cycle_hopper(opts)
@@ -169,8 +170,8 @@ if ok and help.register then
     "opts: settle, state, section, returns, fd_step, tolerance, max_iter, threads, dt, check_strides, multipliers.\n" ..
     "c.found, c.residual, c.period, c.multipliers, c.max_multiplier, c.stable, c.valid;\n" ..
     "c:apply(animal) starts later runs on the cycle; gait.run(a, g, {state = c.run_state}).")
-  pcall(help.register, "gait.cycle_hopper", "c = gait.cycle_hopper{ restitution =, lift =, height =, gravity =, dt = }",
-    "the limit cycle of a bouncing mass with a closed-form apex map h' = e^2 h + c (a check of the shooting)")
+  pcall(help.register, "gait.cycle_hopper", "c = gait.cycle_hopper{ restitution =, lift =, lift_gain =, height =, gravity =, dt = }",
+    "the limit cycle of a bouncing mass with a closed-form apex map h' = (e^2 - k) h + c (a check of the shooting)")
   pcall(help.methods, "c", Cycle)
   pcall(help.register, "c:apply", "a = c:apply(animal [, false])",
     "makes the cycle's fixed point the animal's starting state for this gait (a[g].state); false removes it")

@@ -371,10 +371,11 @@ int gait_cycle_map(const gait_model *m, const gait_snapshot *s, int returns, dou
 
 /* A reference system whose return map is known in closed form: a point mass
  * on a vertical slide under gravity g, bouncing off y = 0 by the rule
- * v+ = sqrt(e^2 v-^2 + 2 g c) (restitution e, then a lift c of energy per
- * weight).  Its apex map is h' = e^2 h + c: fixed point c / (1 - e^2),
- * multipliers e^2 and 0 on the section state (y, vy) at the apex. */
-int gait_cycle_hopper(double e, double c, double g, double dt, double h0,
+ * v+ = sqrt((e^2 - k) v-^2 + 2 g c) (restitution e, then a lift c of energy
+ * per weight, less a lift gain k on the height fallen).  Its apex map is
+ * h' = (e^2 - k) h + c: fixed point c / (1 - e^2 + k), multipliers e^2 - k
+ * and 0 on the section state (y, vy) at the apex; stable for k < 1 + e^2. */
+int gait_cycle_hopper(double e, double c, double gain, double g, double dt, double h0,
                       const gait_shoot_opts *o, gait_cycle_result *out, char *err, size_t errlen);
 
 #endif /* GAIT_ANALYSIS_H */

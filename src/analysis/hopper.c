@@ -11,7 +11,7 @@
 #include "engine/internal.h"
 
 typedef struct {
-    double e, lift, g;
+    double e, lift, gain, g;
     int bounced;              /* a bounce since the start */
     int apex;                 /* apexes after a bounce */
 } hop_ctl;
@@ -33,9 +33,13 @@ static void hop_event(void *ctx, const gait_model *m, gait_data *d, int which)
      * (vy > 0) passes its own apex first, so P stays smooth in vy. */
     if (which == 1) { h->apex += h->bounced; return; }
     h->bounced = 1;
-    /* The bounce: restitution e, then the lift's energy added back. */
+    /* The bounce: restitution e, then the lift's energy added back, less
+     * the lift gain k times the height fallen (v^2 / 2g), so the apex map
+     * is h' = (e^2 - k) h + c: a multiplier e^2 - k that a gain past
+     * 1 + e^2 carries through -1 while the fixed point c / (1 - e^2 + k)
+     * lives on.  A map that would rise below the ground stays on it. */
     const double v = d->qd[0];
-    d->qd[0] = sqrt(h->e * h->e * v * v + 2 * h->g * h->lift);
+    d->qd[0] = sqrt(fmax((h->e * h->e - h->gain) * v * v + 2 * h->g * h->lift, 0));
 }
 
 typedef struct {
@@ -65,12 +69,13 @@ static int hop_map(void *ctx, const double *x, double *px, double *period, char 
     return 0;
 }
 
-int gait_cycle_hopper(double e, double c, double g, double dt, double h0,
+int gait_cycle_hopper(double e, double c, double gain, double g, double dt, double h0,
                       const gait_shoot_opts *o, gait_cycle_result *out, char *err, size_t errlen)
 {
     memset(out, 0, sizeof *out);
     if (!(e >= 0 && e < 1)) return gait__fail(err, errlen, "restitution: expected a number in [0, 1), got %g", e);
     if (!(c > 0 && isfinite(c))) return gait__fail(err, errlen, "lift: expected a positive height, got %g", c);
+    if (!(gain >= 0 && gain < 16)) return gait__fail(err, errlen, "lift_gain: expected a number in [0, 16), got %g", gain);
     if (!(g > 0 && isfinite(g))) return gait__fail(err, errlen, "gravity: expected a positive number, got %g", g);
     if (!(dt > 0 && dt <= 0.05)) return gait__fail(err, errlen, "dt: expected a step in (0, 0.05] s, got %g", dt);
     if (!(h0 > 0 && isfinite(h0))) return gait__fail(err, errlen, "height: expected a positive number, got %g", h0);
@@ -88,7 +93,7 @@ int gait_cycle_hopper(double e, double c, double g, double dt, double h0,
     for (int k = 0; k < o->threads; k++) {
         w[k].m = m;
         w[k].dt = dt;
-        w[k].h = (hop_ctl){e, c, g, 0, 0};
+        w[k].h = (hop_ctl){e, c, gain, g, 0, 0};
         w[k].d = gait_data_new(m);
         if (!w[k].d) { rc = gait__fail(err, errlen, "cycle: out of memory"); goto done; }
         w[k].d->control = (gait_control){.ctx = &w[k].h, .nguard = 2, .guard = hop_guard, .event = hop_event};

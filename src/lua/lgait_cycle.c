@@ -381,6 +381,13 @@ static int l_cycle(lua_State *L)
         setnum(L, "contact_time", me->contact_time);
         setnum(L, "peak_force", me->peak_force);
         setnum(L, "duty_factor", 0.25 * (me->duty_factor[0] + me->duty_factor[1] + me->duty_factor[2] + me->duty_factor[3]));
+        /* What a run reports of the same strides, for gait.family's points. */
+        lua_createtable(L, GAIT_NLEG, 0);
+        for (int i = 0; i < GAIT_NLEG; i++) { lua_pushnumber(L, me->duty_factor[i]); lua_rawseti(L, -2, i + 1); }
+        lua_setfield(L, -2, "duty_factors");
+        setnum(L, "cot", me->cot);
+        setnum(L, "cot_work", me->cot_work);
+        if (p.gait == GAIT_TROT) { setnum(L, "k_leg", me->k_leg); setnum(L, "k_vert", me->k_vert); }
         lua_createtable(L, 0, 8);
         setbool(L, "touchdowns_retracting", me->touchdowns_retracting);
         setbool(L, "full_length", me->full_length);
@@ -401,7 +408,7 @@ static int l_cycle(lua_State *L)
     return 1;
 }
 
-/* gait._cycle_hopper{restitution=, lift=, gravity=, dt=, height=, ...} */
+/* gait._cycle_hopper{restitution=, lift=, lift_gain=, gravity=, dt=, height=, ...} */
 static int l_cycle_hopper(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
@@ -409,12 +416,13 @@ static int l_cycle_hopper(lua_State *L)
     read_shoot(L, 1, &o);
     double e = num(L, 1, "hopper", "restitution", 1, 0);
     double c = num(L, 1, "hopper", "lift", 1, 0);
+    double gain = num(L, 1, "hopper", "lift_gain", 0, 0);
     double g = num(L, 1, "hopper", "gravity", 0, GAIT_DEFAULT_GRAVITY);
     double dt = num(L, 1, "hopper", "dt", 0, 1e-3);
     double h0 = num(L, 1, "hopper", "height", 1, 0);
     gait_cycle_result *r = lua_newuserdatauv(L, sizeof *r, 0);
     char err[200];
-    if (gait_cycle_hopper(e, c, g, dt, h0, &o, r, err, sizeof err)) return lgait_error(L, "hopper: %s", err);
+    if (gait_cycle_hopper(e, c, gain, g, dt, h0, &o, r, err, sizeof err)) return lgait_error(L, "hopper: %s", err);
     lua_createtable(L, 0, 20);
     push_result(L, r);
     lua_createtable(L, 2, 0);
