@@ -72,7 +72,7 @@ local function objects()
   local objs = {
     { "animal", a }, { "model", m },
     { "run", setmetatable({}, gait.Run) }, { "cycle", setmetatable({}, gait.Cycle) },
-    { "search", setmetatable({}, gait.Search) }, { "refine", setmetatable({}, gait.Refine) },
+    { "search", setmetatable({}, gait.Search) }, { "family", setmetatable({}, gait.Family) }, { "refine", setmetatable({}, gait.Refine) },
     { "fit", gait.fit({ 1, 2, 4, 8 }, { 1, 2.1, 3.9, 8.2 }) },
     { "power law", gait.reference("k_vert").model },
   }

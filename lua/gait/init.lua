@@ -10,13 +10,14 @@ local core = require "gait.core"
 -- The areas, in an order in which each one's own requires are loaded first.
 local A = {}
 for _, name in ipairs{ "help", "path", "fit", "plot", "quadruped", "animal", "run", "cycle", "figures",
-                       "draw", "search", "refine", "problem", "continuation", "starting",
+                       "draw", "search", "refine", "problem", "continuation", "family", "starting",
                        "acceptance", "mpi", "jobs", "allometry" } do
   A[name] = require("gait." .. name)
 end
 local help, path, fit, plot, quadruped = A.help, A.path, A.fit, A.plot, A.quadruped
 local animal, run, cycle, figures, draw = A.animal, A.run, A.cycle, A.figures, A.draw
 local search, refine, problem, continuation, starting = A.search, A.refine, A.problem, A.continuation, A.starting
+local family = A.family
 local acceptance, mpi, jobs, allometry = A.acceptance, A.mpi, A.jobs, A.allometry
 
 local gait = {}
@@ -38,6 +39,7 @@ gait.search, gait.search_defaults, gait.Search = search.search, search.search_de
 gait.refine, gait.refine_defaults, gait.Refine = refine.refine, refine.refine_defaults, refine.Refine
 gait.parameter_slot = problem.slot
 gait.continue = continuation.continue
+gait.family, gait.Family, gait.stride_frequency_line = family.family, family.Family, family.stride_frequency_line
 gait.starting, gait.transfer = starting.starting, starting.transfer
 gait.acceptance, gait.acceptance_judge, gait.acceptance_rules = acceptance.acceptance, acceptance.judge, acceptance
 gait.mpi, gait.jobs = mpi.info, jobs.run
