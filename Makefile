@@ -146,6 +146,13 @@ PAPER_ARGS ?=
 paper: gait
 	./gait scripts/paper.lua --out '$(OUT)' $(PAPER_ARGS)
 
+# The stability map (scripts/stability_map.lua, doc/stability.md): 6 animals
+# x 3 families of limit cycles, figures and table into $(OUT)/map*;
+# MAP_ARGS= passes more options (e.g. --points 9, --animals goat).
+MAP_ARGS ?=
+map: gait
+	./gait scripts/stability_map.lua --out '$(OUT)' $(MAP_ARGS)
+
 # All twelve gaits searched from scratch (gait.starting), timed; the found
 # animals go to $(OUT)/search_all/, never over animals/ (7-10 min, 2 cores);
 # SEARCH_ARGS= passes more options (e.g. --seed 2, --attempts 1).
@@ -261,6 +268,7 @@ clean:
 
 help:
 	@echo 'make                 build ./gait (executable) and gait.so (module for lua5.4)'
+	@echo 'make map             the stability map: families of limit cycles, out/map_* (a few minutes)'
 	@echo 'make test            run every tests/*.lua suite with ./gait (TESTS=tests/x.lua: one)'
 	@echo 'make test LUA=lua5.4 the same suites under stock lua5.4 loading ./gait.so'
 	@echo 'make test SAN=1      the suites with an ASan/UBSan build (clang, build-san/)'
@@ -279,4 +287,4 @@ help:
 -include $(wildcard build/*.d build/*/*.d build-san/*.d build-san/*/*.d build-fuzz/*.d build-fuzz/*/*.d)
 
 FORCE:
-.PHONY: all test bench paper search-all install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE
+.PHONY: all test bench paper map search-all install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE

@@ -161,12 +161,13 @@ local function animal_system(a0, g, opts)
   local function targets(s) P.fore_target, P.hind_target = ft * s, ht * s end
   local farley = run.farley_k_leg(a.mass)
   local line = M.stride_frequency_line(a.mass)
-  local sys = { base = base, name = a.name, gait = g, mass = a.mass, farley_k_leg = farley, line = line }
+  local sys = { base = base, name = a.name, gait = g, mass = a.mass, farley_k_leg = farley, line = line, cycles = 0 }
   local vtarget
 
   local function certify(state, settle)
     local o = { state = state, settle = settle, threads = opts.threads, fd_step = opts.fd_step,
                 tolerance = opts.cycle_tolerance, check_strides = opts.check_strides, dt = opts.dt }
+    sys.cycles = sys.cycles + 1
     return cycle.cycle(a, g, o)
   end
 
@@ -302,9 +303,23 @@ function M.family(a, g, opts)
 
   local t0 = os.time()
   local clock0 = os.clock()
-  local N = o.points
   local grid = {}
-  for i = 1, N do grid[i] = o.from + (o.to - o.from) * (i - 1) / (N - 1) end
+  for i = 1, o.points do grid[i] = o.from + (o.to - o.from) * (i - 1) / (o.points - 1) end
+  -- The base is a point of its own when it falls inside the range between
+  -- grid points: the stored gait's own cycle is always shown.
+  do
+    local lo, hi = math.min(o.from, o.to), math.max(o.from, o.to)
+    local on_grid = false
+    for _, v in ipairs(grid) do
+      if math.abs(v - sys.base) <= 1e-9 * math.max(1, math.abs(v)) then on_grid = true end
+    end
+    if not on_grid and sys.base > lo and sys.base < hi then
+      grid[#grid + 1] = sys.base
+      local up = o.to > o.from
+      table.sort(grid, function(x, y) if up then return x < y end return x > y end)
+    end
+  end
+  local N = #grid
   local f = setmetatable({ animal = sys.name, gait = sys.gait, param = o.param, from = o.from, to = o.to,
                            base = sys.base, mass = sys.mass, farley_k_leg = sys.farley_k_leg,
                            stride_frequency_line = sys.line, stable_below = o.stable_below,
@@ -358,24 +373,26 @@ function M.family(a, g, opts)
       if ended then
         at[i] = { value = grid[i], found = false, stable = false, valid = false, failing = { "found" },
                   reason = "not followed: " .. ended }
-      elseif grid[i] == sys.base and sys.start then
+      elseif math.abs(grid[i] - sys.base) <= 1e-9 * math.max(1, math.abs(grid[i])) and sys.start then
         at[i], sols[i] = base_point, base_sol
         hist[#hist + 1] = { value = grid[i], sol = base_sol }
       else
-        local from = hist[#hist]
-        local p, sol, w = sys.solve(grid[i], from.sol, predict(hist, grid[i]))
-        if interrupted(w) then stop = true; return end
-        if not sol then
-          -- Once more from half the step.
-          local mid = 0.5 * (from.value + grid[i])
-          local _, msol, mw = sys.solve(mid, from.sol, predict(hist, mid))
-          if interrupted(mw) then stop = true; return end
-          if msol then
-            hist[#hist + 1] = { value = mid, sol = msol }
-            p, sol, w = sys.solve(grid[i], msol, predict(hist, grid[i]))
-            if interrupted(w) then stop = true; return end
-          end
+        -- Toward grid[i] from the last cycle, halving the step where the
+        -- cycle is lost, down to an eighth of it.
+        local p, sol
+        local function toward(value, depth)
+          local from = hist[#hist]
+          local q, qs, qw = sys.solve(value, from.sol, predict(hist, value))
+          if interrupted(qw) then stop = true; return q end
+          if qs or depth >= 3 then return q, qs end
+          local mid = 0.5 * (from.value + value)
+          local _, ms = toward(mid, depth + 1)
+          if stop or not ms then return q end
+          hist[#hist + 1] = { value = mid, sol = ms }
+          return toward(value, depth + 1)
         end
+        p, sol = toward(grid[i], 0)
+        if stop then return end
         at[i] = p
         if sol then
           sols[i] = sol
@@ -442,6 +459,7 @@ function M.family(a, g, opts)
     f.boundary = { kind = "none", note = "interrupted" }
   end
   if stop then f.interrupted = true end
+  f.cycles = sys.cycles
   f.cpu_time = os.clock() - clock0
   f.wall_seconds = os.time() - t0
   return f
