@@ -80,7 +80,7 @@ files.write_atomic(out .. "/map_points.csv", files.csv_text(header, rows), "stab
 
 local summary = S.summary(results)
 local fits = S.fits(summary)
-local text = S.report(results, summary, fits, seconds, opts.threads)
+local text = S.report(results, summary, fits, seconds, opts.threads, os.clock())
 files.write_atomic(out .. "/map.md", text, "stability_map.lua")
 io.write(text)
 if figures then

@@ -157,3 +157,28 @@ T.test("the family prints as a table and writes its CSV atomically", function()
   T.equal(rows, #f.points)
   T.remove_tree(dir)
 end)
+
+T.test("Ctrl-C returns the points so far", function()
+  local exe = rawget(_G, "GAIT_EXECUTABLE")
+  if not exe then T.skip("needs the gait executable") end
+  local dir = T.tmpdir()
+  T.write(dir .. "/s.lua", [[
+io.stderr:write("started\n")
+local f = gait.family(gait.animal("goat"), "trot", { param = "k_leg", from = 0.5, to = 2, points = 25, threads = 1 })
+local found = 0
+for _, p in ipairs(f.points) do if p.found then found = found + 1 end end
+print(tostring(f.interrupted), #f.points, found)
+]])
+  os.execute(string.format("sh -c %s", T.shq(string.format(
+    "%s %s >%s 2>%s </dev/null & pid=$!; i=0; while [ $i -lt 200 ] && ! grep -q started %s; do sleep 0.1; i=$((i+1)); done; " ..
+    "sleep 1; kill -INT $pid; wait $pid",
+    T.shq(exe), T.shq(dir .. "/s.lua"), T.shq(dir .. "/out"), T.shq(dir .. "/err"), T.shq(dir .. "/err")))))
+  local out = T.read(dir .. "/out") or ""
+  T.remove_tree(dir)
+  local flag, n, found = out:match("^(%a+)\t(%d+)\t(%d+)")
+  T.equal(flag, "true", out)
+  -- Fewer than the 26 points (25 and the base) of a finished walk; none
+  -- when the signal came during the base's own cycle (a loaded machine).
+  T.truthy(tonumber(n) < 26, out)
+  T.truthy(tonumber(found) <= tonumber(n), out)
+end)

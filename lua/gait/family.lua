@@ -168,7 +168,13 @@ local function animal_system(a0, g, opts)
     local o = { state = state, settle = settle, threads = opts.threads, fd_step = opts.fd_step,
                 tolerance = opts.cycle_tolerance, check_strides = opts.check_strides, dt = opts.dt }
     sys.cycles = sys.cycles + 1
-    return cycle.cycle(a, g, o)
+    local c = cycle.cycle(a, g, o)
+    -- The binding consumes Ctrl-C and returns what it has; the walk must
+    -- stop too, whether Newton or the check strides were cut.
+    if tostring(c.reason or ""):find("interrupt") or tostring(c.check_reason or ""):find("interrupt") then
+      sys.interrupted = true
+    end
+    return c
   end
 
   local function point_of(value, c, s)
@@ -258,7 +264,6 @@ local function kind_of(p)
   return "invalid"
 end
 
-local function interrupted(why) return type(why) == "string" and why:find("interrupt") ~= nil end
 
 function M.family(a, g, opts)
   if type(opts) ~= "table" then error("gait.family: opts: expected a table { param =, from =, to = }, got " .. type(opts), 2) end
@@ -301,6 +306,30 @@ function M.family(a, g, opts)
     sys = animal_system(a, g, o)
   end
 
+  local function interrupted(why)
+    return sys.interrupted or (type(why) == "string" and why:find("interrupt") ~= nil)
+  end
+  -- Ctrl-C between two C calls arrives as the error "interrupted!": it
+  -- ends the walk like one inside a call, and keeps the points so far.
+  local function solve(value, from, s0)
+    local ok, p, sol, why = pcall(sys.solve, value, from, s0)
+    if ok then return p, sol, why end
+    if tostring(p):find("interrupted!", 1, true) then
+      sys.interrupted = true
+      return { value = value, found = false, stable = false, valid = false, failing = { "found" }, reason = "interrupted" },
+        nil, "interrupted"
+    end
+    error(p, 0)
+  end
+  local start = sys.start
+  if start then
+    start = function()
+      local ok, p, sol = pcall(sys.start)
+      if ok then return p, sol end
+      if tostring(p):find("interrupted!", 1, true) then sys.interrupted = true; return nil, "interrupted" end
+      error(p, 0)
+    end
+  end
   local t0 = os.time()
   local clock0 = os.clock()
   local grid = {}
@@ -336,11 +365,11 @@ function M.family(a, g, opts)
   end
 
   local base_p, base_sol, why
-  if sys.start then
-    base_p, base_sol = sys.start()
+  if start then
+    base_p, base_sol = start()
     if not base_p then why = base_sol; base_sol = nil end
   else
-    base_p, base_sol, why = sys.solve(sys.base, nil)
+    base_p, base_sol, why = solve(sys.base, nil)
     if base_p and not base_p.found then base_sol = nil end
   end
   if not base_sol then
@@ -369,7 +398,7 @@ function M.family(a, g, opts)
     local hist = { { value = sys.base, sol = base_sol } }
     local ended
     for i = first, last, dir do
-      if stop then return end
+      if stop or sys.interrupted then stop = true; return end
       if ended then
         at[i] = { value = grid[i], found = false, stable = false, valid = false, failing = { "found" },
                   reason = "not followed: " .. ended }
@@ -382,7 +411,7 @@ function M.family(a, g, opts)
         local p, sol
         local function toward(value, depth)
           local from = hist[#hist]
-          local q, qs, qw = sys.solve(value, from.sol, predict(hist, value))
+          local q, qs, qw = solve(value, from.sol, predict(hist, value))
           if interrupted(qw) then stop = true; return q end
           if qs or depth >= 3 then return q, qs end
           local mid = 0.5 * (from.value + value)
@@ -426,11 +455,11 @@ function M.family(a, g, opts)
     while math.abs(vb - va) > o.tolerance * math.max(math.abs(va), math.abs(vb), 1e-300) and steps < 40 do
       if stop then break end
       local vm = 0.5 * (va + vb)
-      local pm, sm, w = sys.solve(vm, sa, sa.s)
+      local pm, sm, w = solve(vm, sa, sa.s)
       if interrupted(w) then stop = true; break end
       -- Lost from the good side: from the bad side's cycle, where it has one.
       if not pm.found and sb then
-        pm, sm, w = sys.solve(vm, sb, sb.s)
+        pm, sm, w = solve(vm, sb, sb.s)
         if interrupted(w) then stop = true; break end
       end
       steps = steps + 1

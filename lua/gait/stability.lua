@@ -14,8 +14,9 @@
 --   trot along "trot.delay", 0 to 0.2 sqrt(L0/g), which moves the stride
 --     frequency;
 --   gallop along "stride_frequency", a factor on the clock spanning 0.6x to
---     1.6x the data line 269 M^-0.14 /min (a pure clock sets the gallop's
---     stride frequency to 1 / period, so the factor's range is exact).
+--     1.6x the data line 269 M^-0.14 /min, or to 1.1x the stored clock where
+--     that is faster (a pure clock sets the gallop's stride frequency to
+--     1 / period, so the factor's range is exact).
 -- Stride frequencies, trot and gallop, are divided by the line of Heglund,
 -- Taylor & McMahon (1974), 269 M^-0.14 /min (see lua/gait/family.lua).
 local family = require "gait.family"
@@ -79,7 +80,6 @@ function M.job(job)
   local a = animal.new(job.animal)
   local g = job.kind == "gallop" and "gallop" or "trot"
   local opts = { points = job.points or 25, threads = job.threads or 1, tolerance = job.tolerance or 0.005 }
-  local t0 = os.clock()
   local line = family.stride_frequency_line(a.mass)
   if job.kind == "k_leg" then
     local c = cycle.cycle(a, "trot", { threads = opts.threads })
@@ -88,14 +88,17 @@ function M.job(job)
   elseif job.kind == "delay" then
     opts.param, opts.from, opts.to = "trot.delay", 0, 0.2 * math.sqrt(a.leg_length / 9.81)
   else
+    -- Up to 1.6x the line, or on past the stored gallop where its clock
+    -- runs faster than that (horse_small's, 3.1x), so the family starts
+    -- from the stored cycle and walks down from it.
     local f0 = 1 / a.gallop.period
-    opts.param, opts.from, opts.to = "stride_frequency", 0.6 * line / f0, 1.6 * line / f0
+    opts.param, opts.from, opts.to = "stride_frequency", 0.6 * line / f0, math.max(1.6 * line / f0, 1.1)
   end
   local f = family.family(a, g, opts)
   local out = { animal = job.animal, kind = job.kind, gait = g, param = opts.param, from = opts.from, to = opts.to,
                 mass = a.mass, leg_length = a.leg_length, farley_k_leg = run.farley_k_leg(a.mass),
                 stride_frequency_line = line, target_speed = f.target_speed, base = f.base,
-                interrupted = f.interrupted or false, reason = f.reason, points = {}, cpu_seconds = 0 }
+                interrupted = f.interrupted or false, reason = f.reason, points = {} }
   for i, p in ipairs(f.points) do
     local q = plain_point(p)
     if q.speed then q.cot_taylor = core.cot_taylor(a.mass, q.speed) end
@@ -116,7 +119,6 @@ function M.job(job)
   out.boundary = boundary(f.boundary)
   out.boundary_from, out.boundary_to = boundary(f.boundaries.from), boundary(f.boundaries.to)
   out.stable_from, out.stable_to = f.stable_from, f.stable_to
-  out.cpu_seconds = os.clock() - t0
   out.cycles = f.cycles
   return out
 end
@@ -199,6 +201,13 @@ function M.summary(results)
       row.k_base_mu = bp and bp.max_multiplier
       row.k_low, row.k_low_how, row.k_low_kind = lowest(k, "k_leg_ratio")
       row.k_high, row.k_high_how, row.k_high_kind = highest(k, "k_leg_ratio")
+      -- Dynamics alone: the softest cycle with max |multiplier| < 1,
+      -- valid gait or not.
+      for _, p in ipairs(k.points) do
+        if p.found and p.stable and p.k_leg_ratio and (not row.k_dyn or p.k_leg_ratio < row.k_dyn) then
+          row.k_dyn, row.k_dyn_failing = p.k_leg_ratio, p.failing
+        end
+      end
     end
     local d = s.delay
     if d then
@@ -279,6 +288,21 @@ local function curves(results, kind, xkey, ykey, yscale)
   if #inv_x > 0 then
     series[#series + 1] = { x = inv_x, y = inv_y, title = "not a valid gait", with = "points pt 6 ps 1.6 lc rgb 'black'" }
   end
+  -- Each stored gait's own cycle (the family's base).
+  local bx, by = {}, {}
+  for _, r in ipairs(results) do
+    if not r.failed and r.kind == kind then
+      for _, p in ipairs(r.points) do
+        if p.found and math.abs(p.value - r.base) <= 1e-9 * math.max(1, math.abs(p.value)) and p[xkey] and p[ykey] then
+          local y = yscale and yscale(p, r) or p[ykey]
+          if y and y == y then bx[#bx + 1], by[#by + 1] = p[xkey], y end
+        end
+      end
+    end
+  end
+  if #bx > 0 then
+    series[#series + 1] = { x = bx, y = by, title = "stored gait", with = "points pt 3 ps 2.2 lw 2 lc rgb 'black'" }
+  end
   return series
 end
 
@@ -293,34 +317,34 @@ function M.figures(results, dir, formats)
   local written = {}
   local mu_yr = { 0, 2.5 }
   local k_xr = { 0.4, 2.2 }
-  local f_xr = { 0.5, 1.7 }
+  local f_xr = { 0.5, 3.5 }   -- horse_small's stored gallop runs at 3.1x the line
   local figs = {
     { name = "map_k_leg", spec = { title = "Trot: stability along leg stiffness, speed held",
         xlabel = "k_leg / Farley's 0.715 M^0.67 kN/m", ylabel = "max |Floquet multiplier|",
-        xrange = k_xr, yrange = mu_yr, key = "top left",
+        xrange = k_xr, yrange = mu_yr, key = "outside right top",
         series = guides(curves(results, "k_leg", "k_leg_ratio", "max_multiplier"), k_xr, mu_yr) } },
     { name = "map_stride_frequency", panels = {
         { title = "Trot along trot.delay", xlabel = "stride frequency / 269 M^-0.14 per min",
-          ylabel = "max |Floquet multiplier|", xrange = { 0.4, 1.3 }, yrange = mu_yr, key = "top left",
+          ylabel = "max |Floquet multiplier|", xrange = { 0.4, 1.3 }, yrange = mu_yr, key = "outside right top",
           series = guides(curves(results, "delay", "stride_frequency_ratio", "max_multiplier"), { 0.4, 1.3 }, mu_yr) },
         { title = "Gallop along the clock's frequency", xlabel = "stride frequency / 269 M^-0.14 per min",
-          ylabel = "max |Floquet multiplier|", xrange = f_xr, yrange = mu_yr, key = "top left",
+          ylabel = "max |Floquet multiplier|", xrange = f_xr, yrange = mu_yr, logx = true, key = "outside right top",
           series = guides(curves(results, "gallop", "stride_frequency_ratio", "max_multiplier"), f_xr, mu_yr) } },
-      layout = { 1, 2 }, size = { 1300, 520 } },
+      layout = { 1, 2 }, size = { 1600, 560 } },
     { name = "map_cot", panels = {
         { title = "Trot along k_leg: cot (Kram-Taylor)", xlabel = "k_leg / Farley's", ylabel = "cot / Taylor et al. 1982",
-          xrange = k_xr, key = "top left",
+          xrange = k_xr, key = "outside right top",
           series = curves(results, "k_leg", "k_leg_ratio", "cot", function(p) return p.cot_taylor and p.cot / p.cot_taylor end) },
         { title = "Trot along k_leg: cot_work (actuators, eff. 0.25)", xlabel = "k_leg / Farley's",
-          ylabel = "cot_work / Taylor et al. 1982", xrange = k_xr, logy = true, key = "top left",
+          ylabel = "cot_work / Taylor et al. 1982", xrange = k_xr, yrange = { 0.3, 30 }, logy = true, key = "outside right top",
           series = curves(results, "k_leg", "k_leg_ratio", "cot_work", function(p) return p.cot_taylor and p.cot_work / p.cot_taylor end) },
         { title = "Gallop along stride frequency: cot", xlabel = "stride frequency / 269 M^-0.14 per min",
-          ylabel = "cot / Taylor et al. 1982", xrange = f_xr, key = "top left",
+          ylabel = "cot / Taylor et al. 1982", xrange = f_xr, logx = true, key = "outside right top",
           series = curves(results, "gallop", "stride_frequency_ratio", "cot", function(p) return p.cot_taylor and p.cot / p.cot_taylor end) },
         { title = "Gallop along stride frequency: cot_work", xlabel = "stride frequency / 269 M^-0.14 per min",
-          ylabel = "cot_work / Taylor et al. 1982", xrange = f_xr, logy = true, key = "top left",
+          ylabel = "cot_work / Taylor et al. 1982", xrange = f_xr, yrange = { 1, 200 }, logy = true, logx = true, key = "outside right top",
           series = curves(results, "gallop", "stride_frequency_ratio", "cot_work", function(p) return p.cot_taylor and p.cot_work / p.cot_taylor end) } },
-      layout = { 2, 2 }, size = { 1300, 1000 } },
+      layout = { 2, 2 }, size = { 1600, 1000 } },
   }
   for _, fig in ipairs(figs) do
     for _, ext in ipairs(formats) do
@@ -335,7 +359,7 @@ function M.figures(results, dir, formats)
       else
         spec = {}
         for k, v in pairs(fig.spec) do spec[k] = v end
-        spec.size = { 900, 620 }
+        spec.size = { 1000, 620 }
       end
       spec.output = format("%s/%s.%s", dir, fig.name, ext)
       local path, msg = plot.plot(spec)
@@ -359,32 +383,33 @@ local function bound(v, how)
   return g3(v)
 end
 
-function M.report(results, rows, fits, seconds, cores)
+function M.report(results, rows, fits, seconds, cores, cpu)
   local L = {}
   local function add(s) L[#L + 1] = s end
-  local npts, nfam, cpu = 0, 0, 0
+  local npts, nfam, cycles = 0, 0, 0
   for _, r in ipairs(results) do
     if not r.failed then
       nfam = nfam + 1
       npts = npts + #r.points
-      cpu = cpu + (r.cpu_seconds or 0)
+      cycles = cycles + (r.cycles or 0)
     end
   end
-  add(format("Stability map: %d families, %d points, %.0f s wall on %d cores (%.0f CPU s in the families).",
-    nfam, npts, seconds, cores, cpu))
+  add(format("Stability map: %d families, %d points (%d certified cycles), %.0f s wall with %d workers, %.0f CPU s.",
+    nfam, npts, cycles, seconds, cores, cpu or 0))
   add("")
   add("Each family holds the stored gait's own speed; stable = max |multiplier| < 1 and a valid gait.")
   add("k_leg in units of Farley et al. (1993) 0.715 M^0.67 kN/m; stride frequency f_s in units of")
   add("269 M^-0.14 /min (Heglund, Taylor & McMahon 1974).  \"<=\": stable to the end of the range walked;")
   add("a bare number is a located boundary (its kind after the slash: unstable, invalid).")
   add("")
-  add("| animal | M (kg) | k_leg base | k_leg lowest stable | k_leg highest stable | trot f_s base | trot f_s lowest stable | trot f_s highest | gallop f_s base | gallop f_s lowest stable | gallop f_s highest |")
-  add("|---|---|---|---|---|---|---|---|---|---|---|")
+  add("| animal | M (kg) | k_leg base | k_leg lowest stable | k_leg highest stable | k_leg lowest mu < 1 (failing) | trot f_s base | trot f_s lowest stable | trot f_s highest | gallop f_s base | gallop f_s lowest stable | gallop f_s highest |")
+  add("|---|---|---|---|---|---|---|---|---|---|---|---|")
   for _, r in ipairs(rows) do
-    add(format("| %s | %s | %s (mu %s) | %s%s | %s | %s | %s%s | %s | %s%s | %s%s | %s |", r.animal, g3(r.mass),
+    add(format("| %s | %s | %s (mu %s) | %s%s | %s | %s%s | %s | %s%s | %s | %s%s | %s%s | %s |", r.animal, g3(r.mass),
       g3(r.k_base_ratio), g3(r.k_base_mu),
       bound(r.k_low, r.k_low_how), r.k_low_how == "boundary" and (" / " .. tostring(r.k_low_kind)) or "",
-      bound(r.k_high, r.k_high_how),
+      bound(r.k_high, r.k_high_how), g3(r.k_dyn),
+      (r.k_dyn_failing and r.k_dyn_failing ~= "") and (" (" .. r.k_dyn_failing .. ")") or "",
       g3(r.td_base_ratio), bound(r.td_low, r.td_low_how), r.td_low_how == "boundary" and (" / " .. tostring(r.td_low_kind)) or "",
       bound(r.td_high, r.td_high_how),
       g3(r.gf_base_ratio), r.gf_base_valid == false and " (invalid)" or "",
