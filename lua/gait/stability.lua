@@ -15,8 +15,8 @@
 --     frequency;
 --   gallop along "stride_frequency", a factor on the clock spanning 0.6x to
 --     1.6x the data line 269 M^-0.14 /min, or to 1.1x the stored clock where
---     that is faster (a pure clock sets the gallop's stride frequency to
---     1 / period, so the factor's range is exact).
+--     that is faster (a pure clock's stride frequency moves with the
+--     clock's, so the range in stride frequency is exact).
 -- Stride frequencies, trot and gallop, are divided by the line of Heglund,
 -- Taylor & McMahon (1974), 269 M^-0.14 /min (see lua/gait/family.lua).
 local family = require "gait.family"
@@ -88,10 +88,12 @@ function M.job(job)
   elseif job.kind == "delay" then
     opts.param, opts.from, opts.to = "trot.delay", 0, 0.2 * math.sqrt(a.leg_length / 9.81)
   else
-    -- Up to 1.6x the line, or on past the stored gallop where its clock
-    -- runs faster than that (horse_small's, 3.1x), so the family starts
-    -- from the stored cycle and walks down from it.
-    local f0 = 1 / a.gallop.period
+    -- Up to 1.6x the line, or on past the stored gallop where it runs
+    -- faster than that (the chipmunk's, 1.8x), so the family starts from
+    -- the stored cycle and walks down from it.  The stride frequency is
+    -- the cycle's (the clock's frequency or, for horse_small, half of it).
+    local c = cycle.cycle(a, "gallop", { threads = opts.threads })
+    local f0 = c.found and c.stride_frequency or 1 / a.gallop.period
     opts.param, opts.from, opts.to = "stride_frequency", 0.6 * line / f0, math.max(1.6 * line / f0, 1.1)
   end
   local f = family.family(a, g, opts)
@@ -133,7 +135,8 @@ local function lowest(res, key)
   -- ("at most", the family was stable to the end of its range there).
   if not res then return nil end
   local lo_b
-  for _, b in ipairs{ res.boundary_from, res.boundary_to } do
+  for _, side in ipairs{ "boundary_from", "boundary_to" } do
+    local b = res[side]
     if b and b[key] then
       -- The lower end in key, whichever side of the range it is on.
       local p_good = at_value(res.points, key, b.good)
@@ -155,7 +158,8 @@ end
 local function highest(res, key)
   if not res then return nil end
   local hi_b
-  for _, b in ipairs{ res.boundary_from, res.boundary_to } do
+  for _, side in ipairs{ "boundary_from", "boundary_to" } do
+    local b = res[side]
     if b and b[key] then
       local p_good = at_value(res.points, key, b.good)
       local p_bad = at_value(res.points, key, b.bad)
@@ -317,7 +321,7 @@ function M.figures(results, dir, formats)
   local written = {}
   local mu_yr = { 0, 2.5 }
   local k_xr = { 0.4, 2.2 }
-  local f_xr = { 0.5, 3.5 }   -- horse_small's stored gallop runs at 3.1x the line
+  local f_xr = { 0.5, 3.5 }   -- log x: the stored gallops run at 0.86x to 1.8x the line
   local figs = {
     { name = "map_k_leg", spec = { title = "Trot: stability along leg stiffness, speed held",
         xlabel = "k_leg / Farley's 0.715 M^0.67 kN/m", ylabel = "max |Floquet multiplier|",
