@@ -188,7 +188,7 @@ local function start(history)
   local s = setmetatable({ name = "s" .. counter }, Session)
   -- The shell lingers after gait exits so that its last words stay visible.
   local cmd = ("env GAIT_HISTORY=%s %s; sleep 30"):format(quote(history), quote(exe))
-  local out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 50 %s"):format(socket, s.name, quote(cmd)))
+  local out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 120 %s"):format(socket, s.name, quote(cmd)))
   if not ok then error("tmux new-session failed: " .. out) end
   -- capture-pane drops trailing blanks: the prompt shows as "gait>".
   s:wait("gait>")
