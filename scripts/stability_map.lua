@@ -1,7 +1,8 @@
 -- scripts/stability_map.lua: where stable running begins (make map).
 --
 --   gait scripts/stability_map.lua [--out DIR] [--points N] [--jobs N]
---                                  [--animals a,b,...] [--tolerance T] [--no-figures]
+--                                  [--animals a,b,...] [--families k_leg,delay,gallop]
+--                                  [--tolerance T] [--no-figures]
 --
 -- For each animal, three families of limit cycles at the stored gait's own
 -- speed (gait.family; lua/gait/stability.lua says which ranges): the trot
@@ -20,13 +21,13 @@ local gait = require "gait"
 local S = require "gait.stability"
 local files = require "gait.files"
 
-local usage = "usage: gait scripts/stability_map.lua [--out DIR] [--points N] [--jobs N] [--animals a,b] [--tolerance T] [--no-figures]"
+local usage = "usage: gait scripts/stability_map.lua [--out DIR] [--points N] [--jobs N] [--animals a,b] [--families k_leg,delay,gallop] [--tolerance T] [--no-figures]"
 local function die(msg)
   io.stderr:write("stability_map.lua: ", msg, "\n", usage, "\n")
   os.exit(2)
 end
 
-local out, points, jobs, animals, figures, tolerance = "out", 25, nil, gait.paper_animals, true, 0.005
+local out, points, jobs, animals, figures, tolerance, kinds = "out", 25, nil, gait.paper_animals, true, 0.005, nil
 local i = 1
 while arg[i] do
   local a = arg[i]
@@ -39,6 +40,14 @@ while arg[i] do
     for n in (arg[i + 1] or ""):gmatch("[^,]+") do animals[#animals + 1] = n end
     if #animals == 0 then die("--animals: expected a list of names") end
     i = i + 2
+  elseif a == "--families" then
+    kinds = {}
+    for n in (arg[i + 1] or ""):gmatch("[^,]+") do
+      if not S.labels[n] then die("--families: expected names from k_leg, delay, gallop, got " .. n) end
+      kinds[#kinds + 1] = n
+    end
+    if #kinds == 0 then die("--families: expected a list of names") end
+    i = i + 2
   elseif a == "--no-figures" then figures = false; i = i + 1
   else die("unknown argument " .. a) end
 end
@@ -46,7 +55,7 @@ if points < 2 then die("--points: expected at least 2") end
 
 files.mkdir_p(out, "stability_map.lua")
 local cores = #gait.core._bench.cpus()
-local list = S.jobs(animals, points, 1, tolerance)
+local list = S.jobs(animals, points, 1, tolerance, kinds)
 local clock0 = os.time()
 local opts = { threads = jobs or cores }
 local results = gait.jobs(list, "gait.stability.job", opts)

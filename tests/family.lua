@@ -182,3 +182,14 @@ print(tostring(f.interrupted), #f.points, found)
   T.truthy(tonumber(n) < 26, out)
   T.truthy(tonumber(found) <= tonumber(n), out)
 end)
+
+T.test("fam:plot draws max |multiplier| along the family (gnuplot)", function()
+  local f = gait.family({ restitution = E, lift = C }, "hopper", { param = "lift_gain", from = 0, to = 2, points = 5 })
+  local dir = T.tmpdir()
+  local path, msg = f:plot{ output = dir .. "/f.png" }
+  if not path then T.remove_tree(dir); T.skip(tostring(msg)) end
+  local png = T.read(path) or ""
+  T.remove_tree(dir)
+  T.equal(png:sub(1, 8), "\137PNG\r\n\26\n")
+  T.errors(function() f:plot(3) end, "fam:plot")
+end)

@@ -30,7 +30,9 @@
 --
 -- The boundary: the end of the stable, valid run of points that holds the
 -- base (the grid point nearest it), on the `from` side if it ends there,
--- else on the `to` side (f.boundaries holds both).  It is located by
+-- else on the `to` side (f.boundaries holds both; each also has the
+-- final bracket's values good and bad and their points, good_point and
+-- bad_point).  It is located by
 -- bisection between the last good and the first bad point to
 -- opts.tolerance (relative to the value, default 0.002); where the bad side
 -- is unstable the crossing of max |multiplier| through opts.stable_below
@@ -472,7 +474,7 @@ function M.family(a, g, opts)
       if t >= 0 and t <= 1 then value = va + t * (vb - va) end
     end
     return { value = value, kind = kind, side = side, good = va, bad = vb, bisections = steps,
-             failing = pb.failing }
+             failing = pb.failing, good_point = pa, bad_point = pb }
   end
   if ig and not stop then
     local lo, hi = ig, ig

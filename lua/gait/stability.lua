@@ -1,7 +1,7 @@
 -- gait.stability: the stability map of scripts/stability_map.lua (make map).
 --
 --   local S = require "gait.stability"
---   S.jobs(animals, points)   -- the map's family jobs, for gait.jobs
+--   S.jobs(animals, points, threads, tolerance [, kinds]) -- the map's family jobs, for gait.jobs
 --   S.job(job)                -- one family as plain data (a gait.jobs function)
 --   S.summary(results)        -- per animal: lowest stable k_leg, stride frequency
 --   S.fits(summary)           -- power laws against body mass
@@ -33,10 +33,10 @@ local format = string.format
 M.kinds = { "k_leg", "delay", "gallop" }
 M.labels = { k_leg = "trot along k_leg", delay = "trot along trot.delay", gallop = "gallop along stride frequency" }
 
-function M.jobs(animals, points, threads, tolerance)
+function M.jobs(animals, points, threads, tolerance, kinds)
   local list = {}
   for _, name in ipairs(animals) do
-    for _, kind in ipairs(M.kinds) do
+    for _, kind in ipairs(kinds or M.kinds) do
       list[#list + 1] = { animal = name, kind = kind, points = points, threads = threads, tolerance = tolerance }
     end
   end
@@ -57,23 +57,6 @@ local function plain_point(p)
   q.failing = table.concat(p.failing or {}, " ")
   if p.duty_factor then q.duty_factor = { p.duty_factor[1], p.duty_factor[2], p.duty_factor[3], p.duty_factor[4] } end
   return q
-end
-
--- A field of the family interpolated at a parameter value from its points
--- (linear between the two nearest found points that bracket it).
-local function at_value(points, key, v)
-  local lo, hi
-  for _, p in ipairs(points) do
-    if p.found and p[key] then
-      if p.value <= v and (not lo or p.value > lo.value) then lo = p end
-      if p.value >= v and (not hi or p.value < hi.value) then hi = p end
-    end
-  end
-  if lo and hi then
-    if hi.value == lo.value then return lo[key] end
-    return lo[key] + (hi[key] - lo[key]) * (v - lo.value) / (hi.value - lo.value)
-  end
-  return nil
 end
 
 function M.job(job)
@@ -106,15 +89,31 @@ function M.job(job)
     if q.speed then q.cot_taylor = core.cot_taylor(a.mass, q.speed) end
     out.points[i] = q
   end
+  -- A boundary with the measures at it: from the bisection's final
+  -- bracket (linear between its two cycles where both were found, else
+  -- the good side's, within the tolerance), and whether it is the family's
+  -- lower or upper end in each measure (against the stored gait's point).
+  local base
+  for _, p in ipairs(f.points) do
+    if math.abs(p.value - f.base) <= 1e-9 * math.max(1, math.abs(p.value)) then base = p end
+  end
   local function boundary(b)
     if not b then return nil end
     local r = { value = b.value, kind = b.kind, side = b.side, good = b.good, bad = b.bad, note = b.note,
-                failing = table.concat(b.failing or {}, " ") }
-    if b.value then
-      r.k_leg_ratio = at_value(f.points, "k_leg_ratio", b.value)
-      r.stride_frequency_ratio = at_value(f.points, "stride_frequency_ratio", b.value)
-      r.stride_frequency = at_value(f.points, "stride_frequency", b.value)
-      r.k_leg = at_value(f.points, "k_leg", b.value)
+                failing = table.concat(b.failing or {}, " "), ends = {} }
+    local pa, pb = b.good_point, b.bad_point
+    if b.value and pa then
+      for _, key in ipairs{ "k_leg_ratio", "stride_frequency_ratio", "stride_frequency", "k_leg" } do
+        local ya, yb = pa[key], pb and pb.found and pb[key]
+        if ya and yb and b.bad ~= b.good then
+          r[key] = ya + (yb - ya) * (b.value - b.good) / (b.bad - b.good)
+        else
+          r[key] = ya
+        end
+        if r[key] and base and base[key] and r[key] ~= base[key] then
+          r.ends[key] = r[key] < base[key] and "lower" or "upper"
+        end
+      end
     end
     return r
   end
@@ -137,12 +136,8 @@ local function lowest(res, key)
   local lo_b
   for _, side in ipairs{ "boundary_from", "boundary_to" } do
     local b = res[side]
-    if b and b[key] then
-      -- The lower end in key, whichever side of the range it is on.
-      local p_good = at_value(res.points, key, b.good)
-      local p_bad = at_value(res.points, key, b.bad)
-      if p_good and p_bad and p_bad < p_good then lo_b = b end
-    end
+    -- The lower end in key, whichever side of the range it is on.
+    if b and b[key] and b.ends and b.ends[key] == "lower" then lo_b = b end
   end
   local runmin
   for _, p in ipairs(res.points) do
@@ -160,11 +155,7 @@ local function highest(res, key)
   local hi_b
   for _, side in ipairs{ "boundary_from", "boundary_to" } do
     local b = res[side]
-    if b and b[key] then
-      local p_good = at_value(res.points, key, b.good)
-      local p_bad = at_value(res.points, key, b.bad)
-      if p_good and p_bad and p_bad > p_good then hi_b = b end
-    end
+    if b and b[key] and b.ends and b.ends[key] == "upper" then hi_b = b end
   end
   local runmax
   for _, p in ipairs(res.points) do
