@@ -295,7 +295,7 @@ local function start(history)
   local cmd = ("env GAIT_HISTORY=%s %s; sleep 30"):format(quote(history), quote(exe))
   local out, ok
   for _ = 1, 3 do
-    out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 50 %s"):format(socket, s.name, quote(cmd)))
+    out, ok = sh(("tmux -L %s new-session -d -s %s -x 200 -y 120 %s"):format(socket, s.name, quote(cmd)))
     -- The server exits with its last session; a new session racing that
     -- exit fails so, and the next attempt starts a fresh server.
     if ok or not out:find("server exited unexpectedly", 1, true) then break end
