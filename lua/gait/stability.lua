@@ -128,45 +128,35 @@ end
 -- The summary: where stable running begins, per animal
 ---------------------------------------------------------------------------
 
-local function lowest(res, key)
-  -- The lowest value of key over the stable, valid run holding the base:
-  -- the lower boundary where one was located, else the run's lowest point
-  -- ("at most", the family was stable to the end of its range there).
+-- The end of the stable, valid run holding the base in key, on the
+-- `which` side ("lower" or "upper"): the boundary located there, else the
+-- run's extreme point ("at most" / "at least": the family was stable to
+-- the end of its range there).
+local function stable_end(res, key, which)
   if not res then return nil end
-  local lo_b
+  local b_end
   for _, side in ipairs{ "boundary_from", "boundary_to" } do
     local b = res[side]
-    -- The lower end in key, whichever side of the range it is on.
-    if b and b[key] and b.ends and b.ends[key] == "lower" then lo_b = b end
+    -- The end in key, whichever side of the range it is on.
+    if b and b[key] and b.ends and b.ends[key] == which then b_end = b end
   end
-  local runmin
+  local lower = which == "lower"
+  local extreme
   for _, p in ipairs(res.points) do
     local inside = res.stable_from and res.stable_to and
       (p.value - res.stable_from) * (p.value - res.stable_to) <= 1e-12
-    if inside and p.stable and p.valid and p[key] and (not runmin or p[key] < runmin) then runmin = p[key] end
+    if inside and p.stable and p.valid and p[key] and
+       (not extreme or (lower and p[key] < extreme) or (not lower and p[key] > extreme)) then
+      extreme = p[key]
+    end
   end
-  if lo_b then return lo_b[key], "boundary", lo_b.kind end
-  if runmin then return runmin, "at most", "none" end
+  if b_end then return b_end[key], "boundary", b_end.kind end
+  if extreme then return extreme, lower and "at most" or "at least", "none" end
   return nil, "none stable"
 end
 
-local function highest(res, key)
-  if not res then return nil end
-  local hi_b
-  for _, side in ipairs{ "boundary_from", "boundary_to" } do
-    local b = res[side]
-    if b and b[key] and b.ends and b.ends[key] == "upper" then hi_b = b end
-  end
-  local runmax
-  for _, p in ipairs(res.points) do
-    local inside = res.stable_from and res.stable_to and
-      (p.value - res.stable_from) * (p.value - res.stable_to) <= 1e-12
-    if inside and p.stable and p.valid and p[key] and (not runmax or p[key] > runmax) then runmax = p[key] end
-  end
-  if hi_b then return hi_b[key], "boundary", hi_b.kind end
-  if runmax then return runmax, "at least", "none" end
-  return nil, "none stable"
-end
+local function lowest(res, key) return stable_end(res, key, "lower") end
+local function highest(res, key) return stable_end(res, key, "upper") end
 
 local function base_point(res)
   if not res then return nil end
