@@ -150,8 +150,13 @@ T.test("scale: bad arguments are refused naming the argument", function()
   T.errors(function() gait.scale(a) end, "argument 2")
   T.errors(function() gait.scale(42, { mass = 1 }) end, "gait.scale: animal: expected an animal")
   T.errors(function() gait.scale(a, { mass = 30, name = "no spaces" }) end, "name: expected a name")
-  -- A size whose step leaves the schema's domain: named by the check.
-  T.errors(function() gait.scale(a, { mass = 1e-3, leg_length = 1e-6 }) end, "dt: expected a time step")
+  -- A leg absurd for the mass: the body's density moved by over 100 x.
+  T.errors(function() gait.scale(a, { mass = 1e-3, leg_length = 1e-6 }) end,
+    "gait.scale: leg_length: expected a leg length for 0.001 kg within a factor 4.64 of goat's")
+  T.errors(function() gait.scale(a, { mass = a.mass, leg_length = 5 * a.leg_length }) end, "leg_length: .*got 2.4")
+  -- A geometrically similar size whose step leaves the schema's domain:
+  -- named by the animal check.
+  T.errors(function() gait.scale(a, { leg_length = 3e-6 }) end, "dt: expected a time step")
 end)
 
 ------------------------------------------------------------------------------
@@ -225,6 +230,8 @@ T.test("allometric: outside the stored masses the leg length follows the power l
     local b = gait.allometric{ mass = case[1] }
     T.rel(b.leg_length, math.exp(icept + slope * math.log(case[1])), 1e-9, case[1] .. " kg leg length")
     local ge, gb = interpolated_groups(gait.animal(case[2])), interpolated_groups(b)
+    -- (the judged speeds follow their own law, tested below)
+    ge["trot.speed/U"], ge["gallop.speed/U"] = nil, nil
     for k, v in pairs(ge) do T.rel(gb[k], v, 1e-12, case[1] .. " kg: " .. k .. " from the end animal") end
   end
   local b = gait.allometric{ mass = 60, leg_length = 0.6, name = "goat60" }
@@ -260,4 +267,63 @@ T.test("allometric: bad arguments are refused naming the argument", function()
   T.errors(function() gait.allometric{ mass = 10, animals = { "goat", "no_such_animal" } } end, "animals%[2%]")
   T.errors(function() gait.allometric{ mass = 10, animals = "goat" } end, "animals: expected a list")
   T.errors(function() gait.allometric{ mass = 10, name = "a b" } end, "name: expected a name")
+  -- A leg absurd for the mass: more than 100^(1/3) times the atlas's law.
+  T.errors(function() gait.allometric{ mass = 0.05, leg_length = 50 } end,
+    "gait.allometric: leg_length: expected a leg length for 0.05 kg within a factor 4.64 of the atlas's 0.0353 m")
+  T.errors(function() gait.allometric{ mass = 1000, leg_length = 0.3 } end, "leg_length: .*got 0.3")
+  T.truthy(gait.allometric{ mass = 1000, leg_length = 0.5 }, "a short leg within the range is allowed")
+end)
+
+-- Table 1's speeds, read from doc/design/table1.csv, not from the animals.
+local function table1_speeds()
+  local rows = {}
+  for line in io.lines("doc/design/table1.csv") do
+    if not line:match("^#") and not line:match("^animal,") then
+      local f = {}
+      for x in line:gmatch("[^,]+") do f[#f + 1] = x end
+      rows[#rows + 1] = { name = f[1], mass = tonumber(f[2]), trot = tonumber(f[6]), gallop = tonumber(f[11]) }
+    end
+  end
+  return rows
+end
+
+-- Least squares of ln y on ln x by its closed form: the slope.
+local function slope(xs, ys)
+  local n, sx, sy, sxx, sxy = #xs, 0, 0, 0, 0
+  for i = 1, n do
+    local x, y = math.log(xs[i]), math.log(ys[i])
+    sx, sy, sxx, sxy = sx + x, sy + y, sxx + x * x, sxy + x * y
+  end
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx)
+end
+
+T.test("allometric: speeds are Table 1's at its masses, and outside follow the power law fitted to Table 1's", function()
+  local rows = table1_speeds()
+  T.equal(#rows, 6, "Table 1's rows")
+  local ms, by = {}, { trot = {}, gallop = {} }
+  for i, r in ipairs(rows) do
+    local a = gait.animal(r.name)
+    ms[i], by.trot[i], by.gallop[i] = r.mass, r.trot, r.gallop
+    for _, g in ipairs{ "trot", "gallop" } do
+      T.equal(a[g].speed, r[g], r.name .. " " .. g .. ": the stored speed is Table 1's")
+      T.rel(gait.allometric{ mass = r.mass }[g].speed, r[g], 1e-12, r.name .. " " .. g .. " at its mass")
+    end
+  end
+  local chip, horse = rows[1], rows[6]
+  for _, g in ipairs{ "trot", "gallop" } do
+    local b = slope(ms, by[g])
+    T.less(0.1, b, g .. " speed exponent")
+    T.less(b, 0.2, g .. " speed exponent: below Froude similarity's 0.2 (Table 1's Froude numbers fall with mass)")
+    for _, M in ipairs{ 0.02, 0.05, 0.1 } do
+      T.rel(gait.allometric{ mass = M }[g].speed, chip[g] * (M / chip.mass) ^ b, 1e-9, M .. " kg " .. g)
+    end
+    for _, M in ipairs{ 700, 1000, 2000 } do
+      T.rel(gait.allometric{ mass = M }[g].speed, horse[g] * (M / horse.mass) ^ b, 1e-9, M .. " kg " .. g)
+    end
+    -- The law, not Froude similarity from the end animal: they differ by
+    -- (M / M_end)^(b - 0.2) times the leg's ratio, several per cent at 0.05 kg.
+    local a = gait.allometric{ mass = 0.05 }
+    local similar = chip[g] * math.sqrt(a.leg_length / 0.048)
+    T.truthy(math.abs(a[g].speed / similar - 1) > 0.02, g .. ": not the chipmunk's Froude number")
+  end
 end)

@@ -29,6 +29,7 @@ local run = require "gait.run"
 local M = {}
 
 local fmt = string.format
+local DENSITY_RANGE
 local show = schema.show
 
 -- Each dimension's SI unit as { kg, m, s } exponents.
@@ -108,6 +109,13 @@ local function scaled(t, path, m, l)
   return out
 end
 
+-- How far a size may move the body's density (mass over L0^3) from the
+-- animal's (gait.scale) or from the atlas's leg-length law
+-- (gait.allometric): a leg within 100^(1/3) = 4.6 times the usual one.
+-- Animal bodies differ in density by far less; the 0.2 x mass, 1.9 x leg
+-- goat of tests/allometry.lua is 0.029.
+DENSITY_RANGE = 100
+
 local function positive(opts, key, lo, hi, what)
   local v = opts[key]
   if v == nil then return nil end
@@ -143,6 +151,12 @@ function M.scale(a, opts)
   mass = mass or a.mass * (L0 / a.leg_length) ^ 3
   L0 = L0 or a.leg_length * (mass / a.mass) ^ (1 / 3)
   local m, l = mass / a.mass, L0 / a.leg_length
+  local density = m / l ^ 3
+  if density > DENSITY_RANGE or density < 1 / DENSITY_RANGE then
+    error(fmt("gait.scale: leg_length: expected a leg length for %s kg within a factor %.3g of %s's by geometric " ..
+      "similarity (%.3g m: a density within %gx), got %s", schema.number_text(mass), DENSITY_RANGE ^ (1 / 3),
+      a.name, a.leg_length * m ^ (1 / 3), DENSITY_RANGE, show(L0)), 2)
+  end
 
   local t = {}
   for k, v in pairs(a) do
@@ -186,6 +200,9 @@ end
 --   - limb springs: Farley's k_leg = 0.715 M^0.67 kN/m times each limb's
 --     ratio to it in the neighbours, interpolated;
 --   - ground and dt: the nearer neighbour's, by similarity;
+--   - each gait's judged speed: interpolated like the rest inside the atlas
+--     (Table 1's at its masses); outside, the power law fitted to the
+--     atlas's speeds of that gait (M.speed_laws), anchored at the end one;
 --   - words (foot_speed, lengthen, shapes) and optional fields: the nearer's.
 -- At an atlas animal's own mass it is that animal (to round-off).
 
@@ -206,17 +223,34 @@ local function lerp_into(near, far, w)
   return out
 end
 
-local function atlas_of(list)
+local function atlas_of(list, level)
   local out = {}
   for i, x in ipairs(list) do
     local ok, a = pcall(animal.new, x)
-    if not ok then error(fmt("gait.allometric: animals[%d]: %s", i, tostring(a)), 3) end
+    if not ok then error(fmt("gait.allometric: animals[%d]: %s", i, tostring(a)), level or 3) end
     out[#out + 1] = a
   end
   if #out < 2 then
-    error(fmt("gait.allometric: animals: expected at least two animals, got %d", #out), 3)
+    error(fmt("gait.allometric: animals: expected at least two animals, got %d", #out), level or 3)
   end
   table.sort(out, function(x, y) return x.mass < y.mass end)
+  return out
+end
+
+-- gait -> the power law (gait.fit) of the atlas animals' judged speeds in
+-- their mass; gaits fewer than three atlas animals have are left out.
+function M.speed_laws(list)
+  local A = list and atlas_of(list, 3) or atlas_of(animal.paper_animals, 3)
+  local out = {}
+  for _, g in ipairs(schema.gaits) do
+    local ms, us = {}, {}
+    for _, a in ipairs(A) do
+      if type(a[g]) == "table" and finite(a[g].speed) and a[g].speed > 0 then
+        ms[#ms + 1], us[#us + 1] = a.mass, a[g].speed
+      end
+    end
+    if #ms >= 3 then out[g] = fit.fit(ms, us, { name = g .. " speed", units = "m/s" }) end
+  end
   return out
 end
 
@@ -243,6 +277,18 @@ function M.allometric(opts)
     error("gait.allometric: animals: expected a list of animals or names, got " .. show(opts.animals), 2)
   end
   local A = atlas_of(opts.animals or animal.paper_animals)
+  if L0 ~= nil then
+    -- A leg that makes the body's density more than DENSITY_RANGE times
+    -- the atlas's (its leg-length law) is not an animal of this mass.
+    local ms, ls = {}, {}
+    for k, a in ipairs(A) do ms[k], ls[k] = a.mass, a.leg_length end
+    local f = fit.fit(ms, ls)
+    local typical, c = f.a * mass ^ f.b, DENSITY_RANGE ^ (1 / 3)
+    if L0 < typical / c or L0 > typical * c then
+      error(fmt("gait.allometric: leg_length: expected a leg length for %s kg within a factor %.3g of the atlas's %.3g m " ..
+        "(a density within %gx), got %s", schema.number_text(mass), c, typical, DENSITY_RANGE, show(L0)), 2)
+    end
+  end
 
   -- The neighbours i <= j and the weight of j, in log mass.
   local i, j, w = 1, 1, 0
@@ -277,6 +323,17 @@ function M.allometric(opts)
     t[limb].stiffness = run.farley_k_leg(mass) * (ri + w * (rj - ri))
   end
   t.ground, t.dt = near.ground, near.dt
+  if not inside then
+    -- Outside the atlas the speed a gait is judged at follows the power
+    -- law fitted to the atlas's speeds of that gait (Table 1's, for the
+    -- six), anchored at the end animal so it is continuous there.  The
+    -- controller (stance targets, start) stays the end animal's similar
+    -- gait: moved with the speed, it lost the 1000 kg trot's periodicity
+    -- and the gallop's validity (doc/animals.md).
+    for g, law in pairs(M.speed_laws(A)) do
+      if t[g] and A[i][g] then t[g].speed = A[i][g].speed * (mass / A[i].mass) ^ law.b end
+    end
+  end
   t.mass, t.leg_length = mass, L0
   t.name = opts.name or "allometric"
   t.description = fmt("generated by gait.allometric at %s kg, L0 %s m, between %s and %s (weight %.3f)",
