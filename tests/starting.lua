@@ -81,9 +81,81 @@ end)
 T.test("starting: bad input is an error naming what was expected", function()
   T.errors(function() gait.starting(42, "trot") end, "expected an animal")
   T.errors(function() gait.starting(gait.animal "goat", "walk") end, 'gait: expected "trot" or "gallop", got walk')
+  T.errors(function() gait.starting({ mass = 0 / 0, leg_length = 1 }, "trot") end,
+    "gait.starting: animal: expected an animal")
+  T.errors(function() gait.starting({ mass = 10, leg_length = 0.3 }, "trot") end, "animal: expected an animal object")
+end)
+
+-- Table 1 (doc/design/table1.csv) as name -> row of numbers, read here.
+local function table1()
+  local rows, names = {}, nil
+  for line in io.lines("doc/design/table1.csv") do
+    if not line:match("^#") then
+      local f = {}
+      for x in line:gmatch("[^,]+") do f[#f + 1] = x end
+      if not names then names = f else
+        local r = {}
+        for i = 2, #f do r[names[i]] = tonumber(f[i]) end
+        rows[f[1]] = r
+      end
+    end
+  end
+  return rows
+end
+
+local function farley(M) return 715 * M ^ 0.67 end
+
+T.test("starting: a renamed Table 1 animal keeps its row; an animal of another size gets Table 1's row at its size", function()
+  local t1 = table1()
   local a = gait.animal "goat"
   a.name = "zebra"
-  T.errors(function() gait.starting(a, "trot") end, "animal 'zebra': expected one of Table 1's")
+  T.equal(gait.starting(a, "trot").fore.stiffness, 4900, "the goat's size: the goat's row")
+  -- 60 kg, between the goat and the small horse: each value in its own
+  -- units, interpolated in log mass.
+  local b = gait.starting(gait.allometric{ mass = 60, leg_length = 0.6 }, "trot")
+  local g, h = t1.goat, t1.horse_small
+  local w = math.log(60 / g.mass_kg) / math.log(h.mass_kg / g.mass_kg)
+  local function mix(x, y) return x + w * (y - x) end
+  T.rel(b.fore.stiffness, farley(60) * mix(g.fore_stiffness_N_per_m / farley(g.mass_kg),
+    h.fore_stiffness_N_per_m / farley(h.mass_kg)), 1e-12, "fore spring over Farley's k_leg")
+  local U = function(M, L) return math.sqrt(gait.defaults.gravity * L) end
+  T.rel(b.trot.speed / U(60, 0.6), mix(g.trot_speed_m_s / U(0, g.leg_length_m), h.trot_speed_m_s / U(0, h.leg_length_m)),
+    1e-12, "judged speed in Froude units")
+  local W = function(M, L) return M * L end
+  T.rel(b.trot.neck_stiffness / W(60, 0.6), mix(g.trot_neck_stiffness_Nm_per_rad / W(g.mass_kg, g.leg_length_m),
+    h.trot_neck_stiffness_Nm_per_rad / W(h.mass_kg, h.leg_length_m)), 1e-12, "neck stiffness over M g L0")
+  -- Outside Table 1's masses: the same judged speed as gait.allometric's.
+  for _, M in ipairs{ 0.05, 1000 } do
+    local x = gait.allometric{ mass = M }
+    for _, gg in ipairs{ "trot", "gallop" } do
+      T.rel(gait.starting(x, gg)[gg].speed, x[gg].speed, 1e-12, M .. " kg " .. gg .. " speed")
+    end
+  end
+end)
+
+T.test("transfer: between animals not in Table 1, by their units; there and back is the identity", function()
+  local goat = gait.animal "goat"
+  local sheep = gait.scale(goat, { mass = 60, leg_length = 0.6, name = "sheep" })
+  local b = gait.transfer(goat, sheep, "trot", "size")
+  -- sheep is the goat by similarity: the gait's units move exactly as
+  -- gait.scale moves them.
+  for _, k in ipairs{ "gain", "delay" } do T.rel(b.trot[k], sheep.trot[k], 1e-12, k) end
+  for k, v in pairs(sheep.trot.pd) do T.rel(b.trot.pd[k], v, 1e-12, "pd." .. k) end
+  T.rel(b.fore.stiffness, sheep.fore.stiffness, 1e-12, "spring by size")
+  local r = b:trot{ strides = 10, settle = 5 }
+  T.equal(r.status, "ok", tostring(r.reason))
+  local x, y = gait.allometric{ mass = 3 }, gait.allometric{ mass = 300 }
+  local back = gait.transfer(gait.transfer(x, y, "gallop", "table1"), x, "gallop", "table1")
+  for _, k in ipairs{ "period", "fore_delay", "gain", "fore_target", "hind_target" } do
+    T.rel(back.gallop[k], x.gallop[k], 1e-12, k .. " there and back")
+  end
+  T.rel(back.fore.stiffness, x.fore.stiffness, 1e-12)
+  T.errors(function() gait.transfer(goat, {}, "trot") end, "gait.transfer: to: expected an animal")
+  T.errors(function() gait.transfer(nil, goat, "trot") end, "gait.transfer: from: expected an animal")
+  T.errors(function() gait.transfer(goat, { mass = 1, leg_length = 1 }, "trot") end, "to: expected an animal object")
+  local bare = goat:copy()
+  bare.gallop = nil
+  T.errors(function() gait.transfer(bare, sheep, "gallop") end, "from: the animal goat has no gallop")
 end)
 
 T.test("starting: a set by name or by rank in Froude distance; an unknown one is an error naming them", function()

@@ -10,6 +10,9 @@
 -- u / sqrt(g L0), scaled by the animal's own units (time sqrt(L0/g),
 -- speed sqrt(g L0), gain M sqrt(g L0), frequency sqrt(g/L0)).  The body
 -- (mass, lengths, mass distribution, ground, step) is the animal's own.
+-- Any animal: one with a Table 1 animal's mass and leg length takes its
+-- row; any other the row Table 1 gives at its size, interpolated in log
+-- mass in each value's own units (row_at below; doc/animals.md).
 -- This is where a search "from scratch" begins (scripts/search_all.lua).
 -- which (optional): a set by name ("D5", "C1"; "G1", "G3"), or k for the
 -- k-th nearest, in place of the nearest.
@@ -78,28 +81,99 @@ local function by_distance(list, froude)
   return order
 end
 
--- Table 1's row of the animal a, after checking a and the gait g; errors
--- name the function `who` and are raised at its caller.
-local function checked_row(who, a, g)
-  if type(a) ~= "table" or type(a.leg_length) ~= "number" or type(a.mass) ~= "number" then
-    error(who .. ": expected an animal (gait.animal), got " .. type(a), 3)
+-- Table 1's masses and leg lengths (the same table1.csv).
+local table1_size = {
+  chipmunk = { 0.115, 0.048 }, dog_small = { 5.09, 0.20 }, dog_large = { 23.9, 0.50 },
+  goat = { 25.2, 0.48 }, horse_small = { 134, 0.75 }, horse_large = { 676, 1.53 },
+}
+local table1_order = {}
+for name, s in pairs(table1_size) do table1_order[#table1_order + 1] = { name = name, mass = s[1], leg_length = s[2] } end
+table.sort(table1_order, function(x, y) return x.mass < y.mass end)
+
+-- Farley et al.'s k_leg (N/m), the limb springs' measure across size.
+local function farley(mass) return 715 * mass ^ 0.67 end
+
+-- Least-squares slope of ln y on ln x.
+local function loglog_slope(xs, ys)
+  local n, sx, sy, sxx, sxy = #xs, 0, 0, 0, 0
+  for i = 1, n do
+    local x, y = math.log(xs[i]), math.log(ys[i])
+    sx, sy, sxx, sxy = sx + x, sy + y, sxx + x * x, sxy + x * y
+  end
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx)
+end
+
+-- Table 1's row for an animal of mass M and leg length L0 that is not one
+-- of its six, the way gait.allometric makes an animal: each value in the
+-- units of its own size (limb springs over Farley's k_leg, speeds over
+-- sqrt(g L0), trunk stiffnesses over M g L0) interpolated in log mass
+-- between the two rows about M, and outside them the end row's; the
+-- judged speed outside follows the power law of Table 1's speeds of the
+-- gait, anchored at the end row, and the other speeds keep their ratio to
+-- it.  At a row's own mass and leg length it is that row, to round-off.
+local function row_at(M, L0)
+  local A = table1_order
+  local i, j, w = 1, 1, 0
+  if M >= A[#A].mass then
+    i, j = #A, #A
+  elseif M > A[1].mass then
+    j = 2
+    while A[j].mass < M do j = j + 1 end
+    i = j - 1
+    w = (math.log(M) - math.log(A[i].mass)) / (math.log(A[j].mass) - math.log(A[i].mass))
+  end
+  local ri, rj = table1[A[i].name], table1[A[j].name]
+  local function mix(f) return f(ri, A[i]) + w * (f(rj, A[j]) - f(ri, A[i])) end
+  local U = sqrt(G * L0)
+  local row = {
+    fore = farley(M) * mix(function(r, s) return r.fore / farley(s.mass) end),
+    hind = farley(M) * mix(function(r, s) return r.hind / farley(s.mass) end),
+  }
+  for _, g in ipairs{ "trot", "gallop" } do
+    local out = {}
+    for k = 1, 3 do out[k] = U * mix(function(r, s) return r[g][k] / sqrt(G * s.leg_length) end) end
+    for k = 4, 5 do out[k] = M * G * L0 * mix(function(r, s) return r[g][k] / (s.mass * G * s.leg_length) end) end
+    if M < A[1].mass or M > A[#A].mass then
+      local ms, us = {}, {}
+      for k, s in ipairs(A) do ms[k], us[k] = s.mass, table1[s.name][g][1] end
+      local u = ri[g][1] * (M / A[i].mass) ^ loglog_slope(ms, us)
+      local r = u / out[1]
+      for k = 1, 3 do out[k] = out[k] * r end
+    end
+    row[g] = out
+  end
+  return row
+end
+M.table1_row = row_at
+
+local function is_animal(a)
+  return type(a) == "table" and type(a.leg_length) == "number" and type(a.mass) == "number"
+    and a.mass > 0 and a.leg_length > 0 and a.mass < math.huge and a.leg_length < math.huge
+end
+
+-- Table 1's row of the animal a (its own row when a has one of the six's
+-- mass and leg length, whatever its name; else row_at), after checking a
+-- and the gait g; errors name the function `who` and the argument `what`,
+-- and are raised at its caller.
+local function checked_row(who, a, g, what)
+  if not is_animal(a) then
+    error(string.format("%s: %s: expected an animal (gait.animal, gait.allometric, gait.scale), got %s", who,
+      what or "animal", type(a) == "table" and "a table without a positive mass and leg_length" or type(a)), 3)
   end
   if g ~= "trot" and g ~= "gallop" then
     error(string.format("%s: gait: expected \"trot\" or \"gallop\", got %s", who, tostring(g)), 3)
   end
-  local t1 = table1[a.name]
-  if not t1 then
-    local known = {}
-    for k in pairs(table1) do known[#known + 1] = k end
-    table.sort(known)
-    error(string.format("%s: animal '%s': expected one of Table 1's (%s)", who, tostring(a.name),
-      table.concat(known, ", ")), 3)
+  for name, s in pairs(table1_size) do
+    if math.abs(a.mass / s[1] - 1) < 1e-9 and math.abs(a.leg_length / s[2] - 1) < 1e-9 then return table1[name] end
   end
-  return t1
+  return row_at(a.mass, a.leg_length)
 end
 
 function M.starting(a, g, which)
   local t1 = checked_row("gait.starting", a, g)
+  if type(a.copy) ~= "function" then
+    error("gait.starting: animal: expected an animal object (gait.animal, gait.allometric, gait.scale), got a plain table", 2)
+  end
   local L0, M = a.leg_length, a.mass
   local T, U, W = sqrt(L0 / G), sqrt(G * L0), sqrt(G / L0)
   local row = t1[g]
@@ -164,7 +238,9 @@ end
 -- angles and fractions as they are.  What Table 1 gives per animal is
 -- taken relative to it: the judged speed and the trunk stiffnesses are
 -- to's own, the stance targets and the start speed scale by the ratio of
--- Table 1's.  The limb springs stay to's unless springs says how to move
+-- Table 1's.  Either animal may be of any size: Table 1's row is then the
+-- one at its mass and leg length (row_at), so a gait moved between two
+-- sizes keeps its values in the units of each size.  The limb springs stay to's unless springs says how to move
 -- them: "table1" (or true) by the ratio of Table 1's, "size" by M g / L0,
 -- so that k L0 / (M g) is kept.  The two differ most between the goat
 -- and the large dog, of nearly one size: Table 1 gives the dog 0.59 of
@@ -174,8 +250,13 @@ end
 local spring_modes = { [true] = "table1", table1 = "table1", size = "size" }
 
 function M.transfer(from, to, g, springs)
-  local f, t = checked_row("gait.transfer", from, g), checked_row("gait.transfer", to, g)
-  if type(from[g]) ~= "table" then error("gait.transfer: " .. from.name .. " has no " .. g .. " parameters", 2) end
+  local f, t = checked_row("gait.transfer", from, g, "from"), checked_row("gait.transfer", to, g, "to")
+  if type(from[g]) ~= "table" then
+    error(string.format("gait.transfer: from: the animal %s has no %s parameters", tostring(from.name), g), 2)
+  end
+  if type(to.copy) ~= "function" then
+    error("gait.transfer: to: expected an animal object (gait.animal, gait.allometric, gait.scale), got a plain table", 2)
+  end
   local mode = springs and spring_modes[springs]
   if springs and not mode then
     error(string.format("gait.transfer: springs: expected \"table1\", \"size\", true or nil, got %s", tostring(springs)), 2)
@@ -212,9 +293,11 @@ local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.starting", "b, set = gait.starting(animal, \"trot\"|\"gallop\" [, set or k])",
     "a copy of the animal with the gait's controller as before any search",
-    "Table 1's springs and targets, and control-notes' dimensionless set nearest in Froude speed (or the one named, or the k-th nearest)")
+    "Table 1's springs and targets (for an animal of another size, Table 1's row at its mass, interpolated in log mass\n" ..
+    "in each value's own units), and control-notes' dimensionless set nearest in Froude speed (or the one named, or the k-th nearest)")
   pcall(help.register, "gait.transfer", "b = gait.transfer(from, to, \"trot\"|\"gallop\" [, \"table1\"|\"size\"])",
-    "a copy of animal `to` running from's gait, moved to to's units (times, gains, PD, start) and Table 1 (targets; springs by Table 1 or by M g / L0)")
+    "a copy of animal `to` running from's gait, moved to to's units (times, gains, PD, start) and Table 1 (targets; springs by Table 1 or by M g / L0)",
+    "Either animal may be of any size (gait.allometric, gait.scale): Table 1's row is then the one at its mass and leg length.")
 end
 
 return M
