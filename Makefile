@@ -161,6 +161,15 @@ MAP_ARGS ?=
 map: gait
 	./gait scripts/stability_map.lua --out '$(OUT)' $(MAP_ARGS)
 
+# Animals from body mass (scripts/allometry.lua, doc/animals.md): ten masses
+# 0.05-1000 kg by gait.allometric, both gaits, beside the six; table, CSV and
+# Figs. 2 and 3 into $(OUT)/allometry/ (about a minute untuned; a:tune, when
+# it exists, is given up to 120 s per gait and 12 min in all, on 2 cores);
+# ALLOMETRY_ARGS= passes more options (e.g. --masses 5, --no-tune).
+ALLOMETRY_ARGS ?=
+allometry: gait
+	./gait scripts/allometry.lua --out '$(OUT)' $(ALLOMETRY_ARGS)
+
 # All twelve gaits searched from scratch (gait.starting), timed; the found
 # animals go to $(OUT)/search_all/, never over animals/ (7-10 min, 2 cores);
 # SEARCH_ARGS= passes more options (e.g. --seed 2, --attempts 1).
@@ -288,6 +297,7 @@ help:
 	@echo 'make memcheck        run the suites under valgrind (leaks and errors fail)'
 	@echo 'make bench           run scripts/bench.lua'
 	@echo 'make paper           reproduce the paper (scripts/paper.lua; OUT=dir, default out/)'
+	@echo 'make allometry       animals from body mass at ten sizes, both gaits, table and figures (scripts/allometry.lua)'
 	@echo 'make search-all      search all twelve gaits from scratch, timed (scripts/search_all.lua)'
 	@echo 'make gait.3          the Lua functions'"'"' man page, from the help entries'
 	@echo 'make install         install under PREFIX=$(PREFIX) (DESTDIR= for staging)'
@@ -298,4 +308,4 @@ help:
 -include $(wildcard build/*.d build/*/*.d build-san/*.d build-san/*/*.d build-fuzz/*.d build-fuzz/*/*.d)
 
 FORCE:
-.PHONY: all test bench paper map search-all install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE
+.PHONY: all test bench paper map allometry search-all install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE

@@ -327,3 +327,25 @@ T.test("allometric: speeds are Table 1's at its masses, and outside follow the p
     T.truthy(math.abs(a[g].speed / similar - 1) > 0.02, g .. ": not the chipmunk's Froude number")
   end
 end)
+
+T.test("scripts/allometry.lua: one generated trot, its table row, pass counts and CSV; bad masses refused", function()
+  local exe = rawget(_G, "GAIT_EXECUTABLE")
+  if not exe then T.skip("needs the gait executable") end
+  local dir = T.tmpdir()
+  local p = io.popen(string.format("%s scripts/allometry.lua --out %s --masses 0.5 --gaits trot --no-stored " ..
+    "--no-figures --no-tune 2>&1", T.shq(exe), T.shq(dir)))
+  local out = p:read("a")
+  T.truthy(p:close(), out)
+  local text = T.read(dir .. "/allometry/table.txt") or ""
+  T.truthy(text:find("\nm0_5 +0%.5 +0%.0%d%d +trot +no +%a+"), text)
+  T.truthy(text:find("trot   of 1 generated:", 1, true), text)
+  local csv = T.read(dir .. "/allometry/runs.csv") or ""
+  local n = 0
+  for line in csv:gmatch("[^\n]+") do if line:find("^m0_5,true,0.5,") then n = n + 1 end end
+  T.equal(n, 1, csv)
+  T.remove_tree(dir)
+  local p2 = io.popen(string.format("%s scripts/allometry.lua --masses 1,-2 2>&1", T.shq(exe)))
+  local msg = p2:read("a")
+  T.equal(p2:close(), nil, msg)
+  T.truthy(msg:find('--masses: expected body masses in kg, got "-2"', 1, true), msg)
+end)
