@@ -189,9 +189,64 @@ T.test("stability = true: a stable stored trot costs its errors plus 0.1 x gait.
   local r = s.run
   T.equal(r.status, "ok", r.reason)
   local eu = (r.speed - a.trot.speed) / a.trot.speed
-  local ek = (r.k_leg_ground - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
+  local ek = (r.k_leg - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
   local mu = (s.cost - 10 * eu ^ 2 - ek ^ 2) / 0.1
   local c = gait.cycle(a, "trot")
   T.truthy(c.found and c.stable, c.reason)
   T.near(mu, c.max_multiplier, 5e-3, "the search's max |multiplier|")
+end)
+
+-- The strict objective (src/analysis/objective.c), one candidate at a
+-- time through gait._evaluate: its margins worked out here from the run's
+-- own measures, by the rule the objective states (0 inside an aim, 0.1 x
+-- the square of the excess over (bound - aim) up to the bound, a wall of 1
+-- beyond the speed's and k_leg's bounds).
+local function margin(x, aim, bound)
+  local t = (x - aim) / (bound - aim)
+  if not (t > 0) then return 0 end
+  return 0.1 * math.min(t, 1) ^ 2
+end
+
+local function evaluate(a, g, strict)
+  local m = gait.quadruped(a, { gait = g })
+  return gait._evaluate(m, g, a[g], { "gain" }, { a[g].gain }, {
+    fore_stiffness = a.fore.stiffness, hind_stiffness = a.hind.stiffness, dt = a.dt, strides = 20, settle = 10,
+    target_speed = a[g].speed, target_k_leg = g == "trot" and gait.farley_k_leg(a.mass) or 0,
+    w_speed = 10, w_k_leg = 1, strict = strict })
+end
+
+T.test("objective: the trot's k_leg term is the body-support k_leg; strict adds its margins as worked out", function()
+  local a = gait.animal("horse_small")
+  local loose, strict = evaluate(a, "trot", false), evaluate(a, "trot", true)
+  T.equal(loose.status, "ok", loose.reason)
+  T.truthy(loose.valid and loose.periodic and loose.valid_strict, "a valid periodic trot, valid by the strict rules too")
+  local eu = (loose.speed - a.trot.speed) / a.trot.speed
+  local ek = (loose.k_leg - gait.farley_k_leg(a.mass)) / gait.farley_k_leg(a.mass)
+  T.near(loose.cost, 10 * eu ^ 2 + ek ^ 2, 1e-12, "the errors alone, k_leg from the body support")
+  T.truthy(loose.k_leg ~= loose.k_leg_ground, "the ground-force k_leg is another number")
+  local v = loose.validity
+  local want = (math.abs(eu) > 0.03 and 1 or margin(math.abs(eu), 0.02, 0.03)) +
+               (math.abs(ek) > 0.10 and 1 or margin(math.abs(ek), 0.07, 0.10)) +
+               margin(v.length_error, 0.004, 0.005) + margin(v.length_rate_max, 0.008, 0.01)
+  T.near(strict.margin_cost, want, 1e-12)
+  T.near(strict.cost - loose.cost, want, 1e-12, "the same run, the margins on top")
+  T.equal(loose.margin_cost, 0, "no margins unless strict")
+  -- Beyond the speed's bound the wall: the same trot judged at a speed 4 %
+  -- above its own.
+  local b = a:copy()
+  b.trot.speed = loose.speed / 1.04
+  local far = evaluate(b, "trot", true)
+  T.less(1, far.margin_cost, "4 % off the target speed is beyond the 3 % wall")
+end)
+
+T.test("objective: strict, a gallop without flight is not valid and costs the invalid band", function()
+  local a = gait.animal("horse_small")
+  local loose, strict = evaluate(a, "gallop", false), evaluate(a, "gallop", true)
+  T.equal(loose.status, "ok", loose.reason)
+  local c = loose.validity.gallop
+  T.truthy(loose.valid and c.flight_min < 0.05, "valid by the loose rules, flight " .. tostring(c.flight_min))
+  T.less(loose.cost, 4, "loose: below the invalid band")
+  T.equal(strict.judged_valid, false, "strict: not a gallop")
+  T.less(4, strict.cost, "strict: in the invalid band")
+  T.equal(strict.speed, loose.speed, "the same run")
 end)

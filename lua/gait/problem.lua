@@ -82,7 +82,7 @@ function P.problem(fname, a, g, opts, known, defaults)
     strides = opts.strides, settle = opts.settle, dt = a.dt,
     fore_stiffness = a.fore.stiffness, hind_stiffness = a.hind.stiffness,
     target_speed = opts.speed or a[g].speed, target_k_leg = k_leg or 0,
-    w_speed = opts.w_speed, w_k_leg = opts.w_k_leg, stability = opts.stability,
+    w_speed = opts.w_speed, w_k_leg = opts.w_k_leg, stability = opts.stability, strict = opts.strict,
   }
   return { names = names, ranges = ranges, lo = lo, hi = hi, start = start, model = m, objective = objective,
            opts = opts }

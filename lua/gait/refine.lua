@@ -14,7 +14,7 @@
 --       the simplex is this small, a fraction of the ranges: 1e-3), target
 --       (stop at this cost), threads (of the stability certificate's maps:
 --       all cores), and as gait.search: strides, settle, speed, k_leg,
---       w_speed, w_k_leg, stability.
+--       w_speed, w_k_leg, stability, strict (gait.search's).
 --
 -- The result: s.params (best values by name), s.cost (never above the
 -- start's), s.start_cost, s.status ("done": evaluations used up,
@@ -30,7 +30,7 @@ Refine.__index = Refine
 
 local known = {
   params = true, step = true, evaluations = true, tolerance = true, target = true, threads = true,
-  strides = true, settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, stability = true,
+  strides = true, settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, stability = true, strict = true,
 }
 
 -- The ranges of a refinement around the animal's present values: the two
@@ -120,7 +120,7 @@ if ok and help.register then
     "the default ranges of gait.refine: stance targets, touchdown angles, retraction (and period or springs); swing: its shape too")
   pcall(help.register, "gait.refine", "s = gait.refine(animal, \"trot\"|\"gallop\", opts)",
     "local refinement by the Nelder-Mead simplex from the animal's present values, in gait.search's cost",
-    "opts: params = {name = {lo, hi}}, step, evaluations, tolerance, target, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability")
+    "opts: params = {name = {lo, hi}}, step, evaluations, tolerance, target, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict")
   -- Its one method is the search's apply (gait.problem), documented as s:apply.
   pcall(help.methods, "s", Refine)
 end

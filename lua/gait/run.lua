@@ -155,17 +155,18 @@ M.Run = Run
 -- Farley et al.'s (1993) leg stiffness, 0.715 M^0.67 kN/m, in N/m.
 function M.farley_k_leg(mass) return 715 * mass ^ 0.67 end
 
--- The acceptance of a stored gait (tests/gaits.lua states it in full): a
+-- The loose acceptance of one run (tests/gaits.lua's first test): a
 -- 20-stride run r of a[g] that is ok, periodic and valid, at the judged
 -- speed within 5 %, and in the trot with k_leg within 15 % of Farley's.
--- Its k_leg is the ground-force one (k_leg_ground), the measure the stored
--- gaits were searched by; gait.acceptance (lua/gait/acceptance.lua) is the
--- stricter judgement on the body-support force they are to be searched by.
+-- Its k_leg is the body-support one (r.k_leg), the measure the search
+-- aims at; gait.acceptance (lua/gait/acceptance.lua) is the strict
+-- judgement, with margins and the four variants, that the recipe
+-- (scripts/search_all.lua) requires before it calls a gait found.
 -- Returns passes, the relative speed error, the relative k_leg error.
 function M.accepts(a, g, r)
   local du = r.speed and (r.speed - a[g].speed) / a[g].speed
-  local dk = g == "trot" and r.k_leg_ground and
-    (r.k_leg_ground - M.farley_k_leg(a.mass)) / M.farley_k_leg(a.mass)
+  local dk = g == "trot" and r.k_leg and
+    (r.k_leg - M.farley_k_leg(a.mass)) / M.farley_k_leg(a.mass)
   local passes = r.status == "ok" and r.periodic and r.valid and du ~= nil and math.abs(du) <= 0.05 and
     (g == "gallop" or (dk ~= nil and math.abs(dk) <= 0.15))
   return passes and true or false, du, dk or nil
@@ -177,7 +178,7 @@ if ok and help.register then
     "runs an animal under the paper's controller; returns a result with status, strides and the paper's measures",
     "opts: strides, settle, dt, integrator, tolerance, speed, trace, disturb = {at_stride=, ground_stiffness=}, max_time (at most 1e9 steps), pitch_limit, trace_bytes (default 256 MB), energy_tolerance, efficiency (cot_work's, default 0.25)")
   pcall(help.register, "gait.accepts", "passes, du, dk = gait.accepts(animal, gait, r)",
-    "the stored gaits' acceptance of a 20-stride run r: ok, periodic, valid, speed within 5 %, trot k_leg within 15 % of Farley's")
+    "the loose acceptance of a 20-stride run r: ok, periodic, valid, speed within 5 %, trot body-support k_leg within 15 % of Farley's (gait.acceptance is the strict one)")
   pcall(help.register, "gait.farley_k_leg", "k = gait.farley_k_leg(mass)",
     "Farley et al.'s (1993) leg stiffness 0.715 M^0.67 kN/m, in N/m")
   pcall(help.register, "gait.measure", "m = gait.measure(strides, {gait=, leg_length=, mass=, gravity=, efficiency=})",

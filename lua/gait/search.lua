@@ -15,14 +15,18 @@
 --       best individuals' costs are recomputed and must agree), quiet,
 --       stability (true: certify periodic valid candidates by the Floquet
 --       multipliers of their limit cycle, gait.cycle's; an unstable or missing
---       cycle costs +1..2, a stable one +0.1 max|multiplier|).
+--       cycle costs +1..2, a stable one +0.1 max|multiplier|), strict
+--       (true: aim at the strict acceptance, gait.acceptance, with margins:
+--       valid_strict, walls at its bounds, a slope from its aims inward;
+--       src/analysis/objective.c).
 -- A switch parameter is searched as a number in {0, 1}: "lengthen" is
 -- "aerial" from 0.5, else "swing" (s.params holds the number, s:apply the
 -- setting).
 -- The cost: fell or diverged >= 20 (graded by the strides survived), not a
 -- valid gait +4..7 (by the checks that fail; graded by depth, shortfall, alternation), not
 -- periodic +2..3 (by the size of the stride-to-stride variation), plus
--- 10 e_speed^2 + e_k_leg^2 (relative errors).  See src/analysis/objective.c.
+-- 10 e_speed^2 + e_k_leg^2 (relative errors; k_leg the body-support one).
+-- See src/analysis/objective.c.
 --
 -- The result: s.params (best values by name), s.cost, s.status ("done",
 -- "target", "stalled", "interrupted"), s.history (best, mean, spread per
@@ -76,7 +80,7 @@ local known = {
   params = true, population = true, generations = true, seed = true, threads = true, strides = true,
   settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, target = true, stall = true,
   checkpoint = true, resume = true, quiet = true, elite = true, tournament = true, crossover = true,
-  mutation = true, sigma = true, stop_after = true, stability = true, force = true,
+  mutation = true, sigma = true, stop_after = true, stability = true, force = true, strict = true,
 }
 
 -- Canonical text of a value: tables with sorted keys, numbers with all
@@ -121,7 +125,7 @@ local function tag_of(a, g, names, lo, hi, opts, o)
   local spec = { animal = data, gait = g, ranges = {}, version = core.version, seed = o.seed,
                  population = o.population }
   for i, name in ipairs(names) do spec.ranges[i] = { name, lo[i], hi[i] } end
-  for _, k in ipairs{ "strides", "settle", "stability", "speed", "k_leg", "w_speed", "w_k_leg", "elite",
+  for _, k in ipairs{ "strides", "settle", "stability", "strict", "speed", "k_leg", "w_speed", "w_k_leg", "elite",
                       "tournament", "crossover", "mutation", "sigma" } do
     spec[k] = opts[k]
   end
@@ -175,7 +179,7 @@ local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.search", "s = gait.search(animal, \"trot\"|\"gallop\", opts)",
     "genetic-algorithm search for periodic running (seeded, threaded, checkpointed)",
-    "opts: params = {name = {lo, hi}}, population, generations, seed, threads, strides, settle, speed, k_leg, checkpoint, resume, force, quiet")
+    "opts: params = {name = {lo, hi}}, population, generations, seed, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict (aim at gait.acceptance with margins), checkpoint, resume, force, quiet")
   pcall(help.register, "gait.wall_clock", "t = gait.wall_clock()",
     "seconds on the monotonic clock, for timing in wall time (os.clock is CPU time, summed over threads)")
   pcall(help.register, "gait.search_defaults", "ranges = gait.search_defaults(animal, gait)",

@@ -168,10 +168,27 @@ typedef struct gait_objective {
     double w_speed, w_k_leg;          /* weights of the squared relative errors */
     int stability;                    /* 1: certify periodic valid candidates by their
                                          limit cycle's Floquet multipliers (gait_cycle_find) */
+    int strict;                       /* 1: steer toward the strict acceptance with margins
+                                         (gait_strict_aims; doc/measures.md) */
     int cycle_threads;                /* threads of that certificate's maps (0 or 1: one;
                                          more where evaluations themselves run one at a time) */
     const volatile sig_atomic_t *interrupt;
 } gait_objective;
+
+/* What a strict objective aims at: inside the strict acceptance's bounds
+ * (gait.acceptance: speed 3 %, trot k_leg 10 %, legs landing within
+ * GAIT_LANDING_LENGTH_TOL and GAIT_LANDING_RATE_TOL, a gallop by
+ * gait_gallop_rule_defaults, max |multiplier| 0.95) by a margin, so that
+ * a candidate the search ends on still passes once the step and the
+ * ground change. */
+typedef struct gait_strict_aims {
+    double speed, k_leg;              /* relative errors: 0.02, 0.07 */
+    double length, rate;              /* landing: 0.004 (of L0), 0.008 (sqrt(g L0)) */
+    double flight, duty, gap, lag;    /* gallop, fractions of a stride: 0.06, 0.48, 0.06, 0.015 */
+    double multiplier;                /* 0.9 */
+} gait_strict_aims;
+
+void gait_strict_aims_defaults(gait_strict_aims *a);
 
 /* The parameter set x applied to the objective's base. */
 void gait_objective_apply(const gait_objective *o, const double *x, gait_ctrl_params *p,
@@ -187,8 +204,9 @@ typedef struct gait_evaluation {
     gait_run_status status;
     int strides;              /* completed */
     int periodic, valid;
-    double speed, k_leg, variation;   /* k_leg: gait_measures.k_leg_ground, the stored
-                                         gaits' measure (src/analysis/objective.c) */
+    double speed, k_leg, variation;   /* k_leg: gait_measures.k_leg, from the body-support
+                                         force (src/analysis/objective.c) */
+    double margin_cost;       /* strict: what the margins added (0 inside every aim) */
     char reason[160];         /* why the run stopped early, or "" */
     int have_measures;        /* measures holds the run's measures */
     gait_measures measures;

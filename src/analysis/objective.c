@@ -16,6 +16,23 @@
  *                           by default; 5 % speed error: 0.025)
  * Among periodic valid gaits the one nearest the targets wins, the paper's
  * "closest agreement between the computed k_leg and experimental k_leg".
+ * k_leg is the body-support one (gait_measures.k_leg), which the ground
+ * damper's touchdown spike does not carry (doc/measures.md).
+ *
+ * strict: the search aims at the strict acceptance (gait.acceptance,
+ * doc/measures.md), with margins:
+ *   validity is valid_strict: the landing checks (graded by how far a leg
+ *                           lands short or lengthening) and, in the gallop,
+ *                           the gait's definition (graded by the duty factor
+ *                           above 50 %, the flight, gaps and lags short of
+ *                           theirs) join the invalid band
+ *   speed beyond 3 %, trot k_leg beyond 10 %, a stable cycle's max
+ *                           |multiplier| beyond 0.95: +1 (a multiplier m in
+ *                           (0.95, 1) costs m, meeting the unstable band)
+ *   inside a bound but beyond its aim (gait_strict_aims): 0.1 x the square
+ *                           of the excess over (bound - aim), each check
+ * so the acceptance's bounds are walls and the aims a gentle slope inward:
+ * a gait found at a bound fails once the step or the ground changes.
  */
 #include <math.h>
 #include <stddef.h>
@@ -77,6 +94,38 @@ void gait_objective_apply(const gait_objective *o, const double *x, gait_ctrl_pa
         case GAIT_PARAM_HIND_STIFFNESS: *hind_k = x[k]; break;
         }
     }
+}
+
+void gait_strict_aims_defaults(gait_strict_aims *a)
+{
+    a->speed = 0.02;
+    a->k_leg = 0.07;
+    a->length = 0.8 * GAIT_LANDING_LENGTH_TOL;
+    a->rate = 0.8 * GAIT_LANDING_RATE_TOL;
+    gait_gallop_rule r;
+    gait_gallop_rule_defaults(&r);
+    a->flight = r.flight_min + 0.01;
+    a->duty = r.duty_max - 0.02;
+    a->gap = r.gap_min + 0.01;
+    a->lag = 1.5 * r.lag_min;
+    a->multiplier = 0.9;
+}
+
+/* The strict acceptance's bounds (lua/gait/acceptance.lua's A.bounds). */
+#define STRICT_SPEED 0.03
+#define STRICT_K_LEG 0.10
+#define STRICT_MULTIPLIER 0.95
+#define MARGIN_WEIGHT 0.1
+
+/* The margin cost of a quantity x whose bound is `bound` and aim `aim`
+ * (x above the aim is worse when bound > aim, below it when bound < aim):
+ * 0 inside the aim, MARGIN_WEIGHT at the bound. */
+static double margin(double x, double aim, double bound)
+{
+    double t = (x - aim) / (bound - aim);
+    if (!(t > 0)) return isnan(t) ? MARGIN_WEIGHT : 0;
+    t = fmin(t, 1);
+    return MARGIN_WEIGHT * t * t;
 }
 
 struct gait_evaluator {
@@ -163,14 +212,14 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     const int n = r->n;
     const gait_measures me = r->measures;
     const double L0 = e->c.lay.leg_length;
+    const int strict = o->strict;
+    gait_strict_aims aim;
+    gait_strict_aims_defaults(&aim);
+    const int valid = strict ? me.valid_strict : me.valid;
     out->periodic = r->periodic;
-    out->valid = r->valid;
+    out->valid = valid;
     out->speed = me.speed;
-    /* The k_leg term stays on the ground-force peak, the measure the
-     * stored gaits were searched and are accepted by (gait.accepts); the
-     * body-support k_leg (me.k_leg) is the one to search by once they are
-     * searched again (doc/measures.md). */
-    out->k_leg = me.k_leg_ground;
+    out->k_leg = me.k_leg;
     /* Stride-to-stride variation, each series on its own scale. */
     double var = 0;
     const double scale[3] = {L0, fabs(me.speed) > 1e-9 ? fabs(me.speed) : 1, 1};
@@ -185,8 +234,8 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
         var += m2 / (n - 1) / (scale[k] * scale[k]);
     }
     out->variation = var;
-    double cost = 0;
-    if (!me.valid) {
+    double cost = 0, margins = 0;
+    if (!valid) {
         /* Graded by the checks that fail, so a search has a slope toward
          * valid gaits; any invalid gait stays above every valid one. */
         int failed = !me.touchdowns_retracting +
@@ -202,7 +251,36 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
         double alt = fmax(me.alternation[0], fmax(me.alternation[1], me.alternation[2]));
         double graded = failed + (me.clearance ? 0 : grade(depth, 0.2)) +
                         (me.full_length ? 0 : grade(me.length_error, 0.2)) + (me.period2 ? grade(alt, 0.1) : 0);
+        if (strict) {
+            /* The strict checks by their sizes: how far beyond the landing
+             * bounds (a whole check at 20 % of L0 short, or lengthening at
+             * sqrt(g L0): the stored trots land at up to 1.6), and how far
+             * the gallop's footfalls are from its definition. */
+            if (me.full_length && me.length_error > GAIT_LANDING_LENGTH_TOL)
+                graded += grade(me.length_error - GAIT_LANDING_LENGTH_TOL, 0.2);
+            if (me.length_rate_max > GAIT_LANDING_RATE_TOL) graded += grade(me.length_rate_max - GAIT_LANDING_RATE_TOL, 1);
+            if (p.gait == GAIT_GALLOP && !me.gallop.gallop) {
+                gait_gallop_rule gr;
+                gait_gallop_rule_defaults(&gr);
+                const gait_gallop_class *gc = &me.gallop;
+                if (!gc->running) graded += grade(gc->duty_max - gr.duty_max, 0.2);
+                if (!gc->flight) graded += grade(gr.flight_min - gc->flight_min, gr.flight_min);
+                if (!gc->order && me.gallop_order) graded += 1;
+                if (!gc->gaps) graded += grade(gr.gap_min - gc->gap_min, gr.gap_min);
+                if (!gc->lags) graded += grade(gr.lag_min - gc->lag_min, gr.lag_min);
+            }
+        }
         cost += 4 + 0.5 * (graded > 0 ? graded : 1);
+    } else if (strict) {
+        margins += margin(me.length_error, aim.length, GAIT_LANDING_LENGTH_TOL) +
+                   margin(me.length_rate_max, aim.rate, GAIT_LANDING_RATE_TOL);
+        if (p.gait == GAIT_GALLOP) {
+            gait_gallop_rule gr;
+            gait_gallop_rule_defaults(&gr);
+            const gait_gallop_class *gc = &me.gallop;
+            margins += margin(gc->duty_max, aim.duty, gr.duty_max) + margin(gc->flight_min, aim.flight, gr.flight_min) +
+                       margin(gc->gap_min, aim.gap, gr.gap_min) + margin(gc->lag_min, aim.lag, gr.lag_min);
+        }
     }
     if (!out->periodic) {
         double lv = log10(var + 1e-16) + 10;  /* 1e-10 -> 0, 1 -> 10 */
@@ -210,9 +288,12 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     }
     double eu = o->target_speed > 0 ? (me.speed - o->target_speed) / o->target_speed : 0;
     cost += o->w_speed * eu * eu;
+    if (strict && o->target_speed > 0)
+        margins += fabs(eu) > STRICT_SPEED ? 1 : margin(fabs(eu), aim.speed, STRICT_SPEED);
     if (p.gait == GAIT_TROT && o->target_k_leg > 0) {
         double ek = (out->k_leg - o->target_k_leg) / o->target_k_leg;
         cost += o->w_k_leg * (isfinite(ek) ? ek * ek : 1);
+        if (strict) margins += !(fabs(ek) <= STRICT_K_LEG) ? 1 : margin(fabs(ek), aim.k_leg, STRICT_K_LEG);
     }
     out->max_multiplier = NAN;
     if (o->stability && out->valid && out->periodic) {
@@ -253,13 +334,19 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
                     cr->found && cr->have_multipliers;
         }
         if (found) {
-            out->max_multiplier = cr->max_multiplier;
-            cost += cr->max_multiplier < 1 ? 0.1 * cr->max_multiplier : 1 + fmin(cr->max_multiplier - 1, 1);
+            const double mu = cr->max_multiplier;
+            out->max_multiplier = mu;
+            if (strict && mu > STRICT_MULTIPLIER && mu < 1)
+                cost += mu;  /* stable but not by the acceptance's bound: toward the unstable band */
+            else
+                cost += mu < 1 ? 0.1 * mu : 1 + fmin(mu - 1, 1);
+            if (strict && mu <= STRICT_MULTIPLIER) margins += margin(mu, aim.multiplier, STRICT_MULTIPLIER);
         } else {
             cost += 2;
         }
     }
-    out->cost = cost;
+    out->margin_cost = margins;
+    out->cost = cost + margins;
     return GAIT_OK;
 }
 

@@ -179,6 +179,9 @@ static int read_objective(lua_State *L, const char *fn, int O, gait_objective *o
     lua_getfield(L, O, "stability");
     obj->stability = lua_toboolean(L, -1);
     lua_pop(L, 1);
+    lua_getfield(L, O, "strict");
+    obj->strict = lua_toboolean(L, -1);
+    lua_pop(L, 1);
     return n;
 }
 
@@ -463,6 +466,9 @@ static int l_evaluate(lua_State *L)
     if (ev.have_measures) lgait_push_measures(L, &ev.measures, obj.base.gait);
     lua_pushboolean(L, ev.periodic); lua_setfield(L, -2, "periodic");
     lua_pushnumber(L, ev.variation); lua_setfield(L, -2, "variation");
+    lua_pushboolean(L, ev.valid); lua_setfield(L, -2, "judged_valid");
+    lua_pushnumber(L, ev.margin_cost); lua_setfield(L, -2, "margin_cost");
+    if (obj.stability && !isnan(ev.max_multiplier)) { lua_pushnumber(L, ev.max_multiplier); lua_setfield(L, -2, "max_multiplier"); }
     return 1;
 }
 
