@@ -1,7 +1,7 @@
 -- scripts/search_all.lua: all twelve gaits searched from scratch, timed.
 --
 --   gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N]
---                               [--out DIR] [--from FILE] [--quiet]
+--                               [--out DIR] [--from FILE] [--from-stored] [--quiet]
 --                               [animal | animal:gait ...]
 --
 -- --seeds runs one whole search per seed through gait.jobs (threads, and
@@ -10,13 +10,19 @@
 -- Every gait starts from gait.starting (Table 1's springs and targets, and
 -- control-notes' dimensionless set nearest in Froude speed), never from the
 -- stored parameters, and goes through one fixed recipe (the stages below,
--- the same for all six animals), a trim when the speed or k_leg is off,
--- and a rescue by the simplex (gait.refine) when the attempt still fails.
+-- the same for all six animals), a trim when the speed or k_leg is off
+-- its aim, and a rescue by the simplex (gait.refine) when the attempt
+-- still fails.  Every stage, trim and rescue scores candidates by the
+-- strict objective (gait.search's strict: valid_strict, the acceptance's
+-- bounds as walls and its aims inside them, src/analysis/objective.c),
+-- with k_leg from the body-support force.
 -- Per animal the trot comes first: it sets
 -- the limb springs (by k_leg, as the paper did), which the gallop keeps,
--- since one animal has one pair of legs.  Each gait ends with the stored
--- gaits' acceptance (gait.accepts: 20 periodic valid strides at the judged
--- speed, k_leg in the trot) and the Floquet certificate (gait.cycle); a
+-- since one animal has one pair of legs.  Each gait ends with the strict
+-- acceptance (gait.acceptance: speed within 3 %, trot k_leg within 10 %,
+-- valid_strict, periodic and max |multiplier| <= 0.95 in the base run and
+-- in dt/2, ground damping x0.5 and x2 and ground stiffness x0.8, the
+-- measures within 5 % of the base); a
 -- gait that fails is searched again with the next seeds, up to --attempts
 -- (3) in all; the second attempt starts from the other dimensionless set.
 -- When none passes, the one nearest to passing is kept.  An animal found
@@ -24,7 +30,11 @@
 -- in mass and 10 % in speed: the goat for the large dog's trot) whose gait
 -- passed is a donor: the first attempt starts from its gait, moved by
 -- gait.transfer, and the starting sets follow.  --from FILE makes that
--- animal file the donor of every gait, at any size.
+-- animal file the donor of every gait, at any size.  --from-stored makes
+-- each animal's own stored gait (animals/NAME.lua) the start of its first
+-- attempt, as a donor's: stage 1 left out, and in the trot the limb
+-- springs kept when its k_leg is within the aim (the animal's gallop runs
+-- on them).
 --
 -- The found animal (both gaits, the trot's springs) is written to
 -- DIR/NAME.lua (DIR default out/search_all), never over animals/, with a
@@ -33,13 +43,13 @@
 local gait = rawget(_G, "gait") or require "gait"
 local files = require "gait.files"
 
-local usage = "usage: gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N] [--out DIR] [--from FILE] [--quiet] [animal[:gait] ...]"
+local usage = "usage: gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N] [--out DIR] [--from FILE] [--from-stored] [--quiet] [animal[:gait] ...]"
 local function die(msg)
   io.stderr:write("search_all.lua: ", msg, "\n", usage, "\n")
   os.exit(1)
 end
 
-local seed, threads, attempts, out_dir, quiet, from_file = 1, nil, 3, "out/search_all", false, nil
+local seed, threads, attempts, out_dir, quiet, from_file, from_stored = 1, nil, 3, "out/search_all", false, nil, false
 local wanted = {}
 -- --seeds 1-5: one run per seed through gait.jobs (scripts/search_seeds.lua),
 -- with the other arguments passed on but --out and --threads.
@@ -80,6 +90,7 @@ do
       from_file = arg[i + 1] or die("--from: expected an animal file")
       i = i + 2
     elseif a == "--quiet" then quiet = true; i = i + 1
+    elseif a == "--from-stored" then from_stored = true; i = i + 1
     elseif a:sub(1, 1) == "-" then die("unknown option " .. a)
     else
       local name, g = a:match("^([%w_]+):(%a+)$")
@@ -182,20 +193,20 @@ end
 local recipe = {
   trot = {
     { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.1, stall = 8,
-      w_speed = 30, w_k_leg = 3 },
+      w_speed = 30, w_k_leg = 3, strict = true },
     { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.2, stall = 5,
-      stability = true, w_speed = 100, w_k_leg = 10 },
+      stability = true, w_speed = 100, w_k_leg = 10, strict = true },
     { name = "clear", population = 16, generations = 8, strides = 20, settle = 10, target = 0.15, stall = 4,
-      stability = true, w_speed = 10, w_k_leg = 1, width = 0.1, skip_below = 1,
+      stability = true, w_speed = 10, w_k_leg = 1, width = 0.1, skip_below = 1, strict = true,
       params = { "swing_length", "lengthen_at", "pd.leg", "retract_speed", "hip_target", "shoulder_target", "delay" } },
   },
   gallop = {
     { name = "repeat", population = 80, generations = 25, strides = 12, settle = 6, target = 0.25, stall = 10,
-      w_speed = 30 },
+      w_speed = 30, strict = true },
     { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.2, stall = 5,
-      stability = true, w_speed = 100 },
+      stability = true, w_speed = 100, strict = true },
     { name = "clear", population = 16, generations = 8, strides = 20, settle = 10, target = 0.15, stall = 4,
-      stability = true, w_speed = 10, width = 0.1, skip_below = 1,
+      stability = true, w_speed = 10, width = 0.1, skip_below = 1, strict = true,
       params = { "swing_length", "lengthen_at", "lengthen_at_fore", "pd.leg", "retract_speed", "hip_target",
                  "shoulder_target" } },
   },
@@ -216,8 +227,9 @@ end
 
 -- Then the trim: a GA's best lies within its ranges' resolution of the
 -- targets, and the speed is what the acceptance judges most finely.  When
--- the run is more than 3 % off the judged speed (or, in the trot, k_leg
--- more than 10 % off Farley's), a small search (16 x 8) over the two
+-- the run is more than 2 % off the judged speed (or, in the trot, the
+-- body-support k_leg more than 7 % off Farley's: the strict objective's
+-- aims, inside the acceptance's 3 % and 10 %), a small search (16 x 8) over the two
 -- stance targets, the touchdown angles and the retraction speed (in the
 -- gallop also the clock period; in the trot the two limb springs when
 -- k_leg is off, since it follows them) weighted to those errors.  A
@@ -230,17 +242,17 @@ local function trim(a, g)
   if r.status ~= "ok" or not r.speed then return "" end
   local du = relerr(r.speed, a[g].speed)
   local dk = g == "trot" and r.k_leg and relerr(r.k_leg, gait.farley_k_leg(a.mass)) or 0
-  if math.abs(du) <= 0.03 and math.abs(dk) <= 0.10 then return "" end
+  if math.abs(du) <= 0.02 and math.abs(dk) <= 0.07 then return "" end
   -- The touchdown angles and the retraction speed with the stance targets:
   -- a gait near a fall at lower targets (the large dog's trot falls at 5 %
   -- lower ones) may run slower once its legs land at other angles; in the
   -- gallop the clock period too (gait.refine_defaults' ranges, the trot's
   -- springs only when k_leg is off).
   local params = gait.refine_defaults(a, g)
-  if g == "trot" and math.abs(dk) <= 0.10 then params["fore.stiffness"], params["hind.stiffness"] = nil, nil end
+  if g == "trot" and math.abs(dk) <= 0.07 then params["fore.stiffness"], params["hind.stiffness"] = nil, nil end
   local before = moves_from(a, g)
   local s = gait.search(a, g, { params = params, population = 16, generations = 8, stability = true,
-                                w_speed = 100, w_k_leg = 10, target = 0.1, seed = seed + 7,
+                                w_speed = 100, w_k_leg = 10, target = 0.1, seed = seed + 7, strict = true,
                                 threads = threads, quiet = quiet })
   s:apply(a)
   return string.format("%s (cost %.3g)", before(params["fore.stiffness"] ~= nil), s.cost)
@@ -267,7 +279,7 @@ end
 local function simplex(a, g, swing, stability)
   local before = moves_from(a, g)
   local s = gait.refine(a, g, { params = gait.refine_defaults(a, g, swing), step = 0.15, evaluations = 80,
-                                target = 0.1, w_speed = 100, w_k_leg = 10, stability = stability,
+                                target = 0.1, w_speed = 100, w_k_leg = 10, stability = stability, strict = true,
                                 threads = threads })
   s:apply(a)
   return string.format("simplex over %d%s%s, %d evaluations: %s, cost %.3g", #s.names,
@@ -278,44 +290,41 @@ end
 local rows, started = {}, gait.wall_clock()
 files.mkdir_p(out_dir)
 
--- The acceptance of the stored gaits and the Floquet certificate, into row,
--- of the animal as its file will hold it: a copy, so neither the run nor the
--- cycle starts from a state a trim's c:apply left on a (that state lives
--- only as long as the animal object, and is never saved).
+-- The strict acceptance (gait.acceptance: the base run and its four
+-- variants, each certified by gait.cycle), into row, of the animal as its
+-- file will hold it: a copy, so neither the runs nor the cycles start from
+-- a state a trim's c:apply left on a (that state lives only as long as the
+-- animal object, and is never saved).
 local function judge(a, g, row)
   a = a:copy()
-  local r = gait.run(a, g, { strides = 20 })
-  local passes, du, dk = gait.accepts(a, g, r)
-  -- Newton from where the acceptance run's 30 strides leave the gait (its
-  -- default, 10, is too few for an orbit with a multiplier near 0.97: the
-  -- large dog's gallop had none found from 10 and a stable one, 0.975,
-  -- from 20 or 30).
-  local c = r.status == "ok" and gait.cycle(a, g, { settle = 30 }) or nil
+  local v = gait.acceptance(a, g, { threads = threads })
+  local base = v.case.base
+  local du = base.speed and relerr(base.speed, a[g].speed) or nil
+  local dk = g == "trot" and base.k_leg and relerr(base.k_leg, gait.farley_k_leg(a.mass)) or nil
   row.du, row.dk = du, dk
-  row.ran, row.valid = r.status == "ok", r.status == "ok" and r.valid
-  row.stable = c and c.found and c.stable or false
-  row.mu = c and c.found and c.max_multiplier or nil
-  row.passes = passes and c ~= nil and c.found and c.stable
-  -- Why not, for the log: the first of the acceptance's checks that fails.
-  local why = {}
-  if r.status ~= "ok" then why[#why + 1] = r.status
-  elseif not r.valid then
-    local v = r.validity or {}
-    for _, k in ipairs{ "touchdowns_retracting", "full_length", "clearance", "distinct_footfalls", "gallop_order" } do
-      if v[k] == false then why[#why + 1] = "not " .. k:gsub("_", " ") end
+  row.ran, row.valid = base.status == "ok", base.status == "ok" and base.valid == true
+  row.mu = base.max_multiplier
+  row.stable = row.mu ~= nil and row.mu <= gait.acceptance_rules.bounds.multiplier
+  row.passes = v.passes
+  row.verdict = v
+  -- Why not, for the log: the failed checks, the base's first.  How far
+  -- from passing, to keep the nearest attempt when none passes: a whole
+  -- unit for each failed check without a size, and for one with a size
+  -- its shortfall relative to its bound (capped at a unit).
+  local why, miss = {}, 0
+  for _, c in ipairs(v.checks) do
+    if not c.pass then
+      if #why < 4 then
+        why[#why + 1] = type(c.value) == "number" and string.format("%s %.3g", c.name, c.value) or c.name
+      end
+      local short = type(c.margin) == "number" and type(c.bound) == "number" and c.bound ~= 0 and
+        math.min(1, -c.margin / c.bound) or 1
+      miss = miss + (short == short and short or 1)
     end
-    if v.period2 then why[#why + 1] = "period 2" end
-    if #why == 0 then why[1] = "not valid" end
-  elseif not r.periodic then why[#why + 1] = "not periodic" end
-  if du and math.abs(du) > 0.05 then why[#why + 1] = string.format("speed %+.1f %%", 100 * du) end
-  if dk and math.abs(dk) > 0.15 then why[#why + 1] = string.format("k_leg %+.1f %%", 100 * dk) end
-  if c and not (c.found and c.stable) then why[#why + 1] = c.found and "cycle unstable" or "no cycle" end
+  end
+  if #why == 4 then why[#why + 1] = "..." end
   row.why = table.concat(why, ", ")
-  -- How far from passing, to keep the nearest attempt when none passes:
-  -- a run that is not a valid periodic gait, or no stable cycle, counts
-  -- a whole unit; the speed and k_leg by how far they lie outside.
-  row.miss = (r.status == "ok" and r.valid and r.periodic and 0 or 1) + (c and c.found and c.stable and 0 or 1) +
-    math.max(0, math.abs(du or 1) - 0.05) + math.max(0, math.abs(dk or 0) - 0.15)
+  row.miss = miss
 end
 
 -- The judgement of another version of the gait, into row.
@@ -335,7 +344,9 @@ end
 -- repeats near the targets, so stage 1 is left out.
 local function attempt(base, g, springs, try, start)
   local a, set, from
-  if type(start) == "table" then
+  if start == "stored" then
+    a, set, from = base:copy(), "stored", string.format("%s's stored %s", base.name, g)
+  elseif type(start) == "table" then
     a, set = gait.transfer(start, base, g, "size"), start.name
     from = string.format("%s's %s (gait.transfer)", start.name, g)
   else
@@ -345,8 +356,15 @@ local function attempt(base, g, springs, try, start)
   if springs then a.fore.stiffness, a.hind.stiffness = springs[1], springs[2] end
   local row = { animal = base.name, gait = g, set = set, from = from, stages = {}, try = try }
   local wide = wide_ranges(a, g)
+  if start == "stored" and g == "trot" then
+    -- The stored trot's springs carry the animal's gallop: they stay when
+    -- its k_leg is within the aim, and move only when they must.
+    local r = gait.run(a, g, { strides = 20 })
+    local dk = r.k_leg and relerr(r.k_leg, gait.farley_k_leg(a.mass))
+    if dk and math.abs(dk) <= 0.07 then wide["fore.stiffness"], wide["hind.stiffness"] = nil, nil end
+  end
   local ranges, best, cost = wide, nil, math.huge
-  if type(start) == "table" then
+  if type(start) == "table" or start == "stored" then
     best = {}
     for name in pairs(wide) do
       local t, k = gait.parameter_slot(a, g, name)
@@ -360,7 +378,7 @@ local function attempt(base, g, springs, try, start)
     local s = gait.search(a, g, {
       params = ranges, population = st.population, generations = st.generations,
       strides = st.strides, settle = st.settle, target = st.target, stall = st.stall,
-      stability = st.stability, w_speed = st.w_speed, w_k_leg = st.w_k_leg,
+      stability = st.stability, w_speed = st.w_speed, w_k_leg = st.w_k_leg, strict = st.strict,
       seed = seed + 100 * k + 1000 * (try - 1), threads = threads, quiet = quiet,
     })
     s:apply(a)
@@ -469,6 +487,7 @@ local function search_gait(base, g, springs, tried)
     table.insert(starts, 1, d)
     tried[d.name] = true
   end
+  if from_stored then table.insert(starts, 1, "stored") end
   local row, a
   for try = 1, attempts do
     local r_try, a_try = attempt(base, g, springs, try, starts[try] or 1)
