@@ -15,6 +15,9 @@
 -- saved 2026-12-13 21:06 UTC by gait.animal:save from ./animals/chipmunk.lua: gallop two-stage search with the clearance check (seed 911, 30 x 80 on 18 strides, wide ranges; seed 912, 15 x 30 on 30 strides with stability): cost 4.117
 -- saved 2026-12-13 21:07 UTC by gait.animal:save from /tmp/chipmunk_gs6raw_911.lua: gallop: coordinate search on the run's validity (clearance, periodicity) from /tmp/chipmunk_gs6raw_911.lua: speed 1.720 m/s, max |multiplier| 0.912
 -- saved 2026-12-13 21:25 UTC by gait.animal:save from animals/chipmunk.lua: gallop: coordinate search on the run's validity with a margin (swing feet within 0.1 % of L0 of the ground) from animals/chipmunk.lua: speed 1.728 m/s, max |multiplier| 0.811
+-- saved 2026-12-24 06:53 UTC by gait.animal:save from ./animals/chipmunk.lua:
+--   scripts/search_all.lua
+--   trot: from chipmunk's stored trot, seed 1, attempt 1, 79 s: passes
 return {
   name = "chipmunk",
   description = "Chipmunk (Tamias), 0.115 kg: the smallest virtual animal; crouched trot (control-notes third experiment)",
@@ -44,29 +47,30 @@ return {
   dt = 0.0001,  -- s, RK4 step: control-notes third experiment: C1 needs 0.1 ms; 0.15 and 0.2 ms diverge
   trot = {  -- control-notes.md, third experiment, set C1
     speed = 1.2,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 0.9,  -- m/s, Table 1 targets with r x omega (third experiment)
-    hind_target = 1.1,
     neck_stiffness = 1,  -- N m/rad, Table 1 (trot)
     back_stiffness = 2,
-    gain = 0.04934427818440698,  -- was 0.03946; N s: 0.5 x M sqrt(g L0)
+    fore_target = 1.0185797968847075,  -- was 0.9; m/s, Table 1 targets with r x omega (third experiment)
+    hind_target = 1.0405563238393283,  -- was 1.1
+    gain = 0.05002612982795186,  -- was 0.03946; N s: 0.5 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7833903863076037,  -- was 0.8895; rad, aerial targets relative to the trunk (C1)
-    shoulder_target = 1.0265384398379307,  -- was 0.977
+    hip_target = 0.79175638233405,  -- was 0.8895; rad, aerial targets relative to the trunk (C1)
+    shoulder_target = 1.0238122024193788,  -- was 0.977
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.531329290231316,  -- was 0.534; fraction of L0 during swing (C1)
-    lengthen_at = 0.9431260009326761,  -- was 0.979; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 1.1523722391773008,  -- was 0.929; aerial retraction foot speed, fraction of the stance target
-    delay = 0.00453010532067804,  -- was 0.0136; s: retraction start after the aerial phase begins, 0.1945 x sqrt(L0/g)
-    pd = { hip = 102, shoulder = 127, back = 126, neck = 126, leg = 734.0 },  -- rad/s, critically damped: 7.16, 8.865, 8.789, 8.789, 51.36 x sqrt(g/L0)
+    swing_length = 0.5313264156532446,  -- was 0.534; fraction of L0 during swing (C1)
+    lengthen_at = 0.9420780128257581,  -- was 0.979; lengthen once the hip has covered this fraction of the way to its target, then hold
+    lengthen = "swing",  -- was absent
+    retract_speed = 1.1273044611962584,  -- was 0.929; aerial retraction foot speed, fraction of the stance target
+    delay = 0.004562481220381161,  -- was 0.0136; s: retraction start after the aerial phase begins, 0.1945 x sqrt(L0/g)
+    pd = { hip = 102, shoulder = 127, back = 126, neck = 126, leg = 740.3182903158107 },  -- leg was 734.0; rad/s, critically damped: 7.16, 8.865, 8.789, 8.789, 51.36 x sqrt(g/L0)
     start = { speed = 1.18, vy = -0.0615, height = 0.00011 },  -- m/s, m/s, m: 1.72, -0.0896 x sqrt(g L0), 0.0023 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the chipmunk: not tried)
     speed = 1.8,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 2.2138202687099984,  -- was 1.59; m/s, from the search: 1.53 x Table 1 (1.5); L0 x omega (foot_speed = "rest")
-    hind_target = 1.8129202917619776,  -- was 2.01; 0.99 x Table 1 (1.9)
     neck_stiffness = 1,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 2,
+    fore_target = 2.2138202687099984,  -- was 1.59; m/s, from the search: 1.53 x Table 1 (1.5); L0 x omega (foot_speed = "rest")
+    hind_target = 1.8129202917619776,  -- was 2.01; 0.99 x Table 1 (1.9)
     gain = 0.053781899806815955,  -- was 0.04498; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
     hip_target = 0.7667534531024917,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
@@ -78,9 +82,9 @@ return {
     retract_speed = 0.3840735051739006,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
     pd = { hip = 167.17767494495192, shoulder = 326.5986323710904, back = 230.6602841120826, neck = 230.6602841120826, leg = 5304.8687699393095 },  -- hip was 167; shoulder was 327; back was 232; neck was 232; leg was 782; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 1.8, vy = 0.10845105503203809, height = 0.0004709980007337091 },  -- vy was -0.0412; height was 0.00197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
     period = 0.08995021240307159,  -- was 0.0716; s: clock period, 1.023 x sqrt(L0/g)
     fore_delay = 0.024909644842752036,  -- was 0.018; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
     lengthen_at_fore = 0.9961269122559966,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 1.8, vy = 0.10845105503203809, height = 0.0004709980007337091 },  -- vy was -0.0412; height was 0.00197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

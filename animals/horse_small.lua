@@ -16,6 +16,9 @@
 -- saved 2026-12-13 20:24 UTC by gait.animal:save from ./animals/horse_small.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 31, 12 generations x 24, w_k_leg 3, cost 0.1018, 72 s on one thread; speed 2.833 m/s, k_leg 20.44 kN/m, max |multiplier| 0.613
 -- saved 2026-12-13 20:35 UTC by gait.animal:save from ./animals/horse_small.lua: search gallop in two stages with the swing-clearance check (seed 611, 30 generations x 100 on 8 strides, wide ranges; seed 612, 15 x 30 on 30 strides with stability, w_speed 30; 104 s on one thread): cost 0.08155; speed 5.242 m/s, max |multiplier| 0.796
 -- saved 2026-12-13 21:27 UTC by gait.animal:save from animals/horse_small.lua: trot: coordinate search on the run's validity with a margin (swing feet within 0.1 % of L0 of the ground) from animals/horse_small.lua: speed 2.808 m/s, max |multiplier| 0.741
+-- saved 2026-12-24 06:52 UTC by gait.animal:save from ./animals/horse_small.lua:
+--   scripts/search_all.lua
+--   trot: from horse_small's stored trot, seed 1, attempt 1, 27 s: passes
 return {
   name = "horse_small",
   description = "Small horse (Table 1 'Horse 1'), 134 kg",
@@ -44,29 +47,30 @@ return {
   dt = 0.0004,  -- s, RK4 step: the paper's 0.4 ms
   trot = {  -- control-notes.md, second experiment, set D5
     speed = 2.7,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 2.3,  -- m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 3,
     neck_stiffness = 1000,  -- N m/rad, Table 1 (trot)
     back_stiffness = 1700,
-    gain = 144.0717308994258,  -- was 171; N s: 0.4705 x M sqrt(g L0)
+    fore_target = 2.1463882257548845,  -- was 2.3; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 2.865078834761735,  -- was 3
+    gain = 128.3501301546442,  -- was 171; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.667711902023974,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.5059716424599506,  -- was 0.5702608064786576; was 0.589
+    hip_target = 0.6276398783017698,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.501320771625046,  -- was 0.5702608064786576; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.7776596201563456,  -- was 0.75; fraction of L0 during swing (D5)
-    lengthen_at = 0.6416836307880041,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.7954550802610565,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.011107389019789126,  -- was 0.00561; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 63.8, shoulder = 78.8, back = 48.6, neck = 48.6, leg = 198.6667374002618 },  -- leg was 145; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    swing_length = 0.7272733571421852,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.7287584101956545,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    lengthen = "swing",  -- was absent
+    retract_speed = 0.7818536819793739,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.011194255810165305,  -- was 0.00561; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 63.8, shoulder = 78.8, back = 48.6, neck = 48.6, leg = 262.2455914921251 },  -- leg was 145; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 3.1, vy = -0.163, height = 0.0307 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G1
     speed = 5.2,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 4.796808714363314,  -- was 4.67; m/s, Table 1 x 1.086: G1 was found with L0 x omega (foot_speed = "rest")
-    hind_target = 6.541142931338035,  -- was 6.62
     neck_stiffness = 1000,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 1700,
+    fore_target = 4.796808714363314,  -- was 4.67; m/s, Table 1 x 1.086: G1 was found with L0 x omega (foot_speed = "rest")
+    hind_target = 6.541142931338035,  -- was 6.62
     gain = 257.37039680205476,  -- was 231.2; N s: 0.636 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
     hip_target = 0.5971263271579766,  -- was 0.558; rad, aerial targets relative to the trunk (G1)
@@ -78,9 +82,9 @@ return {
     retract_speed = 0.8052578619674449,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
     pd = { hip = 44.1, shoulder = 74.1, back = 62.6, neck = 62.6, leg = 377.482455738732 },  -- leg was 211; rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
-    start = { speed = 5.2, vy = 0.516712599506664, height = 0.0404071985648352 },  -- vy was 0.5373088308818018; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
     period = 0.14399943834989526,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
     fore_delay = 0.08909697747145598,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
     lengthen_at_fore = 0.630010051238713,  -- was 1.0; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 5.2, vy = 0.516712599506664, height = 0.0404071985648352 },  -- vy was 0.5373088308818018; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

@@ -5,7 +5,6 @@
 -- the strict rules leaves this list, and then its test runs.
 return {
   chipmunk = {
-    trot = "speed 3.9 % slow; at ground damping x0.5 a swing foot through the ground, max |multiplier| 1.71",
     gallop = "speed 4.0 % slow; no flight: not a gallop",
   },
   dog_small = {
@@ -21,7 +20,6 @@ return {
     gallop = "duty factors to 0.55, no flight, gap 2.7 %",
   },
   horse_small = {
-    trot = "speed 4.0 % fast",
     gallop = "no flight",
   },
   horse_large = {
