@@ -278,8 +278,14 @@ end
 -- simplex took it to an unstable cycle).  Returns what it did, for the log.
 local function simplex(a, g, swing, stability)
   local before = moves_from(a, g)
+  -- The target: without the certificate 0.02, inside the strict aims (a
+  -- speed 1.4 % off costs it alone), since a gait the base run passes at
+  -- cost 0.09 can still fail its variants (the small dog's gallop of seed
+  -- 1: flight 5.5 % in the base, 4.9 % at ground damping x 2); with it
+  -- 0.1, as 0.1 max|multiplier| is part of the cost.
   local s = gait.refine(a, g, { params = gait.refine_defaults(a, g, swing), step = 0.15, evaluations = 80,
-                                target = 0.1, w_speed = 100, w_k_leg = 10, stability = stability, strict = true,
+                                target = stability and 0.1 or 0.02, w_speed = 100, w_k_leg = 10,
+                                stability = stability, strict = true,
                                 threads = threads })
   s:apply(a)
   return string.format("simplex over %d%s%s, %d evaluations: %s, cost %.3g", #s.names,

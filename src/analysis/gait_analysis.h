@@ -184,7 +184,7 @@ typedef struct gait_objective {
 typedef struct gait_strict_aims {
     double speed, k_leg;              /* relative errors: 0.02, 0.07 */
     double length, rate;              /* landing: 0.004 (of L0), 0.008 (sqrt(g L0)) */
-    double flight, duty, gap, lag;    /* gallop, fractions of a stride: 0.06, 0.48, 0.06, 0.015 */
+    double flight, duty, gap, lag;    /* gallop, fractions of a stride: 0.08, 0.47, 0.07, 0.015 */
     double multiplier;                /* 0.9 */
 } gait_strict_aims;
 

@@ -104,9 +104,12 @@ void gait_strict_aims_defaults(gait_strict_aims *a)
     a->rate = 0.8 * GAIT_LANDING_RATE_TOL;
     gait_gallop_rule r;
     gait_gallop_rule_defaults(&r);
-    a->flight = r.flight_min + 0.01;
-    a->duty = r.duty_max - 0.02;
-    a->gap = r.gap_min + 0.01;
+    /* The variants move a gallop's footfalls by up to about 1 % of a
+     * stride (a gallop with 5.5 % flight kept 4.9 % at ground damping x 2:
+     * doc/research-log.md, 2026-12-24), so the gallop's aims lie further in. */
+    a->flight = r.flight_min + 0.03;
+    a->duty = r.duty_max - 0.03;
+    a->gap = r.gap_min + 0.02;
     a->lag = 1.5 * r.lag_min;
     a->multiplier = 0.9;
 }

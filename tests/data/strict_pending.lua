@@ -9,7 +9,6 @@ return {
   },
   dog_small = {
     trot = "k_leg 10.2 % low; lands lengthening; not periodic in the ground variants",
-    gallop = "flight 2.3-3.4 % of a stride",
   },
   dog_large = {
     trot = "body-support k_leg 42.7 % low; lands 2 % short while lengthening",
