@@ -17,6 +17,12 @@
 -- saved 2026-12-13 20:27 UTC by gait.animal:save from ./animals/horse_large.lua: gallop lengthen_at 1 and lengthen_at_fore 1: legs lengthen at retraction (the stored 0.73/0.996 let the second hind leg sink 2 % of L0 through the ground)
 -- saved 2026-12-13 20:27 UTC by gait.animal:save from /tmp/hl_g1.lua: gallop continued from /tmp/hl_g1.lua: stance targets x 1.0300 (cycle speed 5.6299 m/s, max |multiplier| 0.8827)
 -- saved 2026-12-13 21:33 UTC by gait.animal:save from ./animals/horse_large.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 81, 20 generations x 40, w_k_leg 3, cost 0.09863, 332 s on one thread; speed 4.071 m/s, k_leg 49.61 kN/m, max |multiplier| 0.371
+-- saved 2026-12-24 07:01 UTC by gait.animal:save from ./animals/horse_large.lua:
+-- scripts/search_all.lua
+-- trot: from gait.starting (set D5), seed 1, attempt 1, 26 s: passes
+-- saved 2026-12-24 07:08 UTC by gait.animal:save from ./animals/horse_large.lua:
+--   scripts/search_all.lua
+--   gallop: from gait.starting (set G3), seed 1, attempt 2, 260 s: passes
 return {
   name = "horse_large",
   description = "Large horse (Table 1 'Horse 2', leg length measured for the paper), 676 kg",
@@ -39,49 +45,50 @@ return {
   },
   mass_fraction = { head_neck = 0.12, front_trunk = 0.48, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.46 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 42237.92749672259 },  -- stiffness was 37000; N/m, Table 1
-  hind = { stiffness = 18675.196839035118 },  -- stiffness was 22000; N/m, Table 1
+  fore = { stiffness = 35368.703786449405 },  -- stiffness was 37000; N/m, Table 1
+  hind = { stiffness = 27469.41850583159 },  -- stiffness was 22000; N/m, Table 1
   ground = { stiffness = 5.26e5, damping = 940, friction = false },  -- per foot; control-notes second experiment (both horses)
   dt = 0.0004,  -- s, RK4 step: the paper's 0.4 ms
   trot = {  -- control-notes.md, second experiment, set D5
     speed = 3.9,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 3.2,  -- m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 4.6,
     neck_stiffness = 11000,  -- N m/rad, Table 1 (trot)
     back_stiffness = 8000,
-    gain = 1676.7641137867713,  -- was 1232; N s: 0.4705 x M sqrt(g L0)
+    fore_target = 2.9574890871077057,  -- was 3.2; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 4.043107427492647,  -- was 4.6
+    gain = 1346.3473797435806,  -- was 1232; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7497632807437662,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.415975925984882,  -- was 0.48704604470939883; was 0.589
+    hip_target = 0.61286154349571,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.6432131033238714,  -- was 0.48704604470939883; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.743073065271569,  -- was 0.75; fraction of L0 during swing (D5)
-    lengthen_at = 1.0,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.6449919258268703,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.0016113597698318508,  -- was 0.00802; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 44.6, shoulder = 55.2, back = 34.1, neck = 34.1, leg = 108.79633514212398 },  -- leg was 102; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
-    start = { speed = 4.43, vy = -0.232, height = 0.0627 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
+    swing_length = 0.5123824493413266,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.8816904621846513,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    lengthen = "aerial",  -- was absent
+    retract_speed = 0.4499455843764111,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.0003730901342606418,  -- was 0.00802; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 44.641738646828756, shoulder = 55.17546710802034, back = 34.057367260342986, neck = 34.057367260342986, leg = 213.92808450396635 },  -- hip was 44.6; shoulder was 55.2; back was 34.1; neck was 34.1; leg was 102; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    start = { speed = 4.4320662500463595, vy = -0.23245102710033355, height = 0.06273000000000001 },  -- speed was 4.43; vy was -0.232; height was 0.0627; m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3
     speed = 5.8,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 5.2324,  -- was 5.08; m/s, 1.09 x Table 1 (4.8): Table 1 x 1.059 (G3, found with L0 x omega, foot_speed = "rest"), then x 1.03 by continuation
-    hind_target = 7.313,  -- was 7.1; 1.09 x Table 1 (6.7)
     neck_stiffness = 9000,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 17000,
-    gain = 1838.8253240173412,  -- was 1493; N s: 0.57 x M sqrt(g L0)
+    fore_target = 5.0772787570153906,  -- was 5.08; m/s, 1.09 x Table 1 (4.8): Table 1 x 1.059 (G3, found with L0 x omega, foot_speed = "rest"), then x 1.03 by continuation
+    hind_target = 7.761907529964657,  -- was 7.1; 1.09 x Table 1 (6.7)
+    gain = 1345.0603162029013,  -- was 1493; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.5498183565302198,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.6676919494448964,  -- was 0.505
+    hip_target = 0.6433643875660275,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 1.0101894974368946,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6518846512486883,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 1,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.8639233245900403,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.5531883471035176,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.6343886936351476,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.7949882152459848,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 29.6, shoulder = 58, back = 41, neck = 41, leg = 212.65996333648752 },  -- leg was 139; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 5.8, vy = 0.8638559953509812, height = 0.03369765011625005 },  -- vy was -0.232; height was 0.0627; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.4912741730091582,  -- was 0.404; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.0939686957883686,  -- was 0.101; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 1,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 29.626111297101332, shoulder = 57.9861494618479, back = 41.02076948829415, neck = 41.02076948829415, leg = 641.7253987166337 },  -- hip was 29.6; shoulder was 58; back was 41; neck was 41; leg was 139; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    period = 0.643161878558034,  -- was 0.404; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.1311970685846031,  -- was 0.101; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.7276230327666797,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 5.8, vy = 0.4349039810363977, height = 0.04320773390926527 },  -- vy was -0.232; height was 0.0627; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

@@ -21,8 +21,4 @@ return {
   horse_small = {
     gallop = "no flight",
   },
-  horse_large = {
-    trot = "speed 4.4 % fast, k_leg 14.1 % low, lands 1.4 % short while lengthening",
-    gallop = "duty factors to 0.52, no flight, gap 4.3 %, lands 1.7 % short while lengthening",
-  },
 }
