@@ -248,9 +248,21 @@ local function trim(a, g)
   -- lower ones) may run slower once its legs land at other angles; in the
   -- gallop the clock period too (gait.refine_defaults' ranges, the trot's
   -- springs only when k_leg is off).
+  local before = moves_from(a, g)
+  -- k_leg far off: first both limb springs scaled by Farley's k_leg over
+  -- the run's (the paper tuned the springs by k_leg; the body-support
+  -- k_leg of a trot follows its stance springs nearly in proportion), kept
+  -- if the gait still runs.  A search range alone reaches too little: the
+  -- large dog's trot stayed 36 % soft with its springs at 1.4 x Table 1's.
+  if g == "trot" and math.abs(dk) > 0.07 then
+    local b = a:copy()
+    b.fore.stiffness, b.hind.stiffness = b.fore.stiffness / (1 + dk), b.hind.stiffness / (1 + dk)
+    if gait.run(b, g, { strides = 20 }).status == "ok" then
+      a.fore.stiffness, a.hind.stiffness = b.fore.stiffness, b.hind.stiffness
+    end
+  end
   local params = gait.refine_defaults(a, g)
   if g == "trot" and math.abs(dk) <= 0.07 then params["fore.stiffness"], params["hind.stiffness"] = nil, nil end
-  local before = moves_from(a, g)
   local s = gait.search(a, g, { params = params, population = 16, generations = 8, stability = true,
                                 w_speed = 100, w_k_leg = 10, target = 0.1, seed = seed + 7, strict = true,
                                 threads = threads, quiet = quiet })
@@ -331,6 +343,26 @@ local function judge(a, g, row)
   if #why == 4 then why[#why + 1] = "..." end
   row.why = table.concat(why, ", ")
   row.miss = miss
+end
+
+-- The first variant that fails a verdict whose base checks all pass, with
+-- whether it fails by validity (or periodicity, or its run) and by its
+-- cycle; nil when the base fails or no variant does.
+local function failing_variant(v)
+  local bad = {}
+  for _, c in ipairs(v.checks) do
+    if not c.pass then
+      local who, what = c.name:match("^(.-): (.*)$")
+      if who == "base" then return nil end
+      bad[who] = bad[who] or {}
+      if what == "max|multiplier|" then bad[who].unstable = true else bad[who].invalid = true end
+    end
+  end
+  for _, var in ipairs(gait.acceptance_rules.variants) do
+    local b = bad[var.name]
+    if b then return { v = var, invalid = b.invalid or false, unstable = b.unstable or false } end
+  end
+  return nil
 end
 
 -- The judgement of another version of the gait, into row.
@@ -419,6 +451,33 @@ local function attempt(base, g, springs, try, start)
     judge(rescued, g, after)
     if after.passes or after.miss < row.miss then
       a = rescued
+      take_judgement(row, after)
+    else
+      what = what .. ", not kept"
+    end
+    row.trim = row.trim == "" and what or row.trim .. "; " .. what
+  end
+  -- A gait whose base run passes but a variant fails sits near a bound
+  -- that the variant moves (the small horse's gallop of seed 1 landed
+  -- lengthening at 0.012 sqrt(g L0) at ground damping x0.5, against
+  -- 0.01): the simplex again, on the first failing variant's animal (its
+  -- ground, or its step), with the swing or the certificate as that
+  -- variant fails; kept if the gait, judged on the base again, is nearer
+  -- to passing.
+  local variant = not row.passes and row.verdict and failing_variant(row.verdict)
+  if variant then
+    local b = a:copy()
+    local o = { dt = b.dt }
+    variant.v.apply(b, o)
+    b.dt = o.dt
+    local what = "on " .. variant.v.name .. ": " .. simplex(b, g, variant.invalid, variant.unstable)
+    local moved = a:copy()
+    moved[g] = b[g]
+    if g == "trot" then moved.fore.stiffness, moved.hind.stiffness = b.fore.stiffness, b.hind.stiffness end
+    local after = {}
+    judge(moved, g, after)
+    if after.passes or after.miss < row.miss then
+      a = moved
       take_judgement(row, after)
     else
       what = what .. ", not kept"
