@@ -17,8 +17,11 @@
 -- saved 2026-12-13 20:35 UTC by gait.animal:save from ./animals/horse_small.lua: search gallop in two stages with the swing-clearance check (seed 611, 30 generations x 100 on 8 strides, wide ranges; seed 612, 15 x 30 on 30 strides with stability, w_speed 30; 104 s on one thread): cost 0.08155; speed 5.242 m/s, max |multiplier| 0.796
 -- saved 2026-12-13 21:27 UTC by gait.animal:save from animals/horse_small.lua: trot: coordinate search on the run's validity with a margin (swing feet within 0.1 % of L0 of the ground) from animals/horse_small.lua: speed 2.808 m/s, max |multiplier| 0.741
 -- saved 2026-12-24 06:52 UTC by gait.animal:save from ./animals/horse_small.lua:
+-- scripts/search_all.lua
+-- trot: from horse_small's stored trot, seed 1, attempt 1, 27 s: passes
+-- saved 2026-12-24 07:20 UTC by gait.animal:save from ./animals/horse_small.lua:
 --   scripts/search_all.lua
---   trot: from horse_small's stored trot, seed 1, attempt 1, 27 s: passes
+--   gallop: from gait.starting (set G3), seed 2, attempt 2, 323 s: passes
 return {
   name = "horse_small",
   description = "Small horse (Table 1 'Horse 1'), 134 kg",
@@ -69,22 +72,22 @@ return {
     speed = 5.2,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 1000,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 1700,
-    fore_target = 4.796808714363314,  -- was 4.67; m/s, Table 1 x 1.086: G1 was found with L0 x omega (foot_speed = "rest")
-    hind_target = 6.541142931338035,  -- was 6.62
-    gain = 257.37039680205476,  -- was 231.2; N s: 0.636 x M sqrt(g L0)
+    fore_target = 5.193224791029114,  -- was 4.67; m/s, Table 1 x 1.086: G1 was found with L0 x omega (foot_speed = "rest")
+    hind_target = 6.3224801582991415,  -- was 6.62
+    gain = 341.8846150177498,  -- was 231.2; N s: 0.636 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.5971263271579766,  -- was 0.558; rad, aerial targets relative to the trunk (G1)
-    shoulder_target = 0.6052059710712969,  -- was 0.492
+    hip_target = 0.5558387752979221,  -- was 0.558; rad, aerial targets relative to the trunk (G1)
+    shoulder_target = 0.8662371148199683,  -- was 0.492
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6359723768251374,  -- was 0.689; fraction of L0 during swing (G1)
-    lengthen_at = 0.6721314733798874,  -- was 0.775; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.8052578619674449,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6876992960605575,  -- was 0.689; fraction of L0 during swing (G1)
+    lengthen_at = 0.7765401323335327,  -- was 0.775; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.412183706303467,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 44.1, shoulder = 74.1, back = 62.6, neck = 62.6, leg = 377.482455738732 },  -- leg was 211; rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
-    period = 0.14399943834989526,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
-    fore_delay = 0.08909697747145598,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
-    lengthen_at_fore = 0.630010051238713,  -- was 1.0; forelegs lengthen at this fraction (1: only at retraction)
-    start = { speed = 5.2, vy = 0.516712599506664, height = 0.0404071985648352 },  -- vy was 0.5373088308818018; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    pd = { hip = 42.31455068885879, shoulder = 82.82078724571507, back = 58.5893778768814, neck = 58.5893778768814, leg = 703.516494006364 },  -- hip was 44.1; shoulder was 74.1; back was 62.6; neck was 62.6; leg was 211; rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
+    period = 0.4004733897756493,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
+    fore_delay = 0.028107179569101304,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
+    lengthen_at_fore = 0.8210972260967055,  -- was 1.0; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 5.2, vy = 0.3465603804601196, height = 0.027694252470205398 },  -- vy was 0.5373088308818018; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

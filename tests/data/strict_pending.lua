@@ -18,7 +18,4 @@ return {
     trot = "k_leg 13.7 % high; not periodic in the ground variants",
     gallop = "duty factors to 0.55, no flight, gap 2.7 %",
   },
-  horse_small = {
-    gallop = "no flight",
-  },
 }
