@@ -13,6 +13,10 @@
 -- saved 2026-12-13 19:05 UTC by gait.animal:save from ./animals/goat.lua: search gallop in two stages (seed 91, 30 generations x 80 on 8 strides; seed 92, 15 x 30 on 30 strides; gait validity with the H1 H2 F1 F2 order): cost 0.003538; speed 3.140 m/s
 -- saved 2026-12-13 20:30 UTC by gait.animal:save from ./animals/goat.lua: trot lengthen = "aerial", pd.leg x 2: a start for a search
 -- saved 2026-12-13 20:42 UTC by gait.animal:save from /tmp/goat_trot_aerial0.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 61, 20 generations x 40, w_k_leg 3, cost 0.1585, 183 s on one thread; speed 2.765 m/s, k_leg 7.14 kN/m, max |multiplier| 0.908
+-- saved 2026-12-24 07:32 UTC by gait.animal:save from ./animals/goat.lua:
+--   scripts/search_all.lua
+--   trot: from gait.starting (set D5), seed 1, attempt 2, 501 s: passes
+--   gallop: from gait.starting (set G3), seed 1, attempt 2, 155 s: passes
 return {
   name = "goat",
   description = "Goat, 25.2 kg",
@@ -35,50 +39,50 @@ return {
   },
   mass_fraction = { head_neck = 0.14, front_trunk = 0.46, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.45 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 5578.157181106299 },  -- stiffness was 4900; N/m, Table 1
-  hind = { stiffness = 2550.7243449195757 },  -- stiffness was 2700; N/m, Table 1
+  fore = { stiffness = 3981.4695579030727 },  -- stiffness was 4900; N/m, Table 1
+  hind = { stiffness = 2713.3212092755994 },  -- stiffness was 2700; N/m, Table 1
   ground = { stiffness = 1.55e5, damping = 221, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 1.546e+05 N/m, c = 940 sqrt(k/5.26e5 M/134) = 221 N s/m
   dt = 0.0003,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1120 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00032 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the goat: not tried)
     speed = 2.8,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 2.3,  -- m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 3.1,
     neck_stiffness = 190,  -- N m/rad, Table 1 (trot)
     back_stiffness = 15,
-    gain = 31.551245956846763,  -- was 25.73; N s: 0.4705 x M sqrt(g L0)
+    fore_target = 2.6705637419235404,  -- was 2.3; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 2.634235848493864,  -- was 3.1
+    gain = 21.877806804623376,  -- was 25.73; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.6367275812749503,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.49961884770334586,  -- was 0.589
+    hip_target = 0.6375235172961811,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.5350812845672337,  -- was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6583239598157434,  -- was 0.75; fraction of L0 during swing (D5)
-    lengthen_at = 0.5601314817774761,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    swing_length = 0.7150927863046737,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.7901958001582065,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
     lengthen = "aerial",  -- was absent
-    retract_speed = 0.6248530778315073,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.0005027082859957881,  -- was 0.00449; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 79.7, shoulder = 98.5, back = 60.8, neck = 60.8, leg = 389.61921073084017 },  -- leg was 182; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
-    start = { speed = 2.48, vy = -0.13, height = 0.0197 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
+    retract_speed = 0.964932139212374,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.004531272160281972,  -- was 0.00449; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 79.70144536801075, shoulder = 98.50791234083688, back = 60.80456268858449, neck = 60.80456268858449, leg = 481.7158908463051 },  -- hip was 79.7; shoulder was 98.5; back was 60.8; neck was 60.8; leg was 182; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    start = { speed = 2.482453640413049, vy = -0.13019861750418088, height = 0.01968 },  -- speed was 2.48; vy was -0.13; height was 0.0197; m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the goat: not tried)
     speed = 3.2,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 2.97,  -- m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
-    hind_target = 3.81,
     neck_stiffness = 200,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 100,
-    gain = 39.6581759251139,  -- was 31.17; N s: 0.57 x M sqrt(g L0)
+    fore_target = 3.134549014771155,  -- was 2.97; m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
+    hind_target = 3.8029845335291483,  -- was 3.81
+    gain = 33.68294808475618,  -- was 31.17; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.5200137609177607,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.7020376091266591,  -- was 0.505
+    hip_target = 0.5836429564243426,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.892949449049603,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.7541117170990632,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.6686046763931672,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.8481018108643769,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.5028982283756275,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.8487740110162253,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.7632944432299604,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 52.9, shoulder = 104, back = 73.2, neck = 73.2, leg = 313.82396219847726 },  -- leg was 247; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 3.2, vy = 0.46171291060927633, height = 0.006262610385286977 },  -- vy was -0.13; height was 0.0197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.2512941791740988,  -- was 0.226; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.03653101903073683,  -- was 0.0568; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.6066227312739835,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 52.8931883610735, shoulder = 103.52598405714384, back = 73.23672234610176, neck = 73.23672234610176, leg = 1244.015761689854 },  -- hip was 52.9; shoulder was 104; back was 73.2; neck was 73.2; leg was 247; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    period = 0.3200678306273952,  -- was 0.226; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.058181198171398635,  -- was 0.0568; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.867569117075666,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 3.2, vy = 0.5262444560114661, height = 0.0034826265846642627 },  -- vy was -0.13; height was 0.0197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

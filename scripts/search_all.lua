@@ -254,11 +254,16 @@ local function trim(a, g)
   -- k_leg of a trot follows its stance springs nearly in proportion), kept
   -- if the gait still runs.  A search range alone reaches too little: the
   -- large dog's trot stayed 36 % soft with its springs at 1.4 x Table 1's.
+  -- When the whole way falls, half of it (in ratio): the large dog's trot
+  -- fell at 1.56 x its springs.
   if g == "trot" and math.abs(dk) > 0.07 then
-    local b = a:copy()
-    b.fore.stiffness, b.hind.stiffness = b.fore.stiffness / (1 + dk), b.hind.stiffness / (1 + dk)
-    if gait.run(b, g, { strides = 20 }).status == "ok" then
-      a.fore.stiffness, a.hind.stiffness = b.fore.stiffness, b.hind.stiffness
+    for _, f in ipairs{ 1 / (1 + dk), 1 / sqrt(1 + dk) } do
+      local b = a:copy()
+      b.fore.stiffness, b.hind.stiffness = b.fore.stiffness * f, b.hind.stiffness * f
+      if gait.run(b, g, { strides = 20 }).status == "ok" then
+        a.fore.stiffness, a.hind.stiffness = b.fore.stiffness, b.hind.stiffness
+        break
+      end
     end
   end
   local params = gait.refine_defaults(a, g)

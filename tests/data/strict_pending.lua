@@ -14,8 +14,4 @@ return {
     trot = "body-support k_leg 42.7 % low; lands 2 % short while lengthening",
     gallop = "second hind to first fore gap 3.3 %",
   },
-  goat = {
-    trot = "k_leg 13.7 % high; not periodic in the ground variants",
-    gallop = "duty factors to 0.55, no flight, gap 2.7 %",
-  },
 }
