@@ -659,7 +659,7 @@ local function print_gallop_definition(out, o, results)
   out:line("")
   local cols = { { "flight >=", 9, "l" }, { "gallops", 40, "l" } }
   for _, q in ipairs(GALLOP_QUANTITIES) do cols[#cols + 1] = { q.key, math.max(#q.key, 9) } end
-  local rows = {}
+  local rows, too_few = {}, {}
   for k, th in ipairs(FLIGHT_THRESHOLDS) do
     local names, masses, values = {}, {}, {}
     for qi = 1, #GALLOP_QUANTITIES do masses[qi], values[qi] = {}, {} end
@@ -686,8 +686,17 @@ local function print_gallop_definition(out, o, results)
       row[#row + 1] = b
     end
     rows[#rows + 1] = row
+    if #names < 3 then
+      too_few[#too_few + 1] = format("at %g %% %s", 100 * th,
+        #names == 0 and "no run gallops" or format("only %d run%s gallop%s (%s)", #names, #names == 1 and "" or "s",
+          #names == 1 and "s" or "", table.concat(names, ", ")))
+    end
   end
   print_table(out, cols, rows)
+  if #too_few > 0 then
+    out:line("   Too few gallops for a fit (3 needed): %s; those exponents are not the model's answer.",
+      table.concat(too_few, "; "))
+  end
   local flights = {}
   for _, animal in ipairs(o.animals) do
     local r = find(results, animal, "gallop")
