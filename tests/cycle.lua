@@ -241,11 +241,11 @@ T.test("the multipliers do not depend on the section (gallop: touchdown, clock t
 end)
 
 T.test("a clock ticking twice a stride: two clock returns, one touchdown return", function()
-  -- horse_small's gallop clock ticks every half stride; the tick that falls
-  -- while the first hind leg stands is ignored, so on the clock section the
-  -- gait is a fixed point of two returns.
-  if pending_reason("horse_small", "gallop") then T.skip("horse_small gallop: " .. pending_reason("horse_small", "gallop")) end
-  local a = gait.animal("horse_small")
+  -- horse_small's gallop of 2026-12-20 (tests/data/stored_1220): its clock
+  -- ticks every half stride; the tick that falls while the first hind leg
+  -- stands is ignored, so on the clock section the gait is a fixed point of
+  -- two returns.
+  local a = gait.animal(here .. "/data/stored_1220/horse_small.lua")
   local td = gait.cycle(a, "gallop")
   local ck = gait.cycle(a, "gallop", { section = "clock", returns = 2 })
   T.truthy(td.found and ck.found, tostring(td.reason or ck.reason))

@@ -1,6 +1,7 @@
 -- The paper's measures on constructed strides whose answers are worked out
 -- by hand here, and the stride recorder against a run's own trace.
 local T = require "gait.test"
+local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
 
 local L0, M, g = 1.0, 100, 9.81
 
@@ -127,11 +128,11 @@ T.test("clearance: a swing foot through the ground, or a leg landing inside it, 
 end)
 
 T.test("clearance: the recorded swing depth is the trace's", function()
-  -- The large horse with its legs lengthened half way through the swing
-  -- and its retraction held back by 0.1 sqrt(L0/g): the forelegs wait
-  -- ahead of the shoulders as the body falls and sink through the ground
-  -- before they may land.
-  local a = gait.animal("horse_large")
+  -- The large horse of 2026-12-20 (tests/data/stored_1220) with its legs
+  -- lengthened half way through the swing and its retraction held back by
+  -- 0.1 sqrt(L0/g): the forelegs wait ahead of the shoulders as the body
+  -- falls and sink through the ground before they may land.
+  local a = gait.animal(here .. "/data/stored_1220/horse_large.lua")
   a.trot.lengthen, a.trot.lengthen_at = "swing", 0.5
   a.trot.delay = a.trot.delay + 0.1 * math.sqrt(a.leg_length / 9.81)
   local r = gait.run(a, "trot", { strides = 4, settle = 0, trace = true })

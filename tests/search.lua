@@ -1,6 +1,8 @@
 -- The genetic algorithm: it minimises known functions, is deterministic
 -- whatever the thread count, resumes exactly, and scores falls finitely.
 local T = require "gait.test"
+local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
+local fixtures = here .. "/data/stored_1220"
 
 local function shifted(n)
   local sh, lo, hi = {}, {}, {}
@@ -155,11 +157,11 @@ T.test("search: apply writes the best values into the animal's fields", function
 end)
 
 T.test("search: a switch parameter ('lengthen', a gene in {0, 1}) reaches the run as the setting it stands for", function()
-  -- The goat trots validly only with lengthen = "aerial" (its lengthened
-  -- swing legs pass through the ground otherwise): a search held to each
-  -- half of the gene's range must cost and run accordingly, and the full
-  -- range must end on "aerial".
-  local a = gait.animal "goat"
+  -- The goat of 2026-12-20 (tests/data/stored_1220) trots validly only
+  -- with lengthen = "aerial" (its lengthened swing legs pass through the
+  -- ground otherwise): a search held to each half of the gene's range must
+  -- cost and run accordingly, and the full range must end on "aerial".
+  local a = gait.animal(fixtures .. "/goat.lua")
   local function held(lo, hi)
     return gait.search(a, "trot", { params = { lengthen = { lo, hi } }, population = 3, generations = 1,
                                     seed = 3, strides = 6, settle = 10, threads = 1, quiet = true })
@@ -240,7 +242,7 @@ T.test("objective: the trot's k_leg term is the body-support k_leg; strict adds 
 end)
 
 T.test("objective: strict, a gallop without flight is not valid and costs the invalid band", function()
-  local a = gait.animal("horse_small")
+  local a = gait.animal(fixtures .. "/horse_small.lua")  -- its gallop of 2026-12-20, no flight
   local loose, strict = evaluate(a, "gallop", false), evaluate(a, "gallop", true)
   T.equal(loose.status, "ok", loose.reason)
   local c = loose.validity.gallop
