@@ -1,9 +1,10 @@
 -- The acceptance test of the stored gaits: every animal trots and gallops
 -- 20 strides, upright and periodic by the paper's test, at its Table 1
 -- speed (within 5 %); in the trot its k_leg lies within 15 % of Farley et
--- al.'s (1993) 0.715 M^0.67 kN/m, taken from the ground-force peak as the
--- gaits were searched (the body-support k_leg and the stricter checks of
--- gait.acceptance await their search again: doc/research-log.md); every
+-- al.'s (1993) 0.715 M^0.67 kN/m, taken from the ground-force peak, the
+-- measure the gaits of 2026-12-20 were searched by (the gaits the strict
+-- recipe found meet it too, and pass the strict test below on the
+-- body-support k_leg: doc/research-log.md, 2026-12-24); every
 -- run is a valid gait (touchdowns
 -- while retracting, full legs at touchdown, diagonal pairs half a stride
 -- apart in the trot, four distinct footfalls in the gallop).
