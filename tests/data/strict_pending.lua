@@ -5,27 +5,13 @@
 -- the strict rules leaves this list, and then its test runs.
 return {
   chipmunk = {
-    trot = "speed 3.9 % slow; at ground damping x0.5 a swing foot through the ground, max |multiplier| 1.71",
-    gallop = "speed 4.0 % slow; no flight: not a gallop",
+    gallop = "speed 4.0 % slow; no flight: not a gallop (the strict recipe, seeds 1-3: flight 12 % but a swing foot 1.7 % of L0 deep)",
   },
   dog_small = {
-    trot = "k_leg 10.2 % low; lands lengthening; not periodic in the ground variants",
-    gallop = "flight 2.3-3.4 % of a stride",
+    trot = "k_leg 10.2 % low; lands lengthening; not periodic in the ground variants (a trot that passes moves the springs x 1.17, and no gallop passed on them)",
   },
   dog_large = {
-    trot = "body-support k_leg 42.7 % low; lands 2 % short while lengthening",
-    gallop = "second hind to first fore gap 3.3 %",
-  },
-  goat = {
-    trot = "k_leg 13.7 % high; not periodic in the ground variants",
-    gallop = "duty factors to 0.55, no flight, gap 2.7 %",
-  },
-  horse_small = {
-    trot = "speed 4.0 % fast",
-    gallop = "no flight",
-  },
-  horse_large = {
-    trot = "speed 4.4 % fast, k_leg 14.1 % low, lands 1.4 % short while lengthening",
-    gallop = "duty factors to 0.52, no flight, gap 4.3 %, lands 1.7 % short while lengthening",
+    trot = "body-support k_leg 42.7 % low; lands 2 % short while lengthening (the strict recipe: at best 36 % low)",
+    gallop = "second hind to first fore gap 3.3 % (the strict recipe, seeds 1-3: flight 15.5 % but a swing foot 5.7 % of L0 deep)",
   },
 }
