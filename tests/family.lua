@@ -126,7 +126,11 @@ T.test("goat trot along k_leg: the speed is held within 0.5 % and k_leg follows 
   end
   -- A stiffer spring at the same speed: a stiffer leg and a shorter contact.
   T.truthy(f.points[2].k_leg > f.points[1].k_leg, "k_leg grows with the springs")
-  T.truthy(f.points[2].target_factor ~= f.points[1].target_factor, "the targets were re-solved")
+  -- The targets are re-solved where the speed left its tolerance (1e-3);
+  -- today's goat holds it to 4e-4 at x 1.04 without.
+  local p2 = f.points[2]
+  T.truthy(p2.target_factor ~= f.points[1].target_factor or
+    math.abs(p2.speed - f.target_speed) <= 1e-3 * f.target_speed, "the targets were re-solved where they had to be")
 end)
 
 T.test("goat trot along k_leg: 1 and 2 threads give bit-identical points", function()

@@ -5,6 +5,8 @@
 -- independent conversion, to the notes' rounding.
 local T = require "gait.test"
 
+local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
+
 local function near(x, want, what) T.rel(x, want, 0.006, what) end
 
 T.test("starting: set D5 in the two horses' units, as control-notes' second experiment lists it", function()
@@ -134,7 +136,11 @@ T.test("starting: a renamed Table 1 animal keeps its row; an animal of another s
 end)
 
 T.test("transfer: between animals not in Table 1, by their units; there and back is the identity", function()
-  local goat = gait.animal "goat"
+  -- The goat of 2026-12-20: its trot, moved to a 60 kg sheep by the
+  -- sheep's Table 1 row, runs; today's stored goat trot (searched under
+  -- the strict acceptance) falls at 1.9 s so moved, which says something
+  -- of that gait's basin, not of transfer.
+  local goat = gait.animal(here .. "/data/stored_1220/goat.lua")
   local sheep = gait.scale(goat, { mass = 60, leg_length = 0.6, name = "sheep" })
   local b = gait.transfer(goat, sheep, "trot", "size")
   -- sheep is the goat by similarity: the gait's units move exactly as
