@@ -2,6 +2,8 @@
 -- what a run reports when it fails.
 local T = require "gait.test"
 
+local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
+
 T.test("the small horse's stance torque off: it falls, with a reason", function()
   local a = gait.animal "horse_small"
   a.trot.gain = 0
@@ -100,15 +102,17 @@ T.test("a fall's summary says when, why, where in the protocol and what was meas
   a.trot.gain = 0
   local r = a:trot{ strides = 20 }
   summary_agrees(r)
-  -- The goat without stance torque falls before its first stride ends.
-  a = gait.animal "goat"
+  -- The goat of 2026-12-20 without stance torque falls before its first
+  -- stride ends (today's stored goat completes one).
+  a = gait.animal(here .. "/data/stored_1220/goat.lua")
   a.trot.gain = 0
   r = a:trot{ strides = 20 }
   T.equal(#r.strides, 0)
   local text = summary_agrees(r)
   T.truthy(text:find("no stride complete, nothing measured", 1, true), text)
-  -- Falling in the measured strides: a ground too soft from stride 4 on.
-  local b = gait.animal "goat"
+  -- Falling in the measured strides: a ground too soft from stride 4 on
+  -- (the same goat: today's trots on through it).
+  local b = gait.animal(here .. "/data/stored_1220/goat.lua")
   r = b:trot{ strides = 3, settle = 2, disturb = { at_stride = 3, ground_stiffness = 0.02 } }
   T.equal(r.status, "fell")
   T.less(r.settle, #r.strides, "it fell after the settling")

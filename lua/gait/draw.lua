@@ -744,8 +744,10 @@ local function stride_panel(r, what)
   if first > 0 then
     commands[#commands + 1] = format("set arrow from %g, graph 0 to %g, graph 0.95 nohead dt 3 lc rgb '#888888'",
       first + 0.5, first + 0.5)
-    commands[#commands + 1] = format("set label 'settling  ' at %g, graph 0.9 right tc rgb '#555555'", first + 0.5)
-    commands[#commands + 1] = format("set label '  measured' at %g, graph 0.9 left tc rgb '#555555'", first + 0.5)
+    -- Room above the data for the two labels, so no line runs through them.
+    commands[#commands + 1] = "set offsets 0, 0, graph 0.2, 0"
+    commands[#commands + 1] = format("set label 'settling  ' at %g, graph 0.93 right tc rgb '#555555'", first + 0.5)
+    commands[#commands + 1] = format("set label '  measured' at %g, graph 0.93 left tc rgb '#555555'", first + 0.5)
   end
   return { series = series, commands = commands, xrange = { 0.5, max(n, 1) + 0.5 },
            xlabel = "stride", ylabel = format("%s (%s)", what, d[2]), title = d[1], key = false }
