@@ -49,6 +49,22 @@ T.test("summary: k_leg's lowest stable, highest stable and softest |mu| < 1", fu
   T.equal(row.k_base_ratio, 1.1)
 end)
 
+T.test("summary: the softest |mu| < 1 counts the bisection's cycles", function()
+  -- The grid's softest stable cycle is the base; the bisection toward a
+  -- lost cycle found a stable, valid one softer, which is also the located
+  -- lower end: the softest |mu| < 1 cannot lie above it.
+  local good = pt(0.96, 0.97, true, true)
+  local r = result("k_leg", { pt(0.9, 0.9, false, false), pt(1, 1.03, true, true) },
+    { value = 0.95, kind = "invalid", side = "from", good = 0.96, bad = 0.94, k_leg_ratio = 0.97,
+      ends = { k_leg_ratio = "lower" }, cycles = { good } }, nil)
+  r.points[1].found = false
+  r.stable_from, r.stable_to = 1, 1
+  local row = S.summary({ r })[1]
+  T.equal(row.k_low, 0.97)
+  T.equal(row.k_dyn, 0.97)
+  T.truthy(row.k_dyn <= row.k_low)
+end)
+
 T.test("fits: lowest stable values on an exact power law give it back", function()
   local rows = {}
   for i, m in ipairs{ 0.1, 5, 25, 130, 700 } do

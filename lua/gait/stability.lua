@@ -102,6 +102,12 @@ function M.job(job)
     local r = { value = b.value, kind = b.kind, side = b.side, good = b.good, bad = b.bad, note = b.note,
                 failing = table.concat(b.failing or {}, " "), ends = {} }
     local pa, pb = b.good_point, b.bad_point
+    -- The bracket's two cycles, for the summary's softest |mu| < 1: they
+    -- lie beyond the grid's, and the located end is read from them.
+    r.cycles = {}
+    for _, p in ipairs{ pa, pb } do
+      if p and p.found then r.cycles[#r.cycles + 1] = plain_point(p) end
+    end
     if b.value and pa then
       for _, key in ipairs{ "k_leg_ratio", "stride_frequency_ratio", "stride_frequency", "k_leg" } do
         local ya, yb = pa[key], pb and pb.found and pb[key]
@@ -187,11 +193,17 @@ function M.summary(results)
       row.k_low, row.k_low_how, row.k_low_kind = lowest(k, "k_leg_ratio")
       row.k_high, row.k_high_how, row.k_high_kind = highest(k, "k_leg_ratio")
       -- Dynamics alone: the softest cycle with max |multiplier| < 1,
-      -- valid gait or not.
-      for _, p in ipairs(k.points) do
+      -- valid gait or not, among the grid's and the bisections' cycles
+      -- (the lowest stable end comes from the latter, so the grid alone
+      -- can put the softest |mu| < 1 above it).
+      local function consider(p)
         if p.found and p.stable and p.k_leg_ratio and (not row.k_dyn or p.k_leg_ratio < row.k_dyn) then
           row.k_dyn, row.k_dyn_failing = p.k_leg_ratio, p.failing
         end
+      end
+      for _, p in ipairs(k.points) do consider(p) end
+      for _, side in ipairs{ "boundary_from", "boundary_to" } do
+        for _, p in ipairs(k[side] and k[side].cycles or {}) do consider(p) end
       end
     end
     local d = s.delay
