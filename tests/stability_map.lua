@@ -65,6 +65,38 @@ T.test("summary: the softest |mu| < 1 counts the bisection's cycles", function()
   T.truthy(row.k_dyn <= row.k_low)
 end)
 
+T.test("figures: every cost point lies inside its panel's range", function()
+  -- A family whose actuators cost 400 times the Taylor line (the large
+  -- horse's gallop does) must still show on the cost figure.
+  local pts = {}
+  for i, v in ipairs{ 0.9, 1, 1.1 } do
+    pts[i] = { value = v, found = true, stable = true, valid = true, max_multiplier = 0.5, failing = "",
+               k_leg_ratio = v, stride_frequency_ratio = v, speed = 4, cot = 1.5, cot_work = 600, cot_taylor = 1.5 }
+  end
+  local results = {}
+  for _, kind in ipairs{ "k_leg", "gallop" } do
+    local r = result(kind, pts); r.animal = "horse_large"; r.mass = 676
+    results[#results + 1] = r
+  end
+  local n = 0
+  for _, fig in ipairs(S.figure_specs(results)) do
+    for _, pnl in ipairs(fig.panels or { fig.spec }) do
+      if pnl.logy then
+        for _, se in ipairs(pnl.series) do
+          for _, y in ipairs(se.y) do
+            n = n + 1
+            if pnl.yrange then
+              T.truthy(y >= pnl.yrange[1] and y <= pnl.yrange[2],
+                string.format("%s: %g outside %g..%g", pnl.title, y, pnl.yrange[1], pnl.yrange[2]))
+            end
+          end
+        end
+      end
+    end
+  end
+  T.truthy(n > 0, "the cost panels plot the points")
+end)
+
 T.test("fits: lowest stable values on an exact power law give it back", function()
   local rows = {}
   for i, m in ipairs{ 0.1, 5, 25, 130, 700 } do

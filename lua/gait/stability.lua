@@ -309,9 +309,8 @@ local function guides(series, xr, yr)
   return series
 end
 
-function M.figures(results, dir, formats)
-  formats = formats or { "png", "svg" }
-  local written = {}
+-- The figures' gnuplot specs (M.figures draws them; tests read them).
+function M.figure_specs(results)
   local mu_yr = { 0, 2.5 }
   local k_xr = { 0.4, 2.2 }
   local f_xr = { 0.5, 3.5 }   -- log x: the stored gallops run at 0.86x to 1.8x the line
@@ -328,22 +327,31 @@ function M.figures(results, dir, formats)
           ylabel = "max |Floquet multiplier|", xrange = f_xr, yrange = mu_yr, logx = true, key = "outside right top",
           series = guides(curves(results, "gallop", "stride_frequency_ratio", "max_multiplier"), f_xr, mu_yr) } },
       layout = { 1, 2 }, size = { 1600, 560 } },
+    -- cot_work spans 0.6 to 400 times the Taylor line over the animals
+    -- (the large horse's gallop): its log axes scale to the data, so no
+    -- family falls off the figure.
     { name = "map_cot", panels = {
         { title = "Trot along k_leg: cot (Kram-Taylor)", xlabel = "k_leg / Farley's", ylabel = "cot / Taylor et al. 1982",
           xrange = k_xr, key = "outside right top",
           series = curves(results, "k_leg", "k_leg_ratio", "cot", function(p) return p.cot_taylor and p.cot / p.cot_taylor end) },
         { title = "Trot along k_leg: cot_work (actuators, eff. 0.25)", xlabel = "k_leg / Farley's",
-          ylabel = "cot_work / Taylor et al. 1982", xrange = k_xr, yrange = { 0.3, 30 }, logy = true, key = "outside right top",
+          ylabel = "cot_work / Taylor et al. 1982", xrange = k_xr, logy = true, key = "outside right top",
           series = curves(results, "k_leg", "k_leg_ratio", "cot_work", function(p) return p.cot_taylor and p.cot_work / p.cot_taylor end) },
         { title = "Gallop along stride frequency: cot", xlabel = "stride frequency / 269 M^-0.14 per min",
           ylabel = "cot / Taylor et al. 1982", xrange = f_xr, logx = true, key = "outside right top",
           series = curves(results, "gallop", "stride_frequency_ratio", "cot", function(p) return p.cot_taylor and p.cot / p.cot_taylor end) },
         { title = "Gallop along stride frequency: cot_work", xlabel = "stride frequency / 269 M^-0.14 per min",
-          ylabel = "cot_work / Taylor et al. 1982", xrange = f_xr, yrange = { 1, 200 }, logy = true, logx = true, key = "outside right top",
+          ylabel = "cot_work / Taylor et al. 1982", xrange = f_xr, logy = true, logx = true, key = "outside right top",
           series = curves(results, "gallop", "stride_frequency_ratio", "cot_work", function(p) return p.cot_taylor and p.cot_work / p.cot_taylor end) } },
       layout = { 2, 2 }, size = { 1600, 1000 } },
   }
-  for _, fig in ipairs(figs) do
+  return figs
+end
+
+function M.figures(results, dir, formats)
+  formats = formats or { "png", "svg" }
+  local written = {}
+  for _, fig in ipairs(M.figure_specs(results)) do
     for _, ext in ipairs(formats) do
       local spec
       if fig.panels then
