@@ -49,6 +49,54 @@ T.test("summary: k_leg's lowest stable, highest stable and softest |mu| < 1", fu
   T.equal(row.k_base_ratio, 1.1)
 end)
 
+T.test("summary: the softest |mu| < 1 counts the bisection's cycles", function()
+  -- The grid's softest stable cycle is the base; the bisection toward a
+  -- lost cycle found a stable, valid one softer, which is also the located
+  -- lower end: the softest |mu| < 1 cannot lie above it.
+  local good = pt(0.96, 0.97, true, true)
+  local r = result("k_leg", { pt(0.9, 0.9, false, false), pt(1, 1.03, true, true) },
+    { value = 0.95, kind = "invalid", side = "from", good = 0.96, bad = 0.94, k_leg_ratio = 0.97,
+      ends = { k_leg_ratio = "lower" }, cycles = { good } }, nil)
+  r.points[1].found = false
+  r.stable_from, r.stable_to = 1, 1
+  local row = S.summary({ r })[1]
+  T.equal(row.k_low, 0.97)
+  T.equal(row.k_dyn, 0.97)
+  T.truthy(row.k_dyn <= row.k_low)
+end)
+
+T.test("figures: every cost point lies inside its panel's range", function()
+  -- A family whose actuators cost 400 times the Taylor line (the large
+  -- horse's gallop does) must still show on the cost figure.
+  local pts = {}
+  for i, v in ipairs{ 0.9, 1, 1.1 } do
+    pts[i] = { value = v, found = true, stable = true, valid = true, max_multiplier = 0.5, failing = "",
+               k_leg_ratio = v, stride_frequency_ratio = v, speed = 4, cot = 1.5, cot_work = 600, cot_taylor = 1.5 }
+  end
+  local results = {}
+  for _, kind in ipairs{ "k_leg", "gallop" } do
+    local r = result(kind, pts); r.animal = "horse_large"; r.mass = 676
+    results[#results + 1] = r
+  end
+  local n = 0
+  for _, fig in ipairs(S.figure_specs(results)) do
+    for _, pnl in ipairs(fig.panels or { fig.spec }) do
+      if pnl.logy then
+        for _, se in ipairs(pnl.series) do
+          for _, y in ipairs(se.y) do
+            n = n + 1
+            if pnl.yrange then
+              T.truthy(y >= pnl.yrange[1] and y <= pnl.yrange[2],
+                string.format("%s: %g outside %g..%g", pnl.title, y, pnl.yrange[1], pnl.yrange[2]))
+            end
+          end
+        end
+      end
+    end
+  end
+  T.truthy(n > 0, "the cost panels plot the points")
+end)
+
 T.test("fits: lowest stable values on an exact power law give it back", function()
   local rows = {}
   for i, m in ipairs{ 0.1, 5, 25, 130, 700 } do

@@ -102,6 +102,12 @@ function M.job(job)
     local r = { value = b.value, kind = b.kind, side = b.side, good = b.good, bad = b.bad, note = b.note,
                 failing = table.concat(b.failing or {}, " "), ends = {} }
     local pa, pb = b.good_point, b.bad_point
+    -- The bracket's two cycles, for the summary's softest |mu| < 1: they
+    -- lie beyond the grid's, and the located end is read from them.
+    r.cycles = {}
+    for _, p in ipairs{ pa, pb } do
+      if p and p.found then r.cycles[#r.cycles + 1] = plain_point(p) end
+    end
     if b.value and pa then
       for _, key in ipairs{ "k_leg_ratio", "stride_frequency_ratio", "stride_frequency", "k_leg" } do
         local ya, yb = pa[key], pb and pb.found and pb[key]
@@ -187,11 +193,17 @@ function M.summary(results)
       row.k_low, row.k_low_how, row.k_low_kind = lowest(k, "k_leg_ratio")
       row.k_high, row.k_high_how, row.k_high_kind = highest(k, "k_leg_ratio")
       -- Dynamics alone: the softest cycle with max |multiplier| < 1,
-      -- valid gait or not.
-      for _, p in ipairs(k.points) do
+      -- valid gait or not, among the grid's and the bisections' cycles
+      -- (the lowest stable end comes from the latter, so the grid alone
+      -- can put the softest |mu| < 1 above it).
+      local function consider(p)
         if p.found and p.stable and p.k_leg_ratio and (not row.k_dyn or p.k_leg_ratio < row.k_dyn) then
           row.k_dyn, row.k_dyn_failing = p.k_leg_ratio, p.failing
         end
+      end
+      for _, p in ipairs(k.points) do consider(p) end
+      for _, side in ipairs{ "boundary_from", "boundary_to" } do
+        for _, p in ipairs(k[side] and k[side].cycles or {}) do consider(p) end
       end
     end
     local d = s.delay
@@ -297,9 +309,8 @@ local function guides(series, xr, yr)
   return series
 end
 
-function M.figures(results, dir, formats)
-  formats = formats or { "png", "svg" }
-  local written = {}
+-- The figures' gnuplot specs (M.figures draws them; tests read them).
+function M.figure_specs(results)
   local mu_yr = { 0, 2.5 }
   local k_xr = { 0.4, 2.2 }
   local f_xr = { 0.5, 3.5 }   -- log x: the stored gallops run at 0.86x to 1.8x the line
@@ -316,22 +327,31 @@ function M.figures(results, dir, formats)
           ylabel = "max |Floquet multiplier|", xrange = f_xr, yrange = mu_yr, logx = true, key = "outside right top",
           series = guides(curves(results, "gallop", "stride_frequency_ratio", "max_multiplier"), f_xr, mu_yr) } },
       layout = { 1, 2 }, size = { 1600, 560 } },
+    -- cot_work spans 0.6 to 400 times the Taylor line over the animals
+    -- (the large horse's gallop): its log axes scale to the data, so no
+    -- family falls off the figure.
     { name = "map_cot", panels = {
         { title = "Trot along k_leg: cot (Kram-Taylor)", xlabel = "k_leg / Farley's", ylabel = "cot / Taylor et al. 1982",
           xrange = k_xr, key = "outside right top",
           series = curves(results, "k_leg", "k_leg_ratio", "cot", function(p) return p.cot_taylor and p.cot / p.cot_taylor end) },
         { title = "Trot along k_leg: cot_work (actuators, eff. 0.25)", xlabel = "k_leg / Farley's",
-          ylabel = "cot_work / Taylor et al. 1982", xrange = k_xr, yrange = { 0.3, 30 }, logy = true, key = "outside right top",
+          ylabel = "cot_work / Taylor et al. 1982", xrange = k_xr, logy = true, key = "outside right top",
           series = curves(results, "k_leg", "k_leg_ratio", "cot_work", function(p) return p.cot_taylor and p.cot_work / p.cot_taylor end) },
         { title = "Gallop along stride frequency: cot", xlabel = "stride frequency / 269 M^-0.14 per min",
           ylabel = "cot / Taylor et al. 1982", xrange = f_xr, logx = true, key = "outside right top",
           series = curves(results, "gallop", "stride_frequency_ratio", "cot", function(p) return p.cot_taylor and p.cot / p.cot_taylor end) },
         { title = "Gallop along stride frequency: cot_work", xlabel = "stride frequency / 269 M^-0.14 per min",
-          ylabel = "cot_work / Taylor et al. 1982", xrange = f_xr, yrange = { 1, 200 }, logy = true, logx = true, key = "outside right top",
+          ylabel = "cot_work / Taylor et al. 1982", xrange = f_xr, logy = true, logx = true, key = "outside right top",
           series = curves(results, "gallop", "stride_frequency_ratio", "cot_work", function(p) return p.cot_taylor and p.cot_work / p.cot_taylor end) } },
       layout = { 2, 2 }, size = { 1600, 1000 } },
   }
-  for _, fig in ipairs(figs) do
+  return figs
+end
+
+function M.figures(results, dir, formats)
+  formats = formats or { "png", "svg" }
+  local written = {}
+  for _, fig in ipairs(M.figure_specs(results)) do
     for _, ext in ipairs(formats) do
       local spec
       if fig.panels then
