@@ -87,9 +87,9 @@ end
 -- "Fresh": Newton from the neighbouring point's cycle (the base from the
 -- animal's own start), at the point's parameters set by hand, without the
 -- family's secant on the targets.  Not from the stored start at every
--- point: at k_leg x 1.04 that start settles onto a second, unstable orbit
--- (max |multiplier| 1.08, speed 2.753 m/s, the hind right leg swinging
--- 8.7 rad/s against 6.75) that coexists with the family's (0.97).
+-- point: a start off the family can settle onto another orbit (the goat
+-- of 2026-12-20 did at k_leg x 1.04: max |multiplier| 1.08 against the
+-- family's 0.97; today's goat lands on the family's own there).
 T.test("goat trot along k_leg: each point is the cycle a fresh gait.cycle finds there", function()
   local f = family1()
   T.equal(#f.points, 2)
