@@ -401,6 +401,9 @@ function Animal.__newindex(a, k, v)
 end
 
 A.Animal = Animal
+-- The methods, for a module that defines one and requires this one (a:tune,
+-- lua/gait/recipe.lua).
+A.methods = methods
 
 -- gait.animal(name | path | table)
 function A.new(x)

@@ -11,7 +11,7 @@ local core = require "gait.core"
 local A = {}
 for _, name in ipairs{ "help", "path", "fit", "plot", "quadruped", "animal", "controller", "run", "cycle", "figures",
                        "draw", "search", "refine", "problem", "continuation", "family", "starting",
-                       "acceptance", "mpi", "jobs", "allometry", "traceback" } do
+                       "acceptance", "mpi", "jobs", "allometry", "recipe", "traceback" } do
   A[name] = require("gait." .. name)
 end
 local help, path, fit, plot, quadruped = A.help, A.path, A.fit, A.plot, A.quadruped

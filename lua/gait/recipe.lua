@@ -1,0 +1,641 @@
+-- gait's search recipe, the one scripts/search_all.lua runs on the six
+-- animals and a:tune runs on any animal: stages of gait.search (a GA for
+-- running that repeats, one for a stable cycle, one for the swing's
+-- shape), a trim of the speed and k_leg, a rescue by the simplex
+-- (gait.refine) and one on the first failing variant, each scored by the
+-- strict objective, and the strict acceptance (gait.acceptance) as judge.
+-- doc/search.md describes it; doc/research-log.md (2026-12-24) how it was
+-- found.  The numbers of each step are the ones the stored gaits were
+-- found with: changing them changes what search_all writes.
+--
+-- Every step takes o = { seed, threads, quiet [, budget] }.  With
+-- o.budget (a:tune's), each step is sized to what is left of it and left
+-- out when it does not fit; without one the steps are as search_all
+-- always ran them.
+local core = require "gait.core"
+local run = require "gait.run"
+local search = require "gait.search"
+local refine = require "gait.refine"
+local problem = require "gait.problem"
+local starting = require "gait.starting"
+local acceptance = require "gait.acceptance"
+local animal = require "gait.animal"
+
+local M = {}
+
+-- The evaluations of one acceptance: its base run and its four variants,
+-- each with its cycle certificate.  An evaluation, everywhere here, is one
+-- run of the gait (with its certificate when the step asks for one): a
+-- search's candidate, a simplex vertex, a trim's probe, an acceptance case.
+local JUDGE = 1 + #acceptance.variants
+
+-- The budget hooks; without a budget they let everything through.
+local function afford(o, n) return not o.budget or o.budget:left() >= n end
+local function spent(o, n) if o.budget then o.budget:spend(n) end end
+-- A GA's generations within the budget (each runs the whole population;
+-- then the best is run once more, for s.run).
+local function generations(o, population, gens)
+  if not o.budget then return gens end
+  return math.min(gens, math.floor((o.budget:left() - 1) / population))
+end
+-- A simplex's evaluations within the budget, or nil when it does not fit.
+-- gait.refine checks its count between iterations, and one iteration (a
+-- shrink) evaluates up to n + 2 points, and it starts with n + 2: so at
+-- most max + n + 2 are run, and max must be at least n + 1; then the best
+-- is run once more, for s.run.
+local function simplex_evaluations(o, params, max)
+  if not o.budget then return max end
+  local n = 0
+  for _ in pairs(params) do n = n + 1 end
+  local cap = math.min(max, o.budget:left() - (n + 3))
+  if cap < n + 2 then return nil end
+  return cap
+end
+
+local sqrt = math.sqrt
+
+-- The search ranges of the first stage, around the starting set p (of
+-- animal a): wider than gait.search_defaults, since the starting sets were
+-- found for other animals.  Trot: springs within Farley et al.'s band of
+-- about +-40 % around Table 1's (the gallop keeps the trot's springs),
+-- target speeds -15..+25 %, angles +-0.2 rad.  Gallop: the ranges reach
+-- where the stored gallops were found (README "The stored gaits"; their
+-- shoulder targets lie 0.1-0.56 rad above the G sets', clock periods at
+-- 0.54-1.84 and leg PD frequencies at 1.3-6.4 times theirs).
+local function wide_ranges(a, g)
+  local p = a[g]
+  local T = sqrt(a.leg_length / 9.81)
+  local r = {
+    fore_target = { 0.85 * p.fore_target, 1.25 * p.fore_target },
+    hind_target = { 0.85 * p.hind_target, 1.25 * p.hind_target },
+    hip_target = { p.hip_target - 0.2, p.hip_target + 0.2 },
+    shoulder_target = { p.shoulder_target - 0.2, p.shoulder_target + 0.2 },
+    gain = { 0.5 * p.gain, 2 * p.gain },
+    retract_speed = { 0.5 * p.retract_speed, math.min(1.5 * p.retract_speed, 1.2) },
+    lengthen_at = { 0.4, 1 },
+    swing_length = { 0.5, 0.85 },
+    ["pd.leg"] = { p.pd.leg, 3 * p.pd.leg },
+  }
+  if g == "trot" then
+    r["fore.stiffness"] = { 0.6 * a.fore.stiffness, 1.4 * a.fore.stiffness }
+    r["hind.stiffness"] = { 0.6 * a.hind.stiffness, 1.4 * a.hind.stiffness }
+    r.delay = { 0, 0.15 * T }
+    r.lengthen = { 0, 1 }
+  else
+    local U = sqrt(9.81 * a.leg_length)
+    r.fore_target[2] = 1.45 * p.fore_target
+    r.hip_target[2] = p.hip_target + 0.3
+    r.shoulder_target[2] = p.shoulder_target + 0.6
+    r["pd.leg"][2] = 7 * p.pd.leg
+    r.period = { 0.5 * p.period, 2 * p.period }
+    r.fore_delay = { 0.25 * p.fore_delay, 1.6 * p.fore_delay }
+    r.lengthen_at_fore = { 0.4, 1 }
+    r["start.vy"] = { -0.2 * U, 0.3 * U }
+    r["start.height"] = { 0, 0.08 * a.leg_length }
+  end
+  return r
+end
+
+-- Ranges of a later stage: `width` (a quarter unless given) of each range's
+-- width either side of the best so far, inside the range; `only`, if given,
+-- keeps just the parameters it names.
+local function narrowed(ranges, best, width, only)
+  local r = {}
+  local keep
+  if only then keep = {} for _, n in ipairs(only) do keep[n] = true end end
+  for name, lh in pairs(ranges) do
+    if keep and not keep[name] then goto skip end
+    local w = (width or 0.25) * (lh[2] - lh[1])
+    local v = best[name]
+    r[name] = { math.max(lh[1], v - w), math.min(lh[2], v + w) }
+    ::skip::
+  end
+  return r
+end
+
+-- The recipe: stage 1 looks for running that repeats (short runs, wide
+-- ranges, a large population; the gallop's is larger, since almost every
+-- random gallop fails in its first stride); stage 2 for a stable cycle near
+-- the targets (full runs, the Floquet certificate in the cost).  A stage
+-- stops early once its target cost is reached: stage 1 at a periodic valid
+-- gait near the targets (trot: 30 e_u^2 + 3 e_k^2 under 0.1, so k_leg
+-- counts from the start: at 0.2 the goat's trot stopped at k_leg +24 %,
+-- on a gait that fell at 5 % softer springs; gallop: 30 e_u^2 under 0.25,
+-- about 9 %), stage 2
+-- at a stable one within the acceptance (0.1 max|mu| + 100 e_u^2 + 10 e_k^2
+-- under 0.2; the weights in the ratio of the acceptance's bounds squared,
+-- 5 % and 15 %, and higher than stage 1's, since a gait that runs fast on a
+-- narrow ridge, where slower neighbours land short or fall, is hard to
+-- slow afterwards: the large dog's trot, the goat's and the small horse's
+-- gallops came out 6-9 % fast so).  Stage 3 runs only when stage 2 ended
+-- above cost 1 (not valid, or not stable): candidates that repeat are most often
+-- invalid by a little (a swing foot 1-3 % of L0 into the ground, a leg
+-- landing short), so it searches the swing's shape alone, a tenth of the
+-- first ranges' widths either side of the best, with the speed weighted
+-- less (the trim below restores it).
+local stages = {
+  trot = {
+    { name = "repeat", population = 40, generations = 15, strides = 12, settle = 6, target = 0.1, stall = 8,
+      w_speed = 30, w_k_leg = 3, strict = true },
+    { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.2, stall = 5,
+      stability = true, w_speed = 100, w_k_leg = 10, strict = true },
+    { name = "clear", population = 16, generations = 8, strides = 20, settle = 10, target = 0.15, stall = 4,
+      stability = true, w_speed = 10, w_k_leg = 1, width = 0.1, skip_below = 1, strict = true,
+      params = { "swing_length", "lengthen_at", "pd.leg", "retract_speed", "hip_target", "shoulder_target", "delay" } },
+  },
+  gallop = {
+    { name = "repeat", population = 80, generations = 25, strides = 12, settle = 6, target = 0.25, stall = 10,
+      w_speed = 30, strict = true },
+    { name = "stable", population = 24, generations = 10, strides = 20, settle = 10, target = 0.2, stall = 5,
+      stability = true, w_speed = 100, strict = true },
+    { name = "clear", population = 16, generations = 8, strides = 20, settle = 10, target = 0.15, stall = 4,
+      stability = true, w_speed = 10, width = 0.1, skip_below = 1, strict = true,
+      params = { "swing_length", "lengthen_at", "lengthen_at_fore", "pd.leg", "retract_speed", "hip_target",
+                 "shoulder_target" } },
+  },
+}
+
+local function relerr(x, want) return (x - want) / want end
+
+-- For the log of a trim or a rescue of gait g of a: a function that, once
+-- a has been moved, tells how far ("targets x f / h", with springs also
+-- ", springs x k").
+local function moves_from(a, g)
+  local fore, hind, k = a[g].fore_target, a[g].hind_target, a.fore.stiffness
+  return function(springs)
+    return string.format("targets x %.3g / %.3g%s", a[g].fore_target / fore, a[g].hind_target / hind,
+      springs and string.format(", springs x %.3g", a.fore.stiffness / k) or "")
+  end
+end
+
+-- Then the trim: a GA's best lies within its ranges' resolution of the
+-- targets, and the speed is what the acceptance judges most finely.  When
+-- the run is more than 2 % off the judged speed (or, in the trot, the
+-- body-support k_leg more than 7 % off Farley's: the strict objective's
+-- aims, inside the acceptance's 3 % and 10 %), a small search (16 x 8) over the two
+-- stance targets, the touchdown angles and the retraction speed (in the
+-- gallop also the clock period; in the trot the two limb springs when
+-- k_leg is off, since it follows them) weighted to those errors.  A
+-- search, not a continuation of the limit cycle: its candidates run from
+-- the animal's own start, as the stored file will, while a cycle followed
+-- by Newton can lie outside that start's basin.
+-- Returns what it did, for the log.
+local function trim(a, g, o)
+  if not afford(o, 1) then return "" end
+  spent(o, 1)
+  local r = run.run(a, g, { strides = 20 })
+  if r.status ~= "ok" or not r.speed then return "" end
+  local du = relerr(r.speed, a[g].speed)
+  local dk = g == "trot" and r.k_leg and relerr(r.k_leg, run.farley_k_leg(a.mass)) or 0
+  if math.abs(du) <= 0.02 and math.abs(dk) <= 0.07 then return "" end
+  -- The touchdown angles and the retraction speed with the stance targets:
+  -- a gait near a fall at lower targets (the large dog's trot falls at 5 %
+  -- lower ones) may run slower once its legs land at other angles; in the
+  -- gallop the clock period too (gait.refine_defaults' ranges, the trot's
+  -- springs only when k_leg is off).
+  local before = moves_from(a, g)
+  -- k_leg far off: first both limb springs scaled by Farley's k_leg over
+  -- the run's (the paper tuned the springs by k_leg; the body-support
+  -- k_leg of a trot follows its stance springs nearly in proportion), kept
+  -- if the gait still runs.  A search range alone reaches too little: the
+  -- large dog's trot stayed 36 % soft with its springs at 1.4 x Table 1's.
+  -- When the whole way falls, half of it (in ratio): the large dog's trot
+  -- fell at 1.56 x its springs.
+  if g == "trot" and math.abs(dk) > 0.07 then
+    for _, f in ipairs{ 1 / (1 + dk), 1 / sqrt(1 + dk) } do
+      if not afford(o, 1) then break end
+      spent(o, 1)
+      local b = a:copy()
+      b.fore.stiffness, b.hind.stiffness = b.fore.stiffness * f, b.hind.stiffness * f
+      if run.run(b, g, { strides = 20 }).status == "ok" then
+        a.fore.stiffness, a.hind.stiffness = b.fore.stiffness, b.hind.stiffness
+        break
+      end
+    end
+  end
+  local params = refine.refine_defaults(a, g)
+  if g == "trot" and math.abs(dk) <= 0.07 then params["fore.stiffness"], params["hind.stiffness"] = nil, nil end
+  local gens = generations(o, 16, 8)
+  if gens < 1 then return before(params["fore.stiffness"] ~= nil) .. " (no search: budget)" end
+  local s = search.search(a, g, { params = params, population = 16, generations = gens, stability = true,
+                                w_speed = 100, w_k_leg = 10, target = 0.1, seed = o.seed + 7, strict = true,
+                                threads = o.threads, quiet = o.quiet })
+  spent(o, s.evaluations + (s.run and 1 or 0))
+  s:apply(a)
+  return string.format("%s (cost %.3g)", before(params["fore.stiffness"] ~= nil), s.cost)
+end
+
+-- After a failure, the rescue: the simplex (gait.refine), from the gait
+-- as the trim left it.  The region that passes can be a few per cent wide
+-- in a few directions at once, too narrow for a population drawn over
+-- ranges: the goat's trot of seed 4 ran 6.6 % fast after the trim (which
+-- kept its start) and passes at a 10 % lower hind target alone, where 5 %
+-- lower targets on both legs lose periodicity (README, "Searching all
+-- twelve").  Over gait.refine_defaults' ranges (the trim's parameters, in
+-- the trot always with the limb springs, since k_leg follows them), edges
+-- of 15 % of the ranges, downhill in the trim's cost; with `swing` (a run
+-- that is not a valid gait) also over the swing's shape (the swing length,
+-- when it lengthens, the leg's PD).  Without the Floquet certificate
+-- unless the cycle is what fails (`stability`): the candidates lie near a
+-- gait that repeats, and the judge certifies the one kept; so one
+-- evaluation is a 30-stride run, and 80 take 1-8 s (with the certificate
+-- 10-35 s).  Not in place of the trim: a walk downhill from the start does
+-- not make the trim's larger moves (the large horse's trot of seed 3
+-- passes after the trim's +12 % on the fore target; as the trim, the
+-- simplex took it to an unstable cycle).  Returns what it did, for the log.
+local function simplex(a, g, swing, stability, o)
+  local before = moves_from(a, g)
+  -- The target: without the certificate 0.02, inside the strict aims (a
+  -- speed 1.4 % off costs it alone), since a gait the base run passes at
+  -- cost 0.09 can still fail its variants (the small dog's gallop of seed
+  -- 1: flight 5.5 % in the base, 4.9 % at ground damping x 2); with it
+  -- 0.1, as 0.1 max|multiplier| is part of the cost.
+  local params = refine.refine_defaults(a, g, swing)
+  local evaluations = simplex_evaluations(o, params, 80)
+  if not evaluations then return "no simplex: budget" end
+  local s = refine.refine(a, g, { params = params, step = 0.15, evaluations = evaluations,
+                                target = stability and 0.1 or 0.02, w_speed = 100, w_k_leg = 10,
+                                stability = stability, strict = true,
+                                threads = o.threads })
+  spent(o, s.evaluations + (s.run and 1 or 0))
+  s:apply(a)
+  return string.format("simplex over %d%s%s, %d evaluations: %s, cost %.3g", #s.names,
+    swing and " with the swing" or "", stability and " with the certificate" or "", s.evaluations,
+    before(g == "trot"), s.cost)
+end
+
+
+-- The strict acceptance (gait.acceptance: the base run and its four
+-- variants, each certified by gait.cycle), into row, of the animal as its
+-- file will hold it: a copy, so neither the runs nor the cycles start from
+-- a state a trim's c:apply left on a (that state lives only as long as the
+-- animal object, and is never saved).
+local function judge(a, g, row, o)
+  a = a:copy()
+  spent(o, JUDGE)
+  local v = acceptance.acceptance(a, g, { threads = o.threads })
+  local base = v.case.base
+  local du = base.speed and relerr(base.speed, a[g].speed) or nil
+  local dk = g == "trot" and base.k_leg and relerr(base.k_leg, run.farley_k_leg(a.mass)) or nil
+  row.du, row.dk = du, dk
+  row.ran, row.valid = base.status == "ok", base.status == "ok" and base.valid == true
+  row.mu = base.max_multiplier
+  row.stable = row.mu ~= nil and row.mu <= acceptance.bounds.multiplier
+  row.passes = v.passes
+  row.verdict = v
+  -- Why not, for the log: the failed checks, the base's first.  How far
+  -- from passing, to keep the nearest attempt when none passes: a whole
+  -- unit for each failed check without a size, and for one with a size
+  -- its shortfall relative to its bound (capped at a unit).
+  local why, miss = {}, 0
+  for _, c in ipairs(v.checks) do
+    if not c.pass then
+      if #why < 4 then
+        why[#why + 1] = type(c.value) == "number" and string.format("%s %.3g", c.name, c.value) or c.name
+      end
+      local short = type(c.margin) == "number" and type(c.bound) == "number" and c.bound ~= 0 and
+        math.min(1, -c.margin / c.bound) or 1
+      miss = miss + (short == short and short or 1)
+    end
+  end
+  if #why == 4 then why[#why + 1] = "..." end
+  row.why = table.concat(why, ", ")
+  row.miss = miss
+end
+
+-- The first variant that fails a verdict whose base checks all pass, with
+-- whether it fails by validity (or periodicity, or its run) and by its
+-- cycle; nil when the base fails or no variant does.
+local function failing_variant(v)
+  local bad = {}
+  for _, c in ipairs(v.checks) do
+    if not c.pass then
+      local who, what = c.name:match("^(.-): (.*)$")
+      if who == "base" then return nil end
+      bad[who] = bad[who] or {}
+      if what == "max|multiplier|" then bad[who].unstable = true else bad[who].invalid = true end
+    end
+  end
+  for _, var in ipairs(acceptance.variants) do
+    local b = bad[var.name]
+    if b then return { v = var, invalid = b.invalid or false, unstable = b.unstable or false } end
+  end
+  return nil
+end
+
+-- The judgement of another version of the gait, into row.
+local function take_judgement(row, other)
+  for _, k in ipairs{ "du", "dk", "mu", "passes", "why", "miss", "ran", "valid", "stable" } do row[k] = other[k] end
+end
+
+-- The ranges of stage 1 and, for a start that already runs near the
+-- targets (a donor's gait, the stored one, the animal's present one), its
+-- parameters as the best so far, in the search's terms (a switch as a
+-- number).  keep_springs: the trot's springs carry the animal's gallop:
+-- they stay when its k_leg is within the aim, and move only when they must.
+local function around(a, g, keep_springs, o)
+  local wide = wide_ranges(a, g)
+  if keep_springs and g == "trot" then
+    spent(o, 1)
+    local r = run.run(a, g, { strides = 20 })
+    local dk = r.k_leg and relerr(r.k_leg, run.farley_k_leg(a.mass))
+    if dk and math.abs(dk) <= 0.07 then wide["fore.stiffness"], wide["hind.stiffness"] = nil, nil end
+  end
+  local best = {}
+  for name in pairs(wide) do
+    local t, k = problem.slot(a, g, name)
+    best[name] = name == "lengthen" and (t[k] == "aerial" and 0.75 or 0.25) or t[k]
+  end
+  return wide, best
+end
+
+-- The stages on a (moved in place), from ranges wide and, when given, the
+-- best so far (then stage 1 is left out); each stage's record into row.
+-- Returns the best parameters and their cost.
+local function searches(a, g, row, wide, best, try, o)
+  local ranges, cost = wide, math.huge
+  for k, st in ipairs(stages[g]) do
+    if st.skip_below and cost < st.skip_below then break end
+    if k == 1 and best then goto next_stage end
+    if k > 1 then ranges = narrowed(st.params and wide or ranges, best, st.width, st.params) end
+    do
+      local gens = generations(o, st.population, st.generations)
+      if gens < 1 then break end
+      local s = search.search(a, g, {
+        params = ranges, population = st.population, generations = gens,
+        strides = st.strides, settle = st.settle, target = st.target, stall = st.stall,
+        stability = st.stability, w_speed = st.w_speed, w_k_leg = st.w_k_leg, strict = st.strict,
+        seed = o.seed + 100 * k + 1000 * (try - 1), threads = o.threads, quiet = o.quiet,
+      })
+      spent(o, s.evaluations + (s.run and 1 or 0))
+      s:apply(a)
+      best, cost = s.params, s.cost
+      row.stages[#row.stages + 1] = { name = st.name, cost = s.cost, generations = s.generations,
+                                      evaluations = s.evaluations, wall = s.wall_time }
+    end
+    ::next_stage::
+  end
+  return best, cost
+end
+
+-- One attempt at gait g of the animal base: the stages, the trim, the
+-- simplex after a failure, the acceptance.  Returns the row for the table
+-- and the animal found.
+--
+-- start says where it starts: a dimensionless set (1: the nearest in
+-- Froude speed, 2: the other, a different region, where a new seed alone
+-- mostly finds the first one's basin again), or a donor, an animal of
+-- nearly the same size whose gait g passed earlier in this run, moved to
+-- base by gait.transfer with its springs by size.  A donor's gait already
+-- repeats near the targets, so stage 1 is left out.
+local function attempt(base, g, springs, try, start, o)
+  local a, set, from
+  if start == "stored" then
+    a, set, from = base:copy(), "stored", string.format("%s's stored %s", base.name, g)
+  elseif type(start) == "table" then
+    a, set = starting.transfer(start, base, g, "size"), start.name
+    from = string.format("%s's %s (gait.transfer)", start.name, g)
+  else
+    a, set = starting.starting(base, g, start)
+    from = string.format("gait.starting (set %s)", set)
+  end
+  if springs then a.fore.stiffness, a.hind.stiffness = springs[1], springs[2] end
+  local row = { animal = base.name, gait = g, set = set, from = from, stages = {}, try = try }
+  local wide, best = nil, nil
+  if type(start) == "table" or start == "stored" then wide, best = around(a, g, start == "stored", o)
+  else wide = wide_ranges(a, g) end
+  searches(a, g, row, wide, best, try, o)
+  local t0 = core.wall_clock()
+  local untrimmed = a:copy()
+  row.trim = trim(a, g, o)
+  judge(a, g, row, o)
+  if not row.passes and row.trim ~= "" then
+    -- A trim that lost the gait (gait.cycle's certificate can disagree
+    -- with the search's at a non-smooth orbit) is undone if the gait
+    -- passed without it.
+    local before = {}
+    judge(untrimmed, g, before, o)
+    if before.passes then
+      a = untrimmed
+      take_judgement(row, before)
+      row.trim = row.trim .. "; undone"
+    end
+  end
+  -- The rescue, with the swing's shape when the run is not a valid gait,
+  -- and with the Floquet certificate when the cycle is what fails.
+  local cycle_fails = row.ran and row.valid and not row.stable
+  if not row.passes and row.ran then
+    local rescued = a:copy()
+    local what = "rescue: " .. simplex(rescued, g, not row.valid, cycle_fails, o)
+    local after = {}
+    judge(rescued, g, after, o)
+    if after.passes or after.miss < row.miss then
+      a = rescued
+      take_judgement(row, after)
+    else
+      what = what .. ", not kept"
+    end
+    row.trim = row.trim == "" and what or row.trim .. "; " .. what
+  end
+  -- A gait whose base run passes but a variant fails sits near a bound
+  -- that the variant moves (the small horse's gallop of seed 1 landed
+  -- lengthening at 0.012 sqrt(g L0) at ground damping x0.5, against
+  -- 0.01): the simplex again, on the first failing variant's animal (its
+  -- ground, or its step), with the swing or the certificate as that
+  -- variant fails; kept if the gait, judged on the base again, is nearer
+  -- to passing.
+  local variant = not row.passes and row.verdict and failing_variant(row.verdict)
+  if variant then
+    local b = a:copy()
+    local o = { dt = b.dt }
+    variant.v.apply(b, o)
+    b.dt = o.dt
+    local what = "on " .. variant.v.name .. ": " .. simplex(b, g, variant.invalid, variant.unstable, o)
+    local moved = a:copy()
+    moved[g] = b[g]
+    if g == "trot" then moved.fore.stiffness, moved.hind.stiffness = b.fore.stiffness, b.hind.stiffness end
+    local after = {}
+    judge(moved, g, after, o)
+    if after.passes or after.miss < row.miss then
+      a = moved
+      take_judgement(row, after)
+    else
+      what = what .. ", not kept"
+    end
+    row.trim = row.trim == "" and what or row.trim .. "; " .. what
+  end
+  row.trim_wall = core.wall_clock() - t0
+  return row, a
+end
+
+
+-- a:tune's budget: seconds of wall time or { evaluations = N }.  left()
+-- keeps back one acceptance, the verdict on what the step being sized
+-- finds.  In seconds, evaluations are converted at the wall time that
+-- those so far took each (the first acceptance, which always runs, gives
+-- the first rate): a step is sized to end within the budget, never cut
+-- short, so the end can pass it by what that estimate misses.
+local function new_budget(spec)
+  local b = { used = 0, t0 = core.wall_clock() }
+  if type(spec) == "number" then b.seconds = spec else b.evaluations = spec.evaluations end
+  function b.spend(self, n) self.used = self.used + n end
+  function b.left(self)
+    if self.evaluations then return self.evaluations - self.used - JUDGE end
+    local wall = core.wall_clock() - self.t0
+    if self.used == 0 then return math.huge end
+    return math.floor((self.seconds - wall) / (wall / self.used)) - JUDGE
+  end
+  return b
+end
+
+local tune_opts = { budget = true, seed = true, threads = true, quiet = true }
+
+local function whole(v, lo) return math.type(v) == "integer" and v >= lo or
+  type(v) == "number" and v == math.floor(v) and v >= lo and v < 2 ^ 31 end
+
+local function check_tune(a, g, opts)
+  local function bad(fmt, ...) error(string.format("a:tune: " .. fmt, ...), 4) end
+  if getmetatable(a) ~= animal.Animal then
+    bad("expected an animal (call it as a:tune(gait, opts)), got %s", type(a))
+  end
+  if g ~= "trot" and g ~= "gallop" then bad("gait: expected \"trot\" or \"gallop\", got %s", tostring(g)) end
+  if type(rawget(a, g)) ~= "table" then bad("gait: %s has no %s parameters", tostring(a.name), g) end
+  if opts == nil then opts = {} end
+  if type(opts) ~= "table" then bad("opts: expected a table, got %s", type(opts)) end
+  for k in pairs(opts) do
+    if not tune_opts[k] then bad("unknown option %s (expected budget, seed, threads, quiet)", tostring(k)) end
+  end
+  local budget = opts.budget == nil and 120 or opts.budget
+  if type(budget) == "number" then
+    if not (budget > 0 and budget < math.huge) then
+      bad("budget: expected seconds > 0 (or { evaluations = N }), got %s", tostring(budget))
+    end
+  elseif type(budget) == "table" then
+    for k in pairs(budget) do
+      if k ~= "evaluations" then bad("budget: unknown field %s (expected { evaluations = N })", tostring(k)) end
+    end
+    if not whole(budget.evaluations, JUDGE) then
+      bad("budget.evaluations: expected a whole number >= %d (one acceptance: the base run and its %d variants), got %s",
+        JUDGE, JUDGE - 1, tostring(budget.evaluations))
+    end
+  else
+    bad("budget: expected seconds (a number) or { evaluations = N }, got %s", type(budget))
+  end
+  if opts.seed ~= nil and not whole(opts.seed, 1) then
+    bad("seed: expected a whole number >= 1, got %s", tostring(opts.seed))
+  end
+  if opts.threads ~= nil and not whole(opts.threads, 1) then
+    bad("threads: expected a whole number >= 1, got %s", tostring(opts.threads))
+  end
+  return budget, opts
+end
+
+-- rep = a:tune(g, opts): the recipe from the animal's present gait, for an
+-- animal nobody tuned (gait.allometric, gait.scale, a user's own).  First
+-- the acceptance of the gait as it is; then the trim, the rescue and the
+-- rescue on a failing variant, each kept when it brings the gait nearer to
+-- passing; then, while the budget lasts, the stages from the best so far
+-- (stage 1 left out, as for a donor's gait: it already runs), each round
+-- with new seeds, followed by the trim and the rescues again.  Stops at
+-- the first gait that passes.  Only a[g] and, in the trot, the limb
+-- springs are searched (the trot sets them, by k_leg, as in search_all);
+-- they are written into a only when the gait found passes.
+local function tune(a, g, opts)
+  local spec
+  spec, opts = check_tune(a, g, opts)
+  local o = { seed = opts.seed or 1, threads = opts.threads, quiet = opts.quiet ~= false, budget = new_budget(spec) }
+  local t0 = core.wall_clock()
+  local steps = {}
+  local best, row = a:copy(), {}
+  judge(best, g, row, o)
+  steps[1] = "as it is: " .. (row.passes and "passes" or row.why)
+  -- Keeps (b, r) when it is nearer to passing than the best so far.
+  local function consider(b, r, what)
+    local kept = r.passes or r.miss < row.miss
+    if kept then best, row = b, r end
+    steps[#steps + 1] = string.format("%s: %s%s", what, r.passes and "passes" or r.why, kept and "" or " (not kept)")
+    return kept
+  end
+  -- The trim and the two rescues of attempt(), on cur (judged as cur_row),
+  -- each from the last one that came nearer.
+  local function polish(cur, cur_row)
+    local function step(b, what)
+      local r = {}
+      judge(b, g, r, o)
+      if consider(b, r, what) or r.miss < cur_row.miss then cur, cur_row = b, r end
+    end
+    if not cur_row.passes and afford(o, 1 + JUDGE) then
+      local b = cur:copy()
+      local what = trim(b, g, o)
+      if what ~= "" then step(b, "trim: " .. what) end
+    end
+    if not cur_row.passes and cur_row.ran and afford(o, JUDGE + 1) then
+      local b = cur:copy()
+      local what = simplex(b, g, not cur_row.valid, cur_row.valid and not cur_row.stable, o)
+      if what ~= "no simplex: budget" then step(b, "rescue: " .. what) end
+    end
+    local variant = not cur_row.passes and cur_row.verdict and failing_variant(cur_row.verdict)
+    if variant and afford(o, JUDGE + 1) then
+      local b = cur:copy()
+      local vo = { dt = b.dt }
+      variant.v.apply(b, vo)
+      b.dt = vo.dt
+      local what = simplex(b, g, variant.invalid, variant.unstable, o)
+      if what ~= "no simplex: budget" then
+        local moved = cur:copy()
+        moved[g] = b[g]
+        if g == "trot" then moved.fore.stiffness, moved.hind.stiffness = b.fore.stiffness, b.hind.stiffness end
+        step(moved, "on " .. variant.v.name .. ": " .. what)
+      end
+    end
+  end
+  if not row.passes then polish(best, row) end
+  local try = 1
+  while not row.passes and afford(o, stages[g][2].population + 1) do
+    local b = best:copy()
+    local srow = { stages = {} }
+    local wide, from = around(b, g, true, o)
+    searches(b, g, srow, wide, from, try, o)
+    if #srow.stages == 0 then break end
+    local r = {}
+    judge(b, g, r, o)
+    local names = {}
+    for _, st in ipairs(srow.stages) do names[#names + 1] = string.format("%s %.3g", st.name, st.cost) end
+    consider(b, r, string.format("stages (seeds of try %d): %s", try, table.concat(names, ", ")))
+    if not r.passes then polish(b, r) end
+    try = try + 1
+  end
+  local failing = {}
+  for _, c in ipairs(row.verdict.checks) do if not c.pass then failing[#failing + 1] = c.name end end
+  if row.passes then
+    local found = best:copy()
+    a[g] = found[g]
+    if g == "trot" then a.fore.stiffness, a.hind.stiffness = found.fore.stiffness, found.hind.stiffness end
+  end
+  return { passed = row.passes == true, failing = failing, seconds = core.wall_clock() - t0,
+           evaluations = o.budget.used, seed = o.seed, budget = spec, steps = steps,
+           best = not row.passes and best or nil }
+end
+
+M.stages, M.wide_ranges, M.narrowed, M.relerr, M.moves_from = stages, wide_ranges, narrowed, relerr, moves_from
+M.trim, M.simplex, M.judge, M.failing_variant, M.take_judgement = trim, simplex, judge, failing_variant, take_judgement
+M.around, M.searches, M.attempt, M.tune = around, searches, attempt, tune
+
+-- An animal's method, added here since this module requires the animal's
+-- (through the searches) and not the other way round.
+animal.methods.tune = tune
+
+local ok, help = pcall(require, "gait.help")
+if ok and help.register then
+  pcall(help.register, "a:tune", "rep = a:tune(\"trot\"|\"gallop\", { budget = seconds | { evaluations = N }, seed, threads, quiet })",
+    "search_all's recipe from the animal's present gait until it passes gait.acceptance or the budget (default 120 s) ends",
+    "The acceptance of the gait as it is, then the trim, the simplex rescue and the rescue on a failing variant, then\n" ..
+    "rounds of the stable and swing stages from the best so far (new seeds each round), each followed by the trim and\n" ..
+    "the rescues. rep = { passed, failing (names of the checks that fail), seconds, evaluations, seed, steps }; an\n" ..
+    "evaluation is one run (with its certificate when asked): a candidate, a simplex point, an acceptance case.\n" ..
+    "When it passes, a's gait (and for the trot the limb springs) are set in place; otherwise a is unchanged and\n" ..
+    "rep.best holds the nearest gait found (a copy of the animal).  A budget in seconds sizes each step by the time\n" ..
+    "evaluations took so far; { evaluations = N } is kept exactly (at least 5: one acceptance).")
+end
+
+return M
