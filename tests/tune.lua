@@ -55,6 +55,14 @@ T.test("a:tune: with too small a budget, the failing checks are reported and the
   T.equal(rep.seed, 1)
 end)
 
+T.test("a:tune: a budget of 0 s judges the gait as it is and nothing more", function()
+  local a = gait.allometric{ mass = MASS }
+  local rep, n = counted(function() return a:tune("trot", { budget = 0, threads = 2 }) end)
+  T.equal(rep.evaluations, 5)
+  T.equal(n, 5)
+  T.equal(rep.budget, 0)
+end)
+
 T.test("a:tune: a budget of evaluations is kept, counted from outside", function()
   local a = gait.allometric{ mass = MASS }
   local before = snapshot(a)
@@ -89,8 +97,8 @@ T.test("a:tune: bad arguments name the option", function()
   T.errors(function() a.tune("trot") end, "expected an animal")
   T.errors(function() a:tune("trot", 5) end, "opts: expected a table")
   T.errors(function() a:tune("trot", { budjet = 5 }) end, "unknown option budjet")
-  T.errors(function() a:tune("trot", { budget = -1 }) end, "budget: expected seconds > 0")
-  T.errors(function() a:tune("trot", { budget = 0 / 0 }) end, "budget: expected seconds > 0")
+  T.errors(function() a:tune("trot", { budget = -1 }) end, "budget: expected seconds >= 0")
+  T.errors(function() a:tune("trot", { budget = 0 / 0 }) end, "budget: expected seconds >= 0")
   T.errors(function() a:tune("trot", { budget = "fast" }) end, "budget: expected seconds")
   T.errors(function() a:tune("trot", { budget = { evaluations = 4 } }) end, "budget.evaluations: expected a whole number >= 5")
   T.errors(function() a:tune("trot", { budget = { evaluations = 10.5 } }) end, "budget.evaluations")

@@ -182,8 +182,8 @@ end
 -- Returns what it did, for the log.
 local function trim(a, g, o)
   if not afford(o, 1) then return "" end
-  spent(o, 1)
   local r = run.run(a, g, { strides = 20 })
+  spent(o, 1)
   if r.status ~= "ok" or not r.speed then return "" end
   local du = relerr(r.speed, a[g].speed)
   local dk = g == "trot" and r.k_leg and relerr(r.k_leg, run.farley_k_leg(a.mass)) or 0
@@ -204,10 +204,11 @@ local function trim(a, g, o)
   if g == "trot" and math.abs(dk) > 0.07 then
     for _, f in ipairs{ 1 / (1 + dk), 1 / sqrt(1 + dk) } do
       if not afford(o, 1) then break end
-      spent(o, 1)
       local b = a:copy()
       b.fore.stiffness, b.hind.stiffness = b.fore.stiffness * f, b.hind.stiffness * f
-      if run.run(b, g, { strides = 20 }).status == "ok" then
+      local ran = run.run(b, g, { strides = 20 }).status == "ok"
+      spent(o, 1)
+      if ran then
         a.fore.stiffness, a.hind.stiffness = b.fore.stiffness, b.hind.stiffness
         break
       end
@@ -272,8 +273,8 @@ end
 -- animal object, and is never saved).
 local function judge(a, g, row, o)
   a = a:copy()
-  spent(o, JUDGE)
   local v = acceptance.acceptance(a, g, { threads = o.threads })
+  spent(o, JUDGE)
   local base = v.case.base
   local du = base.speed and relerr(base.speed, a[g].speed) or nil
   local dk = g == "trot" and base.k_leg and relerr(base.k_leg, run.farley_k_leg(a.mass)) or nil
@@ -336,8 +337,8 @@ end
 local function around(a, g, keep_springs, o)
   local wide = wide_ranges(a, g)
   if keep_springs and g == "trot" then
-    spent(o, 1)
     local r = run.run(a, g, { strides = 20 })
+    spent(o, 1)
     local dk = r.k_leg and relerr(r.k_leg, run.farley_k_leg(a.mass))
     if dk and math.abs(dk) <= 0.07 then wide["fore.stiffness"], wide["hind.stiffness"] = nil, nil end
   end
@@ -471,19 +472,27 @@ end
 
 -- a:tune's budget: seconds of wall time or { evaluations = N }.  left()
 -- keeps back one acceptance, the verdict on what the step being sized
--- finds.  In seconds, evaluations are converted at the wall time that
--- those so far took each (the first acceptance, which always runs, gives
--- the first rate): a step is sized to end within the budget, never cut
--- short, so the end can pass it by what that estimate misses.
+-- finds.  In seconds, evaluations are converted at the slowest rate any
+-- step so far ran at (the first acceptance, which always runs, gives the
+-- first one), not the mean: a gait that falls early is judged fast, and a
+-- search around it runs many candidates to the end.  A step is sized to
+-- end within the budget, never cut short, so the end can pass it by what
+-- that estimate misses.
 local function new_budget(spec)
-  local b = { used = 0, t0 = core.wall_clock() }
+  local now = core.wall_clock()
+  local b = { used = 0, t0 = now, last = now, rate = 0 }
   if type(spec) == "number" then b.seconds = spec else b.evaluations = spec.evaluations end
-  function b.spend(self, n) self.used = self.used + n end
+  function b.spend(self, n)
+    local t = core.wall_clock()
+    self.used = self.used + n
+    if n > 0 then self.rate = math.max(self.rate, (t - self.last) / n) end
+    self.last = t
+  end
   function b.left(self)
     if self.evaluations then return self.evaluations - self.used - JUDGE end
-    local wall = core.wall_clock() - self.t0
     if self.used == 0 then return math.huge end
-    return math.floor((self.seconds - wall) / (wall / self.used)) - JUDGE
+    local wall = core.wall_clock() - self.t0
+    return math.floor((self.seconds - wall) / math.max(self.rate, wall / self.used)) - JUDGE
   end
   return b
 end
@@ -507,8 +516,10 @@ local function check_tune(a, g, opts)
   end
   local budget = opts.budget == nil and 120 or opts.budget
   if type(budget) == "number" then
-    if not (budget > 0 and budget < math.huge) then
-      bad("budget: expected seconds > 0 (or { evaluations = N }), got %s", tostring(budget))
+    -- 0 s: the acceptance of the gait as it is, which always runs (a
+    -- driver's share of a total can run out).
+    if not (budget >= 0 and budget < math.huge) then
+      bad("budget: expected seconds >= 0 (or { evaluations = N }), got %s", tostring(budget))
     end
   elseif type(budget) == "table" then
     for k in pairs(budget) do
