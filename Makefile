@@ -163,8 +163,8 @@ map: gait
 
 # Animals from body mass (scripts/allometry.lua, doc/animals.md): ten masses
 # 0.05-1000 kg by gait.allometric, both gaits, beside the six; table, CSV and
-# Figs. 2 and 3 into $(OUT)/allometry/ (about a minute untuned; a:tune, when
-# it exists, is given up to 120 s per gait and 12 min in all, on 2 cores);
+# Figs. 2 and 3 into $(OUT)/allometry/ (about a minute untuned; a:tune is
+# given up to 120 s per gait and 12 min in all, on 2 cores: 8 min in all);
 # ALLOMETRY_ARGS= passes more options (e.g. --masses 5, --no-tune).
 ALLOMETRY_ARGS ?=
 allometry: gait
