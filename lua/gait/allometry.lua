@@ -291,15 +291,7 @@ function M.allometric(opts)
   end
 
   -- The neighbours i <= j and the weight of j, in log mass.
-  local i, j, w = 1, 1, 0
-  if mass >= A[#A].mass then
-    i, j = #A, #A
-  elseif mass > A[1].mass then
-    j = 2
-    while A[j].mass < mass do j = j + 1 end
-    i = j - 1
-    w = (math.log(mass) - math.log(A[i].mass)) / (math.log(A[j].mass) - math.log(A[i].mass))
-  end
+  local i, j, w = fit.log_bracket(A, mass)
   local inside = mass >= A[1].mass and mass <= A[#A].mass
   if L0 == nil then
     if inside then

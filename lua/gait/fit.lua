@@ -309,4 +309,21 @@ if ok and type(help) == "table" and help.register then
   help.methods("f", Law.__index, Law)
 end
 
+-- Where mass M sits among rows sorted by their field `mass`: the indices
+-- i <= j of the rows about it and the weight of j in log mass (i = j, w = 0
+-- outside the rows: the end row).  The interpolation gait.allometric and
+-- gait.starting share; not part of `gait`.
+function M.log_bracket(rows, mass)
+  local i, j, w = 1, 1, 0
+  if mass >= rows[#rows].mass then
+    i, j = #rows, #rows
+  elseif mass > rows[1].mass then
+    j = 2
+    while rows[j].mass < mass do j = j + 1 end
+    i = j - 1
+    w = (math.log(mass) - math.log(rows[i].mass)) / (math.log(rows[j].mass) - math.log(rows[i].mass))
+  end
+  return i, j, w
+end
+
 return M

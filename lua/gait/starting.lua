@@ -17,6 +17,7 @@
 -- which (optional): a set by name ("D5", "C1"; "G1", "G3"), or k for the
 -- k-th nearest, in place of the nearest.
 local core = require "gait.core"
+local fit = require "gait.fit"
 
 local M = {}
 
@@ -93,16 +94,6 @@ table.sort(table1_order, function(x, y) return x.mass < y.mass end)
 -- Farley et al.'s k_leg (N/m), the limb springs' measure across size.
 local function farley(mass) return 715 * mass ^ 0.67 end
 
--- Least-squares slope of ln y on ln x.
-local function loglog_slope(xs, ys)
-  local n, sx, sy, sxx, sxy = #xs, 0, 0, 0, 0
-  for i = 1, n do
-    local x, y = math.log(xs[i]), math.log(ys[i])
-    sx, sy, sxx, sxy = sx + x, sy + y, sxx + x * x, sxy + x * y
-  end
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx)
-end
-
 -- Table 1's row for an animal of mass M and leg length L0 that is not one
 -- of its six, the way gait.allometric makes an animal: each value in the
 -- units of its own size (limb springs over Farley's k_leg, speeds over
@@ -113,15 +104,7 @@ end
 -- it.  At a row's own mass and leg length it is that row, to round-off.
 local function row_at(M, L0)
   local A = table1_order
-  local i, j, w = 1, 1, 0
-  if M >= A[#A].mass then
-    i, j = #A, #A
-  elseif M > A[1].mass then
-    j = 2
-    while A[j].mass < M do j = j + 1 end
-    i = j - 1
-    w = (math.log(M) - math.log(A[i].mass)) / (math.log(A[j].mass) - math.log(A[i].mass))
-  end
+  local i, j, w = fit.log_bracket(A, M)
   local ri, rj = table1[A[i].name], table1[A[j].name]
   local function mix(f) return f(ri, A[i]) + w * (f(rj, A[j]) - f(ri, A[i])) end
   local U = sqrt(G * L0)
@@ -136,7 +119,7 @@ local function row_at(M, L0)
     if M < A[1].mass or M > A[#A].mass then
       local ms, us = {}, {}
       for k, s in ipairs(A) do ms[k], us[k] = s.mass, table1[s.name][g][1] end
-      local u = ri[g][1] * (M / A[i].mass) ^ loglog_slope(ms, us)
+      local u = ri[g][1] * (M / A[i].mass) ^ fit.fit(ms, us).b
       local r = u / out[1]
       for k = 1, 3 do out[k] = out[k] * r end
     end
