@@ -329,6 +329,22 @@ local function take_judgement(row, other)
   for _, k in ipairs{ "du", "dk", "mu", "passes", "why", "miss", "ran", "valid", "stable" } do row[k] = other[k] end
 end
 
+-- Judges candidate (the gait after a rescue step that row's gait went
+-- into) and keeps it if it passes or is nearer to passing than row;
+-- returns the animal kept and logs the step `what` in row.trim.
+local function keep_if_nearer(row, a, candidate, g, what, o)
+  local after = {}
+  judge(candidate, g, after, o)
+  if after.passes or after.miss < row.miss then
+    a = candidate
+    take_judgement(row, after)
+  else
+    what = what .. ", not kept"
+  end
+  row.trim = row.trim == "" and what or row.trim .. "; " .. what
+  return a
+end
+
 -- The ranges of stage 1 and, for a start that already runs near the
 -- targets (a donor's gait, the stored one, the animal's present one), its
 -- parameters as the best so far, in the search's terms (a switch as a
@@ -428,15 +444,7 @@ local function attempt(base, g, springs, try, start, o)
   if not row.passes and row.ran then
     local rescued = a:copy()
     local what = "rescue: " .. simplex(rescued, g, not row.valid, cycle_fails, o)
-    local after = {}
-    judge(rescued, g, after, o)
-    if after.passes or after.miss < row.miss then
-      a = rescued
-      take_judgement(row, after)
-    else
-      what = what .. ", not kept"
-    end
-    row.trim = row.trim == "" and what or row.trim .. "; " .. what
+    a = keep_if_nearer(row, a, rescued, g, what, o)
   end
   -- A gait whose base run passes but a variant fails sits near a bound
   -- that the variant moves (the small horse's gallop of seed 1 landed
@@ -455,15 +463,7 @@ local function attempt(base, g, springs, try, start, o)
     local moved = a:copy()
     moved[g] = b[g]
     if g == "trot" then moved.fore.stiffness, moved.hind.stiffness = b.fore.stiffness, b.hind.stiffness end
-    local after = {}
-    judge(moved, g, after, o)
-    if after.passes or after.miss < row.miss then
-      a = moved
-      take_judgement(row, after)
-    else
-      what = what .. ", not kept"
-    end
-    row.trim = row.trim == "" and what or row.trim .. "; " .. what
+    a = keep_if_nearer(row, a, moved, g, what, o)
   end
   row.trim_wall = core.wall_clock() - t0
   return row, a
