@@ -456,9 +456,12 @@ local function attempt(base, g, springs, try, start, o)
   local variant = not row.passes and row.verdict and failing_variant(row.verdict)
   if variant then
     local b = a:copy()
-    local o = { dt = b.dt }
-    variant.v.apply(b, o)
-    b.dt = o.dt
+    -- The variant's run options (its step) go into b; o stays the
+    -- recipe's, so the simplex and the judge keep its threads, quiet and
+    -- budget (a:tune counts these evaluations too).
+    local vo = { dt = b.dt }
+    variant.v.apply(b, vo)
+    b.dt = vo.dt
     local what = "on " .. variant.v.name .. ": " .. simplex(b, g, variant.invalid, variant.unstable, o)
     local moved = a:copy()
     moved[g] = b[g]
