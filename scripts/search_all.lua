@@ -1,6 +1,7 @@
 -- scripts/search_all.lua: all twelve gaits searched from scratch, timed.
 --
 --   gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N]
+--                               [--candidates N] [--no-polish]
 --                               [--out DIR] [--from FILE] [--from-stored] [--quiet]
 --                               [animal | animal:gait ...]
 --
@@ -25,7 +26,15 @@
 -- measures within 5 % of the base); a
 -- gait that fails is searched again with the next seeds, up to --attempts
 -- (3) in all; the second attempt starts from the other dimensionless set.
--- When none passes, the one nearest to passing is kept.  An animal found
+-- When none passes, the one nearest to passing is kept.  When one passes,
+-- the rule chooses (lua/gait/rule.lua, doc/search.md): with --candidates N
+-- the attempts go on until N have passed (or the attempts end) and the rule
+-- picks among them (the trot nearest Farley's k_leg, the gallop with the
+-- smallest max |multiplier|); then, unless --no-polish, the gait kept is
+-- walked along its family (trot: the limb springs, gallop: the clock's
+-- frequency) to the point the rule prefers, stepped back until the
+-- acceptance passes there.  A trot searched without its gallop is not
+-- walked: its springs carry the gallop.  An animal found
 -- earlier in the run of nearly the same size and Froude speed (within 1.5
 -- in mass and 10 % in speed: the goat for the large dog's trot) whose gait
 -- passed is a donor: the first attempt starts from its gait, moved by
@@ -48,13 +57,14 @@ local gait = rawget(_G, "gait") or require "gait"
 local files = require "gait.files"
 local recipe = require "gait.recipe"
 
-local usage = "usage: gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N] [--out DIR] [--from FILE] [--from-stored] [--quiet] [animal[:gait] ...]"
+local usage = "usage: gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N] [--candidates N] [--no-polish] [--out DIR] [--from FILE] [--from-stored] [--quiet] [animal[:gait] ...]"
 local function die(msg)
   io.stderr:write("search_all.lua: ", msg, "\n", usage, "\n")
   os.exit(1)
 end
 
 local seed, threads, attempts, out_dir, quiet, from_file, from_stored = 1, nil, 3, "out/search_all", false, nil, false
+local candidates, polish = 1, true
 local wanted = {}
 -- --seeds 1-5: one run per seed through gait.jobs (scripts/search_seeds.lua),
 -- with the other arguments passed on but --out and --threads.
@@ -83,11 +93,14 @@ do
   local i = 1
   while arg[i] do
     local a = arg[i]
-    if a == "--seed" or a == "--threads" or a == "--attempts" then
+    if a == "--seed" or a == "--threads" or a == "--attempts" or a == "--candidates" then
       local v = tonumber(arg[i + 1])
       if not v or v ~= math.floor(v) or v < 1 then die(a .. ": expected a positive whole number, got " .. tostring(arg[i + 1])) end
-      if a == "--seed" then seed = v elseif a == "--threads" then threads = v else attempts = v end
+      v = math.tointeger(v)
+      if a == "--seed" then seed = v elseif a == "--threads" then threads = v
+      elseif a == "--candidates" then candidates = v else attempts = v end
       i = i + 2
+    elseif a == "--no-polish" then polish = false; i = i + 1
     elseif a == "--out" then
       out_dir = arg[i + 1] or die("--out: expected a directory")
       i = i + 2
@@ -180,7 +193,7 @@ end
 -- left out), then the starting sets: the nearest, the other, the nearest
 -- again.  Returns the row (the attempt that passed, or the nearest to
 -- passing) and the animal found.
-local function search_gait(base, g, springs, tried)
+local function search_gait(base, g, springs, tried, polish_it)
   local t0 = gait.wall_clock()
   local starts = { 1, 2, 1 }
   local d = donor(base, g)
@@ -190,11 +203,25 @@ local function search_gait(base, g, springs, tried)
   end
   if from_stored then table.insert(starts, 1, "stored") end
   local row, a
+  local passing = {}
   for try = 1, attempts do
     local r_try, a_try = attempt(base, g, springs, try, starts[try] or 1)
-    if not row or r_try.passes or r_try.miss < row.miss then row, a = r_try, a_try end
-    if r_try.passes then break end
-    report_failed(r_try, gait.wall_clock() - t0)
+    if r_try.passes then
+      passing[#passing + 1] = { row = r_try, animal = a_try, passes = true, dk = r_try.dk, mu = r_try.mu }
+      if #passing >= candidates then break end
+    else
+      if not row or r_try.miss < row.miss then row, a = r_try, a_try end
+      report_failed(r_try, gait.wall_clock() - t0)
+    end
+  end
+  -- The rule (lua/gait/rule.lua): of the attempts that passed, the trot
+  -- nearest Farley's k_leg or the most stable gallop; then along its family
+  -- to the point the rule prefers, back inside the acceptance.
+  if #passing > 0 then
+    local i, why = gait.pick(passing, g)
+    row, a = passing[i].row, passing[i].animal
+    row.picked = #passing > 1 and why or nil
+    if polish_it then a = recipe.choose(a, g, row, o) end
   end
   row.wall = gait.wall_clock() - t0
   return row, a
@@ -217,8 +244,9 @@ local function record(e, g, row, a)
     e.found.fore.stiffness, e.found.hind.stiffness = e.springs[1], e.springs[2]
   end
   e.found[g] = a:copy()[g]
-  row.note = string.format("%s: from %s, seed %d, attempt %d, %.0f s: %s", g, row.from,
-    seed, row.try, row.wall, row.passes and "passes" or "does not pass")
+  row.note = string.format("%s: from %s, seed %d, attempt %d, %.0f s: %s%s", g, row.from,
+    seed, row.try, row.wall, row.passes and "passes" or "does not pass",
+    row.polish and "; rule: " .. row.polish.why or "")
   row.index = e.rows[g] and e.rows[g].index or #rows + 1  -- a second chance replaces its row
   rows[row.index] = row
   e.rows[g] = row
@@ -241,6 +269,16 @@ local function write_and_judge(e)
   end
 end
 
+-- Whether the rule may walk gait g of entry e along its family: the
+-- trot's walk moves the limb springs, which the animal's gallop runs on,
+-- so a trot is polished only when its gallop is searched after it.
+local function may_polish(e, g)
+  if not polish then return false end
+  if g == "gallop" then return true end
+  for _, h in ipairs(e.gaits) do if h == "gallop" then return true end end
+  return false
+end
+
 for _, want in ipairs(wanted) do
   local ok_a, base = pcall(gait.animal, want.name)
   if not ok_a then die(tostring(base)) end
@@ -250,7 +288,7 @@ for _, want in ipairs(wanted) do
               gaits = want.gait and { want.gait } or { "trot", "gallop" },
               springs = want.gait == "gallop" and { base.fore.stiffness, base.hind.stiffness } or nil }
   entries[#entries + 1] = e
-  for _, g in ipairs(e.gaits) do record(e, g, search_gait(base, g, e.springs, e.tried[g])) end
+  for _, g in ipairs(e.gaits) do record(e, g, search_gait(base, g, e.springs, e.tried[g], may_polish(e, g))) end
   write_and_judge(e)
 end
 
@@ -267,11 +305,12 @@ for _, e in ipairs(entries) do
       local row, a = attempt(e.base, g, g == "gallop" and e.springs or nil, attempts + 1, d)
       row.wall = gait.wall_clock() - t0
       if row.passes then
+        if may_polish(e, g) then a = recipe.choose(a, g, row, o) end
         record(e, g, row, a)
         write_and_judge(e)
         local other = e.rows.gallop
         if g == "trot" and other and not other.file_passes then
-          record(e, "gallop", search_gait(e.base, "gallop", e.springs, e.tried.gallop))
+          record(e, "gallop", search_gait(e.base, "gallop", e.springs, e.tried.gallop, may_polish(e, "gallop")))
           write_and_judge(e)
         end
       else

@@ -114,6 +114,7 @@ local function hopper_system(spec, opts)
     error(format("gait.family: param: the hopper's parameters are restitution, lift and lift_gain, got %q", tostring(opts.param)), 3)
   end
   local sys = { base = base[opts.param], name = "hopper", gait = "hopper" }
+  function sys.apply(spec2, value) spec2[opts.param] = value end
   function sys.solve(value, from)
     local o = { restitution = base.restitution, lift = base.lift, lift_gain = base.lift_gain,
                 threads = opts.threads, fd_step = opts.fd_step, tolerance = opts.cycle_tolerance }
@@ -137,17 +138,19 @@ local function animal_system(a0, g, opts)
   if type(a0[g]) ~= "table" then error(format("gait.family: the animal %s has no %s parameters", tostring(a0.name), g), 3) end
   local a = a0:copy()
   local P = a[g]
-  local set, base
+  -- set_on(b, v): the parameter at v on the animal b, the family's own
+  -- copy a or one fam:apply moves.
+  local set_on, base
   if opts.param == "k_leg" then
     local kf, kh = a.fore.stiffness, a.hind.stiffness
     base = 1
-    set = function(v) a.fore.stiffness, a.hind.stiffness = kf * v, kh * v end
+    set_on = function(b, v) b.fore.stiffness, b.hind.stiffness = kf * v, kh * v end
   elseif opts.param == "stride_frequency" then
     if g ~= "gallop" then error('gait.family: param "stride_frequency" is the gallop\'s clock; for the trot follow "trot.delay" or "k_leg"', 3) end
     if type(P.period) ~= "number" then error("gait.family: the gallop has no clock period to scale", 3) end
     local T0 = P.period
     base = 1
-    set = function(v) P.period = T0 / v end
+    set_on = function(b, v) b[g].period = T0 / v end
   else
     local name = opts.param
     local top, rest = name:match("^(%a+)%.(.+)$")
@@ -157,14 +160,22 @@ local function animal_system(a0, g, opts)
       error(format("gait.family: param: expected \"k_leg\", \"stride_frequency\" or the path of a number of the %s, got %q", g, tostring(opts.param)), 3)
     end
     base = t[k]
-    set = function(v) t[k] = v end
+    set_on = function(b, v)
+      local tb, kb = problem.slot(b, g, name)
+      tb[kb] = v
+    end
   end
+  local function set(v) set_on(a, v) end
   local ft, ht = P.fore_target, P.hind_target
   local function targets(s) P.fore_target, P.hind_target = ft * s, ht * s end
   local farley = run.farley_k_leg(a.mass)
   local line = M.stride_frequency_line(a.mass)
   local sys = { base = base, name = a.name, gait = g, mass = a.mass, farley_k_leg = farley, line = line, cycles = 0 }
   local vtarget
+  function sys.apply(b, value, s)
+    set_on(b, value)
+    b[g].fore_target, b[g].hind_target = ft * (s or 1), ht * (s or 1)
+  end
 
   local function certify(state, settle)
     local o = { state = state, settle = settle, threads = opts.threads, fd_step = opts.fd_step,
@@ -354,7 +365,7 @@ function M.family(a, g, opts)
   local f = setmetatable({ animal = sys.name, gait = sys.gait, param = o.param, from = o.from, to = o.to,
                            base = sys.base, mass = sys.mass, farley_k_leg = sys.farley_k_leg,
                            stride_frequency_line = sys.line, stable_below = o.stable_below,
-                           threads = o.threads, points = {}, boundaries = {} }, Family)
+                           threads = o.threads, points = {}, boundaries = {}, apply_to = sys.apply }, Family)
   local at = {}            -- grid index -> point
   local sols = {}          -- grid index -> solution (found points)
   local stop
@@ -539,6 +550,21 @@ local columns = { "animal", "gait", "param", "value", "found", "max_multiplier",
                   "stride_frequency_ratio", "duty_factor_1", "duty_factor_2", "duty_factor_3", "duty_factor_4",
                   "cot", "cot_work", "residual", "period" }
 
+-- Moves the animal b (the family's animal or a copy of it) to point p:
+-- the parameter at p.value and, for an animal's gait, the stance targets
+-- at the factor that held the speed there.  For the hopper, b is its spec.
+function Family:apply(b, p)
+  if type(b) ~= "table" then error("fam:apply: expected the family's animal (or the hopper's spec), got " .. type(b), 2) end
+  if type(p) ~= "table" or type(p.value) ~= "number" then
+    error("fam:apply: point: expected one of the family's points (fam.points[i]), got " .. type(p), 2)
+  end
+  if self.gait ~= "hopper" and (type(b[self.gait]) ~= "table" or b.leg_length == nil) then
+    error(format("fam:apply: expected an animal with %s parameters, got %s", tostring(self.gait), type(b[self.gait])), 2)
+  end
+  self.apply_to(b, p.value, p.target_factor)
+  return b
+end
+
 -- The points as CSV rows (one per point, duty factors per leg).
 function Family:rows()
   local rows = {}
@@ -601,6 +627,8 @@ if ok and help.register then
     "Heglund, Taylor & McMahon's (1974) stride frequency at the trot-gallop transition, 269 M^-0.14 /min, in Hz")
   pcall(help.methods, "fam", Family)
   pcall(help.register, "fam:csv", "path = fam:csv(path)", "writes the family's points as CSV (atomically), one row per point")
+  pcall(help.register, "fam:apply", "a = fam:apply(a, fam.points[i])",
+    "moves the animal (the family's, or a copy) to a point: the parameter at its value, the stance targets at the factor that held the speed")
   pcall(help.register, "fam:rows", "rows = fam:rows()", "the family's points as flat rows (the CSV's columns)")
   pcall(help.register, "fam:axis", "key, label = fam:axis()",
     "the point field the figures put on x: k_leg_ratio, stride_frequency_ratio or value")

@@ -11,7 +11,7 @@ local core = require "gait.core"
 local A = {}
 for _, name in ipairs{ "help", "path", "fit", "plot", "quadruped", "animal", "controller", "run", "cycle", "figures",
                        "draw", "search", "refine", "problem", "continuation", "family", "starting",
-                       "acceptance", "mpi", "jobs", "allometry", "recipe", "traceback" } do
+                       "acceptance", "rule", "mpi", "jobs", "allometry", "recipe", "traceback" } do
   A[name] = require("gait." .. name)
 end
 local help, path, fit, plot, quadruped = A.help, A.path, A.fit, A.plot, A.quadruped
@@ -43,6 +43,7 @@ gait.continue = continuation.continue
 gait.family, gait.Family, gait.stride_frequency_line = family.family, family.Family, family.stride_frequency_line
 gait.starting, gait.transfer = starting.starting, starting.transfer
 gait.acceptance, gait.acceptance_judge, gait.acceptance_rules = acceptance.acceptance, acceptance.judge, acceptance
+gait.pick, gait.polish = A.rule.pick, A.rule.polish
 gait.mpi, gait.jobs = mpi.info, jobs.run
 gait.scale, gait.allometric = allometry.scale, allometry.allometric
 -- Settings read when used: a run's progress line after this many seconds

@@ -20,6 +20,7 @@ local problem = require "gait.problem"
 local starting = require "gait.starting"
 local acceptance = require "gait.acceptance"
 local animal = require "gait.animal"
+local rule = require "gait.rule"
 
 local M = {}
 
@@ -472,6 +473,26 @@ local function attempt(base, g, springs, try, start, o)
   return row, a
 end
 
+-- The rule's choice along the family of a gait that passes
+-- (lua/gait/rule.lua: the trot's springs to the k_leg nearest Farley's, the
+-- gallop's clock to the smallest max |multiplier|; +-10 % in two levels of
+-- nine points, to 0.6 %), stepped back until the acceptance passes again.  Returns the animal kept; row takes its
+-- judgement and the polish's report (row.polish).
+local function choose(a, g, row, o)
+  local judged = {}
+  local b, rep = rule.polish(a, g, { threads = o.threads, levels = 2, accept = function(c)
+    local r = {}
+    judge(c, g, r, o)
+    judged[c] = r
+    return r.passes
+  end })
+  if rep.moved then
+    take_judgement(row, judged[b])
+    row.verdict = judged[b].verdict
+  end
+  row.polish = rep
+  return b
+end
 
 -- a:tune's budget: seconds of wall time or { evaluations = N }.  left()
 -- keeps back one acceptance, the verdict on what the step being sized
@@ -633,7 +654,7 @@ end
 
 M.stages, M.wide_ranges, M.narrowed, M.relerr, M.moves_from = stages, wide_ranges, narrowed, relerr, moves_from
 M.trim, M.simplex, M.judge, M.failing_variant, M.take_judgement = trim, simplex, judge, failing_variant, take_judgement
-M.around, M.searches, M.attempt, M.tune = around, searches, attempt, tune
+M.around, M.searches, M.attempt, M.tune, M.choose = around, searches, attempt, tune, choose
 
 -- An animal's method, added here since this module requires the animal's
 -- (through the searches) and not the other way round.
