@@ -177,6 +177,14 @@ SEARCH_ARGS ?=
 search-all: gait
 	./gait scripts/search_all.lua --out '$(OUT)/search_all' $(SEARCH_ARGS)
 
+# Are the stored gaits what the recipe writes?  search_all with the default
+# seed and options into $(OUT)/verify_gaits/, compared with animals/*.lua
+# to 1e-12 on the code class the files record, else 1e-6
+# (scripts/verify_gaits.lua); as long as search-all, and not in the tests.
+VERIFY_ARGS ?=
+verify-gaits: gait
+	./gait scripts/verify_gaits.lua --out '$(OUT)/verify_gaits' $(VERIFY_ARGS)
+
 # Fuzzing (fuzz/, tests/fuzz/): libFuzzer harnesses over the model builder,
 # animal loading and the separate-state loader alone (sandbox), built with
 # clang and ASan/UBSan in build-fuzz/.
@@ -299,6 +307,7 @@ help:
 	@echo 'make paper           reproduce the paper (scripts/paper.lua; OUT=dir, default out/)'
 	@echo 'make allometry       animals from body mass at ten sizes, both gaits, table and figures (scripts/allometry.lua)'
 	@echo 'make search-all      search all twelve gaits from scratch, timed (scripts/search_all.lua)'
+	@echo 'make verify-gaits    rerun the recipe (default seed) and compare with animals/*.lua'
 	@echo 'make gait.3          the Lua functions'"'"' man page, from the help entries'
 	@echo 'make install         install under PREFIX=$(PREFIX) (DESTDIR= for staging)'
 	@echo 'make uninstall       remove what make install installed'
@@ -308,4 +317,4 @@ help:
 -include $(wildcard build/*.d build/*/*.d build-san/*.d build-san/*/*.d build-fuzz/*.d build-fuzz/*/*.d)
 
 FORCE:
-.PHONY: all test bench paper map allometry search-all install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE
+.PHONY: all test bench paper map allometry search-all verify-gaits install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE

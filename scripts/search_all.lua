@@ -122,9 +122,32 @@ end
 -- By default the heaviest first: an animal may start from the gait of one
 -- searched before it of nearly its size (see `donor`), and the goat, the
 -- large dog's donor, passes more often than the dog from the starting sets.
+local any_gait_named = false
+for _, w in ipairs(wanted) do any_gait_named = any_gait_named or w.gait ~= nil end
 if #wanted == 0 then
   for _, name in ipairs(gait.paper_animals) do wanted[#wanted + 1] = { name = name } end
   table.sort(wanted, function(x, y) return gait.animal(x.name).mass > gait.animal(y.name).mass end)
+end
+
+-- How this run was asked for, for each file's header: "seed 1, defaults"
+-- only for the run that writes the stored gaits (make verify-gaits looks
+-- for it), else the seed and the options that change what is found.
+local options_text
+do
+  local t = {}
+  if attempts ~= 3 then t[#t + 1] = "--attempts " .. attempts end
+  if candidates ~= 1 then t[#t + 1] = "--candidates " .. candidates end
+  if not polish then t[#t + 1] = "--no-polish" end
+  if from_file then t[#t + 1] = "--from " .. from_file end
+  if from_stored then t[#t + 1] = "--from-stored" end
+  -- An animal searched with the others may start from their gaits
+  -- (donors), so a run of some of them is not the run of all six.
+  if #wanted < #gait.paper_animals or any_gait_named then
+    local names = {}
+    for _, w in ipairs(wanted) do names[#names + 1] = w.gait and w.name .. ":" .. w.gait or w.name end
+    t[#t + 1] = "only " .. table.concat(names, " ")
+  end
+  options_text = string.format("seed %d, %s", seed, #t == 0 and "defaults" or table.concat(t, " "))
 end
 
 -- The recipe (lua/gait/recipe.lua, shared with a:tune): its steps take
@@ -260,7 +283,8 @@ local function write_and_judge(e)
   local path = string.format("%s/%s.lua", out_dir, e.base.name)
   local notes = {}
   for _, g in ipairs(e.gaits) do notes[#notes + 1] = e.rows[g].note end
-  e.found:save(path, "scripts/search_all.lua\n" .. table.concat(notes, "\n"))
+  e.found:save(path, string.format("scripts/search_all.lua (%s; code class %s)\n", options_text, gait.code_class()) ..
+    table.concat(notes, "\n"))
   e.saved = gait.animal(path)
   for _, g in ipairs(e.gaits) do
     local from_file = {}

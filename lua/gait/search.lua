@@ -183,6 +183,10 @@ if ok and help.register then
     "opts: params = {name = {lo, hi}}, population, generations, seed, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict (aim at gait.acceptance with margins), checkpoint, resume, force, quiet")
   pcall(help.register, "gait.wall_clock", "t = gait.wall_clock()",
     "seconds on the monotonic clock, for timing in wall time (os.clock is CPU time, summed over threads)")
+  pcall(help.register, "gait.code_class", "class = gait.code_class()",
+    "which compiled version of the hot functions runs here: \"x86-64-v3\" (AVX2, FMA), \"x86-64\" or \"single\"",
+    "An FMA rounds once where a multiply and an add round twice, so runs, and searches, agree to the last bit\n" ..
+    "only within one class. scripts/search_all.lua writes it into each file; make verify-gaits reads it.")
   pcall(help.register, "gait.search_defaults", "ranges = gait.search_defaults(animal, gait)",
     "the default parameter ranges of a search around the animal's present values")
   pcall(help.options, "gait.search", known)

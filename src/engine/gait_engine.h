@@ -332,6 +332,12 @@ void gait_eval_com(const gait_model *m, const gait_data *d, double pos[2]);
  * integrator's workspace could not be allocated (first step only). */
 int gait_step(const gait_model *m, gait_data *d);
 
+/* The compiled version of the hot functions this processor runs:
+ * "x86-64-v3" (AVX2 and FMA), "x86-64", or "single" for a build with one
+ * version (GAIT_NO_CLONES, or not x86-64 with glibc).  Runs agree to the
+ * last bit only within one class. */
+const char *gait_code_class(void);
+
 /* Advances d to time t_end exactly.  Returns GAIT_OK, GAIT_EDIVERGED or
  * GAIT_EINTERRUPTED (d->interrupt raised; d stays consistent). */
 int gait_advance(const gait_model *m, gait_data *d, double t_end);

@@ -168,9 +168,20 @@ static int l_wall_clock(lua_State *L)
     return 1;
 }
 
-/* The function of no other area: gait.wall_clock. */
+/* gait.code_class() -> "x86-64-v3", "x86-64" or "single": which compiled
+ * version of the hot functions runs here (runs agree bit for bit only
+ * within one). */
+static int l_code_class(lua_State *L)
+{
+    lua_pushstring(L, gait_code_class());
+    return 1;
+}
+
+/* The functions of no other area: gait.wall_clock, gait.code_class. */
 void lgait_open_misc(lua_State *L)
 {
     lua_pushcfunction(L, l_wall_clock);
     lua_setfield(L, -2, "wall_clock");
+    lua_pushcfunction(L, l_code_class);
+    lua_setfield(L, -2, "code_class");
 }
