@@ -148,11 +148,17 @@ bench: gait $(BENCH_PEER)
 	else echo "make bench: scripts/bench.lua comes with the engine issue"; fi
 
 # The paper's experiments; OUT= names the output directory (default out/),
-# PAPER_ARGS= passes more options (e.g. --quick, --jobs 1).
+# PAPER_ARGS= passes more options (e.g. --quick, --jobs 1).  The gaits
+# other seeds' searches found, kept in animals/seeds/seed_N/, give each
+# exponent's median and range over the seeds (--seeds).
 OUT        ?= out
 PAPER_ARGS ?=
+empty :=
+space := $(empty) $(empty)
+comma := ,
+PAPER_SEEDS := $(sort $(wildcard animals/seeds/seed_*))
 paper: gait
-	./gait scripts/paper.lua --out '$(OUT)' $(PAPER_ARGS)
+	./gait scripts/paper.lua --out '$(OUT)' $(if $(PAPER_SEEDS),--seeds $(subst $(space),$(comma),$(PAPER_SEEDS))) $(PAPER_ARGS)
 
 # The stability map (scripts/stability_map.lua, doc/stability.md): 6 animals
 # x 3 families of limit cycles, figures and table into $(OUT)/map*;

@@ -3,6 +3,7 @@
 --
 --   gait scripts/paper.lua [--out DIR] [--jobs N] [--strides N] [--settle N]
 --                          [--quick] [--animals a,b,...] [--no-figures]
+--                          [--seeds DIR,DIR,...]
 --
 -- Runs the trot and the gallop of the six animals (each in a worker process
 -- of its own, N at a time, default 2, through gait.jobs: under mpirun
@@ -25,6 +26,13 @@
 --   fig2.png/.svg, fig3.png/.svg and fig2A ... fig3C (.png, .svg): the figures
 --   fig1_ANIMAL.svg  each animal standing, as a stick figure (the paper's Fig. 1)
 --   runs/ANIMAL-GAIT.lua  each worker's raw result (a Lua table)
+--
+-- --seeds DIR,...: each DIR holds the six animal files one search wrote
+-- (scripts/search_all.lua --seeds writes DIR/seed_N); the runs are done
+-- again from each DIR's files (into OUT/seeds/NAME/), each quantity fitted
+-- per seed, and the regression table gives, beside our exponent, the
+-- median and range of the exponents over the seeds that could be fitted:
+-- how much of the answer is the basin the search found.
 --
 -- --quick runs 5 strides after 2 settling ones: a smoke test of the pipeline
 -- (tests/paper.lua), not the paper's 20-stride periodicity test.
@@ -64,7 +72,8 @@ local QUANTITIES = {
 local usage = [==[
 usage: gait scripts/paper.lua [--out DIR] [--jobs N] [--strides N] [--settle N]
                               [--quick] [--animals a,b,...] [--no-figures]
-       gait scripts/paper.lua --worker ANIMAL GAIT --out DIR [--strides N] [--settle N]]==]
+                              [--seeds DIR,DIR,...]
+       gait scripts/paper.lua --worker ANIMAL GAIT --out DIR [--from DIR] [--strides N] [--settle N]]==]
 
 ---------------------------------------------------------------------------
 -- Command line
@@ -111,6 +120,19 @@ local function parse_args(argv)
         if g ~= "trot" and g ~= "gallop" then die(format("--gaits: unknown gait %q (trot, gallop)", g)) end
         o.gaits[#o.gaits + 1] = g
       end
+    elseif a == "--seeds" then
+      o.seeds = {}
+      for dir in value(a):gmatch("[^,]+") do
+        local ok = false
+        for _, n in ipairs(o.animals) do
+          local f = io.open(dir .. "/" .. n .. ".lua", "rb")
+          if f then f:close(); ok = true end
+        end
+        if not ok then die(format("--seeds: %s holds none of the animal files (%s.lua, ...)", dir, o.animals[1])) end
+        o.seeds[#o.seeds + 1] = dir
+      end
+      if #o.seeds == 0 then die("--seeds: expected a comma-separated list of directories") end
+    elseif a == "--from" then o.from = value(a)
     elseif a == "--worker" then
       o.worker = { animal = argv[i + 1], gait = argv[i + 2] }
       if not o.worker.animal or not o.worker.gait then die("--worker: expected ANIMAL GAIT") end
@@ -208,8 +230,9 @@ local function run_worker(o)
   local clock0 = os.clock()
   local ok, err = pcall(function()
     if g ~= "trot" and g ~= "gallop" then error(format("gait: expected \"trot\" or \"gallop\", got %q", g), 0) end
-    local a = gait.animal(animal)
-    res.file = gait.find_animal and gait.find_animal(animal) or animal
+    local file = o.from and (o.from .. "/" .. animal .. ".lua") or gait.find_animal(animal)
+    local a = gait.animal(file)
+    res.file = file
     res.mass, res.leg_length = a.mass, a.leg_length
     res.params = table1_params(a, g)
     if type(a[g]) ~= "table" then error(format("the animal %s has no %s parameters", animal, g), 0) end
@@ -278,8 +301,9 @@ local function run_queues(o, jobs)
   local list = {}
   for i, job in ipairs(jobs) do
     local log = format("%s/runs/%s-%s.log", o.out, job.animal, job.gait)
-    list[i] = { command = format("%s %s --worker %s %s --out %s --strides %d --settle %d >%s 2>&1 </dev/null",
-      shq(exe), shq(script), shq(job.animal), shq(job.gait), shq(o.out), o.strides, o.settle, shq(log)) }
+    list[i] = { command = format("%s %s --worker %s %s --out %s%s --strides %d --settle %d >%s 2>&1 </dev/null",
+      shq(exe), shq(script), shq(job.animal), shq(job.gait), shq(o.out), o.from and " --from " .. shq(o.from) or "",
+      o.strides, o.settle, shq(log)) }
   end
   gait.jobs(list, "gait.jobs.shell", { threads = o.jobs, quiet = true })
 end
@@ -507,6 +531,23 @@ local function b_with_se(b, se)
   return format("%.3g ± %.2g", b, se)
 end
 
+-- The spread of an exponent over the seeds: { median, min, max, n } of
+-- the b of the seeds whose runs could be fitted (nil when none).
+local function spread_of(bs)
+  if #bs == 0 then return nil end
+  local t = {}
+  for i, b in ipairs(bs) do t[i] = b end
+  table.sort(t)
+  local n = #t
+  local median = n % 2 == 1 and t[(n + 1) // 2] or 0.5 * (t[n // 2] + t[n // 2 + 1])
+  return { median = median, min = t[1], max = t[n], n = n }
+end
+
+local function spread_text(sp, seeds)
+  if not sp then return format("- (0 of %d)", seeds) end
+  return format("%.3g [%.3g, %.3g] (%d of %d)", sp.median, sp.min, sp.max, sp.n, seeds)
+end
+
 local function print_fits(out, o, fits, results)
   out:line("3. Regressions y = a M^b (M in kg, units as plotted in the paper)")
   out:line("   ours: gait.fit over the runs with status ok and a valid gait; model: the paper's fit on its six animals;")
@@ -531,8 +572,18 @@ local function print_fits(out, o, fits, results)
     row[11], row[12], row[13] = cell(f.dev, 2), yesno(f.within1), yesno(f.within2)
     rows[#rows + 1] = row
   end
+  if o.seeds then
+    cols[#cols + 1] = { "seeds b: median [range] (n)", 30, "l" }
+    for i, f in ipairs(fits) do rows[i][#rows[i] + 1] = spread_text(f.seeds, #o.seeds) end
+  end
   print_table(out, cols, rows)
   out:line("")
+  if o.seeds then
+    out:line("   seeds: each quantity fitted again over the runs of each of %d searches' animal files (%s),", #o.seeds,
+      table.concat(o.seeds, ", "))
+    out:line("   the same runs and the same rule for leaving one out; n counts the seeds with at least 3 runs to fit")
+    out:line("")
+  end
   -- Which runs were left out, once per gait (and per quantity where the
   -- reason is the value, not the run).
   for _, g in ipairs(o.gaits) do
@@ -582,6 +633,7 @@ local function print_kleg(out, o, results, kfit)
   else
     out:line("   fit over the usable runs: n/a (n = %d)", kfit.n)
   end
+  if o.seeds then out:line("   over the seeds, the exponent: %s", spread_text(kfit.seeds, #o.seeds)) end
   out:line("")
 end
 
@@ -784,7 +836,8 @@ local function write_csvs(o, results, fits, kfit)
   -- Fits.
   local fh = { "quantity", "gait", "units", "n", "a", "b", "se_b", "ci_b_lo", "ci_b_hi", "r2",
                "model_a", "model_b", "model_r2", "data_a", "data_b", "data_se_b", "dev_in_data_se",
-               "within_1se", "within_2se", "animals", "left_out" }
+               "within_1se", "within_2se", "animals", "left_out",
+               "seeds_n", "seeds_fitted", "seeds_median_b", "seeds_min_b", "seeds_max_b" }
   local frow = {}
   for _, f in ipairs(fits) do
     local m, d = f.ref.model or {}, f.ref.data or {}
@@ -795,13 +848,19 @@ local function write_csvs(o, results, fits, kfit)
       se_b = fit.se_b, ci_b_lo = fit.ci_b and fit.ci_b[1], ci_b_hi = fit.ci_b and fit.ci_b[2], r2 = fit.r2,
       model_a = m.a, model_b = m.b, model_r2 = m.r2, data_a = d.a, data_b = d.b, data_se_b = f.data_se,
       dev_in_data_se = f.dev, within_1se = f.within1, within_2se = f.within2,
-      animals = table.concat(f.animals, " "), left_out = table.concat(lo, "; ") }
+      animals = table.concat(f.animals, " "), left_out = table.concat(lo, "; "),
+      seeds_n = o.seeds and #o.seeds or nil, seeds_fitted = f.seeds and f.seeds.n or (o.seeds and 0 or nil),
+      seeds_median_b = f.seeds and f.seeds.median, seeds_min_b = f.seeds and f.seeds.min,
+      seeds_max_b = f.seeds and f.seeds.max }
   end
   local kf = kfit.fit or {}
   local farley = gait.reference("k_leg", "trot").data
+  local ks = kfit.seeds
   frow[#frow + 1] = { quantity = "k_leg", gait = "trot", units = "kN/m", n = kfit.n, a = kf.a, b = kf.b,
     se_b = kf.se_b, ci_b_lo = kf.ci_b and kf.ci_b[1], ci_b_hi = kf.ci_b and kf.ci_b[2], r2 = kf.r2,
-    data_a = farley.a, data_b = farley.b, animals = table.concat(kfit.animals, " ") }
+    data_a = farley.a, data_b = farley.b, animals = table.concat(kfit.animals, " "),
+    seeds_n = o.seeds and #o.seeds or nil, seeds_fitted = ks and ks.n or (o.seeds and 0 or nil),
+    seeds_median_b = ks and ks.median, seeds_min_b = ks and ks.min, seeds_max_b = ks and ks.max }
   write_atomic(dir .. "/fits.csv", csv_text(fh, frow))
 end
 
@@ -832,15 +891,43 @@ local function main(argv)
   out:line("")
   print_params(out, o, results)
   print_measures(out, o, results)
-  local fits = {}
+  local fits, fitted_q = {}, {}
   for _, q in ipairs(QUANTITIES) do
     local has = false
     for _, g in ipairs(o.gaits) do if g == q.gait then has = true end end
-    if has then fits[#fits + 1] = fit_quantity(o, results, q) end
+    if has then
+      fits[#fits + 1] = fit_quantity(o, results, q)
+      fitted_q[#fitted_q + 1] = q
+    end
   end
   local kfit = { n = 0, animals = {} }
   for _, g in ipairs(o.gaits) do
     if g == "trot" then kfit = fit_quantity(o, results, { key = "k_leg", gait = "trot", field = "k_leg", label = "leg stiffness k_leg" }) end
+  end
+  if o.seeds then
+    -- The same runs from each seed's files, each quantity fitted per seed.
+    local bs = {}
+    local all = {}
+    for k, f in ipairs(fits) do all[k] = f end
+    if kfit.ref then
+      all[#all + 1] = kfit
+      fitted_q[#all] = { key = "k_leg", gait = "trot", field = "k_leg", label = "leg stiffness k_leg" }
+    end
+    for k in ipairs(all) do bs[k] = {} end
+    for _, dir in ipairs(o.seeds) do
+      local os_ = {}
+      for key, v in pairs(o) do os_[key] = v end
+      os_.from = dir
+      os_.out = format("%s/seeds/%s", o.out, (dir:gsub("/+$", ""):match("[^/]+$") or "seed"))
+      mkdir_p(os_.out .. "/runs")
+      io.stderr:write(format("paper.lua: the runs again from %s ...\n", dir))
+      local rs = run_all(os_, jobs)
+      for k, q in ipairs(fitted_q) do
+        local f = fit_quantity(os_, rs, q)
+        if f.fit then bs[k][#bs[k] + 1] = f.fit.b end
+      end
+    end
+    for k, f in ipairs(all) do f.seeds = spread_of(bs[k]) end
   end
   print_fits(out, o, fits, results)
   if #kfit.animals > 0 or kfit.ref then print_kleg(out, o, results, kfit) end

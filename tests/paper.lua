@@ -314,6 +314,44 @@ T.test("paper.lua: without gnuplot the numbers still come, with what to install"
   cleanup(dir)
 end)
 
+T.test("paper.lua --seeds: each quantity fitted per seed, the median and range beside ours", function()
+  -- Two "seeds": the stored animals as they are, and the stored animals
+  -- with three of 2026-12-20's files in their place.  The first seed's
+  -- runs are the main runs, so its exponents are ours to the bit.
+  local dir = tmpdir()
+  local s1, s2 = dir .. "/seed_1", dir .. "/seed_2"
+  os.execute("mkdir -p " .. shq(s1) .. " " .. shq(s2))
+  for _, n in ipairs(gait.paper_animals) do
+    local text = slurp(gait.find_animal(n))
+    T.write(s1 .. "/" .. n .. ".lua", text)
+    T.write(s2 .. "/" .. n .. ".lua", slurp("tests/data/stored_1220/" .. n .. ".lua") or text)
+  end
+  local out, err, code = run_paper("--no-figures --out " .. shq(dir .. "/out") .. " --seeds " .. shq(s1 .. "," .. s2))
+  T.equal(code, 0, err)
+  T.truthy(out:find("seeds b: median [range] (n)", 1, true), out)
+  local rows = parse_csv(slurp(dir .. "/out/fits.csv"))
+  local function fits_of(path)
+    local t = {}
+    for _, r in ipairs(parse_csv(slurp(path))) do t[r.gait .. " " .. r.quantity] = r end
+    return t
+  end
+  local checked = 0
+  for _, r in ipairs(rows) do
+    T.equal(num(r.seeds_n), 2, r.quantity)
+    local b, lo, hi, med = num(r.b), num(r.seeds_min_b), num(r.seeds_max_b), num(r.seeds_median_b)
+    if num(r.seeds_fitted) == 2 and b then
+      T.truthy(b == lo or b == hi, r.quantity .. ": ours is one end of the two seeds' range")
+      T.near(med, 0.5 * (lo + hi), 1e-12 * math.max(1, math.abs(med)), r.quantity .. ": the median of two")
+      checked = checked + 1
+    end
+  end
+  T.less(4, checked, "most quantities fitted in both seeds")
+  -- Each seed's runs are kept, from that seed's files.
+  local run = slurp(dir .. "/out/seeds/seed_2/runs/goat-trot.lua")
+  T.truthy(run and run:find("seed_2/goat.lua", 1, true), "the second seed's goat came from its file")
+  cleanup(dir)
+end)
+
 T.test("paper.lua: bad options are named", function()
   local _, err, code = run_paper("--jobs zero --out /nonexistent")
   T.equal(code, 2)
@@ -321,6 +359,9 @@ T.test("paper.lua: bad options are named", function()
   _, err, code = run_paper("--frobnicate")
   T.equal(code, 2)
   T.truthy(err:find("unknown argument \"--frobnicate\"", 1, true), err)
+  _, err, code = run_paper("--seeds /nonexistent_dir")
+  T.equal(code, 2)
+  T.truthy(err:find("--seeds: /nonexistent_dir holds none of the animal files", 1, true), err)
   _, err, code = run_paper("--gaits trot,canter")
   T.equal(code, 2)
   T.truthy(err:find("unknown gait \"canter\"", 1, true), err)
