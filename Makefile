@@ -177,11 +177,12 @@ allometry: gait
 	./gait scripts/allometry.lua --out '$(OUT)' $(ALLOMETRY_ARGS)
 
 # All twelve gaits searched from scratch (gait.starting), timed; the found
-# animals go to $(OUT)/search_all/, never over animals/ (7-10 min, 2 cores);
-# SEARCH_ARGS= passes more options (e.g. --seed 2, --attempts 1).
+# animals go to $(OUT)/search_all/ and, from the run with no SEARCH_ARGS
+# (the default seed and options) when all twelve pass, over animals/
+# (--install); SEARCH_ARGS= passes options instead (e.g. --seed 2).
 SEARCH_ARGS ?=
 search-all: gait
-	./gait scripts/search_all.lua --out '$(OUT)/search_all' $(SEARCH_ARGS)
+	./gait scripts/search_all.lua --out '$(OUT)/search_all' $(if $(SEARCH_ARGS),$(SEARCH_ARGS),--install)
 
 # Are the stored gaits what the recipe writes?  search_all with the default
 # seed and options into $(OUT)/verify_gaits/, compared with animals/*.lua

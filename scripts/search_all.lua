@@ -1,7 +1,7 @@
 -- scripts/search_all.lua: all twelve gaits searched from scratch, timed.
 --
 --   gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N]
---                               [--candidates N] [--no-polish]
+--                               [--candidates N] [--no-polish] [--install]
 --                               [--out DIR] [--from FILE] [--from-stored] [--quiet]
 --                               [animal | animal:gait ...]
 --
@@ -46,8 +46,9 @@
 -- on them).
 --
 -- The found animal (both gaits, the trot's springs) is written to
--- DIR/NAME.lua (DIR default out/search_all), never over animals/, with a
--- comment per gait; the table at the end gives the wall time of every
+-- DIR/NAME.lua (DIR default out/search_all) with a comment per gait, and
+-- with --install (make search-all passes it) copied over animals/NAME.lua
+-- when the run is the default one and all twelve pass, never otherwise; the table at the end gives the wall time of every
 -- stage and gait, whether it passes, and the total.
 --
 -- The recipe's steps (the stages, the trim, the rescues, the judge) are
@@ -57,14 +58,14 @@ local gait = rawget(_G, "gait") or require "gait"
 local files = require "gait.files"
 local recipe = require "gait.recipe"
 
-local usage = "usage: gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N] [--candidates N] [--no-polish] [--out DIR] [--from FILE] [--from-stored] [--quiet] [animal[:gait] ...]"
+local usage = "usage: gait scripts/search_all.lua [--seed N | --seeds 1-5] [--threads N] [--attempts N] [--candidates N] [--no-polish] [--install] [--out DIR] [--from FILE] [--from-stored] [--quiet] [animal[:gait] ...]"
 local function die(msg)
   io.stderr:write("search_all.lua: ", msg, "\n", usage, "\n")
   os.exit(1)
 end
 
 local seed, threads, attempts, out_dir, quiet, from_file, from_stored = 1, nil, 3, "out/search_all", false, nil, false
-local candidates, polish = 1, true
+local candidates, polish, install = 1, true, false
 local wanted = {}
 -- --seeds 1-5: one run per seed through gait.jobs (scripts/search_seeds.lua),
 -- with the other arguments passed on but --out and --threads.
@@ -101,6 +102,7 @@ do
       elseif a == "--candidates" then candidates = v else attempts = v end
       i = i + 2
     elseif a == "--no-polish" then polish = false; i = i + 1
+    elseif a == "--install" then install = true; i = i + 1
     elseif a == "--out" then
       out_dir = arg[i + 1] or die("--out: expected a directory")
       i = i + 2
@@ -358,3 +360,26 @@ for _, row in ipairs(rows) do
 end
 local all = gait.wall_clock() - started
 print(string.format("\n%d of %d gaits pass; the whole script took %.0f s (%.1f min) of wall time", passed, #rows, all, all / 60))
+
+-- --install: the stored gaits are what this run wrote, or nothing moves.
+-- Only the run of record may replace them (all six animals, the default
+-- seed and options: what make verify-gaits reruns), and only when all
+-- twelve pass from their written files; each file goes in by an atomic
+-- rename, so animals/ never holds half a file.
+if install then
+  local why
+  if options_text ~= "seed 1, defaults" then why = "this run is not the default one (" .. options_text .. ")"
+  elseif passed < #rows or #rows < 2 * #gait.paper_animals then
+    why = string.format("%d of %d gaits pass; all %d must", passed, #rows, 2 * #gait.paper_animals)
+  end
+  if why then
+    print("--install: animals/ left as it was: " .. why)
+  else
+    for _, e in ipairs(entries) do
+      local from = string.format("%s/%s.lua", out_dir, e.base.name)
+      local to = gait.find_animal(e.base.name)
+      files.write_atomic(to, assert(files.read(from)), "search_all.lua")
+      print(string.format("--install: %s -> %s", from, to))
+    end
+  end
+end
