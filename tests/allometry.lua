@@ -243,20 +243,44 @@ end)
 -- generated at its mass, its trot run without tuning (10 settling + 20
 -- measured strides; "ok" is a run that neither fell nor tipped past the
 -- pitch limit).
--- horse_small is left out of the list: since the gaits of 2026-12-24 the
--- atlas without it (its 134 kg between the goat's and the large horse's
--- new trots) gives a trot that pitches past the limit at 2.4 s
--- (doc/research-log.md, 2026-12-24).
+-- With the controllers blended (the default) horse_small is left out of
+-- the list: since the gaits of 2026-12-24 the atlas without it (its 134 kg
+-- between the goat's and the large horse's new trots, weight 0.51) gives a
+-- trot that pitches past the limit at 2.4 s, while either neighbour's
+-- controller alone trots; controller = "nearer" takes the nearer one's, and
+-- all four inner masses trot (doc/animals.md).
 T.test("allometric: leave-one-out, the inner animals' masses trot 20 strides upright untuned", function()
-  for _, leave in ipairs{ "dog_small", "dog_large", "goat" } do
+  local cases = { { "dog_small", "blend" }, { "dog_large", "blend" }, { "goat", "blend" },
+                  { "dog_small", "nearer" }, { "dog_large", "nearer" }, { "goat", "nearer" }, { "horse_small", "nearer" } }
+  for _, c in ipairs(cases) do
+    local leave, how = c[1], c[2]
     local list = {}
     for _, n in ipairs(gait.paper_animals) do if n ~= leave then list[#list + 1] = n end end
-    local a = gait.allometric{ mass = gait.animal(leave).mass, animals = list }
+    local a = gait.allometric{ mass = gait.animal(leave).mass, animals = list, controller = how }
     T.truthy(not a.description:find(leave, 1, true), leave .. " is not in the atlas")
     local r = a:trot{ strides = 20 }
-    T.equal(r.status, "ok", leave .. ": " .. tostring(r.reason))
-    T.less(19, r.measured or #r.strides, leave .. ": strides measured")
+    T.equal(r.status, "ok", leave .. " (" .. how .. "): " .. tostring(r.reason))
+    T.less(19, r.measured or #r.strides, leave .. " (" .. how .. "): strides measured")
   end
+end)
+
+T.test("allometric: controller = \"nearer\" keeps the nearer neighbour's controller, by similarity", function()
+  local a = gait.allometric{ mass = 60, controller = "nearer" }
+  local b = gait.allometric{ mass = 60 }
+  T.truthy(a.description:find("between goat and horse_small", 1, true), a.description)
+  -- The nearer of the two in log mass.
+  local g, h = gait.animal("goat"), gait.animal("horse_small")
+  local nearer = math.abs(math.log(60 / g.mass)) < math.abs(math.log(h.mass / 60)) and g or h
+  T.truthy(a.description:find("controllers of " .. nearer.name, 1, true), a.description)
+  local s = gait.scale(nearer, { mass = 60, leg_length = a.leg_length })
+  for _, k in ipairs{ "gain", "fore_target", "delay", "swing_length" } do
+    T.rel(a.trot[k], s.trot[k], 1e-12, "trot." .. k)
+    T.rel(a.gallop[k] or 0, s.gallop[k] or 0, 1e-12, "gallop." .. k)
+  end
+  T.rel(a.trot.pd.leg, s.trot.pd.leg, 1e-12)
+  T.equal(a.trot.speed, b.trot.speed, "the judged speed is the atlas's, as with the blend")
+  T.equal(a.fore.stiffness, b.fore.stiffness, "the springs are interpolated either way")
+  T.errors(function() gait.allometric{ mass = 60, controller = "mix" } end, 'controller: expected "blend" or "nearer"')
 end)
 
 T.test("allometric: bad arguments are refused naming the argument", function()
