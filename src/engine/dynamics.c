@@ -426,6 +426,21 @@ GAIT__INLINE void aba_core(const gait_model *m, gait__work *w, const double *tau
     }
 }
 
+/* a a - b for a = 1 + 2^-27, b = 1 + 2^-26 is 2^-54 when a a is not
+ * rounded before the subtraction, else 0: whether this clone fuses, as its
+ * siblings above do (the batched step must round as they do). */
+GAIT__HOT static int hot_contracts(void)
+{
+    volatile double va = 1 + 0x1p-27, vb = 1 + 0x1p-26;
+    const double a = va, b = vb;
+    return a * a - b != 0;
+}
+
+int gait__hot_contracts(void)
+{
+    return hot_contracts();
+}
+
 /* The passes for given joint forces (gait_forward_tau). */
 GAIT__HOT static void aba(const gait_model *m, gait__work *w, const double *tau, double g, double *qdd)
 {

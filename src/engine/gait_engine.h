@@ -270,6 +270,42 @@ void gait_data_reset(gait_data *d);
 void gait_data_copy_state(gait_data *dst, const gait_data *src);
 
 /* ------------------------------------------------------------------------
+ * Batches (engine/batch.c): many data of one model stepped together
+ * ---------------------------------------------------------------------- */
+
+/* A batch steps many data of one model at once, one lane of a vector each
+ * (8 with AVX-512, 4 with AVX2, 2 otherwise), and each lane exactly as
+ * gait_step and gait_advance step it alone: the same state, time,
+ * counters and work to the last bit, however the data are grouped.  A
+ * lane the vectors do not take (a controller, the adaptive integrator, a
+ * step that crosses an event or settles a contact) is stepped by the
+ * scalar step for that step.  After a batched step a data's workspace
+ * kinematics are not those of its state (gait_kinematics computes them).
+ * A batch holds its own workspace: one per thread. */
+typedef struct gait_batch gait_batch;
+
+/* The widths (lanes) this processor runs bit-identically to the scalar
+ * step, widest first, into widths[0..max-1]; 1 (scalar) is always one.
+ * Returns how many. */
+int gait_batch_widths(int *widths, int max);
+
+/* A batch on m of the given width (0: the widest), or NULL with a message. */
+gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t errlen);
+void gait_batch_free(gait_batch *b);
+int gait_batch_width(const gait_batch *b);
+/* The instruction set chosen, e.g. "avx512 (8 lanes, FMA)". */
+const char *gait_batch_isa(const gait_batch *b);
+/* Lane steps taken by the vectors and by the scalar step so far, and the
+ * group steps in which some lanes went each way (any may be NULL). */
+void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *mixed);
+
+/* gait_step on each of d[0..n-1] (data of the batch's model); rc (may be
+ * NULL) gets each one's result.  Returns GAIT_OK or the first error. */
+int gait_batch_step(gait_batch *b, gait_data *const *d, int n, int *rc);
+/* gait_advance(m, d[i], t_end) on each; a lane that fails stops there. */
+int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, int *rc);
+
+/* ------------------------------------------------------------------------
  * Dynamics
  * ---------------------------------------------------------------------- */
 

@@ -57,23 +57,32 @@ void gait__ground_forces(const gait_model *m, gait_data *d)
     for (int f = 0; f < m->nfoot; f++) {
         gait_contact *c = &d->contact[f];
         if (!c->active) continue;
-        const double *p = &w->footp[2 * f], *v = &w->footv[2 * f];
-        double F[2];
-        contact_force(g, c, p, v, F);
-        if (isfinite(g->friction)) {
-            double lim = g->friction * F[1];
-            if (F[0] > lim) F[0] = lim;
-            else if (F[0] < -lim) F[0] = -lim;
-        }
-        c->force[0] = F[0];
-        c->force[1] = F[1];
-        /* As a spatial force at o: moment of F about o, then F. */
-        gait__bodywork *bw = &w->b[m->foot[f].body];
-        double rx = p[0] - w->o[0], ry = p[1] - w->o[1];
-        bw->fext[0] += rx * F[1] - ry * F[0];
-        bw->fext[1] += F[0];
-        bw->fext[2] += F[1];
+        gait__ground_force_one(g, c, &w->footp[2 * f], &w->footv[2 * f], w->o,
+                               w->b[m->foot[f].body].fext);
     }
+}
+
+/* One foot in contact: its force into c->force, and added to fe as a
+ * spatial force at o.  Out of line, and so compiled as the rest of this
+ * file, also when the batched step (batch.c) calls it for one lane: the
+ * two then round alike. */
+void gait__ground_force_one(const gait_ground *g, gait_contact *c, const double p[2],
+                            const double v[2], const double o[2], double fe[3])
+{
+    double F[2];
+    contact_force(g, c, p, v, F);
+    if (isfinite(g->friction)) {
+        double lim = g->friction * F[1];
+        if (F[0] > lim) F[0] = lim;
+        else if (F[0] < -lim) F[0] = -lim;
+    }
+    c->force[0] = F[0];
+    c->force[1] = F[1];
+    /* As a spatial force at o: moment of F about o, then F. */
+    double rx = p[0] - o[0], ry = p[1] - o[1];
+    fe[0] += rx * F[1] - ry * F[0];
+    fe[1] += F[0];
+    fe[2] += F[1];
 }
 
 void gait__ground_guards(const gait_model *m, const gait_data *d, double *g)
@@ -152,9 +161,13 @@ double gait__ground_energy(const gait_model *m, const gait_data *d)
 
 double gait__ground_step_limit(const gait_model *m, const gait_data *d)
 {
+    return gait__ground_step_limit_at(m, d, GAIT__W(d)->footp);
+}
+
+double gait__ground_step_limit_at(const gait_model *m, const gait_data *d, const double *footp)
+{
     const gait_ground *g = &d->ground;
     if (!g->enabled) return INFINITY;
-    const gait__work *w = GAIT__W(d);
     double rate = 0;
     for (int f = 0; f < m->nfoot; f++) {
         if (!d->contact[f].active) continue;
@@ -164,7 +177,7 @@ double gait__ground_step_limit(const gait_model *m, const gait_data *d)
         double inv_m = 1 / m->body[m->foot[f].body].mass;
         double c = g->damping;
         if (g->model == GAIT_GROUND_HUNT_CROSSLEY) {
-            double y = w->footp[2 * f + 1];
+            double y = footp[2 * f + 1];
             c = 1.5 * g->dissipation * g->stiffness * (y < 0 ? -y : 0);
         }
         double r = fmax(c * inv_m, sqrt(g->stiffness * inv_m));

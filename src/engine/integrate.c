@@ -23,8 +23,6 @@ int gait__ensure_adaptive(gait_data *d);
 /* Events are located to this fraction of the step length. */
 #define EVENT_TOL 1e-9
 #define EVENT_ITER 100
-/* The shortest step a contact may ask for, as a fraction of d->dt. */
-#define CONTACT_SUBSTEPS_MIN 1e-3
 /* Interrupt flag polled every this many steps. */
 #define POLL_STEPS 256
 
@@ -290,7 +288,7 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
      * the step, below which it is left to diverge (an absurd damper would
      * otherwise take steps too short to move time on). */
     if (d->integrator == GAIT_RK4) {
-        double hc = fmax(gait__ground_step_limit(m, d), CONTACT_SUBSTEPS_MIN * d->dt);
+        double hc = fmax(gait__ground_step_limit(m, d), GAIT__CONTACT_SUBSTEPS_MIN * d->dt);
         if (h > hc) { h = hc; t_stop = -1; }
     }
     guards_at(m, d, t, x0, w->g0);
@@ -367,4 +365,10 @@ int gait_advance(const gait_model *m, gait_data *d, double t_end)
         if (++n % POLL_STEPS == 0 && d->interrupt && *d->interrupt) return GAIT_EINTERRUPTED;
     }
     return GAIT_OK;
+}
+
+int gait__step(const gait_model *m, gait_data *d, double h, double t_stop)
+{
+    int rc = prepare(d);
+    return rc ? rc : step(m, d, h, t_stop);
 }

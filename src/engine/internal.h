@@ -52,6 +52,9 @@
 #define GAIT__INLINE static inline
 #endif
 
+/* The shortest step a contact may ask for, as a fraction of d->dt. */
+#define GAIT__CONTACT_SUBSTEPS_MIN 1e-3
+
 /* Symmetric 3x3 matrix, upper triangle: 00 01 02 11 12 22. */
 typedef double gait__sym3[6];
 
@@ -160,6 +163,11 @@ void gait__forward_stage(const gait_model *m, gait_data *d, double t, const doub
  * kinematics; writes d->contact[].force and adds to the bodies' fext. */
 void gait__ground_forces(const gait_model *m, gait_data *d);
 
+/* One foot's share of gait__ground_forces: its force into c->force, and
+ * added to fe (a body's fext) as a spatial force at o. */
+void gait__ground_force_one(const gait_ground *g, gait_contact *c, const double p[2],
+                            const double v[2], const double o[2], double fe[3]);
+
 /* Contact guards: 1 per foot (touchdown or lift-off), from the workspace. */
 void gait__ground_guards(const gait_model *m, const gait_data *d, double *g);
 
@@ -172,6 +180,17 @@ void gait__ground_slip(const gait_model *m, gait_data *d);
 /* The longest RK4 step that carries the contacts of the feet on the
  * ground (INFINITY when none is), from the workspace kinematics. */
 double gait__ground_step_limit(const gait_model *m, const gait_data *d);
+
+/* The same from the foot positions footp (2 nfoot) instead of the workspace. */
+double gait__ground_step_limit_at(const gait_model *m, const gait_data *d, const double *footp);
+
+/* One step of at most h from d's state, as gait_advance takes it (t_stop:
+ * see integrate.c): the batched step's way back to the scalar one. */
+int gait__step(const gait_model *m, gait_data *d, double h, double t_stop);
+
+/* 1 when the evaluation's hot functions (the clone the processor runs)
+ * contract a * b + c into one rounding (FMA); the batched step follows. */
+int gait__hot_contracts(void);
 
 /* Elastic energy stored in the ground springs. */
 double gait__ground_energy(const gait_model *m, const gait_data *d);

@@ -16,6 +16,9 @@
  *       controller).  hash is FNV-1a (64 bit, hex) over the bytes of the
  *       final t, q, qd and each foot's contact flag and anchor.
  *   gait._bench.hash(state) -> hex FNV-1a of the bytes of q then qd.
+ *   gait._bench.batch(m, opts) -> { width =, isa =, hashes = {...}, ... }
+ *       Many states advanced together by a gait_batch (see b_batch).
+ *   gait._bench.widths() -> { w, ... }: the batch widths the processor runs.
  *   gait._bench.cpus() -> { k, ... }: the CPUs this process may run on
  *       (empty where the system does not say).
  *   gait._bench.pin(k | nil) -> true if the calling thread now runs on CPU
@@ -214,6 +217,137 @@ static int b_run(lua_State *L)
     return 1;
 }
 
+/* The batch of gait._bench.batch, freed by __gc even when a call raises. */
+typedef struct { gait_batch *b; } lbbatch;
+
+static int lbbatch_gc(lua_State *L)
+{
+    lbbatch *b = luaL_checkudata(L, 1, "gait.bench_batch");
+    gait_batch_free(b->b);
+    b->b = NULL;
+    return 0;
+}
+
+/* gait._bench.batch(m, opts): opts.states (a list of states; nil entries
+ * not allowed), opts.grounds (optional list, one per state: a ground
+ * table, false for none, or true for the model's), duration, dt, width
+ * (0: the widest).  Every state is advanced to duration by one batch (a
+ * passive run, as run's).  Returns { width =, isa =, seconds =,
+ * cpu_seconds =, batched =, scalar =, hashes = {...}, steps = {...},
+ * events = {...}, evaluations = {...}, status = {...} }. */
+static int b_batch(lua_State *L)
+{
+    const gait_model *m = lgait_checkmodel(L, 1);
+    luaL_checktype(L, 2, LUA_TTABLE);
+    double dt = lgait_number_field(L, 2, "batch", "dt", 0, GAIT_DEFAULT_DT);
+    luaL_argcheck(L, dt > 0, 2, "dt: expected a positive step");
+    double duration = lgait_number_field(L, 2, "batch", "duration", 0, 0);
+    luaL_argcheck(L, duration > 0 && duration / dt < 1e10, 2, "duration: expected a positive time");
+    int width = (int)lgait_number_field(L, 2, "batch", "width", 0, 0);
+    int chunks = (int)lgait_number_field(L, 2, "batch", "checkpoints", 0, 1);
+    luaL_argcheck(L, chunks >= 1 && chunks <= 10000, 2, "checkpoints: expected 1 to 10000");
+    lua_getfield(L, 2, "states");
+    const int si = lua_gettop(L);
+    luaL_argcheck(L, lua_istable(L, si), 2, "states: expected a list of states");
+    lua_getfield(L, 2, "grounds");
+    const int gi = lua_gettop(L);
+    const int n = (int)luaL_len(L, si);
+    luaL_argcheck(L, n > 0 && n <= 4096, 2, "states: expected 1 to 4096 states");
+
+    lbbatch *ub = lua_newuserdatauv(L, sizeof *ub, 0);
+    ub->b = NULL;
+    if (luaL_newmetatable(L, "gait.bench_batch")) {
+        lua_pushcfunction(L, lbbatch_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    char err[160];
+    ub->b = gait_batch_new(m, width, err, sizeof err);
+    if (!ub->b) return luaL_error(L, "gait._bench.batch: %s", err);
+    gait_data **d = lua_newuserdatauv(L, (size_t)n * sizeof *d, 0);
+    /* Each data's userdata is kept alive in this table. */
+    lua_createtable(L, n, 0);
+    const int keep = lua_gettop(L);
+    for (int i = 0; i < n; i++) {
+        d[i] = new_data(L, m);
+        lua_rawseti(L, keep, i + 1);
+    }
+    for (int r = 0; r < 2; r++) {
+        /* Once untimed to size the buffers, as run does, then timed. */
+        for (int i = 0; i < n; i++) {
+            lua_geti(L, si, i + 1);
+            const int sti = lua_gettop(L);
+            int gti = 0;
+            if (lua_istable(L, gi)) {
+                lua_geti(L, gi, i + 1);
+                gti = lua_gettop(L);
+                if (lua_isboolean(L, gti) && lua_toboolean(L, gti)) { lua_pushnil(L); gti = lua_gettop(L); }
+            }
+            load(L, m, d[i], sti, gti ? gti : lua_gettop(L) + 1);
+            d[i]->dt = dt;
+            lua_settop(L, keep);
+            if (r == 0) gait_step(m, d[i]);
+        }
+    }
+    int *rc = lua_newuserdatauv(L, (size_t)n * sizeof *rc, 0);
+    uint64_t *traj = lua_newuserdatauv(L, (size_t)n * sizeof *traj, 0);
+    for (int i = 0; i < n; i++) {
+        d[i]->interrupt = &lgait_interrupted;
+        rc[i] = GAIT_OK;
+        traj[i] = FNV_OFFSET;
+    }
+    double s = 0, c = 0;
+    for (int k = 1; k <= chunks; k++) {
+        const double tk = k == chunks ? duration : duration * k / chunks;
+        double c1 = cpu(), t1 = now();
+        int bad = gait_batch_advance(ub->b, d, n, tk, rc);
+        s += now() - t1;
+        c += cpu() - c1;
+        /* hashed between the timed stretches */
+        for (int i = 0; i < n; i++) {
+            traj[i] = fnv1a(traj[i], &d[i]->t, sizeof d[i]->t);
+            traj[i] = fnv1a(traj[i], d[i]->q, (size_t)m->nq * sizeof *d[i]->q);
+            traj[i] = fnv1a(traj[i], d[i]->qd, (size_t)m->nq * sizeof *d[i]->qd);
+        }
+        if (bad) break;  /* a failed lane would be stepped again */
+    }
+    long nb, ns, nm;
+    gait_batch_counts(ub->b, &nb, &ns, &nm);
+    lua_createtable(L, 0, 12);
+    lua_pushinteger(L, gait_batch_width(ub->b)); lua_setfield(L, -2, "width");
+    lua_pushstring(L, gait_batch_isa(ub->b)); lua_setfield(L, -2, "isa");
+    lua_pushnumber(L, s); lua_setfield(L, -2, "seconds");
+    lua_pushnumber(L, c); lua_setfield(L, -2, "cpu_seconds");
+    lua_pushinteger(L, nb); lua_setfield(L, -2, "batched");
+    lua_pushinteger(L, ns); lua_setfield(L, -2, "scalar");
+    lua_pushinteger(L, nm); lua_setfield(L, -2, "mixed");
+    const char *keys[6] = {"hashes", "steps", "events", "evaluations", "status", "trajectories"};
+    for (int k = 0; k < 6; k++) {
+        lua_createtable(L, n, 0);
+        for (int i = 0; i < n; i++) {
+            if (k == 0) push_hash(L, state_hash(m, d[i]));
+            else if (k == 1) lua_pushinteger(L, d[i]->steps);
+            else if (k == 2) lua_pushinteger(L, d[i]->events);
+            else if (k == 3) lua_pushinteger(L, d[i]->evaluations);
+            else if (k == 4) lua_pushstring(L, rc[i] == GAIT_OK ? "ok" : rc[i] == GAIT_EDIVERGED ? "diverged" : "failed");
+            else push_hash(L, traj[i]);
+            lua_rawseti(L, -2, i + 1);
+        }
+        lua_setfield(L, -2, keys[k]);
+    }
+    return 1;
+}
+
+/* gait._bench.widths() -> { w, ... }: the batch widths this processor
+ * runs, widest first (1, the scalar step, always). */
+static int b_widths(lua_State *L)
+{
+    int w[8], n = gait_batch_widths(w, 8);
+    lua_createtable(L, n, 0);
+    for (int i = 0; i < n; i++) { lua_pushinteger(L, w[i]); lua_rawseti(L, -2, i + 1); }
+    return 1;
+}
+
 static int b_hash(lua_State *L)
 {
     luaL_checktype(L, 1, LUA_TTABLE);
@@ -342,6 +476,8 @@ void lgait_open_bench(lua_State *L)
         {"forward", b_forward},
         {"run", b_run},
         {"hash", b_hash},
+        {"batch", b_batch},
+        {"widths", b_widths},
         {NULL, NULL}
     };
     luaL_newlib(L, fns);

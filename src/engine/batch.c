@@ -1,0 +1,429 @@
+/*
+ * batch.c: many simulations of one model stepped together, a lane of a
+ * vector each (gait_batch, gait_engine.h).
+ *
+ * A lane's step is the scalar step (integrate.c) to the last bit: the
+ * arithmetic over lanes (batch_lanes.h) repeats the scalar operations in
+ * their order, rounded as the scalar code is (the hot clones fused where
+ * they fuse, the rest not), and everything that is not arithmetic on the
+ * lanes stays scalar and per lane.  A lane whose step the batch would
+ * take otherwise than the scalar step goes to the scalar step itself,
+ * from the state it had: one that crosses an event in the step (located
+ * there), settles a contact at its start, is not finite at its end, or
+ * has a controller or the adaptive integrator.  So results do not depend
+ * on how simulations were batched, or whether they were.
+ *
+ * The widths are compiled for their instruction sets (target attributes)
+ * and chosen when the batch is made, from what the processor has and how
+ * the scalar clone in use rounds: one portable binary.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "engine/gait_engine.h"
+#include "engine/internal.h"
+
+#define GAIT__BATCH_MAX 8
+
+/* One group of lanes in flight: what the arithmetic reads and writes. */
+typedef struct gait__bctx {
+    const gait_model *m;
+    const gait__work *pw;          /* the lists of the model (child, springs) */
+    gait_data *lane[GAIT__BATCH_MAX];
+    int nl;                        /* lanes in use; the others repeat lane 0 */
+    double h[GAIT__BATCH_MAX];
+    void *ws;                      /* the lanes' workspace (batch_lanes.h) */
+    unsigned char *down;           /* nfoot: the foot is down in some lane */
+    int anydown;
+    /* per lane, lane-major: feet at the start, feet and origin at the end,
+     * the end state, the last stage's joint forces, the step's work */
+    double *fp0, *fp1, *fv1, *o1, *x1, *tau, work[GAIT__BATCH_MAX];
+} gait__bctx;
+
+#if defined(__x86_64__) && defined(__GNUC__) && defined(__has_attribute) && !defined(GAIT_NO_BATCH_ISA)
+#if __has_attribute(target)
+#define BATCH_X86 1
+#endif
+#endif
+
+/* The code outside the hot clones fuses only where the whole build does. */
+#if defined(__FMA__)
+#define BATCH_PLAIN_FUSES 1
+#else
+#define BATCH_PLAIN_FUSES 0
+#endif
+
+#define BN(x) x##_w2
+#define BW 2
+#define BATTR
+#define BPLAIN 0
+#include "engine/batch_lanes.h"
+#undef BN
+#undef BW
+#undef BATTR
+#undef BPLAIN
+
+#ifdef BATCH_X86
+#define BPLAIN (!BATCH_PLAIN_FUSES)
+#define BN(x) x##_f2
+#define BW 2
+#define BATTR __attribute__((target("avx2,fma")))
+#include "engine/batch_lanes.h"
+#undef BN
+#undef BW
+#undef BATTR
+#define BN(x) x##_f4
+#define BW 4
+#define BATTR __attribute__((target("avx2,fma")))
+#include "engine/batch_lanes.h"
+#undef BN
+#undef BW
+#undef BATTR
+#define BN(x) x##_f8
+#define BW 8
+#define BATTR __attribute__((target("avx512f,avx512dq,avx512vl,avx2,fma")))
+#include "engine/batch_lanes.h"
+#undef BN
+#undef BW
+#undef BATTR
+#undef BPLAIN
+#endif
+
+typedef struct {
+    int width;
+    const char *isa;
+    size_t (*bytes)(const gait_model *, int);
+    void (*init)(const gait_model *, int, void *);
+    void (*begin)(gait__bctx *);
+    void (*finish)(gait__bctx *);
+} batch_impl;
+
+static const batch_impl impls[] = {
+#ifdef BATCH_X86
+    {8, "avx512 (8 lanes, FMA)", ws_bytes_f8, ws_init_f8, begin_f8, finish_f8},
+    {4, "avx2 (4 lanes, FMA)", ws_bytes_f4, ws_init_f4, begin_f4, finish_f4},
+    {2, "avx2 (2 lanes, FMA)", ws_bytes_f2, ws_init_f2, begin_f2, finish_f2},
+#endif
+    {2, "portable (2 lanes)", ws_bytes_w2, ws_init_w2, begin_w2, finish_w2},
+    {1, "scalar (1 lane)", NULL, NULL, NULL, NULL},
+};
+#define NIMPL ((int)(sizeof impls / sizeof impls[0]))
+
+/* As gait__hot_contracts, for code compiled as the whole build is. */
+static int plain_contracts(void)
+{
+    volatile double va = 1 + 0x1p-27, vb = 1 + 0x1p-26;
+    const double a = va, b = vb;
+    return a * a - b != 0;
+}
+
+/* Whether impls[k] runs on this processor and rounds as the scalar step. */
+static int usable(int k)
+{
+    const batch_impl *im = &impls[k];
+    if (im->width == 1) return 1;
+    const int hot = gait__hot_contracts(), plain = plain_contracts();
+    if (im->begin == begin_w2) return hot == plain;
+#ifdef BATCH_X86
+    if (!(hot && plain == BATCH_PLAIN_FUSES)) return 0;
+    if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return 0;
+    if (im->width == 8)
+        return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
+               __builtin_cpu_supports("avx512vl");
+    return 1;
+#else
+    return 0;
+#endif
+}
+
+int gait_batch_widths(int *widths, int max)
+{
+    int n = 0, last = 0;
+    for (int k = 0; k < NIMPL && n < max; k++)
+        if (impls[k].width != last && usable(k)) widths[n++] = last = impls[k].width;
+    return n;
+}
+
+struct gait_batch {
+    const gait_model *m;
+    const batch_impl *im;
+    gait_data *proto;              /* holds the model's lists */
+    gait__bctx c;
+    /* one round of gait_batch_advance: its lanes, steps, stops, results,
+     * the lanes' places in the caller's list and their results there */
+    gait_data **todo;
+    double *hs, *stops;
+    int *rk, *idx, *r;
+    int cap;
+    double *g0, *g1;               /* nfoot: a lane's guards */
+    long batched, scalar, mixed;
+};
+
+void gait_batch_free(gait_batch *b)
+{
+    if (!b) return;
+    free(b->c.ws);
+    free(b->c.down);
+    free(b->c.fp0);
+    free(b->todo);
+    free(b->hs);
+    free(b->rk);
+    free(b->g0);
+    gait_data_free(b->proto);
+    free(b);
+}
+
+gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t errlen)
+{
+    int k = 0;
+    while (k < NIMPL && !(usable(k) && (width == 0 || impls[k].width == width))) k++;
+    if (k == NIMPL) {
+        gait__fail(err, errlen, "batch: width %d: this processor and build run widths", width);
+        int ws[NIMPL], n = gait_batch_widths(ws, NIMPL);
+        for (int i = 0; i < n; i++) {
+            size_t len = strlen(err);
+            if (len + 8 < errlen) snprintf(err + len, errlen - len, "%s %d", i ? "," : "", ws[i]);
+        }
+        return NULL;
+    }
+    gait_batch *b = calloc(1, sizeof *b);
+    if (!b) { gait__fail(err, errlen, "batch: out of memory"); return NULL; }
+    b->m = m;
+    b->im = &impls[k];
+    b->proto = gait_data_new(m);
+    const size_t nq = (size_t)m->nq, nf = (size_t)(m->nfoot ? m->nfoot : 1), L = GAIT__BATCH_MAX;
+    b->c.m = m;
+    b->c.down = calloc(nf, 1);
+    b->c.fp0 = malloc((L * (6 * nf + 2 + 3 * nq)) * sizeof(double));
+    b->g0 = malloc(2 * nf * sizeof *b->g0);
+    b->g1 = b->g0 ? b->g0 + nf : NULL;
+    int ok = b->proto && b->c.down && b->c.fp0 && b->g0;
+    if (ok) {
+        gait__bctx *c = &b->c;
+        c->pw = GAIT__W(b->proto);
+        c->fp1 = c->fp0 + L * 2 * nf;
+        c->fv1 = c->fp1 + L * 2 * nf;
+        c->o1 = c->fv1 + L * 2 * nf;
+        c->x1 = c->o1 + L * 2;
+        c->tau = c->x1 + L * 2 * nq;
+    }
+    if (ok && b->im->bytes) {
+        size_t sz = b->im->bytes(m, b->c.pw->nspring);
+        sz = (sz + 63) / 64 * 64;
+        b->c.ws = aligned_alloc(64, sz);
+        ok = b->c.ws != NULL;
+        if (ok) {
+            memset(b->c.ws, 0, sz);
+            b->im->init(m, b->c.pw->nspring, b->c.ws);
+        }
+    }
+    if (!ok) {
+        gait_batch_free(b);
+        gait__fail(err, errlen, "batch: out of memory");
+        return NULL;
+    }
+    return b;
+}
+
+int gait_batch_width(const gait_batch *b) { return b->im->width; }
+const char *gait_batch_isa(const gait_batch *b) { return b->im->isa; }
+
+void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *mixed)
+{
+    if (batched) *batched = b->batched;
+    if (scalar) *scalar = b->scalar;
+    if (mixed) *mixed = b->mixed;
+}
+
+/* The lanes the arithmetic may take: the scalar step would do nothing
+ * else than what it repeats. */
+static int passive(const gait_batch *b, const gait_data *d)
+{
+    return d->m == b->m && d->integrator == GAIT_RK4 && !d->control.force &&
+           !(d->control.guard && d->control.nguard > 0);
+}
+
+/* The contact guards of ground.c at the feet fp (2 nfoot). */
+static void ground_guards(const gait_model *m, const gait_data *d, const double *fp, double *g)
+{
+    for (int f = 0; f < m->nfoot; f++) {
+        const double y = fp[2 * f + 1];
+        if (!d->ground.enabled || (d->contact[f].ghost && !d->contact[f].active)) g[f] = -1;
+        else if (d->contact[f].active) g[f] = y - d->ground.release;
+        else g[f] = -y;
+    }
+}
+
+/* One step of each of the n (<= width) passive lanes d, of at most h[l],
+ * as gait__step(m, d[l], h[l], stop[l]) takes it. */
+static void group_step(gait_batch *b, gait_data **d, int n, const double *h, const double *stop, int *rc)
+{
+    const gait_model *m = b->m;
+    gait__bctx *c = &b->c;
+    const int nq = m->nq, nf = m->nfoot;
+    c->nl = n;
+    c->anydown = 0;
+    for (int f = 0; f < nf; f++) {
+        c->down[f] = 0;
+        for (int l = 0; l < n; l++) c->down[f] |= d[l]->contact[f].active != 0;
+        c->anydown |= c->down[f];
+    }
+    for (int l = 0; l < n; l++) c->lane[l] = d[l];
+    b->im->begin(c);
+    unsigned scalar = 0;
+    double hl[GAIT__BATCH_MAX], sl[GAIT__BATCH_MAX], *g0 = b->g0, *g1 = b->g1;
+    for (int l = 0; l < n; l++) {
+        gait_data *dl = d[l];
+        const double *fp = c->fp0 + l * 2 * nf;
+        /* settle_contacts (integrate.c) would change a contact */
+        for (int f = 0; f < nf; f++) {
+            const gait_contact *ct = &dl->contact[f];
+            if (!dl->ground.enabled ? ct->active : (!ct->active && !ct->ghost && fp[2 * f + 1] < 0))
+                scalar |= 1u << l;
+        }
+        hl[l] = h[l];
+        sl[l] = stop[l];
+        double hc = fmax(gait__ground_step_limit_at(m, dl, fp), GAIT__CONTACT_SUBSTEPS_MIN * dl->dt);
+        if (hl[l] > hc) { hl[l] = hc; sl[l] = -1; }
+        c->h[l] = hl[l];
+    }
+    b->im->finish(c);
+    int nscalar = 0;
+    for (int l = 0; l < n; l++) {
+        gait_data *dl = d[l];
+        gait__work *w = GAIT__W(dl);
+        const double *x1 = c->x1 + l * 2 * nq;
+        int fired = 0;
+        ground_guards(m, dl, c->fp0 + l * 2 * nf, g0);
+        ground_guards(m, dl, c->fp1 + l * 2 * nf, g1);
+        for (int f = 0; f < nf; f++) fired |= g0[f] < 0 && g1[f] >= 0;
+        int finite = 1;
+        for (int i = 0; i < 2 * nq; i++) finite &= isfinite(x1[i]) != 0;
+        if ((scalar >> l & 1) || fired || !finite) {
+            rc[l] = gait__step(m, dl, h[l], stop[l]);
+            b->scalar++;
+            nscalar++;
+            continue;
+        }
+        memcpy(dl->q, x1, (size_t)nq * sizeof *x1);
+        memcpy(dl->qd, x1 + nq, (size_t)nq * sizeof *x1);
+        dl->t = sl[l] >= 0 ? sl[l] : dl->t + hl[l];
+        dl->steps++;
+        dl->evaluations += 4;
+        dl->work_done = dl->work_done + c->work[l];
+        memcpy(dl->tau, c->tau + l * nq, (size_t)nq * sizeof *dl->tau);
+        /* The feet of the end, so that slip and the contact forces are
+         * judged there, as the scalar step does; the bodies' kinematics
+         * are not written back: the next scalar step computes them. */
+        w->o[0] = c->o1[2 * l];
+        w->o[1] = c->o1[2 * l + 1];
+        memcpy(w->footp, c->fp1 + l * 2 * nf, 2 * (size_t)nf * sizeof *w->footp);
+        memcpy(w->footv, c->fv1 + l * 2 * nf, 2 * (size_t)nf * sizeof *w->footv);
+        gait__ground_slip(m, dl);
+        gait__ground_forces(m, dl);
+        w->kin_valid = 0;
+        rc[l] = GAIT_OK;
+        b->batched++;
+    }
+    b->mixed += nscalar > 0 && nscalar < n;
+}
+
+/* Steps the lanes d[0..n-1] by h[i] (stop[i]), passive ones in groups. */
+static void round_step(gait_batch *b, gait_data **d, int n, const double *h, const double *stop, int *rc)
+{
+    const int W = b->im->width;
+    gait_data *g[GAIT__BATCH_MAX];
+    double gh[GAIT__BATCH_MAX], gs[GAIT__BATCH_MAX];
+    int gi[GAIT__BATCH_MAX], grc[GAIT__BATCH_MAX], k = 0;
+    for (int i = 0; i <= n; i++) {
+        if (i < n && W > 1 && passive(b, d[i])) {
+            g[k] = d[i]; gh[k] = h[i]; gs[k] = stop[i]; gi[k] = i; k++;
+        } else if (i < n) {
+            rc[i] = gait__step(b->m, d[i], h[i], stop[i]);
+            b->scalar++;
+        }
+        if (k == W || (i == n && k > 0)) {
+            group_step(b, g, k, gh, gs, grc);
+            for (int j = 0; j < k; j++) rc[gi[j]] = grc[j];
+            k = 0;
+        }
+    }
+}
+
+/* The buffers of a call on n lanes, grown once, never in the loop. */
+static int grow(gait_batch *b, int n)
+{
+    if (n <= b->cap) return GAIT_OK;
+    free(b->todo);
+    free(b->hs);
+    free(b->rk);
+    const size_t k = (size_t)(n ? n : 1);
+    b->todo = malloc(k * sizeof *b->todo);
+    b->hs = malloc(2 * k * sizeof *b->hs);
+    b->rk = malloc(3 * k * sizeof *b->rk);
+    if (!b->todo || !b->hs || !b->rk) {
+        free(b->todo); free(b->hs); free(b->rk);
+        b->todo = NULL; b->hs = NULL; b->rk = NULL; b->cap = 0;
+        return GAIT_ENOMEM;
+    }
+    b->stops = b->hs + k;
+    b->idx = b->rk + k;
+    b->r = b->idx + k;
+    b->cap = n;
+    return GAIT_OK;
+}
+
+static int first_error(const int *rc, int n)
+{
+    for (int i = 0; i < n; i++)
+        if (rc[i] != GAIT_OK) return rc[i];
+    return GAIT_OK;
+}
+
+int gait_batch_step(gait_batch *b, gait_data *const *d, int n, int *rc)
+{
+    if (grow(b, n)) return GAIT_ENOMEM;
+    int *r = b->r;
+    for (int i = 0; i < n; i++) {
+        b->todo[i] = d[i];
+        b->hs[i] = d[i]->dt;
+        b->stops[i] = -1;
+    }
+    round_step(b, b->todo, n, b->hs, b->stops, r);
+    if (rc) memcpy(rc, r, (size_t)n * sizeof *rc);
+    return first_error(r, n);
+}
+
+int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, int *rc)
+{
+    if (grow(b, n)) return GAIT_ENOMEM;
+    int *r = b->r, *idx = b->idx, *rk = b->rk;
+    for (int i = 0; i < n; i++) r[i] = GAIT_OK;
+    long rounds = 0;
+    for (;;) {
+        int k = 0;
+        for (int i = 0; i < n; i++) {
+            gait_data *di = d[i];
+            if (r[i] != GAIT_OK || !(di->t < t_end)) continue;
+            /* as gait_advance: land on t_end exactly, no sliver step */
+            double h = t_end - di->t, stop = t_end;
+            if (h > di->dt * (1 + 1e-9)) { h = di->dt; stop = -1; }
+            if (di->integrator != GAIT_RK4) {
+                r[i] = gait_advance(b->m, di, t_end);
+                continue;
+            }
+            b->todo[k] = di; b->hs[k] = h; b->stops[k] = stop; idx[k] = i; k++;
+        }
+        if (!k) break;
+        round_step(b, b->todo, k, b->hs, b->stops, rk);
+        for (int j = 0; j < k; j++) r[idx[j]] = rk[j];
+        if (++rounds % 256 == 0)
+            for (int i = 0; i < n; i++)
+                if (r[i] == GAIT_OK && d[i]->t < t_end && d[i]->interrupt && *d[i]->interrupt)
+                    r[i] = GAIT_EINTERRUPTED;
+    }
+    if (rc) memcpy(rc, r, (size_t)n * sizeof *rc);
+    return first_error(r, n);
+}

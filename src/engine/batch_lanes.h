@@ -1,0 +1,528 @@
+/*
+ * batch_lanes.h: the batched step's arithmetic over BW lanes, included by
+ * batch.c once per lane width, with
+ *   BW       lanes per vector,
+ *   BN(x)    x with the width's suffix,
+ *   BATTR    the instruction set (a target attribute, or nothing),
+ *   BPLAIN   1 where the code outside the hot clones (ground.c, the power
+ *            sum of gait__forward_at) rounds each product on its own while
+ *            this instruction set would fuse it.
+ *
+ * Each lane repeats the scalar step's operations in its order: the same
+ * expressions as kinematics, aba_core and rk4 in dynamics.c and
+ * integrate.c, written on vectors, so the compiler contracts them where it
+ * contracts the scalar clone (batch.c runs a width only when that clone
+ * fuses as this one does).  A change there must be made here too; the
+ * test (tests/batch.lua) compares the two bit for bit.  Sines and cosines
+ * are taken per lane by angle_sincos's own steps.
+ */
+
+typedef double BN(vd) __attribute__((vector_size(8 * BW)));
+#define VD BN(vd)
+
+/* A body's workspace over the lanes (gait__bodywork, less what a passive
+ * step never reads). */
+typedef struct {
+    VD th, c, s, px, py, cx, cy, S1, S2, v0, v1, v2, c1, c2, fe0, fe1, fe2;
+    VD Ia[6], pa[3], sc, rsc, U[3][3], D[6], u[3], a[3];
+    double jk[BW], jc[BW], js[BW];
+} BN(lbody);
+
+typedef struct {
+    BN(lbody) *b;
+    VD *x0, *x1, *xt, *ka, *k2, *k3, *k4, *tau, *stiff, *fp, *fv, *o, *pw;
+} BN(lwork);
+
+#define BFN BATTR static
+#define BIN BATTR static inline __attribute__((always_inline))
+
+static size_t BN(ws_bytes)(const gait_model *m, int nspring)
+{
+    const size_t nq = (size_t)m->nq, nf = (size_t)m->nfoot;
+    return (size_t)m->nbody * sizeof(BN(lbody)) +
+           (2 * nq * 6 + nq * 2 + (size_t)nspring + 4 * nf + 2 + 4) * sizeof(VD);
+}
+
+static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *w)
+{
+    const int nq = m->nq, nf = m->nfoot;
+    w->b = ws;
+    VD *p = (VD *)(w->b + m->nbody);
+    w->x0 = p; p += 2 * nq;
+    w->x1 = p; p += 2 * nq;
+    w->xt = p; p += nq;
+    w->ka = p; p += nq;
+    w->k2 = p; p += 2 * nq;
+    w->k3 = p; p += 2 * nq;
+    w->k4 = p; p += 2 * nq;
+    w->tau = p; p += nq;
+    w->stiff = p; p += nspring;
+    w->fp = p; p += 2 * nf;
+    w->fv = p; p += 2 * nf;
+    w->o = p; p += 2;
+    w->pw = p;
+    (void)p;
+}
+
+/* A product as code outside the hot clones rounds it. */
+#if BPLAIN
+BIN VD BN(plain)(VD x)
+{
+    __asm__("" : "+x"(x));
+    return x;
+}
+BIN double BN(plain1)(double x)
+{
+    __asm__("" : "+x"(x));
+    return x;
+}
+#else
+BIN VD BN(plain)(VD x) { return x; }
+BIN double BN(plain1)(double x) { return x; }
+#endif
+
+/* angle_sincos (dynamics.c) per lane to the grid point and the rest d,
+ * then its series on the vector. */
+BIN void BN(sincos)(BN(lbody) *lb, VD q, VD *cs, VD *sn)
+{
+    VD c0, s0, d;
+    unsigned special = 0;  /* lanes whose angle libm takes whole */
+    for (int l = 0; l < BW; l++) {
+        const double ql = q[l];
+        double k = lb->jk[l], dl = ql - k * 0.0625, cl, sl;
+        if (fabs(dl) < 0.03125) {
+            cl = lb->jc[l];
+            sl = lb->js[l];
+        } else if (!(fabs(ql) < 1e6)) {
+            special |= 1u << l;
+            cl = sl = dl = 0;
+        } else {
+            k = (ql * 16.0 + 0x1.8p52) - 0x1.8p52;
+            cl = cos(k * 0.0625);
+            sl = sin(k * 0.0625);
+            dl = ql - k * 0.0625;
+            if (fabs(ql) < 0x1p19) {
+                lb->jk[l] = k;
+                lb->jc[l] = cl;
+                lb->js[l] = sl;
+            }
+        }
+        c0[l] = cl; s0[l] = sl; d[l] = dl;
+    }
+    const VD z = d * d, z2 = z * z;
+    const VD sd = d + (d * z) * ((-1.0 / 6 + z * (1.0 / 120)) + z2 * (-1.0 / 5040));
+    const VD cm = z * -0.5 + z2 * (1.0 / 24 + z * (-1.0 / 720));
+    VD c = c0 + (c0 * cm - s0 * sd);
+    VD s = s0 + (s0 * cm + c0 * sd);
+    if (special)
+        for (int l = 0; l < BW; l++)
+            if (special & (1u << l)) {
+                c[l] = cos(q[l]);
+                s[l] = sin(q[l]);
+            }
+    *cs = c;
+    *sn = s;
+}
+
+/* kinematics (dynamics.c) on the lanes; feet: all, or those down in some lane. */
+BIN void BN(kin)(const gait_model *m, BN(lwork) *w, const VD *q, const VD *qd, int all_feet,
+                 const unsigned char *down)
+{
+    const gait_body *b0 = &m->body[0];
+    VD o0, o1;
+    if (b0->joint == GAIT_JOINT_FREE) {
+        o0 = q[b0->qadr];
+        o1 = q[b0->qadr + 1];
+    } else {
+        o0 = (VD){0} + b0->at[0];
+        o1 = (VD){0} + b0->at[1];
+    }
+    w->o[0] = o0;
+    w->o[1] = o1;
+    const VD zero = {0};
+    for (int i = 0; i < m->nbody; i++) {
+        const gait_body *b = &m->body[i];
+        BN(lbody) *bw = &w->b[i];
+        const int par = b->parent;
+        VD pt = zero, pc = zero + 1, ps = zero, px = -o0, py = -o1, vp0 = zero, vp1 = zero, vp2 = zero;
+        if (par >= 0) {
+            const BN(lbody) *pw = &w->b[par];
+            pt = pw->th; pc = pw->c; ps = pw->s; px = pw->px; py = pw->py;
+            vp0 = pw->v0; vp1 = pw->v1; vp2 = pw->v2;
+        }
+        const int a = b->qadr;
+        const double at0 = b->at[0], at1 = b->at[1];
+        VD th, ca, sa, x, y, v0, v1, v2, c1 = zero, c2 = zero;
+        switch (b->joint) {
+        case GAIT_JOINT_FREE: {
+            const VD qx = q[a], qy = q[a + 1], w0 = qd[a + 2], vx = qd[a], vy = qd[a + 1];
+            th = q[a + 2];
+            BN(sincos)(bw, th, &ca, &sa);
+            x = qx - o0;
+            y = qy - o1;
+            bw->S1 = y; bw->S2 = -x;
+            v0 = w0;
+            v1 = vx + y * w0;
+            v2 = vy - x * w0;
+            c1 = w0 * vy;
+            c2 = -w0 * vx;
+            break;
+        }
+        case GAIT_JOINT_PIN: {
+            const VD w0 = qd[a];
+            th = pt + q[a];
+            BN(sincos)(bw, th, &ca, &sa);
+            x = px + (pc * at0 - ps * at1);
+            y = py + (ps * at0 + pc * at1);
+            bw->S1 = y; bw->S2 = -x;
+            const VD s1 = y * w0, s2 = -x * w0;
+            v0 = vp0 + w0;
+            v1 = vp1 + s1;
+            v2 = vp2 + s2;
+            c1 = w0 * (vp2 + vp0 * x);
+            c2 = w0 * (vp0 * y - vp1);
+            break;
+        }
+        case GAIT_JOINT_SLIDE: {
+            const double ax = b->axis[0], ay = b->axis[1];
+            const VD qa = q[a], w0 = qd[a];
+            th = pt; ca = pc; sa = ps;
+            const VD rx = at0 + qa * ax, ry = at1 + qa * ay;
+            x = px + (pc * rx - ps * ry);
+            y = py + (ps * rx + pc * ry);
+            const VD e1 = pc * ax - ps * ay, e2 = ps * ax + pc * ay;
+            bw->S1 = e1; bw->S2 = e2;
+            const VD s1 = e1 * w0, s2 = e2 * w0;
+            v0 = vp0;
+            v1 = vp1 + s1;
+            v2 = vp2 + s2;
+            c1 = -vp0 * s2;
+            c2 = vp0 * s1;
+            break;
+        }
+        case GAIT_JOINT_FIXED:
+        default:
+            th = pt; ca = pc; sa = ps;
+            x = px + (pc * at0 - ps * at1);
+            y = py + (ps * at0 + pc * at1);
+            v0 = vp0; v1 = vp1; v2 = vp2;
+            break;
+        }
+        const double cx = b->com[0], cy = b->com[1];
+        bw->th = th;
+        bw->c = ca; bw->s = sa;
+        bw->px = x; bw->py = y;
+        bw->cx = x + (ca * cx - sa * cy);
+        bw->cy = y + (sa * cx + ca * cy);
+        bw->v0 = v0; bw->v1 = v1; bw->v2 = v2;
+        bw->c1 = c1; bw->c2 = c2;
+    }
+    for (int f = 0; f < m->nfoot; f++) {
+        if (!all_feet && !down[f]) continue;
+        const gait_foot *ft = &m->foot[f];
+        const BN(lbody) *bw = &w->b[ft->body];
+        const VD ca = bw->c, sa = bw->s, v0 = bw->v0;
+        VD rx = bw->px + (ca * ft->at[0] - sa * ft->at[1]);
+        VD ry = bw->py + (sa * ft->at[0] + ca * ft->at[1]);
+        w->fp[2 * f] = rx + o0;
+        w->fp[2 * f + 1] = ry + o1;
+        w->fv[2 * f] = bw->v1 - v0 * ry;
+        w->fv[2 * f + 1] = bw->v2 + v0 * rx;
+    }
+}
+
+/* aba_core (dynamics.c) on the lanes. */
+BIN void BN(aba)(const gait_model *m, const gait__work *pw, BN(lwork) *w, const VD *tau, double g,
+                 VD *qdd, int fext)
+{
+    BN(lbody) *wb = w->b;
+    const int nb = m->nbody;
+    const int *child = pw->child, *sibling = pw->child + nb;
+    const unsigned char *footed = pw->footed;
+    for (int i = nb - 1; i >= 0; i--) {
+        const gait_body *b = &m->body[i];
+        BN(lbody) *bw = &wb[i];
+        const double mass = b->mass;
+        const VD cx = bw->cx, cy = bw->cy;
+        const VD v0 = bw->v0, v1 = bw->v1, v2 = bw->v2, mw = mass * v0;
+        VD I0 = b->inertia + mass * (cx * cx + cy * cy), I1 = -mass * cy, I2 = mass * cx;
+        VD I3 = (VD){0} + mass, I4 = {0}, I5 = (VD){0} + mass;
+        VD p0 = mw * (cx * v1 + cy * v2);
+        VD p1 = -mw * (v2 + cx * v0);
+        VD p2 = mw * (v1 - cy * v0);
+        if (fext && footed[i]) {
+            p0 -= bw->fe0; p1 -= bw->fe1; p2 -= bw->fe2;
+        }
+        VD sg = (VD){0} + 1, rsg = (VD){0} + 1;
+        int k = child[i];
+        if (k >= 0) {
+            const BN(lbody) *cw = &wb[k];
+            sg = cw->sc;
+            rsg = cw->rsc;
+            I0 = I0 * sg + cw->Ia[0]; I1 = I1 * sg + cw->Ia[1]; I2 = I2 * sg + cw->Ia[2];
+            I3 = I3 * sg + cw->Ia[3]; I4 = cw->Ia[4]; I5 = I5 * sg + cw->Ia[5];
+            p0 = p0 * sg + cw->pa[0]; p1 = p1 * sg + cw->pa[1]; p2 = p2 * sg + cw->pa[2];
+            for (k = sibling[k]; k >= 0; k = sibling[k]) {
+                cw = &wb[k];
+                const VD f = sg * cw->rsc;
+                I0 += f * cw->Ia[0]; I1 += f * cw->Ia[1]; I2 += f * cw->Ia[2];
+                I3 += f * cw->Ia[3]; I4 += f * cw->Ia[4]; I5 += f * cw->Ia[5];
+                p0 += f * cw->pa[0]; p1 += f * cw->pa[1]; p2 += f * cw->pa[2];
+            }
+            for (int l = 0; l < BW; l++) {
+                if (!(sg[l] < 0x1p-400 || sg[l] > 0x1p400)) continue;
+                const double r = rsg[l];
+                I0[l] *= r; I1[l] *= r; I2[l] *= r; I3[l] *= r; I4[l] *= r; I5[l] *= r;
+                p0[l] *= r; p1[l] *= r; p2[l] *= r;
+                sg[l] = rsg[l] = 1;
+            }
+        }
+        const int a = b->qadr;
+        VD U0, U1, U2, D, e;
+        switch (b->joint) {
+        case GAIT_JOINT_PIN: {
+            const VD s1 = bw->S1, s2 = bw->S2;
+            U0 = I0 + I1 * s1 + I2 * s2;
+            U1 = I1 + I3 * s1 + I4 * s2;
+            U2 = I2 + I4 * s1 + I5 * s2;
+            D = U0 + U1 * s1 + U2 * s2;
+            e = tau[a] * sg - (p0 + p1 * s1 + p2 * s2);
+            break;
+        }
+        case GAIT_JOINT_SLIDE: {
+            const VD s1 = bw->S1, s2 = bw->S2;
+            U0 = I1 * s1 + I2 * s2;
+            U1 = I3 * s1 + I4 * s2;
+            U2 = I4 * s1 + I5 * s2;
+            D = U1 * s1 + U2 * s2;
+            e = tau[a] * sg - (p1 * s1 + p2 * s2);
+            break;
+        }
+        case GAIT_JOINT_FREE: {
+            const VD s1 = bw->S1, s2 = bw->S2;
+            bw->U[0][0] = I1; bw->U[0][1] = I3; bw->U[0][2] = I4;
+            bw->U[1][0] = I2; bw->U[1][1] = I4; bw->U[1][2] = I5;
+            const VD W0 = I0 + I1 * s1 + I2 * s2;
+            const VD W1 = I1 + I3 * s1 + I4 * s2;
+            const VD W2 = I2 + I4 * s1 + I5 * s2;
+            bw->U[2][0] = W0; bw->U[2][1] = W1; bw->U[2][2] = W2;
+            /* sym_inverse of {I3, I4, W1, I5, W2, W0 + W1 s1 + W2 s2} */
+            const VD A0 = I3, A1 = I4, A2 = W1, A3 = I5, A4 = W2, A5 = W0 + W1 * s1 + W2 * s2;
+            const VD c00 = A3 * A5 - A4 * A4;
+            const VD c01 = A2 * A4 - A1 * A5;
+            const VD c02 = A1 * A4 - A2 * A3;
+            const VD r = 1.0 / (A0 * c00 + A1 * c01 + A2 * c02);
+            bw->D[0] = c00 * r;
+            bw->D[1] = c01 * r;
+            bw->D[2] = c02 * r;
+            bw->D[3] = (A0 * A5 - A2 * A2) * r;
+            bw->D[4] = (A1 * A2 - A0 * A4) * r;
+            bw->D[5] = (A0 * A3 - A1 * A1) * r;
+            bw->u[0] = tau[a] * sg - p1;
+            bw->u[1] = tau[a + 1] * sg - p2;
+            bw->u[2] = tau[a + 2] * sg - (p0 + p1 * s1 + p2 * s2);
+            continue;
+        }
+        case GAIT_JOINT_FIXED:
+        default:
+            if (b->parent < 0) continue;
+            bw->Ia[0] = I0; bw->Ia[1] = I1; bw->Ia[2] = I2;
+            bw->Ia[3] = I3; bw->Ia[4] = I4; bw->Ia[5] = I5;
+            bw->pa[0] = p0; bw->pa[1] = p1; bw->pa[2] = p2;
+            bw->sc = sg;
+            bw->rsc = rsg;
+            continue;
+        }
+        const VD c1 = bw->c1, c2 = bw->c2;
+        const VD r = 1.0 / D;
+        bw->U[0][0] = U0 * r; bw->U[0][1] = U1 * r; bw->U[0][2] = U2 * r;
+        bw->u[0] = (e - (U1 * c1 + U2 * c2)) * r;
+        if (b->parent < 0) continue;
+        const VD J0 = I0 * D - U0 * U0, J1 = I1 * D - U0 * U1, J2 = I2 * D - U0 * U2;
+        const VD J3 = I3 * D - U1 * U1, J4 = I4 * D - U1 * U2, J5 = I5 * D - U2 * U2;
+        bw->Ia[0] = J0; bw->Ia[1] = J1; bw->Ia[2] = J2;
+        bw->Ia[3] = J3; bw->Ia[4] = J4; bw->Ia[5] = J5;
+        bw->pa[0] = p0 * D + (J1 * c1 + J2 * c2) + U0 * e;
+        bw->pa[1] = p1 * D + (J3 * c1 + J4 * c2) + U1 * e;
+        bw->pa[2] = p2 * D + (J4 * c1 + J5 * c2) + U2 * e;
+        bw->sc = sg * D;
+        bw->rsc = rsg * r;
+    }
+    for (int i = 0; i < nb; i++) {
+        const gait_body *b = &m->body[i];
+        BN(lbody) *bw = &wb[i];
+        const int par = b->parent;
+        VD a0 = {0}, a1 = {0}, a2 = (VD){0} + g;
+        if (par >= 0) {
+            const BN(lbody) *pb = &wb[par];
+            a0 = pb->a[0]; a1 = pb->a[1]; a2 = pb->a[2];
+        }
+        const int qa = b->qadr;
+        switch (b->joint) {
+        case GAIT_JOINT_PIN: {
+            const VD x = (bw->u[0] - bw->U[0][0] * a0) - (bw->U[0][1] * a1 + bw->U[0][2] * a2);
+            qdd[qa] = x;
+            a0 = a0 + x;
+            a1 = (a1 + bw->c1) + bw->S1 * x;
+            a2 = (a2 + bw->c2) + bw->S2 * x;
+            break;
+        }
+        case GAIT_JOINT_SLIDE: {
+            const VD x = (bw->u[0] - bw->U[0][0] * a0) - (bw->U[0][1] * a1 + bw->U[0][2] * a2);
+            qdd[qa] = x;
+            a1 = (a1 + bw->c1) + bw->S1 * x;
+            a2 = (a2 + bw->c2) + bw->S2 * x;
+            break;
+        }
+        case GAIT_JOINT_FREE: {
+            const VD *Di = bw->D;
+            a1 += bw->c1;
+            a2 += bw->c2;
+            const VD r0 = bw->u[0] - (bw->U[0][0] * a0 + bw->U[0][1] * a1 + bw->U[0][2] * a2);
+            const VD r1 = bw->u[1] - (bw->U[1][0] * a0 + bw->U[1][1] * a1 + bw->U[1][2] * a2);
+            const VD r2 = bw->u[2] - (bw->U[2][0] * a0 + bw->U[2][1] * a1 + bw->U[2][2] * a2);
+            const VD x0 = Di[0] * r0 + Di[1] * r1 + Di[2] * r2;
+            const VD x1 = Di[1] * r0 + Di[3] * r1 + Di[4] * r2;
+            const VD x2 = Di[2] * r0 + Di[4] * r1 + Di[5] * r2;
+            qdd[qa] = x0; qdd[qa + 1] = x1; qdd[qa + 2] = x2;
+            a0 += x2;
+            a1 += x0 + bw->S1 * x2;
+            a2 += x1 + bw->S2 * x2;
+            break;
+        }
+        case GAIT_JOINT_FIXED:
+        default:
+            break;
+        }
+        bw->a[0] = a0; bw->a[1] = a1; bw->a[2] = a2;
+    }
+}
+
+/* gait__forward_at for a passive lane: ground forces (per lane, by
+ * ground.c's own function), joint springs and dampers, the passes, and
+ * the power of every force but gravity into *power. */
+BIN void BN(eval)(const gait__bctx *c, BN(lwork) *w, const VD *q, const VD *qd, VD *qdd, VD *power)
+{
+    const gait_model *m = c->m;
+    const gait__work *pw = c->pw;
+    const int nq = m->nq;
+    if (c->anydown) {
+        for (int f = 0; f < m->nfoot; f++) {
+            BN(lbody) *bw = &w->b[m->foot[f].body];
+            bw->fe0 = bw->fe1 = bw->fe2 = (VD){0};
+        }
+        for (int f = 0; f < m->nfoot; f++) {
+            if (!c->down[f]) continue;
+            BN(lbody) *bw = &w->b[m->foot[f].body];
+            for (int l = 0; l < c->nl; l++) {
+                gait_data *d = c->lane[l];
+                if (!d->contact[f].active) continue;
+                const double p[2] = {w->fp[2 * f][l], w->fp[2 * f + 1][l]};
+                const double v[2] = {w->fv[2 * f][l], w->fv[2 * f + 1][l]};
+                const double o[2] = {w->o[0][l], w->o[1][l]};
+                double fe[3] = {bw->fe0[l], bw->fe1[l], bw->fe2[l]};
+                gait__ground_force_one(&d->ground, &d->contact[f], p, v, o, fe);
+                bw->fe0[l] = fe[0]; bw->fe1[l] = fe[1]; bw->fe2[l] = fe[2];
+            }
+        }
+    }
+    VD *tau = w->tau;
+    const gait__spring *sp = pw->spring;
+    for (int j = 0; j < pw->nspring; j++) {
+        const int a = sp[j].qadr;
+        tau[a] = 0.0 - w->stiff[j] * (q[a] - sp[j].rest) - sp[j].damping * qd[a];
+    }
+    for (int j = 0; j < pw->nfreeq; j++) tau[pw->freeq[j]] = (VD){0};
+    BN(aba)(m, pw, w, tau, m->gravity, qdd, c->anydown);
+    VD p = {0};
+    for (int i = 0; i < nq; i++) p += BN(plain)(tau[i] * qd[i]);
+    if (c->anydown) {
+        for (int f = 0; f < m->nfoot; f++) {
+            if (!c->down[f]) continue;
+            for (int l = 0; l < c->nl; l++) {
+                const gait_contact *ct = &c->lane[l]->contact[f];
+                if (!ct->active) continue;
+                p[l] += BN(plain1)(ct->force[0] * w->fv[2 * f][l]) + BN(plain1)(ct->force[1] * w->fv[2 * f + 1][l]);
+            }
+        }
+    }
+    *power = p;
+}
+
+/* The lanes' states, stiffnesses and contacts in; the kinematics of x0
+ * with every foot; each lane's foot positions out into c->fp0. */
+BFN void BN(begin)(gait__bctx *c)
+{
+    const gait_model *m = c->m;
+    const int nq = m->nq, nf = m->nfoot;
+    BN(lwork) w;
+    BN(ws_carve)(m, c->pw->nspring, c->ws, &w);
+    for (int l = 0; l < BW; l++) {
+        const gait_data *d = c->lane[l < c->nl ? l : 0];
+        for (int i = 0; i < nq; i++) {
+            w.x0[i][l] = d->q[i];
+            w.x0[nq + i][l] = d->qd[i];
+        }
+        for (int j = 0; j < c->pw->nspring; j++) w.stiff[j][l] = d->stiffness[c->pw->spring[j].body];
+    }
+    BN(kin)(m, &w, w.x0, w.x0 + nq, 1, c->down);
+    for (int l = 0; l < c->nl; l++)
+        for (int k = 0; k < 2 * nf; k++) c->fp0[l * 2 * nf + k] = w.fp[k][l];
+}
+
+/* From begin's kinematics, one RK4 step of each lane's c->h: the state,
+ * the work of the step, the last stage's joint forces and the kinematics
+ * of the end (every foot) out into c. */
+BFN void BN(finish)(gait__bctx *c)
+{
+    const gait_model *m = c->m;
+    const int n = m->nq, nf = m->nfoot;
+    BN(lwork) w;
+    BN(ws_carve)(m, c->pw->nspring, c->ws, &w);
+    VD h = {0};
+    for (int l = 0; l < BW; l++) h[l] = c->h[l < c->nl ? l : 0];
+    const VD *x0 = w.x0, *v0 = w.x0 + n, *kv = v0;
+    VD *xt = w.xt, *ka = w.ka, *k2 = w.k2, *k3 = w.k3, *k4 = w.k4, *out = w.x1, *pw = w.pw;
+    BN(eval)(c, &w, x0, v0, ka, &pw[0]);
+    const VD h2 = 0.5 * h;
+    for (int i = 0; i < n; i++) { xt[i] = x0[i] + h2 * kv[i]; k2[i] = v0[i] + h2 * ka[i]; }
+    BN(kin)(m, &w, xt, k2, 0, c->down);
+    BN(eval)(c, &w, xt, k2, k2 + n, &pw[1]);
+    for (int i = 0; i < n; i++) { xt[i] = x0[i] + h2 * k2[i]; k3[i] = v0[i] + h2 * k2[n + i]; }
+    BN(kin)(m, &w, xt, k3, 0, c->down);
+    BN(eval)(c, &w, xt, k3, k3 + n, &pw[2]);
+    for (int i = 0; i < n; i++) { xt[i] = x0[i] + h * k3[i]; k4[i] = v0[i] + h * k3[n + i]; }
+    BN(kin)(m, &w, xt, k4, 0, c->down);
+    BN(eval)(c, &w, xt, k4, k4 + n, &pw[3]);
+    const VD h6 = h / 6.0;
+    const VD work = h6 * (pw[0] + 2.0 * (pw[1] + pw[2]) + pw[3]);
+    for (int i = 0; i < n; i++) out[i] = x0[i] + h6 * (kv[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    for (int i = 0; i < n; i++)
+        out[n + i] = v0[i] + h6 * (ka[i] + 2.0 * (k2[n + i] + k3[n + i]) + k4[n + i]);
+    for (int l = 0; l < c->nl; l++) {
+        c->work[l] = work[l];
+        for (int i = 0; i < n; i++) c->tau[l * n + i] = w.tau[i][l];
+    }
+    BN(kin)(m, &w, out, out + n, 1, c->down);
+    for (int l = 0; l < c->nl; l++) {
+        for (int i = 0; i < 2 * n; i++) c->x1[l * 2 * n + i] = out[i][l];
+        for (int k = 0; k < 2 * nf; k++) {
+            c->fp1[l * 2 * nf + k] = w.fp[k][l];
+            c->fv1[l * 2 * nf + k] = w.fv[k][l];
+        }
+        c->o1[2 * l] = w.o[0][l];
+        c->o1[2 * l + 1] = w.o[1][l];
+    }
+}
+
+static void BN(ws_init)(const gait_model *m, int nspring, void *ws)
+{
+    BN(lwork) w;
+    BN(ws_carve)(m, nspring, ws, &w);
+    for (int i = 0; i < m->nbody; i++)
+        for (int l = 0; l < BW; l++) w.b[i].jk[l] = NAN;
+}
+
+#undef VD
+#undef BFN
+#undef BIN

@@ -1,0 +1,93 @@
+-- tests/batch.lua: the batched step (gait_batch, src/engine/batch.c) steps
+-- every lane exactly as the scalar step steps it alone: the same bits of
+-- t, q, qd, contacts and counters, for every lane width the processor
+-- runs, with and without the ground, with events in some lanes and not
+-- others in the same step.
+local T = require "gait.test"
+local gait = require "gait"
+local B = gait._bench
+
+-- The bench's dropped horse (scripts/bench.lua), its height and hind leg
+-- moved by k steps, so lanes touch down at different instants.
+local function dropped(m, L, k)
+  local s = m:state()
+  local q, qd, Q = s.q, s.qd, L.q
+  q[Q.y] = L.height + 0.05 + 0.013 * k
+  q[Q.pitch] = 0.05 - 0.01 * k; q[Q.back] = 0.1; q[Q.neck] = -0.1
+  q[Q.hind_left] = 0.3 + 0.02 * k; q[Q.hind_right] = -0.2; q[Q.fore_left] = -0.25; q[Q.fore_right] = 0.35
+  q[Q.hind_left_slide] = -0.02; q[Q.hind_right_slide] = 0.01
+  q[Q.fore_left_slide] = -0.01; q[Q.fore_right_slide] = 0.02
+  qd[Q.x] = 5; qd[Q.y] = 0.3 - 0.05 * k; qd[Q.pitch] = 0.2; qd[Q.back] = 0.5; qd[Q.neck] = -0.4
+  qd[Q.hind_left] = 2; qd[Q.hind_right] = -1.5; qd[Q.fore_left] = 1; qd[Q.fore_right] = -2
+  qd[Q.hind_left_slide] = 0.1; qd[Q.hind_right_slide] = -0.1
+  qd[Q.fore_left_slide] = 0.05; qd[Q.fore_right_slide] = -0.05
+  return s
+end
+
+local m, L = gait.quadruped(gait.animal "horse_large")
+local widths = B.widths()
+
+T.test("the processor runs the scalar step and at least one batch width", function()
+  T.equal(widths[#widths], 1, "1 (scalar) is always a width: " .. table.concat(widths, " "))
+  for i = 2, #widths do T.less(widths[i], widths[i - 1], "widest first") end
+  T.errors(function() B.batch(m, { states = { m:state() }, duration = 0.01, width = 3 }) end,
+    "width 3: this processor and build run widths", "an unknown width is refused, with the ones there are")
+end)
+
+-- n lanes, every third one with the ground off (it never has an event).
+local N = 11   -- not a multiple of any width: a group runs short
+local states, grounds = {}, {}
+for k = 1, N do
+  states[k] = dropped(m, L, k - 1)
+  grounds[k] = k % 3 ~= 0
+end
+
+T.test("each lane's 10 s of a dropped quadruped equals the scalar run's, bit for bit", function()
+  local ref = {}
+  for k = 1, N do
+    local o = { state = states[k], duration = 10 }
+    if not grounds[k] then o.ground = false end
+    ref[k] = B.run(m, o)
+    T.equal(ref[k].status, "ok")
+  end
+  for _, w in ipairs(widths) do
+    local r = B.batch(m, { states = states, grounds = grounds, duration = 10, width = w })
+    T.equal(r.width, w)
+    for k = 1, N do
+      local what = string.format("width %d (%s), lane %d", w, r.isa, k)
+      T.equal(r.status[k], "ok", what)
+      T.equal(r.hashes[k], ref[k].hash, what .. ": t, q, qd, contacts")
+      T.equal(r.steps[k], ref[k].steps, what .. ": steps")
+      T.equal(r.events[k], ref[k].events, what .. ": events")
+      T.equal(r.evaluations[k], ref[k].evaluations, what .. ": evaluations")
+    end
+    if w > 1 then
+      T.less(0.9 * (r.batched + r.scalar), r.batched, "width " .. w .. ": most lane steps batched")
+      T.less(0, r.mixed, "width " .. w .. ": steps with events in some lanes and not others")
+    end
+  end
+  local events = 0
+  for k = 1, N do events = events + ref[k].events end
+  T.less(N, events, "the lanes on the ground have contact events")
+end)
+
+T.test("the trajectories, hashed every 0.1 s, do not depend on the width", function()
+  local r1 = B.batch(m, { states = states, grounds = grounds, duration = 3, checkpoints = 30, width = 1 })
+  for _, w in ipairs(widths) do
+    local r = B.batch(m, { states = states, grounds = grounds, duration = 3, checkpoints = 30, width = w })
+    for k = 1, N do T.equal(r.trajectories[k], r1.trajectories[k], string.format("width %d, lane %d", w, k)) end
+  end
+end)
+
+T.test("in the air every lane step is batched, and lanes may share one state", function()
+  local same = {}
+  for k = 1, 8 do same[k] = states[1] end
+  for _, w in ipairs(widths) do
+    if w > 1 then
+      local r = B.batch(m, { states = same, grounds = { false, false, false, false, false, false, false, false },
+        duration = 0.5, width = w })
+      T.equal(r.scalar, 0, "width " .. w .. ": no lane went scalar")
+      for k = 2, 8 do T.equal(r.hashes[k], r.hashes[1], "width " .. w .. ": lane " .. k) end
+    end
+  end
+end)
