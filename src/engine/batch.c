@@ -35,11 +35,13 @@ typedef struct gait__bctx {
     int nl;                        /* lanes in use; the others repeat lane 0 */
     double h[GAIT__BATCH_MAX];
     void *ws;                      /* the lanes' workspace (batch_lanes.h) */
+    int kin_x1;                    /* ws holds the kinematics of its x1 */
     unsigned char *down;           /* nfoot: the foot is down in some lane */
     int anydown;
     /* per lane, lane-major: feet at the start, feet and origin at the end,
      * the end state, the last stage's joint forces, the step's work */
     double *fp0, *fp1, *fv1, *o1, *x1, *tau, work[GAIT__BATCH_MAX];
+    int finite[GAIT__BATCH_MAX];
 } gait__bctx;
 
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__has_attribute) && !defined(GAIT_NO_BATCH_ISA)
@@ -299,9 +301,7 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         ground_guards(m, dl, c->fp0 + l * 2 * nf, g0);
         ground_guards(m, dl, c->fp1 + l * 2 * nf, g1);
         for (int f = 0; f < nf; f++) fired |= g0[f] < 0 && g1[f] >= 0;
-        int finite = 1;
-        for (int i = 0; i < 2 * nq; i++) finite &= isfinite(x1[i]) != 0;
-        if ((scalar >> l & 1) || fired || !finite) {
+        if ((scalar >> l & 1) || fired || !c->finite[l]) {
             rc[l] = gait__step(m, dl, h[l], stop[l]);
             b->scalar++;
             nscalar++;

@@ -18,6 +18,7 @@
  */
 
 typedef double BN(vd) __attribute__((vector_size(8 * BW)));
+typedef long long BN(vm) __attribute__((vector_size(8 * BW)));
 #define VD BN(vd)
 
 /* A body's workspace over the lanes (gait__bodywork, less what a passive
@@ -25,7 +26,7 @@ typedef double BN(vd) __attribute__((vector_size(8 * BW)));
 typedef struct {
     VD th, c, s, px, py, cx, cy, S1, S2, v0, v1, v2, c1, c2, fe0, fe1, fe2;
     VD Ia[6], pa[3], sc, rsc, U[3][3], D[6], u[3], a[3];
-    double jk[BW], jc[BW], js[BW];
+    VD jk, jc, js;   /* angle_sincos's cache, per lane */
 } BN(lbody);
 
 typedef struct {
@@ -64,6 +65,16 @@ static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *
     (void)p;
 }
 
+/* Whether a comparison held in any lane (a store and one OR per lane:
+ * cheaper than taking the lanes out one by one). */
+BIN int BN(any)(BN(vm) m)
+{
+    long long a[BW], r = 0;
+    memcpy(a, &m, sizeof a);
+    for (int l = 0; l < BW; l++) r |= a[l];
+    return r != 0;
+}
+
 /* A product as code outside the hot clones rounds it. */
 #if BPLAIN
 BIN VD BN(plain)(VD x)
@@ -81,33 +92,34 @@ BIN VD BN(plain)(VD x) { return x; }
 BIN double BN(plain1)(double x) { return x; }
 #endif
 
-/* angle_sincos (dynamics.c) per lane to the grid point and the rest d,
- * then its series on the vector. */
+/* angle_sincos (dynamics.c): the cached grid points tested on the whole
+ * vector, a lane that misses taken to its own point by the scalar steps,
+ * then the series on the vector. */
 BIN void BN(sincos)(BN(lbody) *lb, VD q, VD *cs, VD *sn)
 {
-    VD c0, s0, d;
+    VD d = q - lb->jk * 0.0625, c0 = lb->jc, s0 = lb->js;
+    const BN(vm) hit = (VD)((BN(vm))d & 0x7fffffffffffffffLL) < 0.03125;
     unsigned special = 0;  /* lanes whose angle libm takes whole */
-    for (int l = 0; l < BW; l++) {
-        const double ql = q[l];
-        double k = lb->jk[l], dl = ql - k * 0.0625, cl, sl;
-        if (fabs(dl) < 0.03125) {
-            cl = lb->jc[l];
-            sl = lb->js[l];
-        } else if (!(fabs(ql) < 1e6)) {
-            special |= 1u << l;
-            cl = sl = dl = 0;
-        } else {
-            k = (ql * 16.0 + 0x1.8p52) - 0x1.8p52;
-            cl = cos(k * 0.0625);
-            sl = sin(k * 0.0625);
-            dl = ql - k * 0.0625;
+    if (BN(any)(~hit)) {
+        for (int l = 0; l < BW; l++) {
+            if (hit[l]) continue;
+            const double ql = q[l];
+            if (!(fabs(ql) < 1e6)) {
+                special |= 1u << l;
+                c0[l] = s0[l] = d[l] = 0;
+                continue;
+            }
+            const double k = (ql * 16.0 + 0x1.8p52) - 0x1.8p52;
+            const double cl = cos(k * 0.0625), sl = sin(k * 0.0625);
+            c0[l] = cl;
+            s0[l] = sl;
+            d[l] = ql - k * 0.0625;
             if (fabs(ql) < 0x1p19) {
                 lb->jk[l] = k;
                 lb->jc[l] = cl;
                 lb->js[l] = sl;
             }
         }
-        c0[l] = cl; s0[l] = sl; d[l] = dl;
     }
     const VD z = d * d, z2 = z * z;
     const VD sd = d + (d * z) * ((-1.0 / 6 + z * (1.0 / 120)) + z2 * (-1.0 / 5040));
@@ -269,7 +281,7 @@ BIN void BN(aba)(const gait_model *m, const gait__work *pw, BN(lwork) *w, const 
                 I3 += f * cw->Ia[3]; I4 += f * cw->Ia[4]; I5 += f * cw->Ia[5];
                 p0 += f * cw->pa[0]; p1 += f * cw->pa[1]; p2 += f * cw->pa[2];
             }
-            for (int l = 0; l < BW; l++) {
+            for (int l = 0; l < BW && BN(any)((sg < 0x1p-400) | (sg > 0x1p400)); l++) {
                 if (!(sg[l] < 0x1p-400 || sg[l] > 0x1p400)) continue;
                 const double r = rsg[l];
                 I0[l] *= r; I1[l] *= r; I2[l] *= r; I3[l] *= r; I4[l] *= r; I5[l] *= r;
@@ -465,7 +477,14 @@ BFN void BN(begin)(gait__bctx *c)
         }
         for (int j = 0; j < c->pw->nspring; j++) w.stiff[j][l] = d->stiffness[c->pw->spring[j].body];
     }
-    BN(kin)(m, &w, w.x0, w.x0 + nq, 1, c->down);
+    /* The workspace still holds the kinematics of the last end state (all
+     * feet): when every slot starts from it bit for bit (lanes that went
+     * on from the last group step), they serve, as the scalar step's do. */
+    BN(vm) ne = {0};
+    for (int i = 0; i < 2 * nq; i++) ne |= (BN(vm))w.x0[i] ^ (BN(vm))w.x1[i];
+    const int same = c->kin_x1 && !BN(any)(ne);
+    if (!same) BN(kin)(m, &w, w.x0, w.x0 + nq, 1, c->down);
+    c->kin_x1 = 0;
     for (int l = 0; l < c->nl; l++)
         for (int k = 0; k < 2 * nf; k++) c->fp0[l * 2 * nf + k] = w.fp[k][l];
 }
@@ -504,7 +523,12 @@ BFN void BN(finish)(gait__bctx *c)
         for (int i = 0; i < n; i++) c->tau[l * n + i] = w.tau[i][l];
     }
     BN(kin)(m, &w, out, out + n, 1, c->down);
+    c->kin_x1 = 1;
+    /* finite_state (integrate.c): 0 * inf and 0 * nan are nan */
+    VD fin = {0};
+    for (int i = 0; i < 2 * n; i++) fin += out[i] * 0.0;
     for (int l = 0; l < c->nl; l++) {
+        c->finite[l] = fin[l] == 0.0;
         for (int i = 0; i < 2 * n; i++) c->x1[l * 2 * n + i] = out[i][l];
         for (int k = 0; k < 2 * nf; k++) {
             c->fp1[l * 2 * nf + k] = w.fp[k][l];
