@@ -466,6 +466,66 @@ section("7. Controllers in Lua: 30-stride horse_small trot, built-in vs Lua (eve
   }
 end)
 
+-- ---- 8. the batch (issue 27: doc/performance.md) --------------------------
+
+-- The passive 10 s quadruped run of section 1 (in the air) as 16 lanes of
+-- one gait_batch, against the scalar step, repetitions of the two
+-- interleaved on one CPU, so the ratio is of one run and one core.  Each
+-- lane's result is the scalar run's bit for bit (tests/batch.lua); the
+-- check here is the lanes' hashes against the scalar run's.  Then the
+-- same on the ground (section 1b's dropped run: its events go to the
+-- scalar located step, lane by lane), and every width the CPU runs.
+section("8. Batched step: the quadruped's lanes in vectors (gait_batch), one thread", function()
+  local m, s = horse()
+  local widths = B.widths()
+  local NL = 16
+  local states, air = {}, {}
+  for k = 1, NL do states[k] = s; air[k] = false end
+  local cpus = B.cpus()
+  local pinned = #cpus > 1 and B.pin(cpus[1])
+  local nstep = math.floor(10 / DT + 0.5)
+  local function pair(width, ground)
+    local sc, bc, rs, rb = {}, {}, nil, nil
+    for r = 1, reps do
+      rs = B.run(m, { state = s, duration = 10, dt = DT, ground = ground })
+      rb = B.batch(m, { states = states, grounds = ground == false and air or nil, duration = 10, dt = DT, width = width })
+      sc[r], bc[r] = rs.cpu_seconds / rs.steps, rb.cpu_seconds / (NL * rs.steps)
+    end
+    local same = true
+    for k = 1, NL do same = same and rb.hashes[k] == rs.hash and rb.steps[k] == rs.steps end
+    return median(sc), median(bc), rb, same, rs
+  end
+  local rows, all_same = {}, true
+  local s1, b1, rb, same = pair(0, false)
+  all_same = all_same and same
+  local sps, speedup = 1 / b1, s1 / b1
+  rows[#rows + 1] = { "scalar step, in the air", fmt_si(s1 * 1e9), "ns/step", string.format("%d steps per 10 s run", nstep) }
+  rows[#rows + 1] = { "batched step, in the air", fmt_si(b1 * 1e9), "ns/lane step",
+    string.format("%s, %d lanes; %.4g M steps/s; lanes = scalar run: %s", rb.isa, NL, sps / 1e6, same and "yes" or "NO") }
+  for _, w in ipairs(widths) do
+    if w > 1 and w ~= rb.width then
+      local sw, bw, rw, samew = pair(w, false)
+      all_same = all_same and samew
+      rows[#rows + 1] = { string.format("  width %d", w), fmt_si(bw * 1e9), "ns/lane step",
+        string.format("%s: %.3gx the scalar step; lanes = scalar run: %s", rw.isa, sw / bw, samew and "yes" or "NO") }
+    end
+  end
+  local sg, bg, rg, sameg, rsg = pair(0, nil)
+  all_same = all_same and sameg
+  rows[#rows + 1] = { "on the ground (dropped, events)", fmt_si(bg * 1e9), "ns/lane step",
+    string.format("%.3gx the scalar step (%s ns); %d of %d lane steps scalar (events); lanes = scalar run: %s",
+      sg / bg, fmt_si(sg * 1e9), rg.scalar, rg.scalar + rg.batched, sameg and "yes" or "NO") }
+  rows[#rows + 1] = { "target: 3.5x the scalar step in the air", speedup >= 3.5 and "met" or "NOT met", "",
+    string.format("%.3gx; %s", speedup, pinned and ("pinned to CPU " .. cpus[1]) or "not pinned") }
+  B.pin(nil)
+  if not all_same then results.deterministic = false end
+  results.lines = {
+    string.format("batched quadruped RK4 steps/s per core  %.0f", sps),
+    string.format("batched speed-up over the scalar step  %.2fx", speedup),
+  }
+  return rows
+end)
+
 -- ---- report ---------------------------------------------------------------
 
 print(string.format("gait %s benchmark: medians of %d repetitions, one thread.", gait.version, reps))
@@ -475,6 +535,10 @@ for _, sec in ipairs(sections) do
   if not opts.only or opts.only[sec.title:match("^(%w+)%.")] then
     local rows = sec.fn()
     print_table(sec.title, rows)
+    -- figures to compare from run to run, each on a line of its own
+    for _, line in ipairs(results.lines or {}) do print(line) end
+    if results.lines then print() end
+    results.lines = nil
     io.stdout:flush()
   end
 end

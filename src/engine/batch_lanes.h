@@ -67,10 +67,10 @@ static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *
 
 /* Whether a comparison held in any lane (a store and one OR per lane:
  * cheaper than taking the lanes out one by one). */
-BIN int BN(any)(BN(vm) m)
+BIN int BN(any)(const BN(vm) *m)
 {
     long long a[BW], r = 0;
-    memcpy(a, &m, sizeof a);
+    memcpy(a, m, sizeof a);
     for (int l = 0; l < BW; l++) r |= a[l];
     return r != 0;
 }
@@ -79,7 +79,11 @@ BIN int BN(any)(BN(vm) m)
 #if BPLAIN
 BIN VD BN(plain)(VD x)
 {
+#if BW > 8
+    __asm__("" : "+m"(x));  /* wider than a register */
+#else
     __asm__("" : "+x"(x));
+#endif
     return x;
 }
 BIN double BN(plain1)(double x)
@@ -100,7 +104,8 @@ BIN void BN(sincos)(BN(lbody) *lb, VD q, VD *cs, VD *sn)
     VD d = q - lb->jk * 0.0625, c0 = lb->jc, s0 = lb->js;
     const BN(vm) hit = (VD)((BN(vm))d & 0x7fffffffffffffffLL) < 0.03125;
     unsigned special = 0;  /* lanes whose angle libm takes whole */
-    if (BN(any)(~hit)) {
+    const BN(vm) miss = ~hit;
+    if (BN(any)(&miss)) {
         for (int l = 0; l < BW; l++) {
             if (hit[l]) continue;
             const double ql = q[l];
@@ -281,7 +286,8 @@ BIN void BN(aba)(const gait_model *m, const gait__work *pw, BN(lwork) *w, const 
                 I3 += f * cw->Ia[3]; I4 += f * cw->Ia[4]; I5 += f * cw->Ia[5];
                 p0 += f * cw->pa[0]; p1 += f * cw->pa[1]; p2 += f * cw->pa[2];
             }
-            for (int l = 0; l < BW && BN(any)((sg < 0x1p-400) | (sg > 0x1p400)); l++) {
+            const BN(vm) far = (sg < 0x1p-400) | (sg > 0x1p400);
+            for (int l = 0; l < BW && BN(any)(&far); l++) {
                 if (!(sg[l] < 0x1p-400 || sg[l] > 0x1p400)) continue;
                 const double r = rsg[l];
                 I0[l] *= r; I1[l] *= r; I2[l] *= r; I3[l] *= r; I4[l] *= r; I5[l] *= r;
@@ -482,7 +488,7 @@ BFN void BN(begin)(gait__bctx *c)
      * on from the last group step), they serve, as the scalar step's do. */
     BN(vm) ne = {0};
     for (int i = 0; i < 2 * nq; i++) ne |= (BN(vm))w.x0[i] ^ (BN(vm))w.x1[i];
-    const int same = c->kin_x1 && !BN(any)(ne);
+    const int same = c->kin_x1 && !BN(any)(&ne);
     if (!same) BN(kin)(m, &w, w.x0, w.x0 + nq, 1, c->down);
     c->kin_x1 = 0;
     for (int l = 0; l < c->nl; l++)
