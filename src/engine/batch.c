@@ -21,6 +21,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 #include "engine/gait_engine.h"
 #include "engine/internal.h"
@@ -35,7 +38,7 @@ typedef struct gait__bctx {
     int nl;                        /* lanes in use; the others repeat lane 0 */
     double h[GAIT__BATCH_MAX];
     void *ws;                      /* the lanes' workspace (batch_lanes.h) */
-    int kin_x1;                    /* ws holds the kinematics of its x1 */
+    int kin_x1, kin_nl;            /* ws holds the kinematics of its x1, of kin_nl lanes */
     unsigned char *down;           /* nfoot: the foot is down in some lane */
     int anydown;
     /* per lane, lane-major: feet at the start, feet and origin at the end,
@@ -384,6 +387,7 @@ static int first_error(const int *rc, int n)
 
 int gait_batch_step(gait_batch *b, gait_data *const *d, int n, int *rc)
 {
+    if (n <= 0) return n == 0 ? GAIT_OK : GAIT_EINVAL;
     if (grow(b, n)) return GAIT_ENOMEM;
     int *r = b->r;
     for (int i = 0; i < n; i++) {
@@ -396,33 +400,57 @@ int gait_batch_step(gait_batch *b, gait_data *const *d, int n, int *rc)
     return first_error(r, n);
 }
 
+/* gait_advance's step length and stop for d towards t_end: land on t_end
+ * exactly, no sliver step. */
+static void advance_step(const gait_data *d, double t_end, double *h, double *stop)
+{
+    *h = t_end - d->t;
+    *stop = t_end;
+    if (*h > d->dt * (1 + 1e-9)) { *h = d->dt; *stop = -1; }
+}
+
+/* The passive lanes go through one group at a time, each group stepped
+ * until its lanes are done and a finished lane's slot refilled from the
+ * lanes waiting: the group's workspace stays in the cache, and its end
+ * kinematics serve its next step.  The others are advanced alone. */
 int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, int *rc)
 {
+    if (n <= 0) return n == 0 ? GAIT_OK : GAIT_EINVAL;
     if (grow(b, n)) return GAIT_ENOMEM;
-    int *r = b->r, *idx = b->idx, *rk = b->rk;
+    int *r = b->r, *slot = b->idx, *rk = b->rk;
+    const int W = b->im->width;
+    int next = 0, k = 0;
+    long steps = 0;
     for (int i = 0; i < n; i++) r[i] = GAIT_OK;
-    long rounds = 0;
     for (;;) {
-        int k = 0;
-        for (int i = 0; i < n; i++) {
-            gait_data *di = d[i];
-            if (r[i] != GAIT_OK || !(di->t < t_end)) continue;
-            /* as gait_advance: land on t_end exactly, no sliver step */
-            double h = t_end - di->t, stop = t_end;
-            if (h > di->dt * (1 + 1e-9)) { h = di->dt; stop = -1; }
-            if (di->integrator != GAIT_RK4) {
-                r[i] = gait_advance(b->m, di, t_end);
-                continue;
-            }
-            b->todo[k] = di; b->hs[k] = h; b->stops[k] = stop; idx[k] = i; k++;
+        /* fill the group, in the lanes' order */
+        while (k < W && next < n) {
+            gait_data *di = d[next];
+            if (W > 1 && passive(b, di)) slot[k++] = next;
+            else r[next] = gait_advance(b->m, di, t_end);
+            next++;
         }
+        /* lanes done (or failed) leave, the others keep their order */
+        int kk = 0;
+        for (int j = 0; j < k; j++) {
+            const int i = slot[j];
+            if (r[i] == GAIT_OK && d[i]->t < t_end) slot[kk++] = i;
+        }
+        if (kk < k && next < n) { k = kk; continue; }
+        k = kk;
         if (!k) break;
-        round_step(b, b->todo, k, b->hs, b->stops, rk);
-        for (int j = 0; j < k; j++) r[idx[j]] = rk[j];
-        if (++rounds % 256 == 0)
-            for (int i = 0; i < n; i++)
-                if (r[i] == GAIT_OK && d[i]->t < t_end && d[i]->interrupt && *d[i]->interrupt)
-                    r[i] = GAIT_EINTERRUPTED;
+        for (int j = 0; j < k; j++) {
+            b->todo[j] = d[slot[j]];
+            advance_step(d[slot[j]], t_end, &b->hs[j], &b->stops[j]);
+        }
+        group_step(b, b->todo, k, b->hs, b->stops, rk);
+        for (int j = 0; j < k; j++) r[slot[j]] = rk[j];
+        if (++steps % 256 == 0)
+            for (int j = 0; j < k; j++) {
+                gait_data *dj = d[slot[j]];
+                if (r[slot[j]] == GAIT_OK && dj->t < t_end && dj->interrupt && *dj->interrupt)
+                    r[slot[j]] = GAIT_EINTERRUPTED;
+            }
     }
     if (rc) memcpy(rc, r, (size_t)n * sizeof *rc);
     return first_error(r, n);

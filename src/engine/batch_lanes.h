@@ -65,14 +65,23 @@ static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *
     (void)p;
 }
 
-/* Whether a comparison held in any lane (a store and one OR per lane:
- * cheaper than taking the lanes out one by one). */
+/* Whether a comparison held in any lane: the sign bits in one move where
+ * the instruction set has it, else a store and one OR per lane (cheaper
+ * than taking the lanes out one by one). */
 BIN int BN(any)(const BN(vm) *m)
 {
+#if defined(__x86_64__) && BW == 8
+    return _mm512_movepi64_mask((__m512i)*m) != 0;
+#elif defined(__x86_64__) && BW == 4
+    return _mm256_movemask_pd((__m256d)*m) != 0;
+#elif defined(__x86_64__) && BW == 2
+    return _mm_movemask_pd((__m128d)*m) != 0;
+#else
     long long a[BW], r = 0;
     memcpy(a, m, sizeof a);
     for (int l = 0; l < BW; l++) r |= a[l];
     return r != 0;
+#endif
 }
 
 /* A product as code outside the hot clones rounds it. */
@@ -475,21 +484,37 @@ BFN void BN(begin)(gait__bctx *c)
     const int nq = m->nq, nf = m->nfoot;
     BN(lwork) w;
     BN(ws_carve)(m, c->pw->nspring, c->ws, &w);
+    /* The workspace still holds the kinematics of the last end state (all
+     * feet): when every lane starts from it bit for bit (lanes that went
+     * on from the last group step), they serve, as the scalar step's do,
+     * and the state need not be gathered lane by lane either. */
+    int same = c->kin_x1 && c->nl == c->kin_nl;
+    for (int l = 0; same && l < c->nl; l++) {
+        const double *x1 = c->x1 + l * 2 * nq;
+        same = memcmp(c->lane[l]->q, x1, (size_t)nq * sizeof *x1) == 0 &&
+               memcmp(c->lane[l]->qd, x1 + nq, (size_t)nq * sizeof *x1) == 0;
+    }
+    if (same) {
+        for (int i = 0; i < 2 * nq; i++) w.x0[i] = w.x1[i];
+    } else {
+        for (int l = 0; l < BW; l++) {
+            const gait_data *d = c->lane[l < c->nl ? l : 0];
+            for (int i = 0; i < nq; i++) {
+                w.x0[i][l] = d->q[i];
+                w.x0[nq + i][l] = d->qd[i];
+            }
+        }
+        BN(kin)(m, &w, w.x0, w.x0 + nq, 1, c->down);
+    }
     for (int l = 0; l < BW; l++) {
         const gait_data *d = c->lane[l < c->nl ? l : 0];
-        for (int i = 0; i < nq; i++) {
-            w.x0[i][l] = d->q[i];
-            w.x0[nq + i][l] = d->qd[i];
+        /* stored only when changed: a lane stored into a vector about to
+         * be read whole stalls the read */
+        for (int j = 0; j < c->pw->nspring; j++) {
+            const double k = d->stiffness[c->pw->spring[j].body], was = w.stiff[j][l];
+            if (memcmp(&was, &k, sizeof k) != 0) w.stiff[j][l] = k;
         }
-        for (int j = 0; j < c->pw->nspring; j++) w.stiff[j][l] = d->stiffness[c->pw->spring[j].body];
     }
-    /* The workspace still holds the kinematics of the last end state (all
-     * feet): when every slot starts from it bit for bit (lanes that went
-     * on from the last group step), they serve, as the scalar step's do. */
-    BN(vm) ne = {0};
-    for (int i = 0; i < 2 * nq; i++) ne |= (BN(vm))w.x0[i] ^ (BN(vm))w.x1[i];
-    const int same = c->kin_x1 && !BN(any)(&ne);
-    if (!same) BN(kin)(m, &w, w.x0, w.x0 + nq, 1, c->down);
     c->kin_x1 = 0;
     for (int l = 0; l < c->nl; l++)
         for (int k = 0; k < 2 * nf; k++) c->fp0[l * 2 * nf + k] = w.fp[k][l];
@@ -530,6 +555,7 @@ BFN void BN(finish)(gait__bctx *c)
     }
     BN(kin)(m, &w, out, out + n, 1, c->down);
     c->kin_x1 = 1;
+    c->kin_nl = c->nl;
     /* finite_state (integrate.c): 0 * inf and 0 * nan are nan */
     VD fin = {0};
     for (int i = 0; i < 2 * n; i++) fin += out[i] * 0.0;
