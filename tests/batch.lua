@@ -91,3 +91,24 @@ T.test("in the air every lane step is batched, and lanes may share one state", f
     end
   end
 end)
+
+T.test("gait_batch_step, one step at a time, is gait_step on each lane", function()
+  local ref = {}
+  for k = 1, N do
+    local o = { state = states[k], steps = 3000 }
+    if not grounds[k] then o.ground = false end
+    ref[k] = B.run(m, o)
+  end
+  local events = 0
+  for k = 1, N do events = events + ref[k].events end
+  T.less(N, events, "touchdowns and lift-offs within the 3000 steps")
+  for _, w in ipairs(widths) do
+    local r = B.batch(m, { states = states, grounds = grounds, steps = 3000, width = w })
+    for k = 1, N do
+      local what = string.format("width %d, lane %d", w, k)
+      T.equal(r.hashes[k], ref[k].hash, what)
+      T.equal(r.steps[k], 3000, what .. ": steps")
+      T.equal(r.events[k], ref[k].events, what .. ": events")
+    end
+  end
+end)

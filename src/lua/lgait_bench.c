@@ -230,7 +230,8 @@ static int lbbatch_gc(lua_State *L)
 
 /* gait._bench.batch(m, opts): opts.states (a list of states; nil entries
  * not allowed), opts.grounds (optional list, one per state: a ground
- * table, false for none, or true for the model's), duration, dt, width
+ * table, false for none, or true for the model's), duration (or steps:
+ * that many gait_batch_step calls instead), dt, width
  * (0: the widest).  Every state is advanced to duration by one batch (a
  * passive run, as run's).  Returns { width =, isa =, seconds =,
  * cpu_seconds =, batched =, scalar =, hashes = {...}, steps = {...},
@@ -242,7 +243,14 @@ static int b_batch(lua_State *L)
     double dt = lgait_number_field(L, 2, "batch", "dt", 0, GAIT_DEFAULT_DT);
     luaL_argcheck(L, dt > 0, 2, "dt: expected a positive step");
     double duration = lgait_number_field(L, 2, "batch", "duration", 0, 0);
-    luaL_argcheck(L, duration > 0 && duration / dt < 1e10, 2, "duration: expected a positive time");
+    lua_Integer nstep = 0;
+    if (!(duration > 0)) {
+        lua_getfield(L, 2, "steps");
+        nstep = luaL_optinteger(L, -1, 0);
+        lua_pop(L, 1);
+        luaL_argcheck(L, nstep > 0, 2, "duration or steps: expected a positive number");
+    }
+    luaL_argcheck(L, duration / dt < 1e10, 2, "duration: too many steps");
     int width = (int)lgait_number_field(L, 2, "batch", "width", 0, 0);
     int chunks = (int)lgait_number_field(L, 2, "batch", "checkpoints", 0, 1);
     luaL_argcheck(L, chunks >= 1 && chunks <= 10000, 2, "checkpoints: expected 1 to 10000");
@@ -297,6 +305,15 @@ static int b_batch(lua_State *L)
         traj[i] = FNV_OFFSET;
     }
     double s = 0, c = 0;
+    if (nstep > 0) {
+        /* gait_step on each, nstep times, through the batch */
+        double c1 = cpu(), t1 = now();
+        for (lua_Integer k = 0; k < nstep && !lgait_interrupted; k++)
+            if (gait_batch_step(ub->b, d, n, rc) != GAIT_OK) break;
+        s = now() - t1;
+        c = cpu() - c1;
+        chunks = 0;
+    }
     for (int k = 1; k <= chunks; k++) {
         const double tk = k == chunks ? duration : duration * k / chunks;
         double c1 = cpu(), t1 = now();
