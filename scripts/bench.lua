@@ -515,6 +515,24 @@ section("8. Batched step: the quadruped's lanes in vectors (gait_batch), one thr
   rows[#rows + 1] = { "on the ground (dropped, events)", fmt_si(bg * 1e9), "ns/lane step",
     string.format("%.3gx the scalar step (%s ns); %d of %d lane steps scalar (events); lanes = scalar run: %s",
       sg / bg, fmt_si(sg * 1e9), rg.scalar, rg.scalar + rg.batched, sameg and "yes" or "NO") }
+  -- The 11-rod chain of section 2 (no feet, no events) in lanes too.
+  local mc, sc = chain()
+  local cstates = {}
+  for k = 1, NL do cstates[k] = sc end
+  local cs, cb = {}, {}
+  local rcs, rcb
+  for r = 1, reps do
+    rcs = B.run(mc, { state = sc, duration = 10, dt = DT, ground = false })
+    rcb = B.batch(mc, { states = cstates, duration = 10, dt = DT })
+    cs[r], cb[r] = rcs.cpu_seconds / rcs.steps, rcb.cpu_seconds / (NL * rcs.steps)
+  end
+  local csame = true
+  for k = 1, NL do csame = csame and rcb.hashes[k] == rcs.hash end
+  all_same = all_same and csame
+  local cs1, cb1 = median(cs), median(cb)
+  local vs = results.mujoco_sps and string.format("; %.3gx MuJoCo's RK4 (section 2)", 1 / cb1 / results.mujoco_sps) or ""
+  rows[#rows + 1] = { "chain of 11 rods, batched", fmt_si(cb1 * 1e9), "ns/lane step",
+    string.format("%.3gx its scalar step (%s ns)%s; lanes = scalar run: %s", cs1 / cb1, fmt_si(cs1 * 1e9), vs, csame and "yes" or "NO") }
   rows[#rows + 1] = { "target: 3.5x the scalar step in the air", speedup >= 3.5 and "met" or "NOT met", "",
     string.format("%.3gx; %s", speedup, pinned and ("pinned to CPU " .. cpus[1]) or "not pinned") }
   B.pin(nil)
