@@ -18,6 +18,7 @@
  * the scalar clone in use rounds: one portable binary.
  */
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -187,7 +188,7 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
     if (k == NIMPL) {
         gait__fail(err, errlen, "batch: width %d: this processor and build run widths", width);
         int ws[NIMPL], n = gait_batch_widths(ws, NIMPL);
-        for (int i = 0; i < n; i++) {
+        for (int i = 0; err && errlen && i < n; i++) {
             size_t len = strlen(err);
             if (len + 8 < errlen) snprintf(err + len, errlen - len, "%s %d", i ? "," : "", ws[i]);
         }
@@ -378,6 +379,26 @@ static int grow(gait_batch *b, int n)
     return GAIT_OK;
 }
 
+static int by_address(const void *a, const void *b)
+{
+    const uintptr_t x = (uintptr_t)*(gait_data *const *)a, y = (uintptr_t)*(gait_data *const *)b;
+    return (x > y) - (x < y);
+}
+
+/* Data of another model, or one data twice (two lanes would write it);
+ * b->todo (n long) is the scratch of the sort. */
+static int bad_lanes(gait_batch *b, gait_data *const *d, int n)
+{
+    for (int i = 0; i < n; i++) {
+        if (!d[i] || d[i]->m != b->m) return 1;
+        b->todo[i] = d[i];
+    }
+    qsort(b->todo, (size_t)n, sizeof *b->todo, by_address);
+    for (int i = 1; i < n; i++)
+        if (b->todo[i] == b->todo[i - 1]) return 1;
+    return 0;
+}
+
 static int first_error(const int *rc, int n)
 {
     for (int i = 0; i < n; i++)
@@ -389,6 +410,7 @@ int gait_batch_step(gait_batch *b, gait_data *const *d, int n, int *rc)
 {
     if (n <= 0) return n == 0 ? GAIT_OK : GAIT_EINVAL;
     if (grow(b, n)) return GAIT_ENOMEM;
+    if (bad_lanes(b, d, n)) return GAIT_EINVAL;
     int *r = b->r;
     for (int i = 0; i < n; i++) {
         b->todo[i] = d[i];
@@ -417,6 +439,7 @@ int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, 
 {
     if (n <= 0) return n == 0 ? GAIT_OK : GAIT_EINVAL;
     if (grow(b, n)) return GAIT_ENOMEM;
+    if (bad_lanes(b, d, n)) return GAIT_EINVAL;
     int *r = b->r, *slot = b->idx, *rk = b->rk;
     const int W = b->im->width;
     int next = 0, k = 0;
@@ -445,12 +468,11 @@ int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, 
         }
         group_step(b, b->todo, k, b->hs, b->stops, rk);
         for (int j = 0; j < k; j++) r[slot[j]] = rk[j];
+        /* every lane not done whose flag is raised, waiting ones too */
         if (++steps % 256 == 0)
-            for (int j = 0; j < k; j++) {
-                gait_data *dj = d[slot[j]];
-                if (r[slot[j]] == GAIT_OK && dj->t < t_end && dj->interrupt && *dj->interrupt)
-                    r[slot[j]] = GAIT_EINTERRUPTED;
-            }
+            for (int i = 0; i < n; i++)
+                if (r[i] == GAIT_OK && d[i]->t < t_end && d[i]->interrupt && *d[i]->interrupt)
+                    r[i] = GAIT_EINTERRUPTED;
     }
     if (rc) memcpy(rc, r, (size_t)n * sizeof *rc);
     return first_error(r, n);

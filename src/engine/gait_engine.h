@@ -299,8 +299,9 @@ const char *gait_batch_isa(const gait_batch *b);
  * group steps in which some lanes went each way (any may be NULL). */
 void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *mixed);
 
-/* gait_step on each of d[0..n-1] (data of the batch's model); rc (may be
- * NULL) gets each one's result.  Returns GAIT_OK or the first error. */
+/* gait_step on each of d[0..n-1] (distinct data of the batch's model, else
+ * GAIT_EINVAL and nothing stepped); rc (may be NULL) gets each one's
+ * result.  Returns GAIT_OK or the first error. */
 int gait_batch_step(gait_batch *b, gait_data *const *d, int n, int *rc);
 /* gait_advance(m, d[i], t_end) on each; a lane that fails stops there. */
 int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, int *rc);
