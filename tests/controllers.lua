@@ -163,6 +163,14 @@ T.test("added parameters come from controller_params, checked by their descripto
   T.errors(function() gait.run(a, "trot", o) end, "k_exta: not a parameter of controller with_k2")
 end)
 
+local function same_multipliers(c1, c2)
+  T.equal(#c2.multipliers, #c1.multipliers)
+  for i = 1, #c1.multipliers do
+    T.near(c2.multipliers[i].re, c1.multipliers[i].re, 1e-6, "multiplier " .. i)
+    T.near(c2.multipliers[i].im, c1.multipliers[i].im, 1e-6, "multiplier " .. i)
+  end
+end
+
 T.test("gait.cycle certifies the Lua trot with the built-in trot's multipliers to 1e-6", function()
   local a = gait.animal(gait.find_animal("horse_small"))
   local c1 = gait.cycle(a, "trot", { section = "touchdown", threads = 1 })
@@ -172,11 +180,49 @@ T.test("gait.cycle certifies the Lua trot with the built-in trot's multipliers t
   T.equal(c1.controller, "trot")
   T.equal(c2.controller, "trot_lua", "the cycle ran the Lua controller")
   T.truthy(c2.valid, "a valid gait")
-  T.equal(#c2.multipliers, #c1.multipliers)
-  for i = 1, #c1.multipliers do
-    T.near(c2.multipliers[i].re, c1.multipliers[i].re, 1e-6, "multiplier " .. i)
-    T.near(c2.multipliers[i].im, c1.multipliers[i].im, 1e-6, "multiplier " .. i)
+  same_multipliers(c1, c2)
+end)
+
+-- The small dog's gallop: the Lua gallop keeps its clock in time slot 1,
+-- the built-in one after the legs' retractions.  With the section state's
+-- timers in another order, Newton's rounding differed at 1e-16 and the
+-- finite-difference Jacobian (step 1e-6, events located to 1e-9 of a step)
+-- took it to 1e-4 in the largest multiplier.
+T.test("gait.cycle certifies the Lua gallop with the built-in gallop's multipliers to 1e-6", function()
+  local a = gait.animal(gait.find_animal("dog_small"))
+  local c1 = gait.cycle(a, "gallop", { section = "touchdown", threads = 1 })
+  a.gallop.controller = "scripts/controllers/gallop.lua"
+  local c2 = gait.cycle(a, "gallop", { section = "touchdown" })
+  T.truthy(c1.found and c2.found, tostring(c2.reason))
+  T.equal(c2.controller, "gallop_lua", "the cycle ran the Lua controller")
+  T.truthy(c2.valid, "a valid gait")
+  T.equal(c2.n, c1.n, "section state dimension")
+  same_multipliers(c1, c2)
+end)
+
+T.test("a cycle's section state holds every pending time slot, the last ones too", function()
+  -- The Lua gallop with its clock in slot 8 and the fore delay in slot 7.
+  local src = T.read("scripts/controllers/gallop.lua")
+  local moved, n = src:gsub("local CLOCK, FORE = 1, 2", "local CLOCK, FORE = 8, 7")
+  T.equal(n, 1, "the slots' line in gallop.lua")
+  moved = moved:gsub('name = "gallop_lua"', 'name = "gallop_late_slots"')
+  local dir = T.tmpdir()
+  T.write(dir .. "/late.lua", moved)
+  local a = gait.animal(gait.find_animal("horse_small"))
+  local c1 = gait.cycle(a, "gallop", { section = "touchdown", threads = 1 })
+  a.gallop.controller = dir .. "/late.lua"
+  local c2 = gait.cycle(a, "gallop", { section = "touchdown" })
+  T.remove_tree(dir)
+  T.truthy(c2.found, tostring(c2.reason))
+  T.equal(c2.controller, "gallop_late_slots")
+  T.equal(c2.n, c1.n, "section state dimension")
+  local timers = {}
+  for _, l in ipairs(c2.labels) do
+    if l:find("^time to slot") then timers[#timers + 1] = l end
   end
+  T.truthy(#timers >= 1, "a time slot in the section state")
+  for _, l in ipairs(timers) do T.truthy(l == "time to slot 7" or l == "time to slot 8", l) end
+  same_multipliers(c1, c2)
 end)
 
 T.test("gait.cycle of a failing Lua controller is not found, with the controller's reason", function()

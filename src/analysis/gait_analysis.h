@@ -239,6 +239,9 @@ double gait_objective_cost(void *ctx, const double *x, int n);
 /* Largest section state and largest nq a snapshot holds. */
 #define GAIT_CYCLE_NMAX 64
 #define GAIT_SNAP_NQ 32
+/* Pending controller times a section state may hold: every time slot of a
+ * held-action controller, or the built-in legs' retractions and clock. */
+#define GAIT_SNAP_NTIMER (GAIT_ACT_NSLOT > GAIT_NLEG + 1 ? GAIT_ACT_NSLOT : GAIT_NLEG + 1)
 
 /* A return map evaluated by one worker: ctx is that worker's own state, so
  * workers run in parallel on a shared const model.  Writes P(x) into px and
@@ -319,8 +322,10 @@ typedef struct gait_snapshot {
     gait_ground ground;
     gait_controller c;
     int stretch[GAIT_NLEG];   /* 1: this foot's ground-spring stretch is in x */
-    int timer[GAIT_NLEG + 1]; /* 1: this pending controller time is in x (legs'
-                                 retractions, then the gallop's clock) */
+    int ntimer;               /* pending controller times in x, */
+    int timer[GAIT_SNAP_NTIMER];  /* as ids in the order they fall due: a held-action
+                                 controller's slots, or the built-in legs'
+                                 retractions (0..3) and the gallop's clock (4) */
     int n;                    /* section state dimension */
     double period;            /* s: last return time seen (0 if none) */
 } gait_snapshot;

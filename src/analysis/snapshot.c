@@ -11,10 +11,11 @@
  * is on the ground at the section and did not land there (the landing
  * foot's stretch is zero by construction), plus the time left on each of
  * the controller's pending timers (scheduled retractions, the gallop's
- * clock).  The timers are state like any other: at a touchdown section
- * the gallop's clock phase varies from stride to stride, and leaving it out
- * would give the map of another system, whose fixed point drifts against
- * the clock.  A timer the section itself sets (the clock at a clock tick)
+ * clock; every pending time slot of a held-action controller), in the
+ * order they fall due at the section.  The timers are state like any
+ * other: at a touchdown section the gallop's clock phase varies from
+ * stride to stride, and leaving it out would give the map of another
+ * system, whose fixed point drifts against the clock.  A timer the section itself sets (the clock at a clock tick)
  * has a constant row in DP, which adds a zero multiplier and leaves the
  * others as they are.
  *
@@ -57,13 +58,41 @@ int gait__forward_q(const gait_controller *c, const gait_model *m)
     return m->body[c->lay.trunk].qadr;
 }
 
-/* The controller's pending timer i (see gait_snapshot.timer): a
- * held-action controller's first GAIT_NLEG time slots (its later ones are
- * not part of a section state). */
+/* The controller's pending time of id i (gait_snapshot.timer): a
+ * held-action controller's time slot i, or the built-in leg i's scheduled
+ * retraction (i < GAIT_NLEG) and the gallop's clock (i == GAIT_NLEG). */
 static double *timer_slot(gait_controller *c, int i)
 {
-    if (c->host) return &c->hold.at[i < GAIT_NLEG ? i : 0];
+    if (c->host) return &c->hold.at[i];
     return i < GAIT_NLEG ? &c->t_retract[i] : &c->t_clock;
+}
+
+/* The pending times of c into s, in the order they fall due (ties by id).
+ * The order is the section state's, fixed for every return: two
+ * controllers that schedule the same times in different slots (the Lua
+ * gallop keeps its clock in slot 1, the built-in one after the legs) then
+ * have the same section state, component for component, and Newton's
+ * arithmetic on it is the same. */
+static void take_timers(gait_snapshot *s, const gait_controller *c)
+{
+    int ids[GAIT_SNAP_NTIMER], n = 0;
+    if (c->host) {
+        for (int k = 0; k < GAIT_ACT_NSLOT; k++)
+            if (c->hold.at[k] >= 0) ids[n++] = k;
+    } else {
+        for (int l = 0; l < GAIT_NLEG; l++)
+            if (c->t_retract[l] >= 0) ids[n++] = l;
+        if (c->p.gait == GAIT_GALLOP) ids[n++] = GAIT_NLEG;
+    }
+    for (int i = 1; i < n; i++) {
+        const int id = ids[i];
+        const double due = *timer_slot((gait_controller *)c, id);
+        int j = i;
+        for (; j > 0 && *timer_slot((gait_controller *)c, ids[j - 1]) > due; j--) ids[j] = ids[j - 1];
+        ids[j] = id;
+    }
+    s->ntimer = n;
+    memcpy(s->timer, ids, (size_t)n * sizeof *ids);
 }
 
 int gait_snapshot_take(gait_snapshot *s, const gait_model *m, const gait_data *d,
@@ -91,8 +120,8 @@ int gait_snapshot_take(gait_snapshot *s, const gait_model *m, const gait_data *d
         s->stretch[f] = s->contact[f].active && s->contact[f].touchdown_time != d->t;
         n += s->stretch[f];
     }
-    for (int l = 0; l < GAIT_NLEG; l++) n += s->timer[l] = *timer_slot((gait_controller *)c, l) >= 0;
-    n += s->timer[GAIT_NLEG] = !c->host && c->p.gait == GAIT_GALLOP;
+    take_timers(s, c);
+    n += s->ntimer;
     s->n = n;
     if (n > GAIT_CYCLE_NMAX) return gait__fail(err, errlen, "cycle: section state of %d numbers is too large", n);
     return GAIT_OK;
@@ -113,22 +142,15 @@ void gait_snapshot_restore(const gait_snapshot *s, const gait_model *m, gait_dat
 /* The timers' part of a section state, as time left after t. */
 static void pack_timers(const gait_snapshot *s, const gait_controller *c, double t, double *x)
 {
-    for (int i = 0; i <= GAIT_NLEG; i++)
-        if (s->timer[i]) *x++ = *timer_slot((gait_controller *)c, i) - t;
+    for (int i = 0; i < s->ntimer; i++) x[i] = *timer_slot((gait_controller *)c, s->timer[i]) - t;
 }
 
 static void unpack_timers(const gait_snapshot *s, gait_controller *c, double t, const double *x)
 {
-    for (int i = 0; i <= GAIT_NLEG; i++)
-        if (s->timer[i]) *timer_slot(c, i) = t + *x++;
+    for (int i = 0; i < s->ntimer; i++) *timer_slot(c, s->timer[i]) = t + x[i];
 }
 
-static int ntimers(const gait_snapshot *s)
-{
-    int n = 0;
-    for (int i = 0; i <= GAIT_NLEG; i++) n += s->timer[i];
-    return n;
-}
+static int ntimers(const gait_snapshot *s) { return s->ntimer; }
 
 /* x into d's state (forward position from s), anchors from the stretches,
  * and c's timers. */
@@ -230,10 +252,11 @@ void gait_snapshot_label(const gait_snapshot *s, const gait_model *m, int i, cha
             if (!s->stretch[f]) continue;
             if (k++ == i) { snprintf(buf, n, "stretch %s", legs[f]); return; }
         }
-        for (int t = 0; t <= GAIT_NLEG; t++) {
-            if (!s->timer[t]) continue;
+        for (int j = 0; j < s->ntimer; j++) {
             if (k++ != i) continue;
-            if (t < GAIT_NLEG) snprintf(buf, n, "time to retraction %s", legs[t]);
+            const int t = s->timer[j];
+            if (s->c.host) snprintf(buf, n, "time to slot %d", t + 1);
+            else if (t < GAIT_NLEG) snprintf(buf, n, "time to retraction %s", legs[t]);
             else snprintf(buf, n, "time to clock tick");
             return;
         }
