@@ -279,10 +279,96 @@ print("after", gait.run(gait.animal(gait.find_animal("horse_small")), "trot", { 
   T.truthy(o:find("after\tok", 1, true), o)
 end)
 
-T.test("gait.search refuses a gait table naming a Lua controller rather than search the built-in one", function()
+-- A search over the Lua trot: each thread loads the file in a Lua state of
+-- its own (src/lua/lgait_workers.c); the candidates' parameters reach the
+-- callbacks through the view.  The cycle certificate runs too (stability).
+local function trot_search(ctl, threads, extra)
   local a = gait.animal(gait.find_animal("horse_small"))
-  a.trot.controller = TROT
-  T.errors(function() gait.search(a, "trot", { generations = 1, population = 2 }) end, "built%-in controllers only")
+  a.trot.controller = ctl
+  local o = { params = { gain = { 0.8 * a.trot.gain, 1.2 * a.trot.gain },
+                         ["pd.hip"] = { 0.8 * a.trot.pd.hip, 1.2 * a.trot.pd.hip } },
+              population = 8, generations = 3, threads = threads, strides = 10, settle = 4, quiet = true,
+              stability = true }
+  for k, v in pairs(extra or {}) do o[k] = v end
+  return gait.search(a, "trot", o), a
+end
+
+local function same_search(s1, s2, what)
+  T.equal(s2.cost, s1.cost, what .. ": cost")
+  for _, k in ipairs(s1.names) do T.equal(s2.params[k], s1.params[k], what .. ": best " .. k) end
+  for _, k in ipairs{ "best", "mean", "spread" } do
+    for g = 1, #s1.history[k] do T.equal(s2.history[k][g], s1.history[k][g], what .. ": history " .. k) end
+  end
+end
+
+T.test("gait.search over the Lua trot: 1 and 2 threads bit-identical, and the built-in trot's search", function()
+  local c = trot_search(nil, 1)
+  local s1 = trot_search(TROT, 1)
+  local s2 = trot_search(TROT, 2)
+  same_search(s1, s2, "1 and 2 threads")
+  same_search(c, s1, "built-in and Lua")
+  -- The parameters reached the controller: the candidates' costs differ.
+  T.truthy(s1.history.spread[1] > 0.1, "the first generation's spread " .. s1.history.spread[1])
+  T.equal(s1.run.controller, "trot_lua", "the best run's controller")
+end)
+
+T.test("gait.search and gait.refine vary a parameter the controller declares (controller_params.k_pitch)", function()
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = "scripts/controllers/pitch_trot.lua"
+  local d = gait.search_defaults(a, "trot")
+  T.same(d["controller_params.k_pitch"], { 0, 1.0 }, "the declared range: shift -0.5..0.5 about the default 0.5")
+  T.equal(d["controller_params.pitch_dt"], nil, "a declared parameter without a range is not searched")
+  local o = { params = { ["controller_params.k_pitch"] = { 0, 0.5 } }, population = 6, generations = 2,
+              strides = 6, settle = 2, quiet = true }
+  o.threads = 1
+  local s1 = gait.search(a, "trot", o)
+  o.threads = 2
+  local s2 = gait.search(a, "trot", o)
+  same_search(s1, s2, "1 and 2 threads")
+  T.truthy(s1.history.spread[1] > 0, "k_pitch changes the cost")
+  local b = s1:apply(a:copy())
+  T.equal(b.trot.controller_params.k_pitch, s1.params["controller_params.k_pitch"], "s:apply")
+  -- The search's cost of its best is gait.search's cost of that animal.
+  local r = gait.refine(b, "trot", { params = { ["controller_params.k_pitch"] = { 0, 0.5 } }, evaluations = 4,
+                                     strides = 6, settle = 2, threads = 2 })
+  T.equal(r.start_cost, s1.cost, "the refinement's start is the search's best")
+  T.truthy(r.cost <= r.start_cost, "the simplex keeps its best")
+  T.equal(r.run.controller, "pitch_trot")
+end)
+
+T.test("a search's Lua controller must be a file; its declared names are checked", function()
+  gait.controller{ name = "by_name", init = function() end, event = function() end }
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = "by_name"
+  T.errors(function() gait.search(a, "trot", { generations = 1, population = 2, params = { gain = { 1, 2 } } }) end,
+           "must be the path of a %.lua file")
+  a.trot.controller = "scripts/controllers/pitch_trot.lua"
+  T.errors(function() gait.search(a, "trot", { generations = 1, population = 2, params = { ["controller_params.k_pich"] = { 0, 1 } } }) end,
+           "unknown parameter 'controller_params.k_pich' %(not one the controller declares%)")
+  a.trot.controller = nil
+  T.errors(function() gait.search(a, "trot", { generations = 1, population = 2, params = { ["controller_params.k"] = { 0, 1 } } }) end,
+           "the gait names no controller")
+end)
+
+T.test("gait.family along k_leg under the Lua trot: the built-in trot's family", function()
+  local function fam(ctl)
+    local a = gait.animal(gait.find_animal("horse_small"))
+    a.trot.controller = ctl
+    return gait.family(a, "trot", { param = "k_leg", from = 0.98, to = 1.02, points = 3, threads = 1 })
+  end
+  local f1, f2 = fam(nil), fam(TROT)
+  T.equal(#f2.points, #f1.points)
+  for i, p in ipairs(f1.points) do
+    local q = f2.points[i]
+    T.truthy(p.found and q.found, "point " .. i .. " found")
+    T.equal(q.valid, p.valid, "point " .. i .. " valid")
+    T.equal(q.stable, p.stable, "point " .. i .. " stable")
+    T.rel(q.speed, p.speed, 1e-9, "point " .. i .. " speed")
+    -- Newton starts one return later under the Lua trot (its held actions
+    -- are decided again under the point's parameters), and the
+    -- finite-difference Jacobian moves by 1e-5 with its start.
+    T.near(q.max_multiplier, p.max_multiplier, 1e-4, "point " .. i .. " max |multiplier|")
+  end
 end)
 
 T.test("the view is read-only, its parameters a copy: a write ends the run with the reason", function()

@@ -3,6 +3,7 @@
 -- ranges, start, model, the objective's options), the best run and the
 -- listing of a result, and writing the best values back.
 local core = require "gait.core"
+local controller = require "gait.controller"
 local quadruped = require "gait.quadruped"
 local run = require "gait.run"
 local schema = require "gait.schema"
@@ -11,15 +12,28 @@ local P = {}
 
 -- The animal's field that a parameter name stands for: the table and key
 -- ("fore.stiffness" is a.fore.stiffness, "pd.leg" a[g].pd.leg, "gain"
--- a[g].gain).  Searches and continuations share the names.
+-- a[g].gain, "controller_params.k" a[g].controller_params.k: a parameter
+-- the gait's controller declares; nil if the gait has no such table yet).
+-- Searches and continuations share the names.
 function P.slot(a, g, name)
-  local top, rest = name:match("^(%a+)%.(.+)$")
+  local top, rest = name:match("^([%a_]+)%.(.+)$")
   if top == "fore" or top == "hind" then return a[top], rest end
   local t = a[g]
-  if top == "pd" or top == "start" then return t[top], rest end
+  if top == "pd" or top == "start" or top == "controller_params" then return t[top], rest end
   return t, name
 end
 local locate = P.slot
+
+-- The controller a gait table names, if any, and its declared parameters
+-- by name.
+function P.controller_of(a, g)
+  local name = a[g].controller
+  if name == nil then return nil, {} end
+  local c = controller.find(name)
+  local by = {}
+  for _, d in ipairs(c.params) do by[d.name] = d end
+  return c, by
+end
 
 -- Switches: controller choices a real-coded gene drives by threshold (on
 -- from 0.5, as src/quadruped/params.c sets them); searched over the range {0, 1}.
@@ -67,6 +81,7 @@ function P.problem(fname, a, g, opts, known, defaults)
   for name in pairs(ranges) do names[#names + 1] = name end
   table.sort(names)
   if #names == 0 then error(fname .. ": params: expected at least one parameter, got none", 3) end
+  local ctl, declared = P.controller_of(a, g)
   local lo, hi, start = {}, {}, {}
   for i, name in ipairs(names) do
     local r = ranges[name]
@@ -79,6 +94,8 @@ function P.problem(fname, a, g, opts, known, defaults)
     lo[i], hi[i] = r[1], r[2]
     local t, k = locate(a, g, name)
     local v = gene_of(name, t and t[k])
+    -- A declared parameter the gait table leaves out runs at its default.
+    if v == nil and name:match("^controller_params%.") and declared[k] then v = declared[k].default end
     if type(v) == "number" then start[i] = math.min(math.max(v, r[1]), r[2]) end
   end
   if #start ~= #names then start = nil end
@@ -90,6 +107,10 @@ function P.problem(fname, a, g, opts, known, defaults)
     fore_stiffness = a.fore.stiffness, hind_stiffness = a.hind.stiffness,
     target_speed = opts.speed or a[g].speed, target_k_leg = k_leg or 0,
     w_speed = opts.w_speed, w_k_leg = opts.w_k_leg, stability = opts.stability, strict = opts.strict,
+    -- A controller written in Lua: each search thread loads its file in a
+    -- Lua state of its own (src/lua/lgait_workers.c).
+    controller = ctl,
+    controller_path = type(a[g].controller) == "string" and a[g].controller:match("%.lua$") and a[g].controller or nil,
   }
   return { names = names, ranges = ranges, lo = lo, hi = hi, start = start, model = m, objective = objective,
            opts = opts }
@@ -112,6 +133,10 @@ function P.apply(self, a)
     local t, k = locate(a, self.gait, name)
     local sw = switches[name]
     if sw then v = v >= 0.5 and sw.on or sw.off end
+    if t == nil and name:match("^controller_params%.") then
+      t = {}
+      a[self.gait].controller_params = t
+    end
     t[k] = v
   end
   return a

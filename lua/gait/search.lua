@@ -41,6 +41,10 @@ Search.__index = Search
 
 local sqrt = math.sqrt
 
+-- A declared parameter's domain as bounds (lua/gait/controller.lua's names).
+local DOMAIN_BOUNDS = { positive = { lo = 0, hi = math.huge }, nonneg = { lo = 0, hi = math.huge },
+                        fraction1 = { lo = 0, hi = 1 }, angle = { lo = -math.pi / 2, hi = math.pi / 2 } }
+
 -- A parameter's default search range about its present value v, by the
 -- rule the core's list gives it (gait.parameters[i].range): scale, shift
 -- (cut to the parameter's domain) or up to max(a v, b T).
@@ -70,6 +74,17 @@ function M.search_defaults(a, g)
     if q.searched[g] then
       local t, k = problem.slot(a, g, q.name)
       d[q.name] = default_range(q, t[k], T)
+    end
+  end
+  -- The parameters the gait's controller declares with a search range.
+  local ctl = problem.controller_of(a, g)
+  for _, q in ipairs(ctl and ctl.params or {}) do
+    if q.searched then
+      local cp = a[g].controller_params or {}
+      local v = cp[q.name]
+      if v == nil then v = q.default end
+      local b = DOMAIN_BOUNDS[q.domain]
+      if v ~= nil then d["controller_params." .. q.name] = default_range({ range = q.range, domain = b }, v, T) end
     end
   end
   return d

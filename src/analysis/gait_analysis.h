@@ -154,11 +154,26 @@ typedef struct gait_param_ref {
 
 /* GAIT_OK and the reference of a known name, GAIT_EINVAL otherwise. */
 int gait_param_lookup(const char *name, gait_param_ref *ref);
+/* The same, and "controller_params.<name>": a parameter that controller
+ * implementation impl adds (its descriptor, as its gait table holds it). */
+int gait_param_lookup_impl(const char *name, const gait_ctrl_impl *impl, gait_param_ref *ref);
 /* The k-th known name (from 0: the controller's, then the others), NULL
  * past the last: for listings. */
 const char *gait_param_name(int k);
 
 #define GAIT_MAX_PARAMS 32
+
+/* Hosts of a controller decided outside the core (gait_ctrl_actions: one
+ * written in Lua).  A host's decisions are not thread-safe (a Lua state
+ * each), so every evaluator has its own: gait_evaluator_new asks make for
+ * one, on the thread that calls it, and gait_evaluator_free gives it back
+ * to drop (which may come after ctx is gone: it gets the host alone).
+ * make returns NULL with a message in err when it cannot. */
+typedef struct gait_host_factory {
+    void *ctx;
+    const gait_action_host *(*make)(void *ctx, char *err, size_t errlen);
+    void (*drop)(const gait_action_host *host);
+} gait_host_factory;
 
 typedef struct gait_objective {
     const gait_model *m;              /* the quadruped, shared by all evaluators */
@@ -177,8 +192,13 @@ typedef struct gait_objective {
     int strict;                       /* 1: steer toward the strict acceptance with margins
                                          (gait_strict_aims; doc/measures.md) */
     int cycle_threads;                /* threads of that certificate's maps (0 or 1: one;
-                                         more where evaluations themselves run one at a time) */
+                                         more where evaluations themselves run one at a time;
+                                         one with a host) */
     const volatile sig_atomic_t *interrupt;
+    /* The controller every candidate runs: NULL, the built-in one of
+     * base.gait; with hosts, their implementation (gait_ctrl_actions'). */
+    const gait_ctrl_impl *impl;
+    const gait_host_factory *hosts;
 } gait_objective;
 
 /* What a strict objective aims at: inside the strict acceptance's bounds
@@ -200,9 +220,11 @@ void gait_strict_aims_defaults(gait_strict_aims *a);
 void gait_objective_apply(const gait_objective *o, const double *x, gait_ctrl_params *p,
                           gait_start *s, double *fore_k, double *hind_k);
 
-/* One evaluator per thread: its own data and controller on the shared model. */
+/* One evaluator per thread: its own data and controller (and host) on the
+ * shared model.  NULL with a message in err when out of memory or when the
+ * objective's factory cannot make a host. */
 typedef struct gait_evaluator gait_evaluator;
-gait_evaluator *gait_evaluator_new(const gait_objective *o);
+gait_evaluator *gait_evaluator_new(const gait_objective *o, char *err, size_t errlen);
 void gait_evaluator_free(gait_evaluator *e);
 
 typedef struct gait_evaluation {

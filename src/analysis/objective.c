@@ -72,6 +72,22 @@ int gait_param_lookup(const char *name, gait_param_ref *ref)
     return GAIT_EINVAL;
 }
 
+int gait_param_lookup_impl(const char *name, const gait_ctrl_impl *impl, gait_param_ref *ref)
+{
+    static const char prefix[] = "controller_params.";
+    const size_t np = sizeof prefix - 1;
+    if (strncmp(name, prefix, np) != 0) return gait_param_lookup(name, ref);
+    memset(ref, 0, sizeof *ref);
+    for (int k = 0; impl && k < impl->nparam; k++) {
+        if (strcmp(impl->param[k].name, name + np) == 0) {
+            ref->kind = GAIT_PARAM_CONTROL;
+            ref->desc = &impl->param[k];
+            return GAIT_OK;
+        }
+    }
+    return GAIT_EINVAL;
+}
+
 const char *gait_param_name(int k)
 {
     const int nc = gait_ctrl_nparams();
@@ -135,6 +151,8 @@ struct gait_evaluator {
     const gait_objective *o;
     gait_data *d;
     gait_controller c;
+    const gait_action_host *host;  /* this evaluator's own (o->hosts), or NULL */
+    void (*drop)(const gait_action_host *host);   /* gives it back */
     gait_stride *strides;
     int cap;
     gait_measured last;          /* the candidate's run, measured and judged */
@@ -143,21 +161,33 @@ struct gait_evaluator {
     gait_snapshot from;          /* where the candidate's run left it, at the section */
 };
 
-gait_evaluator *gait_evaluator_new(const gait_objective *o)
+gait_evaluator *gait_evaluator_new(const gait_objective *o, char *err, size_t errlen)
 {
     gait_evaluator *e = calloc(1, sizeof *e);
-    if (!e) return NULL;
+    if (!e) { gait__fail(err, errlen, "out of memory"); return NULL; }
     e->o = o;
     e->d = gait_data_new(o->m);
     e->cap = o->measure.run.settle + o->measure.run.strides + 1;
     e->strides = calloc((size_t)e->cap, sizeof *e->strides);
-    if (!e->d || !e->strides) { gait_evaluator_free(e); return NULL; }
+    if (!e->d || !e->strides) {
+        gait_evaluator_free(e);
+        gait__fail(err, errlen, "out of memory");
+        return NULL;
+    }
+    if (o->hosts) {
+        e->drop = o->hosts->drop;
+        if (!(e->host = o->hosts->make(o->hosts->ctx, err, errlen))) {
+            gait_evaluator_free(e);
+            return NULL;
+        }
+    }
     return e;
 }
 
 void gait_evaluator_free(gait_evaluator *e)
 {
     if (!e) return;
+    if (e->host) e->drop(e->host);
     gait_data_free(e->d);
     free(e->strides);
     free(e);
@@ -185,7 +215,8 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
     memset(out, 0, sizeof *out);
     gait_objective_apply(o, x, &p, &s, &fk, &hk);
     char err[160];
-    if (gait_controller_init(&e->c, o->m, &p, err, sizeof err) != GAIT_OK || !(fk > 0) || !(hk > 0)) {
+    if (gait_controller_init_impl(&e->c, o->m, &p, o->impl, e->host, err, sizeof err) != GAIT_OK || !(fk > 0) ||
+        !(hk > 0)) {
         out->cost = 1e6;  /* a parameter outside its domain: the worst finite cost */
         return GAIT_EINVAL;
     }
@@ -311,7 +342,10 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
         co.check_strides = 0;
         co.fore_stiffness = fk;
         co.hind_stiffness = hk;
-        co.shoot.threads = o->cycle_threads > 1 ? o->cycle_threads : 1;
+        /* A host decides on one thread: its evaluator's. */
+        co.shoot.threads = o->cycle_threads > 1 && !e->host ? o->cycle_threads : 1;
+        co.impl = o->impl;
+        co.host = e->host;
         co.shoot.max_iter = 12;
         /* A ranking, not the certificate (gait.cycle gives that to the
          * result): one-sided differences, n maps where central ones take

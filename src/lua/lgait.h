@@ -103,6 +103,12 @@ const gait_action_host *lgait_lua_controller(lua_State *L, int spec, int params,
  * and into the view the host's callbacks see. */
 void lgait_read_added_params(lua_State *L, int t, const char *gname, const gait_ctrl_impl *impl,
                              const gait_action_host *host, gait_ctrl_params *p);
+/* Hosts for a search's evaluators over the Lua controller in the file at
+ * path (lgait_workers.c): each in a Lua state of its own, which loads gait
+ * and the file, with a copy of the gait table at params for its view; its
+ * implementation must match impl.  Pushes the factory's userdata, which
+ * must stay on the stack while evaluators are made (on this thread). */
+const gait_host_factory *lgait_host_factory(lua_State *L, const char *path, int params, const gait_ctrl_impl *impl);
 /* The full failure (traceback included) of a Lua controller, or NULL. */
 const char *lgait_controller_error(const gait_controller *c);
 

@@ -203,6 +203,47 @@ static void update_view(lua_State *L, int vt, int lt, int stt, const lua_host *h
 
 static const char *const kind_names[] = {"start", "touchdown", "liftoff", "timer", "cross"};
 
+/* The table under the read-only proxy at idx (its __index). */
+static void proxied(lua_State *L, int idx)
+{
+    if (!lua_getmetatable(L, idx)) { lua_pushnil(L); return; }
+    lua_getfield(L, -1, "__index");
+    lua_remove(L, -2);
+}
+
+static void set_param(lua_State *L, int t, const char *key, const gait_param_desc *d, const gait_ctrl_params *p)
+{
+    const double v = gait_ctrl_param_get(p, d);
+    if (d->is_switch) lua_pushstring(L, v >= 0.5 ? d->on : d->off);
+    else lua_pushnumber(L, v);
+    lua_setfield(L, t, key);
+}
+
+/* The view's parameters from the run's own (c->p), at its start: a
+ * search's candidate reaches the callbacks as the gait table's values
+ * reach those of gait.run (the same numbers, read from it).  pt: the
+ * parameters' copy; a group ("pd") is a proxy over its own table. */
+static void refresh_params(lua_State *L, int pt, const lua_host *h)
+{
+    const gait_ctrl_params *p = &h->c->p;
+    const int mask = p->gait == GAIT_GALLOP ? GAIT_FOR_GALLOP : GAIT_FOR_TROT;
+    for (int k = 0; k < gait_ctrl_nparams(); k++) {
+        const gait_param_desc *d = gait_ctrl_param(k);
+        if (!(d->gaits & mask)) continue;
+        const char *dot = strchr(d->name, '.');
+        if (!dot) { set_param(L, pt, d->name, d, p); continue; }
+        lua_pushlstring(L, d->name, (size_t)(dot - d->name));
+        lua_rawget(L, pt);
+        if (lua_istable(L, -1)) {
+            proxied(L, -1);
+            if (lua_istable(L, -1)) set_param(L, lua_gettop(L), dot + 1, d, p);
+            lua_pop(L, 1);
+        }
+        lua_pop(L, 1);
+    }
+    for (int k = 0; k < h->li->impl.nparam; k++) set_param(L, pt, h->li->impl.param[k].name, &h->li->impl.param[k], p);
+}
+
 /* The protected part of a call: the host's registry table {spec, view, ev}
  * is upvalue-free: pushed by the caller as argument 1; h as argument 2. */
 static int protected_call(lua_State *L)
@@ -214,6 +255,11 @@ static int protected_call(lua_State *L)
     lua_getfield(L, R, "legs");
     lua_getfield(L, R, "states");
     update_view(L, vt, vt + 1, vt + 2, h);
+    if (h->ev && h->ev->kind == GAIT_EV_START) {
+        lua_getfield(L, R, "params");
+        refresh_params(L, lua_gettop(L), h);
+        lua_pop(L, 1);
+    }
     lua_getfield(L, R, "spec");
     lua_getfield(L, -1, h->fname);
     lua_getfield(L, R, "view_ro");

@@ -49,6 +49,9 @@ static const char *const leg_names[GAIT_NLEG] = {"hind_left", "hind_right", "for
 static const char *const phase_names[] = {"stance", "swing", "retract"};
 static const char *const section_names[] = {"default", "touchdown", "aerial", "clock"};
 
+static void push_held(lua_State *L, const gait_controller *c);
+static int sub_table(lua_State *L, int t, const char *where, const char *key, int i);
+
 /* The snapshot as a table: gait, section, period, t, q, qd, contacts (per
  * foot: active, ghost, anchor, touchdown, liftoff), legs (phase,
  * lengthening, liftoff_angle), clock (retract per leg or false, next,
@@ -110,6 +113,96 @@ static void push_run_state(lua_State *L, const gait_model *m, const gait_snapsho
     lua_setfield(L, -2, "next_pair");
     setnum(L, "aerial_start", s->c.aerial_start);
     lua_setfield(L, -2, "clock");
+    if (s->c.host) push_held(L, &s->c);
+}
+
+/* A held-action controller's part (a Lua controller's): its per-leg
+ * numbers, held actions ({kind, a, b, rest} per joint), scheduled times
+ * (-1: none) and crossings ({joint, dir, at}), as held.  A run or a cycle
+ * from the state goes on with them, as from the snapshot itself. */
+static void push_held(lua_State *L, const gait_controller *c)
+{
+    const gait_action_state *h = &c->hold;
+    lua_createtable(L, 0, 4);
+    lua_createtable(L, GAIT_NLEG, 0);
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        push_numbers(L, c->state[l], c->impl->nstate);
+        lua_rawseti(L, -2, l + 1);
+    }
+    lua_setfield(L, -2, "numbers");
+    lua_createtable(L, GAIT_NAJ, 0);
+    for (int j = 0; j < GAIT_NAJ; j++) {
+        const double v[4] = {(double)h->act[j].kind, h->act[j].a, h->act[j].b, (double)h->act[j].rest};
+        push_numbers(L, v, 4);
+        lua_rawseti(L, -2, j + 1);
+    }
+    lua_setfield(L, -2, "actions");
+    push_numbers(L, h->at, GAIT_ACT_NSLOT);
+    lua_setfield(L, -2, "at");
+    lua_createtable(L, GAIT_ACT_NSLOT, 0);
+    for (int k = 0; k < GAIT_ACT_NSLOT; k++) {
+        const double v[3] = {(double)h->cross_joint[k], (double)h->cross_dir[k], h->cross_at[k]};
+        push_numbers(L, v, 3);
+        lua_rawseti(L, -2, k + 1);
+    }
+    lua_setfield(L, -2, "cross");
+    lua_setfield(L, -2, "held");
+}
+
+/* n numbers of row i of the list field key of table t. */
+static void held_row(lua_State *L, int t, const char *key, int i, double *v, int n)
+{
+    char where[48];
+    snprintf(where, sizeof where, "state.held.%s", key);
+    int r = sub_table(L, t, where, key, 0);
+    lua_geti(L, r, i + 1);
+    snprintf(where, sizeof where, "state.held.%s[%d]", key, i + 1);
+    if (!lua_istable(L, -1) || (int)lua_rawlen(L, -1) != n)
+        lgait_error(L, "%s: expected a list of %d numbers", where, n);
+    for (int k = 0; k < n; k++) {
+        lua_geti(L, -1, k + 1);
+        int ok;
+        v[k] = lua_tonumberx(L, -1, &ok);
+        if (!ok) lgait_error(L, "%s[%d]: expected a number", where, k + 1);
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 2);
+}
+
+static int whole_in(lua_State *L, double v, int lo, int hi, const char *what)
+{
+    if (v != floor(v) || v < lo || v > hi) lgait_error(L, "state.held: %s: expected a whole number from %d to %d, got %g", what, lo, hi, v);
+    return (int)v;
+}
+
+/* The held part of a run state at idx into c (a held-action controller's). */
+static void read_held(lua_State *L, int idx, gait_controller *c)
+{
+    lua_getfield(L, idx, "held");
+    if (!lua_istable(L, -1))
+        lgait_error(L, "state: held: expected the controller's held actions (a run state of a cycle under controller %s)",
+                    c->impl->name);
+    const int t = lua_gettop(L);
+    gait_action_state *h = &c->hold;
+    memset(h, 0, sizeof *h);
+    for (int l = 0; l < GAIT_NLEG; l++) held_row(L, t, "numbers", l, c->state[l], c->impl->nstate);
+    for (int j = 0; j < GAIT_NAJ; j++) {
+        double v[4];
+        held_row(L, t, "actions", j, v, 4);
+        h->act[j].kind = (gait_action_kind)whole_in(L, v[0], GAIT_ACT_PASSIVE, GAIT_ACT_SPEED_AIR, "an action's kind");
+        h->act[j].a = v[1];
+        h->act[j].b = v[2];
+        h->act[j].rest = whole_in(L, v[3], 0, 1, "an action's rest");
+    }
+    lgait_numbers_field(L, t, "state.held", "at", h->at, GAIT_ACT_NSLOT);
+    for (int k = 0; k < GAIT_ACT_NSLOT; k++) {
+        double v[3];
+        held_row(L, t, "cross", k, v, 3);
+        h->cross_joint[k] = whole_in(L, v[0], 0, GAIT_NAJ - 1, "a crossing's joint");
+        h->cross_dir[k] = whole_in(L, v[1], -1, 1, "a crossing's direction");
+        h->cross_at[k] = v[2];
+    }
+    lua_pop(L, 1);
 }
 
 static int bool_field(lua_State *L, int t, const char *where, const char *key)
@@ -204,6 +297,7 @@ static void read_run_state(lua_State *L, int idx, const gait_model *m, const gai
     s->c.aerial_start = num(L, ck, "state.clock", "aerial_start", 0, 0);
     s->c.stride_events = 0;
     lua_pop(L, 1);
+    if (s->c.host) read_held(L, idx, &s->c);
     for (int f = 0; f < GAIT_NLEG; f++) {
         s->stretch[f] = s->contact[f].active && s->contact[f].touchdown_time != s->t;
     }

@@ -160,11 +160,16 @@ typedef struct {
     double *buf, *hist;
 } search_scratch;
 
+static void free_evaluators(search_scratch *s)
+{
+    for (int i = 0; i < s->nev; i++) gait_evaluator_free(s->ev[i]);
+    s->nev = 0;
+}
+
 static int scratch_gc(lua_State *L)
 {
     search_scratch *s = luaL_checkudata(L, 1, "gait.searchbuf");
-    for (int i = 0; i < s->nev; i++) gait_evaluator_free(s->ev[i]);
-    s->nev = 0;
+    free_evaluators(s);
     free(s->buf);
     free(s->hist);
     s->buf = s->hist = NULL;
@@ -183,6 +188,26 @@ static search_scratch *new_scratch(lua_State *L)
     return s;
 }
 
+/* opts.controller (the gait table's, found by lua/gait/problem.lua): a
+ * controller written in Lua, its added parameters read from the gait table
+ * (argument 3), and a Lua state of its own for each evaluator, loading the
+ * file opts.controller_path.  What this pushes stays on the stack for the
+ * call. */
+static void read_controller(lua_State *L, const char *fn, const char *gname, int O, gait_objective *obj)
+{
+    lua_getfield(L, O, "controller");
+    if (lua_isnil(L, -1)) { lua_pop(L, 1); return; }
+    if (!lua_istable(L, -1)) lgait_field_error(L, fn, "controller", "a controller (gait.controller)", -1);
+    lua_getfield(L, O, "controller_path");
+    const char *path = lua_tostring(L, -1);
+    if (!path)
+        lgait_error(L, "%s: %s.controller: a search loads its controller in each thread's own Lua state, "
+                       "so it must be the path of a .lua file, not a name registered in this state", fn, gname);
+    const gait_action_host *host = lgait_lua_controller(L, -2, 3, &obj->impl);   /* pushes its host */
+    lgait_read_added_params(L, 3, gname, obj->impl, host, &obj->base);
+    obj->hosts = lgait_host_factory(L, path, 3, obj->impl);
+}
+
 /* The objective of gait._search, gait._refine and gait._evaluate from their
  * arguments: (model, gait, params, names, ..., opts), opts at index O.
  * Returns the number of parameters. */
@@ -195,13 +220,6 @@ static int read_objective(lua_State *L, const char *fn, int O, gait_objective *o
     luaL_checktype(L, 3, LUA_TTABLE);
     luaL_checktype(L, 4, LUA_TTABLE);
     luaL_checktype(L, O, LUA_TTABLE);
-    /* The objective builds the built-in controller: a gait table naming
-     * another would be searched under the wrong one (doc/controllers.md). */
-    lua_getfield(L, 3, "controller");
-    if (!lua_isnil(L, -1))
-        return lgait_error(L, "%s: %s.controller: the search runs the built-in controllers only, got '%s'", fn, gname,
-                           lua_isstring(L, -1) ? lua_tostring(L, -1) : luaL_typename(L, -1));
-    lua_pop(L, 1);
     int n = (int)luaL_len(L, 4);
     if (n < 1 || n > GAIT_MAX_PARAMS)
         return lgait_error(L, "%s: params: expected 1 to %d parameters, got %d", fn, GAIT_MAX_PARAMS, n);
@@ -210,11 +228,15 @@ static int read_objective(lua_State *L, const char *fn, int O, gait_objective *o
     obj->m = m;
     lgait_read_ctrl_params(L, 3, gname, &obj->base);
     lgait_read_start(L, 3, gname, &obj->start);
+    read_controller(L, fn, gname, O, obj);
     for (int k = 0; k < n; k++) {
         lua_geti(L, 4, k + 1);
         const char *name = lua_tostring(L, -1);
-        if (!name || gait_param_lookup(name, &obj->ref[k]) != GAIT_OK)
-            return lgait_error(L, "%s: params: unknown parameter '%s'", fn, name ? name : "?");
+        if (!name || gait_param_lookup_impl(name, obj->impl, &obj->ref[k]) != GAIT_OK)
+            return lgait_error(L, "%s: params: unknown parameter '%s'%s", fn, name ? name : "?",
+                               name && strncmp(name, "controller_params.", 18) == 0
+                                   ? (obj->impl ? " (not one the controller declares)" : " (the gait names no controller)")
+                                   : "");
         lua_pop(L, 1);
     }
     obj->n = n;
@@ -286,8 +308,9 @@ static int l_search(lua_State *L)
     if (!sc->hist) return luaL_error(L, "search: out of memory");
 
     for (int t = 0; t < o.threads; t++) {
-        sc->ev[t] = gait_evaluator_new(&obj);
-        if (!sc->ev[t]) return luaL_error(L, "search: out of memory");
+        char why[600];
+        sc->ev[t] = gait_evaluator_new(&obj, why, sizeof why);
+        if (!sc->ev[t]) return lgait_error(L, "gait.search: %s", why);
         sc->nev = t + 1;
     }
     gait_ga_result r;
@@ -298,6 +321,9 @@ static int l_search(lua_State *L)
     lgait_interrupted = 0;
     int rc = gait_ga_run(&o, gait_objective_cost, (void **)sc->ev, &r, err, sizeof err);
     if (r.status == GAIT_GA_INTERRUPTED) lgait_consume_interrupt(L);
+    /* The evaluators' own Lua states (a Lua controller's) go now, not at
+     * the next collection. */
+    free_evaluators(sc);
     if (rc != GAIT_OK) return lgait_error(L, "gait.search: %s", err);
     push_result(L, &r, n);
     return 1;
@@ -367,8 +393,9 @@ static int l_refine(lua_State *L)
     o.hi = sc->buf + n;
     o.start = sc->buf + 2 * n;
     o.interrupt = &lgait_interrupted;
-    sc->ev[0] = gait_evaluator_new(&obj);
-    if (!sc->ev[0]) return luaL_error(L, "refine: out of memory");
+    char why[600];
+    sc->ev[0] = gait_evaluator_new(&obj, why, sizeof why);
+    if (!sc->ev[0]) return lgait_error(L, "refine: %s", why);
     sc->nev = 1;
     gait_refine_result r;
     memset(&r, 0, sizeof r);
@@ -501,8 +528,9 @@ static int l_evaluate(lua_State *L)
     sc->buf = malloc((size_t)n * sizeof *sc->buf);
     if (!sc->buf) return luaL_error(L, "evaluate: out of memory");
     read_vector(L, 5, "x", sc->buf, n);
-    sc->ev[0] = gait_evaluator_new(&obj);
-    if (!sc->ev[0]) return luaL_error(L, "evaluate: out of memory");
+    char why[600];
+    sc->ev[0] = gait_evaluator_new(&obj, why, sizeof why);
+    if (!sc->ev[0]) return lgait_error(L, "evaluate: %s", why);
     sc->nev = 1;
     gait_evaluation ev;
     int rc = gait_evaluate(sc->ev[0], sc->buf, &ev);
