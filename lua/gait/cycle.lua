@@ -68,9 +68,13 @@ function M.cycle(a, g, opts)
   o.start_speed, o.speed = opts.speed, nil
   if o.state == nil then o.state = params.state end
   -- A controller written in Lua runs in this state's Lua: one thread.
+  -- Its held actions carry the parameters they were decided with, and a
+  -- given state may come from other parameters (gait.family's last
+  -- point): one return under these decides them all again.
   if params.controller ~= nil then
     o.controller = controller.find(params.controller)
     o.threads = 1
+    if o.state ~= nil and (o.settle == nil or o.settle < 1) then o.settle = 1 end
   end
   local c = core._cycle(m, g, params, o)
   c.animal = a.name

@@ -323,21 +323,17 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
         d->dt = o->dt;
         char why[140];
         double last = d->t, tmax = 20 * gait_time_unit(m, c);
-        /* A host's held actions carry the parameters they were decided
-         * with, and a given state may come from other parameters
-         * (continuation): one return under these decides them all again. */
-        const int settle = start && o->host && o->settle < 1 ? 1 : o->settle;
-        for (int i = 0; i < settle; i++) {
+        for (int i = 0; i < o->settle; i++) {
             last = d->t;
             if (gait_run_to_section(m, d, c, sec, 1, tmax, o->pitch_limit, why, sizeof why)) {
                 snprintf(out->reason, sizeof out->reason, "the animal did not settle: return %d of %d: %s",
-                         i + 1, settle, why);
+                         i + 1, o->settle, why);
                 out->wall = now() - t0;
                 goto out_free;
             }
         }
         if ((rc = gait_snapshot_take(s, m, d, c, sec, err, errlen))) goto out_free;
-        s->period = settle > 1 ? d->t - last : (start ? start->period : 0);
+        s->period = o->settle > 1 ? d->t - last : (start ? start->period : 0);
     }
     for (int k = 0; k < nw; k++) w[k].s = s;
 
