@@ -181,7 +181,8 @@ if ok and help.register then
     "finds the gait's limit cycle (Newton on the stride return map) and its Floquet multipliers",
     "opts: settle, state, section, returns, fd_step, tolerance, max_iter, threads, dt, check_strides, multipliers.\n" ..
     "c.found, c.residual, c.period, c.multipliers, c.max_multiplier, c.stable, c.valid;\n" ..
-    "c:apply(animal) starts later runs on the cycle; gait.run(a, g, {state = c.run_state}).")
+    "c:apply(animal) starts later runs on the cycle; gait.run(a, g, {state = c.run_state}).\n" ..
+    "Under a Lua controller: one thread, the touchdown section, c.run_state.held its held actions; from a given state one return settles first.")
   pcall(help.register, "gait.cycle_hopper", "c = gait.cycle_hopper{ restitution =, lift =, lift_gain =, height =, gravity =, dt = }",
     "the limit cycle of a bouncing mass with a closed-form apex map h' = (e^2 - k) h + c (a check of the shooting)")
   pcall(help.options, "gait.cycle", known_opts)

@@ -157,7 +157,7 @@ end
 local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.parameter_slot", "t, k = gait.parameter_slot(animal, gait, name)",
-    "the table and key a parameter name stands for: \"fore.stiffness\" is a.fore, \"stiffness\"; \"gain\" a[gait], \"gain\"")
+    "the table and key a parameter name stands for: \"fore.stiffness\" is a.fore, \"stiffness\"; \"gain\" a[gait], \"gain\"; \"controller_params.k\" a[gait].controller_params, \"k\" (a parameter the gait's controller declares; the table is nil until set)")
 end
 
 return P

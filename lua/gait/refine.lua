@@ -120,7 +120,7 @@ if ok and help.register then
     "the default ranges of gait.refine: stance targets, touchdown angles, retraction (and period or springs); swing: its shape too")
   pcall(help.register, "gait.refine", "s = gait.refine(animal, \"trot\"|\"gallop\", opts)",
     "local refinement by the Nelder-Mead simplex from the animal's present values, in gait.search's cost",
-    "opts: params = {name = {lo, hi}}, step, evaluations, tolerance, target, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict")
+    "opts: params = {name = {lo, hi}} (as gait.search's, \"controller_params.k\" included), step, evaluations, tolerance, target, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict")
   -- Its one method is the search's apply (gait.problem), documented as s:apply.
   pcall(help.options, "gait.refine", known)
   pcall(help.methods, "s", Refine)

@@ -19,6 +19,10 @@
 --       (true: aim at the strict acceptance, gait.acceptance, with margins:
 --       valid_strict, walls at its bounds, a slope from its aims inward;
 --       src/analysis/objective.c).
+-- A Lua controller (a[g].controller, the path of its .lua file) is
+-- searched too: every thread loads the file in a Lua state of its own, and
+-- "controller_params.k" names a parameter it declares (its declared range
+-- joins gait.search_defaults).
 -- A switch parameter is searched as a number in {0, 1}: "lengthen" is
 -- "aerial" from 0.5, else "swing" (s.params holds the number, s:apply the
 -- setting).
@@ -195,7 +199,7 @@ local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.search", "s = gait.search(animal, \"trot\"|\"gallop\", opts)",
     "genetic-algorithm search for periodic running (seeded, threaded, checkpointed)",
-    "opts: params = {name = {lo, hi}}, population, generations, seed, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict (aim at gait.acceptance with margins), checkpoint, resume, force, quiet")
+    "opts: params = {name = {lo, hi}} (names as gait.parameter_slot's; a Lua controller's declared ones as \"controller_params.k\", its file loaded in each thread's own Lua state), population, generations, seed, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict (aim at gait.acceptance with margins), checkpoint, resume, force, quiet")
   pcall(help.register, "gait.wall_clock", "t = gait.wall_clock()",
     "seconds on the monotonic clock, for timing in wall time (os.clock is CPU time, summed over threads)")
   pcall(help.register, "gait.search_defaults", "ranges = gait.search_defaults(animal, gait)",
