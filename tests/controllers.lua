@@ -350,6 +350,29 @@ T.test("a search's Lua controller must be a file; its declared names are checked
            "the gait names no controller")
 end)
 
+T.test("gait.parameters_of lists the built-in rows, then the controller's declared ones", function()
+  local c = gait.controller{ name = "declares", init = function() end, event = function() end,
+    params = { k = { unit = "N/m", domain = "positive", dimension = "gain", default = 2, range = { "scale", 0.5, 3 } },
+               j = { unit = "", domain = "fraction1" } } }
+  local rows = gait.parameters_of("declares")
+  T.equal(#rows, #gait.parameters + 2)
+  for i, q in ipairs(gait.parameters) do T.equal(rows[i], q, "built-in row " .. i) end
+  local j, k = rows[#gait.parameters + 1], rows[#gait.parameters + 2]   -- sorted by name
+  T.equal(k.name, "controller_params.k")
+  T.equal(k.field, "k")
+  T.equal(k.unit, "N/m")
+  T.equal(k.dimension, "gain")
+  T.equal(k.domain.kind, "positive")
+  T.equal(k.default, 2)
+  T.same(k.range, { kind = "scale", a = 0.5, b = 3 })
+  T.equal(k.searched.trot, true)
+  T.equal(j.name, "controller_params.j")
+  T.equal(j.required, true, "no default: the gait table must give it")
+  T.equal(j.searched.trot, false)
+  T.equal(#gait.parameters_of(c), #rows, "by the controller itself")
+  T.equal(#gait.parameters_of(), #gait.parameters)
+end)
+
 T.test("gait.family along k_leg under the Lua trot: the built-in trot's family", function()
   local function fam(ctl)
     local a = gait.animal(gait.find_animal("horse_small"))

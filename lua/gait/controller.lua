@@ -118,6 +118,17 @@ function M.find(name)
     name, #names > 0 and table.concat(names, ", ") or "none"), 3)
 end
 
+-- gait.parameters' rows and then those a controller declares (a
+-- registered name, a path or a controller), in gait.parameters' shape and
+-- named as searches name them, "controller_params.<name>".
+function M.parameters(c)
+  local rows = {}
+  for i, q in ipairs(core.parameters) do rows[i] = q end
+  if c == nil then return rows end
+  for _, q in ipairs(core._controller_params(M.find(c).impl)) do rows[#rows + 1] = q end
+  return rows
+end
+
 -- The names of the controllers registered in this state.
 function M.controllers()
   local names = {}
@@ -153,6 +164,9 @@ if ok and help.register then
     "the names of the controllers registered in this Lua state")
   pcall(help.register, "gait.find_controller", "gait.find_controller(name | path) -> controller",
     "the registered controller of a name, or the one a .lua file returns (loaded once per Lua state)")
+  pcall(help.register, "gait.parameters_of", "rows = gait.parameters_of(controller)",
+    "gait.parameters' rows, then those of the parameters the controller (name, path or gait.controller) declares, " ..
+    "named \"controller_params.<name>\" as searches name them")
 end
 
 return M

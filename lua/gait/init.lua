@@ -33,6 +33,7 @@ gait.figures = figures
 gait.quadruped, gait.quadruped_def = quadruped.build, quadruped.def
 gait.animal, gait.paper_animals = animal.new, animal.paper_animals
 gait.controller, gait.controllers, gait.find_controller = A.controller.controller, A.controller.controllers, A.controller.find
+gait.parameters_of = A.controller.parameters
 gait.run, gait.Run, gait.accepts, gait.farley_k_leg = run.run, run.Run, run.accepts, run.farley_k_leg
 gait.cycle, gait.cycle_hopper, gait.Cycle = cycle.cycle, cycle.cycle_hopper, cycle.Cycle
 gait.draw, gait.draw_scene = draw.draw, draw.scene

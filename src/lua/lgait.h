@@ -109,6 +109,8 @@ void lgait_read_added_params(lua_State *L, int t, const char *gname, const gait_
  * implementation must match impl.  Pushes the factory's userdata, which
  * must stay on the stack while evaluators are made (on this thread). */
 const gait_host_factory *lgait_host_factory(lua_State *L, const char *path, int params, const gait_ctrl_impl *impl);
+/* Parameter d's row of gait.parameters, named name, pushed (lgait_params.c). */
+void lgait_push_param_row(lua_State *L, const gait_param_desc *d, const char *name);
 /* The full failure (traceback included) of a Lua controller, or NULL. */
 const char *lgait_controller_error(const gait_controller *c);
 

@@ -551,6 +551,22 @@ const char *lgait_controller_error(const gait_controller *c)
     return host_why(c->host->ctx);
 }
 
+/* gait.core._controller_params(impl) -> gait.parameters' rows of the
+ * parameters the implementation adds, named "controller_params.<name>"
+ * (the search's names for them). */
+static int l_controller_params(lua_State *L)
+{
+    const lua_impl *li = luaL_checkudata(L, 1, IMPL_MT);
+    lua_createtable(L, li->impl.nparam, 0);
+    for (int k = 0; k < li->impl.nparam; k++) {
+        char name[80];
+        SAY(name, "controller_params.%s", li->param[k].name);
+        lgait_push_param_row(L, &li->param[k], name);
+        lua_rawseti(L, -2, k + 1);
+    }
+    return 1;
+}
+
 /* gait.core._raise_interrupt(): raises the interrupt flag as SIGINT does,
  * for tests of Ctrl-C inside a controller's callback. */
 static int l_raise_interrupt(lua_State *L)
@@ -572,4 +588,6 @@ void lgait_open_control(lua_State *L)
     lua_pop(L, 1);
     lua_pushcfunction(L, l_controller_impl);
     lua_setfield(L, -2, "_controller_impl");
+    lua_pushcfunction(L, l_controller_params);
+    lua_setfield(L, -2, "_controller_params");
 }

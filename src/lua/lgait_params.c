@@ -103,6 +103,43 @@ static void set_gaits(lua_State *L, const char *k, int mask)
     lua_setfield(L, -2, k);
 }
 
+/* Parameter d's row of gait.parameters, named name, onto the stack. */
+void lgait_push_param_row(lua_State *L, const gait_param_desc *d, const char *name)
+{
+    lua_createtable(L, 0, 14);
+    set_string(L, "name", name);
+    set_string(L, "field", d->field ? d->field : d->name);
+    set_string(L, "unit", d->unit ? d->unit : "");
+    set_string(L, "dimension", dimension_names[d->dimension]);
+    lua_createtable(L, 0, 6);
+    double lo, hi;
+    int lo_open, hi_open;
+    gait_domain_bounds(d->domain, &lo, &hi, &lo_open, &hi_open);
+    set_string(L, "kind", domain_names[d->domain]);
+    set_number(L, "lo", lo);
+    set_number(L, "hi", hi);
+    lua_pushboolean(L, lo_open); lua_setfield(L, -2, "lo_open");
+    lua_pushboolean(L, hi_open); lua_setfield(L, -2, "hi_open");
+    set_string(L, "expect", gait_domain_expect(d->domain));
+    lua_setfield(L, -2, "domain");
+    if (d->is_switch) {
+        set_string(L, "off", d->off);
+        set_string(L, "on", d->on);
+    }
+    set_gaits(L, "gaits", d->gaits);
+    lua_pushboolean(L, d->required); lua_setfield(L, -2, "required");
+    if (!d->required) {
+        if (d->is_switch) set_string(L, "default", d->dflt >= 0.5 ? d->on : d->off);
+        else set_number(L, "default", d->dflt);
+    }
+    lua_createtable(L, 0, 3);
+    set_string(L, "kind", range_names[d->range]);
+    set_number(L, "a", d->range_a);
+    set_number(L, "b", d->range_b);
+    lua_setfield(L, -2, "range");
+    set_gaits(L, "searched", d->searched);
+}
+
 /* gait.parameters: one table per parameter, in the list's order. */
 static void push_parameters(lua_State *L)
 {
@@ -110,38 +147,7 @@ static void push_parameters(lua_State *L)
     lua_createtable(L, n, 0);
     for (int k = 0; k < n; k++) {
         const gait_param_desc *d = gait_ctrl_param(k);
-        lua_createtable(L, 0, 14);
-        set_string(L, "name", d->name);
-        set_string(L, "field", d->field);
-        set_string(L, "unit", d->unit);
-        set_string(L, "dimension", dimension_names[d->dimension]);
-        lua_createtable(L, 0, 6);
-        double lo, hi;
-        int lo_open, hi_open;
-        gait_domain_bounds(d->domain, &lo, &hi, &lo_open, &hi_open);
-        set_string(L, "kind", domain_names[d->domain]);
-        set_number(L, "lo", lo);
-        set_number(L, "hi", hi);
-        lua_pushboolean(L, lo_open); lua_setfield(L, -2, "lo_open");
-        lua_pushboolean(L, hi_open); lua_setfield(L, -2, "hi_open");
-        set_string(L, "expect", gait_domain_expect(d->domain));
-        lua_setfield(L, -2, "domain");
-        if (d->is_switch) {
-            set_string(L, "off", d->off);
-            set_string(L, "on", d->on);
-        }
-        set_gaits(L, "gaits", d->gaits);
-        lua_pushboolean(L, d->required); lua_setfield(L, -2, "required");
-        if (!d->required) {
-            if (d->is_switch) set_string(L, "default", d->dflt >= 0.5 ? d->on : d->off);
-            else set_number(L, "default", d->dflt);
-        }
-        lua_createtable(L, 0, 3);
-        set_string(L, "kind", range_names[d->range]);
-        set_number(L, "a", d->range_a);
-        set_number(L, "b", d->range_b);
-        lua_setfield(L, -2, "range");
-        set_gaits(L, "searched", d->searched);
+        lgait_push_param_row(L, d, d->name);
         lua_rawseti(L, -2, k + 1);
     }
 }
