@@ -373,6 +373,25 @@ T.test("gait.parameters_of lists the built-in rows, then the controller's declar
   T.equal(#gait.parameters_of(), #gait.parameters)
 end)
 
+T.test("a Lua controller's run state carries its held actions; one without them is refused", function()
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = TROT
+  local c = gait.cycle(a, "trot", { section = "touchdown", check_strides = 0 })
+  T.truthy(c.found, tostring(c.reason))
+  local held = c.run_state.held
+  T.equal(#held.actions, 10, "hips, lengths, back, neck")
+  T.equal(#held.at, 8, "time slots")
+  -- From its own state, the cycle is the fixed point again.
+  local c2 = gait.cycle(a, "trot", { state = c.run_state, check_strides = 0 })
+  T.truthy(c2.found, tostring(c2.reason))
+  for i = 1, c.n do T.near(c2.x[i], c.x[i], 1e-8 * c.scale[i], "component " .. i) end
+  c.run_state.held = nil
+  T.errors(function() gait.cycle(a, "trot", { state = c.run_state }) end, "state: held: expected the controller's held actions")
+  c.run_state.held = held
+  held.actions[1] = { 9, 0, 0, 0 }
+  T.errors(function() gait.cycle(a, "trot", { state = c.run_state }) end, "an action's kind: expected a whole number from 0 to 5")
+end)
+
 T.test("gait.family along k_leg under the Lua trot: the built-in trot's family", function()
   local function fam(ctl)
     local a = gait.animal(gait.find_animal("horse_small"))
