@@ -163,6 +163,14 @@ T.test("added parameters come from controller_params, checked by their descripto
   T.errors(function() gait.run(a, "trot", o) end, "k_exta: not a parameter of controller with_k2")
 end)
 
+local function same_multipliers(c1, c2)
+  T.equal(#c2.multipliers, #c1.multipliers)
+  for i = 1, #c1.multipliers do
+    T.near(c2.multipliers[i].re, c1.multipliers[i].re, 1e-6, "multiplier " .. i)
+    T.near(c2.multipliers[i].im, c1.multipliers[i].im, 1e-6, "multiplier " .. i)
+  end
+end
+
 T.test("gait.cycle certifies the Lua trot with the built-in trot's multipliers to 1e-6", function()
   local a = gait.animal(gait.find_animal("horse_small"))
   local c1 = gait.cycle(a, "trot", { section = "touchdown", threads = 1 })
@@ -172,11 +180,49 @@ T.test("gait.cycle certifies the Lua trot with the built-in trot's multipliers t
   T.equal(c1.controller, "trot")
   T.equal(c2.controller, "trot_lua", "the cycle ran the Lua controller")
   T.truthy(c2.valid, "a valid gait")
-  T.equal(#c2.multipliers, #c1.multipliers)
-  for i = 1, #c1.multipliers do
-    T.near(c2.multipliers[i].re, c1.multipliers[i].re, 1e-6, "multiplier " .. i)
-    T.near(c2.multipliers[i].im, c1.multipliers[i].im, 1e-6, "multiplier " .. i)
+  same_multipliers(c1, c2)
+end)
+
+-- The small dog's gallop: the Lua gallop keeps its clock in time slot 1,
+-- the built-in one after the legs' retractions.  With the section state's
+-- timers in another order, Newton's rounding differed at 1e-16 and the
+-- finite-difference Jacobian (step 1e-6, events located to 1e-9 of a step)
+-- took it to 1e-4 in the largest multiplier.
+T.test("gait.cycle certifies the Lua gallop with the built-in gallop's multipliers to 1e-6", function()
+  local a = gait.animal(gait.find_animal("dog_small"))
+  local c1 = gait.cycle(a, "gallop", { section = "touchdown", threads = 1 })
+  a.gallop.controller = "scripts/controllers/gallop.lua"
+  local c2 = gait.cycle(a, "gallop", { section = "touchdown" })
+  T.truthy(c1.found and c2.found, tostring(c2.reason))
+  T.equal(c2.controller, "gallop_lua", "the cycle ran the Lua controller")
+  T.truthy(c2.valid, "a valid gait")
+  T.equal(c2.n, c1.n, "section state dimension")
+  same_multipliers(c1, c2)
+end)
+
+T.test("a cycle's section state holds every pending time slot, the last ones too", function()
+  -- The Lua gallop with its clock in slot 8 and the fore delay in slot 7.
+  local src = T.read("scripts/controllers/gallop.lua")
+  local moved, n = src:gsub("local CLOCK, FORE = 1, 2", "local CLOCK, FORE = 8, 7")
+  T.equal(n, 1, "the slots' line in gallop.lua")
+  moved = moved:gsub('name = "gallop_lua"', 'name = "gallop_late_slots"')
+  local dir = T.tmpdir()
+  T.write(dir .. "/late.lua", moved)
+  local a = gait.animal(gait.find_animal("horse_small"))
+  local c1 = gait.cycle(a, "gallop", { section = "touchdown", threads = 1 })
+  a.gallop.controller = dir .. "/late.lua"
+  local c2 = gait.cycle(a, "gallop", { section = "touchdown" })
+  T.remove_tree(dir)
+  T.truthy(c2.found, tostring(c2.reason))
+  T.equal(c2.controller, "gallop_late_slots")
+  T.equal(c2.n, c1.n, "section state dimension")
+  local timers = {}
+  for _, l in ipairs(c2.labels) do
+    if l:find("^time to slot") then timers[#timers + 1] = l end
   end
+  T.truthy(#timers >= 1, "a time slot in the section state")
+  for _, l in ipairs(timers) do T.truthy(l == "time to slot 7" or l == "time to slot 8", l) end
+  same_multipliers(c1, c2)
 end)
 
 T.test("gait.cycle of a failing Lua controller is not found, with the controller's reason", function()
@@ -233,10 +279,138 @@ print("after", gait.run(gait.animal(gait.find_animal("horse_small")), "trot", { 
   T.truthy(o:find("after\tok", 1, true), o)
 end)
 
-T.test("gait.search refuses a gait table naming a Lua controller rather than search the built-in one", function()
+-- A search over the Lua trot: each thread loads the file in a Lua state of
+-- its own (src/lua/lgait_workers.c); the candidates' parameters reach the
+-- callbacks through the view.  The cycle certificate runs too (stability).
+local function trot_search(ctl, threads, extra)
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = ctl
+  local o = { params = { gain = { 0.8 * a.trot.gain, 1.2 * a.trot.gain },
+                         ["pd.hip"] = { 0.8 * a.trot.pd.hip, 1.2 * a.trot.pd.hip } },
+              population = 8, generations = 3, threads = threads, strides = 10, settle = 4, quiet = true,
+              stability = true }
+  for k, v in pairs(extra or {}) do o[k] = v end
+  return gait.search(a, "trot", o), a
+end
+
+local function same_search(s1, s2, what)
+  T.equal(s2.cost, s1.cost, what .. ": cost")
+  for _, k in ipairs(s1.names) do T.equal(s2.params[k], s1.params[k], what .. ": best " .. k) end
+  for _, k in ipairs{ "best", "mean", "spread" } do
+    for g = 1, #s1.history[k] do T.equal(s2.history[k][g], s1.history[k][g], what .. ": history " .. k) end
+  end
+end
+
+T.test("gait.search over the Lua trot: 1 and 2 threads bit-identical, and the built-in trot's search", function()
+  local c = trot_search(nil, 1)
+  local s1 = trot_search(TROT, 1)
+  local s2 = trot_search(TROT, 2)
+  same_search(s1, s2, "1 and 2 threads")
+  same_search(c, s1, "built-in and Lua")
+  -- The parameters reached the controller: the candidates' costs differ.
+  T.truthy(s1.history.spread[1] > 0.1, "the first generation's spread " .. s1.history.spread[1])
+  T.equal(s1.run.controller, "trot_lua", "the best run's controller")
+end)
+
+T.test("gait.search and gait.refine vary a parameter the controller declares (controller_params.k_pitch)", function()
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = "scripts/controllers/pitch_trot.lua"
+  local d = gait.search_defaults(a, "trot")
+  T.same(d["controller_params.k_pitch"], { 0, 1.0 }, "the declared range: shift -0.5..0.5 about the default 0.5")
+  T.equal(d["controller_params.pitch_dt"], nil, "a declared parameter without a range is not searched")
+  local o = { params = { ["controller_params.k_pitch"] = { 0, 0.5 } }, population = 6, generations = 2,
+              strides = 6, settle = 2, quiet = true }
+  o.threads = 1
+  local s1 = gait.search(a, "trot", o)
+  o.threads = 2
+  local s2 = gait.search(a, "trot", o)
+  same_search(s1, s2, "1 and 2 threads")
+  T.truthy(s1.history.spread[1] > 0, "k_pitch changes the cost")
+  local b = s1:apply(a:copy())
+  T.equal(b.trot.controller_params.k_pitch, s1.params["controller_params.k_pitch"], "s:apply")
+  -- The search's cost of its best is gait.search's cost of that animal.
+  local r = gait.refine(b, "trot", { params = { ["controller_params.k_pitch"] = { 0, 0.5 } }, evaluations = 4,
+                                     strides = 6, settle = 2, threads = 2 })
+  T.equal(r.start_cost, s1.cost, "the refinement's start is the search's best")
+  T.truthy(r.cost <= r.start_cost, "the simplex keeps its best")
+  T.equal(r.run.controller, "pitch_trot")
+end)
+
+T.test("a search's Lua controller must be a file; its declared names are checked", function()
+  gait.controller{ name = "by_name", init = function() end, event = function() end }
+  local a = gait.animal(gait.find_animal("horse_small"))
+  a.trot.controller = "by_name"
+  T.errors(function() gait.search(a, "trot", { generations = 1, population = 2, params = { gain = { 1, 2 } } }) end,
+           "must be the path of a %.lua file")
+  a.trot.controller = "scripts/controllers/pitch_trot.lua"
+  T.errors(function() gait.search(a, "trot", { generations = 1, population = 2, params = { ["controller_params.k_pich"] = { 0, 1 } } }) end,
+           "unknown parameter 'controller_params.k_pich' %(not one the controller declares%)")
+  a.trot.controller = nil
+  T.errors(function() gait.search(a, "trot", { generations = 1, population = 2, params = { ["controller_params.k"] = { 0, 1 } } }) end,
+           "the gait names no controller")
+end)
+
+T.test("gait.parameters_of lists the built-in rows, then the controller's declared ones", function()
+  local c = gait.controller{ name = "declares", init = function() end, event = function() end,
+    params = { k = { unit = "N/m", domain = "positive", dimension = "gain", default = 2, range = { "scale", 0.5, 3 } },
+               j = { unit = "", domain = "fraction1" } } }
+  local rows = gait.parameters_of("declares")
+  T.equal(#rows, #gait.parameters + 2)
+  for i, q in ipairs(gait.parameters) do T.equal(rows[i], q, "built-in row " .. i) end
+  local j, k = rows[#gait.parameters + 1], rows[#gait.parameters + 2]   -- sorted by name
+  T.equal(k.name, "controller_params.k")
+  T.equal(k.field, "k")
+  T.equal(k.unit, "N/m")
+  T.equal(k.dimension, "gain")
+  T.equal(k.domain.kind, "positive")
+  T.equal(k.default, 2)
+  T.same(k.range, { kind = "scale", a = 0.5, b = 3 })
+  T.equal(k.searched.trot, true)
+  T.equal(j.name, "controller_params.j")
+  T.equal(j.required, true, "no default: the gait table must give it")
+  T.equal(j.searched.trot, false)
+  T.equal(#gait.parameters_of(c), #rows, "by the controller itself")
+  T.equal(#gait.parameters_of(), #gait.parameters)
+end)
+
+T.test("a Lua controller's run state carries its held actions; one without them is refused", function()
   local a = gait.animal(gait.find_animal("horse_small"))
   a.trot.controller = TROT
-  T.errors(function() gait.search(a, "trot", { generations = 1, population = 2 }) end, "built%-in controllers only")
+  local c = gait.cycle(a, "trot", { section = "touchdown", check_strides = 0 })
+  T.truthy(c.found, tostring(c.reason))
+  local held = c.run_state.held
+  T.equal(#held.actions, 10, "hips, lengths, back, neck")
+  T.equal(#held.at, 8, "time slots")
+  -- From its own state, the cycle is the fixed point again.
+  local c2 = gait.cycle(a, "trot", { state = c.run_state, check_strides = 0 })
+  T.truthy(c2.found, tostring(c2.reason))
+  for i = 1, c.n do T.near(c2.x[i], c.x[i], 1e-8 * c.scale[i], "component " .. i) end
+  c.run_state.held = nil
+  T.errors(function() gait.cycle(a, "trot", { state = c.run_state }) end, "state: held: expected the controller's held actions")
+  c.run_state.held = held
+  held.actions[1] = { 9, 0, 0, 0 }
+  T.errors(function() gait.cycle(a, "trot", { state = c.run_state }) end, "an action's kind: expected a whole number from 0 to 5")
+end)
+
+T.test("gait.family along k_leg under the Lua trot: the built-in trot's family", function()
+  local function fam(ctl)
+    local a = gait.animal(gait.find_animal("horse_small"))
+    a.trot.controller = ctl
+    return gait.family(a, "trot", { param = "k_leg", from = 0.98, to = 1.02, points = 3, threads = 1 })
+  end
+  local f1, f2 = fam(nil), fam(TROT)
+  T.equal(#f2.points, #f1.points)
+  for i, p in ipairs(f1.points) do
+    local q = f2.points[i]
+    T.truthy(p.found and q.found, "point " .. i .. " found")
+    T.equal(q.valid, p.valid, "point " .. i .. " valid")
+    T.equal(q.stable, p.stable, "point " .. i .. " stable")
+    T.rel(q.speed, p.speed, 1e-9, "point " .. i .. " speed")
+    -- Newton starts one return later under the Lua trot (its held actions
+    -- are decided again under the point's parameters), and the
+    -- finite-difference Jacobian moves by 1e-5 with its start.
+    T.near(q.max_multiplier, p.max_multiplier, 1e-4, "point " .. i .. " max |multiplier|")
+  end
 end)
 
 T.test("the view is read-only, its parameters a copy: a write ends the run with the reason", function()

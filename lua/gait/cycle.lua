@@ -68,9 +68,13 @@ function M.cycle(a, g, opts)
   o.start_speed, o.speed = opts.speed, nil
   if o.state == nil then o.state = params.state end
   -- A controller written in Lua runs in this state's Lua: one thread.
+  -- Its held actions carry the parameters they were decided with, and a
+  -- given state may come from other parameters (gait.family's last
+  -- point): one return under these decides them all again.
   if params.controller ~= nil then
     o.controller = controller.find(params.controller)
     o.threads = 1
+    if o.state ~= nil and (o.settle == nil or o.settle < 1) then o.settle = 1 end
   end
   local c = core._cycle(m, g, params, o)
   c.animal = a.name
@@ -177,7 +181,8 @@ if ok and help.register then
     "finds the gait's limit cycle (Newton on the stride return map) and its Floquet multipliers",
     "opts: settle, state, section, returns, fd_step, tolerance, max_iter, threads, dt, check_strides, multipliers.\n" ..
     "c.found, c.residual, c.period, c.multipliers, c.max_multiplier, c.stable, c.valid;\n" ..
-    "c:apply(animal) starts later runs on the cycle; gait.run(a, g, {state = c.run_state}).")
+    "c:apply(animal) starts later runs on the cycle; gait.run(a, g, {state = c.run_state}).\n" ..
+    "Under a Lua controller: one thread, the touchdown section, c.run_state.held its held actions; from a given state one return settles first.")
   pcall(help.register, "gait.cycle_hopper", "c = gait.cycle_hopper{ restitution =, lift =, lift_gain =, height =, gravity =, dt = }",
     "the limit cycle of a bouncing mass with a closed-form apex map h' = (e^2 - k) h + c (a check of the shooting)")
   pcall(help.options, "gait.cycle", known_opts)

@@ -19,6 +19,10 @@
 --       (true: aim at the strict acceptance, gait.acceptance, with margins:
 --       valid_strict, walls at its bounds, a slope from its aims inward;
 --       src/analysis/objective.c).
+-- A Lua controller (a[g].controller, the path of its .lua file) is
+-- searched too: every thread loads the file in a Lua state of its own, and
+-- "controller_params.k" names a parameter it declares (its declared range
+-- joins gait.search_defaults).
 -- A switch parameter is searched as a number in {0, 1}: "lengthen" is
 -- "aerial" from 0.5, else "swing" (s.params holds the number, s:apply the
 -- setting).
@@ -40,6 +44,10 @@ local Search = { __name = "gait.search" }
 Search.__index = Search
 
 local sqrt = math.sqrt
+
+-- A declared parameter's domain as bounds (lua/gait/controller.lua's names).
+local DOMAIN_BOUNDS = { positive = { lo = 0, hi = math.huge }, nonneg = { lo = 0, hi = math.huge },
+                        fraction1 = { lo = 0, hi = 1 }, angle = { lo = -math.pi / 2, hi = math.pi / 2 } }
 
 -- A parameter's default search range about its present value v, by the
 -- rule the core's list gives it (gait.parameters[i].range): scale, shift
@@ -70,6 +78,17 @@ function M.search_defaults(a, g)
     if q.searched[g] then
       local t, k = problem.slot(a, g, q.name)
       d[q.name] = default_range(q, t[k], T)
+    end
+  end
+  -- The parameters the gait's controller declares with a search range.
+  local ctl = problem.controller_of(a, g)
+  for _, q in ipairs(ctl and ctl.params or {}) do
+    if q.searched then
+      local cp = a[g].controller_params or {}
+      local v = cp[q.name]
+      if v == nil then v = q.default end
+      local b = DOMAIN_BOUNDS[q.domain]
+      if v ~= nil then d["controller_params." .. q.name] = default_range({ range = q.range, domain = b }, v, T) end
     end
   end
   return d
@@ -180,7 +199,7 @@ local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.search", "s = gait.search(animal, \"trot\"|\"gallop\", opts)",
     "genetic-algorithm search for periodic running (seeded, threaded, checkpointed)",
-    "opts: params = {name = {lo, hi}}, population, generations, seed, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict (aim at gait.acceptance with margins), checkpoint, resume, force, quiet")
+    "opts: params = {name = {lo, hi}} (names as gait.parameter_slot's; a Lua controller's declared ones as \"controller_params.k\", its file loaded in each thread's own Lua state), population, generations, seed, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict (aim at gait.acceptance with margins), checkpoint, resume, force, quiet")
   pcall(help.register, "gait.wall_clock", "t = gait.wall_clock()",
     "seconds on the monotonic clock, for timing in wall time (os.clock is CPU time, summed over threads)")
   pcall(help.register, "gait.code_class", "class = gait.code_class()",

@@ -154,11 +154,26 @@ typedef struct gait_param_ref {
 
 /* GAIT_OK and the reference of a known name, GAIT_EINVAL otherwise. */
 int gait_param_lookup(const char *name, gait_param_ref *ref);
+/* The same, and "controller_params.<name>": a parameter that controller
+ * implementation impl adds (its descriptor, as its gait table holds it). */
+int gait_param_lookup_impl(const char *name, const gait_ctrl_impl *impl, gait_param_ref *ref);
 /* The k-th known name (from 0: the controller's, then the others), NULL
  * past the last: for listings. */
 const char *gait_param_name(int k);
 
 #define GAIT_MAX_PARAMS 32
+
+/* Hosts of a controller decided outside the core (gait_ctrl_actions: one
+ * written in Lua).  A host's decisions are not thread-safe (a Lua state
+ * each), so every evaluator has its own: gait_evaluator_new asks make for
+ * one, on the thread that calls it, and gait_evaluator_free gives it back
+ * to drop (which may come after ctx is gone: it gets the host alone).
+ * make returns NULL with a message in err when it cannot. */
+typedef struct gait_host_factory {
+    void *ctx;
+    const gait_action_host *(*make)(void *ctx, char *err, size_t errlen);
+    void (*drop)(const gait_action_host *host);
+} gait_host_factory;
 
 typedef struct gait_objective {
     const gait_model *m;              /* the quadruped, shared by all evaluators */
@@ -177,8 +192,13 @@ typedef struct gait_objective {
     int strict;                       /* 1: steer toward the strict acceptance with margins
                                          (gait_strict_aims; doc/measures.md) */
     int cycle_threads;                /* threads of that certificate's maps (0 or 1: one;
-                                         more where evaluations themselves run one at a time) */
+                                         more where evaluations themselves run one at a time;
+                                         one with a host) */
     const volatile sig_atomic_t *interrupt;
+    /* The controller every candidate runs: NULL, the built-in one of
+     * base.gait; with hosts, their implementation (gait_ctrl_actions'). */
+    const gait_ctrl_impl *impl;
+    const gait_host_factory *hosts;
 } gait_objective;
 
 /* What a strict objective aims at: inside the strict acceptance's bounds
@@ -200,9 +220,11 @@ void gait_strict_aims_defaults(gait_strict_aims *a);
 void gait_objective_apply(const gait_objective *o, const double *x, gait_ctrl_params *p,
                           gait_start *s, double *fore_k, double *hind_k);
 
-/* One evaluator per thread: its own data and controller on the shared model. */
+/* One evaluator per thread: its own data and controller (and host) on the
+ * shared model.  NULL with a message in err when out of memory or when the
+ * objective's factory cannot make a host. */
 typedef struct gait_evaluator gait_evaluator;
-gait_evaluator *gait_evaluator_new(const gait_objective *o);
+gait_evaluator *gait_evaluator_new(const gait_objective *o, char *err, size_t errlen);
 void gait_evaluator_free(gait_evaluator *e);
 
 typedef struct gait_evaluation {
@@ -239,6 +261,9 @@ double gait_objective_cost(void *ctx, const double *x, int n);
 /* Largest section state and largest nq a snapshot holds. */
 #define GAIT_CYCLE_NMAX 64
 #define GAIT_SNAP_NQ 32
+/* Pending controller times a section state may hold: every time slot of a
+ * held-action controller, or the built-in legs' retractions and clock. */
+#define GAIT_SNAP_NTIMER (GAIT_ACT_NSLOT > GAIT_NLEG + 1 ? GAIT_ACT_NSLOT : GAIT_NLEG + 1)
 
 /* A return map evaluated by one worker: ctx is that worker's own state, so
  * workers run in parallel on a shared const model.  Writes P(x) into px and
@@ -319,8 +344,10 @@ typedef struct gait_snapshot {
     gait_ground ground;
     gait_controller c;
     int stretch[GAIT_NLEG];   /* 1: this foot's ground-spring stretch is in x */
-    int timer[GAIT_NLEG + 1]; /* 1: this pending controller time is in x (legs'
-                                 retractions, then the gallop's clock) */
+    int ntimer;               /* pending controller times in x, */
+    int timer[GAIT_SNAP_NTIMER];  /* as ids in the order they fall due: a held-action
+                                 controller's slots, or the built-in legs'
+                                 retractions (0..3) and the gallop's clock (4) */
     int n;                    /* section state dimension */
     double period;            /* s: last return time seen (0 if none) */
 } gait_snapshot;
