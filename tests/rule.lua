@@ -81,6 +81,24 @@ T.test("polish: a judge refusing k > 0.2 makes it step back to the best accepted
   T.truthy(rep2.why:find("start is kept"), rep2.why)
 end)
 
+T.test("polish: stepping back never keeps a point scored worse than the start", function()
+  -- A score that is not monotone along the family: best at k = 0.4, the
+  -- start (k = 0) scores 0.4, the points between them 0.9.
+  local function score(p)
+    local k = p.value
+    if k < 0.05 or k >= 0.35 then return math.abs(k - 0.4) end
+    return 0.9
+  end
+  local judged = {}
+  local spec = { restitution = E, lift = C, lift_gain = 0 }
+  local b, rep = gait.polish(spec, "hopper", { param = "lift_gain", score = score, width = 0.4, points = 9, tries = 5,
+    threads = 1, accept = function(x) judged[#judged + 1] = x.lift_gain; return x.lift_gain <= 0.2 + 1e-12 end })
+  T.equal(rep.moved, false, rep.why)
+  T.equal(b.lift_gain, 0)
+  T.equal(#judged, 1, "only the best was judged: the points between score worse than the start")
+  T.near(judged[1], 0.4, 1e-12)
+end)
+
 T.test("polish: the trot walks the springs and keeps its speed; fam:apply moves the animal", function()
   local a = gait.animal("goat")
   local f = gait.family(a, "trot", { param = "k_leg", from = 1, to = 1.02, points = 2, stable_below = 2, threads = 1 })

@@ -24,8 +24,9 @@
 -- one's best point, so the resolution is width * (2 / (points - 1))^levels),
 -- scores every stable, valid cycle, and then steps back inside the
 -- acceptance: the best point is judged by opts.accept, and when it fails,
--- the points between it and the start, nearest the best first, up to
--- opts.tries in all; when none passes the start is kept (it passed).  The
+-- the points between it and the start that score better than the start,
+-- nearest the best first, up to opts.tries in all; when none passes the
+-- start is kept (it passed).  The
 -- family holds the start's speed at every point, so the walk does not trade
 -- the speed target for the score.
 local family = require "gait.family"
@@ -185,9 +186,13 @@ function M.polish(a, g, opts)
   -- the start, nearest the best first.
   local order = {}
   local function between(v) return (v - best_value) * (start_value - best_value) > 0 end
+  -- Only points the rule prefers to the start: stepping back never keeps
+  -- a point it scores worse (the score need not be monotone along the
+  -- family).
+  local function better(s) return not rep.start_score or s.score < rep.start_score end
   for _, s in ipairs(seen) do
     if s.value == best_value and s.score == best_score then table.insert(order, 1, s)
-    elseif between(s.value) and math.abs(s.value - start_value) > 1e-12 then order[#order + 1] = s end
+    elseif between(s.value) and math.abs(s.value - start_value) > 1e-12 and better(s) then order[#order + 1] = s end
   end
   table.sort(order, function(x, y)
     return math.abs(x.value - best_value) < math.abs(y.value - best_value)
