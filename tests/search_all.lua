@@ -109,6 +109,34 @@ T.test("search_all: bad arguments are errors naming the argument", function()
   T.truthy(err:find("zebra", 1, true), err)
 end)
 
+T.test("recipe: the trim's k_leg moves reach Farley's k_leg through the sweep of k_leg's definition", function()
+  local recipe = require "gait.recipe"
+  local L0, F = 0.5, 425
+  -- A trot 10 % soft with a sweep of 0.60 rad: k_leg = F / (dy + L0 (1 - cos theta)).
+  local theta, dy = 0.60, 0.02
+  local dl = dy + L0 * (1 - math.cos(theta))
+  local k, want = F / dl, F / dl / 0.9
+  local moves = recipe.k_leg_moves({ touchdown_angle = theta, dl = dl, dy = dy }, k / want - 1, L0)
+  -- First the touchdown targets alone: the same F and dy over the new sweep give want.
+  T.equal(moves[1].springs, 1, "the first move keeps the springs")
+  T.rel(F / (dy + L0 * (1 - math.cos(theta + moves[1].angle))), want, 1e-9, "k_leg after the angle move")
+  T.less(moves[1].angle, 0, "a soft trot lands steeper")
+  -- Then springs x want / k, with the sweep's share of dl scaled by k / want as dy is.
+  T.rel(moves[2].springs, want / k, 1e-12)
+  T.rel(1 - math.cos(theta + moves[2].angle), (1 - math.cos(theta)) * k / want, 1e-9)
+  T.equal(moves[3].springs, moves[2].springs)
+  T.equal(moves[3].angle, 0, "then the springs alone")
+  T.rel(moves[4].springs, math.sqrt(want / k), 1e-12, "then half the way, in ratio")
+  -- 40 % soft: the angle alone would take more than 0.1 rad, so the springs move first.
+  local soft = recipe.k_leg_moves({ touchdown_angle = theta, dl = dl, dy = dy }, -0.4, L0)
+  T.truthy(soft[1].springs > 1, "a trot 40 % soft: the springs move in the first move")
+  T.equal(#soft, 4)
+  -- Without a sweep measured (a run that fell before a stride): the springs alone.
+  local blind = recipe.k_leg_moves({}, -0.4, L0)
+  T.equal(#blind, 2)
+  T.equal(blind[1].angle, 0)
+end)
+
 T.test("gait.wall_clock: seconds of wall time, not CPU time", function()
   local t0, c0 = gait.wall_clock(), os.clock()
   os.execute("sleep 0.3")

@@ -168,6 +168,43 @@ local function moves_from(a, g)
   end
 end
 
+-- The trim's moves of a trot whose body-support k_leg is off by dk (run
+-- r, leg length L0), in the order tried: { springs = factor, angle = shift
+-- of both touchdown targets, rad }.  k_leg = F / (dy + L0 (1 - cos theta))
+-- (src/quadruped/metrics.c) is set by the stance sweep theta as much as by
+-- the spring: the large dog's trot, its springs x 1.3, still ran 29 %
+-- soft, since its legs swept 0.59 rad; at 0.2 rad steeper touchdown
+-- targets and springs x 1.6 it ran 5 % soft.  So: first the touchdown
+-- targets alone, moved so that the sweep gives Farley's k_leg at the same
+-- F and dy, when that takes at most 0.1 rad (the springs, which the
+-- animal's gallop runs on, then stay); then the springs by Farley's over
+-- the run's, with the targets moved so that the sweep's share of dl
+-- scales as dy does (by one over the springs' factor), then the springs
+-- alone; then half of each (in ratio).
+local TARGET_GRID = { 1, 0.95, 1.05, 0.9, 1.1 }
+local function k_leg_moves(r, dk, L0)
+  local moves = {}
+  local theta, dl, dy = r.touchdown_angle, r.dl, r.dy
+  local known = theta and dl and dy and theta == theta
+  local function shifted(f)
+    if not known then return nil end
+    local c = 1 - (1 - math.cos(theta)) / f
+    if c < -1 or c > 1 then return nil end
+    return math.acos(c) - theta
+  end
+  if known then
+    local c = 1 - (dl * (1 + dk) - dy) / L0
+    local d = c >= -1 and c <= 1 and math.acos(c) - theta
+    if d and math.abs(d) <= 0.1 then moves[#moves + 1] = { springs = 1, angle = d } end
+  end
+  for _, f in ipairs{ 1 / (1 + dk), 1 / sqrt(1 + dk) } do
+    local d = shifted(f)
+    if d then moves[#moves + 1] = { springs = f, angle = d } end
+    moves[#moves + 1] = { springs = f, angle = 0 }
+  end
+  return moves
+end
+
 -- Then the trim: a GA's best lies within its ranges' resolution of the
 -- targets, and the speed is what the acceptance judges most finely.  When
 -- the run is more than 2 % off the judged speed (or, in the trot, the
@@ -180,7 +217,7 @@ end
 -- the animal's own start, as the stored file will, while a cycle followed
 -- by Newton can lie outside that start's basin.
 -- Returns what it did, for the log.
-local function trim(a, g, o)
+local function trim_once(a, g, o, limit)
   if not afford(o, 1) then return "" end
   local r = run.run(a, g, { strides = 20 })
   spent(o, 1)
@@ -188,6 +225,7 @@ local function trim(a, g, o)
   local du = relerr(r.speed, a[g].speed)
   local dk = g == "trot" and r.k_leg and relerr(r.k_leg, run.farley_k_leg(a.mass)) or 0
   if math.abs(du) <= 0.02 and math.abs(dk) <= 0.07 then return "" end
+  if limit and math.abs(dk) >= limit then return "" end
   -- The touchdown angles and the retraction speed with the stance targets:
   -- a gait near a fall at lower targets (the large dog's trot falls at 5 %
   -- lower ones) may run slower once its legs land at other angles; in the
@@ -201,21 +239,58 @@ local function trim(a, g, o)
   -- large dog's trot stayed 36 % soft with its springs at 1.4 x Table 1's.
   -- When the whole way falls, half of it (in ratio): the large dog's trot
   -- fell at 1.56 x its springs.
+  local reach, springs_kept
   if g == "trot" and math.abs(dk) > 0.07 then
-    for _, f in ipairs{ 1 / (1 + dk), 1 / sqrt(1 + dk) } do
-      if not afford(o, 1) then break end
-      local b = a:copy()
-      b.fore.stiffness, b.hind.stiffness = b.fore.stiffness * f, b.hind.stiffness * f
-      local ran = run.run(b, g, { strides = 20 }).status == "ok"
-      spent(o, 1)
-      if ran then
-        a.fore.stiffness, a.hind.stiffness = b.fore.stiffness, b.hind.stiffness
+    local moves = k_leg_moves(r, dk, a.leg_length)
+    for _, m in ipairs(moves) do if m.springs ~= 1 and m.angle ~= 0 then reach = m break end end
+    local farley = run.farley_k_leg(a.mass)
+    for _, m in ipairs(moves) do
+      local best, score
+      for _, ff in ipairs(TARGET_GRID) do
+        for _, fh in ipairs(TARGET_GRID) do
+          if not afford(o, 1) then break end
+          local b = a:copy()
+          b.fore.stiffness, b.hind.stiffness = b.fore.stiffness * m.springs, b.hind.stiffness * m.springs
+          b[g].hip_target, b[g].shoulder_target = b[g].hip_target + m.angle, b[g].shoulder_target + m.angle
+          b[g].fore_target, b[g].hind_target = b[g].fore_target * ff, b[g].hind_target * fh
+          local q = run.run(b, g, { strides = 20 })
+          spent(o, 1)
+          if q.status == "ok" and q.speed and q.k_leg then
+            local sc = (relerr(q.speed, a[g].speed) / 0.03) ^ 2 + (relerr(q.k_leg, farley) / 0.1) ^ 2 +
+              (q.periodic and 0 or 100) + (q.valid and 0 or 10)
+            if not score or sc < score then best, score = b, sc end
+          end
+        end
+      end
+      if best then
+        a.fore.stiffness, a.hind.stiffness = best.fore.stiffness, best.hind.stiffness
+        for _, n in ipairs{ "hip_target", "shoulder_target", "fore_target", "hind_target" } do a[g][n] = best[g][n] end
+        reach, springs_kept = nil, m.springs == 1
         break
       end
     end
   end
   local params = refine.refine_defaults(a, g)
-  if g == "trot" and math.abs(dk) <= 0.07 then params["fore.stiffness"], params["hind.stiffness"] = nil, nil end
+  if g == "trot" and (math.abs(dk) <= 0.07 or springs_kept) then
+    params["fore.stiffness"], params["hind.stiffness"] = nil, nil
+  end
+  -- When every move fell, the search's ranges reach from the gait to the
+  -- springs and touchdown targets of the whole move (springs and sweep
+  -- together): a move that falls from one point of the stance targets runs
+  -- from another (the large dog's trot fell at springs x 1.74 with 0.16
+  -- rad steeper targets, and ran 1.4 % soft so after the rescue had moved
+  -- its fore target +10 %).
+  if reach then
+    for _, n in ipairs{ "fore.stiffness", "hind.stiffness" } do
+      local t, k = problem.slot(a, g, n)
+      local lh = params[n]
+      params[n] = { math.min(lh[1], t[k] * reach.springs), math.max(lh[2], t[k] * reach.springs) }
+    end
+    for _, n in ipairs{ "hip_target", "shoulder_target" } do
+      local lh, v = params[n], a[g][n] + reach.angle
+      params[n] = { math.min(lh[1], v), math.max(lh[2], v) }
+    end
+  end
   local gens = generations(o, 16, 8)
   if gens < 1 then return before(params["fore.stiffness"] ~= nil) .. " (no search: budget)" end
   local s = search.search(a, g, { params = params, population = 16, generations = gens, stability = true,
@@ -223,7 +298,24 @@ local function trim(a, g, o)
                                 threads = o.threads, quiet = o.quiet })
   spent(o, s.evaluations + (s.run and 1 or 0))
   s:apply(a)
-  return string.format("%s (cost %.3g)", before(params["fore.stiffness"] ~= nil), s.cost)
+  return string.format("%s (cost %.3g)", before(params["fore.stiffness"] ~= nil), s.cost), dk
+end
+
+-- The trim, again from where it left the trot while its k_leg is still
+-- off and came nearer (at most three times): one k_leg move is often
+-- only part of the way, since a move that falls from the gait runs from
+-- the one a search around a smaller move finds (the large dog's trot,
+-- -43 % soft: one pass brought it to -25 %).
+local function trim(a, g, o)
+  local done, last = {}, nil
+  for _ = 1, g == "trot" and 3 or 1 do
+    local what, dk = trim_once(a, g, o, last)
+    if what == "" then break end
+    done[#done + 1] = what
+    if math.abs(dk) <= 0.07 then break end
+    last = math.abs(dk)
+  end
+  return table.concat(done, "; then ")
 end
 
 -- After a failure, the rescue: the simplex (gait.refine), from the gait
@@ -326,7 +418,7 @@ end
 
 -- The judgement of another version of the gait, into row.
 local function take_judgement(row, other)
-  for _, k in ipairs{ "du", "dk", "mu", "passes", "why", "miss", "ran", "valid", "stable" } do row[k] = other[k] end
+  for _, k in ipairs{ "du", "dk", "mu", "passes", "why", "miss", "ran", "valid", "stable", "verdict" } do row[k] = other[k] end
 end
 
 -- Judges candidate (the gait after a rescue step that row's gait went
@@ -356,7 +448,14 @@ local function around(a, g, keep_springs, o)
     local r = run.run(a, g, { strides = 20 })
     spent(o, 1)
     local dk = r.k_leg and relerr(r.k_leg, run.farley_k_leg(a.mass))
-    if dk and math.abs(dk) <= 0.07 then wide["fore.stiffness"], wide["hind.stiffness"] = nil, nil end
+    -- Kept also when the touchdown targets alone, moved at most 0.1 rad,
+    -- would give Farley's k_leg (the trim's first k_leg move, below):
+    -- the small dog's trot passed with its springs x 1.17, on which no
+    -- gallop passed, from a stored trot 10 % soft.
+    local sweep = dk and r.status == "ok" and k_leg_moves(r, dk, a.leg_length)[1]
+    if dk and (math.abs(dk) <= 0.07 or sweep and sweep.springs == 1) then
+      wide["fore.stiffness"], wide["hind.stiffness"] = nil, nil
+    end
   end
   local best = {}
   for name in pairs(wide) do
@@ -421,6 +520,7 @@ local function attempt(base, g, springs, try, start, o)
   local wide, best = nil, nil
   if type(start) == "table" or start == "stored" then wide, best = around(a, g, start == "stored", o)
   else wide = wide_ranges(a, g) end
+
   searches(a, g, row, wide, best, try, o)
   local t0 = core.wall_clock()
   local untrimmed = a:copy()
@@ -632,6 +732,7 @@ local function tune(a, g, opts)
 end
 
 M.stages, M.wide_ranges, M.narrowed, M.relerr, M.moves_from = stages, wide_ranges, narrowed, relerr, moves_from
+M.k_leg_moves = k_leg_moves
 M.trim, M.simplex, M.judge, M.failing_variant, M.take_judgement = trim, simplex, judge, failing_variant, take_judgement
 M.around, M.searches, M.attempt, M.tune = around, searches, attempt, tune
 
