@@ -24,6 +24,13 @@
 -- saved 2026-12-13 20:46 UTC by gait.animal:save from /tmp/dog_large_trot_rs_61.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 71, 20 generations x 40, w_k_leg 20, cost 0.067, 186 s on one thread; speed 2.975 m/s, k_leg 5.82 kN/m, max |multiplier| 0.432
 -- saved 2026-12-13 21:17 UTC by gait.animal:save from ./animals/dog_large.lua: gallop two-stage search with the clearance check (seed 971, 30 x 80 on 18 strides, wide ranges; seed 972, 15 x 30 on 30 strides with stability): cost 4.095
 -- saved 2026-12-13 21:17 UTC by gait.animal:save from /tmp/dog_large_gs6raw_971.lua: gallop: coordinate search on the run's validity (clearance, periodicity) from /tmp/dog_large_gs6raw_971.lua: speed 4.071 m/s, max |multiplier| 0.790
+-- saved 2026-12-24 09:46 UTC by gait.animal:save from ./animals/dog_large.lua:
+-- scripts/search_all.lua
+-- trot: from dog_large's stored trot, seed 1, attempt 1, 99 s: passes
+-- gallop: from gait.starting (set G1), seed 1, attempt 2, 104 s: does not pass
+-- saved 2026-12-24 09:50 UTC by gait.animal:save from ./animals/dog_large.lua:
+--   scripts/search_all.lua
+--   gallop: from gait.starting (set G3), seed 1, attempt 3, 136 s: passes
 return {
   name = "dog_large",
   description = "Large dog (Table 1 'Dog 2'), 23.9 kg",
@@ -46,50 +53,50 @@ return {
   },
   mass_fraction = { head_neck = 0.13, front_trunk = 0.47, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.5 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 2022.7527102434817 },  -- stiffness was 2900; N/m, Table 1
-  hind = { stiffness = 1447.5919302432603 },  -- stiffness was 1.9e3; N/m, Table 1
+  fore = { stiffness = 4123.803154808692 },  -- stiffness was 2900; N/m, Table 1
+  hind = { stiffness = 2473.205369120495 },  -- stiffness was 1.9e3; N/m, Table 1
   ground = { stiffness = 1.41e5, damping = 205, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 1.407e+05 N/m, c = 940 sqrt(k/5.26e5 M/134) = 205.3 N s/m
   dt = 0.0003,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1097 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00033 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the dog_large: not tried)
     speed = 2.9,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 2.3793588936777175,  -- was 2.4; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 3.1927614040301773,  -- was 3.2
     neck_stiffness = 150,  -- N m/rad, Table 1 (trot)
     back_stiffness = 10,
-    gain = 17.53472900911058,  -- was 24.9; N s: 0.4705 x M sqrt(g L0)
+    fore_target = 2.3352031533238793,  -- was 2.4; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 3.7126048450888716,  -- was 3.2
+    gain = 22.835169706455392,  -- was 24.9; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7036962673330185,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.6864151442991013,  -- was 0.589
+    hip_target = 0.4718584201839,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.6037299584669606,  -- was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.7287718954163759,  -- was 0.75; fraction of L0 during swing (D5)
-    lengthen_at = 0.6971024372754538,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    swing_length = 0.7925584805434831,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.6922301323367491,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
     lengthen = "aerial",  -- was absent
-    retract_speed = 0.7657564114422137,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.005862112383979043,  -- was 0.00458; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 78.1, shoulder = 96.5, back = 59.6, neck = 59.6, leg = 443.58570682645194 },  -- leg was 178; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    retract_speed = 0.9170523586373442,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.006419481037030897,  -- was 0.00458; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 78.1, shoulder = 96.5, back = 59.6, neck = 59.6, leg = 616.5865437703171 },  -- leg was 178; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 2.53, vy = -0.133, height = 0.0205 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the dog_large: not tried)
     speed = 4.0,  -- m/s, Table 1: the speed the run is judged at
-    fore_target = 4.313998632563146,  -- was 3.71; m/s, from the searches: 1.11 x Table 1 (3.5); L0 x omega (foot_speed = "rest")
-    hind_target = 4.743375403099546,  -- was 4.77; 1.15 x Table 1 (4.5)
     neck_stiffness = 200,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 100,
-    gain = 31.10453342923961,  -- was 30.17; N s: 0.57 x M sqrt(g L0)
+    fore_target = 3.9987479809169724,  -- was 3.71; m/s, from the searches: 1.11 x Table 1 (3.5); L0 x omega (foot_speed = "rest")
+    hind_target = 5.201870013758635,  -- was 4.77; 1.15 x Table 1 (4.5)
+    gain = 60.3267191442871,  -- was 30.17; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7105328682099226,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 1.0502370784885988,  -- was 0.505
+    hip_target = 0.4790864451352237,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 1.1012900032695028,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6554057925442205,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.8853067569256393,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.6314468937639456,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.8064262927188242,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.9312556486410559,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.8646129942259618,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 51.798108073558055, shoulder = 101.19288512538813, back = 71.46747511980537, neck = 71.46747511980537, leg = 1545.0602695108632 },  -- hip was 51.8; shoulder was 101; back was 71.8; neck was 71.8; leg was 242; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    start = { speed = 4.0, vy = -0.3676137482374797, height = 0.030393529376274184 },  -- vy was -0.133; height was 0.0205; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
-    period = 0.4034315932831988,  -- was 0.231; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.019793793580412472,  -- was 0.058; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.8293663275778219,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    pd = { hip = 51.82452894141924, shoulder = 101.43433442380346, back = 71.75704007273433, neck = 71.75704007273433, leg = 665.6604142599151 },  -- hip was 51.8; shoulder was 101; back was 71.8; neck was 71.8; leg was 242; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    period = 0.3631966411173193,  -- was 0.231; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.04800173787033494,  -- was 0.058; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.8835521062584574,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 4.0, vy = -0.2623623759803529, height = 0.01202439928733394 },  -- vy was -0.133; height was 0.0205; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

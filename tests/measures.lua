@@ -334,7 +334,8 @@ T.test("body support: a foot landing short and lengthening onto the ground dampe
   local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
   local k, kg = {}, {}
   for _, f in ipairs{ 0.5, 1, 2 } do
-    local a = gait.animal "dog_large"
+    -- The large dog of 2026-12-20, whose springs that trot ran on.
+    local a = gait.animal(here .. "/data/stored_1220/dog_large.lua")
     a.trot = dofile(here .. "/data/short_landing_trot.lua")
     a.ground.damping = a.ground.damping * f
     local r = gait.run(a, "trot", { strides = 10 })

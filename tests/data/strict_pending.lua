@@ -10,8 +10,4 @@ return {
   dog_small = {
     trot = "k_leg 10.2 % low; lands lengthening; not periodic in the ground variants (a trot that passes moves the springs x 1.17, and no gallop passed on them)",
   },
-  dog_large = {
-    trot = "body-support k_leg 42.7 % low; lands 2 % short while lengthening (the strict recipe: at best 36 % low)",
-    gallop = "second hind to first fore gap 3.3 % (the strict recipe, seeds 1-3: flight 15.5 % but a swing foot 5.7 % of L0 deep)",
-  },
 }
