@@ -7,7 +7,4 @@ return {
   chipmunk = {
     gallop = "speed 4.0 % slow; no flight: not a gallop (the strict recipe, seeds 1-3: flight 12 % but a swing foot 1.7 % of L0 deep)",
   },
-  dog_small = {
-    trot = "k_leg 10.2 % low; lands lengthening; not periodic in the ground variants (a trot that passes moves the springs x 1.17, and no gallop passed on them)",
-  },
 }
