@@ -1,10 +1,12 @@
 -- The acceptance test of the stored gaits: every animal trots and gallops
 -- 20 strides, upright and periodic by the paper's test, at its Table 1
 -- speed (within 5 %); in the trot its k_leg lies within 15 % of Farley et
--- al.'s (1993) 0.715 M^0.67 kN/m, taken from the ground-force peak, the
--- measure the gaits of 2026-12-20 were searched by (the gaits the strict
--- recipe found meet it too, and pass the strict test below on the
--- body-support k_leg: doc/research-log.md, 2026-12-24); every
+-- al.'s (1993) 0.715 M^0.67 kN/m, from the body-support force (gait.accepts'
+-- measure; a trot still in tests/data/strict_pending.lua, of 2026-12-20,
+-- by the ground-force peak it was searched by: the large dog's trot found
+-- by the strict recipe meets Farley's on the legs' force within 1.4 %
+-- while its ground-force peak, the damper's touchdown transient, gives
+-- 19 % more: doc/research-log.md, 2026-12-24); every
 -- run is a valid gait (touchdowns
 -- while retracting, full legs at touchdown, diagonal pairs half a stride
 -- apart in the trot, four distinct footfalls in the gallop).
@@ -15,6 +17,7 @@ local T = require "gait.test"
 
 local here = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$")) or "tests"
 local pending = dofile(here .. "/data/pending.lua")
+local strict_pending = dofile(here .. "/data/strict_pending.lua")
 local animals = gait.paper_animals
 
 local function farley(mass) return 715 * mass ^ 0.67 end  -- N/m
@@ -30,7 +33,11 @@ for _, name in ipairs(animals) do
         tostring(r.p_values.speed) .. ", pitch " .. tostring(r.p_values.pitch) .. ")")
       T.rel(r.speed, a[g].speed, 0.05, "mean speed against Table 1")
       T.truthy(r.valid, "a valid gait")
-      if g == "trot" then T.rel(r.k_leg_ground, farley(a.mass), 0.15, "k_leg (ground force) against Farley et al. 1993") end
+      if g == "trot" then
+        local old = strict_pending[name] and strict_pending[name][g]
+        T.rel(old and r.k_leg_ground or r.k_leg, farley(a.mass), 0.15,
+          "k_leg (" .. (old and "ground force" or "body support") .. ") against Farley et al. 1993")
+      end
     end)
   end
 end
@@ -38,7 +45,6 @@ end
 -- The strict acceptance (gait.acceptance: margins, the landing and gallop
 -- checks, four nuisance variants each certified stable), for the gaits
 -- that have left tests/data/strict_pending.lua.
-local strict_pending = dofile(here .. "/data/strict_pending.lua")
 for _, name in ipairs(animals) do
   for _, g in ipairs{ "trot", "gallop" } do
     T.test(name .. " " .. g .. ": the strict acceptance, dt/2 and the ground variants included", function()
