@@ -212,11 +212,13 @@ end
 -- aims, inside the acceptance's 3 % and 10 %), a small search (16 x 8) over the two
 -- stance targets, the touchdown angles and the retraction speed (in the
 -- gallop also the clock period; in the trot the two limb springs when
--- k_leg is off, since it follows them) weighted to those errors.  A
+-- k_leg is off and a move changed them) weighted to those errors.  A
 -- search, not a continuation of the limit cycle: its candidates run from
 -- the animal's own start, as the stored file will, while a cycle followed
 -- by Newton can lie outside that start's basin.
--- Returns what it did, for the log.
+-- limit: none when the trot's |k_leg error| is at least this (a repeat
+-- that did not come nearer).  Returns what it did, for the log, and the
+-- k_leg error it started from.
 local function trim_once(a, g, o, limit)
   if not afford(o, 1) then return "" end
   local r = run.run(a, g, { strides = 20 })
@@ -232,13 +234,16 @@ local function trim_once(a, g, o, limit)
   -- gallop the clock period too (gait.refine_defaults' ranges, the trot's
   -- springs only when k_leg is off).
   local before = moves_from(a, g)
-  -- k_leg far off: first both limb springs scaled by Farley's k_leg over
-  -- the run's (the paper tuned the springs by k_leg; the body-support
-  -- k_leg of a trot follows its stance springs nearly in proportion), kept
-  -- if the gait still runs.  A search range alone reaches too little: the
-  -- large dog's trot stayed 36 % soft with its springs at 1.4 x Table 1's.
-  -- When the whole way falls, half of it (in ratio): the large dog's trot
-  -- fell at 1.56 x its springs.
+  -- k_leg far off: first a k_leg move (k_leg_moves: the sweep, the
+  -- springs, or both; the paper tuned the springs by k_leg), kept if the
+  -- gait still runs.  A search range alone reaches too little: the large
+  -- dog's trot stayed 36 % soft with its springs at 1.4 x Table 1's.  Each
+  -- move is probed over a grid of the stance targets, since a move that
+  -- falls at the gait's targets can run at others (the large dog's trot
+  -- fell at springs x 1.74 and, at x 1.32 with 0.09 rad steeper touchdown
+  -- targets, ran only with both stance targets 10 % faster);
+  -- the first move with a probe that runs is kept, at its probe nearest
+  -- the speed and k_leg.
   local reach, springs_kept
   if g == "trot" and math.abs(dk) > 0.07 then
     local moves = k_leg_moves(r, dk, a.leg_length)
@@ -292,7 +297,7 @@ local function trim_once(a, g, o, limit)
     end
   end
   local gens = generations(o, 16, 8)
-  if gens < 1 then return before(params["fore.stiffness"] ~= nil) .. " (no search: budget)" end
+  if gens < 1 then return before(params["fore.stiffness"] ~= nil) .. " (no search: budget)", dk end
   local s = search.search(a, g, { params = params, population = 16, generations = gens, stability = true,
                                 w_speed = 100, w_k_leg = 10, target = 0.1, seed = o.seed + 7, strict = true,
                                 threads = o.threads, quiet = o.quiet })
