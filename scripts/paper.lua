@@ -199,6 +199,22 @@ local function result_path(dir, animal, g)
   return format("%s/runs/%s-%s.lua", dir, animal, g)
 end
 
+-- What the last save of an animal file says of gait g: true ("g: ...:
+-- passes"), false ("does not pass") or nil (no such note).
+local function recipe_verdict(text, g)
+  local block
+  for line in text:gmatch("[^\n]+") do
+    if line:match("^%-%- saved ") then block = {} elseif block and line:match("^%-%-") then block[#block + 1] = line end
+  end
+  for _, line in ipairs(block or {}) do
+    if line:match("^%-%-%s+" .. g .. ": ") then
+      if line:match(": does not pass") then return false end
+      if line:match(": passes") then return true end
+    end
+  end
+  return nil
+end
+
 -- The Table 1 parameters of an animal and gait, SI.
 local function table1_params(a, g)
   local p = a[g] or {}
@@ -233,6 +249,10 @@ local function run_worker(o)
     local file = o.from and (o.from .. "/" .. animal .. ".lua") or gait.find_animal(animal)
     local a = gait.animal(file)
     res.file = file
+    -- A seed's file says whether its search's gait passed the acceptance
+    -- (search_all's note in the last save: "trot: ... : passes"); a gait
+    -- that did not is left out of that seed's fits.
+    if o.from then res.recipe_passes = recipe_verdict(files.read(file) or "", g) end
     res.mass, res.leg_length = a.mass, a.leg_length
     res.params = table1_params(a, g)
     if type(a[g]) ~= "table" then error(format("the animal %s has no %s parameters", animal, g), 0) end
@@ -383,6 +403,7 @@ local function left_out_reason(res)
     return res.status .. (res.reason and (": " .. res.reason) or "")
   end
   if res.valid == false then return "not a valid gait (see validity in measures.csv)" end
+  if res.recipe_passes == false then return "its search did not pass the acceptance (its file says so)" end
   return nil
 end
 

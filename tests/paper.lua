@@ -326,6 +326,10 @@ T.test("paper.lua --seeds: each quantity fitted per seed, the median and range b
     T.write(s1 .. "/" .. n .. ".lua", text)
     T.write(s2 .. "/" .. n .. ".lua", slurp("tests/data/stored_1220/" .. n .. ".lua") or text)
   end
+  -- The second seed's chipmunk as a search writes it, its gallop failed.
+  gait.animal("chipmunk"):save(s2 .. "/chipmunk.lua", "scripts/search_all.lua (seed 2, defaults; code class x)\n" ..
+    "trot: from gait.starting (set C1), seed 2, attempt 1, 9 s: passes\n" ..
+    "gallop: from gait.starting (set G1), seed 2, attempt 3, 99 s: does not pass")
   local out, err, code = run_paper("--no-figures --out " .. shq(dir .. "/out") .. " --seeds " .. shq(s1 .. "," .. s2))
   T.equal(code, 0, err)
   T.truthy(out:find("seeds b: median [range] (n)", 1, true), out)
@@ -349,6 +353,14 @@ T.test("paper.lua --seeds: each quantity fitted per seed, the median and range b
   -- Each seed's runs are kept, from that seed's files.
   local run = slurp(dir .. "/out/seeds/seed_2/runs/goat-trot.lua")
   T.truthy(run and run:find("seed_2/goat.lua", 1, true), "the second seed's goat came from its file")
+  -- Its file's verdict: the chipmunk's gallop is left out of seed 2's fits.
+  local function result(path) return load(slurp(path), "=" .. path, "t", {})() end
+  local cg = result(dir .. "/out/seeds/seed_2/runs/chipmunk-gallop.lua")
+  local ct = result(dir .. "/out/seeds/seed_2/runs/chipmunk-trot.lua")
+  T.equal(cg.recipe_passes, false)
+  T.equal(ct.recipe_passes, true)
+  local main = result(dir .. "/out/runs/chipmunk-gallop.lua")
+  T.equal(main.recipe_passes, nil, "the main runs read no verdict")
   cleanup(dir)
 end)
 
