@@ -176,6 +176,15 @@ ALLOMETRY_ARGS ?=
 allometry: gait
 	./gait scripts/allometry.lua --out '$(OUT)' $(ALLOMETRY_ARGS)
 
+# Does a flexing back give the small animals their gallop stride frequency?
+# (scripts/spine.lua, doc/spine.md): chipmunk, dog_small and the goat's
+# gallops followed along the back stiffness by gait.family, each point
+# judged by gait.acceptance; table, CSV and figure into $(OUT)/spine/;
+# SPINE_ARGS= passes more options (e.g. --tune, --animals chipmunk).
+SPINE_ARGS ?=
+spine: gait
+	nice -n 5 ./gait scripts/spine.lua --out '$(OUT)' $(SPINE_ARGS)
+
 # All twelve gaits searched from scratch (gait.starting), timed; the found
 # animals go to $(OUT)/search_all/ and, from the run with no SEARCH_ARGS
 # (the default seed and options) when all twelve pass, over animals/
@@ -312,6 +321,7 @@ help:
 	@echo 'make memcheck        run the suites under valgrind (leaks and errors fail)'
 	@echo 'make bench           run scripts/bench.lua'
 	@echo 'make paper           reproduce the paper (scripts/paper.lua; OUT=dir, default out/)'
+	@echo 'make spine           gallops along the back stiffness: does a flexing back lower the stride frequency? out/spine/'
 	@echo 'make allometry       animals from body mass at ten sizes, both gaits, table and figures (scripts/allometry.lua)'
 	@echo 'make search-all      search all twelve gaits from scratch, timed (scripts/search_all.lua)'
 	@echo 'make verify-gaits    rerun the recipe (default seed) and compare with animals/*.lua'
@@ -324,4 +334,4 @@ help:
 -include $(wildcard build/*.d build/*/*.d build-san/*.d build-san/*/*.d build-fuzz/*.d build-fuzz/*/*.d)
 
 FORCE:
-.PHONY: all test bench paper map allometry search-all verify-gaits install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE
+.PHONY: all test bench paper map allometry spine search-all verify-gaits install uninstall clean help fuzz fuzz-regress memcheck rock rock-install FORCE
