@@ -200,15 +200,18 @@ local function measure(b, row)
   row.force_per_weight = r.force_per_weight
   row.cot = r.cot
   row.valid_strict = r.valid_strict
-  -- The stride's geometry: each foot's contact length is DF u / f, and the
-  -- hip travels at most 2 l sin(alpha / 2) over a planted foot, l the
-  -- hip-toe length (L0 here): f_geom is that bound's stride frequency, and
-  -- leg_need the l (in L0) the data line's frequency needs at this DF and
-  -- excursion.
-  if finite(r.fore_duty_factor) and finite(r.hind_excursion) and finite(r.speed) then
+  -- The stride's geometry, per hind leg: its contact length is DF u / f
+  -- (DF the hind legs' duty factor), and over a planted foot the hip
+  -- travels 2 l sin(alpha / 2) at most, l the hip-toe length (L0 here):
+  -- f_geom is the stride frequency of that chord, and leg_need the l (in
+  -- L0) the data line's frequency needs at this DF and excursion.
+  local dfh = r.duty_factor and finite(r.duty_factor[1]) and finite(r.duty_factor[2])
+    and 0.5 * (r.duty_factor[1] + r.duty_factor[2]) or nil
+  row.hind_duty_factor = dfh
+  if dfh and finite(r.hind_excursion) and finite(r.speed) then
     local chord = 2 * b.leg_length * math.sin(r.hind_excursion / 2)
-    row.f_geom = 60 * r.speed * r.fore_duty_factor / chord
-    local c_need = r.fore_duty_factor * r.speed / (f_line(b.mass) / 60)
+    row.f_geom = 60 * r.speed * dfh / chord
+    local c_need = dfh * r.speed / (f_line(b.mass) / 60)
     row.contact_need = c_need / b.leg_length
     row.leg_need = c_need / (2 * math.sin(r.hind_excursion / 2)) / b.leg_length
   end
@@ -412,7 +415,7 @@ table.sort(rows, function(x, y)
 end)
 
 local columns = { "animal", "mass", "K", "back_stiffness", "stored_K", "how", "reached", "passes", "failing", "speed",
-                  "stride_frequency", "line", "hind_excursion", "excursion_line", "fore_duty_factor", "flight",
+                  "stride_frequency", "line", "hind_excursion", "excursion_line", "fore_duty_factor", "hind_duty_factor", "flight",
                   "flight_min", "force_per_weight", "cot", "max_multiplier", "judged_mu", "back_rom", "back_rom_max",
                   "valid_strict", "family_valid", "failing_cycle", "target_factor", "f_min", "f_min_kind", "f_strict",
                   "f_strict_excursion", "f_strict_flight", "f_strict_duty", "f_strict_mu", "f_geom", "contact_need",
@@ -422,31 +425,36 @@ files.write_atomic(dir .. "/spine.csv", files.csv_text(columns, rows), WHO)
 -- The table, sorted: one row per animal and value.
 local function c(v, f) return v ~= nil and (type(v) == "number" and format(f, v) or tostring(v)) or "-" end
 line("")
-line("| animal | K | how | f_s /min | line | exc deg | data | fore DF | flight | min flight | F/Mg | COT | max|mu| | back ROM deg | f_geom /min | leg need L0 | f_min /min | its end | f_strict /min | verdict |")
-line("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+line("| animal | K | how | f_s /min | line | exc deg | data | fore DF | hind DF | flight | min flight | F/Mg | COT | max|mu| | back ROM deg | f_geom /min | leg need L0 | f_min /min | its end | f_strict /min | verdict |")
+line("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
 for _, r in ipairs(rows) do
-  line("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |", r.animal, c(r.K, "%.3g"),
+  line("| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s |", r.animal, c(r.K, "%.3g"),
     r.how, c(r.stride_frequency, "%.0f"), c(r.line, "%.0f"), c(r.hind_excursion, "%.1f"), c(r.excursion_line, "%.0f"),
-    c(r.fore_duty_factor, "%.3f"), c(r.flight, "%.3f"), c(r.flight_min, "%.3f"), c(r.force_per_weight, "%.2f"),
+    c(r.fore_duty_factor, "%.3f"), c(r.hind_duty_factor, "%.3f"), c(r.flight, "%.3f"), c(r.flight_min, "%.3f"), c(r.force_per_weight, "%.2f"),
     c(r.cot, "%.2f"), c(r.max_multiplier, "%.3f"), c(r.back_rom, "%.1f"), c(r.f_geom, "%.0f"), c(r.leg_need, "%.2f"), c(r.f_min, "%.0f"), c(r.f_min_kind), c(r.f_strict, "%.0f"),
     r.passes and "passes" or ("fails: " .. tostring(r.failing)))
 end
 
 if o.figures then
+  -- Per animal: the family's points (and the stored gait's) joined, the
+  -- tuned gaits as points of their own.
   local function series(key, norm, dashed)
     local out = {}
     for _, a in ipairs(animals) do
-      local xs, ys = {}, {}
-      for _, r in ipairs(rows) do
-        local v = r.animal == a.name and r[key]
-        if v and finite(v) then
-          xs[#xs + 1] = r.K
-          ys[#ys + 1] = norm and v / r[norm] or v
+      for _, tuned in ipairs{ false, true } do
+        local xs, ys = {}, {}
+        for _, r in ipairs(rows) do
+          local v = r.animal == a.name and (r.how == "tuned") == tuned and r[key]
+          if v and finite(v) then
+            xs[#xs + 1] = r.K
+            ys[#ys + 1] = norm and v / r[norm] or v
+          end
         end
-      end
-      if #xs > 0 then
-        out[#out + 1] = { x = xs, y = ys, title = a.name:gsub("_", " ") .. (dashed and (" " .. dashed) or ""),
-                          with = dashed and "linespoints dt 2" or "linespoints" }
+        if #xs > 0 then
+          out[#out + 1] = { x = xs, y = ys, title = a.name:gsub("_", " ") .. (tuned and " a:tune" or "") ..
+                              (dashed and (" " .. dashed) or ""),
+                            with = tuned and "points pt 6 ps 1.5" or dashed and "linespoints dt 2" or "linespoints" }
+        end
       end
     end
     return out
@@ -457,7 +465,9 @@ if o.figures then
     return s
   end
   local fs = series("stride_frequency", "line")
-  for _, s in ipairs(series("f_min", "line", "lowest stable (clock family)")) do fs[#fs + 1] = s end
+  for _, s in ipairs(series("f_min", "line", "lowest stable (clock family)")) do
+    if not s.title:find("a:tune", 1, true) then fs[#fs + 1] = s end
+  end
   local xl = "back stiffness K (M g L0 / rad)"
   local panels = {
     { series = with_one(fs, "data 269 M^{-0.14} /min"), logx = true, xlabel = xl,
