@@ -71,6 +71,11 @@ void lgait_open_bench(lua_State *L);
 void lgait_open_cycle(lua_State *L);
 /* gait._jobs_threads and friends: gait.jobs' thread pool (lgait_jobs.c). */
 void lgait_open_jobs(lua_State *L);
+/* A worker thread's own state W made ready (lgait_jobs.c): marked a
+ * worker, the standard libraries, the given package paths (NULL: left as
+ * they are), gait required and set as the global; leaves gait on W's
+ * stack.  Raises on error: call it protected. */
+void lgait_worker_gait(lua_State *W, const char *path, size_t path_len, const char *cpath, size_t cpath_len);
 /* Called as an interrupt is consumed in L: 0 in a gait.jobs worker's state
  * (the flag stays up for the sweep to see and stop on), else 1, counting
  * it for gait._interrupts(). */

@@ -102,19 +102,20 @@ static void pool_free(pool *p)
     pthread_cond_destroy(&p->finished_cv);
 }
 
-/* Runs in the worker's state, protected: the package paths of the calling
- * state, gait itself, then the runner gait.jobs builds from the spec. */
-static int worker_open(lua_State *W)
+void lgait_worker_gait(lua_State *W, const char *path, size_t path_len, const char *cpath, size_t cpath_len)
 {
-    pool *p = lua_touserdata(W, 1);
     lua_pushboolean(W, 1);
     lua_setfield(W, LUA_REGISTRYINDEX, LGAIT_WORKER_KEY);
     luaL_openlibs(W);
     lua_getglobal(W, "package");
-    lua_pushlstring(W, p->path.text, p->path.len);
-    lua_setfield(W, -2, "path");
-    lua_pushlstring(W, p->cpath.text, p->cpath.len);
-    lua_setfield(W, -2, "cpath");
+    if (path) {
+        lua_pushlstring(W, path, path_len);
+        lua_setfield(W, -2, "path");
+    }
+    if (cpath) {
+        lua_pushlstring(W, cpath, cpath_len);
+        lua_setfield(W, -2, "cpath");
+    }
     lua_pop(W, 1);
     luaL_getsubtable(W, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);
     lua_pushcfunction(W, luaopen_gait);
@@ -123,7 +124,17 @@ static int worker_open(lua_State *W)
     lua_getglobal(W, "require");
     lua_pushliteral(W, "gait");
     lua_call(W, 1, 1);
+    lua_pushvalue(W, -1);
     lua_setglobal(W, "gait");
+}
+
+/* Runs in the worker's state, protected: the package paths of the calling
+ * state, gait itself, then the runner gait.jobs builds from the spec. */
+static int worker_open(lua_State *W)
+{
+    pool *p = lua_touserdata(W, 1);
+    lgait_worker_gait(W, p->path.text, p->path.len, p->cpath.text, p->cpath.len);
+    lua_pop(W, 1);
     lua_getglobal(W, "require");
     lua_pushliteral(W, "gait.jobs");
     lua_call(W, 1, 1);

@@ -12,11 +12,8 @@
 #include <string.h>
 
 #include <lauxlib.h>
-#include <lualib.h>
 
 #include "lua/lgait_control.h"
-
-int luaopen_gait(lua_State *L);
 
 #define FACTORY_MT "gait.host_factory"
 
@@ -79,32 +76,14 @@ static int worker_open(lua_State *W)
 {
     host_factory *hf = lua_touserdata(W, 1);
     lua_State *L = hf->L;
-    lua_pushboolean(W, 1);
-    lua_setfield(W, LUA_REGISTRYINDEX, LGAIT_WORKER_KEY);
-    luaL_openlibs(W);
-    lua_getglobal(W, "package");
-    static const char *const paths[] = {"path", "cpath"};
-    for (int k = 0; k < 2; k++) {
-        lua_getglobal(L, "package");
-        lua_getfield(L, -1, paths[k]);
-        size_t n = 0;
-        const char *s = lua_tolstring(L, -1, &n);
-        if (s) {
-            lua_pushlstring(W, s, n);
-            lua_setfield(W, -2, paths[k]);
-        }
-        lua_pop(L, 2);
-    }
-    lua_pop(W, 1);
-    luaL_getsubtable(W, LUA_REGISTRYINDEX, LUA_PRELOAD_TABLE);
-    lua_pushcfunction(W, luaopen_gait);
-    lua_setfield(W, -2, "gait");
-    lua_pop(W, 1);
-    lua_getglobal(W, "require");
-    lua_pushliteral(W, "gait");
-    lua_call(W, 1, 1);
-    lua_pushvalue(W, -1);
-    lua_setglobal(W, "gait");
+    /* The calling state's package paths, read while it waits. */
+    lua_getglobal(L, "package");
+    lua_getfield(L, -1, "path");
+    lua_getfield(L, -2, "cpath");
+    size_t np = 0, nc = 0;
+    const char *path = lua_tolstring(L, -2, &np), *cpath = lua_tolstring(L, -1, &nc);
+    lgait_worker_gait(W, path, np, cpath, nc);
+    lua_pop(L, 3);
     lua_getfield(W, -1, "find_controller");
     lua_pushstring(W, hf->path);
     lua_call(W, 1, 1);
