@@ -52,11 +52,21 @@ T.test("search_all: --from-stored starts from the animal's own stored gait; one 
   local before = gait.acceptance(base, "trot")
   T.truthy(before.passes, "the stored small horse's trot passes the strict acceptance")
   local dir = T.tmpdir()
+  local stored = T.read(gait.find_animal("horse_small"))
   local out, err, code = T.run_script("scripts/search_all.lua",
-    "--seed 1 --attempts 1 --from-stored --quiet --out " .. T.shq(dir) .. " horse_small:trot")
+    "--seed 1 --attempts 1 --from-stored --install --quiet --out " .. T.shq(dir) .. " horse_small:trot")
   T.equal(code, 0, err)
   T.equal(passed(out), 1, "the summary line: " .. out)
   local path = dir .. "/horse_small.lua"
+  -- The header make verify-gaits reads: this run's options and code class,
+  -- so not the run of record; and --install moves nothing from it.
+  local text = T.read(path)
+  T.truthy(text:find("scripts/search_all.lua (seed 1, --attempts 1 --from-stored only horse_small:trot; code class " ..
+                     gait.code_class() .. ")", 1, true), text:sub(1, 3000))
+  local V = dofile("scripts/verify_gaits.lua")
+  T.equal(V.provenance(text).recipe, false)
+  T.truthy(out:find("--install: animals/ left as it was: this run is not the default one", 1, true), out)
+  T.equal(T.read(gait.find_animal("horse_small")), stored, "animals/horse_small.lua is untouched by --install")
   local passes, failed, a = accepted(path, "trot")
   T.truthy(passes, "the written trot passes (" .. failed .. ")")
   T.truthy(files.read(path):find("trot: from horse_small's stored trot, seed 1, attempt 1, [0-9]+ s: passes"),

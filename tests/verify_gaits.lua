@@ -113,23 +113,3 @@ T.test("verify: a word that differs, a missing file, bad arguments", function()
   T.remove_tree(stored)
   T.remove_tree(out)
 end)
-
-T.test("search_all records its options and code class; --install refuses a run not the default one", function()
-  -- The header search_all writes (its options_text) on a run with
-  -- options: parsed back as not the default run.
-  local dir = T.tmpdir()
-  local stored = T.read(gait.find_animal("horse_small"))
-  local o, err, code = T.run_script("scripts/search_all.lua",
-    "--seed 1 --attempts 1 --from-stored --no-polish --install --quiet --out " .. T.shq(dir) .. " horse_small:trot")
-  T.equal(code, 0, o .. err)
-  -- --install moves nothing from a run that is not the default one.
-  T.truthy(o:find("--install: animals/ left as it was: this run is not the default one", 1, true), o)
-  T.equal(T.read(gait.find_animal("horse_small")), stored, "animals/horse_small.lua is untouched")
-  local text = T.read(dir .. "/horse_small.lua")
-  T.truthy(text:find("scripts/search_all.lua (seed 1, --attempts 1 --no-polish --from-stored only horse_small:trot; code class " ..
-                     class .. ")", 1, true), text:sub(1, 3000))
-  local p = V.provenance(text)
-  T.equal(p.recipe, false)
-  T.equal(p.class, class)
-  T.remove_tree(dir)
-end)
