@@ -63,8 +63,11 @@ else
 EXE := ./gait
 endif
 
+# GAIT_SANITIZED=1 tells the suites they run under ASan/UBSan (several
+# times slower), so the few that repeat whole searches over stored gaits
+# the plain run already judges can leave those repeats to it.
 ifeq ($(LUA),)
-TEST_CMD = $(EXE) tests/run.lua $(TESTS)
+TEST_CMD = $(if $(filter 1,$(SAN)),GAIT_SANITIZED=1 )$(EXE) tests/run.lua $(TESTS)
 else
 TEST_CMD = LUA_PATH='$(CURDIR)/lua/?.lua;$(CURDIR)/lua/?/init.lua;;' LUA_CPATH='$(CURDIR)/?.so;;' $(LUA) tests/run.lua $(TESTS)
 endif

@@ -51,6 +51,11 @@ for _, name in ipairs(animals) do
       if strict_pending[name] and strict_pending[name][g] then
         T.skip(name .. " " .. g .. " (strict): " .. strict_pending[name][g])
       end
+      -- Under the sanitizers one animal's two gaits walk the acceptance's
+      -- code (five runs, five certificates each); the plain run judges all.
+      if os.getenv("GAIT_SANITIZED") == "1" and name ~= "goat" then
+        T.skip(name .. " " .. g .. " (strict): judged by the plain run; under the sanitizers only the goat's")
+      end
       local v = gait.acceptance(gait.animal(name), g)
       local failed = {}
       for _, c in ipairs(v.checks) do

@@ -28,6 +28,9 @@ local function passed(out)
 end
 
 T.test("search_all: the recipe on the large horse's trot from its starting set; its count is the file's verdict", function()
+  if os.getenv("GAIT_SANITIZED") == "1" then
+    T.skip("a whole search run under the sanitizers: the plain run checks it; the --from-stored run covers the recipe here")
+  end
   local dir = T.tmpdir()
   local stored = T.read(gait.find_animal("horse_large"))
   local out, err, code = T.run_script("scripts/search_all.lua",
@@ -81,6 +84,9 @@ T.test("search_all: --from-stored starts from the animal's own stored gait; one 
 end)
 
 T.test("search_all: --from starts from another animal's gait, moved by gait.transfer", function()
+  if os.getenv("GAIT_SANITIZED") == "1" then
+    T.skip("a whole search run under the sanitizers: the plain run checks it; the --from-stored run covers the recipe here")
+  end
   local dir = T.tmpdir()
   local out, err, code = T.run_script("scripts/search_all.lua",
     "--seed 1 --attempts 1 --quiet --from animals/horse_large.lua --out " .. T.shq(dir) .. " horse_small:trot")
