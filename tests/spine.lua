@@ -3,44 +3,7 @@
 -- stored back and one softer value, the quick families.
 local T = require "gait.test"
 
--- One CSV line's fields (quoted fields with "" inside, as files.csv_field
--- writes them).
-local function fields(line)
-  local out, i, n = {}, 1, #line
-  while i <= n + 1 do
-    if line:sub(i, i) == '"' then
-      local j, buf = i + 1, {}
-      while j <= n do
-        local ch = line:sub(j, j)
-        if ch == '"' then
-          if line:sub(j + 1, j + 1) == '"' then buf[#buf + 1] = '"'; j = j + 2
-          else j = j + 1; break end
-        else buf[#buf + 1] = ch; j = j + 1 end
-      end
-      out[#out + 1] = table.concat(buf)
-      i = j + 1
-    else
-      local j = line:find(",", i, true) or n + 1
-      out[#out + 1] = line:sub(i, j - 1)
-      i = j + 1
-    end
-  end
-  return out
-end
-
-local function read_csv(text)
-  local rows, head = {}, nil
-  for line in text:gmatch("[^\n]+") do
-    local f = fields(line)
-    if not head then head = f
-    else
-      local r = {}
-      for k, h in ipairs(head) do r[h] = f[k] end
-      rows[#rows + 1] = r
-    end
-  end
-  return rows
-end
+local read_csv = require("gait.files").csv_rows
 
 T.test("scripts/spine.lua: the chipmunk at two backs, its table and CSV agree, every point judged", function()
   local exe = rawget(_G, "GAIT_EXECUTABLE")

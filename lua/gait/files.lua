@@ -5,6 +5,7 @@
 --   files.mkdir_p(dir [, who])
 --   files.csv_text(header, rows)             -- rows: tables keyed by header names
 --   files.csv_field(v), files.shq(s)
+--   rows, header = files.csv_rows(text)      -- csv_text's inverse: fields as strings
 --   files.read(path)                         -- the whole file, or nil, message
 --
 -- Under mpirun only rank 0 writes, but inside gait.jobs' jobs (see
@@ -73,6 +74,48 @@ function M.csv_text(header, rows)
     lines[#lines + 1] = table.concat(cells, ",")
   end
   return table.concat(lines, "\n") .. "\n"
+end
+
+-- The records of a CSV text: lists of fields, quoted ones with "" inside
+-- and line breaks kept, as csv_field writes them.
+local function csv_records(text)
+  local records, record, buf = {}, {}, {}
+  local i, n = 1, #text
+  local function field() record[#record + 1] = table.concat(buf); buf = {} end
+  while i <= n do
+    local ch = text:sub(i, i)
+    if ch == '"' and #buf == 0 then
+      local j = i + 1
+      while j <= n do
+        local cj = text:sub(j, j)
+        if cj ~= '"' then buf[#buf + 1] = cj; j = j + 1
+        elseif text:sub(j + 1, j + 1) == '"' then buf[#buf + 1] = '"'; j = j + 2
+        else j = j + 1; break end
+      end
+      i = j
+    elseif ch == "," then field(); i = i + 1
+    elseif ch == "\n" or ch == "\r" then
+      field()
+      records[#records + 1] = record
+      record = {}
+      i = i + ((ch == "\r" and text:sub(i + 1, i + 1) == "\n") and 2 or 1)
+    else buf[#buf + 1] = ch; i = i + 1 end
+  end
+  if #buf > 0 or #record > 0 then field(); records[#records + 1] = record end
+  return records
+end
+
+-- The rows of a CSV text with a header line, as tables keyed by the
+-- header's names (every field as text), and the header.
+function M.csv_rows(text)
+  local records = csv_records(text)
+  local header, rows = records[1] or {}, {}
+  for r = 2, #records do
+    local row = {}
+    for k, h in ipairs(header) do row[h] = records[r][k] end
+    rows[#rows + 1] = row
+  end
+  return rows, header
 end
 
 return M
