@@ -219,6 +219,35 @@ T.test("stride records agree with the run's own trace", function()
   T.less(0, leg.dy)
 end)
 
+-- How fast the legs telescope: the recorder's per-stride maximum against
+-- the trace's slide rates (a sample at every step's end, where the
+-- recorder looks too), and the measure in units of sqrt(g L0).
+T.test("slide rate: the strides' fastest telescoping is the trace's, the measure in sqrt(g L0)", function()
+  local a = gait.animal "goat"
+  local r = a:gallop{ strides = 3, settle = 1, trace = true }
+  T.equal(r.status, "ok", r.reason)
+  local tr = r:trace()
+  local slides = {}
+  for i, n in ipairs(tr.names) do if n:match("_lower%.slide$") then slides[#slides + 1] = tr.qd[i] end end
+  T.equal(#slides, 4, "four telescoping joints")
+  local fastest = 0
+  for k = 2, #r.strides - 1 do
+    local s, peak = r.strides[k], 0
+    for i = 1, tr.n do
+      if tr.t[i] > s.t0 and tr.t[i] <= s.t1 then
+        for _, qd in ipairs(slides) do peak = math.max(peak, math.abs(qd[i])) end
+      end
+    end
+    T.less(0, peak, "the legs move in stride " .. k)
+    T.rel(s.slide_rate, peak, 1e-12, "stride " .. k)
+  end
+  for _, s in ipairs(r.strides) do fastest = math.max(fastest, s.slide_rate) end
+  local measured = 0
+  for k = #r.strides - r.measured + 1, #r.strides do measured = math.max(measured, r.strides[k].slide_rate) end
+  T.rel(r.slide_rate_max, measured / math.sqrt(9.81 * a.leg_length), 1e-12)
+  T.less(r.slide_rate_max * math.sqrt(9.81 * a.leg_length), fastest * (1 + 1e-12))
+end)
+
 T.test("body support: a touchdown spike in the ground force moves the raw peak, not F, k_leg or k_vert", function()
   -- The legs carry 2000 N at mid-stance; at touchdown the ground damper
   -- stops the foot with a 3000 N spike the legs never feel.

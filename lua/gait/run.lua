@@ -196,7 +196,7 @@ end
 local STRIDE_COLUMNS = {
   { "t0", "s" }, { "t1", "s" }, { "x0", "m" }, { "x1", "m" }, { "speed", "m/s" }, { "height", "m" },
   { "pitch", "rad" }, { "peak_force", "N" }, { "peak_force_ground", "N" }, { "aerial_time", "s" },
-  { "aerial_fraction", "1" }, { "positive_work", "J" },
+  { "aerial_fraction", "1" }, { "positive_work", "J" }, { "slide_rate", "m/s" },
 }
 local LEG_COLUMNS = {
   { "landed", "1" }, { "touchdown", "s" }, { "liftoff", "s" }, { "contact_time", "s" }, { "peak_force", "N" },

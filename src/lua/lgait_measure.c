@@ -39,6 +39,7 @@ void lgait_push_stride(lua_State *L, const gait_stride *s)
     lgait_setnum(L, "aerial_time", s->aerial_time);
     lgait_setnum(L, "positive_work", s->positive_work);
     lgait_setnum(L, "aerial_fraction", s->t1 > s->t0 ? s->aerial_time / (s->t1 - s->t0) : NAN);
+    lgait_setnum(L, "slide_rate", s->slide_rate);
     lua_createtable(L, GAIT_NLEG, 0);
     for (int l = 0; l < GAIT_NLEG; l++) {
         const gait_leg_record *r = &s->leg[l];
@@ -90,6 +91,7 @@ void lgait_push_measures(lua_State *L, const gait_measures *me, gait_gait g)
     lgait_setnum(L, "cot_work", me->cot_work);
     lgait_setnum(L, "positive_work", me->positive_work);
     lgait_setnum(L, "aerial_fraction", me->aerial_fraction);
+    lgait_setnum(L, "slide_rate_max", me->slide_rate_max);
     setnum_array(L, "duty_factor", me->duty_factor, GAIT_NLEG);
     setnum_array(L, "stance_time", me->stance_time, GAIT_NLEG);
     setnum_array(L, "swing_time", me->swing_time, GAIT_NLEG);

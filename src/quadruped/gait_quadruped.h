@@ -398,6 +398,8 @@ typedef struct gait_stride {
     double aerial_time;       /* s: time with no foot on the ground */
     double positive_work;     /* J: the actuators' positive work in the stride
                                  (gait_controller_positive_power, trapezoid per step) */
+    double slide_rate;        /* m/s: the fastest any leg's telescoping joint moved in the
+                                 stride, either way (at the steps' ends) */
     gait_leg_record leg[GAIT_NLEG];
 } gait_stride;
 
@@ -513,6 +515,8 @@ typedef struct gait_measures {
     double touchdown_angle[GAIT_NLEG];      /* rad: measured hip-to-toe angle at touchdown */
     double footfall_phase[GAIT_NLEG];       /* touchdown time / stride time, in [0, 1) */
     double aerial_fraction;   /* fraction of the stride with no foot down */
+    double slide_rate_max;    /* the largest stride slide_rate, in sqrt(g L0): how fast the
+                                 legs telescope against the running speed's scale */
     /* validity */
     int valid;                /* all checks below pass */
     int touchdowns_retracting;/* 1: every touchdown came while retracting */

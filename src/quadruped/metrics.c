@@ -120,6 +120,7 @@ int gait_measure(const gait_stride *s, int n, gait_gait gait, double L0, double 
         F += st->peak_force;
         Fg += st->peak_force_ground;
         air += st->aerial_time / dur;
+        out->slide_rate_max = fmax(out->slide_rate_max, st->slide_rate / sqrt(gravity * L0));
         for (int l = 0; l < GAIT_NLEG; l++) {
             const gait_leg_record *lr = &st->leg[l];
             if (!lr->landed) continue;

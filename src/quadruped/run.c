@@ -240,6 +240,7 @@ static void watch(run_ctx *x, const gait_data *d)
         if (com[1] > s->height) s->height = com[1];
         if (fy > s->peak_force_ground) s->peak_force_ground = fy;
         if (support_total > s->peak_force) s->peak_force = support_total;
+        for (int l = 0; l < GAIT_NLEG; l++) s->slide_rate = fmax(s->slide_rate, fabs(d->qd[x->c->lay.slide_q[l]]));
     }
     for (int l = 0; l < GAIT_NLEG; l++) {
         if (x->c->leg[l].phase != GAIT_LEG_STANCE && !d->contact[l].active) {
