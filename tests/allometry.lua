@@ -178,40 +178,76 @@ local function interpolated_groups(a)
   return g
 end
 
+-- A group of a gait (the controller, its stiffnesses and start) rather than
+-- of the body; the judged speed is neither: it is interpolated either way.
+local function of_gait(k)
+  return (k:find("^trot%.") or k:find("^gallop%.")) and not k:find("^%a+%.speed/U$")
+end
+
 T.test("allometric: at each stored animal's mass it is that animal (dimensionless values to 1e-12)", function()
   for _, name in ipairs(gait.paper_animals) do
     local a = gait.animal(name)
-    local b = gait.allometric{ mass = a.mass }
-    T.rel(b.leg_length, a.leg_length, 0.1, name .. ": leg length within 10 %")
-    T.rel(b.leg_length, a.leg_length, 1e-12, name .. ": leg length at a node")
-    for k, v in pairs(a.mass_fraction) do T.rel(b.mass_fraction[k], v, 1e-12, name .. ": mass_fraction." .. k) end
-    for k, v in pairs(groups(a)) do
-      if not close(groups(b)[k], v, 1e-12) then T.fail(("%s: %s %.17g, allometric %.17g"):format(name, k, v, groups(b)[k])) end
+    for _, how in ipairs{ "nearer", "blend" } do
+      local b = gait.allometric{ mass = a.mass, controller = how }
+      T.rel(b.leg_length, a.leg_length, 0.1, name .. ": leg length within 10 %")
+      T.rel(b.leg_length, a.leg_length, 1e-12, name .. ": leg length at a node")
+      for k, v in pairs(a.mass_fraction) do T.rel(b.mass_fraction[k], v, 1e-12, name .. ": mass_fraction." .. k) end
+      for k, v in pairs(groups(a)) do
+        if not close(groups(b)[k], v, 1e-12) then
+          T.fail(("%s (%s): %s %.17g, allometric %.17g"):format(name, how, k, v, groups(b)[k]))
+        end
+      end
     end
   end
 end)
 
-T.test("allometric: between two animals every dimensionless value lies between theirs", function()
+-- Half-way in log mass between the goat and the small horse: the body is
+-- interpolated, and each gait with its springs is one neighbour's (the
+-- default) or interpolated too ("blend").
+T.test("allometric: between two animals the body lies between theirs, the gaits and springs are the nearer's", function()
   local g, h = gait.animal "goat", gait.animal "horse_small"
-  local mass = sqrt(g.mass * h.mass)
+  local mass = sqrt(g.mass * h.mass) * 1.01   -- a little nearer the horse
   local b = gait.allometric{ mass = mass }
-  -- log L0 half-way in log mass: the geometric mean of the two legs
-  T.rel(b.leg_length, sqrt(g.leg_length * h.leg_length), 1e-12, "leg length")
-  local gg, gh, gb = interpolated_groups(g), interpolated_groups(h), interpolated_groups(b)
-  local n = 0
+  local c = gait.allometric{ mass = mass, controller = "blend" }
+  local w = math.log(mass / g.mass) / math.log(h.mass / g.mass)
+  T.rel(b.leg_length, math.exp(math.log(g.leg_length) + w * math.log(h.leg_length / g.leg_length)), 1e-12, "leg length")
+  T.equal(c.leg_length, b.leg_length, "the body does not depend on the rule")
+  T.truthy(b.description:find("springs of horse_small", 1, true), b.description)
+  local gg, gh, gb, gc = interpolated_groups(g), interpolated_groups(h), interpolated_groups(b), interpolated_groups(c)
+  local n, m = 0, 0
   for k, v in pairs(gb) do
     if gg[k] and gh[k] then
-      n = n + 1
-      if not between(v, gg[k], gh[k], 1e-12) then T.fail(("%s: %.6g not between %.6g and %.6g"):format(k, v, gg[k], gh[k])) end
-      T.rel(v, 0.5 * (gg[k] + gh[k]), 1e-9, k .. ": half-way")
+      if of_gait(k) then
+        m = m + 1
+        T.rel(v, gh[k], 1e-12, k .. ": the nearer's")
+        T.rel(gc[k], gg[k] + w * (gh[k] - gg[k]), 1e-9, k .. ": blended")
+      else
+        n = n + 1
+        if not between(v, gg[k], gh[k], 1e-12) then T.fail(("%s: %.6g not between %.6g and %.6g"):format(k, v, gg[k], gh[k])) end
+        T.rel(v, gg[k] + w * (gh[k] - gg[k]), 1e-9, k .. ": interpolated")
+        T.rel(gc[k], v, 1e-12, k .. ": the same with the blend")
+      end
     end
   end
-  T.less(20, n, "groups compared")
+  T.less(2, n, "body groups compared")
+  local ns = 0
+  for k, v in pairs(g.shape) do
+    if type(v) == "number" then
+      ns = ns + 1
+      T.rel(b.shape[k], v + w * (h.shape[k] - v), 1e-12, "shape." .. k .. ": interpolated")
+    end
+  end
+  T.less(8, ns, "shape fields compared")
+  T.less(20, m, "gait groups compared")
   for k, v in pairs(b.mass_fraction) do T.truthy(between(v, g.mass_fraction[k], h.mass_fraction[k], 1e-12), k) end
-  -- limb springs: Farley's k_leg times the mean of the two ratios to it
+  local W, Wh = b.mass * G, h.mass * G
   for _, limb in ipairs{ "fore", "hind" } do
-    local ratio = 0.5 * (g[limb].stiffness / (715 * g.mass ^ 0.67) + h[limb].stiffness / (715 * h.mass ^ 0.67))
-    T.rel(b[limb].stiffness, 715 * mass ^ 0.67 * ratio, 1e-12, limb .. ".stiffness")
+    -- the nearer's springs by similarity: k L0 / (M g) kept
+    T.rel(b[limb].stiffness * b.leg_length / W, h[limb].stiffness * h.leg_length / Wh, 1e-12, limb .. ".stiffness")
+    -- blended: Farley's k_leg times the interpolated ratio to it
+    local ratio = g[limb].stiffness / (715 * g.mass ^ 0.67) + w * (h[limb].stiffness / (715 * h.mass ^ 0.67) -
+      g[limb].stiffness / (715 * g.mass ^ 0.67))
+    T.rel(c[limb].stiffness, 715 * mass ^ 0.67 * ratio, 1e-12, limb .. ".stiffness, blended")
   end
 end)
 
@@ -233,6 +269,10 @@ T.test("allometric: outside the stored masses the leg length follows the power l
     -- (the judged speeds follow their own law, tested below)
     ge["trot.speed/U"], ge["gallop.speed/U"] = nil, nil
     for k, v in pairs(ge) do T.rel(gb[k], v, 1e-12, case[1] .. " kg: " .. k .. " from the end animal") end
+    -- the springs too: the end animal's by similarity
+    for _, k in ipairs{ "fore.k L0/(M g)", "hind.k L0/(M g)" } do
+      T.rel(groups(b)[k], groups(gait.animal(case[2]))[k], 1e-12, case[1] .. " kg: " .. k)
+    end
   end
   local b = gait.allometric{ mass = 60, leg_length = 0.6, name = "goat60" }
   T.equal(b.leg_length, 0.6, "a given leg length is kept")
@@ -240,49 +280,49 @@ T.test("allometric: outside the stored masses the leg length follows the power l
 end)
 
 -- Leave-one-out: the atlas without one of the four inner animals, an animal
--- generated at its mass, its trot run without tuning (10 settling + 20
--- measured strides; "ok" is a run that neither fell nor tipped past the
--- pitch limit).
--- Neither way of taking the controllers serves all four inner masses with
--- the stored gaits of 2026-12-24 (doc/animals.md): the blend (the default)
--- fails at the small horse's 134 kg (the goat's and the large horse's
--- trots, blended at weight 0.51, pitch over at 2.4 s; either alone
--- trots), and the nearer neighbour's controller fails at the small dog's
--- 5.09 kg (the large dog's new trot, moved down to it, collapses a leg at
--- 1.7 s; the blend with the chipmunk's trots).  Each mass trots with one
--- of the two; the cases below are those that do.
+-- generated at its mass by the default rule, its trot run without tuning
+-- (10 settling + 20 measured strides; "ok" is a run that neither fell nor
+-- tipped past the pitch limit).  The rule is one for all four: no mass
+-- chooses how it is made.  With the stored gaits of 2026-12-24 the blend
+-- ("blend") falls at the small horse's 134 kg (doc/animals.md), so this
+-- test can fail on the choice of rule, not only on the stored gaits.
 T.test("allometric: leave-one-out, the inner animals' masses trot 20 strides upright untuned", function()
-  local cases = { { "dog_small", "blend" }, { "dog_large", "blend" }, { "goat", "blend" },
-                  { "dog_large", "nearer" }, { "goat", "nearer" }, { "horse_small", "nearer" } }
-  for _, c in ipairs(cases) do
-    local leave, how = c[1], c[2]
+  for _, leave in ipairs{ "dog_small", "dog_large", "goat", "horse_small" } do
     local list = {}
     for _, n in ipairs(gait.paper_animals) do if n ~= leave then list[#list + 1] = n end end
-    local a = gait.allometric{ mass = gait.animal(leave).mass, animals = list, controller = how }
+    local a = gait.allometric{ mass = gait.animal(leave).mass, animals = list }
     T.truthy(not a.description:find(leave, 1, true), leave .. " is not in the atlas")
     local r = a:trot{ strides = 20 }
-    T.equal(r.status, "ok", leave .. " (" .. how .. "): " .. tostring(r.reason))
-    T.less(19, r.measured or #r.strides, leave .. " (" .. how .. "): strides measured")
+    T.equal(r.status, "ok", leave .. ": " .. tostring(r.reason))
+    T.less(19, r.measured or #r.strides, leave .. ": strides measured")
   end
 end)
 
-T.test("allometric: controller = \"nearer\" keeps the nearer neighbour's controller, by similarity", function()
-  local a = gait.allometric{ mass = 60, controller = "nearer" }
-  local b = gait.allometric{ mass = 60 }
+T.test("allometric: each gait and the springs are the nearer neighbour's by similarity; \"blend\" interpolates them", function()
+  local a = gait.allometric{ mass = 60 }
+  local b = gait.allometric{ mass = 60, controller = "blend" }
   T.truthy(a.description:find("between goat and horse_small", 1, true), a.description)
   -- The nearer of the two in log mass.
   local g, h = gait.animal("goat"), gait.animal("horse_small")
-  local nearer = math.abs(math.log(60 / g.mass)) < math.abs(math.log(h.mass / 60)) and g or h
-  T.truthy(a.description:find("controllers of " .. nearer.name, 1, true), a.description)
+  local nearer, other = h, g
+  if math.abs(math.log(60 / g.mass)) < math.abs(math.log(h.mass / 60)) then nearer, other = g, h end
+  T.truthy(a.description:find("gaits and springs of " .. nearer.name, 1, true), a.description)
+  T.truthy(b.description:find("gaits blended", 1, true), b.description)
   local s = gait.scale(nearer, { mass = 60, leg_length = a.leg_length })
-  for _, k in ipairs{ "gain", "fore_target", "delay", "swing_length" } do
+  local o = gait.scale(other, { mass = 60, leg_length = a.leg_length })
+  for _, k in ipairs{ "gain", "fore_target", "delay", "swing_length", "neck_stiffness", "back_stiffness" } do
     T.rel(a.trot[k], s.trot[k], 1e-12, "trot." .. k)
     T.rel(a.gallop[k] or 0, s.gallop[k] or 0, 1e-12, "gallop." .. k)
+    T.truthy(between(b.trot[k], s.trot[k], o.trot[k], 1e-12), "blended trot." .. k)
   end
   T.rel(a.trot.pd.leg, s.trot.pd.leg, 1e-12)
-  T.equal(a.trot.speed, b.trot.speed, "the judged speed is the atlas's, as with the blend")
-  T.equal(a.fore.stiffness, b.fore.stiffness, "the springs are interpolated either way")
-  T.errors(function() gait.allometric{ mass = 60, controller = "mix" } end, 'controller: expected "blend" or "nearer"')
+  T.rel(a.gallop.period, s.gallop.period, 1e-12)
+  T.rel(a.fore.stiffness, s.fore.stiffness, 1e-12, "fore springs by similarity")
+  T.rel(a.hind.stiffness, s.hind.stiffness, 1e-12, "hind springs by similarity")
+  T.truthy(a.fore.stiffness ~= b.fore.stiffness, "the blend's springs differ")
+  T.equal(a.trot.speed, b.trot.speed, "the judged speed is interpolated by either rule")
+  T.equal(a.gallop.speed, b.gallop.speed, "the judged speed is interpolated by either rule")
+  T.errors(function() gait.allometric{ mass = 60, controller = "mix" } end, 'controller: expected "nearer" or "blend"')
 end)
 
 T.test("allometric: bad arguments are refused naming the argument", function()
