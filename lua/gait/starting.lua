@@ -95,7 +95,8 @@ table.sort(table1_order, function(x, y) return x.mass < y.mass end)
 local function farley(mass) return 715 * mass ^ 0.67 end
 
 -- Table 1's row for an animal of mass M and leg length L0 that is not one
--- of its six, the way gait.allometric makes an animal: each value in the
+-- of its six, the way gait.allometric's "blend" makes an animal (the rows
+-- are one table's numbers, not gaits searched apart): each value in the
 -- units of its own size (limb springs over Farley's k_leg, speeds over
 -- sqrt(g L0), trunk stiffnesses over M g L0) interpolated in log mass
 -- between the two rows about M, and outside them the end row's; the
