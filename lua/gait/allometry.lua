@@ -375,7 +375,7 @@ if ok and type(help) == "table" and help.register then
     "ones by (M'/M)(L0'/L0), gains by (M'/M)/sqrt(L0'/L0), dt too; a missing size follows the other\n" ..
     "at the animal's density.")
   pcall(help.register, "gait.allometric", "a = gait.allometric{ mass = kg [, leg_length = m] [, name =] [, animals =] [, controller = \"nearer\" | \"blend\"] }",
-    "an animal of any mass in 0.02-2000 kg, interpolated in log mass between the stored ones (doc/animals.md)",
+    "an animal of any mass in 0.02-2000 kg: the body interpolated in log mass between the stored ones, each gait the nearer's (doc/animals.md)",
     "Outside the stored masses: L0 by their power law, each gait's judged speed by the power law of their speeds\n" ..
     "(Table 1's), anchored at the end animal.  A leg_length more than 4.64 x from the law (density 100 x) is refused.\n" ..
     "controller = \"nearer\" (default): each gait and the limb springs from the nearer neighbour, by similarity, the body\n" ..
