@@ -112,3 +112,47 @@ T.test("gait_batch_step, one step at a time, is gait_step on each lane", functio
     end
   end
 end)
+
+-- The goat's stored trot under its controller (gait_run), from starts of
+-- different speeds and heights, so that the lanes' touchdowns, lift-offs
+-- and controller events fall in different steps: each run on the batch
+-- (gait_run_batch: the controller's force per lane at each stage, its
+-- guards per lane at the step's ends) equals gait_run alone, bit for bit:
+-- the final state and every stride's record.
+local goat = gait.animal "goat"
+local gm = gait.quadruped(goat, { gait = "trot" })
+local P = goat.trot
+local starts = {}
+for k = 1, 11 do
+  starts[k] = { speed = P.start.speed * (1 + 0.004 * k), height = P.start.height * (1 + 0.006 * k), vy = P.start.vy }
+end
+
+T.test("controlled runs on a batch equal gait_run alone, bit for bit, at every width", function()
+  local ref = B.runs(gm, "trot", P, { starts = starts, strides = 5, dt = goat.dt, batch = false })
+  local events = 0
+  for k = 1, #starts do
+    T.equal(ref.lanes[k].status, "ok", "lane " .. k)
+    T.equal(ref.lanes[k].strides, 5, "lane " .. k .. ": strides")
+    T.less(1, ref.lanes[k].time, "lane " .. k .. ": over a second simulated")
+    events = events + ref.lanes[k].events
+    if k > 1 then T.less(0, math.abs(ref.lanes[k].time - ref.lanes[1].time), "lane " .. k .. " runs its own time") end
+  end
+  T.less(40 * #starts, events, "touchdowns, lift-offs and controller events in every lane")
+  for _, w in ipairs(widths) do
+    local r = B.runs(gm, "trot", P, { starts = starts, strides = 5, dt = goat.dt, width = w })
+    T.equal(r.width, w)
+    for k = 1, #starts do
+      local what = string.format("width %d (%s), lane %d", w, r.isa, k)
+      local x, y = r.lanes[k], ref.lanes[k]
+      T.equal(x.hash, y.hash, what .. ": state and strides")
+      T.equal(x.status, y.status, what)
+      T.equal(x.steps, y.steps, what .. ": steps")
+      T.equal(x.events, y.events, what .. ": events")
+      T.equal(x.time, y.time, what .. ": time")
+    end
+    if w > 1 then
+      T.less(0.9 * (r.batched + r.scalar), r.batched, "width " .. w .. ": most lane steps batched")
+      T.less(0, r.mixed, "width " .. w .. ": steps with events in some lanes and not others")
+    end
+  end
+end)

@@ -9,9 +9,12 @@
  * lanes stays scalar and per lane.  A lane whose step the batch would
  * take otherwise than the scalar step goes to the scalar step itself,
  * from the state it had: one that crosses an event in the step (located
- * there), settles a contact at its start, is not finite at its end, or
- * has a controller or the adaptive integrator.  So results do not depend
- * on how simulations were batched, or whether they were.
+ * there, a controller's guard too), settles a contact at its start, is
+ * not finite at its end, has the adaptive integrator or a controller that
+ * reads the workspace (gait_control.batchable).  A controller's force is
+ * called per lane at each stage, from the lane's own stage state, as the
+ * scalar evaluation calls it.  So results do not depend on how
+ * simulations were batched, or whether they were.
  *
  * The widths are compiled for their instruction sets (target attributes)
  * and chosen when the batch is made, from what the processor has and how
@@ -46,6 +49,12 @@ typedef struct gait__bctx {
      * the end state, the last stage's joint forces, the step's work */
     double *fp0, *fp1, *fv1, *o1, *x1, *tau, work[GAIT__BATCH_MAX];
     int finite[GAIT__BATCH_MAX];
+    /* lanes under a controller: its force called (forced, anyforce: some
+     * lane's), its kinematics written back (kout); each lane's start time
+     * and (2 nq, lane-major) the stage state the force is called on */
+    int anyforce;
+    unsigned char forced[GAIT__BATCH_MAX], kout[GAIT__BATCH_MAX];
+    double t0[GAIT__BATCH_MAX], *sq;
 } gait__bctx;
 
 #if defined(__x86_64__) && defined(__GNUC__) && defined(__has_attribute) && !defined(GAIT_NO_BATCH_ISA)
@@ -163,7 +172,8 @@ struct gait_batch {
     double *hs, *stops;
     int *rk, *idx, *r;
     int cap;
-    double *g0, *g1;               /* nfoot: a lane's guards */
+    double *g0, *g1;               /* nfoot + gcap: a lane's guards */
+    int gcap;
     long batched, scalar, mixed;
 };
 
@@ -177,6 +187,7 @@ void gait_batch_free(gait_batch *b)
     free(b->hs);
     free(b->rk);
     free(b->g0);
+    free(b->c.sq);
     gait_data_free(b->proto);
     free(b);
 }
@@ -205,7 +216,8 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
     b->c.fp0 = malloc((L * (6 * nf + 2 + 3 * nq)) * sizeof(double));
     b->g0 = malloc(2 * nf * sizeof *b->g0);
     b->g1 = b->g0 ? b->g0 + nf : NULL;
-    int ok = b->proto && b->c.down && b->c.fp0 && b->g0;
+    b->c.sq = malloc(L * 2 * nq * sizeof *b->c.sq);
+    int ok = b->proto && b->c.down && b->c.fp0 && b->g0 && b->c.sq;
     if (ok) {
         gait__bctx *c = &b->c;
         c->pw = GAIT__W(b->proto);
@@ -243,12 +255,14 @@ void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *m
     if (mixed) *mixed = b->mixed;
 }
 
+static int guarded(const gait_data *d) { return d->control.guard && d->control.nguard > 0; }
+
 /* The lanes the arithmetic may take: the scalar step would do nothing
  * else than what it repeats. */
 static int passive(const gait_batch *b, const gait_data *d)
 {
-    return d->m == b->m && d->integrator == GAIT_RK4 && !d->control.force &&
-           !(d->control.guard && d->control.nguard > 0);
+    return d->m == b->m && d->integrator == GAIT_RK4 &&
+           (d->control.batchable || (!d->control.force && !guarded(d)));
 }
 
 /* The contact guards of ground.c at the feet fp (2 nfoot). */
@@ -271,6 +285,13 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
     const int nq = m->nq, nf = m->nfoot;
     c->nl = n;
     c->anydown = 0;
+    c->anyforce = 0;
+    for (int l = 0; l < n; l++) {
+        c->forced[l] = d[l]->control.force != NULL;
+        c->kout[l] = c->forced[l] || guarded(d[l]);
+        c->anyforce |= c->forced[l];
+        c->t0[l] = d[l]->t;
+    }
     for (int f = 0; f < nf; f++) {
         c->down[f] = 0;
         for (int l = 0; l < n; l++) c->down[f] |= d[l]->contact[f].active != 0;
@@ -304,7 +325,14 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         int fired = 0;
         ground_guards(m, dl, c->fp0 + l * 2 * nf, g0);
         ground_guards(m, dl, c->fp1 + l * 2 * nf, g1);
-        for (int f = 0; f < nf; f++) fired |= g0[f] < 0 && g1[f] >= 0;
+        int ng = nf;
+        if (guarded(dl)) {
+            /* the controller's, at the step's ends, as guards_at takes them */
+            ng += dl->control.nguard;
+            dl->control.guard(dl->control.ctx, m, dl, dl->t, dl->q, dl->qd, g0 + nf);
+            dl->control.guard(dl->control.ctx, m, dl, dl->t + hl[l], x1, x1 + nq, g1 + nf);
+        }
+        for (int f = 0; f < ng; f++) fired |= g0[f] < 0 && g1[f] >= 0;
         if ((scalar >> l & 1) || fired || !c->finite[l]) {
             rc[l] = gait__step(m, dl, h[l], stop[l]);
             b->scalar++;
@@ -327,7 +355,9 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         memcpy(w->footv, c->fv1 + l * 2 * nf, 2 * (size_t)nf * sizeof *w->footv);
         gait__ground_slip(m, dl);
         gait__ground_forces(m, dl);
-        w->kin_valid = 0;
+        /* finish wrote a controlled lane's kinematics (of x1) */
+        if (c->kout[l]) memcpy(w->kq, x1, 2 * (size_t)nq * sizeof *x1);
+        w->kin_valid = c->kout[l];
         rc[l] = GAIT_OK;
         b->batched++;
     }
@@ -354,6 +384,23 @@ static void round_step(gait_batch *b, gait_data **d, int n, const double *h, con
             k = 0;
         }
     }
+}
+
+/* The guard buffers for the lanes d[0..n-1], grown once. */
+static int grow_guards(gait_batch *b, gait_data *const *d, int n)
+{
+    int need = 0;
+    for (int i = 0; i < n; i++)
+        if (guarded(d[i]) && d[i]->control.nguard > need) need = d[i]->control.nguard;
+    if (need <= b->gcap) return GAIT_OK;
+    const int nf = b->m->nfoot;
+    double *g = malloc(2 * (size_t)(nf + need) * sizeof *g);
+    if (!g) return GAIT_ENOMEM;
+    free(b->g0);
+    b->g0 = g;
+    b->g1 = g + nf + need;
+    b->gcap = need;
+    return GAIT_OK;
 }
 
 /* The buffers of a call on n lanes, grown once, never in the loop. */
@@ -411,6 +458,7 @@ int gait_batch_step(gait_batch *b, gait_data *const *d, int n, int *rc)
     if (n <= 0) return n == 0 ? GAIT_OK : GAIT_EINVAL;
     if (grow(b, n)) return GAIT_ENOMEM;
     if (bad_lanes(b, d, n)) return GAIT_EINVAL;
+    if (grow_guards(b, d, n)) return GAIT_ENOMEM;
     int *r = b->r;
     for (int i = 0; i < n; i++) {
         b->todo[i] = d[i];
@@ -440,6 +488,7 @@ int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, 
     if (n <= 0) return n == 0 ? GAIT_OK : GAIT_EINVAL;
     if (grow(b, n)) return GAIT_ENOMEM;
     if (bad_lanes(b, d, n)) return GAIT_EINVAL;
+    if (grow_guards(b, d, n)) return GAIT_ENOMEM;
     int *r = b->r, *slot = b->idx, *rk = b->rk;
     const int W = b->im->width;
     int next = 0, k = 0;

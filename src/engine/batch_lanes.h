@@ -31,7 +31,7 @@ typedef struct {
 
 typedef struct {
     BN(lbody) *b;
-    VD *x0, *x1, *xt, *ka, *k2, *k3, *k4, *tau, *stiff, *fp, *fv, *o, *pw;
+    VD *x0, *x1, *xt, *ka, *k2, *k3, *k4, *tau, *act, *stiff, *fp, *fv, *o, *pw;
 } BN(lwork);
 
 #define BFN BATTR static
@@ -41,7 +41,7 @@ static size_t BN(ws_bytes)(const gait_model *m, int nspring)
 {
     const size_t nq = (size_t)m->nq, nf = (size_t)m->nfoot;
     return (size_t)m->nbody * sizeof(BN(lbody)) +
-           (2 * nq * 6 + nq * 2 + (size_t)nspring + 4 * nf + 2 + 4) * sizeof(VD);
+           (2 * nq * 6 + nq * 3 + (size_t)nspring + 4 * nf + 2 + 4) * sizeof(VD);
 }
 
 static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *w)
@@ -57,6 +57,7 @@ static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *
     w->k3 = p; p += 2 * nq;
     w->k4 = p; p += 2 * nq;
     w->tau = p; p += nq;
+    w->act = p; p += nq;
     w->stiff = p; p += nspring;
     w->fp = p; p += 2 * nf;
     w->fv = p; p += 2 * nf;
@@ -425,10 +426,33 @@ BIN void BN(aba)(const gait_model *m, const gait__work *pw, BN(lwork) *w, const 
     }
 }
 
-/* gait__forward_at for a passive lane: ground forces (per lane, by
- * ground.c's own function), joint springs and dampers, the passes, and
- * the power of every force but gravity into *power. */
-BIN void BN(eval)(const gait__bctx *c, BN(lwork) *w, const VD *q, const VD *qd, VD *qdd, VD *power)
+/* The controllers' joint forces at RK4 stage `stage`, as gait__forward_at
+ * takes them: per lane, at the lane's own stage state and time, into its
+ * act (zeroed first), then onto the vectors (lanes with none: 0). */
+BIN void BN(actuate)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, const VD *qd)
+{
+    const gait_model *m = c->m;
+    const int nq = m->nq;
+    for (int l = 0; l < c->nl; l++) {
+        if (!c->forced[l]) continue;
+        gait_data *d = c->lane[l];
+        double *x = c->sq + l * 2 * nq, *act = GAIT__W(d)->act;
+        for (int i = 0; i < nq; i++) { x[i] = q[i][l]; x[nq + i] = qd[i][l]; }
+        const double t = c->t0[l], h = c->h[l], h2 = 0.5 * h;
+        memset(act, 0, (size_t)nq * sizeof *act);
+        d->control.force(d->control.ctx, m, d, stage == 0 ? t : stage == 3 ? t + h : t + h2, x, x + nq, act);
+    }
+    for (int l = 0; l < BW; l++) {
+        const int k = l < c->nl ? l : 0;
+        const double *act = c->forced[k] ? GAIT__W(c->lane[k])->act : NULL;
+        for (int i = 0; i < nq; i++) w->act[i][l] = act ? act[i] : 0.0;
+    }
+}
+
+/* gait__forward_at on the lanes: ground forces (per lane, by ground.c's
+ * own function), the controllers' forces, joint springs and dampers, the
+ * passes, and the power of every force but gravity into *power. */
+BIN void BN(eval)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, const VD *qd, VD *qdd, VD *power)
 {
     const gait_model *m = c->m;
     const gait__work *pw = c->pw;
@@ -455,11 +479,21 @@ BIN void BN(eval)(const gait__bctx *c, BN(lwork) *w, const VD *q, const VD *qd, 
     }
     VD *tau = w->tau;
     const gait__spring *sp = pw->spring;
-    for (int j = 0; j < pw->nspring; j++) {
-        const int a = sp[j].qadr;
-        tau[a] = 0.0 - w->stiff[j] * (q[a] - sp[j].rest) - sp[j].damping * qd[a];
+    if (c->anyforce) {
+        BN(actuate)(c, w, stage, q, qd);
+        const VD *act = w->act;
+        for (int j = 0; j < pw->nspring; j++) {
+            const int a = sp[j].qadr;
+            tau[a] = act[a] - w->stiff[j] * (q[a] - sp[j].rest) - sp[j].damping * qd[a];
+        }
+        for (int j = 0; j < pw->nfreeq; j++) tau[pw->freeq[j]] = act[pw->freeq[j]];
+    } else {
+        for (int j = 0; j < pw->nspring; j++) {
+            const int a = sp[j].qadr;
+            tau[a] = 0.0 - w->stiff[j] * (q[a] - sp[j].rest) - sp[j].damping * qd[a];
+        }
+        for (int j = 0; j < pw->nfreeq; j++) tau[pw->freeq[j]] = (VD){0};
     }
-    for (int j = 0; j < pw->nfreeq; j++) tau[pw->freeq[j]] = (VD){0};
     BN(aba)(m, pw, w, tau, m->gravity, qdd, c->anydown);
     VD p = {0};
     for (int i = 0; i < nq; i++) p += BN(plain)(tau[i] * qd[i]);
@@ -474,6 +508,32 @@ BIN void BN(eval)(const gait__bctx *c, BN(lwork) *w, const VD *q, const VD *qd, 
         }
     }
     *power = p;
+}
+
+/* Lane l's kinematics in w (of its end state) into its data's workspace,
+ * as kinematics (dynamics.c) leaves them: what a controlled run reads
+ * after the step (gait_eval_*, the energy). */
+BIN void BN(kin_out)(const gait_model *m, const BN(lwork) *w, int l, gait_data *d)
+{
+    gait__work *dw = GAIT__W(d);
+    dw->kin_valid = 0;
+    dw->o[0] = w->o[0][l];
+    dw->o[1] = w->o[1][l];
+    for (int i = 0; i < m->nbody; i++) {
+        const BN(lbody) *lb = &w->b[i];
+        gait__bodywork *bw = &dw->b[i];
+        const gait_joint j = m->body[i].joint;
+        bw->th = lb->th[l];
+        bw->cs[0] = lb->c[l]; bw->cs[1] = lb->s[l];
+        bw->p[0] = lb->px[l]; bw->p[1] = lb->py[l];
+        bw->cw[0] = lb->cx[l]; bw->cw[1] = lb->cy[l];
+        bw->v[0] = lb->v0[l]; bw->v[1] = lb->v1[l]; bw->v[2] = lb->v2[l];
+        bw->c[1] = lb->c1[l]; bw->c[2] = lb->c2[l];
+        if (j != GAIT_JOINT_FIXED) {
+            const int r = j == GAIT_JOINT_FREE ? 2 : 0;
+            bw->S[r][1] = lb->S1[l]; bw->S[r][2] = lb->S2[l];
+        }
+    }
 }
 
 /* The lanes' states, stiffnesses and contacts in; the kinematics of x0
@@ -533,17 +593,17 @@ BFN void BN(finish)(gait__bctx *c)
     for (int l = 0; l < BW; l++) h[l] = c->h[l < c->nl ? l : 0];
     const VD *x0 = w.x0, *v0 = w.x0 + n, *kv = v0;
     VD *xt = w.xt, *ka = w.ka, *k2 = w.k2, *k3 = w.k3, *k4 = w.k4, *out = w.x1, *pw = w.pw;
-    BN(eval)(c, &w, x0, v0, ka, &pw[0]);
+    BN(eval)(c, &w, 0, x0, v0, ka, &pw[0]);
     const VD h2 = 0.5 * h;
     for (int i = 0; i < n; i++) { xt[i] = x0[i] + h2 * kv[i]; k2[i] = v0[i] + h2 * ka[i]; }
     BN(kin)(m, &w, xt, k2, 0, c->down);
-    BN(eval)(c, &w, xt, k2, k2 + n, &pw[1]);
+    BN(eval)(c, &w, 1, xt, k2, k2 + n, &pw[1]);
     for (int i = 0; i < n; i++) { xt[i] = x0[i] + h2 * k2[i]; k3[i] = v0[i] + h2 * k2[n + i]; }
     BN(kin)(m, &w, xt, k3, 0, c->down);
-    BN(eval)(c, &w, xt, k3, k3 + n, &pw[2]);
+    BN(eval)(c, &w, 2, xt, k3, k3 + n, &pw[2]);
     for (int i = 0; i < n; i++) { xt[i] = x0[i] + h * k3[i]; k4[i] = v0[i] + h * k3[n + i]; }
     BN(kin)(m, &w, xt, k4, 0, c->down);
-    BN(eval)(c, &w, xt, k4, k4 + n, &pw[3]);
+    BN(eval)(c, &w, 3, xt, k4, k4 + n, &pw[3]);
     const VD h6 = h / 6.0;
     const VD work = h6 * (pw[0] + 2.0 * (pw[1] + pw[2]) + pw[3]);
     for (int i = 0; i < n; i++) out[i] = x0[i] + h6 * (kv[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
@@ -568,6 +628,7 @@ BFN void BN(finish)(gait__bctx *c)
         }
         c->o1[2 * l] = w.o[0][l];
         c->o1[2 * l + 1] = w.o[1][l];
+        if (c->kout[l]) BN(kin_out)(m, &w, l, c->lane[l]);
     }
 }
 

@@ -216,6 +216,11 @@ typedef struct gait_control {
     gait_guard_fn guard;
     gait_event_fn event;
     gait_contact_fn contact;  /* may be NULL */
+    /* 1: force and guard read only their arguments and the discrete state
+     * of d (contacts, stiffnesses, ground, their context), never its
+     * workspace (gait_eval_*), so a batch may call them on its own lanes'
+     * stage states; 0: a batch steps this data by the scalar step. */
+    int batchable;
 } gait_control;
 
 typedef enum { GAIT_RK4, GAIT_ADAPTIVE } gait_integrator;
@@ -277,11 +282,14 @@ void gait_data_copy_state(gait_data *dst, const gait_data *src);
  * (8 with AVX-512, 4 with AVX2, 2 otherwise), and each lane exactly as
  * gait_step and gait_advance step it alone: the same state, time,
  * counters and work to the last bit, however the data are grouped.  A
- * lane the vectors do not take (a controller, the adaptive integrator, a
+ * controller's force is called per lane at each stage, its guards per
+ * lane at the step's ends (control.batchable; else the lane goes
+ * scalar).  A lane the vectors do not take (the adaptive integrator, a
  * step that crosses an event or settles a contact) is stepped by the
- * scalar step for that step.  After a batched step a data's workspace
- * kinematics are not those of its state (gait_kinematics computes them).
- * A batch holds its own workspace: one per thread. */
+ * scalar step for that step.  After a batched step a controlled data's
+ * workspace holds its state's kinematics, as after gait_step; a passive
+ * one's does not (gait_kinematics computes them).  A batch holds its own
+ * workspace: one per thread. */
 typedef struct gait_batch gait_batch;
 
 /* The widths (lanes) this processor runs bit-identically to the scalar

@@ -19,6 +19,9 @@
  *   gait._bench.batch(m, opts) -> { width =, isa =, hashes = {...}, ... }
  *       Many states advanced together by a gait_batch (see b_batch).
  *   gait._bench.widths() -> { w, ... }: the batch widths the processor runs.
+ *   gait._bench.runs(m, "trot" | "gallop", params, opts) -> { lanes = {...}, ... }
+ *       Controlled runs (gait_run) from several starts, together on one
+ *       batch (gait_run_batch) or one by one (see b_runs).
  *   gait._bench.cpus() -> { k, ... }: the CPUs this process may run on
  *       (empty where the system does not say).
  *   gait._bench.pin(k | nil) -> true if the calling thread now runs on CPU
@@ -355,6 +358,107 @@ static int b_batch(lua_State *L)
     return 1;
 }
 
+/* gait._bench.runs(m, gname, params, opts): opts.starts (a list of
+ * {speed =, height =, vy =}: one run each, from gait_controller_start),
+ * strides, settle, dt, width (0: the widest), batch (false: gait_run on
+ * each in turn instead of gait_run_batch).  Returns { width =, isa =,
+ * seconds =, cpu_seconds =, batched =, scalar =, mixed =, lanes = { {
+ * hash =, status =, reason =, strides =, steps =, events =, time = }, ... } }. */
+static int b_runs(lua_State *L)
+{
+    const gait_model *m = lgait_checkmodel(L, 1);
+    const char *gname = luaL_checkstring(L, 2);
+    luaL_checktype(L, 3, LUA_TTABLE);
+    luaL_checktype(L, 4, LUA_TTABLE);
+    gait_ctrl_params p;
+    lgait_read_ctrl_params(L, 3, gname, &p);
+    gait_run_opts o;
+    gait_run_defaults(&o);
+    o.strides = (int)lgait_number_field(L, 4, "runs", "strides", 0, 6);
+    o.settle = (int)lgait_number_field(L, 4, "runs", "settle", 0, 0);
+    const double dt = lgait_number_field(L, 4, "runs", "dt", 0, GAIT_DEFAULT_DT);
+    const int width = (int)lgait_number_field(L, 4, "runs", "width", 0, 0);
+    lua_getfield(L, 4, "batch");
+    const int batched = lua_isnil(L, -1) || lua_toboolean(L, -1);
+    lua_getfield(L, 4, "starts");
+    const int si = lua_gettop(L);
+    luaL_argcheck(L, lua_istable(L, si), 4, "starts: expected a list of starts");
+    const int n = (int)luaL_len(L, si);
+    luaL_argcheck(L, n > 0 && n <= 1024, 4, "starts: expected 1 to 1024 starts");
+    char err[200];
+    if (gait_run_validate(&o, err, sizeof err)) return luaL_error(L, "gait._bench.runs: %s", err);
+    lbbatch *ub = lua_newuserdatauv(L, sizeof *ub, 0);
+    ub->b = NULL;
+    if (luaL_newmetatable(L, "gait.bench_batch")) {
+        lua_pushcfunction(L, lbbatch_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    ub->b = gait_batch_new(m, width, err, sizeof err);
+    if (!ub->b) return luaL_error(L, "gait._bench.runs: %s", err);
+    const int cap = o.settle + o.strides + 1;
+    gait_data **d = lua_newuserdatauv(L, (size_t)n * sizeof *d, 0);
+    gait_controller *c = lua_newuserdatauv(L, (size_t)n * sizeof *c, 0);
+    gait_controller **cp = lua_newuserdatauv(L, (size_t)n * sizeof *cp, 0);
+    gait_run_result *r = lua_newuserdatauv(L, (size_t)n * sizeof *r, 0);
+    gait_run_result **rp = lua_newuserdatauv(L, (size_t)n * sizeof *rp, 0);
+    gait_stride *st = lua_newuserdatauv(L, (size_t)n * (size_t)cap * sizeof *st, 0);
+    lua_createtable(L, n, 0);
+    const int keep = lua_gettop(L);
+    for (int i = 0; i < n; i++) {
+        d[i] = new_data(L, m);
+        lua_rawseti(L, keep, i + 1);
+        if (gait_controller_init(&c[i], m, &p, err, sizeof err)) return luaL_error(L, "gait._bench.runs: %s", err);
+        lua_geti(L, si, i + 1);
+        gait_start s0 = {
+            lgait_number_field(L, -1, "start", "speed", 1, 0), lgait_number_field(L, -1, "start", "vy", 0, 0),
+            lgait_number_field(L, -1, "start", "height", 1, 0),
+        };
+        lua_pop(L, 1);
+        gait_controller_start(&c[i], m, d[i], &s0);
+        d[i]->dt = dt;
+        d[i]->interrupt = &lgait_interrupted;
+        cp[i] = &c[i];
+        memset(&r[i], 0, sizeof r[i]);
+        r[i].cap = cap;
+        r[i].strides = st + (size_t)i * (size_t)cap;
+        rp[i] = &r[i];
+    }
+    int rc = GAIT_OK;
+    double c1 = cpu(), t1 = now();
+    if (batched) rc = gait_run_batch(ub->b, m, d, cp, &o, rp, n);
+    for (int i = 0; !batched && i < n && rc == GAIT_OK; i++) rc = gait_run(m, d[i], &c[i], &o, &r[i]);
+    const double s = now() - t1, cs = cpu() - c1;
+    if (rc != GAIT_OK) return luaL_error(L, "gait._bench.runs: run failed (%d)", rc);
+    long nb, ns, nm;
+    gait_batch_counts(ub->b, &nb, &ns, &nm);
+    lua_createtable(L, 0, 8);
+    lua_pushinteger(L, batched ? gait_batch_width(ub->b) : 1); lua_setfield(L, -2, "width");
+    lua_pushstring(L, batched ? gait_batch_isa(ub->b) : "gait_run"); lua_setfield(L, -2, "isa");
+    lua_pushnumber(L, s); lua_setfield(L, -2, "seconds");
+    lua_pushnumber(L, cs); lua_setfield(L, -2, "cpu_seconds");
+    lua_pushinteger(L, nb); lua_setfield(L, -2, "batched");
+    lua_pushinteger(L, ns); lua_setfield(L, -2, "scalar");
+    lua_pushinteger(L, nm); lua_setfield(L, -2, "mixed");
+    lua_createtable(L, n, 0);
+    for (int i = 0; i < n; i++) {
+        uint64_t h = state_hash(m, d[i]);
+        for (int k = 0; k < r[i].nstride; k++) h = fnv1a(h, &r[i].strides[k], sizeof r[i].strides[k]);
+        lua_createtable(L, 0, 8);
+        push_hash(L, h); lua_setfield(L, -2, "hash");
+        lua_pushstring(L, gait_run_status_name(r[i].status)); lua_setfield(L, -2, "status");
+        lua_pushstring(L, r[i].reason); lua_setfield(L, -2, "reason");
+        lua_pushinteger(L, r[i].nstride); lua_setfield(L, -2, "strides");
+        lua_pushinteger(L, d[i]->steps); lua_setfield(L, -2, "steps");
+        lua_pushinteger(L, d[i]->events); lua_setfield(L, -2, "events");
+        lua_pushnumber(L, r[i].time); lua_setfield(L, -2, "time");
+        lua_pushnumber(L, r[i].energy_error); lua_setfield(L, -2, "energy_error");
+        lua_rawseti(L, -2, i + 1);
+    }
+    lua_setfield(L, -2, "lanes");
+    return 1;
+}
+
 /* gait._bench.widths() -> { w, ... }: the batch widths this processor
  * runs, widest first (1, the scalar step, always). */
 static int b_widths(lua_State *L)
@@ -495,6 +599,7 @@ void lgait_open_bench(lua_State *L)
         {"hash", b_hash},
         {"batch", b_batch},
         {"widths", b_widths},
+        {"runs", b_runs},
         {NULL, NULL}
     };
     luaL_newlib(L, fns);

@@ -496,6 +496,7 @@ void gait_controller_hook(gait_controller *c, gait_data *d)
     d->control.event = gait_controller_event;
     d->control.contact = gait_controller_contact;
     d->control.nguard = gait_controller_nguard(c);
+    d->control.batchable = 1;
 }
 
 void gait_controller_start(gait_controller *c, const gait_model *m, gait_data *d,

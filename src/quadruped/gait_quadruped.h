@@ -265,7 +265,10 @@ typedef struct gait_ctrl_impl {
                   const double *q, const double *qd, double *g);
     void (*event)(gait_controller *c, const gait_model *m, gait_data *d, int which);
     /* tau: the forces added into it (NULL: none); pw: the actuators'
-     * positive power added into it (NULL: none), from the same torques. */
+     * positive power added into it (NULL: none), from the same torques.
+     * force and guard read q, qd, t and d's discrete state, never d's
+     * workspace (gait_eval_*): a batch calls them on its lanes' stage
+     * states (gait_control.batchable). */
     void (*force)(const gait_controller *c, const gait_model *m, const gait_data *d,
                   const double *q, const double *qd, double *tau, double *pw);
     void (*step)(gait_controller *c, const gait_model *m, gait_data *d);   /* may be NULL */
@@ -636,5 +639,7 @@ typedef struct gait_measured {
 int gait_run_measured(const gait_model *m, gait_data *d, gait_controller *c,
                       const gait_measured_opts *o, gait_stride *strides, int cap,
                       gait_measured *r, char *err, size_t errlen);
+
+#include "quadruped/gait_run.h"  /* the run in pieces, batched runs */
 
 #endif /* GAIT_QUADRUPED_H */

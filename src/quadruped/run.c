@@ -9,32 +9,14 @@
  */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "quadruped/gait_quadruped.h"
 #include "engine/internal.h"
 
-/* A stance in progress: where its record lives and what it has seen. */
-typedef struct {
-    int active;
-    int stride;              /* index of the stride whose record it fills, -1: none */
-    double com_touchdown, com_min;
-    double angle_min, angle_max;
-    double t_touchdown;
-} stance_track;
-
-typedef struct {
-    gait_controller *c;
-    gait_run_result *r;
-    const gait_model *m;
-    int current;             /* stride being recorded, -1 before the first */
-    stance_track st[GAIT_NLEG];
-    double swing_depth[GAIT_NLEG];    /* deepest below ground of each swinging foot */
-    double liftoff_depth[GAIT_NLEG];  /* below ground at its last lift-off: a damped
-                                         ground lets go of a rising foot still inside it */
-    double t_air;            /* start of the current aerial phase, -1 if on the ground */
-    double t_last_stride;
-} run_ctx;
+typedef gait__stance_track stance_track;
+typedef gait_run_state run_ctx;
 
 void gait_run_defaults(gait_run_opts *o)
 {
@@ -286,38 +268,38 @@ static const char *fallen(run_ctx *x, const gait_data *d, const gait_run_opts *o
     return NULL;
 }
 
-int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
-             const gait_run_opts *o, gait_run_result *r)
+int gait_run_begin(gait_run_state *s, const gait_model *m, gait_data *d, gait_controller *c,
+                   const gait_run_opts *o, gait_run_result *r)
 {
-    run_ctx x;
-    memset(&x, 0, sizeof x);
-    x.c = c;
-    x.r = r;
-    x.m = m;
-    x.current = -1;
-    x.t_air = d->t;
-    x.t_last_stride = d->t;
+    memset(s, 0, sizeof *s);
+    s->c = c;
+    s->r = r;
+    s->m = m;
+    s->d = d;
+    s->o = o;
+    s->current = -1;
+    s->t_air = d->t;
+    s->t_last_stride = d->t;
     r->status = GAIT_RUN_OK;
     r->reason[0] = 0;
     r->nstride = 0;
-    d->control.ctx = &x;
+    d->control.ctx = s;
     d->control.force = run_force;
     d->control.guard = run_guard;
     d->control.event = run_event;
     d->control.contact = run_contact;
     d->control.nguard = gait_controller_nguard(c);
+    d->control.batchable = 1;   /* run_force and run_guard only pass the controller's on */
 
-    gait_energy_watch ew;
-    gait_energy_watch_start(&ew, m, d);
-    const int want = o->settle + o->strides;
-    int disturbed = 0;
-    long n = 0;
-    double next_sample = d->t;
-    if (o->sample) { o->sample(o->sample_ctx, m, d); next_sample += o->sample_dt; }
+    gait_energy_watch_start(&s->ew, m, d);
+    s->want = o->settle + o->strides;
+    s->next_sample = d->t;
+    if (o->sample) { o->sample(o->sample_ctx, m, d); s->next_sample += o->sample_dt; }
     /* The actuators' positive work, by the trapezoid between step ends
      * (the power is a function of the state, so no stage sums are
      * needed); a step goes to the stride it began in. */
-    double power = gait_controller_positive_power(c, m, d), t_prev = d->t;
+    s->power = gait_controller_positive_power(c, m, d);
+    s->t_prev = d->t;
     /* A controller that failed as the run started (its start decision)
      * runs no step. */
     const char *failed = gait_controller_failure(c);
@@ -325,60 +307,144 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
         r->status = d->interrupt && *d->interrupt ? GAIT_RUN_INTERRUPTED : GAIT_RUN_ERROR;
         snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", failed, d->t);
     }
-    while (!failed && x.current < want) {
-        const int began_in = x.current;
-        gait_controller_prestep(c, m, d);
-        int rc = gait_step(m, d);
-        if (rc == GAIT_ENOMEM) return rc;
-        /* A controller that failed in this step: its reason, before the
-         * state it may have spoiled is judged. */
-        if ((failed = gait_controller_failure(c))) {
-            r->status = d->interrupt && *d->interrupt ? GAIT_RUN_INTERRUPTED : GAIT_RUN_ERROR;
-            snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", failed, d->t);
-            break;
-        }
-        const double p1 = gait_controller_positive_power(c, m, d);
-        gait_stride *ws = stride_at(&x, began_in);
-        if (ws) ws->positive_work += gait_positive_work_step(power, p1, d->t - t_prev);
-        power = p1;
-        t_prev = d->t;
-        /* The energy balance first: a blow-up breaks it before speeds
-         * run away. */
-        char broken[200];
-        const char *runaway = gait_energy_reason(&ew, m, d, rc, o->energy_tolerance, broken, sizeof broken);
-        if (!runaway) runaway = gait_runaway_reason(m, d, c, rc);
-        if (runaway) {
-            r->status = GAIT_RUN_DIVERGED;
-            snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s", runaway, d->t);
-            break;
-        }
-        watch(&x, d);
-        if (o->sample && d->t >= next_sample) {
-            o->sample(o->sample_ctx, m, d);
-            next_sample += o->sample_dt;
-        }
-        if (!disturbed && ((o->disturb_stride > 0 && x.current + 1 >= o->disturb_stride) ||
-                           (o->disturb_time >= 0 && d->t >= o->disturb_time))) {
-            d->ground.stiffness *= o->disturb_ground;
-            d->ground.stiffness_x *= o->disturb_ground;
-            disturbed = 1;
-        }
-        char buf[120];
-        const char *why = fallen(&x, d, o, buf, sizeof buf);
-        if (why) {
-            r->status = GAIT_RUN_FELL;
-            snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", why, d->t);
-            break;
-        }
-        if (++n % 256 == 0 && d->interrupt && *d->interrupt) {
-            r->status = GAIT_RUN_INTERRUPTED;
-            snprintf(r->reason, sizeof r->reason, "interrupted at t = %.4g s", d->t);
-            break;
-        }
+    s->done = failed || s->current >= s->want;
+    return s->done;
+}
+
+void gait_run_before_step(gait_run_state *s)
+{
+    s->began_in = s->current;
+    gait_controller_prestep(s->c, s->m, s->d);
+}
+
+/* The checks after a step; 1 when the run stops there. */
+static int after_step(run_ctx *x, int rc)
+{
+    const gait_model *m = x->m;
+    gait_data *d = x->d;
+    gait_controller *c = x->c;
+    gait_run_result *r = x->r;
+    const gait_run_opts *o = x->o;
+    /* A controller that failed in this step: its reason, before the
+     * state it may have spoiled is judged. */
+    const char *failed = gait_controller_failure(c);
+    if (failed) {
+        r->status = d->interrupt && *d->interrupt ? GAIT_RUN_INTERRUPTED : GAIT_RUN_ERROR;
+        snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", failed, d->t);
+        return 1;
     }
-    r->time = d->t;
-    r->energy_error = ew.on ? ew.worst : NAN;
-    if (r->nstride > r->cap) r->nstride = r->cap;
-    gait_controller_hook(c, d);
+    const double p1 = gait_controller_positive_power(c, m, d);
+    gait_stride *ws = stride_at(x, x->began_in);
+    if (ws) ws->positive_work += gait_positive_work_step(x->power, p1, d->t - x->t_prev);
+    x->power = p1;
+    x->t_prev = d->t;
+    /* The energy balance first: a blow-up breaks it before speeds
+     * run away. */
+    char broken[200];
+    const char *runaway = gait_energy_reason(&x->ew, m, d, rc, o->energy_tolerance, broken, sizeof broken);
+    if (!runaway) runaway = gait_runaway_reason(m, d, c, rc);
+    if (runaway) {
+        r->status = GAIT_RUN_DIVERGED;
+        snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s", runaway, d->t);
+        return 1;
+    }
+    watch(x, d);
+    if (o->sample && d->t >= x->next_sample) {
+        o->sample(o->sample_ctx, m, d);
+        x->next_sample += o->sample_dt;
+    }
+    if (!x->disturbed && ((o->disturb_stride > 0 && x->current + 1 >= o->disturb_stride) ||
+                          (o->disturb_time >= 0 && d->t >= o->disturb_time))) {
+        d->ground.stiffness *= o->disturb_ground;
+        d->ground.stiffness_x *= o->disturb_ground;
+        x->disturbed = 1;
+    }
+    char buf[120];
+    const char *why = fallen(x, d, o, buf, sizeof buf);
+    if (why) {
+        r->status = GAIT_RUN_FELL;
+        snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", why, d->t);
+        return 1;
+    }
+    if (++x->n % 256 == 0 && d->interrupt && *d->interrupt) {
+        r->status = GAIT_RUN_INTERRUPTED;
+        snprintf(r->reason, sizeof r->reason, "interrupted at t = %.4g s", d->t);
+        return 1;
+    }
+    return x->current >= x->want;
+}
+
+int gait_run_after_step(gait_run_state *s, int step_rc, int *done)
+{
+    if (step_rc == GAIT_ENOMEM) { *done = s->done = 1; return GAIT_ENOMEM; }
+    *done = s->done = after_step(s, step_rc);
     return GAIT_OK;
+}
+
+void gait_run_end(gait_run_state *s)
+{
+    gait_run_result *r = s->r;
+    r->time = s->d->t;
+    r->energy_error = s->ew.on ? s->ew.worst : NAN;
+    if (r->nstride > r->cap) r->nstride = r->cap;
+    gait_controller_hook(s->c, s->d);
+}
+
+int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
+             const gait_run_opts *o, gait_run_result *r)
+{
+    gait_run_state s;
+    int done = gait_run_begin(&s, m, d, c, o, r);
+    while (!done) {
+        gait_run_before_step(&s);
+        if (gait_run_after_step(&s, gait_step(m, d), &done) != GAIT_OK) return GAIT_ENOMEM;
+    }
+    gait_run_end(&s);
+    return GAIT_OK;
+}
+
+/* At most a batch width of runs go at once, so that the batch's
+ * workspace stays that of one group (its end kinematics serve the next
+ * step); one that ends leaves (the others keep their order) and the next
+ * waiting run takes its place.  Each run sees the steps gait_run would
+ * take, and no more. */
+int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait_controller *const *c,
+                   const gait_run_opts *o, gait_run_result *const *r, int n)
+{
+    if (n <= 0) return n == 0 ? GAIT_OK : GAIT_EINVAL;
+    for (int i = 0; i < n; i++)
+        if (!d[i] || d[i]->m != m) return GAIT_EINVAL;
+    const int W = gait_batch_width(b);
+    gait_run_state *s = malloc((size_t)n * sizeof *s);
+    gait_data **live = malloc((size_t)W * sizeof *live);
+    int *idx = malloc(2 * (size_t)W * sizeof *idx), rc = GAIT_OK;
+    if (!s || !live || !idx) { rc = GAIT_ENOMEM; goto out; }
+    int *src = idx + W, k = 0, next = 0;
+    for (;;) {
+        while (k < W && next < n) {
+            if (gait_run_begin(&s[next], m, d[next], c[next], o, r[next])) gait_run_end(&s[next]);
+            else idx[k++] = next;
+            next++;
+        }
+        if (!k) break;
+        for (int j = 0; j < k; j++) {
+            gait_run_before_step(&s[idx[j]]);
+            live[j] = d[idx[j]];
+            src[j] = GAIT_ENOMEM;   /* unless the batch steps it */
+        }
+        if (gait_batch_step(b, live, k, src) == GAIT_EINVAL) { rc = GAIT_EINVAL; break; }
+        int kk = 0;
+        for (int j = 0; j < k; j++) {
+            int done;
+            if (gait_run_after_step(&s[idx[j]], src[j], &done) != GAIT_OK) { rc = GAIT_ENOMEM; goto out; }
+            if (done) gait_run_end(&s[idx[j]]);
+            else idx[kk++] = idx[j];
+        }
+        k = kk;
+    }
+out:
+    free(s);
+    free(live);
+    free(idx);
+    return rc;
 }

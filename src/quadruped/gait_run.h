@@ -1,0 +1,59 @@
+/*
+ * gait_run.h: a controlled run in pieces, and many runs of one model in
+ * lock-step on one batch (run.c).  Included by gait_quadruped.h.
+ */
+#ifndef GAIT_RUN_H
+#define GAIT_RUN_H
+
+#include "quadruped/gait_quadruped.h"
+
+/* A stance in progress: where its record lives and what it has seen. */
+typedef struct gait__stance_track {
+    int active;
+    int stride;              /* index of the stride whose record it fills, -1: none */
+    double com_touchdown, com_min;
+    double angle_min, angle_max;
+    double t_touchdown;
+} gait__stance_track;
+
+/* One run in progress (its fields are run.c's).  The data's control
+ * points at it: it stays in place from gait_run_begin to gait_run_end. */
+typedef struct gait_run_state {
+    const gait_model *m;
+    gait_data *d;
+    gait_controller *c;
+    const gait_run_opts *o;
+    gait_run_result *r;
+    int current;             /* stride being recorded, -1 before the first */
+    gait__stance_track st[GAIT_NLEG];
+    double swing_depth[GAIT_NLEG];    /* deepest below ground of each swinging foot */
+    double liftoff_depth[GAIT_NLEG];  /* below ground at its last lift-off: a damped
+                                         ground lets go of a rising foot still inside it */
+    double t_air;            /* start of the current aerial phase, -1 if on the ground */
+    double t_last_stride;
+    gait_energy_watch ew;
+    int want, disturbed, began_in, done;
+    long n;
+    double next_sample, power, t_prev;
+} gait_run_state;
+
+/* gait_run is gait_run_begin, then while the run is not done
+ * gait_run_before_step, gait_step and gait_run_after_step with the step's
+ * result, then gait_run_end.  begin returns 1 when the run is done before
+ * any step (its controller failed as it started), else 0; after_step sets
+ * *done and returns GAIT_OK, or GAIT_ENOMEM (the run is then abandoned). */
+int gait_run_begin(gait_run_state *s, const gait_model *m, gait_data *d, gait_controller *c,
+                   const gait_run_opts *o, gait_run_result *r);
+void gait_run_before_step(gait_run_state *s);
+int gait_run_after_step(gait_run_state *s, int step_rc, int *done);
+void gait_run_end(gait_run_state *s);
+
+/* gait_run on each of d[0..n-1] (distinct data of b's model) with c[i],
+ * o and r[i], the runs stepped together by b (gait_batch_step), a run
+ * that ends leaving the others: each result bit-identical to gait_run's.
+ * Returns GAIT_OK, GAIT_EINVAL (data not of b's model, or one twice) or
+ * GAIT_ENOMEM. */
+int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait_controller *const *c,
+                   const gait_run_opts *o, gait_run_result *const *r, int n);
+
+#endif
