@@ -544,6 +544,47 @@ section("8. Batched step: the quadruped's lanes in vectors (gait_batch), one thr
   return rows
 end)
 
+-- gait.search's evaluations per second on one thread, its candidates in
+-- the lanes of a batch (the default) and one by one (batch = false),
+-- repetitions of the two interleaved on one CPU: section 4's 30-stride
+-- trots of the small horse, one generation of 24, and the thread's CPU
+-- time (the search runs on the calling thread).  The two must find the
+-- same best candidate and cost (tests/batch.lua checks it too).
+section("9. Batched search: 30-stride horse_small trots per second, one thread, with and without the batch", function()
+  local a = gait.animal "horse_small"
+  local params = { gain = { 0.9 * a.trot.gain, 1.1 * a.trot.gain }, hip_target = { 0.9 * a.trot.hip_target, 1.1 * a.trot.hip_target } }
+  local cpus = B.cpus()
+  local pinned = #cpus > 1 and B.pin(cpus[1])
+  local P = 24
+  local function one(batch)
+    local c0 = B.cpu()
+    local s = gait.search(a, "trot", { params = params, population = P, generations = 1, seed = 1, threads = 1,
+                                       quiet = true, batch = batch })
+    return B.cpu() - c0, s
+  end
+  local ts, tb, ss, sb = {}, {}, nil, nil
+  for r = 1, math.max(1, reps // 2) do
+    ts[r], ss = one(false)
+    tb[r], sb = one(true)
+  end
+  B.pin(nil)
+  local same = ss.cost == sb.cost
+  for k, v in pairs(ss.params) do same = same and sb.params[k] == v end
+  if not same then results.deterministic = false end
+  local rs, rb = P / median(ts), P / median(tb)
+  results.lines = {
+    string.format("batched search evaluations/s on one thread  %.3g", rb),
+    string.format("batched search speed-up over one by one  %.2fx", rb / rs),
+  }
+  return {
+    { "one by one (batch = false)", fmt_si(rs, 3), "eval/s", string.format("CPU time %s s", spread(ts, 1)) },
+    { "in a batch's lanes", fmt_si(rb, 3), "eval/s", string.format("%d lanes; CPU time %s s", B.widths()[1], spread(tb, 1)) },
+    { "same best candidate and cost", same and "yes" or "NO", "", string.format("cost %.6g", sb.cost) },
+    { "target: 2.5x one by one", rb / rs >= 2.5 and "met" or "NOT met", "",
+      string.format("%.3gx; %s", rb / rs, pinned and ("pinned to CPU " .. cpus[1]) or "not pinned") },
+  }
+end)
+
 -- ---- report ---------------------------------------------------------------
 
 print(string.format("gait %s benchmark: medians of %d repetitions, one thread.", gait.version, reps))

@@ -156,3 +156,28 @@ T.test("controlled runs on a batch equal gait_run alone, bit for bit, at every w
     end
   end
 end)
+
+-- gait.search evaluates a generation's candidates in the lanes of a batch
+-- per thread (gait_evaluator_group): the same costs to the last bit as
+-- one by one (batch = false), so the same best candidate, cost and
+-- history, on one thread and on two.
+T.test("a search with the batch gives the same best candidate and cost as without it", function()
+  local o = { population = 12, generations = 2, strides = 4, settle = 1, quiet = true, seed = 3 }
+  local function search(batch, threads)
+    local p = { batch = batch, threads = threads }
+    for k, v in pairs(o) do p[k] = v end
+    return gait.search(goat, "trot", p)
+  end
+  local s0 = search(false, 1)
+  T.less(0, s0.cost, "a cost")
+  for _, threads in ipairs({ 1, 2 }) do
+    local s = search(true, threads)
+    local what = threads .. " thread(s)"
+    T.equal(s.cost, s0.cost, what .. ": best cost")
+    T.equal(s.evaluations, s0.evaluations, what .. ": evaluations")
+    for k, v in pairs(s0.params) do T.equal(s.params[k], v, what .. ": best " .. k) end
+    for g = 1, #s0.history do
+      for k, v in pairs(s0.history[g]) do T.equal(s.history[g][k], v, what .. ": generation " .. g .. " " .. k) end
+    end
+  end
+end)

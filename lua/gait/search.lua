@@ -18,7 +18,9 @@
 --       cycle costs +1..2, a stable one +0.1 max|multiplier|), strict
 --       (true: aim at the strict acceptance, gait.acceptance, with margins:
 --       valid_strict, walls at its bounds, a slope from its aims inward;
---       src/analysis/objective.c).
+--       src/analysis/objective.c), batch (false: run the candidates one by
+--       one rather than in the lanes of a batch, gait_run_batch; the same
+--       costs to the last bit, only slower).
 -- A Lua controller (a[g].controller, the path of its .lua file) is
 -- searched too: every thread loads the file in a Lua state of its own, and
 -- "controller_params.k" names a parameter it declares (its declared range
@@ -100,6 +102,7 @@ local known = {
   settle = true, speed = true, k_leg = true, w_speed = true, w_k_leg = true, target = true, stall = true,
   checkpoint = true, resume = true, quiet = true, elite = true, tournament = true, crossover = true,
   mutation = true, sigma = true, stop_after = true, stability = true, force = true, strict = true,
+  batch = true,
 }
 
 -- Canonical text of a value: tables with sorted keys, numbers with all
@@ -162,6 +165,7 @@ function M.search(a, g, opts)
   o.elite, o.tournament, o.crossover = opts.elite, opts.tournament, opts.crossover
   o.mutation, o.sigma, o.stop_after = opts.mutation, opts.sigma, opts.stop_after
   o.force = opts.force
+  o.batch = opts.batch
   -- The C layer checks these too, but its message would name this file.
   for _, k in ipairs{ "population", "generations", "seed", "threads", "stall", "stop_after", "elite", "tournament",
                       "crossover", "mutation", "sigma", "target" } do
@@ -199,7 +203,7 @@ local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.search", "s = gait.search(animal, \"trot\"|\"gallop\", opts)",
     "genetic-algorithm search for periodic running (seeded, threaded, checkpointed)",
-    "opts: params = {name = {lo, hi}} (names as gait.parameter_slot's; a Lua controller's declared ones as \"controller_params.k\", its file loaded in each thread's own Lua state), population, generations, seed, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict (aim at gait.acceptance with margins), checkpoint, resume, force, quiet")
+    "opts: params = {name = {lo, hi}} (names as gait.parameter_slot's; a Lua controller's declared ones as \"controller_params.k\", its file loaded in each thread's own Lua state), population, generations, seed, threads, strides, settle, speed, k_leg, w_speed, w_k_leg, stability, strict (aim at gait.acceptance with margins), checkpoint, resume, force, quiet, batch (false: candidates one by one, not in a batch's lanes; the same result)")
   pcall(help.register, "gait.wall_clock", "t = gait.wall_clock()",
     "seconds on the monotonic clock, for timing in wall time (os.clock is CPU time, summed over threads)")
   pcall(help.register, "gait.code_class", "class = gait.code_class()",

@@ -16,6 +16,8 @@
 /* Cost of the parameter vector x (n entries, physical units).  ctx is the
  * calling thread's own context: evaluations run in parallel. */
 typedef double (*gait_cost_fn)(void *ctx, const double *x, int n);
+/* The costs of count candidates x[i n .. i n + n - 1] into costs[i]. */
+typedef void (*gait_cost_many_fn)(void *ctx, const double *x, int count, int n, double *costs);
 
 typedef struct gait_ga_progress {
     int generation, generations;
@@ -57,10 +59,17 @@ typedef struct gait_ga_opts {
     int part, parts;
     void (*share)(void *ctx, double *costs, int count);
     void *share_ctx;
+    /* Optional: the costs of up to `group` candidates per call, on the
+     * threads' contexts (a candidate's cost as cost's, so grouping does
+     * not change the search); NULL or group < 2: one at a time. */
+    gait_cost_many_fn cost_many;
+    int group;
 } gait_ga_opts;
 
 /* At most this many evaluation threads (the caller gives a context each). */
 #define GAIT_GA_MAX_THREADS 64
+/* At most this many candidates per call of cost_many. */
+#define GAIT_GA_MAX_GROUP 64
 
 void gait_ga_defaults(gait_ga_opts *o);
 /* GAIT_OK, or GAIT_EINVAL naming the first bad option, what it expects and
@@ -247,6 +256,21 @@ int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out);
 
 /* gait_cost_fn over an evaluator (ctx). */
 double gait_objective_cost(void *ctx, const double *x, int n);
+
+/* Evaluators for up to size candidates at once, their runs stepped
+ * together on one batch of the given width (0: the widest;
+ * gait_run_batch): each candidate's evaluation is gait_evaluate's to the
+ * last bit.  One per thread.  NULL with a message in err. */
+typedef struct gait_evaluator_group gait_evaluator_group;
+gait_evaluator_group *gait_evaluator_group_new(const gait_objective *o, int size, int width, char *err,
+                                               size_t errlen);
+void gait_evaluator_group_free(gait_evaluator_group *g);
+int gait_evaluator_group_size(const gait_evaluator_group *g);
+/* gait_evaluate on x[i n .. i n + n - 1] into out[i], i < count <= size;
+ * returns GAIT_OK or the first candidate's error. */
+int gait_evaluate_group(gait_evaluator_group *g, const double *x, int count, gait_evaluation *out);
+/* gait_cost_many_fn over a group (ctx). */
+void gait_objective_costs(void *ctx, const double *x, int count, int n, double *costs);
 
 /* ------------------------------------------------------------------------
  * Limit cycles and stability (cycle.c)

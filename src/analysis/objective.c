@@ -159,6 +159,9 @@ struct gait_evaluator {
     gait_cycle_result cycle;     /* scratch of the stability check (large: kept off the stack) */
     gait_cycle_orbit orbit;
     gait_snapshot from;          /* where the candidate's run left it, at the section */
+    gait_ctrl_params p;          /* the candidate's parameters, start and springs */
+    gait_start s;
+    double fk, hk;
 };
 
 gait_evaluator *gait_evaluator_new(const gait_objective *o, char *err, size_t errlen)
@@ -206,28 +209,53 @@ static double grade(double x, double whole)
     return 0.05 + 0.95 * sqrt(fmin(1, fmax(x, 0) / whole));
 }
 
-int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
+/* Candidate x readied in e for its run: its controller started, its
+ * springs set, the run's buffers.  Else (a parameter outside its domain,
+ * bad options) out holds its cost and the result is returned. */
+static int prepare(gait_evaluator *e, const double *x, gait_evaluation *out)
 {
     const gait_objective *o = e->o;
-    gait_ctrl_params p;
-    gait_start s;
-    double fk, hk;
     memset(out, 0, sizeof *out);
-    gait_objective_apply(o, x, &p, &s, &fk, &hk);
+    gait_objective_apply(o, x, &e->p, &e->s, &e->fk, &e->hk);
     char err[160];
-    if (gait_controller_init_impl(&e->c, o->m, &p, o->impl, e->host, err, sizeof err) != GAIT_OK || !(fk > 0) ||
-        !(hk > 0)) {
+    if (gait_controller_init_impl(&e->c, o->m, &e->p, o->impl, e->host, err, sizeof err) != GAIT_OK ||
+        !(e->fk > 0) || !(e->hk > 0)) {
         out->cost = 1e6;  /* a parameter outside its domain: the worst finite cost */
         return GAIT_EINVAL;
     }
-    gait_controller_start(&e->c, o->m, e->d, &s);
-    set_limb_stiffness(&e->c, e->d, fk, hk);
+    gait_controller_start(&e->c, o->m, e->d, &e->s);
+    set_limb_stiffness(&e->c, e->d, e->fk, e->hk);
     e->d->interrupt = o->interrupt;
-    gait_measured *r = &e->last;
-    if (gait_run_measured(o->m, e->d, &e->c, &o->measure, e->strides, e->cap, r, err, sizeof err) != GAIT_OK) {
+    if (gait_run_measured_begin(e->d, &o->measure, e->strides, e->cap, &e->last, err, sizeof err) != GAIT_OK) {
+        out->cost = 1e6;
+        return GAIT_ENOMEM;   /* as gait_run_measured's failure always was */
+    }
+    return GAIT_OK;
+}
+
+static int score(gait_evaluator *e, gait_evaluation *out);
+
+int gait_evaluate(gait_evaluator *e, const double *x, gait_evaluation *out)
+{
+    int rc = prepare(e, x, out);
+    if (rc) return rc;
+    if (gait_run(e->o->m, e->d, &e->c, &e->o->measure.run, &e->last.run) != GAIT_OK) {
         out->cost = 1e6;
         return GAIT_ENOMEM;
     }
+    return score(e, out);
+}
+
+/* The candidate's finished run in e measured, judged and scored. */
+static int score(gait_evaluator *e, gait_evaluation *out)
+{
+    const gait_objective *o = e->o;
+    const gait_ctrl_params p = e->p;
+    const gait_start s = e->s;
+    const double fk = e->fk, hk = e->hk;
+    char err[160];
+    gait_measured *r = &e->last;
+    gait_run_measured_judge(o->m, &e->c, &o->measure, r);
     const int want = o->measure.run.settle + o->measure.run.strides;
     out->status = r->run.status;
     out->strides = r->run.nstride;
@@ -393,4 +421,106 @@ double gait_objective_cost(void *ctx, const double *x, int n)
     gait_evaluation ev;
     gait_evaluate(ctx, x, &ev);
     return ev.cost;
+}
+
+/* ---- candidates in lanes --------------------------------------------------- */
+
+struct gait_evaluator_group {
+    const gait_objective *o;
+    gait_batch *b;
+    int size;
+    gait_evaluator **e;          /* size: one per candidate of a call */
+    gait_data **d;               /* the runs of a call */
+    gait_controller **c;
+    gait_run_result **r;
+    int *slot;                   /* the evaluator of each run */
+    gait_evaluation *outs;       /* size: gait_objective_costs' scratch */
+};
+
+void gait_evaluator_group_free(gait_evaluator_group *g)
+{
+    if (!g) return;
+    for (int i = 0; g->e && i < g->size; i++) gait_evaluator_free(g->e[i]);
+    free(g->e);
+    free(g->d);
+    free(g->c);
+    free(g->r);
+    free(g->slot);
+    free(g->outs);
+    gait_batch_free(g->b);
+    free(g);
+}
+
+gait_evaluator_group *gait_evaluator_group_new(const gait_objective *o, int size, int width, char *err,
+                                               size_t errlen)
+{
+    if (size < 1 || size > 4096) {
+        gait__fail(err, errlen, "group: expected 1 to 4096 candidates, got %d", size);
+        return NULL;
+    }
+    gait_evaluator_group *g = calloc(1, sizeof *g);
+    if (!g) { gait__fail(err, errlen, "out of memory"); return NULL; }
+    g->o = o;
+    g->size = size;
+    const size_t k = (size_t)size;
+    g->e = calloc(k, sizeof *g->e);
+    g->d = malloc(k * sizeof *g->d);
+    g->c = malloc(k * sizeof *g->c);
+    g->r = malloc(k * sizeof *g->r);
+    g->slot = malloc(k * sizeof *g->slot);
+    g->outs = malloc(k * sizeof *g->outs);
+    if (!g->e || !g->d || !g->c || !g->r || !g->slot || !g->outs) {
+        gait_evaluator_group_free(g);
+        gait__fail(err, errlen, "out of memory");
+        return NULL;
+    }
+    if (!(g->b = gait_batch_new(o->m, width, err, errlen))) {
+        gait_evaluator_group_free(g);
+        return NULL;
+    }
+    for (int i = 0; i < size; i++) {
+        if (!(g->e[i] = gait_evaluator_new(o, err, errlen))) {
+            gait_evaluator_group_free(g);
+            return NULL;
+        }
+    }
+    return g;
+}
+
+int gait_evaluator_group_size(const gait_evaluator_group *g) { return g->size; }
+
+int gait_evaluate_group(gait_evaluator_group *g, const double *x, int count, gait_evaluation *out)
+{
+    if (count < 0 || count > g->size) return GAIT_EINVAL;
+    const int n = g->o->n;
+    int k = 0;
+    for (int i = 0; i < count; i++) {
+        gait_evaluator *e = g->e[i];
+        if (prepare(e, x + (size_t)i * (size_t)n, &out[i]) != GAIT_OK) continue;
+        g->d[k] = e->d;
+        g->c[k] = &e->c;
+        g->r[k] = &e->last.run;
+        g->slot[k++] = i;
+    }
+    if (gait_run_batch(g->b, g->o->m, g->d, g->c, &g->o->measure.run, g->r, k) != GAIT_OK) {
+        for (int j = 0; j < k; j++) out[g->slot[j]].cost = 1e6;
+        return GAIT_ENOMEM;
+    }
+    int rc = GAIT_OK;
+    for (int j = 0; j < k; j++) {
+        const int i = g->slot[j];
+        int r = score(g->e[i], &out[i]);
+        if (r && !rc) rc = r;
+    }
+    return rc;
+}
+
+void gait_objective_costs(void *ctx, const double *x, int count, int n, double *costs)
+{
+    gait_evaluator_group *g = ctx;
+    for (int i0 = 0; i0 < count; i0 += g->size) {
+        const int k = count - i0 < g->size ? count - i0 : g->size;
+        gait_evaluate_group(g, x + (size_t)i0 * (size_t)n, k, g->outs);
+        for (int j = 0; j < k; j++) costs[i0 + j] = g->outs[j].cost;
+    }
 }

@@ -87,11 +87,45 @@ static void to_physical(const gait_ga_opts *o, const double *u, double *x)
     for (int k = 0; k < o->n; k++) x[k] = o->lo[k] + u[k] * (o->hi[k] - o->lo[k]);
 }
 
+/* The width of one thread's share of xbuf: a group of physical vectors
+ * and their costs. */
+static int group_of(const gait_ga_opts *o) { return o->cost_many && o->group > 1 ? o->group : 1; }
+static size_t xbuf_per_thread(const gait_ga_opts *o) { return (size_t)group_of(o) * (size_t)(o->n + 1); }
+
+/* Groups of consecutive candidates (of this part) per call of cost_many. */
+static void eval_groups(eval_job *j, int worker)
+{
+    const gait_ga_opts *o = j->o;
+    const int G = group_of(o), n = o->n;
+    double *x = j->x + (size_t)worker * xbuf_per_thread(o), *c = x + (size_t)G * (size_t)n;
+    int idx[GAIT_GA_MAX_GROUP];
+    for (;;) {
+        pthread_mutex_lock(&j->lock);
+        int k = j->next;
+        j->next += G;
+        pthread_mutex_unlock(&j->lock);
+        int m = 0;
+        for (int q = 0; q < G; q++) {
+            int i = j->part + (k + q) * j->parts;
+            if (i >= j->count) break;
+            to_physical(o, j->genes + (size_t)i * (size_t)n, x + (size_t)m * (size_t)n);
+            idx[m++] = i;
+        }
+        if (!m) break;
+        o->cost_many(j->ctx[worker], x, m, n, c);
+        for (int q = 0; q < m; q++) j->costs[idx[q]] = isnan(c[q]) ? INFINITY : c[q];
+    }
+}
+
 static void *eval_worker(void *p)
 {
     eval_arg *a = p;
     eval_job *j = a->job;
-    double *x = j->x + (size_t)a->worker * (size_t)j->o->n;
+    if (group_of(j->o) > 1) {
+        eval_groups(j, a->worker);
+        return NULL;
+    }
+    double *x = j->x + (size_t)a->worker * xbuf_per_thread(j->o);
     for (;;) {
         pthread_mutex_lock(&j->lock);
         int k = j->next++;
@@ -284,7 +318,8 @@ int gait_ga_validate(const gait_ga_opts *o, char *err, size_t errlen)
         (rc = check_real("sigma", o->sigma, 0, 1, 1, "a fraction of the range", err, errlen)) ||
         (rc = check_count("threads", o->threads, 1, GAIT_GA_MAX_THREADS, "", err, errlen)) ||
         (rc = check_count("stall", o->stall, 0, 1000000, " (0: never)", err, errlen)) ||
-        (rc = check_count("stop_after", o->stop_after, 0, 1000000, " (0: no limit)", err, errlen)))
+        (rc = check_count("stop_after", o->stop_after, 0, 1000000, " (0: no limit)", err, errlen)) ||
+        (o->cost_many && (rc = check_count("group", o->group, 0, GAIT_GA_MAX_GROUP, "", err, errlen))))
         return rc;
     if (!(o->eta >= 0 && isfinite(o->eta)))
         return gait__fail(err, errlen, "eta: expected a finite distribution index >= 0, got %g", o->eta);
@@ -314,7 +349,7 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
     double *costs = malloc((size_t)P * sizeof *costs);
     ranked *order = malloc((size_t)P * sizeof *order);
     ranked *rank_of = malloc((size_t)P * sizeof *rank_of);
-    double *xbuf = malloc((size_t)(o->threads > 0 ? o->threads : 1) * n * sizeof *xbuf);
+    double *xbuf = malloc((size_t)(o->threads > 0 ? o->threads : 1) * xbuf_per_thread(o) * sizeof *xbuf);
     double *hist = malloc((size_t)o->generations * 3 * sizeof *hist);
     int rc = GAIT_OK, lock = -1;
     char lock_path[PATH_MAX];

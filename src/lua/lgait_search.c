@@ -156,14 +156,16 @@ static void push_result(lua_State *L, const gait_ga_result *r, int n)
 /* Scratch owned by a userdata, so an error anywhere frees it. */
 typedef struct {
     gait_evaluator *ev[GAIT_GA_MAX_THREADS];
-    int nev;
+    gait_evaluator_group *grp[GAIT_GA_MAX_THREADS];
+    int nev, ngrp;
     double *buf, *hist;
 } search_scratch;
 
 static void free_evaluators(search_scratch *s)
 {
     for (int i = 0; i < s->nev; i++) gait_evaluator_free(s->ev[i]);
-    s->nev = 0;
+    for (int i = 0; i < s->ngrp; i++) gait_evaluator_group_free(s->grp[i]);
+    s->nev = s->ngrp = 0;
 }
 
 static int scratch_gc(lua_State *L)
@@ -307,11 +309,30 @@ static int l_search(lua_State *L)
     sc->hist = malloc((size_t)(3 * o.generations) * sizeof *sc->hist);
     if (!sc->hist) return luaL_error(L, "search: out of memory");
 
+    /* opts.batch (default true): each thread's candidates run in lanes of
+     * one batch, a group of two batch widths at a time (a run that ends
+     * early leaves its lane to the next).  A Lua controller's runs go one
+     * by one: its host decides on its own state. */
+    lua_getfield(L, O, "batch");
+    const int batch = (lua_isnil(L, -1) || lua_toboolean(L, -1)) && !obj.hosts;
+    lua_pop(L, 1);
+    int widths[8];
+    const int group = batch && gait_batch_widths(widths, 8) > 1 ? 2 * widths[0] : 0;
     for (int t = 0; t < o.threads; t++) {
         char why[600];
-        sc->ev[t] = gait_evaluator_new(&obj, why, sizeof why);
-        if (!sc->ev[t]) return lgait_error(L, "gait.search: %s", why);
-        sc->nev = t + 1;
+        if (group) {
+            sc->grp[t] = gait_evaluator_group_new(&obj, group, 0, why, sizeof why);
+            if (!sc->grp[t]) return lgait_error(L, "gait.search: %s", why);
+            sc->ngrp = t + 1;
+        } else {
+            sc->ev[t] = gait_evaluator_new(&obj, why, sizeof why);
+            if (!sc->ev[t]) return lgait_error(L, "gait.search: %s", why);
+            sc->nev = t + 1;
+        }
+    }
+    if (group) {
+        o.cost_many = gait_objective_costs;
+        o.group = group;
     }
     gait_ga_result r;
     memset(&r, 0, sizeof r);
@@ -319,7 +340,7 @@ static int l_search(lua_State *L)
     r.history = sc->hist;
     char err[1024];
     lgait_interrupted = 0;
-    int rc = gait_ga_run(&o, gait_objective_cost, (void **)sc->ev, &r, err, sizeof err);
+    int rc = gait_ga_run(&o, gait_objective_cost, group ? (void **)sc->grp : (void **)sc->ev, &r, err, sizeof err);
     if (r.status == GAIT_GA_INTERRUPTED) lgait_consume_interrupt(L);
     /* The evaluators' own Lua states (a Lua controller's) go now, not at
      * the next collection. */

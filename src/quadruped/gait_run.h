@@ -56,4 +56,12 @@ void gait_run_end(gait_run_state *s);
 int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait_controller *const *c,
                    const gait_run_opts *o, gait_run_result *const *r, int n);
 
+/* gait_run_measured in pieces (policy.c): begin checks o and readies d
+ * and r (as gait_run_measured does before its run), judge measures and
+ * judges r once its run is over. */
+int gait_run_measured_begin(gait_data *d, const gait_measured_opts *o, gait_stride *strides, int cap,
+                            gait_measured *r, char *err, size_t errlen);
+void gait_run_measured_judge(const gait_model *m, const gait_controller *c, const gait_measured_opts *o,
+                             gait_measured *r);
+
 #endif

@@ -137,9 +137,8 @@ int gait_measured_validate(const gait_measured_opts *o, char *err, size_t errlen
     return GAIT_OK;
 }
 
-int gait_run_measured(const gait_model *m, gait_data *d, gait_controller *c,
-                      const gait_measured_opts *o, gait_stride *strides, int cap,
-                      gait_measured *r, char *err, size_t errlen)
+int gait_run_measured_begin(gait_data *d, const gait_measured_opts *o, gait_stride *strides, int cap,
+                            gait_measured *r, char *err, size_t errlen)
 {
     memset(r, 0, sizeof *r);
     for (int k = 0; k < 3; k++) r->p[k] = r->change[k] = NAN;
@@ -153,8 +152,12 @@ int gait_run_measured(const gait_model *m, gait_data *d, gait_controller *c,
     d->tolerance = o->tolerance;
     r->run.cap = cap;
     r->run.strides = strides;
-    if (gait_run(m, d, c, &o->run, &r->run) != GAIT_OK) return gait__fail(err, errlen, "run: out of memory");
+    return GAIT_OK;
+}
 
+void gait_run_measured_judge(const gait_model *m, const gait_controller *c, const gait_measured_opts *o,
+                             gait_measured *r)
+{
     const gait_run_result *run = &r->run;
     r->first = run->nstride > o->run.settle ? o->run.settle : 0;
     r->n = run->nstride - r->first;
@@ -168,5 +171,15 @@ int gait_run_measured(const gait_model *m, gait_data *d, gait_controller *c,
     if (r->n >= 3) r->periodicity = gait_periodicity(s, r->n, o->alpha, o->rel_tol, r->p, r->change);
     r->periodic = r->complete && r->periodicity == 1;
     r->valid = r->have_measures && r->measures.valid;
+}
+
+int gait_run_measured(const gait_model *m, gait_data *d, gait_controller *c,
+                      const gait_measured_opts *o, gait_stride *strides, int cap,
+                      gait_measured *r, char *err, size_t errlen)
+{
+    int rc = gait_run_measured_begin(d, o, strides, cap, r, err, errlen);
+    if (rc) return rc;
+    if (gait_run(m, d, c, &o->run, &r->run) != GAIT_OK) return gait__fail(err, errlen, "run: out of memory");
+    gait_run_measured_judge(m, c, o, r);
     return GAIT_OK;
 }
