@@ -181,3 +181,43 @@ T.test("a search with the batch gives the same best candidate and cost as withou
     end
   end
 end)
+
+-- With stability the candidates' certificates start where their batched
+-- runs left them: those end states must be gait_run's to the last bit too.
+T.test("a search with stability, near the stored trot, is the same with and without the batch", function()
+  if os.getenv("GAIT_SANITIZED") == "1" then
+    T.skip("8 certified 30-stride trots twice under the sanitizers: the plain run checks it")
+  end
+  local g = goat.trot.gain
+  local function search(batch)
+    return gait.search(goat, "trot", { params = { gain = { 0.97 * g, 1.03 * g } }, population = 8, generations = 1,
+      threads = 1, quiet = true, stability = true, batch = batch })
+  end
+  local s0, s1 = search(false), search(true)
+  T.less(s0.cost, 1, "a stable, valid, periodic best (the certificate ran)")
+  T.equal(s1.cost, s0.cost, "best cost")
+  T.equal(s1.params.gain, s0.params.gain, "best gain")
+end)
+
+-- The certificate's finite-difference columns: each Jacobian worker maps
+-- its columns in the lanes of its own batch (quad_map_many); each map is
+-- gait_cycle_map's, so the fixed point, the Jacobian and the multipliers
+-- are the same to the last bit, on 1 and 2 threads.
+T.test("gait.cycle's Jacobian columns in a batch give the same multipliers as one by one", function()
+  local ref = gait.cycle(goat, "trot", { threads = 1, batch = false })
+  T.truthy(ref.found, "the goat's trot has a cycle")
+  T.less(4, #ref.multipliers, "multipliers")
+  for _, threads in ipairs({ 1, 2 }) do
+    local c = gait.cycle(goat, "trot", { threads = threads })
+    local what = threads .. " thread(s)"
+    T.equal(c.found, ref.found, what)
+    T.equal(c.residual, ref.residual, what .. ": residual")
+    T.equal(c.period, ref.period, what .. ": period")
+    T.equal(c.evaluations, ref.evaluations, what .. ": maps")
+    T.equal(c.max_multiplier, ref.max_multiplier, what .. ": max |multiplier|")
+    for i, mu in ipairs(ref.multipliers) do
+      T.equal(c.multipliers[i].re, mu.re, what .. ": multiplier " .. i .. " (re)")
+      T.equal(c.multipliers[i].im, mu.im, what .. ": multiplier " .. i .. " (im)")
+    end
+  end
+end)

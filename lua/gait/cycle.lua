@@ -26,7 +26,9 @@
 -- validity checks, default 4), speed (start speed), pitch_limit,
 -- multipliers (how DP is taken at the fixed point: "central", the default
 -- and the certificate, 2n maps; "one-sided", n maps, what a search's
--- stability check uses).
+-- stability check uses), batch (false: the Jacobian's maps one by one
+-- rather than in the lanes of a batch per thread; the same multipliers to
+-- the last bit, only slower).
 local core = require "gait.core"
 local controller = require "gait.controller"
 local quadruped = require "gait.quadruped"
@@ -40,6 +42,7 @@ local known_opts = {
   settle = true, state = true, section = true, returns = true, fd_step = true, tolerance = true,
   max_iter = true, threads = true, dt = true, check_strides = true, speed = true, pitch_limit = true,
   multipliers = true,
+  batch = true,   -- false: the Jacobian's maps one by one, not in a batch's lanes (the same multipliers)
 }
 
 M.known_opts = known_opts
@@ -179,7 +182,7 @@ local ok, help = pcall(require, "gait.help")
 if ok and help.register then
   pcall(help.register, "gait.cycle", "c = gait.cycle(animal, \"trot\"|\"gallop\", opts)",
     "finds the gait's limit cycle (Newton on the stride return map) and its Floquet multipliers",
-    "opts: settle, state, section, returns, fd_step, tolerance, max_iter, threads, dt, check_strides, multipliers.\n" ..
+    "opts: settle, state, section, returns, fd_step, tolerance, max_iter, threads, dt, check_strides, multipliers, batch.\n" ..
     "c.found, c.residual, c.period, c.multipliers, c.max_multiplier, c.stable, c.valid;\n" ..
     "c:apply(animal) starts later runs on the cycle; gait.run(a, g, {state = c.run_state}).\n" ..
     "Under a Lua controller: one thread, the touchdown section, c.run_state.held its held actions; from a given state one return settles first.")

@@ -295,6 +295,11 @@ void gait_objective_costs(void *ctx, const double *x, int count, int n, double *
  * x (a fall, no return, another discrete state), with a reason. */
 typedef int (*gait_map_fn)(void *ctx, const double *x, double *px, double *period,
                            char *reason, size_t reasonlen);
+/* count maps at once, x and px count x n, each as gait_map_fn's: failed[i]
+ * nonzero with its reason at reason + i reasonlen.  Returns GAIT_OK, or an
+ * error when it could not map at all. */
+typedef int (*gait_map_many_fn)(void *ctx, int count, const double *x, double *px, int *failed,
+                                char *reason, size_t reasonlen);
 
 /* How the Jacobian DP of the multipliers is taken at the fixed point:
  * central differences (2n maps, error O(h^2)) are the certificate; a search
@@ -308,6 +313,10 @@ typedef struct gait_shoot_opts {
     int threads;              /* workers for the Jacobian, at most the contexts given (default 2) */
     gait_multipliers multipliers;  /* default GAIT_MULTIPLIERS_CENTRAL */
     const volatile sig_atomic_t *interrupt;  /* may be NULL */
+    /* Optional (NULL: map, one at a time): a Jacobian worker's maps in one
+     * call on many_ctx[worker], each as map's, so J is the same. */
+    gait_map_many_fn map_many;
+    void *const *many_ctx;
 } gait_shoot_opts;
 
 void gait_shoot_defaults(gait_shoot_opts *o);
@@ -421,6 +430,8 @@ typedef struct gait_cycle_opts {
      * thread-safe: with a host, shoot.threads must be 1. */
     const gait_ctrl_impl *impl;
     const gait_action_host *host;
+    int no_batch;             /* 1: the Jacobian's maps one by one, not in a batch's
+                                 lanes (the same multipliers; without a host they batch) */
 } gait_cycle_opts;
 
 void gait_cycle_defaults(gait_cycle_opts *o);

@@ -48,52 +48,126 @@ static int crossed(gait_section s, const gait_controller *c, section_marks *k)
     return hit;
 }
 
+/* A run to the section in progress: gait_run_to_section's loop in pieces,
+ * so that many can step together on a batch (the Jacobian's columns). */
+typedef struct {
+    const gait_model *m;
+    gait_data *d;
+    gait_controller *c;
+    gait_section s;
+    int returns, hits;
+    double max_time, pitch_limit, t0;
+    section_marks k;
+    gait_energy_watch ew;
+    long steps;
+    char *reason;
+    size_t reasonlen;
+} section_run;
+
+static void section_begin(section_run *r, const gait_model *m, gait_data *d, gait_controller *c, gait_section s,
+                          int returns, double max_time, double pitch_limit, char *reason, size_t reasonlen)
+{
+    r->m = m;
+    r->d = d;
+    r->c = c;
+    r->s = gait_section_resolve(s, c->p.gait);
+    r->returns = returns;
+    r->hits = 0;
+    r->max_time = max_time;
+    r->pitch_limit = pitch_limit;
+    r->reason = reason;
+    r->reasonlen = reasonlen;
+    marks_of(c, &r->k);
+    r->t0 = d->t;
+    gait_energy_watch_start(&r->ew, m, d);
+    r->steps = 0;
+}
+
+/* After a step that returned rc: 1 when the run failed (its reason set),
+ * 0 when it has made its returns, -1 to go on. */
+static int section_after(section_run *r, int rc)
+{
+    const gait_model *m = r->m;
+    gait_data *d = r->d;
+    gait_controller *c = r->c;
+    char *reason = r->reason;
+    const size_t reasonlen = r->reasonlen;
+    char buf[120];
+    const char *failed = gait_controller_failure(c);
+    if (failed) {
+        snprintf(reason, reasonlen, "%s at t = %.4g s", failed, d->t);
+        return 1;
+    }
+    /* A run stops as gait_run stops one: the energy balance, then a
+     * runaway state, then a fall. */
+    char broken[200];
+    const char *runaway = rc == GAIT_ENOMEM ? "out of memory"
+                          : gait_energy_reason(&r->ew, m, d, rc, GAIT_ENERGY_TOLERANCE, broken, sizeof broken);
+    if (!runaway) runaway = gait_runaway_reason(m, d, c, rc);
+    if (runaway) {
+        snprintf(reason, reasonlen, "%s at t = %.6g s", runaway, d->t);
+        return 1;
+    }
+    r->hits += crossed(r->s, c, &r->k);
+    /* The step's kinematics are current: gait_step ends with them.  A
+     * fall is judged as in any run (gait_fall_reason). */
+    const char *why = gait_fall_reason(m, d, c, r->pitch_limit, buf, sizeof buf);
+    if (why) { snprintf(reason, reasonlen, "%s at t = %.4g s", why, d->t); return 1; }
+    if (d->t - r->t0 > r->max_time) {
+        snprintf(reason, reasonlen, "no return to the %s section within %.3g s", gait_section_name(r->s), r->max_time);
+        return 1;
+    }
+    if (++r->steps % 256 == 0 && d->interrupt && *d->interrupt) {
+        snprintf(reason, reasonlen, "interrupted at t = %.4g s", d->t);
+        return 1;
+    }
+    return r->hits >= r->returns ? 0 : -1;
+}
+
 int gait_run_to_section(const gait_model *m, gait_data *d, gait_controller *c, gait_section s,
                         int returns, double max_time, double pitch_limit,
                         char *reason, size_t reasonlen)
 {
-    s = gait_section_resolve(s, c->p.gait);
-    section_marks k;
-    marks_of(c, &k);
-    const double t0 = d->t;
-    gait_energy_watch ew;
-    gait_energy_watch_start(&ew, m, d);
-    int hits = 0;
-    long steps = 0;
-    char buf[120];
-    while (hits < returns) {
+    section_run r;
+    section_begin(&r, m, d, c, s, returns, max_time, pitch_limit, reason, reasonlen);
+    if (r.hits >= r.returns) return 0;
+    for (;;) {
         gait_controller_prestep(c, m, d);
-        int rc = gait_step(m, d);
-        const char *failed = gait_controller_failure(c);
-        if (failed) {
-            snprintf(reason, reasonlen, "%s at t = %.4g s", failed, d->t);
-            return 1;
-        }
-        /* A run stops as gait_run stops one: the energy balance, then a
-         * runaway state, then a fall. */
-        char broken[200];
-        const char *runaway = rc == GAIT_ENOMEM ? "out of memory"
-                              : gait_energy_reason(&ew, m, d, rc, GAIT_ENERGY_TOLERANCE, broken, sizeof broken);
-        if (!runaway) runaway = gait_runaway_reason(m, d, c, rc);
-        if (runaway) {
-            snprintf(reason, reasonlen, "%s at t = %.6g s", runaway, d->t);
-            return 1;
-        }
-        hits += crossed(s, c, &k);
-        /* The step's kinematics are current: gait_step ends with them.  A
-         * fall is judged as in any run (gait_fall_reason). */
-        const char *why = gait_fall_reason(m, d, c, pitch_limit, buf, sizeof buf);
-        if (why) { snprintf(reason, reasonlen, "%s at t = %.4g s", why, d->t); return 1; }
-        if (d->t - t0 > max_time) {
-            snprintf(reason, reasonlen, "no return to the %s section within %.3g s", gait_section_name(s), max_time);
-            return 1;
-        }
-        if (++steps % 256 == 0 && d->interrupt && *d->interrupt) {
-            snprintf(reason, reasonlen, "interrupted at t = %.4g s", d->t);
-            return 1;
-        }
+        const int v = section_after(&r, gait_step(m, d));
+        if (v >= 0) return v;
     }
-    return 0;
+}
+
+/* gait_run_to_section on each of r[0..n-1], stepped together on b a batch
+ * width at a time (a finished run's lane goes to the next waiting): res[i]
+ * its result.  live, slot, rc: scratch of b's width.  GAIT_OK, or
+ * GAIT_EINVAL when the batch refuses the data. */
+static int sections_batch(gait_batch *b, section_run *r, int n, int *res, gait_data **live, int *slot, int *rc)
+{
+    const int W = gait_batch_width(b);
+    int next = 0, k = 0;
+    for (;;) {
+        while (k < W && next < n) {
+            if (r[next].hits >= r[next].returns) res[next] = 0;
+            else slot[k++] = next;
+            next++;
+        }
+        if (!k) return GAIT_OK;
+        for (int j = 0; j < k; j++) {
+            section_run *rj = &r[slot[j]];
+            gait_controller_prestep(rj->c, rj->m, rj->d);
+            live[j] = rj->d;
+            rc[j] = GAIT_ENOMEM;   /* unless the batch steps it */
+        }
+        if (gait_batch_step(b, live, k, rc) == GAIT_EINVAL) return GAIT_EINVAL;
+        int kk = 0;
+        for (int j = 0; j < k; j++) {
+            const int v = section_after(&r[slot[j]], rc[j]);
+            if (v >= 0) res[slot[j]] = v;
+            else slot[kk++] = slot[j];
+        }
+        k = kk;
+    }
 }
 
 static const char *const leg_name[GAIT_NLEG] = {"hind_left", "hind_right", "fore_left", "fore_right"};
@@ -183,6 +257,87 @@ static int quad_map(void *ctx, const double *x, double *px, double *period, char
     return gait_cycle_map(w->m, w->s, w->returns, w->dt, w->pitch_limit, w->d, &w->c, x, px, period, reason, n);
 }
 
+static void set_limb_stiffness(const gait_cycle_opts *o, const gait_controller *c, gait_data *d);
+
+/* The Jacobian's maps of one worker at once: a lane (data, controller,
+ * run) each, on the worker's own batch.  Each map is gait_cycle_map's to
+ * the last bit. */
+typedef struct {
+    const quad_worker *w;        /* the model, snapshot and options */
+    gait_batch *b;
+    int cap;                     /* lanes */
+    gait_data **d;
+    gait_controller *c;
+    section_run *r;
+    int *res, *slot, *rc;
+    gait_data **live;
+} quad_many;
+
+static void quad_many_free(quad_many *q)
+{
+    for (int i = 0; q->d && i < q->cap; i++) gait_data_free(q->d[i]);
+    free(q->d);
+    free(q->c);
+    free(q->r);
+    free(q->res);
+    free(q->live);
+    gait_batch_free(q->b);
+    memset(q, 0, sizeof *q);
+}
+
+static int quad_many_new(quad_many *q, const quad_worker *w, const gait_cycle_opts *o, int cap)
+{
+    memset(q, 0, sizeof *q);
+    q->w = w;
+    q->cap = cap;
+    const size_t k = (size_t)cap;
+    q->d = calloc(k, sizeof *q->d);
+    q->c = calloc(k, sizeof *q->c);
+    q->r = calloc(k, sizeof *q->r);
+    q->res = malloc(3 * k * sizeof *q->res);
+    q->live = malloc(k * sizeof *q->live);
+    char why[160];
+    if (!q->d || !q->c || !q->r || !q->res || !q->live || !(q->b = gait_batch_new(w->m, 0, why, sizeof why))) return 1;
+    q->slot = q->res + k;
+    q->rc = q->slot + k;
+    for (int i = 0; i < cap; i++) {
+        if (!(q->d[i] = gait_data_new(w->m))) return 1;
+        q->d[i]->interrupt = w->d->interrupt;
+        set_limb_stiffness(o, &w->c, q->d[i]);
+    }
+    return 0;
+}
+
+static int quad_map_many(void *ctx, int count, const double *x, double *px, int *failed, char *reason,
+                         size_t reasonlen)
+{
+    quad_many *q = ctx;
+    const quad_worker *w = q->w;
+    const gait_model *m = w->m;
+    const gait_snapshot *s = w->s;
+    if (count > q->cap) return GAIT_EINVAL;
+    for (int i = 0; i < count; i++) {
+        gait_data *d = q->d[i];
+        gait_controller *c = &q->c[i];
+        gait_snapshot_restore(s, m, d, c);
+        d->dt = w->dt;
+        d->integrator = GAIT_RK4;
+        gait__unpack_into(s, m, x + (size_t)i * (size_t)s->n, d, c);
+        double tmax = 20 * gait_time_unit(m, c) * w->returns;
+        if (s->period > 0 && 3 * s->period * w->returns < tmax) tmax = 3 * s->period * w->returns;
+        section_begin(&q->r[i], m, d, c, s->section, w->returns, tmax, w->pitch_limit,
+                      reason + (size_t)i * reasonlen, reasonlen);
+    }
+    int rc = sections_batch(q->b, q->r, count, q->res, q->live, q->slot, q->rc);
+    if (rc) return rc;
+    for (int i = 0; i < count; i++) {
+        char *why = reason + (size_t)i * reasonlen;
+        failed[i] = q->res[i] || !same_discrete(s, q->d[i], &q->c[i], why, reasonlen);
+        if (!failed[i]) gait__pack_from(s, m, q->d[i], &q->c[i], px + (size_t)i * (size_t)s->n);
+    }
+    return GAIT_OK;
+}
+
 void gait_cycle_defaults(gait_cycle_opts *o)
 {
     memset(o, 0, sizeof *o);
@@ -264,7 +419,9 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
     if (o->host && nw > 1)
         return gait__fail(err, errlen, "threads: a controller decided by a host runs on 1 thread, got %d", nw);
     quad_worker w[16];
-    void *ctx[16];
+    quad_many qm[16];
+    void *ctx[16], *mctx[16];
+    int nq = 0;                  /* qm made */
     memset(w, 0, sizeof w);
     for (int k = 0; k < nw; k++) {
         w[k].m = m;
@@ -337,10 +494,27 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
     }
     for (int k = 0; k < nw; k++) w[k].s = s;
 
+    /* The Jacobian's columns in the lanes of a batch per worker (each map
+     * as gait_cycle_map's); a host decides one run at a time. */
+    gait_shoot_opts so = o->shoot;
+    int widths[8];
+    if (!o->no_batch && !o->host && gait_batch_widths(widths, 8) > 1) {
+        const int cols = (s->n + nw - 1) / nw;
+        for (; nq < nw; nq++) {
+            if (quad_many_new(&qm[nq], &w[nq], o, 2 * cols)) {
+                quad_many_free(&qm[nq]);
+                rc = gait__fail(err, errlen, "cycle: out of memory");
+                goto out_free;
+            }
+            mctx[nq] = &qm[nq];
+        }
+        so.map_many = quad_map_many;
+        so.many_ctx = mctx;
+    }
     double x0[GAIT_CYCLE_NMAX], scale[GAIT_CYCLE_NMAX];
     gait_snapshot_pack(s, m, x0);
     gait_snapshot_scale(s, m, scale);
-    rc = gait_shoot(s->n, quad_map, ctx, nw, x0, scale, &o->shoot, out, err, errlen);
+    rc = gait_shoot(s->n, quad_map, ctx, nw, x0, scale, &so, out, err, errlen);
     if (rc) goto out_free;
     /* The fixed point as a starting state: at time 0, forward position 0. */
     gait_snapshot_unpack(s, m, out->x);
@@ -349,6 +523,7 @@ int gait_cycle_find(const gait_model *m, const gait_ctrl_params *p, const gait_s
     if (out->found) rc = check_orbit(m, s, o, w[0].d, &w[0].c, orbit, err, errlen);
     out->wall = now() - t0;
 out_free:
+    for (int k = 0; k < nq; k++) quad_many_free(&qm[k]);
     for (int k = 0; k < nw; k++) gait_data_free(w[k].d);
     return rc;
 }

@@ -52,12 +52,70 @@ typedef struct {
     long evaluations;
     int failed;
     char reason[200];
+    /* map_many's: its context, and room for a worker's maps at once */
+    gait_map_many_fn many;
+    void *mctx;
+    double *mx, *mpx;
+    int *mfail;
+    char *mreason;
 } jac_worker;
+
+#define MAP_REASON 200
+
+/* The worker's columns as jac_run takes them, their maps in one call of
+ * map_many: evaluated, counted and failed as map by map (a worker stops at
+ * its first failing map, with that map's reason). */
+static void jac_run_many(jac_worker *w)
+{
+    const int n = w->n;
+    int cnt = 0;
+    for (int j = w->first; j < n; j += w->stride) {
+        const double hj = w->h * w->scale[j];
+        for (int s = 0; s < (w->central ? 2 : 1); s++) {
+            double *xp = w->mx + (size_t)cnt * (size_t)n;
+            memcpy(xp, w->x, (size_t)n * sizeof *xp);
+            xp[j] = s == 0 ? w->x[j] + hj : w->x[j] - hj;
+            cnt++;
+        }
+    }
+    if (w->many(w->mctx, cnt, w->mx, w->mpx, w->mfail, w->mreason, MAP_REASON) != 0) {
+        w->failed = 1;
+        snprintf(w->reason, sizeof w->reason, "the maps could not run (out of memory)");
+        return;
+    }
+    int q = 0;
+    for (int j = w->first; j < n; j += w->stride) {
+        const double hj = w->h * w->scale[j];
+        const double *pp = w->mpx + (size_t)q * (size_t)n, *pm = NULL;
+        int rc = w->mfail[q], at = q;
+        w->evaluations++;
+        if (!rc && w->central) {
+            pm = pp + n;
+            rc = w->mfail[q + 1];
+            at = q + 1;
+            w->evaluations++;
+        }
+        q += w->central ? 2 : 1;
+        if (rc) {
+            w->failed = 1;
+            snprintf(w->reason, sizeof w->reason, "%s", w->mreason + (size_t)at * MAP_REASON);
+            break;
+        }
+        if (w->central)
+            for (int i = 0; i < n; i++) w->J[i * n + j] = (pp[i] - pm[i]) / (2 * hj);
+        else
+            for (int i = 0; i < n; i++) w->J[i * n + j] = (pp[i] - w->px[i]) / hj;
+    }
+}
 
 static void *jac_run(void *arg)
 {
     jac_worker *w = arg;
     const int n = w->n;
+    if (w->many) {
+        jac_run_many(w);
+        return NULL;
+    }
     for (int j = w->first; j < n && !w->failed; j += w->stride) {
         const double hj = w->h * w->scale[j];
         double per;
@@ -111,7 +169,7 @@ static int jacobian(jac_pool *P, const double *x, const double *px, double *J,
     jac_run(&P->w[0]);
     for (int k = 1; k < P->nthreads; k++) {
         if (started[k]) pthread_join(P->th[k], NULL);
-        else { P->w[k].ctx = P->w[0].ctx; jac_run(&P->w[k]); }
+        else { P->w[k].ctx = P->w[0].ctx; P->w[k].mctx = P->w[0].mctx; jac_run(&P->w[k]); }
     }
     int failed = 0;
     for (int k = 0; k < P->nthreads; k++) {
@@ -255,6 +313,24 @@ int gait_shoot(int n, gait_map_fn map, void *const *ctx, int nctx, const double 
     const size_t nn = (size_t)n;
     double *buf = malloc((3 * (size_t)P.nthreads + 6) * nn * sizeof *buf + nn * nn * sizeof *buf);
     if (!buf) return gait__fail(err, errlen, "cycle: out of memory");
+    /* A worker's maps at once: 2 per column (central differences). */
+    const size_t mcap = o->map_many ? 2 * (nn + (size_t)P.nthreads - 1) / (size_t)P.nthreads : 0;
+    char *mbuf = NULL;
+    if (mcap) {
+        const size_t per = 2 * mcap * nn * sizeof(double) + mcap * sizeof(int) + mcap * MAP_REASON;
+        mbuf = malloc((size_t)P.nthreads * per);
+        if (!mbuf) { free(buf); return gait__fail(err, errlen, "cycle: out of memory"); }
+        for (int k = 0; k < P.nthreads; k++) {
+            jac_worker *w = &P.w[k];
+            char *b0 = mbuf + (size_t)k * per;
+            w->many = o->map_many;
+            w->mctx = o->many_ctx[k];
+            w->mx = (double *)b0;
+            w->mpx = w->mx + mcap * nn;
+            w->mfail = (int *)(w->mpx + mcap * nn);
+            w->mreason = (char *)(w->mfail + mcap);
+        }
+    }
     for (int k = 0; k < P.nthreads; k++) {
         jac_worker *w = &P.w[k];
         w->map = map;
@@ -369,6 +445,7 @@ done:
     if (!out->found && !out->reason[0]) snprintf(out->reason, sizeof out->reason, "not found");
     if (out->found) out->reason[0] = 0;
     free(buf);
+    free(mbuf);
     out->wall = now() - t0;
     return GAIT_OK;
 }

@@ -392,6 +392,9 @@ static int l_cycle(lua_State *L)
     o.settle = whole(L, O, "cycle", "settle", has_state ? 0 : 10, has_state ? 0 : 1, 100000);
     o.returns = whole(L, O, "cycle", "returns", 1, 1, 8);
     o.check_strides = whole(L, O, "cycle", "check_strides", o.check_strides, 0, 1000);
+    lua_getfield(L, O, "batch");
+    o.no_batch = !lua_isnil(L, -1) && !lua_toboolean(L, -1);
+    lua_pop(L, 1);
     o.dt = num(L, O, "cycle", "dt", 0, o.dt);
     o.pitch_limit = num(L, O, "cycle", "pitch_limit", 0, o.pitch_limit);
     lua_getfield(L, O, "section");
