@@ -317,7 +317,8 @@ int gait_shoot(int n, gait_map_fn map, void *const *ctx, int nctx, const double 
     const size_t mcap = o->map_many ? 2 * (nn + (size_t)P.nthreads - 1) / (size_t)P.nthreads : 0;
     char *mbuf = NULL;
     if (mcap) {
-        const size_t per = 2 * mcap * nn * sizeof(double) + mcap * sizeof(int) + mcap * MAP_REASON;
+        /* each worker's block starts aligned for its doubles */
+        const size_t per = (2 * mcap * nn * sizeof(double) + mcap * sizeof(int) + mcap * MAP_REASON + 15) / 16 * 16;
         mbuf = malloc((size_t)P.nthreads * per);
         if (!mbuf) { free(buf); return gait__fail(err, errlen, "cycle: out of memory"); }
         for (int k = 0; k < P.nthreads; k++) {
