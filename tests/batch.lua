@@ -112,3 +112,112 @@ T.test("gait_batch_step, one step at a time, is gait_step on each lane", functio
     end
   end
 end)
+
+-- The goat's stored trot under its controller (gait_run), from starts of
+-- different speeds and heights, so that the lanes' touchdowns, lift-offs
+-- and controller events fall in different steps: each run on the batch
+-- (gait_run_batch: the controller's force per lane at each stage, its
+-- guards per lane at the step's ends) equals gait_run alone, bit for bit:
+-- the final state and every stride's record.
+local goat = gait.animal "goat"
+local gm = gait.quadruped(goat, { gait = "trot" })
+local P = goat.trot
+local starts = {}
+for k = 1, 11 do
+  starts[k] = { speed = P.start.speed * (1 + 0.004 * k), height = P.start.height * (1 + 0.006 * k), vy = P.start.vy }
+end
+
+T.test("controlled runs on a batch equal gait_run alone, bit for bit, at every width", function()
+  local ref = B.runs(gm, "trot", P, { starts = starts, strides = 5, dt = goat.dt, batch = false })
+  local events = 0
+  for k = 1, #starts do
+    T.equal(ref.lanes[k].status, "ok", "lane " .. k)
+    T.equal(ref.lanes[k].strides, 5, "lane " .. k .. ": strides")
+    T.less(1, ref.lanes[k].time, "lane " .. k .. ": over a second simulated")
+    events = events + ref.lanes[k].events
+    if k > 1 then T.less(0, math.abs(ref.lanes[k].time - ref.lanes[1].time), "lane " .. k .. " runs its own time") end
+  end
+  T.less(40 * #starts, events, "touchdowns, lift-offs and controller events in every lane")
+  for _, w in ipairs(widths) do
+    local r = B.runs(gm, "trot", P, { starts = starts, strides = 5, dt = goat.dt, width = w })
+    T.equal(r.width, w)
+    for k = 1, #starts do
+      local what = string.format("width %d (%s), lane %d", w, r.isa, k)
+      local x, y = r.lanes[k], ref.lanes[k]
+      T.equal(x.hash, y.hash, what .. ": state and strides")
+      T.equal(x.status, y.status, what)
+      T.equal(x.steps, y.steps, what .. ": steps")
+      T.equal(x.events, y.events, what .. ": events")
+      T.equal(x.time, y.time, what .. ": time")
+    end
+    if w > 1 then
+      T.less(0.9 * (r.batched + r.scalar), r.batched, "width " .. w .. ": most lane steps batched")
+      T.less(0, r.mixed, "width " .. w .. ": steps with events in some lanes and not others")
+    end
+  end
+end)
+
+-- gait.search evaluates a generation's candidates in the lanes of a batch
+-- per thread (gait_evaluator_group): the same costs to the last bit as
+-- one by one (batch = false), so the same best candidate, cost and
+-- history, on one thread and on two.
+T.test("a search with the batch gives the same best candidate and cost as without it", function()
+  local o = { population = 12, generations = 2, strides = 4, settle = 1, quiet = true, seed = 3 }
+  local function search(batch, threads)
+    local p = { batch = batch, threads = threads }
+    for k, v in pairs(o) do p[k] = v end
+    return gait.search(goat, "trot", p)
+  end
+  local s0 = search(false, 1)
+  T.less(0, s0.cost, "a cost")
+  for _, threads in ipairs({ 1, 2 }) do
+    local s = search(true, threads)
+    local what = threads .. " thread(s)"
+    T.equal(s.cost, s0.cost, what .. ": best cost")
+    T.equal(s.evaluations, s0.evaluations, what .. ": evaluations")
+    for k, v in pairs(s0.params) do T.equal(s.params[k], v, what .. ": best " .. k) end
+    for g = 1, #s0.history do
+      for k, v in pairs(s0.history[g]) do T.equal(s.history[g][k], v, what .. ": generation " .. g .. " " .. k) end
+    end
+  end
+end)
+
+-- With stability the candidates' certificates start where their batched
+-- runs left them: those end states must be gait_run's to the last bit too.
+T.test("a search with stability, near the stored trot, is the same with and without the batch", function()
+  if os.getenv("GAIT_SANITIZED") == "1" then
+    T.skip("8 certified 30-stride trots twice under the sanitizers: the plain run checks it")
+  end
+  local g = goat.trot.gain
+  local function search(batch)
+    return gait.search(goat, "trot", { params = { gain = { 0.97 * g, 1.03 * g } }, population = 8, generations = 1,
+      threads = 1, quiet = true, stability = true, batch = batch })
+  end
+  local s0, s1 = search(false), search(true)
+  T.less(s0.cost, 1, "a stable, valid, periodic best (the certificate ran)")
+  T.equal(s1.cost, s0.cost, "best cost")
+  T.equal(s1.params.gain, s0.params.gain, "best gain")
+end)
+
+-- The certificate's finite-difference columns: each Jacobian worker maps
+-- its columns in the lanes of its own batch (quad_map_many); each map is
+-- gait_cycle_map's, so the fixed point, the Jacobian and the multipliers
+-- are the same to the last bit, on 1 and 2 threads.
+T.test("gait.cycle's Jacobian columns in a batch give the same multipliers as one by one", function()
+  local ref = gait.cycle(goat, "trot", { threads = 1, batch = false })
+  T.truthy(ref.found, "the goat's trot has a cycle")
+  T.less(4, #ref.multipliers, "multipliers")
+  for _, threads in ipairs({ 1, 2 }) do
+    local c = gait.cycle(goat, "trot", { threads = threads })
+    local what = threads .. " thread(s)"
+    T.equal(c.found, ref.found, what)
+    T.equal(c.residual, ref.residual, what .. ": residual")
+    T.equal(c.period, ref.period, what .. ": period")
+    T.equal(c.evaluations, ref.evaluations, what .. ": maps")
+    T.equal(c.max_multiplier, ref.max_multiplier, what .. ": max |multiplier|")
+    for i, mu in ipairs(ref.multipliers) do
+      T.equal(c.multipliers[i].re, mu.re, what .. ": multiplier " .. i .. " (re)")
+      T.equal(c.multipliers[i].im, mu.im, what .. ": multiplier " .. i .. " (im)")
+    end
+  end
+end)
