@@ -228,7 +228,7 @@ local function search_gait(base, g, springs, tried, polish_it)
   end
   if from_stored then table.insert(starts, 1, "stored") end
   local row, a
-  local passing = {}
+  local passing, failed = {}, {}
   for try = 1, attempts do
     local r_try, a_try = attempt(base, g, springs, try, starts[try] or 1)
     if r_try.passes then
@@ -236,7 +236,25 @@ local function search_gait(base, g, springs, tried, polish_it)
       if #passing >= candidates then break end
     else
       if not row or r_try.miss < row.miss then row, a = r_try, a_try end
+      failed[#failed + 1] = { row = r_try, animal = a_try }
       report_failed(r_try, gait.wall_clock() - t0)
+    end
+  end
+  -- None passed: the reach (recipe.reach), a wider walk than any
+  -- attempt's, from the failed attempt whose search ended at the lowest
+  -- strict cost (the objective grades how far an invalid gait is from
+  -- valid, where `miss` counts the acceptance's failed checks).  It runs
+  -- only here, so a gait that passes within its attempts is found as before.
+  if #passing == 0 and #failed > 0 then
+    local function cost(r) return r.stages[#r.stages] and r.stages[#r.stages].cost or math.huge end
+    local from = failed[1]
+    for _, f in ipairs(failed) do if cost(f.row) < cost(from.row) then from = f end end
+    local ra = recipe.reach(from.animal, g, from.row, o)
+    if from.row.passes then
+      passing[1] = { row = from.row, animal = ra, passes = true, dk = from.row.dk, mu = from.row.mu }
+    else
+      report_failed(from.row, gait.wall_clock() - t0)
+      if from.row.miss < row.miss then row, a = from.row, ra end
     end
   end
   -- The rule (lua/gait/rule.lua): of the attempts that passed, the trot

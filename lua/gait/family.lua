@@ -199,6 +199,7 @@ local function animal_system(a0, g, opts)
     p.valid = c.found and c.valid or false
     p.stable = c.found and c.max_multiplier ~= nil and c.max_multiplier < opts.stable_below or false
     p.failing = failing_checks(c, g)
+    p.validity = c.found and c.validity or nil
     if c.found and c.measured and c.measured > 0 then
       p.k_leg, p.k_vert, p.stride_frequency = c.k_leg, c.k_vert, c.stride_frequency
       p.duty_factor, p.cot, p.cot_work = c.duty_factors, c.cot, c.cot_work

@@ -500,6 +500,42 @@ local function searches(a, g, row, wide, best, try, o)
   return best, cost
 end
 
+-- The rescues of a gait the trim left failing (row its judgement, moved
+-- in place; a the gait): returns the gait kept.
+local function rescues(a, g, row, o)
+  -- The rescue, with the swing's shape when the run is not a valid gait,
+  -- and with the Floquet certificate when the cycle is what fails.
+  local cycle_fails = row.ran and row.valid and not row.stable
+  if not row.passes and row.ran then
+    local rescued = a:copy()
+    local what = "rescue: " .. simplex(rescued, g, not row.valid, cycle_fails, o)
+    a = keep_if_nearer(row, a, rescued, g, what, o)
+  end
+  -- A gait whose base run passes but a variant fails sits near a bound
+  -- that the variant moves (the small horse's gallop of seed 1 landed
+  -- lengthening at 0.012 sqrt(g L0) at ground damping x0.5, against
+  -- 0.01): the simplex again, on the first failing variant's animal (its
+  -- ground, or its step), with the swing or the certificate as that
+  -- variant fails; kept if the gait, judged on the base again, is nearer
+  -- to passing.
+  local variant = not row.passes and row.verdict and failing_variant(row.verdict)
+  if variant then
+    local b = a:copy()
+    -- The variant's run options (its step) go into b; o stays the
+    -- recipe's, so the simplex and the judge keep its threads, quiet and
+    -- budget (a:tune counts these evaluations too).
+    local vo = { dt = b.dt }
+    variant.v.apply(b, vo)
+    b.dt = vo.dt
+    local what = "on " .. variant.v.name .. ": " .. simplex(b, g, variant.invalid, variant.unstable, o)
+    local moved = a:copy()
+    moved[g] = b[g]
+    if g == "trot" then moved.fore.stiffness, moved.hind.stiffness = b.fore.stiffness, b.hind.stiffness end
+    a = keep_if_nearer(row, a, moved, g, what, o)
+  end
+  return a
+end
+
 -- One attempt at gait g of the animal base: the stages, the trim, the
 -- simplex after a failure, the acceptance.  Returns the row for the table
 -- and the animal found.
@@ -544,38 +580,74 @@ local function attempt(base, g, springs, try, start, o)
       row.trim = row.trim .. "; undone"
     end
   end
-  -- The rescue, with the swing's shape when the run is not a valid gait,
-  -- and with the Floquet certificate when the cycle is what fails.
-  local cycle_fails = row.ran and row.valid and not row.stable
-  if not row.passes and row.ran then
-    local rescued = a:copy()
-    local what = "rescue: " .. simplex(rescued, g, not row.valid, cycle_fails, o)
-    a = keep_if_nearer(row, a, rescued, g, what, o)
-  end
-  -- A gait whose base run passes but a variant fails sits near a bound
-  -- that the variant moves (the small horse's gallop of seed 1 landed
-  -- lengthening at 0.012 sqrt(g L0) at ground damping x0.5, against
-  -- 0.01): the simplex again, on the first failing variant's animal (its
-  -- ground, or its step), with the swing or the certificate as that
-  -- variant fails; kept if the gait, judged on the base again, is nearer
-  -- to passing.
-  local variant = not row.passes and row.verdict and failing_variant(row.verdict)
-  if variant then
-    local b = a:copy()
-    -- The variant's run options (its step) go into b; o stays the
-    -- recipe's, so the simplex and the judge keep its threads, quiet and
-    -- budget (a:tune counts these evaluations too).
-    local vo = { dt = b.dt }
-    variant.v.apply(b, vo)
-    b.dt = vo.dt
-    local what = "on " .. variant.v.name .. ": " .. simplex(b, g, variant.invalid, variant.unstable, o)
-    local moved = a:copy()
-    moved[g] = b[g]
-    if g == "trot" then moved.fore.stiffness, moved.hind.stiffness = b.fore.stiffness, b.hind.stiffness end
-    a = keep_if_nearer(row, a, moved, g, what, o)
-  end
+  a = rescues(a, g, row, o)
   row.trim_wall = core.wall_clock() - t0
   return row, a
+end
+
+-- The reach, for a gait that every attempt left failing (search_all runs
+-- it on the nearest attempt only then, so no gait that passes within its
+-- attempts is searched otherwise): rounds of a GA at half the width of
+-- stage 1's ranges either side of the gait, those ranges centred anew on
+-- each round's best, so the walk can go beyond any one range (the swing
+-- stage's +-0.06 and the rescue's +-0.1 in the lengthening points and
+-- touchdown angles), scored as the swing stage (the certificate, the
+-- speed weighted less); the gait itself is the GA's first candidate, so
+-- no round ends worse than it began.  The chipmunk's gallops of seed 1
+-- fly 10-12 % of every stride but land the second hind foot 4.6 % of L0
+-- below the ground (it waits at full length for the first to pass the
+-- perpendicular); one round of the wider search took it to 3.4 %, four to
+-- 1.2 %.  The rounds go on while a round lowers the cost by at least
+-- `gain` and the cost is that of an invalid, aperiodic or unstable gait
+-- (1 and above); then the trim, the acceptance and the rescues, as in an
+-- attempt.  Kept if it passes or comes nearer to passing than row; row
+-- takes its judgement.  Returns the gait kept and the reach's record
+-- (nil when row passes: nothing runs).
+M.reach_defaults = { population = 40, generations = 20, stall = 10, width = 0.5, rounds = 8, gain = 0.002 }
+local function reach(a, g, row, o, z)
+  if row.passes then return a, nil end
+  z = z or M.reach_defaults
+  local t0 = core.wall_clock()
+  local b = a:copy()
+  local rec = { costs = {}, evaluations = 0 }
+  local cost = math.huge
+  for k = 1, z.rounds do
+    local wide, best = around(b, g, true, o)
+    local ranges = narrowed(wide, best, z.width)
+    local gens = generations(o, z.population, z.generations)
+    if gens < 1 then break end
+    local s = search.search(b, g, {
+      params = ranges, population = z.population, generations = gens, strides = 20, settle = 10,
+      target = 0.15, stall = z.stall, stability = true, w_speed = 10, w_k_leg = g == "trot" and 1 or nil,
+      strict = true, seed = o.seed + 5000 + 100 * k, threads = o.threads, quiet = o.quiet,
+    })
+    spent(o, s.evaluations + (s.run and 1 or 0))
+    rec.evaluations = rec.evaluations + s.evaluations
+    rec.ranges = ranges
+    local gained = s.cost < cost - z.gain
+    if s.cost <= cost then s:apply(b) cost = s.cost end
+    rec.costs[#rec.costs + 1] = s.cost
+    if not gained or cost < 1 then break end
+  end
+  local r = { trim = "" }
+  r.trim = trim(b, g, o)
+  judge(b, g, r, o)
+  b = rescues(b, g, r, o)
+  local costs = {}
+  for i, c in ipairs(rec.costs) do costs[i] = string.format("%.3g", c) end
+  local what = string.format("reach: %d rounds (costs %s)%s", #rec.costs, table.concat(costs, ", "),
+    r.trim ~= "" and ", then " .. r.trim or "")
+  rec.passes, rec.best, rec.why = r.passes, b, r.why
+  if r.passes or r.miss < row.miss then
+    a = b
+    take_judgement(row, r)
+  else
+    what = what .. ", not kept"
+  end
+  row.trim = (row.trim or "") == "" and what or row.trim .. "; " .. what
+  rec.wall = core.wall_clock() - t0
+  row.reach = rec
+  return a, rec
 end
 
 -- The rule's choice along the family of a gait that passes
@@ -761,6 +833,7 @@ M.stages, M.wide_ranges, M.narrowed, M.relerr, M.moves_from = stages, wide_range
 M.k_leg_moves = k_leg_moves
 M.trim, M.simplex, M.judge, M.failing_variant, M.take_judgement = trim, simplex, judge, failing_variant, take_judgement
 M.around, M.searches, M.attempt, M.tune, M.choose = around, searches, attempt, tune, choose
+M.reach, M.rescues = reach, rescues
 
 -- An animal's method, added here since this module requires the animal's
 -- (through the searches) and not the other way round.
