@@ -596,10 +596,12 @@ end
 -- no round ends worse than it began.  The chipmunk's gallops of seed 1
 -- fly 10-12 % of every stride but land the second hind foot 4.6 % of L0
 -- below the ground (it waits at full length for the first to pass the
--- perpendicular); one round of the wider search took it to 3.4 %, four to
--- 1.2 %.  The rounds go on while a round lowers the cost by at least
--- `gain` and the cost is that of an invalid, aperiodic or unstable gait
--- (1 and above); then the trim, the acceptance and the rescues, as in an
+-- perpendicular); the rescue's simplex, repeated from its own best, stays
+-- there; rounds of this search took it to 0.8 % in eleven (flying 14.5 %),
+-- still short of the 0.2 % allowed (doc/research-log.md, 2026-12-24).  The
+-- rounds go on while a round lowers the cost by at least `gain` and the
+-- cost is that of an invalid, aperiodic or unstable gait (1 and above), at
+-- most `rounds`; then the trim, the acceptance and the rescues, as in an
 -- attempt.  Kept if it passes or comes nearer to passing than row; row
 -- takes its judgement.  Returns the gait kept and the reach's record
 -- (nil when row passes: nothing runs).

@@ -5,6 +5,6 @@
 -- the strict rules leaves this list, and then its test runs.
 return {
   chipmunk = {
-    gallop = "speed 4.0 % slow; no flight: not a gallop (the strict recipe, seeds 1-3: flight 12 % but a swing foot 1.7 % of L0 deep)",
+    gallop = "speed 4.0 % slow; no flight: not a gallop (the strict recipe with the reach, seed 1: flight 10-15 % but a hind foot 0.8-4.6 % of L0 below the ground at landing)",
   },
 }
