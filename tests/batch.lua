@@ -27,6 +27,14 @@ end
 local m, L = gait.quadruped(gait.animal "horse_large")
 local widths = B.widths()
 
+-- At a width above 1 most lane steps go through the vectors, and some
+-- steps have events in some lanes and not others.
+local function mostly_batched(r, w)
+  if w == 1 then return end
+  T.less(0.9 * (r.batched + r.scalar), r.batched, "width " .. w .. ": most lane steps batched")
+  T.less(0, r.mixed, "width " .. w .. ": steps with events in some lanes and not others")
+end
+
 T.test("the processor runs the scalar step and at least one batch width", function()
   T.equal(widths[#widths], 1, "1 (scalar) is always a width: " .. table.concat(widths, " "))
   for i = 2, #widths do T.less(widths[i], widths[i - 1], "widest first") end
@@ -61,10 +69,7 @@ T.test("each lane's 10 s of a dropped quadruped equals the scalar run's, bit for
       T.equal(r.events[k], ref[k].events, what .. ": events")
       T.equal(r.evaluations[k], ref[k].evaluations, what .. ": evaluations")
     end
-    if w > 1 then
-      T.less(0.9 * (r.batched + r.scalar), r.batched, "width " .. w .. ": most lane steps batched")
-      T.less(0, r.mixed, "width " .. w .. ": steps with events in some lanes and not others")
-    end
+    mostly_batched(r, w)
   end
   local events = 0
   for k = 1, N do events = events + ref[k].events end
@@ -150,10 +155,7 @@ T.test("controlled runs on a batch equal gait_run alone, bit for bit, at every w
       T.equal(x.events, y.events, what .. ": events")
       T.equal(x.time, y.time, what .. ": time")
     end
-    if w > 1 then
-      T.less(0.9 * (r.batched + r.scalar), r.batched, "width " .. w .. ": most lane steps batched")
-      T.less(0, r.mixed, "width " .. w .. ": steps with events in some lanes and not others")
-    end
+    mostly_batched(r, w)
   end
 end)
 

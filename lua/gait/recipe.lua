@@ -427,20 +427,26 @@ local function take_judgement(row, other)
   for _, k in ipairs{ "du", "dk", "mu", "passes", "why", "miss", "ran", "valid", "stable", "verdict" } do row[k] = other[k] end
 end
 
--- Judges candidate (the gait after a rescue step that row's gait went
--- into) and keeps it if it passes or is nearer to passing than row;
--- returns the animal kept and logs the step `what` in row.trim.
-local function keep_if_nearer(row, a, candidate, g, what, o)
-  local after = {}
-  judge(candidate, g, after, o)
+-- Keeps candidate, judged as `after`, if it passes or is nearer to
+-- passing than row; returns the animal kept and logs the step `what` in
+-- row.trim.
+local function keep_judged(row, a, candidate, after, what)
   if after.passes or after.miss < row.miss then
     a = candidate
     take_judgement(row, after)
   else
     what = what .. ", not kept"
   end
-  row.trim = row.trim == "" and what or row.trim .. "; " .. what
+  row.trim = (row.trim or "") == "" and what or row.trim .. "; " .. what
   return a
+end
+
+-- Judges candidate (the gait after a rescue step that row's gait went
+-- into) and keeps it as keep_judged does.
+local function keep_if_nearer(row, a, candidate, g, what, o)
+  local after = {}
+  judge(candidate, g, after, o)
+  return keep_judged(row, a, candidate, after, what)
 end
 
 -- The ranges of stage 1 and, for a start that already runs near the
@@ -640,13 +646,7 @@ local function reach(a, g, row, o, z)
   local what = string.format("reach: %d rounds (costs %s)%s", #rec.costs, table.concat(costs, ", "),
     r.trim ~= "" and ", then " .. r.trim or "")
   rec.passes, rec.best, rec.why = r.passes, b, r.why
-  if r.passes or r.miss < row.miss then
-    a = b
-    take_judgement(row, r)
-  else
-    what = what .. ", not kept"
-  end
-  row.trim = (row.trim or "") == "" and what or row.trim .. "; " .. what
+  a = keep_judged(row, a, b, r, what)
   rec.wall = core.wall_clock() - t0
   row.reach = rec
   return a, rec

@@ -231,6 +231,23 @@ static int lbbatch_gc(lua_State *L)
     return 0;
 }
 
+/* A batch of the given width on m, left on the stack (freed by __gc), or
+ * an error naming who. */
+static gait_batch *push_batch(lua_State *L, const gait_model *m, int width, const char *who)
+{
+    lbbatch *ub = lua_newuserdatauv(L, sizeof *ub, 0);
+    ub->b = NULL;
+    if (luaL_newmetatable(L, "gait.bench_batch")) {
+        lua_pushcfunction(L, lbbatch_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    char err[200];
+    ub->b = gait_batch_new(m, width, err, sizeof err);
+    if (!ub->b) luaL_error(L, "%s: %s", who, err);
+    return ub->b;
+}
+
 /* gait._bench.batch(m, opts): opts.states (a list of states; nil entries
  * not allowed), opts.grounds (optional list, one per state: a ground
  * table, false for none, or true for the model's), duration (or steps:
@@ -265,16 +282,7 @@ static int b_batch(lua_State *L)
     const int n = (int)luaL_len(L, si);
     luaL_argcheck(L, n > 0 && n <= 4096, 2, "states: expected 1 to 4096 states");
 
-    lbbatch *ub = lua_newuserdatauv(L, sizeof *ub, 0);
-    ub->b = NULL;
-    if (luaL_newmetatable(L, "gait.bench_batch")) {
-        lua_pushcfunction(L, lbbatch_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
-    char err[160];
-    ub->b = gait_batch_new(m, width, err, sizeof err);
-    if (!ub->b) return luaL_error(L, "gait._bench.batch: %s", err);
+    gait_batch *batch = push_batch(L, m, width, "gait._bench.batch");
     gait_data **d = lua_newuserdatauv(L, (size_t)n * sizeof *d, 0);
     /* Each data's userdata is kept alive in this table. */
     lua_createtable(L, n, 0);
@@ -312,7 +320,7 @@ static int b_batch(lua_State *L)
         /* gait_step on each, nstep times, through the batch */
         double c1 = cpu(), t1 = now();
         for (lua_Integer k = 0; k < nstep && !lgait_interrupted; k++)
-            if (gait_batch_step(ub->b, d, n, rc) != GAIT_OK) break;
+            if (gait_batch_step(batch, d, n, rc) != GAIT_OK) break;
         s = now() - t1;
         c = cpu() - c1;
         chunks = 0;
@@ -320,7 +328,7 @@ static int b_batch(lua_State *L)
     for (int k = 1; k <= chunks; k++) {
         const double tk = k == chunks ? duration : duration * k / chunks;
         double c1 = cpu(), t1 = now();
-        int bad = gait_batch_advance(ub->b, d, n, tk, rc);
+        int bad = gait_batch_advance(batch, d, n, tk, rc);
         s += now() - t1;
         c += cpu() - c1;
         /* hashed between the timed stretches */
@@ -332,10 +340,10 @@ static int b_batch(lua_State *L)
         if (bad) break;  /* a failed lane would be stepped again */
     }
     long nb, ns, nm;
-    gait_batch_counts(ub->b, &nb, &ns, &nm);
+    gait_batch_counts(batch, &nb, &ns, &nm);
     lua_createtable(L, 0, 12);
-    lua_pushinteger(L, gait_batch_width(ub->b)); lua_setfield(L, -2, "width");
-    lua_pushstring(L, gait_batch_isa(ub->b)); lua_setfield(L, -2, "isa");
+    lua_pushinteger(L, gait_batch_width(batch)); lua_setfield(L, -2, "width");
+    lua_pushstring(L, gait_batch_isa(batch)); lua_setfield(L, -2, "isa");
     lua_pushnumber(L, s); lua_setfield(L, -2, "seconds");
     lua_pushnumber(L, c); lua_setfield(L, -2, "cpu_seconds");
     lua_pushinteger(L, nb); lua_setfield(L, -2, "batched");
@@ -387,15 +395,7 @@ static int b_runs(lua_State *L)
     luaL_argcheck(L, n > 0 && n <= 1024, 4, "starts: expected 1 to 1024 starts");
     char err[200];
     if (gait_run_validate(&o, err, sizeof err)) return luaL_error(L, "gait._bench.runs: %s", err);
-    lbbatch *ub = lua_newuserdatauv(L, sizeof *ub, 0);
-    ub->b = NULL;
-    if (luaL_newmetatable(L, "gait.bench_batch")) {
-        lua_pushcfunction(L, lbbatch_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
-    ub->b = gait_batch_new(m, width, err, sizeof err);
-    if (!ub->b) return luaL_error(L, "gait._bench.runs: %s", err);
+    gait_batch *batch = push_batch(L, m, width, "gait._bench.runs");
     const int cap = o.settle + o.strides + 1;
     gait_data **d = lua_newuserdatauv(L, (size_t)n * sizeof *d, 0);
     gait_controller *c = lua_newuserdatauv(L, (size_t)n * sizeof *c, 0);
@@ -426,15 +426,15 @@ static int b_runs(lua_State *L)
     }
     int rc = GAIT_OK;
     double c1 = cpu(), t1 = now();
-    if (batched) rc = gait_run_batch(ub->b, m, d, cp, &o, rp, n);
+    if (batched) rc = gait_run_batch(batch, m, d, cp, &o, rp, n);
     for (int i = 0; !batched && i < n && rc == GAIT_OK; i++) rc = gait_run(m, d[i], &c[i], &o, &r[i]);
     const double s = now() - t1, cs = cpu() - c1;
     if (rc != GAIT_OK) return luaL_error(L, "gait._bench.runs: run failed (%d)", rc);
     long nb, ns, nm;
-    gait_batch_counts(ub->b, &nb, &ns, &nm);
+    gait_batch_counts(batch, &nb, &ns, &nm);
     lua_createtable(L, 0, 8);
-    lua_pushinteger(L, batched ? gait_batch_width(ub->b) : 1); lua_setfield(L, -2, "width");
-    lua_pushstring(L, batched ? gait_batch_isa(ub->b) : "gait_run"); lua_setfield(L, -2, "isa");
+    lua_pushinteger(L, batched ? gait_batch_width(batch) : 1); lua_setfield(L, -2, "width");
+    lua_pushstring(L, batched ? gait_batch_isa(batch) : "gait_run"); lua_setfield(L, -2, "isa");
     lua_pushnumber(L, s); lua_setfield(L, -2, "seconds");
     lua_pushnumber(L, cs); lua_setfield(L, -2, "cpu_seconds");
     lua_pushinteger(L, nb); lua_setfield(L, -2, "batched");
