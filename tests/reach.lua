@@ -94,3 +94,25 @@ T.test("recipe.reach: on a failing gait, rounds while the cost falls, never wors
   for i = 2, #rec2.costs - 1 do T.less(rec2.costs[i], rec2.costs[i - 1], "round " .. i .. " gained, so a next ran") end
   T.less(#rec2.costs, z.rounds + 1)
 end)
+
+T.test("recipe.walk: no step ends above where it started, and a gait that passes stops it at once", function()
+  if os.getenv("GAIT_SANITIZED") == "1" then
+    T.skip("certified runs and acceptances under the sanitizers: the plain run checks them")
+  end
+  local o = { seed = 1, threads = 1, quiet = true }
+  -- A failing gallop (hind swing feet below the ground): a few steps,
+  -- each kept only when it lowers the cost.
+  local a = gait.animal("chipmunk")
+  a.gallop.lengthen_at = 0.53
+  local b, passes, n, cost, c0 = recipe.walk(a, "gallop", o, { phases = { { width = 1, evaluations = 4 } } })
+  T.equal(n, 4, "every step taken")
+  T.truthy(not passes, "four steps do not make it pass")
+  T.less(cost, c0 + 1e-12, "the walk's gait no costlier than the start")
+  T.truthy(b ~= a, "a copy, the animal untouched")
+  T.equal(a.gallop.lengthen_at, 0.53)
+  -- The stored trot passes the acceptance: judged once, no step taken.
+  local t = gait.animal("chipmunk")
+  local _, tp, tn = recipe.walk(t, "trot", o, { phases = { { width = 1, evaluations = 4 } } })
+  T.truthy(tp, "the stored trot passes")
+  T.equal(tn, 0, "no step after a passing start")
+end)

@@ -19,6 +19,7 @@ local refine = require "gait.refine"
 local problem = require "gait.problem"
 local starting = require "gait.starting"
 local acceptance = require "gait.acceptance"
+local cycle = require "gait.cycle"
 local animal = require "gait.animal"
 local rule = require "gait.rule"
 
@@ -585,6 +586,98 @@ local function attempt(base, g, springs, try, start, o)
   return row, a
 end
 
+-- The walk, the reach's last step for a gait its rounds left failing: a
+-- random walk from the gait, every candidate a Gaussian step of about half
+-- the controller's parameters (0.015 rad in a touchdown angle, 5 % of the
+-- value elsewhere, times the phase's width), kept when it lowers a cost
+-- that is smooth across the validity checks: each strict shortfall by its
+-- size (a foot below the ground over 0.15 % of L0, the gallop's flight,
+-- gaps, lags and duty factor short of theirs with a margin, the speed
+-- beyond 1.2 %), the cycle's max |multiplier| beyond 0.88 for every gait
+-- that runs, valid or not, and near there the acceptance's failed checks.
+-- The GA's objective certifies only valid gaits, so a search there walks
+-- toward clearance blind to the stability it loses on the way; the
+-- chipmunk's gallops of seed 1 were found so 0.8 % of L0 deep at max
+-- |multiplier| 0.97, and the walk from there reached clear, stable
+-- gallops (doc/research-log.md, 2026-12-24).  Phases of widths 1, 0.5 and
+-- 0.3; stops at the first gait the acceptance passes.  Returns the gait
+-- reached (a copy), whether it passes, the steps taken, its cost and the
+-- cost it started from.
+M.walk_defaults = { phases = { { width = 1, evaluations = 3000 }, { width = 0.5, evaluations = 1500 },
+                               { width = 0.3, evaluations = 1500 } } }
+local walk_names = { "hip_target", "shoulder_target", "retract_speed", "gain", "hind_target", "fore_target", "period",
+  "fore_delay", "delay", "lengthen_at", "lengthen_at_fore", "swing_length", "pd.hip", "pd.shoulder" }
+local function walk(a, g, o, z)
+  z = z or M.walk_defaults
+  local L0 = a.leg_length
+  -- Its own generator (xorshift64*), so the walk is the same for a seed
+  -- whatever else drew from math.random.
+  local state = (o.seed or 1) * 0x9E3779B97F4A7C15 + 7001
+  local function uniform()
+    state = state ~ (state >> 12); state = state ~ (state << 25); state = state ~ (state >> 27)
+    return (((state * 0x2545F4914F6CDD1D) >> 11) + 0.5) / 2 ^ 53
+  end
+  local function gauss() return math.sqrt(-2 * math.log(uniform())) * math.cos(2 * math.pi * uniform()) end
+  local names, sd = {}, {}
+  for _, n in ipairs(walk_names) do
+    local ok, t, k = pcall(problem.slot, a, g, n)
+    if ok and t and type(t[k]) == "number" and (t[k] ~= 0 or n:match("target")) then
+      names[#names + 1] = n
+      sd[n] = (n == "hip_target" or n == "shoulder_target") and 0.015 or 0.05 * math.abs(t[k])
+    end
+  end
+  local function cost(b)
+    local ok, r = pcall(run.run, b, g, { strides = 20 })
+    spent(o, 1)
+    if not ok or r.status ~= "ok" then return math.huge, false end
+    local v = r.validity
+    local depth = math.max(v.swing_depth, v.touchdown_depth) / L0
+    local c = 10 * math.max(0, depth - 0.0015) / 0.01 + (r.periodic and 0 or 3)
+    local gg = v.gallop
+    if g == "gallop" and gg then
+      c = c + math.max(0, 0.07 - gg.flight_min) / 0.05 * 2 + math.max(0, 0.065 - gg.gap_min) / 0.05 * 2 +
+          math.max(0, 0.02 - gg.lag_min) / 0.01 + math.max(0, gg.duty_max - 0.47) / 0.03 + (gg.order and 0 or 2)
+    end
+    c = c + (v.full_length and 0 or 2) + (v.touchdowns_retracting and 0 or 2) + (r.valid_strict and 0 or 1)
+    c = c + math.max(0, math.abs(relerr(r.speed, b[g].speed)) - 0.012) / 0.01
+    local mu = 2
+    if c < 12 then
+      local okc, cy = pcall(cycle.cycle, b, g, { threads = o.threads })
+      spent(o, 1)
+      if okc and cy.found then mu = cy.max_multiplier end
+    end
+    c = c + 5 * math.max(0, mu - 0.88)
+    if c >= 1 then return c + 1.5, false end
+    local verdict = acceptance.acceptance(b:copy(), g, { threads = o.threads })
+    spent(o, JUDGE)
+    local failed = 0
+    for _, ck in ipairs(verdict.checks) do if not ck.pass then failed = failed + 1 end end
+    return c + 0.3 * failed, failed == 0
+  end
+  local best = a:copy()
+  local bc, passes = cost(best)
+  local c0, n = bc, 0
+  for _, ph in ipairs(z.phases) do
+    for _ = 1, ph.evaluations do
+      if passes or not afford(o, 2 + JUDGE) then break end
+      local b = best:copy()
+      for _, nm in ipairs(names) do
+        if uniform() < 0.5 then
+          local t, k = problem.slot(b, g, nm)
+          local x = t[k] + ph.width * sd[nm] * gauss()
+          if nm:match("^lengthen_at") then x = math.min(x, 1) end
+          t[k] = x
+        end
+      end
+      n = n + 1
+      local c, p = cost(b)
+      if c < bc then best, bc, passes = b, c, p end
+    end
+  end
+  return best, passes, n, bc, c0
+end
+M.walk = walk
+
 -- The reach, for a gait that every attempt left failing (search_all runs
 -- it on the nearest attempt only then, so no gait that passes within its
 -- attempts is searched otherwise): rounds of a GA at half the width of
@@ -605,7 +698,8 @@ end
 -- attempt.  Kept if it passes or comes nearer to passing than row; row
 -- takes its judgement.  Returns the gait kept and the reach's record
 -- (nil when row passes: nothing runs).
-M.reach_defaults = { population = 40, generations = 20, stall = 10, width = 0.5, rounds = 8, gain = 0.002 }
+M.reach_defaults = { population = 40, generations = 20, stall = 10, width = 0.5, rounds = 8, gain = 0.002,
+                     walk = M.walk_defaults.phases }
 local function reach(a, g, row, o, z)
   if row.passes then return a, nil end
   z = z or M.reach_defaults
@@ -635,10 +729,18 @@ local function reach(a, g, row, o, z)
   r.trim = trim(b, g, o)
   judge(b, g, r, o)
   b = rescues(b, g, r, o)
+  local walked
+  if not r.passes and z.walk then
+    local w, _, wn, wc = walk(b, g, o, { phases = z.walk })
+    local wr = {}
+    judge(w, g, wr, o)
+    walked = string.format("walk: %d steps, cost %.3g%s", wn, wc, wr.passes and ", passes" or "")
+    if wr.passes or wr.miss < r.miss then b, r = w, wr else walked = walked .. ", not kept" end
+  end
   local costs = {}
   for i, c in ipairs(rec.costs) do costs[i] = string.format("%.3g", c) end
   local what = string.format("reach: %d rounds (costs %s)%s", #rec.costs, table.concat(costs, ", "),
-    r.trim ~= "" and ", then " .. r.trim or "")
+    r.trim ~= "" and ", then " .. r.trim or "") .. (walked and ", then " .. walked or "")
   rec.passes, rec.best, rec.why = r.passes, b, r.why
   if r.passes or r.miss < row.miss then
     a = b
