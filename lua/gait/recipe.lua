@@ -594,7 +594,9 @@ end
 -- size (a foot below the ground over 0.15 % of L0, the gallop's flight,
 -- gaps, lags and duty factor short of theirs with a margin, the speed
 -- beyond 1.2 %), the cycle's max |multiplier| beyond 0.88 for every gait
--- that runs, valid or not, and near there the acceptance's failed checks.
+-- that runs, valid or not, in the base and, once it is near, in each of
+-- the acceptance's variants, and near passing the acceptance's failed
+-- checks.
 -- The GA's objective certifies only valid gaits, so a search there walks
 -- toward clearance blind to the stability it loses on the way; the
 -- chipmunk's gallops of seed 1 were found so 0.8 % of L0 deep at max
@@ -626,10 +628,11 @@ local function walk(a, g, o, z)
       sd[n] = (n == "hip_target" or n == "shoulder_target") and 0.015 or 0.05 * math.abs(t[k])
     end
   end
-  local function cost(b)
-    local ok, r = pcall(run.run, b, g, { strides = 20 })
+  -- The shortfalls of one run (dt: a variant's step), speed only in the base.
+  local function shortfall(b, dt, base)
+    local ok, r = pcall(run.run, b, g, { strides = 20, dt = dt })
     spent(o, 1)
-    if not ok or r.status ~= "ok" then return math.huge, false end
+    if not ok or r.status ~= "ok" then return 20 end
     local v = r.validity
     local depth = math.max(v.swing_depth, v.touchdown_depth) / L0
     local c = 10 * math.max(0, depth - 0.0015) / 0.01 + (r.periodic and 0 or 3)
@@ -639,15 +642,27 @@ local function walk(a, g, o, z)
           math.max(0, 0.02 - gg.lag_min) / 0.01 + math.max(0, gg.duty_max - 0.47) / 0.03 + (gg.order and 0 or 2)
     end
     c = c + (v.full_length and 0 or 2) + (v.touchdowns_retracting and 0 or 2) + (r.valid_strict and 0 or 1)
-    c = c + math.max(0, math.abs(relerr(r.speed, b[g].speed)) - 0.012) / 0.01
+    if base then c = c + math.max(0, math.abs(relerr(r.speed, b[g].speed)) - 0.012) / 0.01 end
     local mu = 2
     if c < 12 then
-      local okc, cy = pcall(cycle.cycle, b, g, { threads = o.threads })
+      local okc, cy = pcall(cycle.cycle, b, g, { dt = dt, threads = o.threads })
       spent(o, 1)
       if okc and cy.found then mu = cy.max_multiplier end
     end
-    c = c + 5 * math.max(0, mu - 0.88)
-    if c >= 1 then return c + 1.5, false end
+    return c + 5 * math.max(0, mu - 0.88)
+  end
+  -- The base's shortfalls, then (once the base is near) each variant's,
+  -- an unrun variant counted at 1.5; near passing the acceptance's failed
+  -- checks, which also compare the variants' measures with the base's.
+  local function cost(b)
+    local c = shortfall(b, b.dt, true)
+    if c >= 1 then return c + 1.5 * #acceptance.variants, false end
+    for _, var in ipairs(acceptance.variants) do
+      local vb, vo = b:copy(), { dt = b.dt }
+      var.apply(vb, vo)
+      c = c + shortfall(vb, vo.dt, false)
+    end
+    if c >= 1 then return c, false end
     local verdict = acceptance.acceptance(b:copy(), g, { threads = o.threads })
     spent(o, JUDGE)
     local failed = 0
