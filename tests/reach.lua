@@ -93,6 +93,15 @@ T.test("recipe.reach: on a failing gait, rounds while the cost falls, never wors
   for i = 2, #rec2.costs do T.less(rec2.costs[i], rec2.costs[i - 1] + 1e-12, "round " .. i .. " no worse") end
   for i = 2, #rec2.costs - 1 do T.less(rec2.costs[i], rec2.costs[i - 1], "round " .. i .. " gained, so a next ran") end
   T.less(#rec2.costs, z.rounds + 1)
+  -- With a walk: its steps after the rounds, in the row's log.
+  local row3 = { trim = "" }
+  recipe.judge(a, "gallop", row3, o)
+  z.gain, z.rounds, z.walk = math.huge, 1, { { width = 1, evaluations = 2 } }
+  o.budget = counting(12)
+  local _, rec3 = recipe.reach(a, "gallop", row3, o, z)
+  T.truthy(rec3, "the reach ran")
+  T.truthy(row3.trim:find("walk: 2 steps", 1, true), row3.trim)
+  T.truthy(row3.miss <= miss0, "never further from passing")
 end)
 
 T.test("recipe.walk: no step ends above where it started, and a gait that passes stops it at once", function()

@@ -747,7 +747,7 @@ local function reach(a, g, row, o, z)
   local walked
   if not r.passes and z.walk then
     local w, _, wn, wc = walk(b, g, o, { phases = z.walk })
-    local wr = {}
+    local wr = { trim = r.trim }
     judge(w, g, wr, o)
     walked = string.format("walk: %d steps, cost %.3g%s", wn, wc, wr.passes and ", passes" or "")
     if wr.passes or wr.miss < r.miss then b, r = w, wr else walked = walked .. ", not kept" end
