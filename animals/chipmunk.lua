@@ -16,8 +16,11 @@
 -- saved 2026-12-13 21:07 UTC by gait.animal:save from /tmp/chipmunk_gs6raw_911.lua: gallop: coordinate search on the run's validity (clearance, periodicity) from /tmp/chipmunk_gs6raw_911.lua: speed 1.720 m/s, max |multiplier| 0.912
 -- saved 2026-12-13 21:25 UTC by gait.animal:save from animals/chipmunk.lua: gallop: coordinate search on the run's validity with a margin (swing feet within 0.1 % of L0 of the ground) from animals/chipmunk.lua: speed 1.728 m/s, max |multiplier| 0.811
 -- saved 2026-12-24 06:53 UTC by gait.animal:save from ./animals/chipmunk.lua:
---   scripts/search_all.lua
---   trot: from chipmunk's stored trot, seed 1, attempt 1, 79 s: passes
+-- scripts/search_all.lua
+-- trot: from chipmunk's stored trot, seed 1, attempt 1, 79 s: passes
+-- saved 2026-12-24 14:31 UTC by gait.animal:save from ./animals/chipmunk.lua:
+--   scripts/search_all.lua (seed 1, only chipmunk:gallop; code class x86-64-v3)
+--   gallop: from gait.starting (set G1), seed 1, attempt 3, 588 s: passes; rule: max |multiplier| 0.803 at stride_frequency x 1.00625 (start 0.8175)
 return {
   name = "chipmunk",
   description = "Chipmunk (Tamias), 0.115 kg: the smallest virtual animal; crouched trot (control-notes third experiment)",
@@ -69,22 +72,22 @@ return {
     speed = 1.8,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 1,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 2,
-    fore_target = 2.2138202687099984,  -- was 1.59; m/s, from the search: 1.53 x Table 1 (1.5); L0 x omega (foot_speed = "rest")
-    hind_target = 1.8129202917619776,  -- was 2.01; 0.99 x Table 1 (1.9)
-    gain = 0.053781899806815955,  -- was 0.04498; N s: 0.57 x M sqrt(g L0)
+    fore_target = 2.4942896831910226,  -- was 1.59; m/s, from the search: 1.53 x Table 1 (1.5); L0 x omega (foot_speed = "rest")
+    hind_target = 1.6704050711818623,  -- was 2.01; 0.99 x Table 1 (1.9)
+    gain = 0.03301398374924349,  -- was 0.04498; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7667534531024917,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.9819270310261707,  -- was 0.505
+    hip_target = 0.7505589422866659,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.9117384941951391,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6249273298519183,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.8993737494968819,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.3840735051739006,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6734737191148563,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.8817779290504891,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.4677203699844172,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 167.17767494495192, shoulder = 326.5986323710904, back = 230.6602841120826, neck = 230.6602841120826, leg = 5304.8687699393095 },  -- hip was 167; shoulder was 327; back was 232; neck was 232; leg was 782; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    period = 0.08995021240307159,  -- was 0.0716; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.024909644842752036,  -- was 0.018; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.9961269122559966,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
-    start = { speed = 1.8, vy = 0.10845105503203809, height = 0.0004709980007337091 },  -- vy was -0.0412; height was 0.00197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    pd = { hip = 215.94599463063798, shoulder = 277.73599985879343, back = 247.3204272800773, neck = 247.3204272800773, leg = 5243.705093916614 },  -- hip was 167; shoulder was 327; back was 232; neck was 232; leg was 782; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    period = 0.08357014609779614,  -- was 0.0716; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.018422521040691343,  -- was 0.018; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.845929442897815,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 1.8, vy = 0.0036771591121057268, height = 0.0015371168523718242 },  -- vy was -0.0412; height was 0.00197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

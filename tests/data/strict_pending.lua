@@ -3,8 +3,4 @@
 -- they fail (scripts/acceptance.lua, doc/research-log.md 2026-12-20).
 -- tests/gaits.lua skips them with that reason; a gait searched again under
 -- the strict rules leaves this list, and then its test runs.
-return {
-  chipmunk = {
-    gallop = "speed 4.0 % slow; no flight: not a gallop (the strict recipe with the reach, seed 1: flight 10-15 % but a hind foot 0.8-4.6 % of L0 below the ground at landing)",
-  },
-}
+return {}
