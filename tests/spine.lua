@@ -32,7 +32,15 @@ T.test("scripts/spine.lua: the chipmunk at two backs, its table and CSV agree, e
     T.truthy(r.passes == "true" or r.passes == "false", r.passes)
     if r.passes == "false" then
       T.truthy(r.failing ~= "", "a failing point names its checks")
-      if r.reached == "true" then T.truthy(r.failing:find("base: ", 1, true), r.failing) end
+      if r.reached == "true" then
+        -- Each failed check is named by its case: the base or a variant.
+        for item in r.failing:gmatch("[^;]+") do
+          local case = item:match("^%s*(.-): ")
+          local known = case == "base"
+          for _, name in ipairs{ "dt/2", "damping x0.5", "damping x2", "stiffness x0.8" } do known = known or case == name end
+          T.truthy(known, "a failed check named by its case: " .. item)
+        end
+      end
     end
     -- The table's row says the same.
     local verdict = r.passes == "true" and "passes" or ("fails: " .. r.failing)
