@@ -114,7 +114,12 @@ static int section_after(section_run *r, int rc)
     const char *why = gait_fall_reason(m, d, c, r->pitch_limit, buf, sizeof buf);
     if (why) { snprintf(reason, reasonlen, "%s at t = %.4g s", why, d->t); return 1; }
     if (d->t - r->t0 > r->max_time) {
-        snprintf(reason, reasonlen, "no return to the %s section within %.3g s", gait_section_name(r->s), r->max_time);
+        /* A return to the touchdown section is a stride: said as gait_run
+         * says it, so that the two agree on a run that stalls. */
+        if (r->s == GAIT_SECTION_TOUCHDOWN)
+            snprintf(reason, reasonlen, "no stride for %.3g s at t = %.4g s", d->t - r->t0, d->t);
+        else
+            snprintf(reason, reasonlen, "no return to the %s section within %.3g s", gait_section_name(r->s), r->max_time);
         return 1;
     }
     if (++r->steps % 256 == 0 && d->interrupt && *d->interrupt) {

@@ -580,8 +580,9 @@ double gait_time_unit(const gait_model *m, const gait_controller *c);
 
 /* Why the animal in d (kinematics current, as after gait_step) has fallen,
  * or NULL: the hip, back, shoulder or head at the ground, a leg squeezed
- * below half its length, or the trunk pitched beyond pitch_limit.  The
- * returned text is static or written into buf. */
+ * below half its length, the trunk pitched beyond pitch_limit, or a foot
+ * on the ground for over 10 time units sqrt(L0/g).  The returned text is
+ * static or written into buf. */
 const char *gait_fall_reason(const gait_model *m, const gait_data *d, const gait_controller *c,
                              double pitch_limit, char *buf, size_t n);
 

@@ -57,6 +57,17 @@ const char *gait_fall_reason(const gait_model *m, const gait_data *d, const gait
         snprintf(buf, n, "the trunk pitched to %.3g rad (limit %.3g)", pitch, pitch_limit);
         return buf;
     }
+    /* A stance that never ends: judged from the contact's own touchdown
+     * time, which a snapshot carries, so that a run to a section sees it
+     * at the step gait_run does. */
+    const double tscale = gait_time_unit(m, c);
+    for (int l = 0; l < GAIT_NLEG; l++) {
+        const double on = d->t - d->contact[l].touchdown_time;
+        if (d->contact[l].active && on > 10 * tscale) {
+            snprintf(buf, n, "foot %d stayed on the ground for %.3g s", l + 1, on);
+            return buf;
+        }
+    }
     return NULL;
 }
 

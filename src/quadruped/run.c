@@ -244,20 +244,14 @@ static void watch(run_ctx *x, const gait_data *d)
     }
 }
 
-/* Why the run must stop as a fall, or NULL: the animal's posture
- * (gait_fall_reason), then what only a run can see (a stance or a stride
- * that never ends, the time limit). */
+/* Why the run must stop as a fall, or NULL: the animal's posture and a
+ * stance that never ends (gait_fall_reason), then what only a run can see
+ * (a stride that never ends, the time limit). */
 static const char *fallen(run_ctx *x, const gait_data *d, const gait_run_opts *o, char *buf, size_t n)
 {
     const char *why = gait_fall_reason(x->m, d, x->c, o->pitch_limit, buf, n);
     if (why) return why;
     const double tscale = gait_time_unit(x->m, x->c);
-    for (int l = 0; l < GAIT_NLEG; l++) {
-        if (x->st[l].active && d->t - x->st[l].t_touchdown > 10 * tscale) {
-            snprintf(buf, n, "foot %d stayed on the ground for %.3g s", l + 1, d->t - x->st[l].t_touchdown);
-            return buf;
-        }
-    }
     if (d->t - x->t_last_stride > 20 * tscale) {
         snprintf(buf, n, "no stride for %.3g s", d->t - x->t_last_stride);
         return buf;
