@@ -19,8 +19,12 @@
 -- scripts/search_all.lua
 -- trot: from chipmunk's stored trot, seed 1, attempt 1, 79 s: passes
 -- saved 2026-12-24 14:31 UTC by gait.animal:save from ./animals/chipmunk.lua:
---   scripts/search_all.lua (seed 1, only chipmunk:gallop; code class x86-64-v3)
---   gallop: from gait.starting (set G1), seed 1, attempt 3, 588 s: passes; rule: max |multiplier| 0.803 at stride_frequency x 1.00625 (start 0.8175)
+-- scripts/search_all.lua (seed 1, only chipmunk:gallop; code class x86-64-v3)
+-- gallop: from gait.starting (set G1), seed 1, attempt 3, 588 s: passes; rule: max |multiplier| 0.803 at stride_frequency x 1.00625 (start 0.8175)
+-- saved 2026-12-24 15:03 UTC by gait.animal:save from ./animals/chipmunk.lua:
+--   scripts/search_all.lua (seed 1, defaults; code class x86-64-v3)
+--   trot: from gait.starting (set C1), seed 1, attempt 3, 52 s: passes; rule: |k_leg / Farley's - 1| 0.008857 at k_leg x 0.981094 (start 0.03094)
+--   gallop: from gait.starting (set G1), seed 1, attempt 3, 151 s: passes; rule: max |multiplier| 0.7741 at stride_frequency x 1.025 (start 0.8242)
 return {
   name = "chipmunk",
   description = "Chipmunk (Tamias), 0.115 kg: the smallest virtual animal; crouched trot (control-notes third experiment)",
@@ -44,50 +48,50 @@ return {
   mass_fraction = { head_neck = 0.12, front_trunk = 0.48, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.6 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   com = { front_trunk = 0.78 },  -- front_trunk: L0 ahead of the back pin
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 69.88601481423802 },  -- stiffness was 97; N/m, Table 1
-  hind = { stiffness = 91.31155570295786 },  -- stiffness was 77; N/m, Table 1
+  fore = { stiffness = 88.89148648121969 },  -- stiffness was 97; N/m, Table 1
+  hind = { stiffness = 101.53779554990747 },  -- stiffness was 77; N/m, Table 1
   ground = { stiffness = 7051, damping = 3.19, friction = false },  -- per foot; control-notes third experiment (C1)
   dt = 0.0001,  -- s, RK4 step: control-notes third experiment: C1 needs 0.1 ms; 0.15 and 0.2 ms diverge
   trot = {  -- control-notes.md, third experiment, set C1
     speed = 1.2,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 1,  -- N m/rad, Table 1 (trot)
     back_stiffness = 2,
-    fore_target = 1.0185797968847075,  -- was 0.9; m/s, Table 1 targets with r x omega (third experiment)
-    hind_target = 1.0405563238393283,  -- was 1.1
-    gain = 0.05002612982795186,  -- was 0.03946; N s: 0.5 x M sqrt(g L0)
+    fore_target = 0.9189878163401373,  -- was 0.9; m/s, Table 1 targets with r x omega (third experiment)
+    hind_target = 1.1170355389415665,  -- was 1.1
+    gain = 0.06120563878624873,  -- was 0.03946; N s: 0.5 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.79175638233405,  -- was 0.8895; rad, aerial targets relative to the trunk (C1)
-    shoulder_target = 1.0238122024193788,  -- was 0.977
+    hip_target = 0.7331736344825477,  -- was 0.8895; rad, aerial targets relative to the trunk (C1)
+    shoulder_target = 1.0664592749420554,  -- was 0.977
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.5313264156532446,  -- was 0.534; fraction of L0 during swing (C1)
-    lengthen_at = 0.9420780128257581,  -- was 0.979; lengthen once the hip has covered this fraction of the way to its target, then hold
-    lengthen = "swing",  -- was absent
-    retract_speed = 1.1273044611962584,  -- was 0.929; aerial retraction foot speed, fraction of the stance target
-    delay = 0.004562481220381161,  -- was 0.0136; s: retraction start after the aerial phase begins, 0.1945 x sqrt(L0/g)
-    pd = { hip = 102, shoulder = 127, back = 126, neck = 126, leg = 740.3182903158107 },  -- leg was 734.0; rad/s, critically damped: 7.16, 8.865, 8.789, 8.789, 51.36 x sqrt(g/L0)
-    start = { speed = 1.18, vy = -0.0615, height = 0.00011 },  -- m/s, m/s, m: 1.72, -0.0896 x sqrt(g L0), 0.0023 L0
+    swing_length = 0.6180960591660598,  -- was 0.534; fraction of L0 during swing (C1)
+    lengthen_at = 0.6147305564513483,  -- was 0.979; lengthen once the hip has covered this fraction of the way to its target, then hold
+    lengthen = "aerial",  -- was absent
+    retract_speed = 1.1828276403089475,  -- was 0.929; aerial retraction foot speed, fraction of the stance target
+    delay = 0.008768462026901187,  -- was 0.0136; s: retraction start after the aerial phase begins, 0.1945 x sqrt(L0/g)
+    pd = { hip = 102.35920574134991, shoulder = 126.73384900797025, back = 125.64735464535256, neck = 125.64735464535256, leg = 1850.9424867373914 },  -- hip was 102; shoulder was 127; back was 126; neck was 126; leg was 734.0; rad/s, critically damped: 7.16, 8.865, 8.789, 8.789, 51.36 x sqrt(g/L0)
+    start = { speed = 1.180275981285733, vy = -0.06148414414139632, height = 0.0001104 },  -- speed was 1.18; vy was -0.0615; height was 0.00011; m/s, m/s, m: 1.72, -0.0896 x sqrt(g L0), 0.0023 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the chipmunk: not tried)
     speed = 1.8,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 1,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 2,
-    fore_target = 2.4942896831910226,  -- was 1.59; m/s, from the search: 1.53 x Table 1 (1.5); L0 x omega (foot_speed = "rest")
-    hind_target = 1.6704050711818623,  -- was 2.01; 0.99 x Table 1 (1.9)
-    gain = 0.03301398374924349,  -- was 0.04498; N s: 0.57 x M sqrt(g L0)
+    fore_target = 2.2518786337067254,  -- was 1.59; m/s, from the search: 1.53 x Table 1 (1.5); L0 x omega (foot_speed = "rest")
+    hind_target = 1.6390017921414979,  -- was 2.01; 0.99 x Table 1 (1.9)
+    gain = 0.09498146403765904,  -- was 0.04498; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.7505589422866659,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.9117384941951391,  -- was 0.505
+    hip_target = 0.7067701207732924,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.7879202066318962,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6734737191148563,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.8817779290504891,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.4677203699844172,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.7754014570666979,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.8749592462444529,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.36646026797895564,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 215.94599463063798, shoulder = 277.73599985879343, back = 247.3204272800773, neck = 247.3204272800773, leg = 5243.705093916614 },  -- hip was 167; shoulder was 327; back was 232; neck was 232; leg was 782; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    period = 0.08357014609779614,  -- was 0.0716; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.018422521040691343,  -- was 0.018; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.845929442897815,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
-    start = { speed = 1.8, vy = 0.0036771591121057268, height = 0.0015371168523718242 },  -- vy was -0.0412; height was 0.00197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    pd = { hip = 200.94425239009564, shoulder = 344.09203072980415, back = 247.3204272800773, neck = 247.3204272800773, leg = 1783.9048239213987 },  -- hip was 167; shoulder was 327; back was 232; neck was 232; leg was 782; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    period = 0.08753167038723564,  -- was 0.0716; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.01687199365096019,  -- was 0.018; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.6819844951353156,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 1.8, vy = -0.01534270169090729, height = 0.003298201109722367 },  -- vy was -0.0412; height was 0.00197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

@@ -29,8 +29,12 @@
 -- trot: from dog_large's stored trot, seed 1, attempt 1, 99 s: passes
 -- gallop: from gait.starting (set G1), seed 1, attempt 2, 104 s: does not pass
 -- saved 2026-12-24 09:50 UTC by gait.animal:save from ./animals/dog_large.lua:
---   scripts/search_all.lua
---   gallop: from gait.starting (set G3), seed 1, attempt 3, 136 s: passes
+-- scripts/search_all.lua
+-- gallop: from gait.starting (set G3), seed 1, attempt 3, 136 s: passes
+-- saved 2026-12-24 14:58 UTC by gait.animal:save from ./animals/dog_large.lua:
+--   scripts/search_all.lua (seed 1, defaults; code class x86-64-v3)
+--   trot: from goat's trot (gait.transfer), seed 1, attempt 1, 9 s: passes; rule: |k_leg / Farley's - 1| 8.046e-05 at k_leg x 1.0125 (start 0.01325)
+--   gallop: from gait.starting (set G1), seed 1, attempt 3, 217 s: passes; rule: max |multiplier| 0.7141 at stride_frequency x 0.987187 (start 0.8151)
 return {
   name = "dog_large",
   description = "Large dog (Table 1 'Dog 2'), 23.9 kg",
@@ -53,50 +57,50 @@ return {
   },
   mass_fraction = { head_neck = 0.13, front_trunk = 0.47, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.5 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 4123.803154808692 },  -- stiffness was 2900; N/m, Table 1
-  hind = { stiffness = 2473.205369120495 },  -- stiffness was 1.9e3; N/m, Table 1
+  fore = { stiffness = 4740.879739087793 },  -- stiffness was 2900; N/m, Table 1
+  hind = { stiffness = 3049.4832820043393 },  -- stiffness was 1.9e3; N/m, Table 1
   ground = { stiffness = 1.41e5, damping = 205, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 1.407e+05 N/m, c = 940 sqrt(k/5.26e5 M/134) = 205.3 N s/m
   dt = 0.0003,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1097 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00033 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the dog_large: not tried)
     speed = 2.9,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 150,  -- N m/rad, Table 1 (trot)
     back_stiffness = 10,
-    fore_target = 2.3352031533238793,  -- was 2.4; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 3.7126048450888716,  -- was 3.2
-    gain = 22.835169706455392,  -- was 24.9; N s: 0.4705 x M sqrt(g L0)
+    fore_target = 2.104990566462746,  -- was 2.4; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 2.4449861436510836,  -- was 3.2
+    gain = 51.744029401127946,  -- was 24.9; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.4718584201839,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.6037299584669606,  -- was 0.589
+    hip_target = 0.6440505629260659,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.7257063951210592,  -- was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.7925584805434831,  -- was 0.75; fraction of L0 during swing (D5)
-    lengthen_at = 0.6922301323367491,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    swing_length = 0.734754138329543,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.46365402201884465,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
     lengthen = "aerial",  -- was absent
-    retract_speed = 0.9170523586373442,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.006419481037030897,  -- was 0.00458; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 78.1, shoulder = 96.5, back = 59.6, neck = 59.6, leg = 616.5865437703171 },  -- leg was 178; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
-    start = { speed = 2.53, vy = -0.133, height = 0.0205 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
+    retract_speed = 0.36128921729066515,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.0024420963548450352,  -- was 0.00458; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 78.09114916557446, shoulder = 96.51764834474575, back = 59.57606104804178, neck = 59.57606104804178, leg = 294.49493282904143 },  -- hip was 78.1; shoulder was 96.5; back was 59.6; neck was 59.6; leg was 178; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    start = { speed = 2.5711126989992295, vy = -0.1328834075421006, height = 0.0205 },  -- speed was 2.53; vy was -0.133; m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the dog_large: not tried)
     speed = 4.0,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 200,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 100,
-    fore_target = 3.9987479809169724,  -- was 3.71; m/s, from the searches: 1.11 x Table 1 (3.5); L0 x omega (foot_speed = "rest")
-    hind_target = 5.201870013758635,  -- was 4.77; 1.15 x Table 1 (4.5)
-    gain = 60.3267191442871,  -- was 30.17; N s: 0.57 x M sqrt(g L0)
+    fore_target = 4.027323802885524,  -- was 3.71; m/s, from the searches: 1.11 x Table 1 (3.5); L0 x omega (foot_speed = "rest")
+    hind_target = 5.270920636630945,  -- was 4.77; 1.15 x Table 1 (4.5)
+    gain = 58.98238103826502,  -- was 30.17; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.4790864451352237,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 1.1012900032695028,  -- was 0.505
+    hip_target = 0.6090774462316504,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 1.042926496282719,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.8064262927188242,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.9312556486410559,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.8646129942259618,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.7097334524615706,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.6455493851299062,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.8949492367550165,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 51.82452894141924, shoulder = 101.43433442380346, back = 71.75704007273433, neck = 71.75704007273433, leg = 665.6604142599151 },  -- hip was 51.8; shoulder was 101; back was 71.8; neck was 71.8; leg was 242; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    period = 0.3631966411173193,  -- was 0.231; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.04800173787033494,  -- was 0.058; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.8835521062584574,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
-    start = { speed = 4.0, vy = -0.2623623759803529, height = 0.01202439928733394 },  -- vy was -0.133; height was 0.0205; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    pd = { hip = 54.039252400454245, shoulder = 90.80366182043542, back = 76.62943168261135, neck = 76.62943168261135, leg = 1046.1519045892305 },  -- hip was 51.8; shoulder was 101; back was 71.8; neck was 71.8; leg was 242; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    period = 0.2912967137270772,  -- was 0.231; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.05961217798221268,  -- was 0.058; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.9794747332755291,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 4.0, vy = 0.5440116229841857, height = 0.01762126793738113 },  -- vy was -0.133; height was 0.0205; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

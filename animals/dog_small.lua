@@ -20,9 +20,13 @@
 -- scripts/search_all.lua
 -- gallop: from dog_small's stored gallop, seed 1, attempt 1, 36 s: passes
 -- saved 2026-12-24 10:04 UTC by gait.animal:save from ./animals/dog_small.lua:
---   scripts/search_all.lua
---   trot: from dog_small's stored trot, seed 1, attempt 1, 201 s: passes
---   gallop: from dog_small's stored gallop, seed 1, attempt 1, 13 s: passes
+-- scripts/search_all.lua
+-- trot: from dog_small's stored trot, seed 1, attempt 1, 201 s: passes
+-- gallop: from dog_small's stored gallop, seed 1, attempt 1, 13 s: passes
+-- saved 2026-12-24 15:00 UTC by gait.animal:save from ./animals/dog_small.lua:
+--   scripts/search_all.lua (seed 1, defaults; code class x86-64-v3)
+--   trot: from gait.starting (set C1), seed 1, attempt 2, 32 s: passes; rule: |k_leg / Farley's - 1| 0.0007353 at k_leg x 1.01859 (start 0.01831)
+--   gallop: from gait.starting (set G3), seed 1, attempt 2, 56 s: passes; rule: the best 3 points fail the acceptance; the start is kept
 return {
   name = "dog_small",
   description = "Small dog (Table 1 'Dog 1'), 5.09 kg",
@@ -45,50 +49,50 @@ return {
   },
   mass_fraction = { head_neck = 0.13, front_trunk = 0.47, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.5 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 1345.336004568028 },  -- stiffness was 1900; N/m, Table 1
-  hind = { stiffness = 858.4566100406057 },  -- stiffness was 1200; N/m, Table 1
+  fore = { stiffness = 1331.2197833035514 },  -- stiffness was 1900; N/m, Table 1
+  hind = { stiffness = 886.1456640687267 },  -- stiffness was 1200; N/m, Table 1
   ground = { stiffness = 7.49e4, damping = 69.1, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 7.492e+04 N/m, c = 940 sqrt(k/5.26e5 M/134) = 69.14 N s/m
   dt = 0.0002,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1733 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00021 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the dog_small: not tried)
     speed = 1.9,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 30,  -- N m/rad, Table 1 (trot)
     back_stiffness = 13,
-    fore_target = 1.6200412110042288,  -- was 1.5; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 1.8454626067040665,  -- was 1.8
-    gain = 3.3898805702640407,  -- was 3.354; N s: 0.4705 x M sqrt(g L0)
+    fore_target = 1.7592350830439034,  -- was 1.5; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 1.6956156955125075,  -- was 1.8
+    gain = 4.71361750541122,  -- was 3.354; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.6612046479725531,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.6449832334868552,  -- was 0.5210699805158465; was 0.589
+    hip_target = 0.7739859690667679,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.7876507960931239,  -- was 0.5210699805158465; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6781990344629489,  -- was 0.75; fraction of L0 during swing (D5)
-    lengthen_at = 0.6910880422903206,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    swing_length = 0.5726752971761986,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.7136427219527205,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
     lengthen = "aerial",  -- was absent
-    retract_speed = 0.5487725010528293,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.008671575258858573,  -- was 0.0029; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 123, shoulder = 153, back = 94.2, neck = 94.2, leg = 780.2847445372746 },  -- leg was 281; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
-    start = { speed = 1.6, vy = -0.084, height = 0.0082 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
+    retract_speed = 0.9809481547565194,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.0026965138727582357,  -- was 0.0029; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 50.14556490857392, shoulder = 62.08665264169103, back = 61.554381282326275, neck = 61.554381282326275, leg = 525.1822554853729 },  -- hip was 123; shoulder was 153; back was 94.2; neck was 94.2; leg was 281; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    start = { speed = 2.4092282581772944, vy = -0.12550398368179394, height = 0.00046 },  -- speed was 1.6; vy was -0.084; height was 0.0082; m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the dog_small: not tried)
     speed = 2.8,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 5,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 25,
-    fore_target = 3.2358372545345664,  -- was 2.65; m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
-    hind_target = 3.2987349547209233,  -- was 3.28
-    gain = 6.974141654675988,  -- was 4.064; N s: 0.57 x M sqrt(g L0)
+    fore_target = 3.2547333436196673,  -- was 2.65; m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
+    hind_target = 3.23856404750314,  -- was 3.28
+    gain = 5.660177250515739,  -- was 4.064; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.74936113962054,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.922698656759168,  -- was 0.505
+    hip_target = 0.7534325248913747,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 1.083823839607214,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6788634923418463,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.9641817297983943,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.49523376326536794,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.5416858990404508,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.7855085760324025,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.3675335932094351,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 81.9, shoulder = 160, back = 113, neck = 113, leg = 2042.7602718439366 },  -- leg was 383; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    period = 0.20872800619189735,  -- was 0.146; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.059775759444084316,  -- was 0.0367; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.6108476270566244,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
-    start = { speed = 2.8, vy = 0.22094866799565063, height = 0.013380376347797474 },  -- vy was -0.084; height was 0.0082; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    pd = { hip = 81.94177506009983, shoulder = 160.38176486122103, back = 113.45784239090746, neck = 113.45784239090746, leg = 494.9851936500064 },  -- hip was 81.9; shoulder was 160; back was 113; neck was 113; leg was 383; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    period = 0.22921337078829346,  -- was 0.146; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.0265091812331468,  -- was 0.0367; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.43171736414838574,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 2.8, vy = 0.2514617206555149, height = 0.011579241935411115 },  -- vy was -0.084; height was 0.0082; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

@@ -14,9 +14,13 @@
 -- saved 2026-12-13 20:30 UTC by gait.animal:save from ./animals/goat.lua: trot lengthen = "aerial", pd.leg x 2: a start for a search
 -- saved 2026-12-13 20:42 UTC by gait.animal:save from /tmp/goat_trot_aerial0.lua: search trot with stability and the swing-clearance check (lengthen_at up to 1, pd.leg up to 3 x): seed 61, 20 generations x 40, w_k_leg 3, cost 0.1585, 183 s on one thread; speed 2.765 m/s, k_leg 7.14 kN/m, max |multiplier| 0.908
 -- saved 2026-12-24 07:32 UTC by gait.animal:save from ./animals/goat.lua:
---   scripts/search_all.lua
---   trot: from gait.starting (set D5), seed 1, attempt 2, 501 s: passes
---   gallop: from gait.starting (set G3), seed 1, attempt 2, 155 s: passes
+-- scripts/search_all.lua
+-- trot: from gait.starting (set D5), seed 1, attempt 2, 501 s: passes
+-- gallop: from gait.starting (set G3), seed 1, attempt 2, 155 s: passes
+-- saved 2026-12-24 14:54 UTC by gait.animal:save from ./animals/goat.lua:
+--   scripts/search_all.lua (seed 1, defaults; code class x86-64-v3)
+--   trot: from gait.starting (set D5), seed 1, attempt 1, 134 s: passes; rule: |k_leg / Farley's - 1| 0.00206 at k_leg x 0.925 (start 0.06246)
+--   gallop: from gait.starting (set G3), seed 1, attempt 3, 136 s: passes; rule: max |multiplier| 0.7607 at stride_frequency x 0.99375 (start 0.7814)
 return {
   name = "goat",
   description = "Goat, 25.2 kg",
@@ -39,50 +43,50 @@ return {
   },
   mass_fraction = { head_neck = 0.14, front_trunk = 0.46, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.45 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 3981.4695579030727 },  -- stiffness was 4900; N/m, Table 1
-  hind = { stiffness = 2713.3212092755994 },  -- stiffness was 2700; N/m, Table 1
+  fore = { stiffness = 5024.5759265165925 },  -- stiffness was 4900; N/m, Table 1
+  hind = { stiffness = 2943.719967204693 },  -- stiffness was 2700; N/m, Table 1
   ground = { stiffness = 1.55e5, damping = 221, friction = false },  -- per foot; [D] scaled from the small horse as the chipmunk's was: k = 300 M g / L0 = 1.546e+05 N/m, c = 940 sqrt(k/5.26e5 M/134) = 221 N s/m
   dt = 0.0003,  -- s, RK4 step: [D] ground-on-lower-leg frequency 1120 rad/s; omega dt below 0.36 as for the small horse (4e-4) and chipmunk (1e-4) gives 0.00032 s
   trot = {  -- control-notes.md, second experiment, set D5 (a guess for the goat: not tried)
     speed = 2.8,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 190,  -- N m/rad, Table 1 (trot)
     back_stiffness = 15,
-    fore_target = 2.6705637419235404,  -- was 2.3; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 2.634235848493864,  -- was 3.1
-    gain = 21.877806804623376,  -- was 25.73; N s: 0.4705 x M sqrt(g L0)
+    fore_target = 1.857699583288391,  -- was 2.3; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 2.4245436661868545,  -- was 3.1
+    gain = 39.129030230272875,  -- was 25.73; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.6375235172961811,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.5350812845672337,  -- was 0.589
+    hip_target = 0.7242241916567653,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.7563073677343789,  -- was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.7150927863046737,  -- was 0.75; fraction of L0 during swing (D5)
-    lengthen_at = 0.7901958001582065,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    swing_length = 0.7759293612163144,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.4899883222399923,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
     lengthen = "aerial",  -- was absent
-    retract_speed = 0.964932139212374,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.004531272160281972,  -- was 0.00449; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 79.70144536801075, shoulder = 98.50791234083688, back = 60.80456268858449, neck = 60.80456268858449, leg = 481.7158908463051 },  -- hip was 79.7; shoulder was 98.5; back was 60.8; neck was 60.8; leg was 182; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    retract_speed = 0.4199074576793786,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.0013604238435512594,  -- was 0.00449; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 79.70144536801075, shoulder = 98.50791234083688, back = 60.80456268858449, neck = 60.80456268858449, leg = 293.73768709782007 },  -- hip was 79.7; shoulder was 98.5; back was 60.8; neck was 60.8; leg was 182; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
     start = { speed = 2.482453640413049, vy = -0.13019861750418088, height = 0.01968 },  -- speed was 2.48; vy was -0.13; height was 0.0197; m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G3 (a guess for the goat: not tried)
     speed = 3.2,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 200,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 100,
-    fore_target = 3.134549014771155,  -- was 2.97; m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
-    hind_target = 3.8029845335291483,  -- was 3.81
-    gain = 33.68294808475618,  -- was 31.17; N s: 0.57 x M sqrt(g L0)
+    fore_target = 3.103860911679886,  -- was 2.97; m/s, Table 1 x 1.059: G3 was found with L0 x omega (foot_speed = "rest")
+    hind_target = 4.050700686420633,  -- was 3.81
+    gain = 60.497133947619446,  -- was 31.17; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.5836429564243426,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 0.892949449049603,  -- was 0.505
+    hip_target = 0.5777917485001863,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 1.047863796590208,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.5028982283756275,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.8487740110162253,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.7632944432299604,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.6310929282889045,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 0.6798768115080307,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.8964054209842277,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 52.8931883610735, shoulder = 103.52598405714384, back = 73.23672234610176, neck = 73.23672234610176, leg = 1244.015761689854 },  -- hip was 52.9; shoulder was 104; back was 73.2; neck was 73.2; leg was 247; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    period = 0.3200678306273952,  -- was 0.226; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.058181198171398635,  -- was 0.0568; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.867569117075666,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
-    start = { speed = 3.2, vy = 0.5262444560114661, height = 0.0034826265846642627 },  -- vy was -0.13; height was 0.0197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    pd = { hip = 52.8931883610735, shoulder = 103.52598405714384, back = 73.23672234610176, neck = 73.23672234610176, leg = 474.0781039984118 },  -- hip was 52.9; shoulder was 104; back was 73.2; neck was 73.2; leg was 247; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    period = 0.35766713657062865,  -- was 0.226; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.056868234658995424,  -- was 0.0568; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.9096630351546828,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 3.2, vy = 0.4935578723780931, height = 0.01922567244935361 },  -- vy was -0.13; height was 0.0197; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

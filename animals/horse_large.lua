@@ -21,8 +21,12 @@
 -- scripts/search_all.lua
 -- trot: from gait.starting (set D5), seed 1, attempt 1, 26 s: passes
 -- saved 2026-12-24 07:08 UTC by gait.animal:save from ./animals/horse_large.lua:
---   scripts/search_all.lua
---   gallop: from gait.starting (set G3), seed 1, attempt 2, 260 s: passes
+-- scripts/search_all.lua
+-- gallop: from gait.starting (set G3), seed 1, attempt 2, 260 s: passes
+-- saved 2026-12-24 14:49 UTC by gait.animal:save from ./animals/horse_large.lua:
+--   scripts/search_all.lua (seed 1, defaults; code class x86-64-v3)
+--   trot: from gait.starting (set D5), seed 1, attempt 1, 16 s: passes; rule: |k_leg / Farley's - 1| 0.002596 at k_leg x 1.01859 (start 0.01268)
+--   gallop: from gait.starting (set G3), seed 1, attempt 1, 327 s: passes; rule: max |multiplier| 0.793 at stride_frequency x 0.9875 (start 0.8271)
 return {
   name = "horse_large",
   description = "Large horse (Table 1 'Horse 2', leg length measured for the paper), 676 kg",
@@ -45,16 +49,16 @@ return {
   },
   mass_fraction = { head_neck = 0.12, front_trunk = 0.48, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.46 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 35368.703786449405 },  -- stiffness was 37000; N/m, Table 1
-  hind = { stiffness = 27469.41850583159 },  -- stiffness was 22000; N/m, Table 1
+  fore = { stiffness = 36026.3406224787 },  -- stiffness was 37000; N/m, Table 1
+  hind = { stiffness = 27980.178006174396 },  -- stiffness was 22000; N/m, Table 1
   ground = { stiffness = 5.26e5, damping = 940, friction = false },  -- per foot; control-notes second experiment (both horses)
   dt = 0.0004,  -- s, RK4 step: the paper's 0.4 ms
   trot = {  -- control-notes.md, second experiment, set D5
     speed = 3.9,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 11000,  -- N m/rad, Table 1 (trot)
     back_stiffness = 8000,
-    fore_target = 2.9574890871077057,  -- was 3.2; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 4.043107427492647,  -- was 4.6
+    fore_target = 2.945061921514998,  -- was 3.2; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 4.026118568352107,  -- was 4.6
     gain = 1346.3473797435806,  -- was 1232; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
     hip_target = 0.61286154349571,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
@@ -73,22 +77,22 @@ return {
     speed = 5.8,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 9000,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 17000,
-    fore_target = 5.0772787570153906,  -- was 5.08; m/s, 1.09 x Table 1 (4.8): Table 1 x 1.059 (G3, found with L0 x omega, foot_speed = "rest"), then x 1.03 by continuation
-    hind_target = 7.761907529964657,  -- was 7.1; 1.09 x Table 1 (6.7)
-    gain = 1345.0603162029013,  -- was 1493; N s: 0.57 x M sqrt(g L0)
+    fore_target = 5.046406577602044,  -- was 5.08; m/s, 1.09 x Table 1 (4.8): Table 1 x 1.059 (G3, found with L0 x omega, foot_speed = "rest"), then x 1.03 by continuation
+    hind_target = 8.361018985439737,  -- was 7.1; 1.09 x Table 1 (6.7)
+    gain = 1082.2015498124638,  -- was 1493; N s: 0.57 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.6433643875660275,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
-    shoulder_target = 1.0101894974368946,  -- was 0.505
+    hip_target = 0.6117803221674942,  -- was 0.504; rad, aerial targets relative to the trunk (G3)
+    shoulder_target = 0.9310101703418072,  -- was 0.505
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.5531883471035176,  -- was 0.736; fraction of L0 during swing (G3)
-    lengthen_at = 0.6343886936351476,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.7949882152459848,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.5566371057564585,  -- was 0.736; fraction of L0 during swing (G3)
+    lengthen_at = 1.0,  -- was 0.731; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.7040405127645171,  -- was 0.66; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 29.626111297101332, shoulder = 57.9861494618479, back = 41.02076948829415, neck = 41.02076948829415, leg = 641.7253987166337 },  -- hip was 29.6; shoulder was 58; back was 41; neck was 41; leg was 139; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
-    period = 0.643161878558034,  -- was 0.404; s: clock period, 1.023 x sqrt(L0/g)
-    fore_delay = 0.1311970685846031,  -- was 0.101; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
-    lengthen_at_fore = 0.7276230327666797,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
-    start = { speed = 5.8, vy = 0.4349039810363977, height = 0.04320773390926527 },  -- vy was -0.232; height was 0.0627; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    pd = { hip = 29.626111297101332, shoulder = 57.9861494618479, back = 41.02076948829415, neck = 41.02076948829415, leg = 420.01258613069746 },  -- hip was 29.6; shoulder was 58; back was 41; neck was 41; leg was 139; rad/s, critically damped: 11.7, 22.9, 16.2, 16.2, 54.7 x sqrt(g/L0)
+    period = 0.6242079056387007,  -- was 0.404; s: clock period, 1.023 x sqrt(L0/g)
+    fore_delay = 0.10965402156192565,  -- was 0.101; s: first fore after first hind retraction, 0.257 x sqrt(L0/g)
+    lengthen_at_fore = 0.685324793501062,  -- was 0.996; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 5.8, vy = 0.6570322720665203, height = 0.11567503150801964 },  -- vy was -0.232; height was 0.0627; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

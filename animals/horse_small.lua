@@ -20,8 +20,12 @@
 -- scripts/search_all.lua
 -- trot: from horse_small's stored trot, seed 1, attempt 1, 27 s: passes
 -- saved 2026-12-24 07:20 UTC by gait.animal:save from ./animals/horse_small.lua:
---   scripts/search_all.lua
---   gallop: from gait.starting (set G3), seed 2, attempt 2, 323 s: passes
+-- scripts/search_all.lua
+-- gallop: from gait.starting (set G3), seed 2, attempt 2, 323 s: passes
+-- saved 2026-12-24 14:50 UTC by gait.animal:save from ./animals/horse_small.lua:
+--   scripts/search_all.lua (seed 1, defaults; code class x86-64-v3)
+--   trot: from gait.starting (set D5), seed 1, attempt 1, 7 s: passes; rule: |k_leg / Farley's - 1| 0.001682 at k_leg x 0.930781 (start 0.0683)
+--   gallop: from gait.starting (set G3), seed 1, attempt 2, 55 s: passes; rule: max |multiplier| 0.5862 at stride_frequency x 1.01219 (start 0.7005)
 return {
   name = "horse_small",
   description = "Small horse (Table 1 'Horse 1'), 134 kg",
@@ -44,50 +48,50 @@ return {
   },
   mass_fraction = { head_neck = 0.12, front_trunk = 0.48, rear_trunk = 0.34, fore_leg = 0.014, hind_leg = 0.016, upper_leg = 0.65, head = 0.46 },  -- of body mass; fore_leg, hind_leg: each leg; upper_leg: of a leg; head: of head + neck
   density = { trunk = 900, limb = 1000, head = 1000 },  -- kg/m^3, [E] morphology.md
-  fore = { stiffness = 15147.978054132584 },  -- stiffness was 18000; N/m, Table 1
-  hind = { stiffness = 7325.782665254454 },  -- stiffness was 9100; N/m, Table 1
+  fore = { stiffness = 13682.237275806583 },  -- stiffness was 18000; N/m, Table 1
+  hind = { stiffness = 7076.995264316564 },  -- stiffness was 9100; N/m, Table 1
   ground = { stiffness = 5.26e5, damping = 940, friction = false },  -- per foot; control-notes second experiment (both horses)
   dt = 0.0004,  -- s, RK4 step: the paper's 0.4 ms
   trot = {  -- control-notes.md, second experiment, set D5
     speed = 2.7,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 1000,  -- N m/rad, Table 1 (trot)
     back_stiffness = 1700,
-    fore_target = 2.1463882257548845,  -- was 2.3; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
-    hind_target = 2.865078834761735,  -- was 3
-    gain = 128.3501301546442,  -- was 171; N s: 0.4705 x M sqrt(g L0)
+    fore_target = 2.7688127829356928,  -- was 2.3; m/s, Table 1 targets with r x omega (third experiment: D5 with r x omega runs the horses within 6 % of Table 1 speeds at Table 1 targets)
+    hind_target = 2.5603482102369677,  -- was 3
+    gain = 100.82519167092508,  -- was 171; N s: 0.4705 x M sqrt(g L0)
     foot_speed = "current",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.6276398783017698,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
-    shoulder_target = 0.501320771625046,  -- was 0.5702608064786576; was 0.589
+    hip_target = 0.6685417960472404,  -- was 0.717; rad, aerial targets relative to the trunk (D5)
+    shoulder_target = 0.5679224727241863,  -- was 0.5702608064786576; was 0.589
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.7272733571421852,  -- was 0.75; fraction of L0 during swing (D5)
-    lengthen_at = 0.7287584101956545,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
-    lengthen = "swing",  -- was absent
-    retract_speed = 0.7818536819793739,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
-    delay = 0.011194255810165305,  -- was 0.00561; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
-    pd = { hip = 63.8, shoulder = 78.8, back = 48.6, neck = 48.6, leg = 262.2455914921251 },  -- leg was 145; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
-    start = { speed = 3.1, vy = -0.163, height = 0.0307 },  -- m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
+    swing_length = 0.7428079085191712,  -- was 0.75; fraction of L0 during swing (D5)
+    lengthen_at = 0.5188231308944523,  -- was 0.695; lengthen once the hip has covered this fraction of the way to its target, then hold
+    lengthen = "aerial",  -- was absent
+    retract_speed = 0.4871157110075507,  -- was 0.6; aerial retraction foot speed, fraction of the stance target
+    delay = 0.029246844791303947,  -- was 0.00561; s: retraction start after the aerial phase begins, 0.0203 x sqrt(L0/g)
+    pd = { hip = 63.761156294408586, shoulder = 78.8063298726695, back = 48.64365015086758, neck = 48.64365015086758, leg = 271.8891446223964 },  -- hip was 63.8; shoulder was 78.8; back was 48.6; neck was 48.6; leg was 145; rad/s, critically damped: 17.63, 21.79, 13.45, 13.45, 40.15 x sqrt(g/L0)
+    start = { speed = 3.1030670505163114, vy = -0.16274827188022611, height = 0.03075 },  -- speed was 3.1; vy was -0.163; height was 0.0307; m/s, m/s, m: 1.144, -0.06 x sqrt(g L0), 0.041 L0
   },
   gallop = {  -- control-notes.md, fourth experiment, set G1
     speed = 5.2,  -- m/s, Table 1: the speed the run is judged at
     neck_stiffness = 1000,  -- N m/rad, Table 1 (gallop)
     back_stiffness = 1700,
-    fore_target = 5.193224791029114,  -- was 4.67; m/s, Table 1 x 1.086: G1 was found with L0 x omega (foot_speed = "rest")
-    hind_target = 6.3224801582991415,  -- was 6.62
-    gain = 341.8846150177498,  -- was 231.2; N s: 0.636 x M sqrt(g L0)
+    fore_target = 5.1673838440447755,  -- was 4.67; m/s, Table 1 x 1.086: G1 was found with L0 x omega (foot_speed = "rest")
+    hind_target = 6.6376235982422065,  -- was 6.62
+    gain = 295.8925112048946,  -- was 231.2; N s: 0.636 x M sqrt(g L0)
     foot_speed = "rest",  -- leg length in the measured foot speed: "current" r or "rest" L0
-    hip_target = 0.5558387752979221,  -- was 0.558; rad, aerial targets relative to the trunk (G1)
-    shoulder_target = 0.8662371148199683,  -- was 0.492
+    hip_target = 0.7068724783024375,  -- was 0.558; rad, aerial targets relative to the trunk (G1)
+    shoulder_target = 1.0876261799802789,  -- was 0.492
     back_target = 0,  -- rad
     neck_target = 0,
-    swing_length = 0.6876992960605575,  -- was 0.689; fraction of L0 during swing (G1)
-    lengthen_at = 0.7765401323335327,  -- was 0.775; lengthen once the hip has covered this fraction of the way to its target, then hold
-    retract_speed = 0.412183706303467,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
+    swing_length = 0.5473385274113048,  -- was 0.689; fraction of L0 during swing (G1)
+    lengthen_at = 0.7963387510846823,  -- was 0.775; lengthen once the hip has covered this fraction of the way to its target, then hold
+    retract_speed = 0.3946649902995669,  -- was 0.68; aerial retraction foot speed, fraction of the stance target
     delay = 0,  -- s: not used by the gallop's pure clock (fourth experiment)
-    pd = { hip = 42.31455068885879, shoulder = 82.82078724571507, back = 58.5893778768814, neck = 58.5893778768814, leg = 703.516494006364 },  -- hip was 44.1; shoulder was 74.1; back was 62.6; neck was 62.6; leg was 211; rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
-    period = 0.4004733897756493,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
-    fore_delay = 0.028107179569101304,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
-    lengthen_at_fore = 0.8210972260967055,  -- was 1.0; forelegs lengthen at this fraction (1: only at retraction)
-    start = { speed = 5.2, vy = 0.3465603804601196, height = 0.027694252470205398 },  -- vy was 0.5373088308818018; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
+    pd = { hip = 42.31455068885879, shoulder = 82.82078724571507, back = 58.5893778768814, neck = 58.5893778768814, leg = 250.71355639867213 },  -- hip was 44.1; shoulder was 74.1; back was 62.6; neck was 62.6; leg was 211; rad/s, critically damped: 12.2, 20.5, 17.3, 17.3, 58.4 x sqrt(g/L0)
+    period = 0.5107238046519393,  -- was 0.268; s: clock period, 0.969 x sqrt(L0/g)
+    fore_delay = 0.07037775380436001,  -- was 0.0774; s: first fore after first hind retraction, 0.28 x sqrt(L0/g)
+    lengthen_at_fore = 0.5282657430327212,  -- was 1.0; forelegs lengthen at this fraction (1: only at retraction)
+    start = { speed = 5.2, vy = 0.2780311839174664, height = 0.03809882308355803 },  -- vy was 0.5373088308818018; height was 0.0307; [E] Table 1 gallop speed, -0.06 sqrt(g L0), 0.041 L0 (D5's start); the notes start gallops from the fixed point
   },
 }

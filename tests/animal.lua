@@ -87,10 +87,16 @@ T.test("all six animal files load with their Table 1 values", function()
     T.equal(a.name, n)
     T.equal(a.mass, t1[1], n .. " mass")
     T.equal(a.leg_length, t1[2], n .. " L0")
-    -- Searches may move the limb springs (scripts/search.lua, doc/search.md "The
-    -- stored gaits"): within a band about Table 1's, never far from it.
-    T.rel(a.fore.stiffness, t1[3], 0.6, n .. " fore stiffness")
-    T.rel(a.hind.stiffness, t1[4], 0.6, n .. " hind stiffness")
+    -- The trot's search tunes the limb springs for Farley's k_leg, as the
+    -- paper did, from Table 1's within +-40 %; a donor's springs come by
+    -- their ratio to its own Table 1 values and the rule moves them +-10 %
+    -- more, so they may end 1.6 times Table 1's (the large dog's, from
+    -- the goat's trot).  A factor of two either way is a search run away.
+    for _, leg in ipairs{ { "fore", t1[3] }, { "hind", t1[4] } } do
+      local ratio = a[leg[1]].stiffness / leg[2]
+      T.truthy(ratio > 0.5 and ratio < 2, string.format("%s %s stiffness: %.4g N/m, %.3g x Table 1's %.4g",
+        n, leg[1], a[leg[1]].stiffness, ratio, leg[2]))
+    end
     T.truthy(type(a.trot) == "table" and type(a.gallop) == "table", n .. " has both gaits")
     T.equal(getmetatable(a).__name, "gait.animal")
     T.truthy(a:check())

@@ -219,9 +219,17 @@ end)
 -- only if the clock's phase is part of the section state (at a touchdown it
 -- varies from stride to stride); and an orbit of a clock-driven gait must
 -- take a whole number of clock periods.
+-- Numerically this needs a map smooth at the scale of the difference step:
+-- at the goat's stored step (0.3 ms) the touchdown section's map of its
+-- trot is not (max |mu| 0.524, 0.487, 0.507 at steps 3e-5, 1e-5, 1e-6,
+-- the aerial section's 0.4846 at all three), at half the step both give
+-- 0.42299 with the step 1e-6 (research log, 2026-12-24, "the certificate
+-- at half the step").
 T.test("the multipliers do not depend on the section (trot: touchdown, aerial)", function()
   local a = gait.animal("goat")
-  local td, ae = gait.cycle(a, "trot", { section = "touchdown" }), gait.cycle(a, "trot", { section = "aerial" })
+  local o = { dt = a.dt / 2, fd_step = 1e-6 }
+  local function at(section) o.section = section return gait.cycle(a, "trot", o) end
+  local td, ae = at("touchdown"), at("aerial")
   T.truthy(td.found and ae.found, tostring(td.reason or ae.reason))
   T.rel(ae.period, td.period, 1e-9, "one stride")
   for i = 1, 4 do

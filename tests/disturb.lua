@@ -39,7 +39,10 @@ T.test("scripts/disturb.lua: from the cycle, no drift before the drop; after it 
     T.equal(r.returns, "true", what)
     local mu, rate = tonumber(r.max_multiplier_disturbed), tonumber(r.decay_rate)
     T.truthy(mu and rate, what .. ": mu and rate measured")
-    T.less(20, tonumber(r.decay_strides_fitted), what .. ": strides fitted")
+    -- A fast cycle leaves few strides above the floor (the small horse's
+    -- trot, mu 0.32: 6); the script fits from 4, and 5 is the least this
+    -- asks the comparison to rest on.
+    T.less(4, tonumber(r.decay_strides_fitted), what .. ": strides fitted")
     T.near(rate, mu, 0.02, what .. ": decay rate against max |multiplier|")
   end
   -- Before the drop every stride is the cycle's.

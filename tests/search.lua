@@ -275,18 +275,18 @@ T.test("objective: the trot's k_leg term is the body-support k_leg; strict adds 
   T.near(loose.cost, 10 * eu ^ 2 + ek ^ 2, 1e-12, "the errors alone, k_leg from the body support")
   T.truthy(loose.k_leg ~= loose.k_leg_ground, "the ground-force k_leg is another number")
   local v = loose.validity
-  local want = (math.abs(eu) > 0.03 and 1 or margin(math.abs(eu), 0.02, 0.03)) +
-               (math.abs(ek) > 0.10 and 1 or margin(math.abs(ek), 0.07, 0.10)) +
-               margin(v.length_error, 0.004, 0.005) + margin(v.length_rate_max, 0.008, 0.01)
+  local others = (math.abs(ek) > 0.10 and 1 or margin(math.abs(ek), 0.07, 0.10)) +
+                 margin(v.length_error, 0.004, 0.005) + margin(v.length_rate_max, 0.008, 0.01)
+  local want = (math.abs(eu) > 0.03 and 1 or margin(math.abs(eu), 0.02, 0.03)) + others
   T.near(strict.margin_cost, want, 1e-12)
   T.near(strict.cost - loose.cost, want, 1e-12, "the same run, the margins on top")
   T.equal(loose.margin_cost, 0, "no margins unless strict")
   -- Beyond the speed's bound the wall: the same trot judged at a speed 4 %
-  -- above its own.
+  -- above its own (the same run, so the other margins stay).
   local b = a:copy()
   b.trot.speed = loose.speed / 1.04
   local far = evaluate(b, "trot", true)
-  T.less(1, far.margin_cost, "4 % off the target speed is beyond the 3 % wall")
+  T.near(far.margin_cost, 1 + others, 1e-12, "4 % off the target speed is beyond the 3 % wall")
 end)
 
 T.test("objective: strict, a gallop without flight is not valid and costs the invalid band", function()

@@ -1,14 +1,17 @@
 -- a:tune: search_all's recipe (lua/gait/recipe.lua) on an animal nobody
--- tuned.  The mass, 110.7 kg, is one of scripts/allometry.lua's ten, not
--- in Table 1; gait.allometric's trot there runs and repeats but fails the
--- strict acceptance (doc/animals.md), so the tuner has work to do.  The
+-- tuned.  The mass, 36.84 kg, is one of scripts/allometry.lua's ten, not
+-- in Table 1; gait.allometric's trot there (the goat's, moved by size)
+-- runs and repeats but 4.8 % off the judged speed, beyond the strict
+-- acceptance's 3 % (doc/animals.md), so the tuner has work to do.  (The
+-- 110.7 kg animal served until the run of record's gaits made it pass
+-- untuned.)  The
 -- verdict that counts is gait.acceptance's on the animal read back from
 -- the file it saves, not the tuner's own report; the evaluations are
 -- counted here by wrapping the functions that run the model.
 local T = require "gait.test"
 local run, search, refine = require "gait.run", require "gait.search", require "gait.refine"
 
-local MASS = 110.7
+local MASS = 36.84
 
 -- Runs fn with every run of the model counted: each gait.run (an
 -- acceptance case, a trim's probe, a search's run of its best) and each
