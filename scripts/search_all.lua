@@ -121,15 +121,20 @@ do
     end
   end
 end
--- By default the heaviest first: an animal may start from the gait of one
--- searched before it of nearly its size (see `donor`), and the goat, the
--- large dog's donor, passes more often than the dog from the starting sets.
+-- The heaviest first, however they were named (recipe.heaviest_first):
+-- an animal may start from the gait of one searched before it of nearly
+-- its size (see `donor`), and the goat, the large dog's donor, passes
+-- more often than the dog from the starting sets.
 local any_gait_named = false
 for _, w in ipairs(wanted) do any_gait_named = any_gait_named or w.gait ~= nil end
 if #wanted == 0 then
   for _, name in ipairs(gait.paper_animals) do wanted[#wanted + 1] = { name = name } end
-  table.sort(wanted, function(x, y) return gait.animal(x.name).mass > gait.animal(y.name).mass end)
 end
+recipe.heaviest_first(wanted, function(name)
+  local ok, a = pcall(gait.animal, name)
+  if not ok then die(tostring(a)) end
+  return a.mass
+end)
 
 -- How this run was asked for, for each file's header: "seed 1, defaults"
 -- only for the run that writes the stored gaits (make verify-gaits looks

@@ -8,6 +8,9 @@
 -- springs, relatively, and every word.  --compare DIR skips the search and
 -- compares a directory search_all wrote earlier; --stored DIR compares
 -- with DIR/NAME.lua instead of the stored animals (gait.find_animal).
+-- Animals named: the recipe runs for those alone, which is another run
+-- than the stored one when fewer than six are named (an animal may start
+-- from a gait found earlier in the same run).
 --
 -- Runs agree to the last bit only on one class of compiled code
 -- (gait.code_class: the hot functions are built for any x86-64 and for
@@ -107,6 +110,18 @@ function M.compare(a, atext, b, btext, class)
   return r
 end
 
+-- The recipe's command line: search_all with the default seed and
+-- options into out_dir; the animals only when some are named, since the
+-- run of all six is what the stored files are (their donors included).
+function M.recipe_command(exe, script, out_dir, threads, wanted)
+  local cmd = { files.shq(exe), files.shq(script), "--out", files.shq(out_dir) }
+  if threads then cmd[#cmd + 1] = "--threads " .. threads end
+  if #wanted < #gait.paper_animals then
+    for _, n in ipairs(wanted) do cmd[#cmd + 1] = files.shq(n) end
+  end
+  return table.concat(cmd, " ")
+end
+
 -- Is this file run as a script (not loaded by a test for M)?
 if not (arg and arg[0] and arg[0]:find("verify_gaits%.lua$")) then return M end
 
@@ -139,11 +154,8 @@ local class = gait.code_class()
 local dir = compare_dir or out_dir
 if not compare_dir then
   files.mkdir_p(out_dir)
-  local cmd = { files.shq(arg[-1] or "./gait"), files.shq((arg[0]:gsub("verify_gaits%.lua$", "search_all.lua"))),
-                "--out", files.shq(out_dir) }
-  if threads then cmd[#cmd + 1] = "--threads " .. threads end
-  for _, n in ipairs(wanted) do cmd[#cmd + 1] = files.shq(n) end
-  local line = table.concat(cmd, " ")
+  local line = M.recipe_command(arg[-1] or "./gait", (arg[0]:gsub("verify_gaits%.lua$", "search_all.lua")),
+                                out_dir, threads, wanted)
   print("verify_gaits: " .. line)
   io.flush()
   local ok = os.execute(line)

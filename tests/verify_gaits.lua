@@ -113,3 +113,22 @@ T.test("verify: a word that differs, a missing file, bad arguments", function()
   T.remove_tree(stored)
   T.remove_tree(out)
 end)
+
+T.test("verify: the recipe runs as the run of record, all six unnamed, in search_all's order", function()
+  local line = V.recipe_command("./gait", "scripts/search_all.lua", "out/v", nil, gait.paper_animals)
+  T.equal(line, "'./gait' 'scripts/search_all.lua' --out 'out/v'", "all six: no names, the default run")
+  local some = V.recipe_command("./gait", "scripts/search_all.lua", "out/v", 2, { "goat", "chipmunk" })
+  T.equal(some, "'./gait' 'scripts/search_all.lua' --out 'out/v' --threads 2 'goat' 'chipmunk'")
+  -- search_all searches the heaviest first however the animals are named,
+  -- so that donors come as in the run of all six.
+  local recipe = require "gait.recipe"
+  local mass = { chipmunk = 0.115, goat = 25.2, dog_large = 23.9, horse_large = 676 }
+  local w = recipe.heaviest_first({ { name = "chipmunk" }, { name = "goat" }, { name = "horse_large" },
+                                    { name = "dog_large" } }, function(n) return mass[n] end)
+  local names = {}
+  for i, x in ipairs(w) do names[i] = x.name end
+  T.same(names, { "horse_large", "goat", "dog_large", "chipmunk" })
+  local tie = recipe.heaviest_first({ { name = "b" }, { name = "a" }, { name = "c" } },
+                                    function(n) return n == "c" and 2 or 1 end)
+  T.same({ tie[1].name, tie[2].name, tie[3].name }, { "c", "b", "a" }, "equal masses keep the order given")
+end)

@@ -954,6 +954,22 @@ M.trim, M.simplex, M.judge, M.failing_variant, M.take_judgement = trim, simplex,
 M.around, M.searches, M.attempt, M.tune, M.choose = around, searches, attempt, tune, choose
 M.reach, M.rescues = reach, rescues
 
+-- The order search_all searches animals in: the heaviest first, equal
+-- masses in the order given.  An animal may start from the gait of one
+-- searched before it of nearly its size (search_all's donors), so the
+-- order is part of the run: the six named in any order are the run of
+-- all six.  wanted: { { name = ... }, ... } (sorted in place); mass_of:
+-- name -> kg.
+function M.heaviest_first(wanted, mass_of)
+  local mass, given = {}, {}
+  for i, w in ipairs(wanted) do mass[w], given[w] = mass_of(w.name), i end
+  table.sort(wanted, function(x, y)
+    if mass[x] ~= mass[y] then return mass[x] > mass[y] end
+    return given[x] < given[y]
+  end)
+  return wanted
+end
+
 -- An animal's method, added here since this module requires the animal's
 -- (through the searches) and not the other way round.
 animal.methods.tune = tune
