@@ -152,14 +152,16 @@ bench: gait $(BENCH_PEER)
 
 # The paper's experiments; OUT= names the output directory (default out/),
 # PAPER_ARGS= passes more options (e.g. --quick, --jobs 1).  The gaits
-# other seeds' searches found, kept in animals/seeds/seed_N/, give each
-# exponent's median and range over the seeds (--seeds).
+# other seeds' searches found, kept in animals/seeds/seed_N/, and the
+# stored ones (seed 1's, animals/) give each exponent's median and range
+# over the seeds (--seeds).
 OUT        ?= out
 PAPER_ARGS ?=
 empty :=
 space := $(empty) $(empty)
 comma := ,
-PAPER_SEEDS := $(sort $(wildcard animals/seeds/seed_*))
+OTHER_SEEDS := $(sort $(wildcard animals/seeds/seed_*))
+PAPER_SEEDS := $(if $(OTHER_SEEDS),animals $(OTHER_SEEDS))
 paper: gait
 	./gait scripts/paper.lua --out '$(OUT)' $(if $(PAPER_SEEDS),--seeds $(subst $(space),$(comma),$(PAPER_SEEDS))) $(PAPER_ARGS)
 
