@@ -223,3 +223,61 @@ T.test("gait.cycle's Jacobian columns in a batch give the same multipliers as on
     end
   end
 end)
+
+-- The built-in controller's force over a batch's lanes (control_lanes.c,
+-- one call per stage for all lanes) against its scalar force, lane by
+-- lane, bit for bit: lanes in every phase of each leg (a leg's laws are
+-- taken for the phases some lane is in, each lane keeping its own), with
+-- and without feet down (the back and neck held only in the air), their
+-- own gains, speed radius, stiffness, states, in the same call.
+T.test("the controller's force over lanes is the scalar force per lane, bit for bit, in mixed phases", function()
+  local seed = 12345
+  local function rnd()
+    seed = (seed * 1103515245 + 12345) % 2147483648
+    return seed / 2147483648
+  end
+  local names = { "stance", "swing", "retract" }
+  local base = gm:state()
+  local lanes = {}
+  for k = 1, 27 do
+    local s = { q = {}, qd = {} }
+    for i, v in ipairs(base.q) do s.q[i] = v + (rnd() - 0.5) * 0.4 end
+    for i, v in ipairs(base.qd) do s.qd[i] = v + (rnd() - 0.5) * 4 end
+    local p = {}
+    for key, v in pairs(P) do p[key] = v end
+    p.gain = P.gain * (0.8 + 0.4 * rnd())
+    p.hip_target = P.hip_target * (0.9 + 0.2 * rnd())
+    if k % 4 == 0 then p.foot_speed = "rest" end
+    local lane = { state = s, params = p, phases = {}, lengthening = {}, contacts = {}, stiffness = 0.7 + 0.6 * rnd() }
+    for leg = 1, 4 do
+      -- lane k's leg: phase by the digits of k in base 3, so the 27 lanes
+      -- hold every combination of two legs' phases, and the rest at random
+      local ph = leg <= 2 and ((k - 1) // (leg == 1 and 1 or 3)) % 3 + 1 or 1 + math.floor(3 * rnd())
+      lane.phases[leg] = names[ph]
+      lane.lengthening[leg] = rnd() < 0.5
+      lane.contacts[leg] = k % 3 ~= 0 and names[ph] == "stance"
+    end
+    lanes[k] = lane
+  end
+  local r = B.lane_force(gm, "trot", P, lanes)
+  T.equal(#r.scalar, #lanes)
+  local differ = 0
+  for k = 2, #lanes do differ = differ + (r.scalar[k] ~= r.scalar[1] and 1 or 0) end
+  T.equal(differ, #lanes - 1, "every lane's forces its own")
+  T.less(0, #r.widths + (widths[1] == 1 and 1 or 0), "a width above 1, or none on this processor")
+  for _, wr in ipairs(r.widths) do
+    for k = 1, #lanes do
+      T.equal(wr.acts[k], r.scalar[k], string.format("width %d (%s), lane %d (%s)", wr.width, wr.isa, k,
+        table.concat(lanes[k].phases, " ")))
+    end
+  end
+  -- the test can fail: forces that differ in their last bits are told apart
+  local one = { lanes[5] }
+  local moved = { state = { q = {}, qd = lanes[5].state.qd }, params = lanes[5].params, phases = lanes[5].phases,
+    lengthening = lanes[5].lengthening, contacts = lanes[5].contacts, stiffness = lanes[5].stiffness }
+  for i, v in ipairs(lanes[5].state.q) do moved.state.q[i] = v end
+  moved.state.q[L.q.hind_left] = moved.state.q[L.q.hind_left] * (1 + 2 ^ -40)
+  one[2] = moved
+  local r2 = B.lane_force(gm, "trot", P, one)
+  T.truthy(r2.scalar[1] ~= r2.scalar[2], "a hip angle moved by 2^-40 of itself changes the forces' bits")
+end)

@@ -13,8 +13,9 @@
  * not finite at its end, has the adaptive integrator or a controller that
  * reads the workspace (gait_control.batchable).  A controller's force is
  * called per lane at each stage, from the lane's own stage state, as the
- * scalar evaluation calls it.  So results do not depend on how
- * simulations were batched, or whether they were.
+ * scalar evaluation calls it, or, when every lane has the same force
+ * over lanes (gait_control.lanes), once for all of them.  So results do
+ * not depend on how simulations were batched, or whether they were.
  *
  * The widths are compiled for their instruction sets (target attributes)
  * and chosen when the batch is made, from what the processor has and how
@@ -31,6 +32,7 @@
 
 #include "engine/gait_engine.h"
 #include "engine/internal.h"
+#include "engine/lanes.h"
 
 #define GAIT__BATCH_MAX 8
 
@@ -55,20 +57,13 @@ typedef struct gait__bctx {
     int anyforce;
     unsigned char forced[GAIT__BATCH_MAX], kout[GAIT__BATCH_MAX];
     double t0[GAIT__BATCH_MAX], *sq;
+    /* the lanes' force over lanes, when every lane has the same one
+     * (gait_control.lanes; NULL: per lane), its block and the lane set */
+    const gait_lane_force *law;
+    void *law_block;
+    gait_lanes_isa isa;
 } gait__bctx;
 
-#if defined(__x86_64__) && defined(__GNUC__) && defined(__has_attribute) && !defined(GAIT_NO_BATCH_ISA)
-#if __has_attribute(target)
-#define BATCH_X86 1
-#endif
-#endif
-
-/* The code outside the hot clones fuses only where the whole build does. */
-#if defined(__FMA__)
-#define BATCH_PLAIN_FUSES 1
-#else
-#define BATCH_PLAIN_FUSES 0
-#endif
 
 #define BN(x) x##_w2
 #define BW 2
@@ -80,8 +75,8 @@ typedef struct gait__bctx {
 #undef BATTR
 #undef BPLAIN
 
-#ifdef BATCH_X86
-#define BPLAIN (!BATCH_PLAIN_FUSES)
+#ifdef GAIT_LANES_X86
+#define BPLAIN (!GAIT_LANES_PLAIN_FUSES)
 #define BN(x) x##_f2
 #define BW 2
 #define BATTR __attribute__((target("avx2,fma")))
@@ -108,6 +103,7 @@ typedef struct gait__bctx {
 
 typedef struct {
     int width;
+    gait_lanes_isa id;
     const char *isa;
     size_t (*bytes)(const gait_model *, int);
     void (*init)(const gait_model *, int, void *);
@@ -116,13 +112,13 @@ typedef struct {
 } batch_impl;
 
 static const batch_impl impls[] = {
-#ifdef BATCH_X86
-    {8, "avx512 (8 lanes, FMA)", ws_bytes_f8, ws_init_f8, begin_f8, finish_f8},
-    {4, "avx2 (4 lanes, FMA)", ws_bytes_f4, ws_init_f4, begin_f4, finish_f4},
-    {2, "avx2 (2 lanes, FMA)", ws_bytes_f2, ws_init_f2, begin_f2, finish_f2},
+#ifdef GAIT_LANES_X86
+    {8, GAIT_LANES_AVX512_8, "avx512 (8 lanes, FMA)", ws_bytes_f8, ws_init_f8, begin_f8, finish_f8},
+    {4, GAIT_LANES_AVX2_4, "avx2 (4 lanes, FMA)", ws_bytes_f4, ws_init_f4, begin_f4, finish_f4},
+    {2, GAIT_LANES_AVX2_2, "avx2 (2 lanes, FMA)", ws_bytes_f2, ws_init_f2, begin_f2, finish_f2},
 #endif
-    {2, "portable (2 lanes)", ws_bytes_w2, ws_init_w2, begin_w2, finish_w2},
-    {1, "scalar (1 lane)", NULL, NULL, NULL, NULL},
+    {2, GAIT_LANES_PORTABLE2, "portable (2 lanes)", ws_bytes_w2, ws_init_w2, begin_w2, finish_w2},
+    {1, GAIT_LANES_PORTABLE2, "scalar (1 lane)", NULL, NULL, NULL, NULL},
 };
 #define NIMPL ((int)(sizeof impls / sizeof impls[0]))
 
@@ -141,8 +137,8 @@ static int usable(int k)
     if (im->width == 1) return 1;
     const int hot = gait__hot_contracts(), plain = plain_contracts();
     if (im->begin == begin_w2) return hot == plain;
-#ifdef BATCH_X86
-    if (!(hot && plain == BATCH_PLAIN_FUSES)) return 0;
+#ifdef GAIT_LANES_X86
+    if (!(hot && plain == GAIT_LANES_PLAIN_FUSES)) return 0;
     if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return 0;
     if (im->width == 8)
         return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
@@ -174,6 +170,7 @@ struct gait_batch {
     int cap;
     double *g0, *g1;               /* nfoot + gcap: a lane's guards */
     int gcap;
+    size_t lawcap;                 /* bytes of c.law_block */
     long batched, scalar, mixed;
 };
 
@@ -188,6 +185,7 @@ void gait_batch_free(gait_batch *b)
     free(b->rk);
     free(b->g0);
     free(b->c.sq);
+    free(b->c.law_block);
     gait_data_free(b->proto);
     free(b);
 }
@@ -209,6 +207,7 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
     if (!b) { gait__fail(err, errlen, "batch: out of memory"); return NULL; }
     b->m = m;
     b->im = &impls[k];
+    b->c.isa = impls[k].id;
     b->proto = gait_data_new(m);
     const size_t nq = (size_t)m->nq, nf = (size_t)(m->nfoot ? m->nfoot : 1), L = GAIT__BATCH_MAX;
     b->c.m = m;
@@ -247,6 +246,7 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
 
 int gait_batch_width(const gait_batch *b) { return b->im->width; }
 const char *gait_batch_isa(const gait_batch *b) { return b->im->isa; }
+gait_lanes_isa gait_batch_lane_set(const gait_batch *b) { return b->im->id; }
 
 void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *mixed)
 {
@@ -286,11 +286,19 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
     c->nl = n;
     c->anydown = 0;
     c->anyforce = 0;
+    c->law = d[0]->control.force ? d[0]->control.lanes : NULL;
     for (int l = 0; l < n; l++) {
         c->forced[l] = d[l]->control.force != NULL;
         c->kout[l] = c->forced[l] || guarded(d[l]);
         c->anyforce |= c->forced[l];
         c->t0[l] = d[l]->t;
+        if (!c->forced[l] || d[l]->control.lanes != c->law) c->law = NULL;
+    }
+    if (c->law && c->law->bytes > b->lawcap) c->law = NULL;  /* not grown: per lane */
+    if (c->law) {
+        void *ctx[GAIT__BATCH_MAX];
+        for (int l = 0; l < n; l++) ctx[l] = d[l]->control.ctx;
+        c->law->prepare(ctx, m, d, n, b->im->width, c->law_block);
     }
     for (int f = 0; f < nf; f++) {
         c->down[f] = 0;
@@ -386,12 +394,24 @@ static void round_step(gait_batch *b, gait_data **d, int n, const double *h, con
     }
 }
 
-/* The guard buffers for the lanes d[0..n-1], grown once. */
+/* The guard buffers and the lane law's block for the lanes d[0..n-1],
+ * grown once. */
 static int grow_guards(gait_batch *b, gait_data *const *d, int n)
 {
     int need = 0;
-    for (int i = 0; i < n; i++)
+    size_t law = 0;
+    for (int i = 0; i < n; i++) {
         if (guarded(d[i]) && d[i]->control.nguard > need) need = d[i]->control.nguard;
+        if (d[i]->control.lanes && d[i]->control.lanes->bytes > law) law = d[i]->control.lanes->bytes;
+    }
+    if (law > b->lawcap) {
+        const size_t sz = (law + 63) / 64 * 64;
+        void *p = aligned_alloc(64, sz);
+        if (!p) return GAIT_ENOMEM;
+        free(b->c.law_block);
+        b->c.law_block = p;
+        b->lawcap = sz;
+    }
     if (need <= b->gcap) return GAIT_OK;
     const int nf = b->m->nfoot;
     double *g = malloc(2 * (size_t)(nf + need) * sizeof *g);

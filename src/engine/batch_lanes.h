@@ -17,9 +17,7 @@
  * are taken per lane by angle_sincos's own steps.
  */
 
-typedef double BN(vd) __attribute__((vector_size(8 * BW)));
-typedef long long BN(vm) __attribute__((vector_size(8 * BW)));
-#define VD BN(vd)
+#include "engine/lanes_ops.h"
 
 /* A body's workspace over the lanes (gait__bodywork, less what a passive
  * step never reads). */
@@ -33,9 +31,6 @@ typedef struct {
     BN(lbody) *b;
     VD *x0, *x1, *xt, *ka, *k2, *k3, *k4, *tau, *act, *stiff, *fp, *fv, *o, *pw;
 } BN(lwork);
-
-#define BFN BATTR static
-#define BIN BATTR static inline __attribute__((always_inline))
 
 static size_t BN(ws_bytes)(const gait_model *m, int nspring)
 {
@@ -65,46 +60,6 @@ static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *
     w->pw = p;
     (void)p;
 }
-
-/* Whether a comparison held in any lane: the sign bits in one move where
- * the instruction set has it, else a store and one OR per lane (cheaper
- * than taking the lanes out one by one). */
-BIN int BN(any)(const BN(vm) *m)
-{
-#if defined(__x86_64__) && BW == 8
-    return _mm512_movepi64_mask((__m512i)*m) != 0;
-#elif defined(__x86_64__) && BW == 4
-    return _mm256_movemask_pd((__m256d)*m) != 0;
-#elif defined(__x86_64__) && BW == 2
-    return _mm_movemask_pd((__m128d)*m) != 0;
-#else
-    long long a[BW], r = 0;
-    memcpy(a, m, sizeof a);
-    for (int l = 0; l < BW; l++) r |= a[l];
-    return r != 0;
-#endif
-}
-
-/* A product as code outside the hot clones rounds it. */
-#if BPLAIN
-BIN VD BN(plain)(VD x)
-{
-#if BW > 8
-    __asm__("" : "+m"(x));  /* wider than a register */
-#else
-    __asm__("" : "+x"(x));
-#endif
-    return x;
-}
-BIN double BN(plain1)(double x)
-{
-    __asm__("" : "+x"(x));
-    return x;
-}
-#else
-BIN VD BN(plain)(VD x) { return x; }
-BIN double BN(plain1)(double x) { return x; }
-#endif
 
 /* angle_sincos (dynamics.c): the cached grid points tested on the whole
  * vector, a lane that misses taken to its own point by the scalar steps,
@@ -433,6 +388,10 @@ BIN void BN(actuate)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, 
 {
     const gait_model *m = c->m;
     const int nq = m->nq;
+    if (c->law) {
+        c->law->force(c->isa, m, c->law_block, (const double *)q, (const double *)qd, (double *)w->act);
+        return;
+    }
     for (int l = 0; l < c->nl; l++) {
         if (!c->forced[l]) continue;
         gait_data *d = c->lane[l];

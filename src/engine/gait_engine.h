@@ -209,6 +209,30 @@ typedef void (*gait_event_fn)(void *ctx, const gait_model *m, gait_data *d, int 
 /* Called when foot f touches down (down = 1) or lifts off (down = 0). */
 typedef void (*gait_contact_fn)(void *ctx, const gait_model *m, gait_data *d, int foot, int down);
 
+/* The lane sets of a batch (gait_batch_isa names them): the width and
+ * the instruction set its arithmetic is compiled for. */
+typedef enum {
+    GAIT_LANES_PORTABLE2,     /* 2 lanes, the build's own instructions */
+    GAIT_LANES_AVX2_2,        /* 2 lanes, AVX2 and FMA */
+    GAIT_LANES_AVX2_4,        /* 4 lanes, AVX2 and FMA */
+    GAIT_LANES_AVX512_8,      /* 8 lanes, AVX-512 */
+} gait_lanes_isa;
+
+/* A controller's force written once over the lanes of a batch: each
+ * lane's forces bit for bit those of its force callback.  prepare reads
+ * the lanes' contexts and discrete states (fixed within a step) into
+ * block (bytes long, 64-byte aligned) at a step's start: lanes
+ * 0..nl-1, the others of the width repeating lane 0.  force then gives
+ * the joint forces at one stage: q, qd and act are nq vectors of the
+ * width's lanes each (coordinate i's lanes at [i * width]), act written
+ * whole (0 where the controller adds nothing). */
+typedef struct gait_lane_force {
+    size_t bytes;
+    void (*prepare)(void *const *ctx, const gait_model *m, gait_data *const *d, int nl, int width, void *block);
+    void (*force)(gait_lanes_isa isa, const gait_model *m, const void *block, const double *q,
+                  const double *qd, double *act);
+} gait_lane_force;
+
 typedef struct gait_control {
     void *ctx;
     gait_force_fn force;      /* may be NULL: no actuation */
@@ -221,6 +245,9 @@ typedef struct gait_control {
      * workspace (gait_eval_*), so a batch may call them on its own lanes'
      * stage states; 0: a batch steps this data by the scalar step. */
     int batchable;
+    /* NULL, or the same force over a batch's lanes: lanes that share it
+     * are given their forces by one call per stage. */
+    const gait_lane_force *lanes;
 } gait_control;
 
 typedef enum { GAIT_RK4, GAIT_ADAPTIVE } gait_integrator;
@@ -282,9 +309,9 @@ void gait_data_copy_state(gait_data *dst, const gait_data *src);
  * (8 with AVX-512, 4 with AVX2, 2 otherwise), and each lane exactly as
  * gait_step and gait_advance step it alone: the same state, time,
  * counters and work to the last bit, however the data are grouped.  A
- * controller's force is called per lane at each stage, its guards per
- * lane at the step's ends (control.batchable; else the lane goes
- * scalar).  A lane the vectors do not take (the adaptive integrator, a
+ * controller's force is called per lane at each stage (or, for lanes
+ * that share a control.lanes, once over them), its guards per lane at
+ * the step's ends (control.batchable; else the lane goes scalar).  A lane the vectors do not take (the adaptive integrator, a
  * step that crosses an event or settles a contact) is stepped by the
  * scalar step for that step.  After a batched step a controlled data's
  * workspace holds its state's kinematics, as after gait_step; a passive
@@ -301,8 +328,10 @@ int gait_batch_widths(int *widths, int max);
 gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t errlen);
 void gait_batch_free(gait_batch *b);
 int gait_batch_width(const gait_batch *b);
-/* The instruction set chosen, e.g. "avx512 (8 lanes, FMA)". */
+/* The instruction set chosen, e.g. "avx512 (8 lanes, FMA)", and its lane
+ * set (what a gait_lane_force is called with). */
 const char *gait_batch_isa(const gait_batch *b);
+gait_lanes_isa gait_batch_lane_set(const gait_batch *b);
 /* Lane steps taken by the vectors and by the scalar step so far, and the
  * group steps in which some lanes went each way (any may be NULL). */
 void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *mixed);

@@ -22,6 +22,9 @@
  *   gait._bench.runs(m, "trot" | "gallop", params, opts) -> { lanes = {...}, ... }
  *       Controlled runs (gait_run) from several starts, together on one
  *       batch (gait_run_batch) or one by one (see b_runs).
+ *   gait._bench.lane_force(m, "trot" | "gallop", params, lanes) -> {...}
+ *       The controller's force over lanes next to the scalar one
+ *       (lgait_bench_lanes.c).
  *   gait._bench.cpus() -> { k, ... }: the CPUs this process may run on
  *       (empty where the system does not say).
  *   gait._bench.pin(k | nil) -> true if the calling thread now runs on CPU
@@ -600,6 +603,7 @@ void lgait_open_bench(lua_State *L)
         {"batch", b_batch},
         {"widths", b_widths},
         {"runs", b_runs},
+        {"lane_force", lgait_bench_lane_force},
         {NULL, NULL}
     };
     luaL_newlib(L, fns);

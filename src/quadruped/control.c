@@ -246,6 +246,8 @@ static void builtin_force(const gait_controller *c, const gait_model *m, const g
     }
 }
 
+int gait__ctrl_has_lanes(const gait_controller *c) { return c->impl->force == builtin_force; }
+
 void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, double t,
                            const double *q, const double *qd, double *tau)
 {
@@ -497,6 +499,7 @@ void gait_controller_hook(gait_controller *c, gait_data *d)
     d->control.contact = gait_controller_contact;
     d->control.nguard = gait_controller_nguard(c);
     d->control.batchable = 1;
+    d->control.lanes = gait__ctrl_has_lanes(c) ? &gait__ctrl_lanes : NULL;
 }
 
 void gait_controller_start(gait_controller *c, const gait_model *m, gait_data *d,

@@ -56,6 +56,13 @@ void gait_run_end(gait_run_state *s);
 int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait_controller *const *c,
                    const gait_run_opts *o, gait_run_result *const *r, int n);
 
+/* The built-in controllers' force over a batch's lanes (control_lanes.c):
+ * for data whose control context is the controller (gait_controller_hook)
+ * or a run's state (gait_run_begin).  gait__ctrl_has_lanes: whether c's
+ * force is the one they repeat. */
+extern const gait_lane_force gait__ctrl_lanes, gait__run_lanes;
+int gait__ctrl_has_lanes(const gait_controller *c);
+
 /* gait_run_measured in pieces (policy.c): begin checks o and readies d
  * and r (as gait_run_measured does before its run), judge measures and
  * judges r once its run is over. */

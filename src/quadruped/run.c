@@ -285,6 +285,7 @@ int gait_run_begin(gait_run_state *s, const gait_model *m, gait_data *d, gait_co
     d->control.contact = run_contact;
     d->control.nguard = gait_controller_nguard(c);
     d->control.batchable = 1;   /* run_force and run_guard only pass the controller's on */
+    d->control.lanes = gait__ctrl_has_lanes(c) ? &gait__run_lanes : NULL;
 
     gait_energy_watch_start(&s->ew, m, d);
     s->want = o->settle + o->strides;

@@ -1,0 +1,164 @@
+/*
+ * lgait_bench_lanes.c: gait._bench.lane_force, the built-in controller's
+ * force over a batch's lanes (quadruped/control_lanes.c) next to the
+ * scalar force, for tests/batch.lua.
+ *
+ *   gait._bench.lane_force(m, "trot" | "gallop", params, lanes)
+ *       -> { scalar = { hex, ... }, widths = { { width =, isa =, acts = { hex, ... } }, ... } }
+ *   lanes: a list of { state = {q =, qd =}, phases = {4 of "stance",
+ *   "swing", "retract"}, lengthening = {4 booleans}, contacts = {4
+ *   booleans}, params = (optional: this lane's, instead of params),
+ *   stiffness = (optional factor on every joint spring) }.  Each hex is the
+ *   bytes of one lane's nq joint forces: from gait_controller_force
+ *   (scalar), and from one prepare and one force call per group of lanes
+ *   on every batch width above 1 the processor runs (acts).
+ */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "lua/lgait.h"
+
+#define MAXLANES 64
+
+typedef struct {
+    int n;
+    gait_data *d[MAXLANES];
+    void *block;
+} lanes_ud;
+
+static int lanes_gc(lua_State *L)
+{
+    lanes_ud *u = luaL_checkudata(L, 1, "gait.bench_lanes");
+    for (int i = 0; i < u->n; i++) gait_data_free(u->d[i]);
+    u->n = 0;
+    free(u->block);
+    u->block = NULL;
+    return 0;
+}
+
+static void push_bytes(lua_State *L, const double *x, int n)
+{
+    char buf[2 * 8 * 64 + 1];
+    const unsigned char *c = (const unsigned char *)x;
+    for (int i = 0; i < 8 * n && i < 8 * 64; i++) {
+        static const char hex[] = "0123456789abcdef";
+        buf[2 * i] = hex[c[i] >> 4];
+        buf[2 * i + 1] = hex[c[i] & 15];
+    }
+    buf[2 * 8 * (n < 64 ? n : 64)] = 0;
+    lua_pushstring(L, buf);
+}
+
+static int flag(lua_State *L, int t, const char *key, int k)
+{
+    lua_getfield(L, t, key);
+    int v = 0;
+    if (lua_istable(L, -1)) {
+        lua_geti(L, -1, k + 1);
+        v = lua_toboolean(L, -1);
+        lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    return v;
+}
+
+int lgait_bench_lane_force(lua_State *L)
+{
+    const gait_model *m = lgait_checkmodel(L, 1);
+    const char *gname = luaL_checkstring(L, 2);
+    luaL_checktype(L, 3, LUA_TTABLE);
+    luaL_checktype(L, 4, LUA_TTABLE);
+    const int n = (int)luaL_len(L, 4);
+    luaL_argcheck(L, n > 0 && n <= MAXLANES, 4, "lanes: expected 1 to 64 lanes");
+    const int nq = m->nq;
+    luaL_argcheck(L, nq <= 64, 1, "expected at most 64 coordinates");
+    lanes_ud *u = lua_newuserdatauv(L, sizeof *u, 0);
+    u->n = 0;
+    u->block = NULL;
+    if (luaL_newmetatable(L, "gait.bench_lanes")) {
+        lua_pushcfunction(L, lanes_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    gait_controller *c = lua_newuserdatauv(L, (size_t)n * sizeof *c, 0);
+    u->block = aligned_alloc(64, (gait__ctrl_lanes.bytes + 63) / 64 * 64);
+    if (!u->block) return luaL_error(L, "gait._bench.lane_force: out of memory");
+    char err[200];
+    static const char *const phases[] = {"stance", "swing", "retract", NULL};
+    for (int i = 0; i < n; i++) {
+        gait_data *d = u->d[i] = gait_data_new(m);
+        if (!d) return luaL_error(L, "gait._bench.lane_force: out of memory");
+        u->n = i + 1;
+        lua_geti(L, 4, i + 1);
+        const int li = lua_gettop(L);
+        gait_ctrl_params p;
+        lua_getfield(L, li, "params");
+        lgait_read_ctrl_params(L, lua_istable(L, -1) ? lua_gettop(L) : 3, gname, &p);
+        lua_pop(L, 1);
+        if (gait_controller_init(&c[i], m, &p, err, sizeof err))
+            return luaL_error(L, "gait._bench.lane_force: %s", err);
+        lua_getfield(L, li, "state");
+        lgait_read_state(L, lua_gettop(L), m, d->q, d->qd);
+        lua_pop(L, 1);
+        const double kf = lgait_number_field(L, li, "lane", "stiffness", 0, 1);
+        for (int b = 0; b < m->nbody; b++) d->stiffness[b] *= kf;
+        lua_getfield(L, li, "phases");
+        luaL_argcheck(L, lua_istable(L, -1), 4, "lanes: each expected a list of 4 phases");
+        for (int k = 0; k < GAIT_NLEG; k++) {
+            lua_geti(L, -1, k + 1);
+            c[i].leg[k].phase = (gait_leg_phase)luaL_checkoption(L, -1, NULL, phases);
+            lua_pop(L, 1);
+            c[i].leg[k].lengthening = flag(L, li, "lengthening", k);
+            d->contact[k].active = flag(L, li, "contacts", k);
+        }
+        lua_pop(L, 2);
+        gait_controller_hook(&c[i], d);
+    }
+    lua_createtable(L, 0, 2);
+    double act[64];
+    lua_createtable(L, n, 0);
+    for (int i = 0; i < n; i++) {
+        memset(act, 0, sizeof act);
+        gait_data *d = u->d[i];
+        d->control.force(d->control.ctx, m, d, d->t, d->q, d->qd, act);
+        push_bytes(L, act, nq);
+        lua_rawseti(L, -2, i + 1);
+    }
+    lua_setfield(L, -2, "scalar");
+    int widths[8], nw = gait_batch_widths(widths, 8), k = 0;
+    lua_createtable(L, nw, 0);
+    for (int j = 0; j < nw; j++) {
+        const int W = widths[j];
+        if (W < 2) continue;
+        gait_batch *b = gait_batch_new(m, W, err, sizeof err);
+        if (!b) return luaL_error(L, "gait._bench.lane_force: %s", err);
+        lua_createtable(L, 0, 3);
+        lua_pushinteger(L, W); lua_setfield(L, -2, "width");
+        lua_pushstring(L, gait_batch_isa(b)); lua_setfield(L, -2, "isa");
+        const gait_lanes_isa isa = gait_batch_lane_set(b);
+        gait_batch_free(b);
+        lua_createtable(L, n, 0);
+        _Alignas(64) double q[64 * 8], qd[64 * 8], av[64 * 8];
+        for (int g = 0; g < n; g += W) {
+            const int nl = n - g < W ? n - g : W;
+            void *ctx[8];
+            for (int l = 0; l < nl; l++) ctx[l] = &c[g + l];
+            for (int l = 0; l < W; l++) {
+                const gait_data *d = u->d[g + (l < nl ? l : 0)];
+                for (int i = 0; i < nq; i++) { q[i * W + l] = d->q[i]; qd[i * W + l] = d->qd[i]; }
+            }
+            gait__ctrl_lanes.prepare(ctx, m, u->d + g, nl, W, u->block);
+            gait__ctrl_lanes.force(isa, m, u->block, q, qd, av);
+            for (int l = 0; l < nl; l++) {
+                for (int i = 0; i < nq; i++) act[i] = av[i * W + l];
+                push_bytes(L, act, nq);
+                lua_rawseti(L, -2, g + l + 1);
+            }
+        }
+        lua_setfield(L, -2, "acts");
+        lua_rawseti(L, -2, ++k);
+    }
+    lua_setfield(L, -2, "widths");
+    return 1;
+}
