@@ -260,6 +260,7 @@ T.test("the controller's force over lanes is the scalar force per lane, bit for 
     lanes[k] = lane
   end
   local r = B.lane_force(gm, "trot", P, lanes)
+  if not r.offered then T.skip("this build fuses control.c's products: its batches call the force per lane") end
   T.equal(#r.scalar, #lanes)
   local differ = 0
   for k = 2, #lanes do differ = differ + (r.scalar[k] ~= r.scalar[1] and 1 or 0) end

@@ -164,7 +164,8 @@ struct gait_batch {
     gait__bctx c;
     /* one round of gait_batch_advance: its lanes, steps, stops, results,
      * the lanes' places in the caller's list and their results there */
-    gait_data **todo;
+    gait_data **todo, **seen;      /* seen: the last list bad_lanes passed */
+    int nseen;
     double *hs, *stops;
     int *rk, *idx, *r;
     int cap;
@@ -181,6 +182,7 @@ void gait_batch_free(gait_batch *b)
     free(b->c.down);
     free(b->c.fp0);
     free(b->todo);
+    free(b->seen);
     free(b->hs);
     free(b->rk);
     free(b->g0);
@@ -428,15 +430,18 @@ static int grow(gait_batch *b, int n)
 {
     if (n <= b->cap) return GAIT_OK;
     free(b->todo);
+    free(b->seen);
     free(b->hs);
     free(b->rk);
     const size_t k = (size_t)(n ? n : 1);
     b->todo = malloc(k * sizeof *b->todo);
+    b->seen = malloc(k * sizeof *b->seen);
+    b->nseen = 0;
     b->hs = malloc(2 * k * sizeof *b->hs);
     b->rk = malloc(3 * k * sizeof *b->rk);
-    if (!b->todo || !b->hs || !b->rk) {
-        free(b->todo); free(b->hs); free(b->rk);
-        b->todo = NULL; b->hs = NULL; b->rk = NULL; b->cap = 0;
+    if (!b->todo || !b->seen || !b->hs || !b->rk) {
+        free(b->todo); free(b->seen); free(b->hs); free(b->rk);
+        b->todo = NULL; b->seen = NULL; b->hs = NULL; b->rk = NULL; b->cap = 0;
         return GAIT_ENOMEM;
     }
     b->stops = b->hs + k;
@@ -453,16 +458,20 @@ static int by_address(const void *a, const void *b)
 }
 
 /* Data of another model, or one data twice (two lanes would write it);
- * b->todo (n long) is the scratch of the sort. */
+ * b->todo (n long) is the scratch of the sort.  A run steps the same
+ * list step after step: the list last found distinct is not sorted again. */
 static int bad_lanes(gait_batch *b, gait_data *const *d, int n)
 {
     for (int i = 0; i < n; i++) {
         if (!d[i] || d[i]->m != b->m) return 1;
         b->todo[i] = d[i];
     }
+    if (n == b->nseen && memcmp(d, b->seen, (size_t)n * sizeof *d) == 0) return 0;
     qsort(b->todo, (size_t)n, sizeof *b->todo, by_address);
     for (int i = 1; i < n; i++)
         if (b->todo[i] == b->todo[i - 1]) return 1;
+    memcpy(b->seen, d, (size_t)n * sizeof *d);
+    b->nseen = n;
     return 0;
 }
 

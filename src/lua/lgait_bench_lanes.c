@@ -4,14 +4,15 @@
  * scalar force, for tests/batch.lua.
  *
  *   gait._bench.lane_force(m, "trot" | "gallop", params, lanes)
- *       -> { scalar = { hex, ... }, widths = { { width =, isa =, acts = { hex, ... } }, ... } }
+ *       -> { offered =, scalar = { hex, ... }, widths = { { width =, isa =, acts = { hex, ... } }, ... } }
  *   lanes: a list of { state = {q =, qd =}, phases = {4 of "stance",
  *   "swing", "retract"}, lengthening = {4 booleans}, contacts = {4
  *   booleans}, params = (optional: this lane's, instead of params),
  *   stiffness = (optional factor on every joint spring) }.  Each hex is the
  *   bytes of one lane's nq joint forces: from gait_controller_force
  *   (scalar), and from one prepare and one force call per group of lanes
- *   on every batch width above 1 the processor runs (acts).
+ *   on every batch width above 1 the processor runs (acts); offered:
+ *   whether this build gives a batch the law (gait__ctrl_has_lanes).
  */
 #include <stdint.h>
 #include <stdlib.h>
@@ -115,7 +116,9 @@ int lgait_bench_lane_force(lua_State *L)
         lua_pop(L, 2);
         gait_controller_hook(&c[i], d);
     }
-    lua_createtable(L, 0, 2);
+    lua_createtable(L, 0, 3);
+    lua_pushboolean(L, gait__ctrl_has_lanes(&c[0]));
+    lua_setfield(L, -2, "offered");
     double act[64];
     lua_createtable(L, n, 0);
     for (int i = 0; i < n; i++) {

@@ -17,6 +17,7 @@
 
 #include "quadruped/gait_quadruped.h"
 #include "engine/internal.h"
+#include "engine/lanes.h"
 
 static const char *const leg_names[GAIT_NLEG] = {"hind_left", "hind_right", "fore_left", "fore_right"};
 
@@ -246,7 +247,16 @@ static void builtin_force(const gait_controller *c, const gait_model *m, const g
     }
 }
 
-int gait__ctrl_has_lanes(const gait_controller *c) { return c->impl->force == builtin_force; }
+/* Where the whole build fuses (an -march with FMA), which products the
+ * compiler fuses into builtin_force's sums is its own choice (GCC 12
+ * fuses the back's spring into its sum, not the leg's, whose parts come
+ * back through pointers, nor any actuator's, which the power also
+ * reads): the lanes could not be sure to round as it does, so they take
+ * the force per lane there. */
+int gait__ctrl_has_lanes(const gait_controller *c)
+{
+    return !GAIT_LANES_PLAIN_FUSES && c->impl->force == builtin_force;
+}
 
 void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, double t,
                            const double *q, const double *qd, double *tau)

@@ -9,7 +9,8 @@
  * states (phases, contacts, stiffnesses: fixed within a step) are read
  * into a block once per step, structure of arrays, and each stage's
  * forces are one pass over the vectors (control_lanes.h), per lane the
- * scalar law's arithmetic to the last bit.
+ * scalar law's arithmetic to the last bit: in builds that round every
+ * product of control.c on its own (gait__ctrl_has_lanes, control.c).
  */
 #include <math.h>
 #include <stddef.h>

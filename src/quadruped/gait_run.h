@@ -35,6 +35,7 @@ typedef struct gait_run_state {
     int want, disturbed, began_in, done;
     long n;
     double next_sample, power, t_prev;
+    double tscale, v_max, w_max;      /* the run's constants of its checks */
 } gait_run_state;
 
 /* gait_run is gait_run_begin, then while the run is not done
@@ -55,6 +56,14 @@ void gait_run_end(gait_run_state *s);
  * GAIT_ENOMEM. */
 int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait_controller *const *c,
                    const gait_run_opts *o, gait_run_result *const *r, int n);
+
+/* gait_fall_reason at the time unit tscale (gait_time_unit), and
+ * gait_runaway_reason with the speed limits of gait__runaway_limits: the
+ * same checks, their constants computed once per run. */
+const char *gait__fall_reason_at(const gait_model *m, const gait_data *d, const gait_controller *c,
+                                 double pitch_limit, double tscale, char *buf, size_t n);
+void gait__runaway_limits(const gait_model *m, const gait_controller *c, double *v, double *w);
+const char *gait__runaway_reason_at(const gait_model *m, const gait_data *d, int step_rc, double v, double w);
 
 /* The built-in controllers' force over a batch's lanes (control_lanes.c):
  * for data whose control context is the controller (gait_controller_hook)

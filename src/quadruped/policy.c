@@ -33,6 +33,12 @@ double gait_time_unit(const gait_model *m, const gait_controller *c)
 const char *gait_fall_reason(const gait_model *m, const gait_data *d, const gait_controller *c,
                              double pitch_limit, char *buf, size_t n)
 {
+    return gait__fall_reason_at(m, d, c, pitch_limit, gait_time_unit(m, c), buf, n);
+}
+
+const char *gait__fall_reason_at(const gait_model *m, const gait_data *d, const gait_controller *c,
+                                 double pitch_limit, double tscale, char *buf, size_t n)
+{
     const gait_quad_layout *L = &c->lay;
     const double L0 = L->leg_length;
     double p[2], cs, sn;
@@ -60,7 +66,6 @@ const char *gait_fall_reason(const gait_model *m, const gait_data *d, const gait
     /* A stance that never ends: judged from the contact's own touchdown
      * time, which a snapshot carries, so that a run to a section sees it
      * at the step gait_run does. */
-    const double tscale = gait_time_unit(m, c);
     for (int l = 0; l < GAIT_NLEG; l++) {
         const double on = d->t - d->contact[l].touchdown_time;
         if (d->contact[l].active && on > 10 * tscale) {
@@ -71,12 +76,24 @@ const char *gait_fall_reason(const gait_model *m, const gait_data *d, const gait
     return NULL;
 }
 
+void gait__runaway_limits(const gait_model *m, const gait_controller *c, double *v, double *w)
+{
+    const double g = gait_scale_gravity(m), L0 = c->lay.leg_length;
+    *v = 100 * sqrt(g * L0);
+    *w = 1000 * sqrt(g / L0);
+}
+
 const char *gait_runaway_reason(const gait_model *m, const gait_data *d, const gait_controller *c,
                                 int step_rc)
 {
+    double v, w;
+    gait__runaway_limits(m, c, &v, &w);
+    return gait__runaway_reason_at(m, d, step_rc, v, w);
+}
+
+const char *gait__runaway_reason_at(const gait_model *m, const gait_data *d, int step_rc, double v, double w)
+{
     if (step_rc == GAIT_EDIVERGED) return "state not finite";
-    const double g = gait_scale_gravity(m), L0 = c->lay.leg_length;
-    const double v = 100 * sqrt(g * L0), w = 1000 * sqrt(g / L0);
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
         for (int k = 0; k < b->nq; k++) {

@@ -58,7 +58,8 @@ static void com_of(const gait_model *m, const gait_data *d, double c[2])
     gait_eval_com(m, d, c);
 }
 
-/* Hip-to-toe line of leg l: angle from the vertical (+ foot forward), length. */
+/* Hip-to-toe line of leg l: angle from the vertical (+ foot forward), and
+ * (length not NULL) length. */
 static void leg_line(const run_ctx *x, const gait_data *d, int l, double *angle, double *length)
 {
     double hip[2], foot[2];
@@ -66,7 +67,7 @@ static void leg_line(const run_ctx *x, const gait_data *d, int l, double *angle,
     gait_eval_foot(d, l, foot, NULL);
     double dx = foot[0] - hip[0], dy = hip[1] - foot[1];
     *angle = atan2(dx, dy);
-    *length = hypot(dx, dy);
+    if (length) *length = hypot(dx, dy);
 }
 
 static gait_stride *stride_at(run_ctx *x, int k)
@@ -222,7 +223,11 @@ static void watch(run_ctx *x, const gait_data *d)
         if (com[1] > s->height) s->height = com[1];
         if (fy > s->peak_force_ground) s->peak_force_ground = fy;
         if (support_total > s->peak_force) s->peak_force = support_total;
-        for (int l = 0; l < GAIT_NLEG; l++) s->slide_rate = fmax(s->slide_rate, fabs(d->qd[x->c->lay.slide_q[l]]));
+        /* fmax's result: slide_rate starts at +0 and is never NaN */
+        for (int l = 0; l < GAIT_NLEG; l++) {
+            const double v = fabs(d->qd[x->c->lay.slide_q[l]]);
+            if (v > s->slide_rate) s->slide_rate = v;
+        }
     }
     for (int l = 0; l < GAIT_NLEG; l++) {
         if (x->c->leg[l].phase != GAIT_LEG_STANCE && !d->contact[l].active) {
@@ -233,8 +238,8 @@ static void watch(run_ctx *x, const gait_data *d)
         stance_track *st = &x->st[l];
         if (!st->active) continue;
         if (com[1] < st->com_min) st->com_min = com[1];
-        double a, len;
-        leg_line(x, d, l, &a, &len);
+        double a;
+        leg_line(x, d, l, &a, NULL);
         if (a < st->angle_min) st->angle_min = a;
         if (a > st->angle_max) st->angle_max = a;
         gait_stride *ss = stride_at(x, st->stride);
@@ -249,10 +254,9 @@ static void watch(run_ctx *x, const gait_data *d)
  * (a stride that never ends, the time limit). */
 static const char *fallen(run_ctx *x, const gait_data *d, const gait_run_opts *o, char *buf, size_t n)
 {
-    const char *why = gait_fall_reason(x->m, d, x->c, o->pitch_limit, buf, n);
+    const char *why = gait__fall_reason_at(x->m, d, x->c, o->pitch_limit, x->tscale, buf, n);
     if (why) return why;
-    const double tscale = gait_time_unit(x->m, x->c);
-    if (d->t - x->t_last_stride > 20 * tscale) {
+    if (d->t - x->t_last_stride > 20 * x->tscale) {
         snprintf(buf, n, "no stride for %.3g s", d->t - x->t_last_stride);
         return buf;
     }
@@ -275,6 +279,8 @@ int gait_run_begin(gait_run_state *s, const gait_model *m, gait_data *d, gait_co
     s->current = -1;
     s->t_air = d->t;
     s->t_last_stride = d->t;
+    s->tscale = gait_time_unit(m, c);
+    gait__runaway_limits(m, c, &s->v_max, &s->w_max);
     r->status = GAIT_RUN_OK;
     r->reason[0] = 0;
     r->nstride = 0;
@@ -338,7 +344,7 @@ static int after_step(run_ctx *x, int rc)
      * run away. */
     char broken[200];
     const char *runaway = gait_energy_reason(&x->ew, m, d, rc, o->energy_tolerance, broken, sizeof broken);
-    if (!runaway) runaway = gait_runaway_reason(m, d, c, rc);
+    if (!runaway) runaway = gait__runaway_reason_at(m, d, rc, x->v_max, x->w_max);
     if (runaway) {
         r->status = GAIT_RUN_DIVERGED;
         snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s", runaway, d->t);
