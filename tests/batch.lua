@@ -76,6 +76,40 @@ T.test("each lane's 10 s of a dropped quadruped equals the scalar run's, bit for
   T.less(N, events, "the lanes on the ground have contact events")
 end)
 
+-- The ground's force over lanes (batch_lanes.h, where the build rounds
+-- ground.c's products on their own): lanes on the Hunt-Crossley law, on
+-- friction low enough to slide, and on the plain ground, in one batch.
+T.test("lanes on different grounds (Hunt-Crossley, sliding friction, none) equal their scalar runs", function()
+  local g0 = gait.animal("horse_large").ground
+  local kinds = {
+    { model = "hunt-crossley", stiffness = g0.stiffness, dissipation = 0.8, friction = 0.7 },
+    { stiffness = g0.stiffness, damping = g0.damping, friction = 0.15 },
+    { stiffness = 0.6 * g0.stiffness, damping = 1.3 * g0.damping, stiffness_x = 0.3 * g0.stiffness },
+    { model = "hunt-crossley", stiffness = 1.5 * g0.stiffness, dissipation = 0.3 },
+  }
+  local st, gr = {}, {}
+  for k = 1, 10 do
+    st[k] = states[k]
+    gr[k] = k % 5 == 0 or kinds[(k - 1) % 5 + 1]
+  end
+  local ref = {}
+  for k = 1, #st do
+    local o = { state = st[k], duration = 3 }
+    if gr[k] ~= true then o.ground = gr[k] end
+    ref[k] = B.run(m, o)
+  end
+  for _, w in ipairs(widths) do
+    local r = B.batch(m, { states = st, grounds = gr, duration = 3, width = w })
+    for k = 1, #st do
+      local what = string.format("width %d, lane %d", w, k)
+      T.equal(r.status[k], ref[k].status, what)
+      T.equal(r.hashes[k], ref[k].hash, what .. ": t, q, qd, contacts")
+      T.equal(r.events[k], ref[k].events, what .. ": events")
+    end
+    mostly_batched(r, w)
+  end
+end)
+
 T.test("the trajectories, hashed every 0.1 s, do not depend on the width", function()
   local r1 = B.batch(m, { states = states, grounds = grounds, duration = 3, checkpoints = 30, width = 1 })
   for _, w in ipairs(widths) do

@@ -62,7 +62,20 @@ typedef struct gait__bctx {
     const gait_lane_force *law;
     void *law_block;
     gait_lanes_isa isa;
+    /* the ground of each lane (gnd: stiffness, damping, dissipation,
+     * stiffness_x, damping_x, friction), which law and whether friction
+     * bounds; each foot's anchor and contact (nfoot x 8), for the force
+     * over lanes (GAIT_LANES_GROUND) */
+    double gnd[6][GAIT__BATCH_MAX], *anchor;
+    long long hunt[GAIT__BATCH_MAX], bounded[GAIT__BATCH_MAX], *on;
+    int anyhunt, anybounded;
 } gait__bctx;
+
+/* The ground's force is taken over lanes where the code outside the hot
+ * clones rounds every product on its own, as the lane arithmetic then
+ * does too; where it fuses, which products it fuses is the compiler's
+ * choice, and each lane calls ground.c's own function. */
+#define GAIT_LANES_GROUND (!GAIT_LANES_PLAIN_FUSES)
 
 
 #define BN(x) x##_w2
@@ -188,6 +201,8 @@ void gait_batch_free(gait_batch *b)
     free(b->g0);
     free(b->c.sq);
     free(b->c.law_block);
+    free(b->c.anchor);
+    free(b->c.on);
     gait_data_free(b->proto);
     free(b);
 }
@@ -218,7 +233,9 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
     b->g0 = malloc(2 * nf * sizeof *b->g0);
     b->g1 = b->g0 ? b->g0 + nf : NULL;
     b->c.sq = malloc(L * 2 * nq * sizeof *b->c.sq);
-    int ok = b->proto && b->c.down && b->c.fp0 && b->g0 && b->c.sq;
+    b->c.anchor = malloc(L * nf * sizeof *b->c.anchor);
+    b->c.on = malloc(L * nf * sizeof *b->c.on);
+    int ok = b->proto && b->c.down && b->c.fp0 && b->g0 && b->c.sq && b->c.anchor && b->c.on;
     if (ok) {
         gait__bctx *c = &b->c;
         c->pw = GAIT__W(b->proto);
@@ -306,6 +323,28 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         c->down[f] = 0;
         for (int l = 0; l < n; l++) c->down[f] |= d[l]->contact[f].active != 0;
         c->anydown |= c->down[f];
+    }
+    if (GAIT_LANES_GROUND && c->anydown) {
+        const int W = b->im->width;
+        c->anyhunt = c->anybounded = 0;
+        for (int l = 0; l < W; l++) {
+            const gait_data *dl = d[l < n ? l : 0];
+            const gait_ground *g = &dl->ground;
+            c->gnd[0][l] = g->stiffness;
+            c->gnd[1][l] = g->damping;
+            c->gnd[2][l] = g->dissipation;
+            c->gnd[3][l] = g->stiffness_x;
+            c->gnd[4][l] = g->damping_x;
+            c->gnd[5][l] = g->friction;
+            c->hunt[l] = g->model == GAIT_GROUND_HUNT_CROSSLEY ? -1 : 0;
+            c->bounded[l] = isfinite(g->friction) ? -1 : 0;
+            c->anyhunt |= c->hunt[l] != 0;
+            c->anybounded |= c->bounded[l] != 0;
+            for (int f = 0; f < nf; f++) {
+                c->anchor[f * GAIT__BATCH_MAX + l] = dl->contact[f].anchor;
+                c->on[f * GAIT__BATCH_MAX + l] = l < n && dl->contact[f].active ? -1 : 0;
+            }
+        }
     }
     for (int l = 0; l < n; l++) c->lane[l] = d[l];
     b->im->begin(c);

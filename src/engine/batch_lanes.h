@@ -29,14 +29,14 @@ typedef struct {
 
 typedef struct {
     BN(lbody) *b;
-    VD *x0, *x1, *xt, *ka, *k2, *k3, *k4, *tau, *act, *stiff, *fp, *fv, *o, *pw;
+    VD *x0, *x1, *xt, *ka, *k2, *k3, *k4, *tau, *act, *stiff, *fp, *fv, *o, *pw, *F;
 } BN(lwork);
 
 static size_t BN(ws_bytes)(const gait_model *m, int nspring)
 {
     const size_t nq = (size_t)m->nq, nf = (size_t)m->nfoot;
     return (size_t)m->nbody * sizeof(BN(lbody)) +
-           (2 * nq * 6 + nq * 3 + (size_t)nspring + 4 * nf + 2 + 4) * sizeof(VD);
+           (2 * nq * 6 + nq * 3 + (size_t)nspring + 6 * nf + 2 + 4) * sizeof(VD);
 }
 
 static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *w)
@@ -57,8 +57,8 @@ static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *
     w->fp = p; p += 2 * nf;
     w->fv = p; p += 2 * nf;
     w->o = p; p += 2;
-    w->pw = p;
-    (void)p;
+    w->pw = p; p += 4;
+    w->F = p;
 }
 
 /* angle_sincos (dynamics.c): the cached grid points tested on the whole
@@ -408,6 +408,53 @@ BIN void BN(actuate)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, 
     }
 }
 
+BIN VD BN(ld)(const double *a)
+{
+    VD v;
+    memcpy(&v, a, sizeof v);
+    return v;
+}
+
+BIN BN(vm) BN(ldm)(const long long *a)
+{
+    BN(vm) v;
+    memcpy(&v, a, sizeof v);
+    return v;
+}
+
+/* gait__ground_force_one (ground.c) of foot f on the lanes where it is
+ * down: contact_force, the friction bound, the spatial force at o added
+ * into its body's; its force (before the power reads it) into w->F. */
+BIN void BN(ground)(const gait__bctx *c, BN(lwork) *w, int f)
+{
+    const VD zero = {0};
+    const VD k = BN(ld)(c->gnd[0]), dmp = BN(ld)(c->gnd[1]), kx = BN(ld)(c->gnd[3]), dx = BN(ld)(c->gnd[4]);
+    const VD px = w->fp[2 * f], py = w->fp[2 * f + 1], vx = w->fv[2 * f], vy = w->fv[2 * f + 1];
+    VD fy = BN(plain)(-k * py) - BN(plain)(dmp * vy);
+    if (c->anyhunt) {
+        const VD pen = BN(pick)(py < 0.0, -py, zero);
+        const VD diss = BN(ld)(c->gnd[2]);
+        const VD fh = BN(plain)(BN(plain)(k * pen) * (1.0 - BN(plain)(BN(plain)(1.5 * diss) * vy)));
+        fy = BN(pick)(BN(ldm)(c->hunt), fh, fy);
+    }
+    const VD F1 = BN(pick)(fy > 0.0, fy, zero);
+    VD F0 = BN(plain)(-kx * (px - BN(ld)(c->anchor + f * GAIT__BATCH_MAX))) - BN(plain)(dx * vx);
+    if (c->anybounded) {
+        const VD lim = BN(plain)(BN(ld)(c->gnd[5]) * F1);
+        const BN(vm) hi = F0 > lim, lo = ~hi & (F0 < -lim);
+        const VD b = BN(pick)(hi, lim, BN(pick)(lo, -lim, F0));
+        F0 = BN(pick)(BN(ldm)(c->bounded), b, F0);
+    }
+    w->F[2 * f] = F0;
+    w->F[2 * f + 1] = F1;
+    const BN(vm) on = BN(ldm)(c->on + f * GAIT__BATCH_MAX);
+    BN(lbody) *bw = &w->b[c->m->foot[f].body];
+    const VD rx = px - w->o[0], ry = py - w->o[1];
+    bw->fe0 = BN(pick)(on, bw->fe0 + (BN(plain)(rx * F1) - BN(plain)(ry * F0)), bw->fe0);
+    bw->fe1 = BN(pick)(on, bw->fe1 + F0, bw->fe1);
+    bw->fe2 = BN(pick)(on, bw->fe2 + F1, bw->fe2);
+}
+
 /* gait__forward_at on the lanes: ground forces (per lane, by ground.c's
  * own function), the controllers' forces, joint springs and dampers, the
  * passes, and the power of every force but gravity into *power. */
@@ -421,7 +468,9 @@ BIN void BN(eval)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, con
             BN(lbody) *bw = &w->b[m->foot[f].body];
             bw->fe0 = bw->fe1 = bw->fe2 = (VD){0};
         }
-        for (int f = 0; f < m->nfoot; f++) {
+        for (int f = 0; f < m->nfoot && GAIT_LANES_GROUND; f++)
+            if (c->down[f]) BN(ground)(c, w, f);
+        for (int f = 0; f < m->nfoot && !GAIT_LANES_GROUND; f++) {
             if (!c->down[f]) continue;
             BN(lbody) *bw = &w->b[m->foot[f].body];
             for (int l = 0; l < c->nl; l++) {
@@ -456,7 +505,13 @@ BIN void BN(eval)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, con
     BN(aba)(m, pw, w, tau, m->gravity, qdd, c->anydown);
     VD p = {0};
     for (int i = 0; i < nq; i++) p += BN(plain)(tau[i] * qd[i]);
-    if (c->anydown) {
+    for (int f = 0; f < m->nfoot && c->anydown && GAIT_LANES_GROUND; f++) {
+        if (!c->down[f]) continue;
+        const VD *F = w->F + 2 * f;
+        p = BN(pick)(BN(ldm)(c->on + f * GAIT__BATCH_MAX),
+                     p + (BN(plain)(F[0] * w->fv[2 * f]) + BN(plain)(F[1] * w->fv[2 * f + 1])), p);
+    }
+    if (c->anydown && !GAIT_LANES_GROUND) {
         for (int f = 0; f < m->nfoot; f++) {
             if (!c->down[f]) continue;
             for (int l = 0; l < c->nl; l++) {
