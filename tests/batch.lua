@@ -302,8 +302,9 @@ T.test("the controller's force over lanes is the scalar force per lane, bit for 
   T.less(0, #r.widths + (widths[1] == 1 and 1 or 0), "a width above 1, or none on this processor")
   for _, wr in ipairs(r.widths) do
     for k = 1, #lanes do
-      T.equal(wr.acts[k], r.scalar[k], string.format("width %d (%s), lane %d (%s)", wr.width, wr.isa, k,
-        table.concat(lanes[k].phases, " ")))
+      local what = string.format("width %d (%s), lane %d (%s)", wr.width, wr.isa, k, table.concat(lanes[k].phases, " "))
+      T.equal(wr.acts[k], r.scalar[k], what)
+      T.equal(wr.power[k], r.power[k], what .. ": positive power")
     end
   end
   -- the test can fail: forces that differ in their last bits are told apart

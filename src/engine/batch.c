@@ -62,6 +62,7 @@ typedef struct gait__bctx {
     const gait_lane_force *law;
     void *law_block;
     gait_lanes_isa isa;
+    double report[GAIT__BATCH_MAX];  /* the law's report at the end state */
     /* the ground of each lane (gnd: stiffness, damping, dissipation,
      * stiffness_x, damping_x, friction), which law and whether friction
      * bounds; each foot's anchor and contact (nfoot x 8), for the force
@@ -179,7 +180,8 @@ struct gait_batch {
      * the lanes' places in the caller's list and their results there */
     gait_data **todo, **seen;      /* seen: the last list bad_lanes passed */
     int nseen;
-    double *hs, *stops;
+    double *hs, *stops, *rep;      /* rep: gait_batch_report's, per caller's lane */
+    unsigned char *repok;
     int *rk, *idx, *r;
     int cap;
     double *g0, *g1;               /* nfoot + gcap: a lane's guards */
@@ -198,6 +200,7 @@ void gait_batch_free(gait_batch *b)
     free(b->seen);
     free(b->hs);
     free(b->rk);
+    free(b->repok);
     free(b->g0);
     free(b->c.sq);
     free(b->c.law_block);
@@ -297,7 +300,8 @@ static void ground_guards(const gait_model *m, const gait_data *d, const double 
 
 /* One step of each of the n (<= width) passive lanes d, of at most h[l],
  * as gait__step(m, d[l], h[l], stop[l]) takes it. */
-static void group_step(gait_batch *b, gait_data **d, int n, const double *h, const double *stop, int *rc)
+static void group_step(gait_batch *b, gait_data **d, int n, const double *h, const double *stop, int *rc,
+                       double *rep, unsigned char *repok)
 {
     const gait_model *m = b->m;
     gait__bctx *c = &b->c;
@@ -382,11 +386,16 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
             dl->control.guard(dl->control.ctx, m, dl, dl->t + hl[l], x1, x1 + nq, g1 + nf);
         }
         for (int f = 0; f < ng; f++) fired |= g0[f] < 0 && g1[f] >= 0;
+        repok[l] = 0;
         if ((scalar >> l & 1) || fired || !c->finite[l]) {
             rc[l] = gait__step(m, dl, h[l], stop[l]);
             b->scalar++;
             nscalar++;
             continue;
+        }
+        if (c->law) {
+            rep[l] = c->report[l];
+            repok[l] = 1;
         }
         memcpy(dl->q, x1, (size_t)nq * sizeof *x1);
         memcpy(dl->qd, x1 + nq, (size_t)nq * sizeof *x1);
@@ -418,18 +427,24 @@ static void round_step(gait_batch *b, gait_data **d, int n, const double *h, con
 {
     const int W = b->im->width;
     gait_data *g[GAIT__BATCH_MAX];
-    double gh[GAIT__BATCH_MAX], gs[GAIT__BATCH_MAX];
+    double gh[GAIT__BATCH_MAX], gs[GAIT__BATCH_MAX], grep[GAIT__BATCH_MAX];
     int gi[GAIT__BATCH_MAX], grc[GAIT__BATCH_MAX], k = 0;
+    unsigned char gok[GAIT__BATCH_MAX];
     for (int i = 0; i <= n; i++) {
         if (i < n && W > 1 && passive(b, d[i])) {
             g[k] = d[i]; gh[k] = h[i]; gs[k] = stop[i]; gi[k] = i; k++;
         } else if (i < n) {
             rc[i] = gait__step(b->m, d[i], h[i], stop[i]);
+            b->repok[i] = 0;
             b->scalar++;
         }
         if (k == W || (i == n && k > 0)) {
-            group_step(b, g, k, gh, gs, grc);
-            for (int j = 0; j < k; j++) rc[gi[j]] = grc[j];
+            group_step(b, g, k, gh, gs, grc, grep, gok);
+            for (int j = 0; j < k; j++) {
+                rc[gi[j]] = grc[j];
+                b->repok[gi[j]] = gok[j];
+                b->rep[gi[j]] = grep[j];
+            }
             k = 0;
         }
     }
@@ -472,17 +487,20 @@ static int grow(gait_batch *b, int n)
     free(b->seen);
     free(b->hs);
     free(b->rk);
+    free(b->repok);
     const size_t k = (size_t)(n ? n : 1);
     b->todo = malloc(k * sizeof *b->todo);
     b->seen = malloc(k * sizeof *b->seen);
     b->nseen = 0;
-    b->hs = malloc(2 * k * sizeof *b->hs);
+    b->hs = malloc(3 * k * sizeof *b->hs);
     b->rk = malloc(3 * k * sizeof *b->rk);
-    if (!b->todo || !b->seen || !b->hs || !b->rk) {
-        free(b->todo); free(b->seen); free(b->hs); free(b->rk);
-        b->todo = NULL; b->seen = NULL; b->hs = NULL; b->rk = NULL; b->cap = 0;
+    b->repok = calloc(k, 1);
+    if (!b->todo || !b->seen || !b->hs || !b->rk || !b->repok) {
+        free(b->todo); free(b->seen); free(b->hs); free(b->rk); free(b->repok);
+        b->todo = NULL; b->seen = NULL; b->hs = NULL; b->rk = NULL; b->repok = NULL; b->cap = 0;
         return GAIT_ENOMEM;
     }
+    b->rep = b->hs + 2 * k;
     b->stops = b->hs + k;
     b->idx = b->rk + k;
     b->r = b->idx + k;
@@ -538,6 +556,13 @@ int gait_batch_step(gait_batch *b, gait_data *const *d, int n, int *rc)
     return first_error(r, n);
 }
 
+int gait_batch_report(const gait_batch *b, int i, double *v)
+{
+    if (i < 0 || i >= b->cap || !b->repok || !b->repok[i]) return 0;
+    *v = b->rep[i];
+    return 1;
+}
+
 /* gait_advance's step length and stop for d towards t_end: land on t_end
  * exactly, no sliver step. */
 static void advance_step(const gait_data *d, double t_end, double *h, double *stop)
@@ -583,7 +608,9 @@ int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, 
             b->todo[j] = d[slot[j]];
             advance_step(d[slot[j]], t_end, &b->hs[j], &b->stops[j]);
         }
-        group_step(b, b->todo, k, b->hs, b->stops, rk);
+        unsigned char ok[GAIT__BATCH_MAX];
+        double rep[GAIT__BATCH_MAX];
+        group_step(b, b->todo, k, b->hs, b->stops, rk, rep, ok);
         for (int j = 0; j < k; j++) r[slot[j]] = rk[j];
         /* every lane not done whose flag is raised, waiting ones too */
         if (++steps % 256 == 0)

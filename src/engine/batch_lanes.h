@@ -389,7 +389,7 @@ BIN void BN(actuate)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, 
     const gait_model *m = c->m;
     const int nq = m->nq;
     if (c->law) {
-        c->law->force(c->isa, m, c->law_block, (const double *)q, (const double *)qd, (double *)w->act);
+        c->law->force(c->isa, m, c->law_block, (const double *)q, (const double *)qd, (double *)w->act, NULL);
         return;
     }
     for (int l = 0; l < c->nl; l++) {
@@ -629,6 +629,13 @@ BFN void BN(finish)(gait__bctx *c)
     }
     BN(kin)(m, &w, out, out + n, 1, c->down);
     c->kin_x1 = 1;
+    if (c->law) {
+        /* the law's report at the end state (tau is out, act free) */
+        double *rep = (double *)w.pw;
+        c->law->force(c->isa, m, c->law_block, (const double *)out, (const double *)(out + n), (double *)w.act,
+                      rep);
+        for (int l = 0; l < c->nl; l++) c->report[l] = rep[l];
+    }
     c->kin_nl = c->nl;
     /* finite_state (integrate.c): 0 * inf and 0 * nan are nan */
     VD fin = {0};

@@ -225,12 +225,15 @@ typedef enum {
  * 0..nl-1, the others of the width repeating lane 0.  force then gives
  * the joint forces at one stage: q, qd and act are nq vectors of the
  * width's lanes each (coordinate i's lanes at [i * width]), act written
- * whole (0 where the controller adds nothing). */
+ * whole (0 where the controller adds nothing); with report (not NULL)
+ * also one number per lane that the controller reports at that state
+ * (the built-in ones: their actuators' positive power), which a batch
+ * takes at a batched step's end (gait_batch_report). */
 typedef struct gait_lane_force {
     size_t bytes;
     void (*prepare)(void *const *ctx, const gait_model *m, gait_data *const *d, int nl, int width, void *block);
     void (*force)(gait_lanes_isa isa, const gait_model *m, const void *block, const double *q,
-                  const double *qd, double *act);
+                  const double *qd, double *act, double *report);
 } gait_lane_force;
 
 typedef struct gait_control {
@@ -340,6 +343,9 @@ void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *m
  * GAIT_EINVAL and nothing stepped); rc (may be NULL) gets each one's
  * result.  Returns GAIT_OK or the first error. */
 int gait_batch_step(gait_batch *b, gait_data *const *d, int n, int *rc);
+/* After gait_batch_step: 1 and *v the report of d[i]'s control.lanes at
+ * its new state (gait_lane_force), if the vectors took its step; else 0. */
+int gait_batch_report(const gait_batch *b, int i, double *v);
 /* gait_advance(m, d[i], t_end) on each; a lane that fails stops there. */
 int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, int *rc);
 

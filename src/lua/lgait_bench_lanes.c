@@ -5,6 +5,8 @@
  *
  *   gait._bench.lane_force(m, "trot" | "gallop", params, lanes)
  *       -> { offered =, scalar = { hex, ... }, widths = { { width =, isa =, acts = { hex, ... } }, ... } }
+ *   Each lane's positive power too: { ..., power = {hex, ...} } in scalar
+ *   (gait_controller_positive_power) and in each width (the law's report).
  *   lanes: a list of { state = {q =, qd =}, phases = {4 of "stance",
  *   "swing", "retract"}, lengthening = {4 booleans}, contacts = {4
  *   booleans}, params = (optional: this lane's, instead of params),
@@ -129,6 +131,13 @@ int lgait_bench_lane_force(lua_State *L)
         lua_rawseti(L, -2, i + 1);
     }
     lua_setfield(L, -2, "scalar");
+    lua_createtable(L, n, 0);
+    for (int i = 0; i < n; i++) {
+        const double pw = gait_controller_positive_power(&c[i], m, u->d[i]);
+        push_bytes(L, &pw, 1);
+        lua_rawseti(L, -2, i + 1);
+    }
+    lua_setfield(L, -2, "power");
     int widths[8], nw = gait_batch_widths(widths, 8), k = 0;
     lua_createtable(L, nw, 0);
     for (int j = 0; j < nw; j++) {
@@ -142,7 +151,8 @@ int lgait_bench_lane_force(lua_State *L)
         const gait_lanes_isa isa = gait_batch_lane_set(b);
         gait_batch_free(b);
         lua_createtable(L, n, 0);
-        _Alignas(64) double q[64 * 8], qd[64 * 8], av[64 * 8];
+        lua_createtable(L, n, 0);
+        _Alignas(64) double q[64 * 8], qd[64 * 8], av[64 * 8], rep[8];
         for (int g = 0; g < n; g += W) {
             const int nl = n - g < W ? n - g : W;
             void *ctx[8];
@@ -152,13 +162,16 @@ int lgait_bench_lane_force(lua_State *L)
                 for (int i = 0; i < nq; i++) { q[i * W + l] = d->q[i]; qd[i * W + l] = d->qd[i]; }
             }
             gait__ctrl_lanes.prepare(ctx, m, u->d + g, nl, W, u->block);
-            gait__ctrl_lanes.force(isa, m, u->block, q, qd, av);
+            gait__ctrl_lanes.force(isa, m, u->block, q, qd, av, rep);
             for (int l = 0; l < nl; l++) {
                 for (int i = 0; i < nq; i++) act[i] = av[i * W + l];
                 push_bytes(L, act, nq);
+                lua_rawseti(L, -3, g + l + 1);
+                push_bytes(L, &rep[l], 1);
                 lua_rawseti(L, -2, g + l + 1);
             }
         }
+        lua_setfield(L, -3, "power");
         lua_setfield(L, -2, "acts");
         lua_rawseti(L, -2, ++k);
     }

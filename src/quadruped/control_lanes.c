@@ -163,16 +163,18 @@ static void prepare_runs(void *const *ctx, const gait_model *m, gait_data *const
     prepare(c, m, d, nl, width, block);
 }
 
+/* The forces, and with report the actuators' positive power
+ * (gait_controller_positive_power's) at that state. */
 static void force(gait_lanes_isa isa, const gait_model *m, const void *block, const double *q, const double *qd,
-                  double *act)
+                  double *act, double *report)
 {
     switch (isa) {
 #ifdef GAIT_LANES_X86
-    case GAIT_LANES_AVX512_8: law_f8(m, block, q, qd, act); return;
-    case GAIT_LANES_AVX2_4: law_f4(m, block, q, qd, act); return;
-    case GAIT_LANES_AVX2_2: law_f2(m, block, q, qd, act); return;
+    case GAIT_LANES_AVX512_8: law_f8(m, block, q, qd, act, report); return;
+    case GAIT_LANES_AVX2_4: law_f4(m, block, q, qd, act, report); return;
+    case GAIT_LANES_AVX2_2: law_f2(m, block, q, qd, act, report); return;
 #endif
-    default: law_w2(m, block, q, qd, act); return;
+    default: law_w2(m, block, q, qd, act, report); return;
     }
 }
 

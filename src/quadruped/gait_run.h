@@ -36,6 +36,8 @@ typedef struct gait_run_state {
     long n;
     double next_sample, power, t_prev;
     double tscale, v_max, w_max;      /* the run's constants of its checks */
+    int power_given;                  /* power_next: the batch's positive power at the */
+    double power_next;                /* step's end (gait_batch_report), for this step */
 } gait_run_state;
 
 /* gait_run is gait_run_begin, then while the run is not done

@@ -335,7 +335,8 @@ static int after_step(run_ctx *x, int rc)
         snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", failed, d->t);
         return 1;
     }
-    const double p1 = gait_controller_positive_power(c, m, d);
+    const double p1 = x->power_given ? x->power_next : gait_controller_positive_power(c, m, d);
+    x->power_given = 0;
     gait_stride *ws = stride_at(x, x->began_in);
     if (ws) ws->positive_work += gait_positive_work_step(x->power, p1, d->t - x->t_prev);
     x->power = p1;
@@ -438,6 +439,8 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
         int kk = 0;
         for (int j = 0; j < k; j++) {
             int done;
+            /* the lane law's report is gait_controller_positive_power's */
+            s[idx[j]].power_given = gait_batch_report(b, j, &s[idx[j]].power_next);
             if (gait_run_after_step(&s[idx[j]], src[j], &done) != GAIT_OK) { rc = GAIT_ENOMEM; goto out; }
             if (done) gait_run_end(&s[idx[j]]);
             else idx[kk++] = idx[j];
