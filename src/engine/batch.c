@@ -72,6 +72,15 @@ typedef struct gait__bctx {
     int anyhunt, anybounded;
 } gait__bctx;
 
+/* A lane slot's last contact step limit, and what it was computed from:
+ * on the linear ground it depends on nothing else. */
+typedef struct {
+    const gait_data *d;
+    unsigned down;
+    double dt, hc;
+    gait_ground ground;
+} step_limit;
+
 /* The ground's force is taken over lanes where the code outside the hot
  * clones rounds every product on its own, as the lane arithmetic then
  * does too; where it fuses, which products it fuses is the compiler's
@@ -187,6 +196,7 @@ struct gait_batch {
     double *g0, *g1;               /* nfoot + gcap: a lane's guards */
     int gcap;
     size_t lawcap;                 /* bytes of c.law_block */
+    step_limit lim[GAIT__BATCH_MAX];
     long batched, scalar, mixed;
 };
 
@@ -365,7 +375,17 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         }
         hl[l] = h[l];
         sl[l] = stop[l];
-        double hc = fmax(gait__ground_step_limit_at(m, dl, fp), GAIT__CONTACT_SUBSTEPS_MIN * dl->dt);
+        unsigned bits = 0;
+        for (int f = 0; f < nf && f < 32; f++) bits |= (unsigned)(dl->contact[f].active != 0) << f;
+        step_limit *lim = &b->lim[l];
+        double hc;
+        if (nf <= 32 && dl->ground.model == GAIT_GROUND_LINEAR && lim->d == dl && lim->down == bits &&
+            lim->dt == dl->dt && memcmp(&lim->ground, &dl->ground, sizeof lim->ground) == 0) {
+            hc = lim->hc;
+        } else {
+            hc = fmax(gait__ground_step_limit_at(m, dl, fp), GAIT__CONTACT_SUBSTEPS_MIN * dl->dt);
+            *lim = (step_limit){dl, bits, dl->dt, hc, dl->ground};
+        }
         if (hl[l] > hc) { hl[l] = hc; sl[l] = -1; }
         c->h[l] = hl[l];
     }
