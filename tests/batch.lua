@@ -188,6 +188,7 @@ T.test("controlled runs on a batch equal gait_run alone, bit for bit, at every w
       T.equal(x.steps, y.steps, what .. ": steps")
       T.equal(x.events, y.events, what .. ": events")
       T.equal(x.time, y.time, what .. ": time")
+      T.equal(x.energy_error, y.energy_error, what .. ": the energy watch's worst residual")
     end
     mostly_batched(r, w)
   end
@@ -316,4 +317,21 @@ T.test("the controller's force over lanes is the scalar force per lane, bit for 
   one[2] = moved
   local r2 = B.lane_force(gm, "trot", P, one)
   T.truthy(r2.scalar[1] ~= r2.scalar[2], "a hip angle moved by 2^-40 of itself changes the forces' bits")
+end)
+
+-- What a batch hands a controlled run after a step (gait_run_batch takes
+-- them instead of computing them): the actuators' positive power from the
+-- lane law and the motion energy from the vector kinematics, each the
+-- run's own number (gait_controller_positive_power, gait__motion_energy at
+-- the lane's state) to the last bit, at every step the vectors took.
+T.test("a batch's power and energy at a step's end are the run's own, bit for bit", function()
+  local r = B.batch_reports(gm, "trot", P, starts, 3000)
+  local probe = B.lane_force(gm, "trot", P, { { state = gm:state(), phases = { "stance", "swing", "swing", "stance" } } })
+  if not probe.offered or widths[1] == 1 then
+    T.equal(r.compared, 0, "no batch law in this build: nothing handed over")
+    return
+  end
+  T.less(3000 * #starts * 0.9, r.compared, "most lane steps compared")
+  T.equal(r.energy_differ, 0, "motion energy")
+  T.equal(r.power_differ, 0, "positive power")
 end)

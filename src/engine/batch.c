@@ -63,6 +63,8 @@ typedef struct gait__bctx {
     void *law_block;
     gait_lanes_isa isa;
     double report[GAIT__BATCH_MAX];  /* the law's report at the end state */
+    double energy[GAIT__BATCH_MAX];  /* gait__motion_energy there, if energy_ok */
+    int energy_ok;
     /* the ground of each lane (gnd: stiffness, damping, dissipation,
      * stiffness_x, damping_x, friction), which law and whether friction
      * bounds; each foot's anchor and contact (nfoot x 8), for the force
@@ -189,8 +191,8 @@ struct gait_batch {
      * the lanes' places in the caller's list and their results there */
     gait_data **todo, **seen;      /* seen: the last list bad_lanes passed */
     int nseen;
-    double *hs, *stops, *rep;      /* rep: gait_batch_report's, per caller's lane */
-    unsigned char *repok;
+    double *hs, *stops, *rep, *en; /* rep, en: gait_batch_report's, gait__batch_energy's, */
+    unsigned char *repok, *enok;   /* per caller's lane */
     int *rk, *idx, *r;
     int cap;
     double *g0, *g1;               /* nfoot + gcap: a lane's guards */
@@ -211,6 +213,7 @@ void gait_batch_free(gait_batch *b)
     free(b->hs);
     free(b->rk);
     free(b->repok);
+    free(b->enok);
     free(b->g0);
     free(b->c.sq);
     free(b->c.law_block);
@@ -311,7 +314,7 @@ static void ground_guards(const gait_model *m, const gait_data *d, const double 
 /* One step of each of the n (<= width) passive lanes d, of at most h[l],
  * as gait__step(m, d[l], h[l], stop[l]) takes it. */
 static void group_step(gait_batch *b, gait_data **d, int n, const double *h, const double *stop, int *rc,
-                       double *rep, unsigned char *repok)
+                       double *rep, unsigned char *repok, double *en, unsigned char *enok)
 {
     const gait_model *m = b->m;
     gait__bctx *c = &b->c;
@@ -406,7 +409,7 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
             dl->control.guard(dl->control.ctx, m, dl, dl->t + hl[l], x1, x1 + nq, g1 + nf);
         }
         for (int f = 0; f < ng; f++) fired |= g0[f] < 0 && g1[f] >= 0;
-        repok[l] = 0;
+        repok[l] = enok[l] = 0;
         if ((scalar >> l & 1) || fired || !c->finite[l]) {
             rc[l] = gait__step(m, dl, h[l], stop[l]);
             b->scalar++;
@@ -416,6 +419,10 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         if (c->law) {
             rep[l] = c->report[l];
             repok[l] = 1;
+        }
+        if (c->energy_ok && c->kout[l]) {
+            en[l] = c->energy[l];
+            enok[l] = 1;
         }
         memcpy(dl->q, x1, (size_t)nq * sizeof *x1);
         memcpy(dl->qd, x1 + nq, (size_t)nq * sizeof *x1);
@@ -447,23 +454,25 @@ static void round_step(gait_batch *b, gait_data **d, int n, const double *h, con
 {
     const int W = b->im->width;
     gait_data *g[GAIT__BATCH_MAX];
-    double gh[GAIT__BATCH_MAX], gs[GAIT__BATCH_MAX], grep[GAIT__BATCH_MAX];
+    double gh[GAIT__BATCH_MAX], gs[GAIT__BATCH_MAX], grep[GAIT__BATCH_MAX], gen[GAIT__BATCH_MAX];
     int gi[GAIT__BATCH_MAX], grc[GAIT__BATCH_MAX], k = 0;
-    unsigned char gok[GAIT__BATCH_MAX];
+    unsigned char gok[GAIT__BATCH_MAX], genok[GAIT__BATCH_MAX];
     for (int i = 0; i <= n; i++) {
         if (i < n && W > 1 && passive(b, d[i])) {
             g[k] = d[i]; gh[k] = h[i]; gs[k] = stop[i]; gi[k] = i; k++;
         } else if (i < n) {
             rc[i] = gait__step(b->m, d[i], h[i], stop[i]);
-            b->repok[i] = 0;
+            b->repok[i] = b->enok[i] = 0;
             b->scalar++;
         }
         if (k == W || (i == n && k > 0)) {
-            group_step(b, g, k, gh, gs, grc, grep, gok);
+            group_step(b, g, k, gh, gs, grc, grep, gok, gen, genok);
             for (int j = 0; j < k; j++) {
                 rc[gi[j]] = grc[j];
                 b->repok[gi[j]] = gok[j];
                 b->rep[gi[j]] = grep[j];
+                b->enok[gi[j]] = genok[j];
+                b->en[gi[j]] = gen[j];
             }
             k = 0;
         }
@@ -508,19 +517,22 @@ static int grow(gait_batch *b, int n)
     free(b->hs);
     free(b->rk);
     free(b->repok);
+    free(b->enok);
     const size_t k = (size_t)(n ? n : 1);
     b->todo = malloc(k * sizeof *b->todo);
     b->seen = malloc(k * sizeof *b->seen);
     b->nseen = 0;
-    b->hs = malloc(3 * k * sizeof *b->hs);
+    b->hs = malloc(4 * k * sizeof *b->hs);
     b->rk = malloc(3 * k * sizeof *b->rk);
     b->repok = calloc(k, 1);
-    if (!b->todo || !b->seen || !b->hs || !b->rk || !b->repok) {
-        free(b->todo); free(b->seen); free(b->hs); free(b->rk); free(b->repok);
-        b->todo = NULL; b->seen = NULL; b->hs = NULL; b->rk = NULL; b->repok = NULL; b->cap = 0;
+    b->enok = calloc(k, 1);
+    if (!b->todo || !b->seen || !b->hs || !b->rk || !b->repok || !b->enok) {
+        free(b->todo); free(b->seen); free(b->hs); free(b->rk); free(b->repok); free(b->enok);
+        b->todo = NULL; b->seen = NULL; b->hs = NULL; b->rk = NULL; b->repok = NULL; b->enok = NULL; b->cap = 0;
         return GAIT_ENOMEM;
     }
     b->rep = b->hs + 2 * k;
+    b->en = b->hs + 3 * k;
     b->stops = b->hs + k;
     b->idx = b->rk + k;
     b->r = b->idx + k;
@@ -583,6 +595,13 @@ int gait_batch_report(const gait_batch *b, int i, double *v)
     return 1;
 }
 
+int gait__batch_energy(const gait_batch *b, int i, double *e)
+{
+    if (i < 0 || i >= b->cap || !b->enok || !b->enok[i]) return 0;
+    *e = b->en[i];
+    return 1;
+}
+
 /* gait_advance's step length and stop for d towards t_end: land on t_end
  * exactly, no sliver step. */
 static void advance_step(const gait_data *d, double t_end, double *h, double *stop)
@@ -628,9 +647,9 @@ int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, 
             b->todo[j] = d[slot[j]];
             advance_step(d[slot[j]], t_end, &b->hs[j], &b->stops[j]);
         }
-        unsigned char ok[GAIT__BATCH_MAX];
-        double rep[GAIT__BATCH_MAX];
-        group_step(b, b->todo, k, b->hs, b->stops, rk, rep, ok);
+        unsigned char ok[GAIT__BATCH_MAX], eok[GAIT__BATCH_MAX];
+        double rep[GAIT__BATCH_MAX], en[GAIT__BATCH_MAX];
+        group_step(b, b->todo, k, b->hs, b->stops, rk, rep, ok, en, eok);
         for (int j = 0; j < k; j++) r[slot[j]] = rk[j];
         /* every lane not done whose flag is raised, waiting ones too */
         if (++steps % 256 == 0)

@@ -594,6 +594,24 @@ BFN void BN(begin)(gait__bctx *c)
         for (int k = 0; k < 2 * nf; k++) c->fp0[l * 2 * nf + k] = w.fp[k][l];
 }
 
+/* gait__motion_energy (energy.c) of the lanes' kinematics in w, into e
+ * (products unfused: where energy.c fuses, it is not taken here). */
+BIN void BN(energy)(const gait_model *m, const BN(lwork) *w, double *e)
+{
+    VD s = {0};
+    for (int i = 0; i < m->nbody; i++) {
+        const gait_body *b = &m->body[i];
+        const BN(lbody) *lb = &w->b[i];
+        const VD vx = lb->v1 - BN(plain)(lb->v0 * lb->cy);
+        const VD vy = lb->v2 + BN(plain)(lb->v0 * lb->cx);
+        const double mg = BN(plain1)(b->mass * m->gravity);
+        s += BN(plain)(0.5 * (BN(plain)(b->mass * (BN(plain)(vx * vx) + BN(plain)(vy * vy))) +
+                              BN(plain)(BN(plain)(b->inertia * lb->v0) * lb->v0))) +
+             BN(plain)(mg * (lb->cy + w->o[1]));
+    }
+    memcpy(e, &s, sizeof s);
+}
+
 /* From begin's kinematics, one RK4 step of each lane's c->h: the state,
  * the work of the step, the last stage's joint forces and the kinematics
  * of the end (every foot) out into c. */
@@ -629,6 +647,8 @@ BFN void BN(finish)(gait__bctx *c)
     }
     BN(kin)(m, &w, out, out + n, 1, c->down);
     c->kin_x1 = 1;
+    c->energy_ok = GAIT_LANES_GROUND && c->anyforce;
+    if (c->energy_ok) BN(energy)(m, &w, c->energy);
     if (c->law) {
         /* the law's report at the end state (tau is out, act free) */
         double *rep = (double *)w.pw;

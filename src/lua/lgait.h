@@ -67,8 +67,9 @@ void lgait_consume_interrupt(lua_State *L);
 void lgait_open_stats(lua_State *L);
 /* gait._bench: timing loops of scripts/bench.lua (lgait_bench.c). */
 void lgait_open_bench(lua_State *L);
-/* gait._bench.lane_force (lgait_bench_lanes.c). */
+/* gait._bench.lane_force and batch_reports (lgait_bench_lanes.c). */
 int lgait_bench_lane_force(lua_State *L);
+int lgait_bench_batch_reports(lua_State *L);
 /* gait._cycle, gait._cycle_hopper: limit cycles (lgait_cycle.c). */
 void lgait_open_cycle(lua_State *L);
 /* gait._jobs_threads and friends: gait.jobs' thread pool (lgait_jobs.c). */

@@ -24,7 +24,9 @@
  *       batch (gait_run_batch) or one by one (see b_runs).
  *   gait._bench.lane_force(m, "trot" | "gallop", params, lanes) -> {...}
  *       The controller's force over lanes next to the scalar one
- *       (lgait_bench_lanes.c).
+ *       (lgait_bench_lanes.c); batch_reports(m, gait, params, starts,
+ *       steps): a batch's energy and power after each step against the
+ *       run's own (lgait_bench_lanes.c).
  *   gait._bench.cpus() -> { k, ... }: the CPUs this process may run on
  *       (empty where the system does not say).
  *   gait._bench.pin(k | nil) -> true if the calling thread now runs on CPU
@@ -604,6 +606,7 @@ void lgait_open_bench(lua_State *L)
         {"widths", b_widths},
         {"runs", b_runs},
         {"lane_force", lgait_bench_lane_force},
+        {"batch_reports", lgait_bench_batch_reports},
         {NULL, NULL}
     };
     luaL_newlib(L, fns);

@@ -1,7 +1,8 @@
 /*
  * lgait_bench_lanes.c: gait._bench.lane_force, the built-in controller's
  * force over a batch's lanes (quadruped/control_lanes.c) next to the
- * scalar force, for tests/batch.lua.
+ * scalar force, and gait._bench.batch_reports, what a batch hands a run
+ * after a step next to what the run would compute, for tests/batch.lua.
  *
  *   gait._bench.lane_force(m, "trot" | "gallop", params, lanes)
  *       -> { offered =, scalar = { hex, ... }, widths = { { width =, isa =, acts = { hex, ... } }, ... } }
@@ -21,6 +22,7 @@
 #include <string.h>
 
 #include "lua/lgait.h"
+#include "engine/internal.h"
 
 #define MAXLANES 64
 
@@ -38,6 +40,20 @@ static int lanes_gc(lua_State *L)
     free(u->block);
     u->block = NULL;
     return 0;
+}
+
+/* The lanes' data, freed by __gc even when a call raises. */
+static lanes_ud *new_lanes(lua_State *L)
+{
+    lanes_ud *u = lua_newuserdatauv(L, sizeof *u, 0);
+    u->n = 0;
+    u->block = NULL;
+    if (luaL_newmetatable(L, "gait.bench_lanes")) {
+        lua_pushcfunction(L, lanes_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    return u;
 }
 
 static void push_bytes(lua_State *L, const double *x, int n)
@@ -76,14 +92,7 @@ int lgait_bench_lane_force(lua_State *L)
     luaL_argcheck(L, n > 0 && n <= MAXLANES, 4, "lanes: expected 1 to 64 lanes");
     const int nq = m->nq;
     luaL_argcheck(L, nq <= 64, 1, "expected at most 64 coordinates");
-    lanes_ud *u = lua_newuserdatauv(L, sizeof *u, 0);
-    u->n = 0;
-    u->block = NULL;
-    if (luaL_newmetatable(L, "gait.bench_lanes")) {
-        lua_pushcfunction(L, lanes_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
+    lanes_ud *u = new_lanes(L);
     gait_controller *c = lua_newuserdatauv(L, (size_t)n * sizeof *c, 0);
     u->block = aligned_alloc(64, (gait__ctrl_lanes.bytes + 63) / 64 * 64);
     if (!u->block) return luaL_error(L, "gait._bench.lane_force: out of memory");
@@ -176,5 +185,64 @@ int lgait_bench_lane_force(lua_State *L)
         lua_rawseti(L, -2, ++k);
     }
     lua_setfield(L, -2, "widths");
+    return 1;
+}
+
+/* gait._bench.batch_reports(m, "trot" | "gallop", params, starts, steps)
+ *   -> { compared =, energy_differ =, power_differ = }
+ * Controlled lanes (gait_controller_start from each start) stepped
+ * together by gait_batch_step for steps steps; after each step, every
+ * lane whose step the vectors took has its batch energy and report
+ * (gait__batch_energy, gait_batch_report) compared bit for bit with
+ * gait__motion_energy and gait_controller_positive_power at its state. */
+int lgait_bench_batch_reports(lua_State *L)
+{
+    const gait_model *m = lgait_checkmodel(L, 1);
+    const char *gname = luaL_checkstring(L, 2);
+    luaL_checktype(L, 3, LUA_TTABLE);
+    luaL_checktype(L, 4, LUA_TTABLE);
+    const int steps = (int)luaL_checkinteger(L, 5);
+    const int n = (int)luaL_len(L, 4);
+    luaL_argcheck(L, n > 0 && n <= MAXLANES, 4, "starts: expected 1 to 64 starts");
+    gait_ctrl_params p;
+    lgait_read_ctrl_params(L, 3, gname, &p);
+    lanes_ud *u = new_lanes(L);
+    gait_controller *c = lua_newuserdatauv(L, (size_t)n * sizeof *c, 0);
+    char err[200];
+    for (int i = 0; i < n; i++) {
+        gait_data *d = u->d[i] = gait_data_new(m);
+        if (!d) return luaL_error(L, "gait._bench.batch_reports: out of memory");
+        u->n = i + 1;
+        if (gait_controller_init(&c[i], m, &p, err, sizeof err))
+            return luaL_error(L, "gait._bench.batch_reports: %s", err);
+        lua_geti(L, 4, i + 1);
+        gait_start s0 = {
+            lgait_number_field(L, -1, "start", "speed", 1, 0), lgait_number_field(L, -1, "start", "vy", 0, 0),
+            lgait_number_field(L, -1, "start", "height", 1, 0),
+        };
+        lua_pop(L, 1);
+        gait_controller_start(&c[i], m, d, &s0);
+    }
+    gait_batch *b = gait_batch_new(m, 0, err, sizeof err);
+    if (!b) return luaL_error(L, "gait._bench.batch_reports: %s", err);
+    long compared = 0, de = 0, dp = 0;
+    for (int k = 0; k < steps; k++) {
+        if (gait_batch_step(b, u->d, n, NULL) != GAIT_OK) break;
+        for (int i = 0; i < n; i++) {
+            double e, pw;
+            const int he = gait__batch_energy(b, i, &e), hp = gait_batch_report(b, i, &pw);
+            if (!he && !hp) continue;
+            compared++;
+            const double e0 = gait__motion_energy(m, u->d[i]);
+            const double p0 = gait_controller_positive_power(&c[i], m, u->d[i]);
+            de += !he || memcmp(&e, &e0, sizeof e) != 0;
+            dp += !hp || memcmp(&pw, &p0, sizeof pw) != 0;
+        }
+    }
+    gait_batch_free(b);
+    lua_createtable(L, 0, 3);
+    lua_pushinteger(L, compared); lua_setfield(L, -2, "compared");
+    lua_pushinteger(L, de); lua_setfield(L, -2, "energy_differ");
+    lua_pushinteger(L, dp); lua_setfield(L, -2, "power_differ");
     return 1;
 }

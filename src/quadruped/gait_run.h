@@ -36,8 +36,8 @@ typedef struct gait_run_state {
     long n;
     double next_sample, power, t_prev;
     double tscale, v_max, w_max;      /* the run's constants of its checks */
-    int power_given;                  /* power_next: the batch's positive power at the */
-    double power_next;                /* step's end (gait_batch_report), for this step */
+    int power_given, energy_given;    /* power_next, energy_next: the batch's positive */
+    double power_next, energy_next;   /* power and motion energy at the step's end */
 } gait_run_state;
 
 /* gait_run is gait_run_begin, then while the run is not done
@@ -60,10 +60,13 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
                    const gait_run_opts *o, gait_run_result *const *r, int n);
 
 /* gait_fall_reason at the time unit tscale (gait_time_unit), and
- * gait_runaway_reason with the speed limits of gait__runaway_limits: the
+ * gait_runaway_reason with the speed limits of gait__runaway_limits, and
+ * gait_energy_reason with the motion energy given (NULL: computed): the
  * same checks, their constants computed once per run. */
 const char *gait__fall_reason_at(const gait_model *m, const gait_data *d, const gait_controller *c,
                                  double pitch_limit, double tscale, char *buf, size_t n);
+const char *gait__energy_reason_at(gait_energy_watch *ew, const gait_model *m, const gait_data *d, int step_rc,
+                                   double tol, const double *given, char *buf, size_t n);
 void gait__runaway_limits(const gait_model *m, const gait_controller *c, double *v, double *w);
 const char *gait__runaway_reason_at(const gait_model *m, const gait_data *d, int step_rc, double v, double w);
 

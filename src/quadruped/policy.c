@@ -120,8 +120,14 @@ void gait_energy_watch_start(gait_energy_watch *ew, const gait_model *m, gait_da
 const char *gait_energy_reason(gait_energy_watch *ew, const gait_model *m, const gait_data *d, int step_rc,
                                double tol, char *buf, size_t n)
 {
+    return gait__energy_reason_at(ew, m, d, step_rc, tol, NULL, buf, n);
+}
+
+const char *gait__energy_reason_at(gait_energy_watch *ew, const gait_model *m, const gait_data *d, int step_rc,
+                                   double tol, const double *given, char *buf, size_t n)
+{
     if (!ew->on || step_rc != GAIT_OK) return NULL;
-    double e = gait__motion_energy(m, d);
+    double e = given ? *given : gait__motion_energy(m, d);
     if (fabs(e) > ew->peak) ew->peak = fabs(e);
     ew->gross += fabs(d->work_done - ew->wlast);
     ew->wlast = d->work_done;

@@ -344,7 +344,9 @@ static int after_step(run_ctx *x, int rc)
     /* The energy balance first: a blow-up breaks it before speeds
      * run away. */
     char broken[200];
-    const char *runaway = gait_energy_reason(&x->ew, m, d, rc, o->energy_tolerance, broken, sizeof broken);
+    const char *runaway = gait__energy_reason_at(&x->ew, m, d, rc, o->energy_tolerance,
+                                                 x->energy_given ? &x->energy_next : NULL, broken, sizeof broken);
+    x->energy_given = 0;
     if (!runaway) runaway = gait__runaway_reason_at(m, d, rc, x->v_max, x->w_max);
     if (runaway) {
         r->status = GAIT_RUN_DIVERGED;
@@ -441,6 +443,7 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
             int done;
             /* the lane law's report is gait_controller_positive_power's */
             s[idx[j]].power_given = gait_batch_report(b, j, &s[idx[j]].power_next);
+            s[idx[j]].energy_given = gait__batch_energy(b, j, &s[idx[j]].energy_next);
             if (gait_run_after_step(&s[idx[j]], src[j], &done) != GAIT_OK) { rc = GAIT_ENOMEM; goto out; }
             if (done) gait_run_end(&s[idx[j]]);
             else idx[kk++] = idx[j];
