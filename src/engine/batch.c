@@ -34,60 +34,7 @@
 #include "engine/internal.h"
 #include "engine/lanes.h"
 
-#define GAIT__BATCH_MAX 8
-
-/* One group of lanes in flight: what the arithmetic reads and writes. */
-typedef struct gait__bctx {
-    const gait_model *m;
-    const gait__work *pw;          /* the lists of the model (child, springs) */
-    gait_data *lane[GAIT__BATCH_MAX];
-    int nl;                        /* lanes in use; the others repeat lane 0 */
-    double h[GAIT__BATCH_MAX];
-    void *ws;                      /* the lanes' workspace (batch_lanes.h) */
-    int kin_x1, kin_nl;            /* ws holds the kinematics of its x1, of kin_nl lanes */
-    unsigned char *down;           /* nfoot: the foot is down in some lane */
-    int anydown;
-    /* per lane, lane-major: feet at the start, feet and origin at the end,
-     * the end state, the last stage's joint forces, the step's work */
-    double *fp0, *fp1, *fv1, *o1, *x1, *tau, work[GAIT__BATCH_MAX];
-    int finite[GAIT__BATCH_MAX];
-    /* lanes under a controller: its force called (forced, anyforce: some
-     * lane's), its kinematics written back (kout); each lane's start time
-     * and (2 nq, lane-major) the stage state the force is called on */
-    int anyforce;
-    unsigned char forced[GAIT__BATCH_MAX], kout[GAIT__BATCH_MAX];
-    double t0[GAIT__BATCH_MAX], *sq;
-    /* the lanes' force over lanes, when every lane has the same one
-     * (gait_control.lanes; NULL: per lane), its block and the lane set */
-    const gait_lane_force *law;
-    void *law_block;
-    gait_lanes_isa isa;
-    double report[GAIT__BATCH_MAX];  /* the law's report at the end state */
-    double energy[GAIT__BATCH_MAX];  /* gait__motion_energy there, if energy_ok */
-    int energy_ok;
-    /* the ground of each lane (gnd: stiffness, damping, dissipation,
-     * stiffness_x, damping_x, friction), which law and whether friction
-     * bounds; each foot's anchor and contact (nfoot x 8), for the force
-     * over lanes (GAIT_LANES_GROUND) */
-    double gnd[6][GAIT__BATCH_MAX], *anchor;
-    long long hunt[GAIT__BATCH_MAX], bounded[GAIT__BATCH_MAX], *on;
-    int anyhunt, anybounded;
-} gait__bctx;
-
-/* A lane slot's last contact step limit, and what it was computed from:
- * on the linear ground it depends on nothing else. */
-typedef struct {
-    const gait_data *d;
-    unsigned down;
-    double dt, hc;
-    gait_ground ground;
-} step_limit;
-
-/* The ground's force is taken over lanes where the code outside the hot
- * clones rounds every product on its own, as the lane arithmetic then
- * does too; where it fuses, which products it fuses is the compiler's
- * choice, and each lane calls ground.c's own function. */
-#define GAIT_LANES_GROUND (!GAIT_LANES_PLAIN_FUSES)
+#include "engine/batch_types.h"
 
 
 #define BN(x) x##_w2
