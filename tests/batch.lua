@@ -321,9 +321,10 @@ end)
 
 -- What a batch hands a controlled run after a step (gait_run_batch takes
 -- them instead of computing them): the actuators' positive power from the
--- lane law and the motion energy from the vector kinematics, each the
--- run's own number (gait_controller_positive_power, gait__motion_energy at
--- the lane's state) to the last bit, at every step the vectors took.
+-- lane law, the motion energy and the centre of mass from the vector
+-- kinematics, each the run's own number (gait_controller_positive_power,
+-- gait__motion_energy, gait_eval_com at the lane's state) to the last bit,
+-- at every step the vectors took.
 T.test("a batch's power and energy at a step's end are the run's own, bit for bit", function()
   local r = B.batch_reports(gm, "trot", P, starts, 3000)
   local probe = B.lane_force(gm, "trot", P, { { state = gm:state(), phases = { "stance", "swing", "swing", "stance" } } })
@@ -332,6 +333,6 @@ T.test("a batch's power and energy at a step's end are the run's own, bit for bi
     return
   end
   T.less(3000 * #starts * 0.9, r.compared, "most lane steps compared")
-  T.equal(r.energy_differ, 0, "motion energy")
+  T.equal(r.energy_differ, 0, "motion energy and centre of mass")
   T.equal(r.power_differ, 0, "positive power")
 end)

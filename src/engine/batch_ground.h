@@ -53,11 +53,12 @@ BIN void BN(ground)(const gait__bctx *c, BN(lwork) *w, int f)
     bw->fe2 = BN(pick)(on, bw->fe2 + F1, bw->fe2);
 }
 
-/* gait__motion_energy (energy.c) of the lanes' kinematics in w, into e
- * (products unfused: where energy.c fuses, it is not taken here). */
-BIN void BN(energy)(const gait_model *m, const BN(lwork) *w, double *e)
+/* gait__motion_energy (energy.c) of the lanes' kinematics in w, into e,
+ * and gait_eval_com's centre of mass (dynamics.c, outside the hot clones)
+ * into cx, cy (products unfused: where those fuse, none is taken here). */
+BIN void BN(energy)(const gait_model *m, const BN(lwork) *w, double *e, double *cx, double *cy)
 {
-    VD s = {0};
+    VD s = {0}, x = {0}, y = {0};
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
         const BN(lbody) *lb = &w->b[i];
@@ -67,7 +68,13 @@ BIN void BN(energy)(const gait_model *m, const BN(lwork) *w, double *e)
         s += BN(plain)(0.5 * (BN(plain)(b->mass * (BN(plain)(vx * vx) + BN(plain)(vy * vy))) +
                               BN(plain)(BN(plain)(b->inertia * lb->v0) * lb->v0))) +
              BN(plain)(mg * (lb->cy + w->o[1]));
+        x += BN(plain)(b->mass * lb->cx);
+        y += BN(plain)(b->mass * lb->cy);
     }
     memcpy(e, &s, sizeof s);
+    x = x / m->total_mass + w->o[0];
+    y = y / m->total_mass + w->o[1];
+    memcpy(cx, &x, sizeof x);
+    memcpy(cy, &y, sizeof y);
 }
 

@@ -585,7 +585,7 @@ BFN void BN(finish)(gait__bctx *c)
     BN(kin)(m, &w, out, out + n, 1, c->down);
     c->kin_x1 = 1;
     c->energy_ok = GAIT_LANES_GROUND && c->anyforce;
-    if (c->energy_ok) BN(energy)(m, &w, c->energy);
+    if (c->energy_ok) BN(energy)(m, &w, c->energy, c->com[0], c->com[1]);
     if (c->law) {
         /* the law's report at the end state (tau is out, act free) */
         double *rep = (double *)w.pw;

@@ -38,7 +38,8 @@ typedef struct gait__bctx {
     void *law_block;
     gait_lanes_isa isa;
     double report[GAIT__BATCH_MAX];  /* the law's report at the end state */
-    double energy[GAIT__BATCH_MAX];  /* gait__motion_energy there, if energy_ok */
+    double energy[GAIT__BATCH_MAX];  /* gait__motion_energy there, if energy_ok, */
+    double com[2][GAIT__BATCH_MAX];  /* and gait_eval_com */
     int energy_ok;
     /* the ground of each lane (gnd: stiffness, damping, dissipation,
      * stiffness_x, damping_x, friction), which law and whether friction

@@ -197,9 +197,10 @@ double gait__ground_energy(const gait_model *m, const gait_data *d);
 /* Kinetic plus gravitational energy from the workspace kinematics (which
  * must be those of d's state, as after a step). */
 double gait__motion_energy(const gait_model *m, const gait_data *d);
-/* After gait_batch_step: 1 and *e gait__motion_energy of d[i]'s new state
- * if the vectors took its step under a controller and computed it there
- * (where the build rounds energy.c's products on their own); else 0. */
-int gait__batch_energy(const gait_batch *b, int i, double *e);
+/* After gait_batch_step: 1, *e gait__motion_energy and com gait_eval_com
+ * of d[i]'s new state if the vectors took its step under a controller
+ * and computed them there (where the build rounds those functions'
+ * products on their own); else 0. */
+int gait__batch_energy(const gait_batch *b, int i, double *e, double com[2]);
 
 #endif

@@ -194,7 +194,8 @@ int lgait_bench_lane_force(lua_State *L)
  * together by gait_batch_step for steps steps; after each step, every
  * lane whose step the vectors took has its batch energy and report
  * (gait__batch_energy, gait_batch_report) compared bit for bit with
- * gait__motion_energy and gait_controller_positive_power at its state. */
+ * gait__motion_energy (with gait_eval_com) and gait_controller_positive_power
+ * at its state. */
 int lgait_bench_batch_reports(lua_State *L)
 {
     const gait_model *m = lgait_checkmodel(L, 1);
@@ -229,13 +230,14 @@ int lgait_bench_batch_reports(lua_State *L)
     for (int k = 0; k < steps; k++) {
         if (gait_batch_step(b, u->d, n, NULL) != GAIT_OK) break;
         for (int i = 0; i < n; i++) {
-            double e, pw;
-            const int he = gait__batch_energy(b, i, &e), hp = gait_batch_report(b, i, &pw);
+            double e, pw, com[2], com0[2];
+            const int he = gait__batch_energy(b, i, &e, com), hp = gait_batch_report(b, i, &pw);
             if (!he && !hp) continue;
             compared++;
             const double e0 = gait__motion_energy(m, u->d[i]);
             const double p0 = gait_controller_positive_power(&c[i], m, u->d[i]);
-            de += !he || memcmp(&e, &e0, sizeof e) != 0;
+            gait_eval_com(m, u->d[i], com0);
+            de += !he || memcmp(&e, &e0, sizeof e) != 0 || memcmp(com, com0, sizeof com) != 0;
             dp += !hp || memcmp(&pw, &p0, sizeof pw) != 0;
         }
     }

@@ -36,8 +36,9 @@ typedef struct gait_run_state {
     long n;
     double next_sample, power, t_prev;
     double tscale, v_max, w_max;      /* the run's constants of its checks */
-    int power_given, energy_given;    /* power_next, energy_next: the batch's positive */
-    double power_next, energy_next;   /* power and motion energy at the step's end */
+    int power_given, energy_given;    /* power_next, energy_next, com_next: the batch's */
+    double power_next, energy_next;   /* positive power, motion energy and centre of */
+    double com_next[2];               /* mass at the step's end */
 } gait_run_state;
 
 /* gait_run is gait_run_begin, then while the run is not done

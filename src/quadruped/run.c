@@ -211,7 +211,8 @@ static void watch(run_ctx *x, const gait_data *d)
 {
     const gait_model *m = x->m;
     double com[2];
-    com_of(m, d, com);
+    if (x->energy_given) memcpy(com, x->com_next, sizeof com);
+    else com_of(m, d, com);
     double fy = 0, support[GAIT_NLEG], support_total = 0;
     for (int f = 0; f < m->nfoot; f++) fy += d->contact[f].force[1];
     for (int l = 0; l < GAIT_NLEG; l++) {
@@ -346,7 +347,6 @@ static int after_step(run_ctx *x, int rc)
     char broken[200];
     const char *runaway = gait__energy_reason_at(&x->ew, m, d, rc, o->energy_tolerance,
                                                  x->energy_given ? &x->energy_next : NULL, broken, sizeof broken);
-    x->energy_given = 0;
     if (!runaway) runaway = gait__runaway_reason_at(m, d, rc, x->v_max, x->w_max);
     if (runaway) {
         r->status = GAIT_RUN_DIVERGED;
@@ -354,6 +354,7 @@ static int after_step(run_ctx *x, int rc)
         return 1;
     }
     watch(x, d);
+    x->energy_given = 0;
     if (o->sample && d->t >= x->next_sample) {
         o->sample(o->sample_ctx, m, d);
         x->next_sample += o->sample_dt;
@@ -443,7 +444,7 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
             int done;
             /* the lane law's report is gait_controller_positive_power's */
             s[idx[j]].power_given = gait_batch_report(b, j, &s[idx[j]].power_next);
-            s[idx[j]].energy_given = gait__batch_energy(b, j, &s[idx[j]].energy_next);
+            s[idx[j]].energy_given = gait__batch_energy(b, j, &s[idx[j]].energy_next, s[idx[j]].com_next);
             if (gait_run_after_step(&s[idx[j]], src[j], &done) != GAIT_OK) { rc = GAIT_ENOMEM; goto out; }
             if (done) gait_run_end(&s[idx[j]]);
             else idx[kk++] = idx[j];
