@@ -329,7 +329,7 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         for (int f = 0; f < nf && f < 32; f++) bits |= (unsigned)(dl->contact[f].active != 0) << f;
         step_limit *lim = &b->lim[l];
         double hc;
-        if (nf <= 32 && dl->ground.model == GAIT_GROUND_LINEAR && lim->d == dl && lim->down == bits &&
+        if (bits && nf <= 32 && dl->ground.model == GAIT_GROUND_LINEAR && lim->d == dl && lim->down == bits &&
             lim->dt == dl->dt && memcmp(&lim->ground, &dl->ground, sizeof lim->ground) == 0) {
             hc = lim->hc;
         } else {
