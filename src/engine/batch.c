@@ -318,15 +318,15 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         gait_data *dl = d[l];
         const double *fp = c->fp0 + l * 2 * nf;
         /* settle_contacts (integrate.c) would change a contact */
+        unsigned bits = 0;  /* the feet down */
         for (int f = 0; f < nf; f++) {
             const gait_contact *ct = &dl->contact[f];
             if (!dl->ground.enabled ? ct->active : (!ct->active && !ct->ghost && fp[2 * f + 1] < 0))
                 scalar |= 1u << l;
+            bits |= (unsigned)(ct->active != 0) << (f & 31);
         }
         hl[l] = h[l];
         sl[l] = stop[l];
-        unsigned bits = 0;
-        for (int f = 0; f < nf && f < 32; f++) bits |= (unsigned)(dl->contact[f].active != 0) << f;
         step_limit *lim = &b->lim[l];
         double hc;
         if (bits && nf <= 32 && dl->ground.model == GAIT_GROUND_LINEAR && lim->d == dl && lim->down == bits &&
