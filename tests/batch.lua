@@ -76,6 +76,40 @@ T.test("each lane's 10 s of a dropped quadruped equals the scalar run's, bit for
   T.less(N, events, "the lanes on the ground have contact events")
 end)
 
+-- The ground's force over lanes (batch_lanes.h, where the build rounds
+-- ground.c's products on their own): lanes on the Hunt-Crossley law, on
+-- friction low enough to slide, and on the plain ground, in one batch.
+T.test("lanes on different grounds (Hunt-Crossley, sliding friction, none) equal their scalar runs", function()
+  local g0 = gait.animal("horse_large").ground
+  local kinds = {
+    { model = "hunt-crossley", stiffness = g0.stiffness, dissipation = 0.8, friction = 0.7 },
+    { stiffness = g0.stiffness, damping = g0.damping, friction = 0.15 },
+    { stiffness = 0.6 * g0.stiffness, damping = 1.3 * g0.damping, stiffness_x = 0.3 * g0.stiffness },
+    { model = "hunt-crossley", stiffness = 1.5 * g0.stiffness, dissipation = 0.3 },
+  }
+  local st, gr = {}, {}
+  for k = 1, 10 do
+    st[k] = states[k]
+    gr[k] = k % 5 == 0 or kinds[(k - 1) % 5 + 1]
+  end
+  local ref = {}
+  for k = 1, #st do
+    local o = { state = st[k], duration = 3 }
+    if gr[k] ~= true then o.ground = gr[k] end
+    ref[k] = B.run(m, o)
+  end
+  for _, w in ipairs(widths) do
+    local r = B.batch(m, { states = st, grounds = gr, duration = 3, width = w })
+    for k = 1, #st do
+      local what = string.format("width %d, lane %d", w, k)
+      T.equal(r.status[k], ref[k].status, what)
+      T.equal(r.hashes[k], ref[k].hash, what .. ": t, q, qd, contacts")
+      T.equal(r.events[k], ref[k].events, what .. ": events")
+    end
+    mostly_batched(r, w)
+  end
+end)
+
 T.test("the trajectories, hashed every 0.1 s, do not depend on the width", function()
   local r1 = B.batch(m, { states = states, grounds = grounds, duration = 3, checkpoints = 30, width = 1 })
   for _, w in ipairs(widths) do
@@ -154,6 +188,7 @@ T.test("controlled runs on a batch equal gait_run alone, bit for bit, at every w
       T.equal(x.steps, y.steps, what .. ": steps")
       T.equal(x.events, y.events, what .. ": events")
       T.equal(x.time, y.time, what .. ": time")
+      T.equal(x.energy_error, y.energy_error, what .. ": the energy watch's worst residual")
     end
     mostly_batched(r, w)
   end
@@ -222,4 +257,82 @@ T.test("gait.cycle's Jacobian columns in a batch give the same multipliers as on
       T.equal(c.multipliers[i].im, mu.im, what .. ": multiplier " .. i .. " (im)")
     end
   end
+end)
+
+-- The built-in controller's force over a batch's lanes (control_lanes.c,
+-- one call per stage for all lanes) against its scalar force, lane by
+-- lane, bit for bit: lanes in every phase of each leg (a leg's laws are
+-- taken for the phases some lane is in, each lane keeping its own), with
+-- and without feet down (the back and neck held only in the air), their
+-- own gains, speed radius, stiffness, states, in the same call.
+T.test("the controller's force over lanes is the scalar force per lane, bit for bit, in mixed phases", function()
+  local seed = 12345
+  local function rnd()
+    seed = (seed * 1103515245 + 12345) % 2147483648
+    return seed / 2147483648
+  end
+  local names = { "stance", "swing", "retract" }
+  local base = gm:state()
+  local lanes = {}
+  for k = 1, 27 do
+    local s = { q = {}, qd = {} }
+    for i, v in ipairs(base.q) do s.q[i] = v + (rnd() - 0.5) * 0.4 end
+    for i, v in ipairs(base.qd) do s.qd[i] = v + (rnd() - 0.5) * 4 end
+    local p = {}
+    for key, v in pairs(P) do p[key] = v end
+    p.gain = P.gain * (0.8 + 0.4 * rnd())
+    p.hip_target = P.hip_target * (0.9 + 0.2 * rnd())
+    if k % 4 == 0 then p.foot_speed = "rest" end
+    local lane = { state = s, params = p, phases = {}, lengthening = {}, contacts = {}, stiffness = 0.7 + 0.6 * rnd() }
+    for leg = 1, 4 do
+      -- lane k's leg: phase by the digits of k in base 3, so the 27 lanes
+      -- hold every combination of two legs' phases, and the rest at random
+      local ph = leg <= 2 and ((k - 1) // (leg == 1 and 1 or 3)) % 3 + 1 or 1 + math.floor(3 * rnd())
+      lane.phases[leg] = names[ph]
+      lane.lengthening[leg] = rnd() < 0.5
+      lane.contacts[leg] = k % 3 ~= 0 and names[ph] == "stance"
+    end
+    lanes[k] = lane
+  end
+  local r = B.lane_force(gm, "trot", P, lanes)
+  if not r.offered then T.skip("this build fuses control.c's products: its batches call the force per lane") end
+  T.equal(#r.scalar, #lanes)
+  local differ = 0
+  for k = 2, #lanes do differ = differ + (r.scalar[k] ~= r.scalar[1] and 1 or 0) end
+  T.equal(differ, #lanes - 1, "every lane's forces its own")
+  T.less(0, #r.widths + (widths[1] == 1 and 1 or 0), "a width above 1, or none on this processor")
+  for _, wr in ipairs(r.widths) do
+    for k = 1, #lanes do
+      local what = string.format("width %d (%s), lane %d (%s)", wr.width, wr.isa, k, table.concat(lanes[k].phases, " "))
+      T.equal(wr.acts[k], r.scalar[k], what)
+      T.equal(wr.power[k], r.power[k], what .. ": positive power")
+    end
+  end
+  -- the test can fail: forces that differ in their last bits are told apart
+  local one = { lanes[5] }
+  local moved = { state = { q = {}, qd = lanes[5].state.qd }, params = lanes[5].params, phases = lanes[5].phases,
+    lengthening = lanes[5].lengthening, contacts = lanes[5].contacts, stiffness = lanes[5].stiffness }
+  for i, v in ipairs(lanes[5].state.q) do moved.state.q[i] = v end
+  moved.state.q[L.q.hind_left] = moved.state.q[L.q.hind_left] * (1 + 2 ^ -40)
+  one[2] = moved
+  local r2 = B.lane_force(gm, "trot", P, one)
+  T.truthy(r2.scalar[1] ~= r2.scalar[2], "a hip angle moved by 2^-40 of itself changes the forces' bits")
+end)
+
+-- What a batch hands a controlled run after a step (gait_run_batch takes
+-- them instead of computing them): the actuators' positive power from the
+-- lane law, the motion energy and the centre of mass from the vector
+-- kinematics, each the run's own number (gait_controller_positive_power,
+-- gait__motion_energy, gait_eval_com at the lane's state) to the last bit,
+-- at every step the vectors took.
+T.test("a batch's power and energy at a step's end are the run's own, bit for bit", function()
+  local r = B.batch_reports(gm, "trot", P, starts, 3000)
+  local probe = B.lane_force(gm, "trot", P, { { state = gm:state(), phases = { "stance", "swing", "swing", "stance" } } })
+  if not probe.offered or widths[1] == 1 then
+    T.equal(r.compared, 0, "no batch law in this build: nothing handed over")
+    return
+  end
+  T.less(3000 * #starts * 0.9, r.compared, "most lane steps compared")
+  T.equal(r.energy_differ, 0, "motion energy and centre of mass")
+  T.equal(r.power_differ, 0, "positive power")
 end)

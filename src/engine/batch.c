@@ -13,8 +13,9 @@
  * not finite at its end, has the adaptive integrator or a controller that
  * reads the workspace (gait_control.batchable).  A controller's force is
  * called per lane at each stage, from the lane's own stage state, as the
- * scalar evaluation calls it.  So results do not depend on how
- * simulations were batched, or whether they were.
+ * scalar evaluation calls it, or, when every lane has the same force
+ * over lanes (gait_control.lanes), once for all of them.  So results do
+ * not depend on how simulations were batched, or whether they were.
  *
  * The widths are compiled for their instruction sets (target attributes)
  * and chosen when the batch is made, from what the processor has and how
@@ -31,44 +32,10 @@
 
 #include "engine/gait_engine.h"
 #include "engine/internal.h"
+#include "engine/lanes.h"
 
-#define GAIT__BATCH_MAX 8
+#include "engine/batch_types.h"
 
-/* One group of lanes in flight: what the arithmetic reads and writes. */
-typedef struct gait__bctx {
-    const gait_model *m;
-    const gait__work *pw;          /* the lists of the model (child, springs) */
-    gait_data *lane[GAIT__BATCH_MAX];
-    int nl;                        /* lanes in use; the others repeat lane 0 */
-    double h[GAIT__BATCH_MAX];
-    void *ws;                      /* the lanes' workspace (batch_lanes.h) */
-    int kin_x1, kin_nl;            /* ws holds the kinematics of its x1, of kin_nl lanes */
-    unsigned char *down;           /* nfoot: the foot is down in some lane */
-    int anydown;
-    /* per lane, lane-major: feet at the start, feet and origin at the end,
-     * the end state, the last stage's joint forces, the step's work */
-    double *fp0, *fp1, *fv1, *o1, *x1, *tau, work[GAIT__BATCH_MAX];
-    int finite[GAIT__BATCH_MAX];
-    /* lanes under a controller: its force called (forced, anyforce: some
-     * lane's), its kinematics written back (kout); each lane's start time
-     * and (2 nq, lane-major) the stage state the force is called on */
-    int anyforce;
-    unsigned char forced[GAIT__BATCH_MAX], kout[GAIT__BATCH_MAX];
-    double t0[GAIT__BATCH_MAX], *sq;
-} gait__bctx;
-
-#if defined(__x86_64__) && defined(__GNUC__) && defined(__has_attribute) && !defined(GAIT_NO_BATCH_ISA)
-#if __has_attribute(target)
-#define BATCH_X86 1
-#endif
-#endif
-
-/* The code outside the hot clones fuses only where the whole build does. */
-#if defined(__FMA__)
-#define BATCH_PLAIN_FUSES 1
-#else
-#define BATCH_PLAIN_FUSES 0
-#endif
 
 #define BN(x) x##_w2
 #define BW 2
@@ -80,8 +47,8 @@ typedef struct gait__bctx {
 #undef BATTR
 #undef BPLAIN
 
-#ifdef BATCH_X86
-#define BPLAIN (!BATCH_PLAIN_FUSES)
+#ifdef GAIT_LANES_X86
+#define BPLAIN (!GAIT_LANES_PLAIN_FUSES)
 #define BN(x) x##_f2
 #define BW 2
 #define BATTR __attribute__((target("avx2,fma")))
@@ -108,6 +75,7 @@ typedef struct gait__bctx {
 
 typedef struct {
     int width;
+    gait_lanes_isa id;
     const char *isa;
     size_t (*bytes)(const gait_model *, int);
     void (*init)(const gait_model *, int, void *);
@@ -116,13 +84,13 @@ typedef struct {
 } batch_impl;
 
 static const batch_impl impls[] = {
-#ifdef BATCH_X86
-    {8, "avx512 (8 lanes, FMA)", ws_bytes_f8, ws_init_f8, begin_f8, finish_f8},
-    {4, "avx2 (4 lanes, FMA)", ws_bytes_f4, ws_init_f4, begin_f4, finish_f4},
-    {2, "avx2 (2 lanes, FMA)", ws_bytes_f2, ws_init_f2, begin_f2, finish_f2},
+#ifdef GAIT_LANES_X86
+    {8, GAIT_LANES_AVX512_8, "avx512 (8 lanes, FMA)", ws_bytes_f8, ws_init_f8, begin_f8, finish_f8},
+    {4, GAIT_LANES_AVX2_4, "avx2 (4 lanes, FMA)", ws_bytes_f4, ws_init_f4, begin_f4, finish_f4},
+    {2, GAIT_LANES_AVX2_2, "avx2 (2 lanes, FMA)", ws_bytes_f2, ws_init_f2, begin_f2, finish_f2},
 #endif
-    {2, "portable (2 lanes)", ws_bytes_w2, ws_init_w2, begin_w2, finish_w2},
-    {1, "scalar (1 lane)", NULL, NULL, NULL, NULL},
+    {2, GAIT_LANES_PORTABLE2, "portable (2 lanes)", ws_bytes_w2, ws_init_w2, begin_w2, finish_w2},
+    {1, GAIT_LANES_PORTABLE2, "scalar (1 lane)", NULL, NULL, NULL, NULL},
 };
 #define NIMPL ((int)(sizeof impls / sizeof impls[0]))
 
@@ -141,8 +109,8 @@ static int usable(int k)
     if (im->width == 1) return 1;
     const int hot = gait__hot_contracts(), plain = plain_contracts();
     if (im->begin == begin_w2) return hot == plain;
-#ifdef BATCH_X86
-    if (!(hot && plain == BATCH_PLAIN_FUSES)) return 0;
+#ifdef GAIT_LANES_X86
+    if (!(hot && plain == GAIT_LANES_PLAIN_FUSES)) return 0;
     if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return 0;
     if (im->width == 8)
         return __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") &&
@@ -168,12 +136,16 @@ struct gait_batch {
     gait__bctx c;
     /* one round of gait_batch_advance: its lanes, steps, stops, results,
      * the lanes' places in the caller's list and their results there */
-    gait_data **todo;
-    double *hs, *stops;
+    gait_data **todo, **seen;      /* seen: the last list bad_lanes passed */
+    int nseen;
+    double *hs, *stops, *rep, *en; /* rep, en (3 each): gait_batch_report's, gait__batch_energy's, */
+    unsigned char *repok, *enok;   /* per caller's lane */
     int *rk, *idx, *r;
     int cap;
     double *g0, *g1;               /* nfoot + gcap: a lane's guards */
     int gcap;
+    size_t lawcap;                 /* bytes of c.law_block */
+    step_limit lim[GAIT__BATCH_MAX];
     long batched, scalar, mixed;
 };
 
@@ -184,10 +156,16 @@ void gait_batch_free(gait_batch *b)
     free(b->c.down);
     free(b->c.fp0);
     free(b->todo);
+    free(b->seen);
     free(b->hs);
     free(b->rk);
+    free(b->repok);
+    free(b->enok);
     free(b->g0);
     free(b->c.sq);
+    free(b->c.law_block);
+    free(b->c.anchor);
+    free(b->c.on);
     gait_data_free(b->proto);
     free(b);
 }
@@ -209,6 +187,7 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
     if (!b) { gait__fail(err, errlen, "batch: out of memory"); return NULL; }
     b->m = m;
     b->im = &impls[k];
+    b->c.isa = impls[k].id;
     b->proto = gait_data_new(m);
     const size_t nq = (size_t)m->nq, nf = (size_t)(m->nfoot ? m->nfoot : 1), L = GAIT__BATCH_MAX;
     b->c.m = m;
@@ -217,7 +196,9 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
     b->g0 = malloc(2 * nf * sizeof *b->g0);
     b->g1 = b->g0 ? b->g0 + nf : NULL;
     b->c.sq = malloc(L * 2 * nq * sizeof *b->c.sq);
-    int ok = b->proto && b->c.down && b->c.fp0 && b->g0 && b->c.sq;
+    b->c.anchor = malloc(L * nf * sizeof *b->c.anchor);
+    b->c.on = malloc(L * nf * sizeof *b->c.on);
+    int ok = b->proto && b->c.down && b->c.fp0 && b->g0 && b->c.sq && b->c.anchor && b->c.on;
     if (ok) {
         gait__bctx *c = &b->c;
         c->pw = GAIT__W(b->proto);
@@ -247,6 +228,7 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
 
 int gait_batch_width(const gait_batch *b) { return b->im->width; }
 const char *gait_batch_isa(const gait_batch *b) { return b->im->isa; }
+gait_lanes_isa gait_batch_lane_set(const gait_batch *b) { return b->im->id; }
 
 void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *mixed)
 {
@@ -278,7 +260,8 @@ static void ground_guards(const gait_model *m, const gait_data *d, const double 
 
 /* One step of each of the n (<= width) passive lanes d, of at most h[l],
  * as gait__step(m, d[l], h[l], stop[l]) takes it. */
-static void group_step(gait_batch *b, gait_data **d, int n, const double *h, const double *stop, int *rc)
+static void group_step(gait_batch *b, gait_data **d, int n, const double *h, const double *stop, int *rc,
+                       double *rep, unsigned char *repok, double *en, unsigned char *enok)
 {
     const gait_model *m = b->m;
     gait__bctx *c = &b->c;
@@ -286,16 +269,46 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
     c->nl = n;
     c->anydown = 0;
     c->anyforce = 0;
+    c->law = d[0]->control.force ? d[0]->control.lanes : NULL;
     for (int l = 0; l < n; l++) {
         c->forced[l] = d[l]->control.force != NULL;
         c->kout[l] = c->forced[l] || guarded(d[l]);
         c->anyforce |= c->forced[l];
         c->t0[l] = d[l]->t;
+        if (!c->forced[l] || d[l]->control.lanes != c->law) c->law = NULL;
+    }
+    if (c->law && c->law->bytes > b->lawcap) c->law = NULL;  /* not grown: per lane */
+    if (c->law) {
+        void *ctx[GAIT__BATCH_MAX];
+        for (int l = 0; l < n; l++) ctx[l] = d[l]->control.ctx;
+        c->law->prepare(ctx, m, d, n, b->im->width, c->law_block);
     }
     for (int f = 0; f < nf; f++) {
         c->down[f] = 0;
         for (int l = 0; l < n; l++) c->down[f] |= d[l]->contact[f].active != 0;
         c->anydown |= c->down[f];
+    }
+    if (GAIT_LANES_GROUND && c->anydown) {
+        const int W = b->im->width;
+        c->anyhunt = c->anybounded = 0;
+        for (int l = 0; l < W; l++) {
+            const gait_data *dl = d[l < n ? l : 0];
+            const gait_ground *g = &dl->ground;
+            c->gnd[0][l] = g->stiffness;
+            c->gnd[1][l] = g->damping;
+            c->gnd[2][l] = g->dissipation;
+            c->gnd[3][l] = g->stiffness_x;
+            c->gnd[4][l] = g->damping_x;
+            c->gnd[5][l] = g->friction;
+            c->hunt[l] = g->model == GAIT_GROUND_HUNT_CROSSLEY ? -1 : 0;
+            c->bounded[l] = isfinite(g->friction) ? -1 : 0;
+            c->anyhunt |= c->hunt[l] != 0;
+            c->anybounded |= c->bounded[l] != 0;
+            for (int f = 0; f < nf; f++) {
+                c->anchor[f * GAIT__BATCH_MAX + l] = dl->contact[f].anchor;
+                c->on[f * GAIT__BATCH_MAX + l] = l < n && dl->contact[f].active ? -1 : 0;
+            }
+        }
     }
     for (int l = 0; l < n; l++) c->lane[l] = d[l];
     b->im->begin(c);
@@ -305,14 +318,24 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         gait_data *dl = d[l];
         const double *fp = c->fp0 + l * 2 * nf;
         /* settle_contacts (integrate.c) would change a contact */
+        unsigned bits = 0;  /* the feet down */
         for (int f = 0; f < nf; f++) {
             const gait_contact *ct = &dl->contact[f];
             if (!dl->ground.enabled ? ct->active : (!ct->active && !ct->ghost && fp[2 * f + 1] < 0))
                 scalar |= 1u << l;
+            bits |= (unsigned)(ct->active != 0) << (f & 31);
         }
         hl[l] = h[l];
         sl[l] = stop[l];
-        double hc = fmax(gait__ground_step_limit_at(m, dl, fp), GAIT__CONTACT_SUBSTEPS_MIN * dl->dt);
+        step_limit *lim = &b->lim[l];
+        double hc;
+        if (bits && nf <= 32 && dl->ground.model == GAIT_GROUND_LINEAR && lim->d == dl && lim->down == bits &&
+            lim->dt == dl->dt && memcmp(&lim->ground, &dl->ground, sizeof lim->ground) == 0) {
+            hc = lim->hc;
+        } else {
+            hc = fmax(gait__ground_step_limit_at(m, dl, fp), GAIT__CONTACT_SUBSTEPS_MIN * dl->dt);
+            *lim = (step_limit){dl, bits, dl->dt, hc, dl->ground};
+        }
         if (hl[l] > hc) { hl[l] = hc; sl[l] = -1; }
         c->h[l] = hl[l];
     }
@@ -333,11 +356,22 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
             dl->control.guard(dl->control.ctx, m, dl, dl->t + hl[l], x1, x1 + nq, g1 + nf);
         }
         for (int f = 0; f < ng; f++) fired |= g0[f] < 0 && g1[f] >= 0;
+        repok[l] = enok[l] = 0;
         if ((scalar >> l & 1) || fired || !c->finite[l]) {
             rc[l] = gait__step(m, dl, h[l], stop[l]);
             b->scalar++;
             nscalar++;
             continue;
+        }
+        if (c->law) {
+            rep[l] = c->report[l];
+            repok[l] = 1;
+        }
+        if (c->energy_ok && c->kout[l]) {
+            en[3 * l] = c->energy[l];
+            en[3 * l + 1] = c->com[0][l];
+            en[3 * l + 2] = c->com[1][l];
+            enok[l] = 1;
         }
         memcpy(dl->q, x1, (size_t)nq * sizeof *x1);
         memcpy(dl->qd, x1 + nq, (size_t)nq * sizeof *x1);
@@ -369,29 +403,49 @@ static void round_step(gait_batch *b, gait_data **d, int n, const double *h, con
 {
     const int W = b->im->width;
     gait_data *g[GAIT__BATCH_MAX];
-    double gh[GAIT__BATCH_MAX], gs[GAIT__BATCH_MAX];
+    double gh[GAIT__BATCH_MAX], gs[GAIT__BATCH_MAX], grep[GAIT__BATCH_MAX], gen[3 * GAIT__BATCH_MAX];
     int gi[GAIT__BATCH_MAX], grc[GAIT__BATCH_MAX], k = 0;
+    unsigned char gok[GAIT__BATCH_MAX], genok[GAIT__BATCH_MAX];
     for (int i = 0; i <= n; i++) {
         if (i < n && W > 1 && passive(b, d[i])) {
             g[k] = d[i]; gh[k] = h[i]; gs[k] = stop[i]; gi[k] = i; k++;
         } else if (i < n) {
             rc[i] = gait__step(b->m, d[i], h[i], stop[i]);
+            b->repok[i] = b->enok[i] = 0;
             b->scalar++;
         }
         if (k == W || (i == n && k > 0)) {
-            group_step(b, g, k, gh, gs, grc);
-            for (int j = 0; j < k; j++) rc[gi[j]] = grc[j];
+            group_step(b, g, k, gh, gs, grc, grep, gok, gen, genok);
+            for (int j = 0; j < k; j++) {
+                rc[gi[j]] = grc[j];
+                b->repok[gi[j]] = gok[j];
+                b->rep[gi[j]] = grep[j];
+                b->enok[gi[j]] = genok[j];
+                memcpy(b->en + 3 * gi[j], gen + 3 * j, 3 * sizeof *gen);
+            }
             k = 0;
         }
     }
 }
 
-/* The guard buffers for the lanes d[0..n-1], grown once. */
+/* The guard buffers and the lane law's block for the lanes d[0..n-1],
+ * grown once. */
 static int grow_guards(gait_batch *b, gait_data *const *d, int n)
 {
     int need = 0;
-    for (int i = 0; i < n; i++)
+    size_t law = 0;
+    for (int i = 0; i < n; i++) {
         if (guarded(d[i]) && d[i]->control.nguard > need) need = d[i]->control.nguard;
+        if (d[i]->control.lanes && d[i]->control.lanes->bytes > law) law = d[i]->control.lanes->bytes;
+    }
+    if (law > b->lawcap) {
+        const size_t sz = (law + 63) / 64 * 64;
+        void *p = aligned_alloc(64, sz);
+        if (!p) return GAIT_ENOMEM;
+        free(b->c.law_block);
+        b->c.law_block = p;
+        b->lawcap = sz;
+    }
     if (need <= b->gcap) return GAIT_OK;
     const int nf = b->m->nfoot;
     double *g = malloc(2 * (size_t)(nf + need) * sizeof *g);
@@ -408,17 +462,26 @@ static int grow(gait_batch *b, int n)
 {
     if (n <= b->cap) return GAIT_OK;
     free(b->todo);
+    free(b->seen);
     free(b->hs);
     free(b->rk);
+    free(b->repok);
+    free(b->enok);
     const size_t k = (size_t)(n ? n : 1);
     b->todo = malloc(k * sizeof *b->todo);
-    b->hs = malloc(2 * k * sizeof *b->hs);
+    b->seen = malloc(k * sizeof *b->seen);
+    b->nseen = 0;
+    b->hs = malloc(6 * k * sizeof *b->hs);
     b->rk = malloc(3 * k * sizeof *b->rk);
-    if (!b->todo || !b->hs || !b->rk) {
-        free(b->todo); free(b->hs); free(b->rk);
-        b->todo = NULL; b->hs = NULL; b->rk = NULL; b->cap = 0;
+    b->repok = calloc(k, 1);
+    b->enok = calloc(k, 1);
+    if (!b->todo || !b->seen || !b->hs || !b->rk || !b->repok || !b->enok) {
+        free(b->todo); free(b->seen); free(b->hs); free(b->rk); free(b->repok); free(b->enok);
+        b->todo = NULL; b->seen = NULL; b->hs = NULL; b->rk = NULL; b->repok = NULL; b->enok = NULL; b->cap = 0;
         return GAIT_ENOMEM;
     }
+    b->rep = b->hs + 2 * k;
+    b->en = b->hs + 3 * k;
     b->stops = b->hs + k;
     b->idx = b->rk + k;
     b->r = b->idx + k;
@@ -433,16 +496,20 @@ static int by_address(const void *a, const void *b)
 }
 
 /* Data of another model, or one data twice (two lanes would write it);
- * b->todo (n long) is the scratch of the sort. */
+ * b->todo (n long) is the scratch of the sort.  A run steps the same
+ * list step after step: the list last found distinct is not sorted again. */
 static int bad_lanes(gait_batch *b, gait_data *const *d, int n)
 {
     for (int i = 0; i < n; i++) {
         if (!d[i] || d[i]->m != b->m) return 1;
         b->todo[i] = d[i];
     }
+    if (n == b->nseen && memcmp(d, b->seen, (size_t)n * sizeof *d) == 0) return 0;
     qsort(b->todo, (size_t)n, sizeof *b->todo, by_address);
     for (int i = 1; i < n; i++)
         if (b->todo[i] == b->todo[i - 1]) return 1;
+    memcpy(b->seen, d, (size_t)n * sizeof *d);
+    b->nseen = n;
     return 0;
 }
 
@@ -468,6 +535,22 @@ int gait_batch_step(gait_batch *b, gait_data *const *d, int n, int *rc)
     round_step(b, b->todo, n, b->hs, b->stops, r);
     if (rc) memcpy(rc, r, (size_t)n * sizeof *rc);
     return first_error(r, n);
+}
+
+int gait_batch_report(const gait_batch *b, int i, double *v)
+{
+    if (i < 0 || i >= b->cap || !b->repok || !b->repok[i]) return 0;
+    *v = b->rep[i];
+    return 1;
+}
+
+int gait__batch_energy(const gait_batch *b, int i, double *e, double com[2])
+{
+    if (i < 0 || i >= b->cap || !b->enok || !b->enok[i]) return 0;
+    *e = b->en[3 * i];
+    com[0] = b->en[3 * i + 1];
+    com[1] = b->en[3 * i + 2];
+    return 1;
 }
 
 /* gait_advance's step length and stop for d towards t_end: land on t_end
@@ -515,7 +598,9 @@ int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, 
             b->todo[j] = d[slot[j]];
             advance_step(d[slot[j]], t_end, &b->hs[j], &b->stops[j]);
         }
-        group_step(b, b->todo, k, b->hs, b->stops, rk);
+        unsigned char ok[GAIT__BATCH_MAX], eok[GAIT__BATCH_MAX];
+        double rep[GAIT__BATCH_MAX], en[3 * GAIT__BATCH_MAX];
+        group_step(b, b->todo, k, b->hs, b->stops, rk, rep, ok, en, eok);
         for (int j = 0; j < k; j++) r[slot[j]] = rk[j];
         /* every lane not done whose flag is raised, waiting ones too */
         if (++steps % 256 == 0)

@@ -17,9 +17,7 @@
  * are taken per lane by angle_sincos's own steps.
  */
 
-typedef double BN(vd) __attribute__((vector_size(8 * BW)));
-typedef long long BN(vm) __attribute__((vector_size(8 * BW)));
-#define VD BN(vd)
+#include "engine/lanes_ops.h"
 
 /* A body's workspace over the lanes (gait__bodywork, less what a passive
  * step never reads). */
@@ -31,17 +29,14 @@ typedef struct {
 
 typedef struct {
     BN(lbody) *b;
-    VD *x0, *x1, *xt, *ka, *k2, *k3, *k4, *tau, *act, *stiff, *fp, *fv, *o, *pw;
+    VD *x0, *x1, *xt, *ka, *k2, *k3, *k4, *tau, *act, *stiff, *fp, *fv, *o, *pw, *F;
 } BN(lwork);
-
-#define BFN BATTR static
-#define BIN BATTR static inline __attribute__((always_inline))
 
 static size_t BN(ws_bytes)(const gait_model *m, int nspring)
 {
     const size_t nq = (size_t)m->nq, nf = (size_t)m->nfoot;
     return (size_t)m->nbody * sizeof(BN(lbody)) +
-           (2 * nq * 6 + nq * 3 + (size_t)nspring + 4 * nf + 2 + 4) * sizeof(VD);
+           (2 * nq * 6 + nq * 3 + (size_t)nspring + 6 * nf + 2 + 4) * sizeof(VD);
 }
 
 static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *w)
@@ -62,49 +57,9 @@ static void BN(ws_carve)(const gait_model *m, int nspring, void *ws, BN(lwork) *
     w->fp = p; p += 2 * nf;
     w->fv = p; p += 2 * nf;
     w->o = p; p += 2;
-    w->pw = p;
-    (void)p;
+    w->pw = p; p += 4;
+    w->F = p;
 }
-
-/* Whether a comparison held in any lane: the sign bits in one move where
- * the instruction set has it, else a store and one OR per lane (cheaper
- * than taking the lanes out one by one). */
-BIN int BN(any)(const BN(vm) *m)
-{
-#if defined(__x86_64__) && BW == 8
-    return _mm512_movepi64_mask((__m512i)*m) != 0;
-#elif defined(__x86_64__) && BW == 4
-    return _mm256_movemask_pd((__m256d)*m) != 0;
-#elif defined(__x86_64__) && BW == 2
-    return _mm_movemask_pd((__m128d)*m) != 0;
-#else
-    long long a[BW], r = 0;
-    memcpy(a, m, sizeof a);
-    for (int l = 0; l < BW; l++) r |= a[l];
-    return r != 0;
-#endif
-}
-
-/* A product as code outside the hot clones rounds it. */
-#if BPLAIN
-BIN VD BN(plain)(VD x)
-{
-#if BW > 8
-    __asm__("" : "+m"(x));  /* wider than a register */
-#else
-    __asm__("" : "+x"(x));
-#endif
-    return x;
-}
-BIN double BN(plain1)(double x)
-{
-    __asm__("" : "+x"(x));
-    return x;
-}
-#else
-BIN VD BN(plain)(VD x) { return x; }
-BIN double BN(plain1)(double x) { return x; }
-#endif
 
 /* angle_sincos (dynamics.c): the cached grid points tested on the whole
  * vector, a lane that misses taken to its own point by the scalar steps,
@@ -433,6 +388,10 @@ BIN void BN(actuate)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, 
 {
     const gait_model *m = c->m;
     const int nq = m->nq;
+    if (c->law) {
+        c->law->force(c->isa, m, c->law_block, (const double *)q, (const double *)qd, (double *)w->act, NULL);
+        return;
+    }
     for (int l = 0; l < c->nl; l++) {
         if (!c->forced[l]) continue;
         gait_data *d = c->lane[l];
@@ -449,6 +408,8 @@ BIN void BN(actuate)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, 
     }
 }
 
+#include "engine/batch_ground.h"
+
 /* gait__forward_at on the lanes: ground forces (per lane, by ground.c's
  * own function), the controllers' forces, joint springs and dampers, the
  * passes, and the power of every force but gravity into *power. */
@@ -462,7 +423,9 @@ BIN void BN(eval)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, con
             BN(lbody) *bw = &w->b[m->foot[f].body];
             bw->fe0 = bw->fe1 = bw->fe2 = (VD){0};
         }
-        for (int f = 0; f < m->nfoot; f++) {
+        for (int f = 0; f < m->nfoot && GAIT_LANES_GROUND; f++)
+            if (c->down[f]) BN(ground)(c, w, f);
+        for (int f = 0; f < m->nfoot && !GAIT_LANES_GROUND; f++) {
             if (!c->down[f]) continue;
             BN(lbody) *bw = &w->b[m->foot[f].body];
             for (int l = 0; l < c->nl; l++) {
@@ -497,7 +460,13 @@ BIN void BN(eval)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, con
     BN(aba)(m, pw, w, tau, m->gravity, qdd, c->anydown);
     VD p = {0};
     for (int i = 0; i < nq; i++) p += BN(plain)(tau[i] * qd[i]);
-    if (c->anydown) {
+    for (int f = 0; f < m->nfoot && c->anydown && GAIT_LANES_GROUND; f++) {
+        if (!c->down[f]) continue;
+        const VD *F = w->F + 2 * f;
+        p = BN(pick)(BN(ldm)(c->on + f * GAIT__BATCH_MAX),
+                     p + (BN(plain)(F[0] * w->fv[2 * f]) + BN(plain)(F[1] * w->fv[2 * f + 1])), p);
+    }
+    if (c->anydown && !GAIT_LANES_GROUND) {
         for (int f = 0; f < m->nfoot; f++) {
             if (!c->down[f]) continue;
             for (int l = 0; l < c->nl; l++) {
@@ -615,6 +584,15 @@ BFN void BN(finish)(gait__bctx *c)
     }
     BN(kin)(m, &w, out, out + n, 1, c->down);
     c->kin_x1 = 1;
+    c->energy_ok = GAIT_LANES_GROUND && c->anyforce;
+    if (c->energy_ok) BN(energy)(m, &w, c->energy, c->com[0], c->com[1]);
+    if (c->law) {
+        /* the law's report at the end state (tau is out, act free) */
+        double *rep = (double *)w.pw;
+        c->law->force(c->isa, m, c->law_block, (const double *)out, (const double *)(out + n), (double *)w.act,
+                      rep);
+        for (int l = 0; l < c->nl; l++) c->report[l] = rep[l];
+    }
     c->kin_nl = c->nl;
     /* finite_state (integrate.c): 0 * inf and 0 * nan are nan */
     VD fin = {0};

@@ -17,6 +17,7 @@
 
 #include "quadruped/gait_quadruped.h"
 #include "engine/internal.h"
+#include "engine/lanes.h"
 
 static const char *const leg_names[GAIT_NLEG] = {"hind_left", "hind_right", "fore_left", "fore_right"};
 
@@ -244,6 +245,17 @@ static void builtin_force(const gait_controller *c, const gait_model *m, const g
                   j[k].I * (j[k].w * j[k].w * (j[k].target - q[i]) - 2 * j[k].w * qd[i]));
         }
     }
+}
+
+/* Where the whole build fuses (an -march with FMA), which products the
+ * compiler fuses into builtin_force's sums is its own choice (GCC 12
+ * fuses the back's spring into its sum, not the leg's, whose parts come
+ * back through pointers, nor any actuator's, which the power also
+ * reads): the lanes could not be sure to round as it does, so they take
+ * the force per lane there. */
+int gait__ctrl_has_lanes(const gait_controller *c)
+{
+    return !GAIT_LANES_PLAIN_FUSES && c->impl->force == builtin_force;
 }
 
 void gait_controller_force(void *ctx, const gait_model *m, const gait_data *d, double t,
@@ -497,6 +509,7 @@ void gait_controller_hook(gait_controller *c, gait_data *d)
     d->control.contact = gait_controller_contact;
     d->control.nguard = gait_controller_nguard(c);
     d->control.batchable = 1;
+    d->control.lanes = gait__ctrl_has_lanes(c) ? &gait__ctrl_lanes : NULL;
 }
 
 void gait_controller_start(gait_controller *c, const gait_model *m, gait_data *d,

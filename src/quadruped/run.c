@@ -58,7 +58,8 @@ static void com_of(const gait_model *m, const gait_data *d, double c[2])
     gait_eval_com(m, d, c);
 }
 
-/* Hip-to-toe line of leg l: angle from the vertical (+ foot forward), length. */
+/* Hip-to-toe line of leg l: angle from the vertical (+ foot forward), and
+ * (length not NULL) length. */
 static void leg_line(const run_ctx *x, const gait_data *d, int l, double *angle, double *length)
 {
     double hip[2], foot[2];
@@ -66,7 +67,7 @@ static void leg_line(const run_ctx *x, const gait_data *d, int l, double *angle,
     gait_eval_foot(d, l, foot, NULL);
     double dx = foot[0] - hip[0], dy = hip[1] - foot[1];
     *angle = atan2(dx, dy);
-    *length = hypot(dx, dy);
+    if (length) *length = hypot(dx, dy);
 }
 
 static gait_stride *stride_at(run_ctx *x, int k)
@@ -210,7 +211,8 @@ static void watch(run_ctx *x, const gait_data *d)
 {
     const gait_model *m = x->m;
     double com[2];
-    com_of(m, d, com);
+    if (x->energy_given) memcpy(com, x->com_next, sizeof com);
+    else com_of(m, d, com);
     double fy = 0, support[GAIT_NLEG], support_total = 0;
     for (int f = 0; f < m->nfoot; f++) fy += d->contact[f].force[1];
     for (int l = 0; l < GAIT_NLEG; l++) {
@@ -222,7 +224,11 @@ static void watch(run_ctx *x, const gait_data *d)
         if (com[1] > s->height) s->height = com[1];
         if (fy > s->peak_force_ground) s->peak_force_ground = fy;
         if (support_total > s->peak_force) s->peak_force = support_total;
-        for (int l = 0; l < GAIT_NLEG; l++) s->slide_rate = fmax(s->slide_rate, fabs(d->qd[x->c->lay.slide_q[l]]));
+        /* fmax's result: slide_rate starts at +0 and is never NaN */
+        for (int l = 0; l < GAIT_NLEG; l++) {
+            const double v = fabs(d->qd[x->c->lay.slide_q[l]]);
+            if (v > s->slide_rate) s->slide_rate = v;
+        }
     }
     for (int l = 0; l < GAIT_NLEG; l++) {
         if (x->c->leg[l].phase != GAIT_LEG_STANCE && !d->contact[l].active) {
@@ -233,8 +239,8 @@ static void watch(run_ctx *x, const gait_data *d)
         stance_track *st = &x->st[l];
         if (!st->active) continue;
         if (com[1] < st->com_min) st->com_min = com[1];
-        double a, len;
-        leg_line(x, d, l, &a, &len);
+        double a;
+        leg_line(x, d, l, &a, NULL);
         if (a < st->angle_min) st->angle_min = a;
         if (a > st->angle_max) st->angle_max = a;
         gait_stride *ss = stride_at(x, st->stride);
@@ -249,10 +255,9 @@ static void watch(run_ctx *x, const gait_data *d)
  * (a stride that never ends, the time limit). */
 static const char *fallen(run_ctx *x, const gait_data *d, const gait_run_opts *o, char *buf, size_t n)
 {
-    const char *why = gait_fall_reason(x->m, d, x->c, o->pitch_limit, buf, n);
+    const char *why = gait__fall_reason_at(x->m, d, x->c, o->pitch_limit, x->tscale, buf, n);
     if (why) return why;
-    const double tscale = gait_time_unit(x->m, x->c);
-    if (d->t - x->t_last_stride > 20 * tscale) {
+    if (d->t - x->t_last_stride > 20 * x->tscale) {
         snprintf(buf, n, "no stride for %.3g s", d->t - x->t_last_stride);
         return buf;
     }
@@ -275,6 +280,8 @@ int gait_run_begin(gait_run_state *s, const gait_model *m, gait_data *d, gait_co
     s->current = -1;
     s->t_air = d->t;
     s->t_last_stride = d->t;
+    s->tscale = gait_time_unit(m, c);
+    gait__runaway_limits(m, c, &s->v_max, &s->w_max);
     r->status = GAIT_RUN_OK;
     r->reason[0] = 0;
     r->nstride = 0;
@@ -285,6 +292,7 @@ int gait_run_begin(gait_run_state *s, const gait_model *m, gait_data *d, gait_co
     d->control.contact = run_contact;
     d->control.nguard = gait_controller_nguard(c);
     d->control.batchable = 1;   /* run_force and run_guard only pass the controller's on */
+    d->control.lanes = gait__ctrl_has_lanes(c) ? &gait__run_lanes : NULL;
 
     gait_energy_watch_start(&s->ew, m, d);
     s->want = o->settle + o->strides;
@@ -328,7 +336,8 @@ static int after_step(run_ctx *x, int rc)
         snprintf(r->reason, sizeof r->reason, "%s at t = %.4g s", failed, d->t);
         return 1;
     }
-    const double p1 = gait_controller_positive_power(c, m, d);
+    const double p1 = x->power_given ? x->power_next : gait_controller_positive_power(c, m, d);
+    x->power_given = 0;
     gait_stride *ws = stride_at(x, x->began_in);
     if (ws) ws->positive_work += gait_positive_work_step(x->power, p1, d->t - x->t_prev);
     x->power = p1;
@@ -336,14 +345,16 @@ static int after_step(run_ctx *x, int rc)
     /* The energy balance first: a blow-up breaks it before speeds
      * run away. */
     char broken[200];
-    const char *runaway = gait_energy_reason(&x->ew, m, d, rc, o->energy_tolerance, broken, sizeof broken);
-    if (!runaway) runaway = gait_runaway_reason(m, d, c, rc);
+    const char *runaway = gait__energy_reason_at(&x->ew, m, d, rc, o->energy_tolerance,
+                                                 x->energy_given ? &x->energy_next : NULL, broken, sizeof broken);
+    if (!runaway) runaway = gait__runaway_reason_at(m, d, rc, x->v_max, x->w_max);
     if (runaway) {
         r->status = GAIT_RUN_DIVERGED;
         snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s", runaway, d->t);
         return 1;
     }
     watch(x, d);
+    x->energy_given = 0;
     if (o->sample && d->t >= x->next_sample) {
         o->sample(o->sample_ctx, m, d);
         x->next_sample += o->sample_dt;
@@ -431,6 +442,9 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
         int kk = 0;
         for (int j = 0; j < k; j++) {
             int done;
+            /* the lane law's report is gait_controller_positive_power's */
+            s[idx[j]].power_given = gait_batch_report(b, j, &s[idx[j]].power_next);
+            s[idx[j]].energy_given = gait__batch_energy(b, j, &s[idx[j]].energy_next, s[idx[j]].com_next);
             if (gait_run_after_step(&s[idx[j]], src[j], &done) != GAIT_OK) { rc = GAIT_ENOMEM; goto out; }
             if (done) gait_run_end(&s[idx[j]]);
             else idx[kk++] = idx[j];
