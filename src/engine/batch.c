@@ -37,41 +37,9 @@
 #include "engine/batch_types.h"
 
 
-#define BN(x) x##_w2
-#define BW 2
-#define BATTR
-#define BPLAIN 0
-#include "engine/batch_lanes.h"
-#undef BN
-#undef BW
-#undef BATTR
-#undef BPLAIN
-
-#ifdef GAIT_LANES_X86
-#define BPLAIN (!GAIT_LANES_PLAIN_FUSES)
-#define BN(x) x##_f2
-#define BW 2
-#define BATTR __attribute__((target("avx2,fma")))
-#include "engine/batch_lanes.h"
-#undef BN
-#undef BW
-#undef BATTR
-#define BN(x) x##_f4
-#define BW 4
-#define BATTR __attribute__((target("avx2,fma")))
-#include "engine/batch_lanes.h"
-#undef BN
-#undef BW
-#undef BATTR
-#define BN(x) x##_f8
-#define BW 8
-#define BATTR __attribute__((target("avx512f,avx512dq,avx512vl,avx2,fma")))
-#include "engine/batch_lanes.h"
-#undef BN
-#undef BW
-#undef BATTR
-#undef BPLAIN
-#endif
+#define LANES_BODY "engine/batch_lanes.h"
+#include "engine/lanes_each.h"
+#undef LANES_BODY
 
 typedef struct {
     int width;

@@ -45,41 +45,9 @@ typedef struct {
     int any_free;
 } lane_block;
 
-#define BN(x) x##_w2
-#define BW 2
-#define BATTR
-#define BPLAIN 0
-#include "quadruped/control_lanes.h"
-#undef BN
-#undef BW
-#undef BATTR
-#undef BPLAIN
-
-#ifdef GAIT_LANES_X86
-#define BPLAIN (!GAIT_LANES_PLAIN_FUSES)
-#define BN(x) x##_f2
-#define BW 2
-#define BATTR __attribute__((target("avx2,fma")))
-#include "quadruped/control_lanes.h"
-#undef BN
-#undef BW
-#undef BATTR
-#define BN(x) x##_f4
-#define BW 4
-#define BATTR __attribute__((target("avx2,fma")))
-#include "quadruped/control_lanes.h"
-#undef BN
-#undef BW
-#undef BATTR
-#define BN(x) x##_f8
-#define BW 8
-#define BATTR __attribute__((target("avx512f,avx512dq,avx512vl,avx2,fma")))
-#include "quadruped/control_lanes.h"
-#undef BN
-#undef BW
-#undef BATTR
-#undef BPLAIN
-#endif
+#define LANES_BODY "quadruped/control_lanes.h"
+#include "engine/lanes_each.h"
+#undef LANES_BODY
 
 static int fore(int leg) { return leg >= GAIT_FORE_LEFT; }
 
