@@ -107,7 +107,7 @@ BIN void BN(sincos)(BN(lbody) *lb, VD q, VD *cs, VD *sn)
 }
 
 /* kinematics (dynamics.c) on the lanes; feet: all, or those down in some lane. */
-BIN void BN(kin)(const gait_model *m, BN(lwork) *w, const VD *q, const VD *qd, int all_feet,
+BOUT void BN(kin)(const gait_model *m, BN(lwork) *w, const VD *q, const VD *qd, int all_feet,
                  const unsigned char *down)
 {
     const gait_body *b0 = &m->body[0];
@@ -413,7 +413,7 @@ BIN void BN(actuate)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, 
 /* gait__forward_at on the lanes: ground forces (per lane, by ground.c's
  * own function), the controllers' forces, joint springs and dampers, the
  * passes, and the power of every force but gravity into *power. */
-BIN void BN(eval)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, const VD *qd, VD *qdd, VD *power)
+BOUT void BN(eval)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, const VD *qd, VD *qdd, VD *power)
 {
     const gait_model *m = c->m;
     const gait__work *pw = c->pw;
@@ -621,3 +621,4 @@ static void BN(ws_init)(const gait_model *m, int nspring, void *ws)
 #undef VD
 #undef BFN
 #undef BIN
+#undef BOUT

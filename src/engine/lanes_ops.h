@@ -16,6 +16,7 @@ typedef long long BN(vm) __attribute__((vector_size(8 * BW)));
 
 #define BFN BATTR static
 #define BIN BATTR static inline __attribute__((always_inline))
+#define BOUT BATTR static __attribute__((noinline))
 
 /* Whether a comparison held in any lane: the sign bits in one move where
  * the instruction set has it, else a store and one OR per lane (cheaper

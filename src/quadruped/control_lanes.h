@@ -114,3 +114,4 @@ BFN void BN(law)(const gait_model *m, const lane_block *B, const double *qv, con
 #undef VD
 #undef BFN
 #undef BIN
+#undef BOUT
