@@ -547,9 +547,11 @@ end)
 -- gait.search's evaluations per second on one thread, its candidates in
 -- the lanes of a batch (the default) and one by one (batch = false),
 -- repetitions of the two interleaved on one CPU: section 4's 30-stride
--- trots of the small horse, one generation of 24, and the thread's CPU
--- time (the search runs on the calling thread).  The two must find the
--- same best candidate and cost (tests/batch.lua checks it too).
+-- trots of the small horse, one generation of 24.  The rate is the
+-- evaluations over their CPU time (s.cpu_time, the scoring's own); the
+-- whole call's CPU time, which adds the rerun of the best (one scalar run,
+-- a twentieth of a twenty-generation search's), is noted.  The two must
+-- find the same best candidate and cost (tests/batch.lua checks it too).
 section("9. Batched search: 30-stride horse_small trots per second, one thread, with and without the batch", function()
   local a = gait.animal "horse_small"
   local params = { gain = { 0.9 * a.trot.gain, 1.1 * a.trot.gain }, hip_target = { 0.9 * a.trot.hip_target, 1.1 * a.trot.hip_target } }
@@ -560,12 +562,12 @@ section("9. Batched search: 30-stride horse_small trots per second, one thread, 
     local c0 = B.cpu()
     local s = gait.search(a, "trot", { params = params, population = P, generations = 1, seed = 1, threads = 1,
                                        quiet = true, batch = batch })
-    return B.cpu() - c0, s
+    return s.cpu_time, B.cpu() - c0, s
   end
-  local ts, tb, ss, sb = {}, {}, nil, nil
+  local ts, tb, ws, wb, ss, sb = {}, {}, {}, {}, nil, nil
   for r = 1, math.max(1, reps // 2) do
-    ts[r], ss = one(false)
-    tb[r], sb = one(true)
+    ts[r], ws[r], ss = one(false)
+    tb[r], wb[r], sb = one(true)
   end
   B.pin(nil)
   local same = ss.cost == sb.cost
@@ -577,8 +579,11 @@ section("9. Batched search: 30-stride horse_small trots per second, one thread, 
     string.format("batched search speed-up over one by one  %.2fx", rb / rs),
   }
   return {
-    { "one by one (batch = false)", fmt_si(rs, 3), "eval/s", string.format("CPU time %s s", spread(ts, 1)) },
-    { "in a batch's lanes", fmt_si(rb, 3), "eval/s", string.format("%d lanes; CPU time %s s", B.widths()[1], spread(tb, 1)) },
+    { "one by one (batch = false)", fmt_si(rs, 3), "eval/s",
+      string.format("CPU time %s s; with the best's rerun %s s", spread(ts, 1), spread(ws, 1)) },
+    { "in a batch's lanes", fmt_si(rb, 3), "eval/s",
+      string.format("%d lanes; CPU time %s s; with the best's rerun %s s", B.widths()[1], spread(tb, 1), spread(wb, 1)) },
+    { "  whole calls, rerun included", string.format("%.2f", median(ws) / median(wb)), "x", "" },
     { "same best candidate and cost", same and "yes" or "NO", "", string.format("cost %.6g", sb.cost) },
     { "target: 2.5x one by one", rb / rs >= 2.5 and "met" or "NOT met", "",
       string.format("%.3gx; %s", rb / rs, pinned and ("pinned to CPU " .. cpus[1]) or "not pinned") },

@@ -175,6 +175,13 @@ T.test("search on the quadruped: 1 and 2 threads give identical best parameters 
   T.equal(s1.cost, s2.cost)
   T.same(s1.params, s2.params)
   T.same(s1.history, s2.history)
+  -- The scoring's CPU time: the threads' own, none counted twice, so at
+  -- most the search's wall time per thread; the best's run after it is not in it.
+  for t, s in ipairs{ s1, s2 } do
+    T.equal(s.evaluations, 8)
+    T.less(0, s.cpu_time, "some CPU time")
+    T.less(s.cpu_time, t * s.wall_time + 1e-3, "at most wall time per thread")
+  end
 end)
 
 T.test("search: candidates that fall cost a finite penalty and never stop the search", function()

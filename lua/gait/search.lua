@@ -36,7 +36,9 @@
 --
 -- The result: s.params (best values by name), s.cost, s.status ("done",
 -- "target", "stalled", "interrupted"), s.history (best, mean, spread per
--- generation), s.run (the best parameters' run), s:apply(animal).
+-- generation), s.evaluations, s.wall_time, s.cpu_time (the evaluations'
+-- CPU seconds, every thread's; the best's run after them not counted),
+-- s.run (the best parameters' run), s:apply(animal).
 local core = require "gait.core"
 local problem = require "gait.problem"
 
@@ -182,7 +184,7 @@ function M.search(a, g, opts)
   local s = setmetatable({
     animal = a.name, gait = g, names = names, ranges = P.ranges, params = {}, seed = o.seed,
     cost = r.cost, status = r.status, history = r.history, generations = r.generations,
-    evaluations = r.evaluations, wall_time = r.wall_time, resumed_from = r.resumed_from,
+    evaluations = r.evaluations, wall_time = r.wall_time, cpu_time = r.cpu_time, resumed_from = r.resumed_from,
     population = o.population,
   }, Search)
   return problem.run_best(s, a, r.best, r.cost, opts)

@@ -88,6 +88,7 @@ typedef struct gait_ga_result {
     int resumed_from;         /* first generation run here (0: fresh) */
     long evaluations;
     double wall;              /* s */
+    double cpu;               /* s: the evaluations' CPU time, every thread's (this process's) */
 } gait_ga_result;
 
 /* Runs the search; ctx[t] is thread t's context for cost.  Returns GAIT_OK

@@ -78,6 +78,7 @@ typedef struct {
     int part, parts;             /* this process evaluates i = part + k parts */
     int next;
     pthread_mutex_t lock;
+    double cpu;                  /* the threads' CPU seconds, summed under lock */
 } eval_job;
 
 typedef struct { eval_job *job; int worker; } eval_arg;
@@ -117,13 +118,34 @@ static void eval_groups(eval_job *j, int worker)
     }
 }
 
+static double thread_cpu(void)
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts) != 0) return 0;
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void evaluate_share(eval_arg *a);
+
+/* A thread's share of the evaluations, and the CPU time it took. */
 static void *eval_worker(void *p)
 {
     eval_arg *a = p;
+    const double c0 = thread_cpu();
+    evaluate_share(a);
+    const double c = thread_cpu() - c0;
+    pthread_mutex_lock(&a->job->lock);
+    a->job->cpu += c;
+    pthread_mutex_unlock(&a->job->lock);
+    return NULL;
+}
+
+static void evaluate_share(eval_arg *a)
+{
     eval_job *j = a->job;
     if (group_of(j->o) > 1) {
         eval_groups(j, a->worker);
-        return NULL;
+        return;
     }
     double *x = j->x + (size_t)a->worker * xbuf_per_thread(j->o);
     for (;;) {
@@ -137,14 +159,15 @@ static void *eval_worker(void *p)
         /* A cost that is not a number ranks last, never first. */
         j->costs[i] = isnan(c) ? INFINITY : c;
     }
-    return NULL;
 }
 
+/* The costs of count candidates; their evaluations' CPU seconds (every
+ * thread's) are added to *cpu. */
 static int evaluate(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, double *genes,
-                    double *costs, int count, double *xbuf)
+                    double *costs, int count, double *xbuf, double *cpu)
 {
     int parts = o->parts > 1 && o->share ? o->parts : 1, part = parts > 1 ? o->part : 0;
-    eval_job j = {o, cost, ctx, genes, costs, xbuf, count, part, parts, 0, PTHREAD_MUTEX_INITIALIZER};
+    eval_job j = {o, cost, ctx, genes, costs, xbuf, count, part, parts, 0, PTHREAD_MUTEX_INITIALIZER, 0};
     for (int i = 0; i < count; i++) costs[i] = INFINITY;
     int nt = o->threads < 1 ? 1 : o->threads;
     if (nt > count) nt = count;
@@ -161,6 +184,7 @@ static int evaluate(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, double
     eval_worker(&args[0]);
     for (int t = 1; t <= started; t++) pthread_join(th[t], NULL);
     pthread_mutex_destroy(&j.lock);
+    *cpu += j.cpu;
     if (parts > 1) o->share(o->share_ctx, costs, count);
     return GAIT_OK;
 }
@@ -251,12 +275,12 @@ static int verify_elite(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, co
                         int *interrupted, char *err, size_t errlen)
 {
     const int n = o->n, k = o->elite > 1 ? (o->elite < o->population ? o->elite : o->population) : 1;
-    double again[64];
+    double again[64], cpu = 0;   /* not the search's evaluations */
     for (int start = 0; start < k; start += 64) {
         int m = k - start < 64 ? k - start : 64;
         for (int j = 0; j < m; j++)
             memcpy(genes + (size_t)j * n, pop + (size_t)order[start + j].index * n, (size_t)n * sizeof *genes);
-        evaluate(o, cost, ctx, genes, again, m, xbuf);
+        evaluate(o, cost, ctx, genes, again, m, xbuf, &cpu);
         if (o->interrupt && *o->interrupt) { *interrupted = 1; return GAIT_OK; }
         for (int j = 0; j < m; j++) {
             double stored = costs[order[start + j].index];
@@ -362,6 +386,7 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
     int gen = 0;
     long evals = 0;
     res->status = GAIT_GA_DONE;
+    res->cpu = 0;
     res->best_cost = INFINITY;
     res->generations = res->history_len = 0;
     /* Part 0 alone writes the checkpoint, so it alone holds the lock. */
@@ -396,7 +421,7 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
     for (; gen < o->generations; gen++) {
         if (o->stop_after > 0 && ran == o->stop_after) { res->status = GAIT_GA_PAUSED; break; }
         ran++;
-        evaluate(o, cost, ctx, pop, costs, P, xbuf);
+        evaluate(o, cost, ctx, pop, costs, P, xbuf, &res->cpu);
         if (o->interrupt && *o->interrupt) {
             /* This generation's costs may come from cut-short runs: the
              * result and the checkpoint stay those of the last complete one. */

@@ -149,6 +149,7 @@ static void push_result(lua_State *L, const gait_ga_result *r, int n)
     lua_pushinteger(L, r->resumed_from); lua_setfield(L, -2, "resumed_from");
     lua_pushinteger(L, r->evaluations); lua_setfield(L, -2, "evaluations");
     lua_pushnumber(L, r->wall); lua_setfield(L, -2, "wall_time");
+    lua_pushnumber(L, r->cpu); lua_setfield(L, -2, "cpu_time");
     push_history(L, r);
     lua_setfield(L, -2, "history");
 }
@@ -317,7 +318,7 @@ static int l_search(lua_State *L)
     const int batch = (lua_isnil(L, -1) || lua_toboolean(L, -1)) && !obj.hosts;
     lua_pop(L, 1);
     int widths[8];
-    const int group = batch && gait_batch_widths(widths, 8) > 1 ? 2 * widths[0] : 0;
+    const int group = batch && gait_batch_widths(widths, 8) > 1 ? 3 * widths[0] : 0;
     for (int t = 0; t < o.threads; t++) {
         char why[600];
         if (group) {
