@@ -7,12 +7,20 @@
 
 #include "quadruped/gait_quadruped.h"
 
+/* The leg line (dx forward, dy down from the hip to the foot) at an
+ * extreme of its angle atan2(dx, dy) over a stance; the angle a, taken
+ * when needed (have_a), and r = dx / dy. */
+typedef struct gait__leg_extreme {
+    double dx, dy, r, a;
+    int have_a;
+} gait__leg_extreme;
+
 /* A stance in progress: where its record lives and what it has seen. */
 typedef struct gait__stance_track {
     int active;
     int stride;              /* index of the stride whose record it fills, -1: none */
     double com_touchdown, com_min;
-    double angle_min, angle_max;
+    gait__leg_extreme angle_min, angle_max;
     double t_touchdown;
 } gait__stance_track;
 

@@ -58,16 +58,50 @@ static void com_of(const gait_model *m, const gait_data *d, double c[2])
     gait_eval_com(m, d, c);
 }
 
-/* Hip-to-toe line of leg l: angle from the vertical (+ foot forward), and
- * (length not NULL) length. */
-static void leg_line(const run_ctx *x, const gait_data *d, int l, double *angle, double *length)
+/* Hip-to-toe line of leg l: forward and downward parts. */
+static void leg_vector(const run_ctx *x, const gait_data *d, int l, double *dx, double *dy)
 {
     double hip[2], foot[2];
     gait_eval_body(d, x->c->lay.upper[l], hip, NULL, NULL);
     gait_eval_foot(d, l, foot, NULL);
-    double dx = foot[0] - hip[0], dy = hip[1] - foot[1];
-    *angle = atan2(dx, dy);
-    if (length) *length = hypot(dx, dy);
+    *dx = foot[0] - hip[0];
+    *dy = hip[1] - foot[1];
+}
+
+static void extreme_set(gait__leg_extreme *e, double dx, double dy, double a)
+{
+    *e = (gait__leg_extreme){dx, dy, dx / dy, a, 1};
+}
+
+static double extreme_angle(gait__leg_extreme *e)
+{
+    if (!e->have_a) {
+        e->a = atan2(e->dx, e->dy);
+        e->have_a = 1;
+    }
+    return e->a;
+}
+
+/* The stance's extreme (sign -1: least angle, +1: greatest) offered the
+ * leg line dx, dy: kept where the angle atan2(dx, dy) passes it, as the
+ * angles would decide.  Every step of a stance sweeps the leg to a new
+ * extreme, so the angle is not taken each step: with the hip above the
+ * foot the order of two angles is that of their tangents dx / dy, which
+ * decide alone when they differ by more than 1e-9 (1 + r^2), a billionth
+ * of a radian, far beyond atan2's last-bit errors; closer, or with the
+ * foot level or above, the angles decide. */
+static void extreme_offer(gait__leg_extreme *e, double dx, double dy, double sign)
+{
+    if (dy > 0 && e->dy > 0) {
+        const double r = dx / dy, band = 1e-9 * (1 + e->r * e->r);
+        if (sign * (r - e->r) > band) {
+            *e = (gait__leg_extreme){dx, dy, r, 0, 0};
+            return;
+        }
+        if (sign * (e->r - r) > band) return;
+    }
+    const double a = atan2(dx, dy);
+    if (sign < 0 ? a < extreme_angle(e) : a > extreme_angle(e)) extreme_set(e, dx, dy, a);
 }
 
 static gait_stride *stride_at(run_ctx *x, int k)
@@ -124,9 +158,11 @@ static void run_contact(void *ctx, const gait_model *m, gait_data *d, int foot, 
         st->stride = x->current;
         st->t_touchdown = d->t;
         st->com_touchdown = st->com_min = com[1];
-        double a, len;
-        leg_line(x, d, foot, &a, &len);
-        st->angle_min = st->angle_max = a;
+        double dx, dy;
+        leg_vector(x, d, foot, &dx, &dy);
+        const double a = atan2(dx, dy), len = hypot(dx, dy);
+        extreme_set(&st->angle_min, dx, dy, a);
+        extreme_set(&st->angle_max, dx, dy, a);
         gait_stride *s = stride_at(x, st->stride);
         if (s && !s->leg[foot].landed) {
             gait_leg_record *lr = &s->leg[foot];
@@ -162,7 +198,7 @@ static void run_contact(void *ctx, const gait_model *m, gait_data *d, int foot, 
             lr->liftoff = d->t;
             lr->contact_time = d->t - st->t_touchdown;
             lr->dy = st->com_touchdown - st->com_min;
-            lr->excursion = st->angle_max - st->angle_min;
+            lr->excursion = extreme_angle(&st->angle_max) - extreme_angle(&st->angle_min);
         }
     }
 }
@@ -239,10 +275,10 @@ static void watch(run_ctx *x, const gait_data *d)
         stance_track *st = &x->st[l];
         if (!st->active) continue;
         if (com[1] < st->com_min) st->com_min = com[1];
-        double a;
-        leg_line(x, d, l, &a, NULL);
-        if (a < st->angle_min) st->angle_min = a;
-        if (a > st->angle_max) st->angle_max = a;
+        double dx, dy;
+        leg_vector(x, d, l, &dx, &dy);
+        extreme_offer(&st->angle_min, dx, dy, -1);
+        extreme_offer(&st->angle_max, dx, dy, 1);
         gait_stride *ss = stride_at(x, st->stride);
         if (ss && d->contact[l].force[1] > ss->leg[l].peak_force_ground)
             ss->leg[l].peak_force_ground = d->contact[l].force[1];
