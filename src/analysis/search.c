@@ -79,6 +79,7 @@ typedef struct {
     int next;
     pthread_mutex_t lock;
     double cpu;                  /* the threads' CPU seconds, summed under lock */
+    int take;                    /* candidates per call of cost_many */
 } eval_job;
 
 typedef struct { eval_job *job; int worker; } eval_arg;
@@ -97,8 +98,8 @@ static size_t xbuf_per_thread(const gait_ga_opts *o) { return (size_t)group_of(o
 static void eval_groups(eval_job *j, int worker)
 {
     const gait_ga_opts *o = j->o;
-    const int G = group_of(o), n = o->n;
-    double *x = j->x + (size_t)worker * xbuf_per_thread(o), *c = x + (size_t)G * (size_t)n;
+    const int G = j->take, n = o->n;
+    double *x = j->x + (size_t)worker * xbuf_per_thread(o), *c = x + (size_t)group_of(o) * (size_t)n;
     int idx[GAIT_GA_MAX_GROUP];
     for (;;) {
         pthread_mutex_lock(&j->lock);
@@ -167,13 +168,17 @@ static int evaluate(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, double
                     double *costs, int count, double *xbuf, double *cpu)
 {
     int parts = o->parts > 1 && o->share ? o->parts : 1, part = parts > 1 ? o->part : 0;
-    eval_job j = {o, cost, ctx, genes, costs, xbuf, count, part, parts, 0, PTHREAD_MUTEX_INITIALIZER, 0};
+    eval_job j = {o, cost, ctx, genes, costs, xbuf, count, part, parts, 0, PTHREAD_MUTEX_INITIALIZER, 0, 1};
     for (int i = 0; i < count; i++) costs[i] = INFINITY;
     int nt = o->threads < 1 ? 1 : o->threads;
     if (nt > count) nt = count;
     pthread_t th[64];
     eval_arg args[64];
     if (nt > 64) nt = 64;
+    /* A group to each thread at least: of 24 candidates two threads take
+     * 12 each, not 16 and 8 (groups of two widths of 8 lanes). */
+    const int mine = (count - part + parts - 1) / parts, share = (mine + nt - 1) / nt;
+    j.take = group_of(o) < share ? group_of(o) : share > 0 ? share : 1;
     int started = 0;
     for (int t = 1; t < nt; t++) {
         args[t] = (eval_arg){&j, t};

@@ -99,7 +99,15 @@ int gait_batch_widths(int *widths, int max)
 
 struct gait_batch {
     const gait_model *m;
-    const batch_impl *im;
+    const batch_impl *im;          /* the batch's width */
+    /* the lane sets a group may take, widest (im) first, each with its
+     * workspace: a batch of the widest width steps a group of few lanes
+     * (a search's last runs) in the narrowest set that holds them, whose
+     * every lane is the scalar step's as well */
+    const batch_impl *set[NIMPL];
+    void *ws[NIMPL];
+    int nset;
+    const batch_impl *cur;         /* the set whose workspace c.ws is */
     gait_data *proto;              /* holds the model's lists */
     gait__bctx c;
     /* one round of gait_batch_advance: its lanes, steps, stops, results,
@@ -120,7 +128,7 @@ struct gait_batch {
 void gait_batch_free(gait_batch *b)
 {
     if (!b) return;
-    free(b->c.ws);
+    for (int s = 0; s < b->nset; s++) free(b->ws[s]);
     free(b->c.down);
     free(b->c.fp0);
     free(b->todo);
@@ -176,15 +184,23 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
         c->x1 = c->o1 + L * 2;
         c->tau = c->x1 + L * 2 * nq;
     }
-    if (ok && b->im->bytes) {
-        size_t sz = b->im->bytes(m, b->c.pw->nspring);
+    /* width 0 (the widest): the narrower sets for small groups too */
+    for (int j = k; ok && j < NIMPL && b->im->bytes; j++) {
+        const batch_impl *im = &impls[j];
+        if (!im->bytes || !usable(j) || (j > k && (width != 0 || im->width >= b->set[b->nset - 1]->width)))
+            continue;
+        size_t sz = im->bytes(m, b->c.pw->nspring);
         sz = (sz + 63) / 64 * 64;
-        b->c.ws = aligned_alloc(64, sz);
-        ok = b->c.ws != NULL;
-        if (ok) {
-            memset(b->c.ws, 0, sz);
-            b->im->init(m, b->c.pw->nspring, b->c.ws);
-        }
+        void *ws = aligned_alloc(64, sz);
+        if (!(ok = ws != NULL)) break;
+        memset(ws, 0, sz);
+        im->init(m, b->c.pw->nspring, ws);
+        b->set[b->nset] = im;
+        b->ws[b->nset++] = ws;
+    }
+    if (ok && b->nset) {
+        b->cur = b->set[0];
+        b->c.ws = b->ws[0];
     }
     if (!ok) {
         gait_batch_free(b);
@@ -234,6 +250,15 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
     const gait_model *m = b->m;
     gait__bctx *c = &b->c;
     const int nq = m->nq, nf = m->nfoot;
+    int s = 0;
+    while (s + 1 < b->nset && b->set[s + 1]->width >= n) s++;
+    const batch_impl *im = b->set[s];
+    if (im != b->cur) {
+        b->cur = im;
+        c->ws = b->ws[s];
+        c->isa = im->id;
+        c->kin_x1 = 0;   /* the end kinematics are in the other set's workspace */
+    }
     c->nl = n;
     c->anydown = 0;
     c->anyforce = 0;
@@ -249,7 +274,7 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
     if (c->law) {
         void *ctx[GAIT__BATCH_MAX];
         for (int l = 0; l < n; l++) ctx[l] = d[l]->control.ctx;
-        c->law->prepare(ctx, m, d, n, b->im->width, c->law_block);
+        c->law->prepare(ctx, m, d, n, im->width, c->law_block);
     }
     for (int f = 0; f < nf; f++) {
         c->down[f] = 0;
@@ -257,7 +282,7 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         c->anydown |= c->down[f];
     }
     if (GAIT_LANES_GROUND && c->anydown) {
-        const int W = b->im->width;
+        const int W = im->width;
         c->anyhunt = c->anybounded = 0;
         for (int l = 0; l < W; l++) {
             const gait_data *dl = d[l < n ? l : 0];
@@ -279,7 +304,7 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         }
     }
     for (int l = 0; l < n; l++) c->lane[l] = d[l];
-    b->im->begin(c);
+    im->begin(c);
     unsigned scalar = 0;
     double hl[GAIT__BATCH_MAX], sl[GAIT__BATCH_MAX], *g0 = b->g0, *g1 = b->g1;
     for (int l = 0; l < n; l++) {
@@ -307,7 +332,7 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         if (hl[l] > hc) { hl[l] = hc; sl[l] = -1; }
         c->h[l] = hl[l];
     }
-    b->im->finish(c);
+    im->finish(c);
     int nscalar = 0;
     for (int l = 0; l < n; l++) {
         gait_data *dl = d[l];
