@@ -176,7 +176,7 @@ static int evaluate(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, double
     eval_arg args[64];
     if (nt > 64) nt = 64;
     /* A group to each thread at least: of 24 candidates two threads take
-     * 12 each, not 16 and 8 (groups of two widths of 8 lanes). */
+     * 12 each, not 24 and none (groups of three widths of 8 lanes). */
     const int mine = (count - part + parts - 1) / parts, share = (mine + nt - 1) / nt;
     j.take = group_of(o) < share ? group_of(o) : share > 0 ? share : 1;
     int started = 0;

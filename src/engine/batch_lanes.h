@@ -122,12 +122,18 @@ BOUT void BN(kin)(const gait_model *m, BN(lwork) *w, const VD *q, const VD *qd, 
     w->o[0] = o0;
     w->o[1] = o1;
     const VD zero = {0};
+    /* the previous body's results: a parent listed just before its child
+     * hands over in registers, not through a store and a load on the
+     * path from the root to the tip (as kinematics does) */
+    VD lt = zero, lc = zero, ls = zero, lx = zero, ly = zero, lv0 = zero, lv1 = zero, lv2 = zero;
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
         BN(lbody) *bw = &w->b[i];
         const int par = b->parent;
         VD pt = zero, pc = zero + 1, ps = zero, px = -o0, py = -o1, vp0 = zero, vp1 = zero, vp2 = zero;
-        if (par >= 0) {
+        if (par >= 0 && par == i - 1) {
+            pt = lt; pc = lc; ps = ls; px = lx; py = ly; vp0 = lv0; vp1 = lv1; vp2 = lv2;
+        } else if (par >= 0) {
             const BN(lbody) *pw = &w->b[par];
             pt = pw->th; pc = pw->c; ps = pw->s; px = pw->px; py = pw->py;
             vp0 = pw->v0; vp1 = pw->v1; vp2 = pw->v2;
@@ -198,6 +204,7 @@ BOUT void BN(kin)(const gait_model *m, BN(lwork) *w, const VD *q, const VD *qd, 
         bw->cy = y + (sa * cx + ca * cy);
         bw->v0 = v0; bw->v1 = v1; bw->v2 = v2;
         bw->c1 = c1; bw->c2 = c2;
+        lt = th; lc = ca; ls = sa; lx = x; ly = y; lv0 = v0; lv1 = v1; lv2 = v2;
     }
     for (int f = 0; f < m->nfoot; f++) {
         if (!all_feet && !down[f]) continue;
@@ -331,12 +338,15 @@ BIN void BN(aba)(const gait_model *m, const gait__work *pw, BN(lwork) *w, const 
         bw->sc = sg * D;
         bw->rsc = rsg * r;
     }
+    VD la0 = {0}, la1 = {0}, la2 = {0};   /* body i - 1's acceleration, as above */
     for (int i = 0; i < nb; i++) {
         const gait_body *b = &m->body[i];
         BN(lbody) *bw = &wb[i];
         const int par = b->parent;
         VD a0 = {0}, a1 = {0}, a2 = (VD){0} + g;
-        if (par >= 0) {
+        if (par >= 0 && par == i - 1) {
+            a0 = la0; a1 = la1; a2 = la2;
+        } else if (par >= 0) {
             const BN(lbody) *pb = &wb[par];
             a0 = pb->a[0]; a1 = pb->a[1]; a2 = pb->a[2];
         }
@@ -378,6 +388,7 @@ BIN void BN(aba)(const gait_model *m, const gait__work *pw, BN(lwork) *w, const 
             break;
         }
         bw->a[0] = a0; bw->a[1] = a1; bw->a[2] = a2;
+        la0 = a0; la1 = a1; la2 = a2;
     }
 }
 
