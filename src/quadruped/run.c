@@ -226,13 +226,18 @@ static void run_event(void *ctx, const gait_model *m, gait_data *d, int which)
  * the lower leg's weight and inertia: the foot stopped by the ground's
  * damper at touchdown is the latter, a transient the body does not feel
  * (doc/measures.md). */
-static double support_force(const run_ctx *x, const gait_data *d, int l)
+static double support_axial(const run_ctx *x, const gait_data *d, int l)
 {
-    if (!d->contact[l].active) return 0;
     const gait_quad_layout *L = &x->c->lay;
     const gait_body *lo = &x->m->body[L->lower[l]];
     const int s = L->slide_q[l];
-    double axial = d->stiffness[L->lower[l]] * (lo->rest - d->q[s]) - lo->damping * d->qd[s];
+    return d->stiffness[L->lower[l]] * (lo->rest - d->q[s]) - lo->damping * d->qd[s];
+}
+
+static double support_force(const run_ctx *x, const gait_data *d, int l, double axial)
+{
+    if (!d->contact[l].active) return 0;
+    const gait_quad_layout *L = &x->c->lay;
     /* The axis is the hip-to-foot line: its cosine from the vertical. */
     double hip[2], foot[2];
     gait_eval_body(d, L->upper[l], hip, NULL, NULL);
@@ -249,13 +254,28 @@ static void watch(run_ctx *x, const gait_data *d)
     double com[2];
     if (x->energy_given) memcpy(com, x->com_next, sizeof com);
     else com_of(m, d, com);
-    double fy = 0, support[GAIT_NLEG], support_total = 0;
+    double fy = 0, support[GAIT_NLEG] = {0}, support_total = 0;
     for (int f = 0; f < m->nfoot; f++) fy += d->contact[f].force[1];
+    gait_stride *s = stride_at(x, x->current);
+    /* The support forces only raise peaks: |axial| (1 + 2^-50) bounds a
+     * leg's (its axis's cosine is at most 1; hypot is faithful), and the
+     * bounds' sum in the same order the total's, so where no bound passes
+     * its peak no force is taken (the hypot per leg in stance). */
+    double axial[GAIT_NLEG], bound_total = 0;
+    int need = 0;
     for (int l = 0; l < GAIT_NLEG; l++) {
-        support[l] = support_force(x, d, l);
+        const int on = d->contact[l].active != 0;
+        axial[l] = on ? support_axial(x, d, l) : 0;
+        const double bound = on ? fabs(axial[l]) * (1 + 0x1p-50) : 0;
+        bound_total += bound;
+        const gait_stride *ss = x->st[l].active ? stride_at(x, x->st[l].stride) : NULL;
+        if (on && ss && !(bound <= ss->leg[l].peak_force)) need = 1;
+    }
+    if (s && !(bound_total <= s->peak_force)) need = 1;
+    for (int l = 0; l < GAIT_NLEG && need; l++) {
+        support[l] = support_force(x, d, l, axial[l]);
         support_total += support[l];
     }
-    gait_stride *s = stride_at(x, x->current);
     if (s) {
         if (com[1] > s->height) s->height = com[1];
         if (fy > s->peak_force_ground) s->peak_force_ground = fy;
