@@ -385,7 +385,7 @@ end)
 -- job at a time per rank).  The sweep's own wall time on rank 0 (mpirun's
 -- start-up is left out), median of the repetitions; the results' hash must
 -- agree across the three.
-section("6. Sweep: 12 jobs of 30-stride horse_small trots through gait.jobs, 1 and 2 ranks, 2 threads", function()
+section("6. Sweep: 12 30-stride horse_small trots through gait.jobs (1 and 2 ranks, 2 threads) and gait.runs", function()
   local exe = GAIT_EXECUTABLE or "./gait"
   local dir = (arg and arg[0] or "scripts/bench.lua"):match("^(.*)/scripts/[^/]*$") or "."
   local sweep = dir .. "/bench/sweep.lua"
@@ -408,12 +408,18 @@ section("6. Sweep: 12 jobs of 30-stride horse_small trots through gait.jobs, 1 a
   end
   local one, h1 = timed("", "lua", 1)
   local threads2, h2 = timed("", "module", 2)
+  local batched1, h4 = timed("", "runs", 1)
+  local batched2, h5 = timed("", "runs", 2)
   local rows = {
     { "1 rank, 1 thread", fmt_si(one.wall, 3), "s", "wall, spread " .. spread(one.walls, 1) },
     { "1 rank, 2 threads", fmt_si(threads2.wall, 3), "s",
       string.format("speed-up %.3g x; spread %s", one.wall / threads2.wall, spread(threads2.walls, 1)) },
+    { "gait.runs, 1 thread (a batch's lanes)", fmt_si(batched1.wall, 3), "s",
+      string.format("speed-up %.3g x; spread %s", one.wall / batched1.wall, spread(batched1.walls, 1)) },
+    { "gait.runs, 2 threads", fmt_si(batched2.wall, 3), "s",
+      string.format("speed-up %.3g x; spread %s", one.wall / batched2.wall, spread(batched2.walls, 1)) },
   }
-  local same = h1 == h2
+  local same = h1 == h2 and h1 == h4 and h1 == h5
   if has_mpi then
     local ranks2, h3 = timed(mpirun .. " -n 2 ", "lua", 1)
     same = same and h1 == h3

@@ -208,3 +208,100 @@ T.test("bad run options are errors naming the option", function()
   T.errors(function() a:trot{ stides = 3 } end, "unknown option 'stides'")
   T.errors(function() gait.run(a, "canter") end, 'gait: expected "trot" or "gallop", got canter')
 end)
+
+-- Two results of one run, every field: strides, measures, state.
+local function same_run(x, y, what)
+  local function walk(p, q, path)
+    if type(p) ~= type(q) then T.fail(string.format("%s: %s: %s against %s", what, path, type(p), type(q))) end
+    if type(p) == "table" then
+      for k, v in pairs(p) do
+        if k ~= "model" and k ~= "subject" and k ~= "layout" and k ~= "opts" then walk(v, q[k], path .. "." .. tostring(k)) end
+      end
+      for k in pairs(q) do
+        if p[k] == nil and k ~= "model" then T.fail(string.format("%s: %s.%s only in one", what, path, tostring(k))) end
+      end
+    elseif type(p) == "number" then
+      if not (p == q or (p ~= p and q ~= q)) then
+        T.fail(string.format("%s: %s: %.17g against %.17g", what, path, p, q))
+      end
+    elseif type(p) ~= "userdata" and p ~= q then
+      T.fail(string.format("%s: %s: %s against %s", what, path, tostring(p), tostring(q)))
+    end
+  end
+  walk(x, y, "r")
+end
+
+T.test("gait.runs: each run is gait.run's to the last bit, batched, on 1 and 2 threads", function()
+  local a = gait.animal "horse_small"
+  local list = {}
+  -- A sweep of the gain and of the limb springs (one body: one batch,
+  -- each run with its own springs), the goat (another body: its own
+  -- batch), one that falls, and one under a controller written in Lua
+  -- (run alone).
+  for i = 1, 9 do
+    local b = a:copy()
+    b.trot.gain = a.trot.gain * (0.84 + 0.04 * i)
+    if i % 3 == 0 then
+      b.fore.stiffness, b.hind.stiffness = b.fore.stiffness * (0.9 + 0.03 * i), b.hind.stiffness * (1.1 - 0.02 * i)
+    end
+    list[#list + 1] = b
+  end
+  local fall = a:copy()
+  fall.trot.gain = 0
+  list[#list + 1] = fall
+  list[#list + 1] = gait.animal "goat"
+  local lua_ctl = a:copy()
+  lua_ctl.trot.controller = here .. "/../scripts/controllers/trot.lua"
+  list[#list + 1] = lua_ctl
+  local opts = { strides = 5, settle = 2 }
+  local one = {}
+  for i, b in ipairs(list) do one[i] = gait.run(b, "trot", opts) end
+  T.equal(one[10].status, "fell")
+  for _, threads in ipairs{ 1, 2 } do
+    local rs = gait.runs(list, "trot", { strides = 5, settle = 2, threads = threads })
+    T.equal(#rs, #list)
+    for i = 1, #list do
+      same_run(one[i], rs[i], string.format("threads %d, run %d", threads, i))
+      T.equal(getmetatable(rs[i]), getmetatable(one[i]))
+      T.equal(rs[i].animal, list[i].name)
+    end
+    T.same(rs[1].opts, opts, "a run's options as gait.run's (threads not among them)")
+  end
+end)
+
+T.test("gait.runs: a run's csv runs it again with a trace, as gait.run's does", function()
+  local a = gait.animal "goat"
+  local rs = gait.runs({ a, a:copy() }, "trot", { strides = 3, settle = 1, threads = 2 })
+  local path = os.tmpname()
+  rs[2]:csv(path)
+  local f = assert(io.open(path))
+  local header = f:read("l")
+  f:close()
+  os.remove(path)
+  T.truthy(header:find("^t %[s%],com_x"), header)
+end)
+
+T.test("gait.runs: models the same but for their springs share a batch, no other", function()
+  local a = gait.animal "horse_small"
+  local b = a:copy()
+  b.fore.stiffness = b.fore.stiffness * 1.2
+  local c = a:copy()
+  c.leg_length = c.leg_length * 1.01
+  local ma, mb, mc = gait.quadruped(a, { gait = "trot" }), gait.quadruped(b, { gait = "trot" }), gait.quadruped(c, { gait = "trot" })
+  T.equal(gait.core._same_model(ma, gait.quadruped(a:copy(), { gait = "trot" })), true)
+  T.equal(gait.core._same_model(ma, mb), false)
+  T.equal(gait.core._same_model(ma, mb, false), true)
+  T.equal(gait.core._same_model(ma, mc, false), false)
+  T.errors(function() gait.core._runs({ ma, mc }, "trot", { a.trot, c.trot }, {}) end,
+    "runs: 2: its model is not the first's %(other than in its springs%)")
+end)
+
+T.test("gait.runs: bad input is an error naming it", function()
+  local a = gait.animal "goat"
+  T.errors(function() gait.runs({}, "trot") end, "gait.runs: expected a list of animals, got an empty table")
+  T.errors(function() gait.runs({ a }, "canter") end, [[gait.runs: 1: gait: expected "trot" or "gallop", got canter]])
+  T.errors(function() gait.runs({ a, 7 }, "trot") end, "gait.runs: 2: expected an animal")
+  T.errors(function() gait.runs({ a }, "trot", { trace = true }) end, "gait.runs: 1: opts: unknown option 'trace'")
+  T.errors(function() gait.runs({ a }, "trot", { threads = 0 }) end, "runs: threads: expected a whole number from 1 to 64, got 0")
+  T.errors(function() gait.runs({ a }, "trot", { strides = 2 }) end, "runs: strides: expected a whole number from 3 to 100000, got 2")
+end)

@@ -35,6 +35,7 @@ gait.animal, gait.paper_animals = animal.new, animal.paper_animals
 gait.controller, gait.controllers, gait.find_controller = A.controller.controller, A.controller.controllers, A.controller.find
 gait.parameters_of = A.controller.parameters
 gait.run, gait.Run, gait.accepts, gait.farley_k_leg = run.run, run.Run, run.accepts, run.farley_k_leg
+gait.runs = run.runs
 gait.cycle, gait.cycle_hopper, gait.Cycle = cycle.cycle, cycle.cycle_hopper, cycle.Cycle
 gait.draw, gait.draw_scene = draw.draw, draw.scene
 gait.search, gait.search_defaults, gait.Search = search.search, search.search_defaults, search.Search

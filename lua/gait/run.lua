@@ -61,22 +61,46 @@ local function progress_after(opts)
 end
 M.progress_after = 2
 
-function M.run(a, g, opts)
+-- The checks gait.run and gait.runs make of an animal, a gait and the
+-- options (level: the caller's caller); returns the gait's parameters.
+local function check_run(who, a, g, opts, allowed, level)
   if getmetatable(a) == nil or type(a) ~= "table" or a.leg_length == nil then
-    error("gait.run: expected an animal (gait.animal), got " .. type(a), 2)
+    error(who .. ": expected an animal (gait.animal), got " .. type(a), level)
   end
   if g ~= "trot" and g ~= "gallop" then
-    error(string.format("gait.run: gait: expected \"trot\" or \"gallop\", got %s", tostring(g)), 2)
+    error(string.format("%s: gait: expected \"trot\" or \"gallop\", got %s", who, tostring(g)), level)
   end
-  opts = opts or {}
-  if type(opts) ~= "table" then error("gait.run: opts: expected a table, got " .. type(opts), 2) end
+  if type(opts) ~= "table" then error(who .. ": opts: expected a table, got " .. type(opts), level) end
   for k in pairs(opts) do
-    if not known_opts[k] then error("gait.run: opts: unknown option '" .. tostring(k) .. "'", 2) end
+    if not allowed[k] then error(who .. ": opts: unknown option '" .. tostring(k) .. "'", level) end
   end
   local params = a[g]
   if type(params) ~= "table" then
-    error(string.format("gait.run: %s: the animal %s has no %s parameters", g, tostring(a.name), g), 2)
+    error(string.format("%s: %s: the animal %s has no %s parameters", who, g, tostring(a.name), g), level)
   end
+  return params
+end
+
+-- The result table of core._run or core._runs made a run object.
+local function finish_run(r, a, g, opts, m, layout)
+  r.animal = a.name
+  r.mass = a.mass
+  r.leg_length = a.leg_length
+  r.target_speed = opts.speed or a[g].speed
+  r.strides_asked = opts.strides or math.tointeger(core.defaults.strides)
+  r.model = m
+  r.layout = layout   -- the bodies' and coordinates' roles (legs, trunk, ...)
+  -- The animal as it ran (a copy): what r:draw draws, and with the
+  -- options what r:csv runs again when it needs a trace.
+  r.subject = type(a.copy) == "function" and a:copy() or a
+  r.opts = {}
+  for k, v in pairs(opts) do r.opts[k] = v end
+  return setmetatable(r, Run)
+end
+
+function M.run(a, g, opts)
+  opts = opts or {}
+  local params = check_run("gait.run", a, g, opts, known_opts, 3)
   local m, layout = quadruped.build(a, { gait = g })
   local o = {}
   for k, v in pairs(opts) do o[k] = v end
@@ -88,20 +112,58 @@ function M.run(a, g, opts)
   if o.state == nil then o.state = params.state end
   -- A controller written in Lua, named by the gait table (doc/controllers.md).
   if params.controller ~= nil then o.controller = controller.find(params.controller) end
-  local r = core._run(m, g, params, o)
-  r.animal = a.name
-  r.mass = a.mass
-  r.leg_length = a.leg_length
-  r.target_speed = opts.speed or params.speed
-  r.strides_asked = opts.strides or math.tointeger(core.defaults.strides)
-  r.model = m
-  r.layout = layout   -- the bodies' and coordinates' roles (legs, trunk, ...)
-  -- The animal as it ran (a copy): what r:draw draws, and with the
-  -- options what r:csv runs again when it needs a trace.
-  r.subject = type(a.copy) == "function" and a:copy() or a
-  r.opts = {}
-  for k, v in pairs(opts) do r.opts[k] = v end
-  return setmetatable(r, Run)
+  return finish_run(core._run(m, g, params, o), a, g, opts, m, layout)
+end
+
+local runs_opts = { threads = true }
+for k in pairs(known_opts) do runs_opts[k] = k ~= "trace" and k ~= "trace_bytes" or nil end
+
+-- gait.runs(animals, g, opts): rs[i] is gait.run(animals[i], g, opts), to
+-- the last bit, but the runs of animals with one body and step (the same
+-- model but for the limb springs: a sweep over the gait's parameters, its
+-- start, its controller's numbers or the springs) go together in the
+-- lanes of a batch, and opts.threads (default 1) share them out.  No
+-- trace; a gait whose controller is written in Lua runs alone (gait.run).
+function M.runs(animals, g, opts)
+  opts = opts or {}
+  if type(animals) ~= "table" or #animals == 0 then
+    error("gait.runs: expected a list of animals, got " .. (type(animals) == "table" and "an empty table" or type(animals)), 2)
+  end
+  local groups, out, each = {}, {}, {}
+  -- a run's own options, as gait.run took them (r.opts: what r:csv runs again)
+  for k, v in pairs(opts) do if k ~= "threads" then each[k] = v end end
+  for i, a in ipairs(animals) do
+    local params = check_run(string.format("gait.runs: %d", i), a, g, opts, runs_opts, 3)
+    if params.controller ~= nil then
+      local o = {}
+      for k, v in pairs(each) do o[k] = v end
+      o.quiet = true
+      out[i] = M.run(a, g, o)
+    else
+      local m, layout = quadruped.build(a, { gait = g })
+      local dt = opts.dt or a.dt
+      local group
+      for _, gr in ipairs(groups) do
+        if gr.dt == dt and core._same_model(gr.m, m, false) then group = gr; break end
+      end
+      if not group then group = { m = m, dt = dt, at = {}, params = {}, layouts = {}, models = {} }; groups[#groups + 1] = group end
+      local p = {}
+      for k, v in pairs(params) do p[k] = v end
+      if opts.state ~= nil then p.state = opts.state end
+      local n = #group.at + 1
+      group.at[n], group.params[n], group.layouts[n], group.models[n] = i, p, layout, m
+    end
+  end
+  for _, gr in ipairs(groups) do
+    local o = {}
+    for k, v in pairs(opts) do o[k] = v end
+    o.dt, o.start_speed, o.speed, o.state, o.quiet = gr.dt, opts.speed, nil, nil, nil
+    local rs = core._runs(gr.models, g, gr.params, o)
+    for n, i in ipairs(gr.at) do
+      out[i] = finish_run(rs[n], animals[i], g, each, gr.models[n], gr.layouts[n])
+    end
+  end
+  return out
 end
 
 -- The sampled time series of the run (ask for it with trace = true).
@@ -352,6 +414,8 @@ if ok and help.register then
   pcall(help.register, "gait.run", "r = gait.run(animal, \"trot\"|\"gallop\", opts)",
     "runs an animal under the paper's controller; returns a result with status, strides and the paper's measures",
     "opts: strides, settle, dt, integrator, tolerance, speed, trace, disturb = {at_stride=, ground_stiffness=}, max_time (at most 1e9 steps), pitch_limit, trace_bytes (default 256 MB), energy_tolerance, efficiency (cot_work's, default 0.25)")
+  pcall(help.register, "gait.runs", "rs = gait.runs(animals, \"trot\"|\"gallop\", opts)",
+    "the runs gait.run makes of each animal, to the last bit, the animals of one body in the lanes of a batch: opts as gait.run's (no trace) and threads (default 1)")
   pcall(help.register, "gait.progress_after", "gait.progress_after = 2",
     "seconds of wall clock after which a run shows its progress line on a terminal (strides, simulated time, time left); false: never; a run's quiet = true: not for it")
   pcall(help.register, "gait.accepts", "passes, du, dk = gait.accepts(animal, gait, r)",

@@ -181,6 +181,15 @@ void gait_model_free(gait_model *m);
 /* Index of a body by name, or -1. */
 int gait_model_body(const gait_model *m, const char *name);
 
+/* 1 when a and b hold the same numbers (bodies, joints, feet, gravity,
+ * the default ground, each number to the bit; the joints' spring
+ * stiffnesses too unless springs is 0), else 0.  The dynamics read a
+ * spring's stiffness from the data (gait_data.stiffness, set from the
+ * model by gait_data_reset), so data made for one of two models the same
+ * but for their springs, given the other's stiffnesses, runs the other's
+ * runs step for step. */
+int gait_model_same(const gait_model *a, const gait_model *b, int springs);
+
 /* Default coordinates: free joints at their `at`, every other coordinate 0. */
 void gait_model_default_q(const gait_model *m, double *q);
 

@@ -231,6 +231,40 @@ void gait_model_free(gait_model *m)
     free(m);
 }
 
+static int same_numbers(const double *a, const double *b, size_t n)
+{
+    return memcmp(a, b, n * sizeof *a) == 0;
+}
+
+static int same_ground(const gait_ground *a, const gait_ground *b)
+{
+    const double x[] = {a->stiffness, a->damping, a->dissipation, a->stiffness_x, a->damping_x, a->friction, a->release};
+    const double y[] = {b->stiffness, b->damping, b->dissipation, b->stiffness_x, b->damping_x, b->friction, b->release};
+    return a->enabled == b->enabled && a->model == b->model && same_numbers(x, y, sizeof x / sizeof x[0]);
+}
+
+int gait_model_same(const gait_model *a, const gait_model *b, int springs)
+{
+    if (a == b) return 1;
+    if (a->nbody != b->nbody || a->nq != b->nq || a->nfoot != b->nfoot) return 0;
+    if (!same_numbers(&a->gravity, &b->gravity, 1) || !same_numbers(&a->total_mass, &b->total_mass, 1) ||
+        !same_ground(&a->ground, &b->ground))
+        return 0;
+    for (int i = 0; i < a->nbody; i++) {
+        const gait_body *p = &a->body[i], *q = &b->body[i];
+        const double x[] = {p->at[0], p->at[1], p->axis[0], p->axis[1], p->mass, p->inertia,
+                            p->com[0], p->com[1], p->rest, p->damping, springs ? p->stiffness : 0};
+        const double y[] = {q->at[0], q->at[1], q->axis[0], q->axis[1], q->mass, q->inertia,
+                            q->com[0], q->com[1], q->rest, q->damping, springs ? q->stiffness : 0};
+        if (p->parent != q->parent || p->joint != q->joint || p->qadr != q->qadr || p->nq != q->nq ||
+            strcmp(p->name, q->name) != 0 || !same_numbers(x, y, sizeof x / sizeof x[0]))
+            return 0;
+    }
+    for (int f = 0; f < a->nfoot; f++)
+        if (a->foot[f].body != b->foot[f].body || !same_numbers(a->foot[f].at, b->foot[f].at, 2)) return 0;
+    return 1;
+}
+
 int gait_model_body(const gait_model *m, const char *name)
 {
     for (int i = 0; i < m->nbody; i++)

@@ -27,6 +27,10 @@ extern volatile sig_atomic_t lgait_interrupted;
 void lgait_open_model(lua_State *L);
 void lgait_open_sim(lua_State *L);
 void lgait_open_run(lua_State *L);
+void lgait_open_runs(lua_State *L);
+/* A batch of the given width (0: the widest) on m, left on the stack
+ * (freed by __gc), or an error naming who (lgait_runs.c). */
+gait_batch *lgait_push_batch(lua_State *L, const gait_model *m, int width, const char *who);
 void lgait_open_search(lua_State *L);
 void lgait_open_params(lua_State *L);
 void lgait_open_misc(lua_State *L);
@@ -39,6 +43,15 @@ void lgait_open_measure(lua_State *L);
 void lgait_push_measures(lua_State *L, const gait_measures *me, gait_gait g);
 /* One stride record as a new table on the stack. */
 void lgait_push_stride(lua_State *L, const gait_stride *s);
+/* gait.run's options (less the trace and the progress line) from the
+ * table at O, checked, errors naming `where` (lgait_run.c). */
+void lgait_read_measured_opts(lua_State *L, int O, const char *where, gait_measured_opts *mo);
+/* A run's data and a buffer of cap stride records, owned by a userdata
+ * pushed on the stack. */
+gait_data *lgait_new_runbuf(lua_State *L, const gait_model *m, int cap, gait_stride **strides);
+/* The result table of a finished run, as gait._run returns it (no trace). */
+void lgait_push_run_result(lua_State *L, const gait_model *m, const gait_controller *c, const char *gname,
+                           const gait_measured *r, const gait_data *d, int settle);
 /* t[k] = v in the table on top. */
 void lgait_setnum(lua_State *L, const char *k, double v);
 /* The arguments (model, "trot"|"gallop", params, opts) of a controlled call:

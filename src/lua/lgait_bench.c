@@ -225,34 +225,6 @@ static int b_run(lua_State *L)
     return 1;
 }
 
-/* The batch of gait._bench.batch, freed by __gc even when a call raises. */
-typedef struct { gait_batch *b; } lbbatch;
-
-static int lbbatch_gc(lua_State *L)
-{
-    lbbatch *b = luaL_checkudata(L, 1, "gait.bench_batch");
-    gait_batch_free(b->b);
-    b->b = NULL;
-    return 0;
-}
-
-/* A batch of the given width on m, left on the stack (freed by __gc), or
- * an error naming who. */
-static gait_batch *push_batch(lua_State *L, const gait_model *m, int width, const char *who)
-{
-    lbbatch *ub = lua_newuserdatauv(L, sizeof *ub, 0);
-    ub->b = NULL;
-    if (luaL_newmetatable(L, "gait.bench_batch")) {
-        lua_pushcfunction(L, lbbatch_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
-    char err[200];
-    ub->b = gait_batch_new(m, width, err, sizeof err);
-    if (!ub->b) luaL_error(L, "%s: %s", who, err);
-    return ub->b;
-}
-
 /* gait._bench.batch(m, opts): opts.states (a list of states; nil entries
  * not allowed), opts.grounds (optional list, one per state: a ground
  * table, false for none, or true for the model's), duration (or steps:
@@ -287,7 +259,7 @@ static int b_batch(lua_State *L)
     const int n = (int)luaL_len(L, si);
     luaL_argcheck(L, n > 0 && n <= 4096, 2, "states: expected 1 to 4096 states");
 
-    gait_batch *batch = push_batch(L, m, width, "gait._bench.batch");
+    gait_batch *batch = lgait_push_batch(L, m, width, "gait._bench.batch");
     gait_data **d = lua_newuserdatauv(L, (size_t)n * sizeof *d, 0);
     /* Each data's userdata is kept alive in this table. */
     lua_createtable(L, n, 0);
@@ -400,7 +372,7 @@ static int b_runs(lua_State *L)
     luaL_argcheck(L, n > 0 && n <= 1024, 4, "starts: expected 1 to 1024 starts");
     char err[200];
     if (gait_run_validate(&o, err, sizeof err)) return luaL_error(L, "gait._bench.runs: %s", err);
-    gait_batch *batch = push_batch(L, m, width, "gait._bench.runs");
+    gait_batch *batch = lgait_push_batch(L, m, width, "gait._bench.runs");
     const int cap = o.settle + o.strides + 1;
     gait_data **d = lua_newuserdatauv(L, (size_t)n * sizeof *d, 0);
     gait_controller *c = lua_newuserdatauv(L, (size_t)n * sizeof *c, 0);

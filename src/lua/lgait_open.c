@@ -23,6 +23,7 @@ int luaopen_gait_core(lua_State *L)
     lgait_open_model(L);
     lgait_open_sim(L);
     lgait_open_run(L);
+    lgait_open_runs(L);
     lgait_open_measure(L);
     lgait_open_search(L);
     lgait_open_stats(L);

@@ -195,6 +195,118 @@ static int run_res_gc(lua_State *L)
 }
 
 
+/* The run's and its measures' options from the table at O (gait.run's,
+ * less the trace and the progress line), checked. */
+void lgait_read_measured_opts(lua_State *L, int O, const char *where, gait_measured_opts *mo)
+{
+    char err[200];
+    gait_measured_defaults(mo);
+    gait_run_opts *o = &mo->run;
+    /* Range checks before the cast: (int)1e10 is undefined behaviour. */
+    double ns = num(L, O, where, "strides", 0, GAIT_DEFAULT_STRIDES), nst = num(L, O, where, "settle", 0, GAIT_DEFAULT_SETTLE);
+    if (!(ns >= 3 && ns <= 100000 && ns == floor(ns)))
+        lgait_error(L, "%s: strides: expected a whole number from 3 to 100000, got %.15g", where, ns);
+    if (!(nst >= 0 && nst <= 100000 && nst == floor(nst)))
+        lgait_error(L, "%s: settle: expected a whole number from 0 to 100000, got %.15g", where, nst);
+    o->strides = (int)ns;
+    o->settle = (int)nst;
+    o->max_time = num(L, O, where, "max_time", 0, o->max_time);
+    o->pitch_limit = num(L, O, where, "pitch_limit", 0, o->pitch_limit);
+    o->energy_tolerance = num(L, O, where, "energy_tolerance", 0, o->energy_tolerance);
+    mo->efficiency = num(L, O, where, "efficiency", 0, mo->efficiency);
+    lua_getfield(L, O, "disturb");
+    if (lua_istable(L, -1)) {
+        int t = lua_gettop(L);
+        double at = num(L, t, "disturb", "at_stride", 0, 0);
+        if (!(at >= 0 && at <= 1e6 && at == floor(at)))
+            lgait_error(L, "disturb: at_stride: expected a whole number from 0 to 1000000, got %.15g", at);
+        o->disturb_stride = (int)at;
+        o->disturb_time = num(L, t, "disturb", "at_time", 0, -1);
+        o->disturb_ground = num(L, t, "disturb", "ground_stiffness", 1, 1);
+        if (!(o->disturb_ground > 0))
+            lgait_error(L, "disturb: ground_stiffness: expected a positive factor, got %g", o->disturb_ground);
+    }
+    lua_pop(L, 1);
+    lua_getfield(L, O, "integrator");
+    const char *integ = luaL_optstring(L, -1, "rk4");
+    if (strcmp(integ, "rk4") == 0) mo->integrator = GAIT_RK4;
+    else if (strcmp(integ, "adaptive") == 0) mo->integrator = GAIT_ADAPTIVE;
+    else lgait_error(L, "%s: integrator: expected \"rk4\" or \"adaptive\", got '%s'", where, integ);
+    lua_pop(L, 1);
+    mo->dt = num(L, O, where, "dt", 0, mo->dt);
+    mo->tolerance = num(L, O, where, "tolerance", 0, mo->tolerance);
+    /* Every run ends: at most GAIT_MAX_STEPS steps, whether max_time is
+     * given or not (the step checked first, as the core checks it). */
+    if (mo->dt >= GAIT_MIN_DT && mo->dt <= GAIT_MAX_DT) {
+        if (isinf(o->max_time) && o->max_time > 0) o->max_time = GAIT_MAX_STEPS * mo->dt;
+        else if (!(o->max_time > 0) || o->max_time / mo->dt > GAIT_MAX_STEPS)
+            lgait_error(L, "%s: max_time: expected a positive time of at most 1e9 steps "
+                        "(1e9 * dt = %g s), got %g s", where, GAIT_MAX_STEPS * mo->dt, o->max_time);
+    }
+    if (gait_measured_validate(mo, err, sizeof err)) lgait_error(L, "%s: %s", where, err);
+}
+
+/* A run's data and stride buffer (cap records), owned by a userdata left
+ * on the stack. */
+static run_res *new_runbuf(lua_State *L, const gait_model *m, int cap)
+{
+    run_res *rr = lua_newuserdatauv(L, sizeof *rr, 0);
+    memset(rr, 0, sizeof *rr);
+    if (luaL_newmetatable(L, "gait.runbuf")) {
+        lua_pushcfunction(L, run_res_gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    rr->d = gait_data_new(m);
+    rr->strides = calloc((size_t)cap, sizeof *rr->strides);
+    if (!rr->d || !rr->strides) luaL_error(L, "run: out of memory");
+    return rr;
+}
+
+gait_data *lgait_new_runbuf(lua_State *L, const gait_model *m, int cap, gait_stride **strides)
+{
+    run_res *rr = new_runbuf(L, m, cap);
+    *strides = rr->strides;
+    return rr->d;
+}
+
+/* The result table of a finished run (gait._run's, without its trace). */
+void lgait_push_run_result(lua_State *L, const gait_model *m, const gait_controller *c, const char *gname,
+                           const gait_measured *r, const gait_data *d, int settle)
+{
+    if (r->run.status == GAIT_RUN_INTERRUPTED) lgait_consume_interrupt(L);
+    lua_createtable(L, 0, 32);
+    lua_pushstring(L, gait_run_status_name(r->run.status)); lua_setfield(L, -2, "status");
+    if (r->run.reason[0]) { lua_pushstring(L, r->run.reason); lua_setfield(L, -2, "reason"); }
+    lua_pushstring(L, gname); lua_setfield(L, -2, "gait");
+    lua_pushstring(L, c->impl->name); lua_setfield(L, -2, "controller");
+    const char *cerr = lgait_controller_error(c);
+    if (cerr) { lua_pushstring(L, cerr); lua_setfield(L, -2, "error"); }
+    lgait_setnum(L, "time", r->run.time);
+    lgait_setnum(L, "energy_error", r->run.energy_error);
+    lua_pushinteger(L, settle); lua_setfield(L, -2, "settle");
+    lua_pushinteger(L, d->steps); lua_setfield(L, -2, "steps");
+    lgait_setnum(L, "dt", d->dt);
+    lua_createtable(L, r->run.nstride, 0);
+    for (int i = 0; i < r->run.nstride; i++) {
+        lgait_push_stride(L, &r->run.strides[i]);
+        lua_rawseti(L, -2, i + 1);
+    }
+    lua_setfield(L, -2, "strides");
+    lua_pushinteger(L, r->n); lua_setfield(L, -2, "measured");
+    if (r->have_measures) lgait_push_measures(L, &r->measures, c->p.gait);
+    lua_pushboolean(L, r->periodic);
+    lua_setfield(L, -2, "periodic");
+    lua_createtable(L, 0, 3);
+    lgait_setnum(L, "height", r->p[0]); lgait_setnum(L, "speed", r->p[1]); lgait_setnum(L, "pitch", r->p[2]);
+    lua_setfield(L, -2, "p_values");
+    lua_createtable(L, 0, 3);
+    lgait_setnum(L, "height", r->change[0]); lgait_setnum(L, "speed", r->change[1]); lgait_setnum(L, "pitch", r->change[2]);
+    lua_setfield(L, -2, "changes");
+    lgait_push_state(L, m, d->q, d->qd);
+    lua_setfield(L, -2, "state");
+}
+
 /* gait._run(model, "trot"|"gallop", params, opts) -> result table */
 static int l_run(lua_State *L)
 {
@@ -206,62 +318,10 @@ static int l_run(lua_State *L)
     char err[200];
 
     gait_measured_opts mo;
-    gait_measured_defaults(&mo);
+    lgait_read_measured_opts(L, O, "run", &mo);
     gait_run_opts *o = &mo.run;
-    /* Range checks before the cast: (int)1e10 is undefined behaviour. */
-    double ns = num(L, O, "run", "strides", 0, GAIT_DEFAULT_STRIDES), nst = num(L, O, "run", "settle", 0, GAIT_DEFAULT_SETTLE);
-    if (!(ns >= 3 && ns <= 100000 && ns == floor(ns)))
-        return lgait_error(L, "run: strides: expected a whole number from 3 to 100000, got %.15g", ns);
-    if (!(nst >= 0 && nst <= 100000 && nst == floor(nst)))
-        return lgait_error(L, "run: settle: expected a whole number from 0 to 100000, got %.15g", nst);
-    o->strides = (int)ns;
-    o->settle = (int)nst;
-    o->max_time = num(L, O, "run", "max_time", 0, o->max_time);
-    o->pitch_limit = num(L, O, "run", "pitch_limit", 0, o->pitch_limit);
-    o->energy_tolerance = num(L, O, "run", "energy_tolerance", 0, o->energy_tolerance);
-    mo.efficiency = num(L, O, "run", "efficiency", 0, mo.efficiency);
-    lua_getfield(L, O, "disturb");
-    if (lua_istable(L, -1)) {
-        int t = lua_gettop(L);
-        double at = num(L, t, "disturb", "at_stride", 0, 0);
-        if (!(at >= 0 && at <= 1e6 && at == floor(at)))
-            return lgait_error(L, "disturb: at_stride: expected a whole number from 0 to 1000000, got %.15g", at);
-        o->disturb_stride = (int)at;
-        o->disturb_time = num(L, t, "disturb", "at_time", 0, -1);
-        o->disturb_ground = num(L, t, "disturb", "ground_stiffness", 1, 1);
-        if (!(o->disturb_ground > 0))
-            return lgait_error(L, "disturb: ground_stiffness: expected a positive factor, got %g", o->disturb_ground);
-    }
-    lua_pop(L, 1);
-    lua_getfield(L, O, "integrator");
-    const char *integ = luaL_optstring(L, -1, "rk4");
-    if (strcmp(integ, "rk4") == 0) mo.integrator = GAIT_RK4;
-    else if (strcmp(integ, "adaptive") == 0) mo.integrator = GAIT_ADAPTIVE;
-    else return luaL_error(L, "run: integrator: expected \"rk4\" or \"adaptive\", got '%s'", integ);
-    lua_pop(L, 1);
-    mo.dt = num(L, O, "run", "dt", 0, mo.dt);
-    mo.tolerance = num(L, O, "run", "tolerance", 0, mo.tolerance);
-    /* Every run ends: at most GAIT_MAX_STEPS steps, whether max_time is
-     * given or not (the step checked first, as the core checks it). */
-    if (mo.dt >= GAIT_MIN_DT && mo.dt <= GAIT_MAX_DT) {
-        if (isinf(o->max_time) && o->max_time > 0) o->max_time = GAIT_MAX_STEPS * mo.dt;
-        else if (!(o->max_time > 0) || o->max_time / mo.dt > GAIT_MAX_STEPS)
-            return lgait_error(L, "run: max_time: expected a positive time of at most 1e9 steps "
-                               "(1e9 * dt = %g s), got %g s", GAIT_MAX_STEPS * mo.dt, o->max_time);
-    }
-    if (gait_measured_validate(&mo, err, sizeof err)) return lgait_error(L, "run: %s", err);
-
-    run_res *rr = lua_newuserdatauv(L, sizeof *rr, 0);
-    memset(rr, 0, sizeof *rr);
-    if (luaL_newmetatable(L, "gait.runbuf")) {
-        lua_pushcfunction(L, run_res_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
-    rr->d = gait_data_new(m);
     int cap = o->settle + o->strides + 1;
-    rr->strides = calloc((size_t)cap, sizeof *rr->strides);
-    if (!rr->d || !rr->strides) return luaL_error(L, "run: out of memory");
+    run_res *rr = new_runbuf(L, m, cap);
     gait_data *d = rr->d;
 
     gait_start st;
@@ -327,38 +387,7 @@ static int l_run(lua_State *L)
         return lgait_error(L, "run: trace: the trace reached its cap (trace_bytes = %.0f bytes, %zu rows "
                            "to %.6g s): sample less often (trace = an interval in s) or raise trace_bytes",
                            trace_bytes, rr->tb.rows, rr->tb.rows ? rr->tb.buf[(rr->tb.rows - 1) * rr->tb.ncol] : 0.0);
-    if (r.run.status == GAIT_RUN_INTERRUPTED) lgait_consume_interrupt(L);
-
-    lua_createtable(L, 0, 32);
-    lua_pushstring(L, gait_run_status_name(r.run.status)); lua_setfield(L, -2, "status");
-    if (r.run.reason[0]) { lua_pushstring(L, r.run.reason); lua_setfield(L, -2, "reason"); }
-    lua_pushstring(L, gname); lua_setfield(L, -2, "gait");
-    lua_pushstring(L, c->impl->name); lua_setfield(L, -2, "controller");
-    const char *cerr = lgait_controller_error(c);
-    if (cerr) { lua_pushstring(L, cerr); lua_setfield(L, -2, "error"); }
-    lgait_setnum(L, "time", r.run.time);
-    lgait_setnum(L, "energy_error", r.run.energy_error);
-    lua_pushinteger(L, o->settle); lua_setfield(L, -2, "settle");
-    lua_pushinteger(L, d->steps); lua_setfield(L, -2, "steps");
-    lgait_setnum(L, "dt", d->dt);
-    lua_createtable(L, r.run.nstride, 0);
-    for (int i = 0; i < r.run.nstride; i++) {
-        lgait_push_stride(L, &r.run.strides[i]);
-        lua_rawseti(L, -2, i + 1);
-    }
-    lua_setfield(L, -2, "strides");
-    lua_pushinteger(L, r.n); lua_setfield(L, -2, "measured");
-    if (r.have_measures) lgait_push_measures(L, &r.measures, p.gait);
-    lua_pushboolean(L, r.periodic);
-    lua_setfield(L, -2, "periodic");
-    lua_createtable(L, 0, 3);
-    lgait_setnum(L, "height", r.p[0]); lgait_setnum(L, "speed", r.p[1]); lgait_setnum(L, "pitch", r.p[2]);
-    lua_setfield(L, -2, "p_values");
-    lua_createtable(L, 0, 3);
-    lgait_setnum(L, "height", r.change[0]); lgait_setnum(L, "speed", r.change[1]); lgait_setnum(L, "pitch", r.change[2]);
-    lua_setfield(L, -2, "changes");
-    lgait_push_state(L, m, d->q, d->qd);
-    lua_setfield(L, -2, "state");
+    lgait_push_run_result(L, m, c, gname, &r, d, o->settle);
     if (every_step || sample > 0) {
         push_run_trace(L, m, &rr->tb);
         lua_setfield(L, -2, "_trace");

@@ -89,6 +89,12 @@ int gait__ctrl_has_lanes(const gait_controller *c);
 /* gait_run_measured in pieces (policy.c): begin checks o and readies d
  * and r (as gait_run_measured does before its run), judge measures and
  * judges r once its run is over. */
+/* gait_run_measured of n runs of one model at once, in the lanes of the
+ * batch b (gait_run_batch): d[i] under c[i] into strides[i] (cap records
+ * each) and r[i], each as gait_run_measured would run and judge it. */
+int gait_run_measured_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait_controller *const *c,
+                            const gait_measured_opts *o, gait_stride *const *strides, int cap,
+                            gait_measured *const *r, int n, char *err, size_t errlen);
 int gait_run_measured_begin(gait_data *d, const gait_measured_opts *o, gait_stride *strides, int cap,
                             gait_measured *r, char *err, size_t errlen);
 void gait_run_measured_judge(const gait_model *m, const gait_controller *c, const gait_measured_opts *o,

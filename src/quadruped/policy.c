@@ -207,6 +207,26 @@ void gait_run_measured_judge(const gait_model *m, const gait_controller *c, cons
     r->valid = r->have_measures && r->measures.valid;
 }
 
+int gait_run_measured_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait_controller *const *c,
+                            const gait_measured_opts *o, gait_stride *const *strides, int cap,
+                            gait_measured *const *r, int n, char *err, size_t errlen)
+{
+    gait_run_result *one[64];   /* the runs' results, a chunk at a time */
+    for (int i0 = 0; i0 < n; i0 += 64) {
+        const int k = n - i0 < 64 ? n - i0 : 64;
+        for (int j = 0; j < k; j++) {
+            int rc = gait_run_measured_begin(d[i0 + j], o, strides[i0 + j], cap, r[i0 + j], err, errlen);
+            if (rc) return rc;
+            one[j] = &r[i0 + j]->run;
+        }
+        int rc = gait_run_batch(b, m, d + i0, c + i0, &o->run, one, k);
+        if (rc == GAIT_EINVAL) return gait__fail(err, errlen, "runs: a data of another model, or one data twice");
+        if (rc != GAIT_OK) return gait__fail(err, errlen, "run: out of memory");
+        for (int j = 0; j < k; j++) gait_run_measured_judge(m, c[i0 + j], o, r[i0 + j]);
+    }
+    return GAIT_OK;
+}
+
 int gait_run_measured(const gait_model *m, gait_data *d, gait_controller *c,
                       const gait_measured_opts *o, gait_stride *strides, int cap,
                       gait_measured *r, char *err, size_t errlen)
