@@ -7,6 +7,7 @@
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 #include <time.h>
 
 #include <lua.h>
@@ -23,6 +24,18 @@ void lgait_consume_interrupt(lua_State *L)
     if (!lgait_jobs_note_interrupt(L)) return; /* a gait.jobs worker leaves it to the sweep */
     lgait_interrupted = 0;
     lua_sethook(L, NULL, 0, 0);
+}
+
+void *lgait_new_owned(lua_State *L, size_t size, const char *name, lua_CFunction gc)
+{
+    void *p = lua_newuserdatauv(L, size, 0);
+    memset(p, 0, size);
+    if (luaL_newmetatable(L, name)) {
+        lua_pushcfunction(L, gc);
+        lua_setfield(L, -2, "__gc");
+    }
+    lua_setmetatable(L, -2);
+    return p;
 }
 
 int lgait_error(lua_State *L, const char *fmt, ...)

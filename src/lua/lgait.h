@@ -54,6 +54,10 @@ void lgait_push_run_result(lua_State *L, const gait_model *m, const gait_control
                            const gait_measured *r, const gait_data *d, int settle);
 /* t[k] = v in the table on top. */
 void lgait_setnum(lua_State *L, const char *k, double v);
+/* A zeroed userdata of size bytes, pushed, whose metatable `name` (made
+ * on first use) has gc as its __gc: what the binding's C resources hang
+ * on, so that they are freed when a call raises as when it returns. */
+void *lgait_new_owned(lua_State *L, size_t size, const char *name, lua_CFunction gc);
 /* The arguments (model, "trot"|"gallop", params, opts) of a controlled call:
  * checks the gait name and the tables at 2..4, reads the parameters and
  * returns an initialised controller in a userdata Lua frees (pushed). */

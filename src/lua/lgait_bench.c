@@ -99,13 +99,7 @@ static int lbdata_gc(lua_State *L)
 
 static gait_data *new_data(lua_State *L, const gait_model *m)
 {
-    lbdata *b = lua_newuserdatauv(L, sizeof *b, 0);
-    b->d = NULL;
-    if (luaL_newmetatable(L, "gait.bench_data")) {
-        lua_pushcfunction(L, lbdata_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
+    lbdata *b = lgait_new_owned(L, sizeof *b, "gait.bench_data", lbdata_gc);
     b->d = gait_data_new(m);
     if (!b->d) luaL_error(L, "gait._bench: out of memory");
     return b->d;

@@ -45,15 +45,7 @@ static int lanes_gc(lua_State *L)
 /* The lanes' data, freed by __gc even when a call raises. */
 static lanes_ud *new_lanes(lua_State *L)
 {
-    lanes_ud *u = lua_newuserdatauv(L, sizeof *u, 0);
-    u->n = 0;
-    u->block = NULL;
-    if (luaL_newmetatable(L, "gait.bench_lanes")) {
-        lua_pushcfunction(L, lanes_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
-    return u;
+    return lgait_new_owned(L, sizeof(lanes_ud), "gait.bench_lanes", lanes_gc);
 }
 
 static void push_bytes(lua_State *L, const double *x, int n)

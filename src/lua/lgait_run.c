@@ -250,13 +250,7 @@ void lgait_read_measured_opts(lua_State *L, int O, const char *where, gait_measu
  * on the stack. */
 static run_res *new_runbuf(lua_State *L, const gait_model *m, int cap)
 {
-    run_res *rr = lua_newuserdatauv(L, sizeof *rr, 0);
-    memset(rr, 0, sizeof *rr);
-    if (luaL_newmetatable(L, "gait.runbuf")) {
-        lua_pushcfunction(L, run_res_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
+    run_res *rr = lgait_new_owned(L, sizeof *rr, "gait.runbuf", run_res_gc);
     rr->d = gait_data_new(m);
     rr->strides = calloc((size_t)cap, sizeof *rr->strides);
     if (!rr->d || !rr->strides) luaL_error(L, "run: out of memory");

@@ -30,13 +30,7 @@ static int lbatch_gc(lua_State *L)
 
 gait_batch *lgait_push_batch(lua_State *L, const gait_model *m, int width, const char *who)
 {
-    lbatch *ub = lua_newuserdatauv(L, sizeof *ub, 0);
-    ub->b = NULL;
-    if (luaL_newmetatable(L, "gait.batch")) {
-        lua_pushcfunction(L, lbatch_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
+    lbatch *ub = lgait_new_owned(L, sizeof *ub, "gait.batch", lbatch_gc);
     char err[200];
     ub->b = gait_batch_new(m, width, err, sizeof err);
     if (!ub->b) luaL_error(L, "%s: %s", who, err);

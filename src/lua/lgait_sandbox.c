@@ -276,13 +276,7 @@ static int l_load_data(lua_State *L)
     double bytes = limit_field(L, 2, "bytes", 1e6, 1, 1 << 26);
     double seconds = limit_field(L, 2, "seconds", 1, 1e-3, 3600);
 
-    load_box *b = lua_newuserdatauv(L, sizeof *b, 0);
-    memset(b, 0, sizeof *b);
-    if (luaL_newmetatable(L, "gait.load_box")) {
-        lua_pushcfunction(L, box_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
+    load_box *b = lgait_new_owned(L, sizeof *b, "gait.load_box", box_gc);
     const int box = lua_gettop(L);
 
     if (read_text(L, b, path, (size_t)bytes)) {

@@ -181,14 +181,7 @@ static int scratch_gc(lua_State *L)
 
 static search_scratch *new_scratch(lua_State *L)
 {
-    search_scratch *s = lua_newuserdatauv(L, sizeof *s, 0);
-    memset(s, 0, sizeof *s);
-    if (luaL_newmetatable(L, "gait.searchbuf")) {
-        lua_pushcfunction(L, scratch_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
-    return s;
+    return lgait_new_owned(L, sizeof(search_scratch), "gait.searchbuf", scratch_gc);
 }
 
 /* opts.controller (the gait table's, found by lua/gait/problem.lua): a

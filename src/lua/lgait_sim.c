@@ -83,13 +83,7 @@ int lgait_simulate(lua_State *L)
     const gait_model *m = lgait_checkmodel(L, 1);
     const int opt = 2;
 
-    ldata *ld = lua_newuserdatauv(L, sizeof *ld, 0);
-    ld->d = NULL;
-    if (luaL_newmetatable(L, "gait.data")) {
-        lua_pushcfunction(L, ldata_gc);
-        lua_setfield(L, -2, "__gc");
-    }
-    lua_setmetatable(L, -2);
+    ldata *ld = lgait_new_owned(L, sizeof *ld, "gait.data", ldata_gc);
     ld->d = gait_data_new(m);
     if (!ld->d) return luaL_error(L, "simulate: out of memory");
     gait_data *d = ld->d;
