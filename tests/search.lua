@@ -36,6 +36,21 @@ T.test("GA minimises a shifted Rosenbrock function in 4 dimensions to 0.05", fun
   T.less(max_dist(r.best, sh), 0.3)
 end)
 
+T.test("GA: the elites keep their costs, not run again; evaluations count them as scored", function()
+  local sh, lo, hi = shifted(3)
+  for _, threads in ipairs{ 1, 2 } do
+    local r = gait._ga_test{ fn = "sphere", shift = sh, lo = lo, hi = hi, population = 10, generations = 6,
+                             seed = 2, threads = threads, elite = 3 }
+    T.equal(r.calls, 10 + 5 * (10 - 3), "the first generation whole, then all but the three elites")
+    T.equal(r.evaluations, 60)
+    -- Their carried costs rank them as running them would: the best never worsens.
+    for g = 2, #r.history.best do T.truthy(r.history.best[g] <= r.history.best[g - 1]) end
+  end
+  local none = gait._ga_test{ fn = "sphere", shift = sh, lo = lo, hi = hi, population = 10, generations = 6,
+                              seed = 2, elite = 0 }
+  T.equal(none.calls, 60, "no elites: every candidate runs")
+end)
+
 T.test("GA: same seed on 1 and 2 threads gives identical results, bit for bit", function()
   local sh, lo, hi = shifted(5)
   local a = gait._ga_test{ fn = "rosenbrock", shift = sh, lo = lo, hi = hi, population = 30, generations = 30, seed = 9, threads = 1 }

@@ -167,6 +167,7 @@ static void evaluate_share(eval_arg *a)
 static int evaluate(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, double *genes,
                     double *costs, int count, double *xbuf, double *cpu)
 {
+    if (count <= 0) return GAIT_OK;   /* on every rank alike: no share to make */
     int parts = o->parts > 1 && o->share ? o->parts : 1, part = parts > 1 ? o->part : 0;
     eval_job j = {o, cost, ctx, genes, costs, xbuf, count, part, parts, 0, PTHREAD_MUTEX_INITIALIZER, 0, 1};
     for (int i = 0; i < count; i++) costs[i] = INFINITY;
@@ -219,8 +220,10 @@ static int tournament(const gait_ga_opts *o, const ranked *rank_of, gsl_rng *r)
 
 static double clip01(double v) { return v < 0 ? 0 : v > 1 ? 1 : v; }
 
-static void breed(const gait_ga_opts *o, int gen, const double *pop, const ranked *order,
-                  double *next, ranked *rank_of)
+/* The next generation from pop ranked by order; returns the number of
+ * elites copied to its front, whose costs go to costs[0 .. elites - 1]. */
+static int breed(const gait_ga_opts *o, int gen, const double *pop, const ranked *order,
+                 double *next, ranked *rank_of, double *costs)
 {
     const int n = o->n, P = o->population;
     for (int r = 0; r < P; r++) {
@@ -228,8 +231,10 @@ static void breed(const gait_ga_opts *o, int gen, const double *pop, const ranke
         rank_of[order[r].index].cost = order[r].cost;
     }
     int elite = o->elite < P ? o->elite : P;
-    for (int e = 0; e < elite; e++)
+    for (int e = 0; e < elite; e++) {
         memcpy(next + (size_t)e * n, pop + (size_t)order[e].index * n, (size_t)n * sizeof *next);
+        costs[e] = order[e].cost;
+    }
     /* Mutation anneals from sigma to a fiftieth of it over the search:
      * broad exploration first, then refinement near the best. */
     const double sigma = o->sigma * pow(0.02, (double)gen / (o->generations > 1 ? o->generations - 1 : 1));
@@ -254,6 +259,7 @@ static void breed(const gait_ga_opts *o, int gen, const double *pop, const ranke
         }
     }
     gsl_rng_free(r);
+    return elite;
 }
 
 static void initial_population(const gait_ga_opts *o, double *pop)
@@ -388,7 +394,7 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
         goto out;
     }
     double t0 = now();
-    int gen = 0;
+    int gen = 0, carried = 0;   /* carried: the elites at the front of pop, their costs known */
     long evals = 0;
     res->status = GAIT_GA_DONE;
     res->cpu = 0;
@@ -415,7 +421,7 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
         gen = g + 1;
         res->resumed_from = g + 1;
         if (gen >= o->generations) goto finish;
-        breed(o, gen, pop, order, next, rank_of);
+        carried = breed(o, gen, pop, order, next, rank_of, costs);
         double *t = pop; pop = next; next = t;
     } else {
         initial_population(o, pop);
@@ -426,7 +432,11 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
     for (; gen < o->generations; gen++) {
         if (o->stop_after > 0 && ran == o->stop_after) { res->status = GAIT_GA_PAUSED; break; }
         ran++;
-        evaluate(o, cost, ctx, pop, costs, P, xbuf, &res->cpu);
+        /* The elites bred into this generation keep their costs: an
+         * evaluation is deterministic, so running them again gives the same
+         * numbers (verify_elite relies on it too).  They count as scored:
+         * evaluations stay P a generation. */
+        evaluate(o, cost, ctx, pop + (size_t)carried * n, costs + carried, P - carried, xbuf, &res->cpu);
         if (o->interrupt && *o->interrupt) {
             /* This generation's costs may come from cut-short runs: the
              * result and the checkpoint stay those of the last complete one. */
@@ -462,7 +472,7 @@ int gait_ga_run(const gait_ga_opts *o, gait_cost_fn cost, void **ctx, gait_ga_re
         if (order[0].cost <= o->target) { res->status = GAIT_GA_TARGET; break; }
         if (o->stall > 0 && stall >= o->stall) { res->status = GAIT_GA_STALLED; break; }
         if (gen + 1 < o->generations) {
-            breed(o, gen + 1, pop, order, next, rank_of);
+            carried = breed(o, gen + 1, pop, order, next, rank_of, costs);
             double *t = pop; pop = next; next = t;
         }
     }

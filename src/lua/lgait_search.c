@@ -7,6 +7,7 @@
  */
 #include <limits.h>
 #include <math.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -428,11 +429,12 @@ static int l_refine(lua_State *L)
 
 /* ---- known test functions -------------------------------------------------- */
 
-typedef struct { int fn; const double *shift; } testfn;
+typedef struct { int fn; const double *shift; atomic_long calls; } testfn;
 
 static double test_cost(void *ctx, const double *x, int n)
 {
-    const testfn *f = ctx;
+    testfn *f = ctx;
+    atomic_fetch_add(&f->calls, 1);
     double c = 0;
     if (f->fn == 0) {
         for (int k = 0; k < n; k++) c += (x[k] - f->shift[k]) * (x[k] - f->shift[k]);
@@ -487,7 +489,7 @@ static int l_ga_test(lua_State *L)
     check_ga(L, "ga_test", &o);
     sc->hist = malloc((size_t)(3 * o.generations) * sizeof *sc->hist);
     if (!sc->hist) return luaL_error(L, "ga_test: out of memory");
-    testfn f = {which, shift};
+    testfn f = {which, shift, 0};
     void *ctx[GAIT_GA_MAX_THREADS];
     for (int t = 0; t < GAIT_GA_MAX_THREADS; t++) ctx[t] = &f;
     gait_ga_result r;
@@ -499,6 +501,8 @@ static int l_ga_test(lua_State *L)
     push_result(L, &r, n);
     lua_pushinteger(L, o.parts); /* the ranks that shared the generations */
     lua_setfield(L, -2, "ranks");
+    lua_pushinteger(L, (lua_Integer)atomic_load(&f.calls)); /* the cost's calls, this rank's */
+    lua_setfield(L, -2, "calls");
     return 1;
 }
 
@@ -524,7 +528,7 @@ static int l_refine_test(lua_State *L)
     o.lo = sc->buf;
     o.hi = sc->buf + n;
     o.start = sc->buf + 2 * n;
-    testfn f = {which, shift};
+    testfn f = {which, shift, 0};
     gait_refine_result r;
     memset(&r, 0, sizeof r);
     r.best = sc->buf + 4 * n;
