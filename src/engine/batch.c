@@ -382,9 +382,11 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         memcpy(w->footv, c->fv1 + l * 2 * nf, 2 * (size_t)nf * sizeof *w->footv);
         gait__ground_slip(m, dl);
         gait__ground_forces(m, dl);
-        /* finish wrote a controlled lane's kinematics (of x1) */
-        if (c->kout[l]) memcpy(w->kq, x1, 2 * (size_t)nq * sizeof *x1);
-        w->kin_valid = c->kout[l];
+        /* finish wrote a controlled lane's kinematics (of x1), whole
+         * unless poses only */
+        const int whole = c->kout[l] && !(c->poses_only && c->energy_ok);
+        if (whole) memcpy(w->kq, x1, 2 * (size_t)nq * sizeof *x1);
+        w->kin_valid = whole;
         rc[l] = GAIT_OK;
         b->batched++;
     }
@@ -535,6 +537,13 @@ int gait_batch_report(const gait_batch *b, int i, double *v)
     if (i < 0 || i >= b->cap || !b->repok || !b->repok[i]) return 0;
     *v = b->rep[i];
     return 1;
+}
+
+int gait__batch_poses_only(gait_batch *b, int on)
+{
+    const int was = b->c.poses_only;
+    b->c.poses_only = on != 0;
+    return was;
 }
 
 int gait__batch_energy(const gait_batch *b, int i, double *e, double com[2])

@@ -492,8 +492,9 @@ BOUT void BN(eval)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, co
 
 /* Lane l's kinematics in w (of its end state) into its data's workspace,
  * as kinematics (dynamics.c) leaves them: what a controlled run reads
- * after the step (gait_eval_*, the energy). */
-BIN void BN(kin_out)(const gait_model *m, const BN(lwork) *w, int l, gait_data *d)
+ * after the step (gait_eval_*, the energy); with poses, the bodies' poses
+ * alone (gait__batch_poses_only). */
+BIN void BN(kin_out)(const gait_model *m, const BN(lwork) *w, int l, gait_data *d, int poses)
 {
     gait__work *dw = GAIT__W(d);
     dw->kin_valid = 0;
@@ -507,6 +508,7 @@ BIN void BN(kin_out)(const gait_model *m, const BN(lwork) *w, int l, gait_data *
         bw->cs[0] = lb->c[l]; bw->cs[1] = lb->s[l];
         bw->p[0] = lb->px[l]; bw->p[1] = lb->py[l];
         bw->cw[0] = lb->cx[l]; bw->cw[1] = lb->cy[l];
+        if (poses) continue;
         bw->v[0] = lb->v0[l]; bw->v[1] = lb->v1[l]; bw->v[2] = lb->v2[l];
         bw->c[1] = lb->c1[l]; bw->c[2] = lb->c2[l];
         if (j != GAIT_JOINT_FIXED) {
@@ -617,7 +619,7 @@ BFN void BN(finish)(gait__bctx *c)
         }
         c->o1[2 * l] = w.o[0][l];
         c->o1[2 * l + 1] = w.o[1][l];
-        if (c->kout[l]) BN(kin_out)(m, &w, l, c->lane[l]);
+        if (c->kout[l]) BN(kin_out)(m, &w, l, c->lane[l], c->poses_only && c->energy_ok);
     }
 }
 

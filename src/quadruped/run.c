@@ -477,6 +477,8 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
     for (int i = 0; i < n; i++)
         if (!d[i] || d[i]->m != m) return GAIT_EINVAL;
     const int W = gait_batch_width(b);
+    /* every velocity read after a step is the energy the batch hands over */
+    const int poses_was = gait__batch_poses_only(b, 1);
     gait_run_state *s = malloc((size_t)n * sizeof *s);
     gait_data **live = malloc((size_t)W * sizeof *live);
     int *idx = malloc(2 * (size_t)W * sizeof *idx), rc = GAIT_OK;
@@ -508,6 +510,7 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
         k = kk;
     }
 out:
+    gait__batch_poses_only(b, poses_was);
     free(s);
     free(live);
     free(idx);
