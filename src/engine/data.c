@@ -122,9 +122,10 @@ static int ode_rhs(double t, const double x[], double dxdt[], void *params)
 
 static void free_guards(gait__work *w)
 {
-    free(w->g0); free(w->g1); free(w->gs);
-    w->g0 = w->g1 = w->gs = NULL;
+    free(w->g0); free(w->g1); free(w->gs); free(w->trial_xg);
+    w->g0 = w->g1 = w->gs = w->trial_xg = NULL;
     w->nguard = 0;
+    w->ntrial = 0;
 }
 
 static void free_adaptive(gait__work *w)
@@ -194,7 +195,8 @@ int gait__ensure_guards(gait_data *d)
     w->g0 = calloc(sz, sizeof *w->g0);
     w->g1 = calloc(sz, sizeof *w->g1);
     w->gs = calloc(sz, sizeof *w->gs);
-    if (!w->g0 || !w->g1 || !w->gs) { free_guards(w); return GAIT_ENOMEM; }
+    w->trial_xg = calloc(GAIT__TRIALS * (2 * (size_t)d->m->nq + sz), sizeof *w->trial_xg);
+    if (!w->g0 || !w->g1 || !w->gs || !w->trial_xg) { free_guards(w); return GAIT_ENOMEM; }
     w->nguard = n;
     return GAIT_OK;
 }

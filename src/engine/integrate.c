@@ -139,13 +139,57 @@ typedef struct {
     int which;
 } locate_ctx;
 
+/* The event location's trials keep none but the step's own (RK4): */
+static void trials_begin(gait__work *w)
+{
+    w->ntrial = w->trial_next = 0;
+    w->trial_kin = -1;
+}
+
+static void trial_keep(const gait_model *m, gait__work *w, double s, const double *x, const double *g)
+{
+    const size_t n2 = 2 * (size_t)m->nq, ng = (size_t)w->nguard;
+    const int i = w->trial_next;
+    double *e = w->trial_xg + (size_t)i * (n2 + ng);
+    memcpy(e, x, n2 * sizeof *x);
+    memcpy(e + n2, g, ng * sizeof *g);
+    w->trial_s[i] = s;
+    w->trial_w[i] = w->trial_work;
+    w->trial_kin = i;
+    w->trial_next = (i + 1) % GAIT__TRIALS;
+    if (w->ntrial < GAIT__TRIALS) w->ntrial++;
+}
+
+/* The state x and guards g at t + s after a trial step of s from the
+ * step's start x0 (which is w->x0), with its work, and the workspace
+ * kinematics of x: from the kept trials where s is one of them (compared
+ * bit for bit), else stepped and kept. */
+static void trial_guards(const gait_model *m, gait_data *d, double t, double s, double *x, double *g)
+{
+    gait__work *w = GAIT__W(d);
+    const size_t n2 = 2 * (size_t)m->nq, ng = (size_t)w->nguard;
+    for (int i = 0; i < w->ntrial; i++) {
+        if (memcmp(&w->trial_s[i], &s, sizeof s) != 0) continue;
+        const double *e = w->trial_xg + (size_t)i * (n2 + ng);
+        memcpy(x, e, n2 * sizeof *x);
+        memcpy(g, e + n2, ng * sizeof *g);
+        w->trial_work = w->trial_w[i];
+        if (i != w->trial_kin) {
+            gait__kinematics(m, d, x, x + m->nq);
+            w->trial_kin = i;
+        }
+        return;
+    }
+    trial_step(m, d, t, w->x0, s, x);
+    guards(m, d, t + s, x, g);
+    if (d->integrator == GAIT_RK4) trial_keep(m, w, s, x, g);
+}
+
 static double guard_after(double s, void *p)
 {
     locate_ctx *c = p;
     gait__work *w = GAIT__W(c->d);
-    double *x = w->x1;
-    trial_step(c->m, c->d, c->t, c->x0, s, x);
-    guards(c->m, c->d, c->t + s, x, w->gs);
+    trial_guards(c->m, c->d, c->t, s, w->x1, w->gs);
     return w->gs[c->which];
 }
 
@@ -237,8 +281,7 @@ static double cut_at_event(const gait_model *m, gait_data *d, double t, double h
         }
         double lo;
         hi = locate(&c, hi, &lo);
-        trial_step(m, d, t, w->x0, hi, w->x1);
-        guards(m, d, t + hi, w->x1, w->g1);
+        trial_guards(m, d, t, hi, w->x1, w->g1);
         /* Any other guard already non-negative at lo crossed earlier:
          * go back and locate that one (the bracket shrinks each time). */
         int earlier = -1;
@@ -249,8 +292,7 @@ static double cut_at_event(const gait_model *m, gait_data *d, double t, double h
         }
         if (earlier < 0) break;
         hi = lo;
-        trial_step(m, d, t, w->x0, hi, w->x1);
-        guards(m, d, t + hi, w->x1, w->g1);
+        trial_guards(m, d, t, hi, w->x1, w->g1);
     }
     /* A crossing is located only to EVENT_TOL of the step: one found
      * closer to the step's start than that (a guard within rounding of 0,
@@ -261,8 +303,7 @@ static double cut_at_event(const gait_model *m, gait_data *d, double t, double h
      * fire only if still non-negative there (fire). */
     double least = fmin(h, fmax(EVENT_TOL * h, nextafter(t, INFINITY) - t));
     if (hi < least) hi = least;
-    trial_step(m, d, t, w->x0, hi, w->x1);
-    guards(m, d, t + hi, w->x1, w->g1);
+    trial_guards(m, d, t, hi, w->x1, w->g1);
     return hi;
 }
 
@@ -317,6 +358,8 @@ static int step(const gait_model *m, gait_data *d, double h, double t_stop)
     int nfired = 0;
     for (int i = 0; i < w->nguard; i++) nfired += w->g0[i] < 0 && w->g1[i] >= 0;
     if (nfired) {
+        trials_begin(w);
+        if (d->integrator == GAIT_RK4) trial_keep(m, w, h, x1, w->g1);
         double cut = cut_at_event(m, d, t, h);
         if (cut < h) t_stop = -1;
         h = cut;

@@ -100,6 +100,11 @@ typedef struct gait__spring {
     double rest, damping;
 } gait__spring;
 
+/* Trial steps an event location keeps (gait__work.trial_s): it evaluates
+ * about ten, four of them twice (measured over a batched search's 6283
+ * located events). */
+#define GAIT__TRIALS 8
+
 typedef struct gait__work {
     double o[2];                 /* reference point of the evaluation */
     gait__bodywork *b;           /* nbody */
@@ -136,6 +141,15 @@ typedef struct gait__work {
      * compute them again.  Any other kinematics pass clears kin_valid. */
     double *kq;                  /* 2 nq */
     int kin_valid;
+    /* The trial steps of the current step's event location (RK4), kept:
+     * Brent's method comes back to points it has evaluated (the bracket's
+     * ends, the step's whole length first of all), and a trial step from
+     * the same start of the same length is the same to the last bit.  Each
+     * of the ntrial entries: its length trial_s, its work trial_w, its end
+     * state (2 nq) and guards (nguard) in trial_xg; trial_kin: the entry
+     * whose kinematics the workspace holds (-1: none). */
+    double *trial_xg, trial_s[GAIT__TRIALS], trial_w[GAIT__TRIALS];
+    int ntrial, trial_next, trial_kin;
     /* Power of the non-gravity forces at the last evaluation, the four
      * RK4 stages' powers of the current step, and the work of the last
      * trial step (which, when accepted, is added to d->work_done). */
