@@ -338,17 +338,20 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         gait_data *dl = d[l];
         gait__work *w = GAIT__W(dl);
         const double *x1 = c->x1 + l * 2 * nq;
-        int fired = 0;
-        ground_guards(m, dl, c->fp0 + l * 2 * nf, g0);
+        /* A guard fired where it is negative at the step's start and not
+         * at its end (the controller's as guards_at takes them): the
+         * start is looked at only where some guard ends non-negative,
+         * which few steps see. */
         ground_guards(m, dl, c->fp1 + l * 2 * nf, g1);
-        int ng = nf;
-        if (guarded(dl)) {
-            /* the controller's, at the step's ends, as guards_at takes them */
-            ng += dl->control.nguard;
-            dl->control.guard(dl->control.ctx, m, dl, dl->t, dl->q, dl->qd, g0 + nf);
-            dl->control.guard(dl->control.ctx, m, dl, dl->t + hl[l], x1, x1 + nq, g1 + nf);
+        const int ng = nf + (guarded(dl) ? dl->control.nguard : 0);
+        if (ng > nf) dl->control.guard(dl->control.ctx, m, dl, dl->t + hl[l], x1, x1 + nq, g1 + nf);
+        int fired = 0, ends = 0;
+        for (int f = 0; f < ng; f++) ends |= g1[f] >= 0;
+        if (ends) {
+            ground_guards(m, dl, c->fp0 + l * 2 * nf, g0);
+            if (ng > nf) dl->control.guard(dl->control.ctx, m, dl, dl->t, dl->q, dl->qd, g0 + nf);
+            for (int f = 0; f < ng; f++) fired |= g0[f] < 0 && g1[f] >= 0;
         }
-        for (int f = 0; f < ng; f++) fired |= g0[f] < 0 && g1[f] >= 0;
         repok[l] = enok[l] = 0;
         if ((scalar >> l & 1) || fired || !c->finite[l]) {
             rc[l] = gait__step(m, dl, h[l], stop[l]);
@@ -437,6 +440,7 @@ static int grow_guards(gait_batch *b, gait_data *const *d, int n)
         const size_t sz = (law + 63) / 64 * 64;
         void *p = aligned_alloc(64, sz);
         if (!p) return GAIT_ENOMEM;
+        memset(p, 0, sz);   /* a law may keep what it wrote there (control_lanes.c) */
         free(b->c.law_block);
         b->c.law_block = p;
         b->lawcap = sz;

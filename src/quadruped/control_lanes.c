@@ -43,6 +43,13 @@ typedef struct {
     int hip_q[GAIT_NLEG], slide_q[GAIT_NLEG], tj_q[2];
     unsigned phases[GAIT_NLEG]; /* bit 1 << phase: some lane's leg in it */
     int any_free;
+    /* The run whose numbers each lane holds and the step it was at
+     * (prepare_runs): a run's parameters and layout stay as they are
+     * from its start to its end, so a lane that goes on with the same run
+     * one step on has only its discrete state written again.  NULL: the
+     * lane was written for a bare controller, or never. */
+    const gait_run_state *run[LW];
+    long step[LW];
 } lane_block;
 
 #define LANES_BODY "quadruped/control_lanes.h"
@@ -51,43 +58,56 @@ typedef struct {
 
 static int fore(int leg) { return leg >= GAIT_FORE_LEFT; }
 
+/* What changes in lane l within a run: the contacts, the legs' phases
+ * (and lengthening) and the springs' stiffnesses. */
+static void prepare_state(lane_block *B, int l, const gait_controller *c, const gait_model *m, const gait_data *d)
+{
+    const gait_quad_layout *L = &c->lay;
+    const gait_ctrl_params *p = &c->p;
+    int any_contact = 0;
+    for (int f = 0; f < m->nfoot; f++) any_contact |= d->contact[f].active;
+    B->free[l] = any_contact ? 0 : -1;
+    B->any_free |= !any_contact;
+    for (int k = 0; k < GAIT_NLEG; k++) {
+        lane_leg *g = &B->leg[k];
+        const gait_leg_state *s = &c->leg[k];
+        g->len[l] = s->phase == GAIT_LEG_SWING && !s->lengthening ? (p->swing_length - 1) * L->leg_length : 0;
+        g->k[l] = d->stiffness[L->lower[k]];
+        g->stance[l] = s->phase == GAIT_LEG_STANCE ? -1 : 0;
+        g->swing[l] = s->phase == GAIT_LEG_SWING ? -1 : 0;
+        g->retract[l] = s->phase == GAIT_LEG_RETRACT ? -1 : 0;
+        B->phases[k] |= 1u << s->phase;
+    }
+    B->tj[0].k[l] = d->stiffness[L->front];
+    B->tj[1].k[l] = d->stiffness[L->head];
+}
+
 /* Lane l of the block from controller c on data d: builtin_force's
  * numbers, each computed as it computes them. */
 static void prepare_lane(lane_block *B, int l, const gait_controller *c, const gait_model *m, const gait_data *d)
 {
     const gait_quad_layout *L = &c->lay;
     const gait_ctrl_params *p = &c->p;
-    int any_contact = 0;
-    for (int f = 0; f < m->nfoot; f++) any_contact |= d->contact[f].active;
+    prepare_state(B, l, c, m, d);
     B->gain[l] = p->gain;
     B->retract_speed[l] = p->retract_speed;
     B->leg_length[l] = L->leg_length;
     B->pd_leg[l] = p->pd_leg;
     B->rest_radius[l] = p->foot_speed_rest ? -1 : 0;
-    B->free[l] = any_contact ? 0 : -1;
-    B->any_free |= !any_contact;
     for (int k = 0; k < GAIT_NLEG; k++) {
         lane_leg *g = &B->leg[k];
-        const gait_leg_state *s = &c->leg[k];
         g->vt[l] = fore(k) ? p->fore_target : p->hind_target;
         g->w[l] = fore(k) ? p->pd_shoulder : p->pd_hip;
         g->I[l] = L->leg_inertia[k];
         g->target[l] = fore(k) ? p->shoulder_target : p->hip_target;
-        g->len[l] = s->phase == GAIT_LEG_SWING && !s->lengthening ? (p->swing_length - 1) * L->leg_length : 0;
-        g->k[l] = d->stiffness[L->lower[k]];
         g->rest[l] = m->body[L->lower[k]].rest;
         g->ml[l] = L->lower_mass[k];
-        g->stance[l] = s->phase == GAIT_LEG_STANCE ? -1 : 0;
-        g->swing[l] = s->phase == GAIT_LEG_SWING ? -1 : 0;
-        g->retract[l] = s->phase == GAIT_LEG_RETRACT ? -1 : 0;
-        B->phases[k] |= 1u << s->phase;
     }
     const int body[2] = {L->front, L->head};
     const double target[2] = {p->back_target, p->neck_target}, w[2] = {p->pd_back, p->pd_neck};
     const double I[2] = {L->back_inertia, L->neck_inertia};
     for (int k = 0; k < 2; k++) {
         lane_trunk *j = &B->tj[k];
-        j->k[l] = d->stiffness[body[k]];
         j->rest[l] = m->body[body[k]].rest;
         j->target[l] = target[k];
         j->w[l] = w[k];
@@ -95,10 +115,11 @@ static void prepare_lane(lane_block *B, int l, const gait_controller *c, const g
     }
 }
 
-/* The block of controllers c[0..nl-1] on d: the coordinates are the
- * model's (every lane's layout is found from the same model). */
-static void prepare(const gait_controller *const *c, const gait_model *m, gait_data *const *d, int nl, int width,
-                    void *block)
+/* The block of controllers c[0..nl-1] on d (of the runs run[0..nl-1],
+ * or NULL): the coordinates are the model's (every lane's layout is found
+ * from the same model). */
+static void prepare(const gait_controller *const *c, const gait_run_state *const *run, const gait_model *m,
+                    gait_data *const *d, int nl, int width, void *block)
 {
     lane_block *B = block;
     const gait_quad_layout *L = &c[0]->lay;
@@ -112,7 +133,14 @@ static void prepare(const gait_controller *const *c, const gait_model *m, gait_d
     B->any_free = 0;
     for (int l = 0; l < width; l++) {
         const int k = l < nl ? l : 0;
-        prepare_lane(B, l, c[k], m, d[k]);
+        const gait_run_state *r = run ? run[k] : NULL;
+        if (r && B->run[l] == r && B->step[l] + 1 == r->n) {
+            prepare_state(B, l, c[k], m, d[k]);
+        } else {
+            prepare_lane(B, l, c[k], m, d[k]);
+            B->run[l] = r;
+        }
+        if (r) B->step[l] = r->n;
     }
 }
 
@@ -121,14 +149,18 @@ static void prepare_controllers(void *const *ctx, const gait_model *m, gait_data
 {
     const gait_controller *c[LW];
     for (int l = 0; l < nl; l++) c[l] = ctx[l];
-    prepare(c, m, d, nl, width, block);
+    prepare(c, NULL, m, d, nl, width, block);
 }
 
 static void prepare_runs(void *const *ctx, const gait_model *m, gait_data *const *d, int nl, int width, void *block)
 {
     const gait_controller *c[LW];
-    for (int l = 0; l < nl; l++) c[l] = ((const gait_run_state *)ctx[l])->c;
-    prepare(c, m, d, nl, width, block);
+    const gait_run_state *r[LW];
+    for (int l = 0; l < nl; l++) {
+        r[l] = ctx[l];
+        c[l] = r[l]->c;
+    }
+    prepare(c, r, m, d, nl, width, block);
 }
 
 /* The forces, and with report the actuators' positive power
