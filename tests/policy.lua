@@ -143,3 +143,23 @@ T.test("the objective's measures of a run cut short are the run's (no band of it
   T.equal(e.reason, r.reason)
   same_measures(r, e, "cut short")
 end)
+
+-- The runaway check (policy.c): a coordinate's speed beyond 100 sqrt(g L0)
+-- (linear) or 1000 sqrt(g / L0) (angular) ends the run as diverged, at
+-- the step that sees it, in gait.run and in a batch's lanes alike; half
+-- the linear bound does not.
+T.test("a speed beyond any running ends the run as diverged at once; half of it does not", function()
+  local a = gait.animal "dog_small"
+  local v = 100 * math.sqrt(9.81 * a.leg_length)
+  local fast = gait.run(a, "trot", { speed = 1.5 * v, strides = 3, settle = 0, quiet = true })
+  T.equal(fast.status, "diverged")
+  T.truthy(fast.reason:find("speeds beyond any running", 1, true), fast.reason)
+  T.near(fast.time, a.dt, 1e-12, "the first step")
+  local lanes = gait.runs({ a, a }, "trot", { speed = 1.5 * v, strides = 3, settle = 0, quiet = true })
+  for i = 1, 2 do
+    T.equal(lanes[i].status, fast.status, "lane " .. i)
+    T.equal(lanes[i].reason, fast.reason, "lane " .. i)
+  end
+  local half = gait.run(a, "trot", { speed = 0.5 * v, strides = 3, settle = 0, quiet = true })
+  T.truthy(not (half.reason and half.reason:find("speeds beyond any running", 1, true)), half.reason)
+end)

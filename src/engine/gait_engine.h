@@ -171,6 +171,7 @@ typedef struct gait_model {
     gait_body *body;          /* nbody */
     gait_foot *foot;          /* nfoot */
     char (*qname)[GAIT_NAME_MAX + 8];  /* nq names such as "thigh.angle" */
+    unsigned char *qangle;    /* nq: 1 where the coordinate is an angle (a pin's, a free joint's third) */
 } gait_model;
 
 /* Builds and validates a model.  On failure returns NULL and writes a message

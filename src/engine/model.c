@@ -201,13 +201,16 @@ gait_model *gait_model_new(const gait_model_def *def, char *err, size_t errlen)
     }
     m->nq = nq;
     m->qname = calloc((size_t)(nq ? nq : 1), sizeof *m->qname);
-    if (!m->qname) goto nomem;
+    m->qangle = calloc((size_t)(nq ? nq : 1), 1);
+    if (!m->qname || !m->qangle) goto nomem;
     for (int i = 0; i < m->nbody; i++) {
         const gait_body *b = &m->body[i];
         static const char *const freeq[3] = {"x", "y", "angle"};
-        for (int k = 0; k < b->nq; k++)
+        for (int k = 0; k < b->nq; k++) {
             snprintf(m->qname[b->qadr + k], sizeof m->qname[0], "%s.%s", b->name,
                      b->joint == GAIT_JOINT_FREE ? freeq[k] : b->joint == GAIT_JOINT_PIN ? "angle" : "slide");
+            m->qangle[b->qadr + k] = b->joint == GAIT_JOINT_PIN || (b->joint == GAIT_JOINT_FREE && k == 2);
+        }
     }
     for (int f = 0; f < m->nfoot; f++) {
         m->foot[f].body = find_body(def->bodies, def->nbody, def->feet[f].body);
@@ -228,6 +231,7 @@ void gait_model_free(gait_model *m)
     free(m->body);
     free(m->foot);
     free(m->qname);
+    free(m->qangle);
     free(m);
 }
 

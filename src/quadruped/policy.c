@@ -94,14 +94,10 @@ const char *gait_runaway_reason(const gait_model *m, const gait_data *d, const g
 const char *gait__runaway_reason_at(const gait_model *m, const gait_data *d, int step_rc, double v, double w)
 {
     if (step_rc == GAIT_EDIVERGED) return "state not finite";
-    for (int i = 0; i < m->nbody; i++) {
-        const gait_body *b = &m->body[i];
-        for (int k = 0; k < b->nq; k++) {
-            int angular = b->joint == GAIT_JOINT_PIN || (b->joint == GAIT_JOINT_FREE && k == 2);
-            if (fabs(d->qd[b->qadr + k]) > (angular ? w : v)) return "speeds beyond any running";
-        }
-    }
-    return NULL;
+    /* every step of every run: the coordinates in one pass, not body by body */
+    int beyond = 0;
+    for (int i = 0; i < m->nq; i++) beyond |= fabs(d->qd[i]) > (m->qangle[i] ? w : v);
+    return beyond ? "speeds beyond any running" : NULL;
 }
 
 void gait_energy_watch_start(gait_energy_watch *ew, const gait_model *m, gait_data *d)

@@ -83,17 +83,17 @@ static double extreme_angle(gait__leg_extreme *e)
 }
 
 /* The stance's extreme (sign -1: least angle, +1: greatest) offered the
- * leg line dx, dy: kept where the angle atan2(dx, dy) passes it, as the
- * angles would decide.  Every step of a stance sweeps the leg to a new
- * extreme, so the angle is not taken each step: with the hip above the
- * foot the order of two angles is that of their tangents dx / dy, which
- * decide alone when they differ by more than 1e-9 (1 + r^2), a billionth
- * of a radian, far beyond atan2's last-bit errors; closer, or with the
- * foot level or above, the angles decide. */
-static void extreme_offer(gait__leg_extreme *e, double dx, double dy, double sign)
+ * leg line dx, dy (r = dx / dy): kept where the angle atan2(dx, dy)
+ * passes it, as the angles would decide.  Every step of a stance sweeps
+ * the leg to a new extreme, so the angle is not taken each step: with
+ * the hip above the foot the order of two angles is that of their
+ * tangents dx / dy, which decide alone when they differ by more than
+ * 1e-9 (1 + r^2), a billionth of a radian, far beyond atan2's last-bit
+ * errors; closer, or with the foot level or above, the angles decide. */
+static void extreme_offer(gait__leg_extreme *e, double dx, double dy, double r, double sign)
 {
     if (dy > 0 && e->dy > 0) {
-        const double r = dx / dy, band = 1e-9 * (1 + e->r * e->r);
+        const double band = 1e-9 * (1 + e->r * e->r);
         if (sign * (r - e->r) > band) {
             *e = (gait__leg_extreme){dx, dy, r, 0, 0};
             return;
@@ -297,8 +297,9 @@ static void watch(run_ctx *x, const gait_data *d)
         if (com[1] < st->com_min) st->com_min = com[1];
         double dx, dy;
         leg_vector(x, d, l, &dx, &dy);
-        extreme_offer(&st->angle_min, dx, dy, -1);
-        extreme_offer(&st->angle_max, dx, dy, 1);
+        const double r = dy > 0 ? dx / dy : 0;   /* read only where dy > 0 */
+        extreme_offer(&st->angle_min, dx, dy, r, -1);
+        extreme_offer(&st->angle_max, dx, dy, r, 1);
         gait_stride *ss = stride_at(x, st->stride);
         if (ss && d->contact[l].force[1] > ss->leg[l].peak_force_ground)
             ss->leg[l].peak_force_ground = d->contact[l].force[1];
