@@ -528,18 +528,12 @@ void gait_forward_tau(const gait_model *m, gait_data *d, const double *q,
 
 void gait_eval_body(const gait_data *d, int b, double pos[2], double *cosa, double *sina)
 {
-    const gait__work *w = GAIT__W(d);
-    pos[0] = w->b[b].p[0] + w->o[0];
-    pos[1] = w->b[b].p[1] + w->o[1];
-    if (cosa) *cosa = w->b[b].cs[0];
-    if (sina) *sina = w->b[b].cs[1];
+    gait__eval_body(d, b, pos, cosa, sina);
 }
 
 void gait_eval_body_com(const gait_data *d, int b, double pos[2])
 {
-    const gait__work *w = GAIT__W(d);
-    pos[0] = w->b[b].cw[0] + w->o[0];
-    pos[1] = w->b[b].cw[1] + w->o[1];
+    gait__eval_body_com(d, b, pos);
 }
 
 void gait_eval_com(const gait_model *m, const gait_data *d, double pos[2])
@@ -556,7 +550,5 @@ void gait_eval_com(const gait_model *m, const gait_data *d, double pos[2])
 
 void gait_eval_foot(const gait_data *d, int f, double pos[2], double vel[2])
 {
-    const gait__work *w = GAIT__W(d);
-    if (pos) { pos[0] = w->footp[2 * f]; pos[1] = w->footp[2 * f + 1]; }
-    if (vel) { vel[0] = w->footv[2 * f]; vel[1] = w->footv[2 * f + 1]; }
+    gait__eval_foot(d, f, pos, vel);
 }

@@ -158,6 +158,32 @@ typedef struct gait__work {
 
 #define GAIT__W(d) ((gait__work *)(d)->work)
 
+/* gait_eval_body, gait_eval_body_com and gait_eval_foot (gait_engine.h),
+ * inline for the checks a run makes every step (run.c, policy.c), where
+ * the calls were a tenth of the checks' instructions. */
+static inline void gait__eval_body(const gait_data *d, int b, double pos[2], double *cosa, double *sina)
+{
+    const gait__work *w = GAIT__W(d);
+    pos[0] = w->b[b].p[0] + w->o[0];
+    pos[1] = w->b[b].p[1] + w->o[1];
+    if (cosa) *cosa = w->b[b].cs[0];
+    if (sina) *sina = w->b[b].cs[1];
+}
+
+static inline void gait__eval_body_com(const gait_data *d, int b, double pos[2])
+{
+    const gait__work *w = GAIT__W(d);
+    pos[0] = w->b[b].cw[0] + w->o[0];
+    pos[1] = w->b[b].cw[1] + w->o[1];
+}
+
+static inline void gait__eval_foot(const gait_data *d, int f, double pos[2], double vel[2])
+{
+    const gait__work *w = GAIT__W(d);
+    if (pos) { pos[0] = w->footp[2 * f]; pos[1] = w->footp[2 * f + 1]; }
+    if (vel) { vel[0] = w->footv[2 * f]; vel[1] = w->footv[2 * f + 1]; }
+}
+
 int gait__fail(char *err, size_t errlen, const char *fmt, ...);
 
 /* Positions and velocities of every body and foot into the workspace. */

@@ -42,13 +42,13 @@ const char *gait__fall_reason_at(const gait_model *m, const gait_data *d, const 
     const gait_quad_layout *L = &c->lay;
     const double L0 = L->leg_length;
     double p[2], cs, sn;
-    gait_eval_body(d, L->trunk, p, &cs, &sn);
+    gait__eval_body(d, L->trunk, p, &cs, &sn);
     if (p[1] < 0) return "the hip touched the ground";
-    gait_eval_body(d, L->front, p, &cs, &sn);
+    gait__eval_body(d, L->front, p, &cs, &sn);
     if (p[1] < 0) return "the back touched the ground";
     if (p[1] + sn * L->hip_at[GAIT_FORE_LEFT][0] + cs * L->hip_at[GAIT_FORE_LEFT][1] < 0)
         return "the shoulder touched the ground";
-    gait_eval_body_com(d, L->head, p);
+    gait__eval_body_com(d, L->head, p);
     if (p[1] < 0) return "the head touched the ground";
     for (int l = 0; l < GAIT_NLEG; l++) {
         /* A telescoping leg has no stop: one squeezed below half its length
@@ -95,8 +95,10 @@ const char *gait__runaway_reason_at(const gait_model *m, const gait_data *d, int
 {
     if (step_rc == GAIT_EDIVERGED) return "state not finite";
     /* every step of every run: the coordinates in one pass, not body by body */
+    const double *qd = d->qd, limit[2] = {v, w};   /* a length's, an angle's */
+    const unsigned char *angle = m->qangle;
     int beyond = 0;
-    for (int i = 0; i < m->nq; i++) beyond |= fabs(d->qd[i]) > (m->qangle[i] ? w : v);
+    for (int i = 0, n = m->nq; i < n; i++) beyond |= fabs(qd[i]) > limit[angle[i]];
     return beyond ? "speeds beyond any running" : NULL;
 }
 

@@ -62,8 +62,8 @@ static void com_of(const gait_model *m, const gait_data *d, double c[2])
 static void leg_vector(const run_ctx *x, const gait_data *d, int l, double *dx, double *dy)
 {
     double hip[2], foot[2];
-    gait_eval_body(d, x->c->lay.upper[l], hip, NULL, NULL);
-    gait_eval_foot(d, l, foot, NULL);
+    gait__eval_body(d, x->c->lay.upper[l], hip, NULL, NULL);
+    gait__eval_foot(d, l, foot, NULL);
     *dx = foot[0] - hip[0];
     *dy = hip[1] - foot[1];
 }
@@ -90,7 +90,7 @@ static double extreme_angle(gait__leg_extreme *e)
  * tangents dx / dy, which decide alone when they differ by more than
  * 1e-9 (1 + r^2), a billionth of a radian, far beyond atan2's last-bit
  * errors; closer, or with the foot level or above, the angles decide. */
-static void extreme_offer(gait__leg_extreme *e, double dx, double dy, double r, double sign)
+static inline void extreme_offer(gait__leg_extreme *e, double dx, double dy, double r, double sign)
 {
     if (dy > 0 && e->dy > 0) {
         const double band = 1e-9 * (1 + e->r * e->r);
@@ -173,7 +173,7 @@ static void run_contact(void *ctx, const gait_model *m, gait_data *d, int foot, 
             lr->length_rate_touchdown = d->qd[c->lay.slide_q[foot]];
             lr->retracting = before == GAIT_LEG_RETRACT;
             double p[2];
-            gait_eval_foot(d, foot, p, NULL);
+            gait__eval_foot(d, foot, p, NULL);
             lr->swing_depth = fmax(0, x->swing_depth[foot] - x->liftoff_depth[foot]);
             lr->touchdown_depth = fmax(0, -p[1]);
         }
@@ -190,7 +190,7 @@ static void run_contact(void *ctx, const gait_model *m, gait_data *d, int foot, 
         }
         st->active = 0;
         double p[2];
-        gait_eval_foot(d, foot, p, NULL);
+        gait__eval_foot(d, foot, p, NULL);
         x->liftoff_depth[foot] = x->swing_depth[foot] = fmax(0, -p[1]);
         gait_stride *s = stride_at(x, st->stride);
         if (s && s->leg[foot].landed && s->leg[foot].liftoff < 0) {
@@ -240,8 +240,8 @@ static double support_force(const run_ctx *x, const gait_data *d, int l, double 
     const gait_quad_layout *L = &x->c->lay;
     /* The axis is the hip-to-foot line: its cosine from the vertical. */
     double hip[2], foot[2];
-    gait_eval_body(d, L->upper[l], hip, NULL, NULL);
-    gait_eval_foot(d, l, foot, NULL);
+    gait__eval_body(d, L->upper[l], hip, NULL, NULL);
+    gait__eval_foot(d, l, foot, NULL);
     double len = hypot(foot[0] - hip[0], hip[1] - foot[1]);
     double fy = len > 0 ? axial * (hip[1] - foot[1]) / len : 0;
     return fy > 0 ? fy : 0;
@@ -289,7 +289,7 @@ static void watch(run_ctx *x, const gait_data *d)
     for (int l = 0; l < GAIT_NLEG; l++) {
         if (x->c->leg[l].phase != GAIT_LEG_STANCE && !d->contact[l].active) {
             double foot[2];
-            gait_eval_foot(d, l, foot, NULL);
+            gait__eval_foot(d, l, foot, NULL);
             if (-foot[1] > x->swing_depth[l]) x->swing_depth[l] = -foot[1];
         }
         stance_track *st = &x->st[l];
