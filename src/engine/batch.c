@@ -168,7 +168,7 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
     const size_t nq = (size_t)m->nq, nf = (size_t)(m->nfoot ? m->nfoot : 1), L = GAIT__BATCH_MAX;
     b->c.m = m;
     b->c.down = calloc(nf, 1);
-    b->c.fp0 = malloc((L * (6 * nf + 2 + 3 * nq)) * sizeof(double));
+    b->c.fp0 = malloc((L * (8 * nf + 2 + 3 * nq)) * sizeof(double));
     b->g0 = malloc(2 * nf * sizeof *b->g0);
     b->g1 = b->g0 ? b->g0 + nf : NULL;
     b->c.sq = malloc(L * 2 * nq * sizeof *b->c.sq);
@@ -183,6 +183,7 @@ gait_batch *gait_batch_new(const gait_model *m, int width, char *err, size_t err
         c->o1 = c->fv1 + L * 2 * nf;
         c->x1 = c->o1 + L * 2;
         c->tau = c->x1 + L * 2 * nq;
+        c->fend = c->tau + L * nq;
     }
     /* width 0 (the widest): the narrower sets for small groups too */
     for (int j = k; ok && j < NIMPL && b->im->bytes; j++) {
@@ -383,8 +384,21 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         w->o[1] = c->o1[2 * l + 1];
         memcpy(w->footp, c->fp1 + l * 2 * nf, 2 * (size_t)nf * sizeof *w->footp);
         memcpy(w->footv, c->fv1 + l * 2 * nf, 2 * (size_t)nf * sizeof *w->footv);
-        gait__ground_slip(m, dl);
-        gait__ground_forces(m, dl);
+        if (c->fend_ok && !isfinite(dl->ground.friction)) {
+            /* gait__ground_forces at the end from the lanes' forces: no
+             * Coulomb bound, no slip to move an anchor first; the
+             * workspace's body forces are left for the next evaluation,
+             * which takes them again (gait__forward_at) */
+            const double *F = c->fend + l * 2 * nf;
+            for (int f = 0; f < nf; f++) {
+                gait_contact *ct = &dl->contact[f];
+                ct->force[0] = ct->active ? F[2 * f] : 0;
+                ct->force[1] = ct->active ? F[2 * f + 1] : 0;
+            }
+        } else {
+            gait__ground_slip(m, dl);
+            gait__ground_forces(m, dl);
+        }
         /* finish wrote a controlled lane's kinematics (of x1), whole
          * unless poses only */
         const int whole = c->kout[l] && !(c->poses_only && c->energy_ok);

@@ -597,6 +597,17 @@ BFN void BN(finish)(gait__bctx *c)
     }
     BN(kin)(m, &w, out, out + n, 1, c->down);
     c->kin_x1 = 1;
+    /* the feet's forces at the end, as the scalar step leaves them in the
+     * contacts (its body forces go into the workspace, which the next
+     * evaluation clears before it adds its own) */
+    c->fend_ok = GAIT_LANES_GROUND;
+    for (int f = 0; f < nf && c->fend_ok; f++) {
+        if (c->anydown && c->down[f]) BN(ground)(c, &w, f);
+        for (int l = 0; l < c->nl; l++) {
+            c->fend[l * 2 * nf + 2 * f] = c->anydown && c->down[f] ? w.F[2 * f][l] : 0;
+            c->fend[l * 2 * nf + 2 * f + 1] = c->anydown && c->down[f] ? w.F[2 * f + 1][l] : 0;
+        }
+    }
     c->energy_ok = GAIT_LANES_GROUND && c->anyforce;
     if (c->energy_ok) BN(energy)(m, &w, c->energy, c->com[0], c->com[1]);
     if (c->law) {

@@ -25,6 +25,10 @@ typedef struct gait__bctx {
     /* per lane, lane-major: feet at the start, feet and origin at the end,
      * the end state, the last stage's joint forces, the step's work */
     double *fp0, *fp1, *fv1, *o1, *x1, *tau, work[GAIT__BATCH_MAX];
+    /* the feet's ground forces at the end (2 nfoot a lane; fend_ok: taken
+     * over lanes for the feet down in some lane, the others' are 0) */
+    double *fend;
+    int fend_ok;
     int finite[GAIT__BATCH_MAX];
     /* lanes under a controller: its force called (forced, anyforce: some
      * lane's), its kinematics written back (kout); each lane's start time
