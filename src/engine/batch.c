@@ -324,7 +324,7 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         step_limit *lim = &b->lim[l];
         double hc;
         if (bits && nf <= 32 && dl->ground.model == GAIT_GROUND_LINEAR && lim->d == dl && lim->down == bits &&
-            lim->dt == dl->dt && memcmp(&lim->ground, &dl->ground, sizeof lim->ground) == 0) {
+            lim->dt == dl->dt && gait__same_bits(&lim->ground, &dl->ground, sizeof lim->ground / 8)) {
             hc = lim->hc;
         } else {
             hc = fmax(gait__ground_step_limit_at(m, dl, fp), GAIT__CONTACT_SUBSTEPS_MIN * dl->dt);
@@ -370,20 +370,20 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
             en[3 * l + 2] = c->com[1][l];
             enok[l] = 1;
         }
-        memcpy(dl->q, x1, (size_t)nq * sizeof *x1);
-        memcpy(dl->qd, x1 + nq, (size_t)nq * sizeof *x1);
+        gait__copy(dl->q, x1, nq);
+        gait__copy(dl->qd, x1 + nq, nq);
         dl->t = sl[l] >= 0 ? sl[l] : dl->t + hl[l];
         dl->steps++;
         dl->evaluations += 4;
         dl->work_done = dl->work_done + c->work[l];
-        memcpy(dl->tau, c->tau + l * nq, (size_t)nq * sizeof *dl->tau);
+        gait__copy(dl->tau, c->tau + l * nq, nq);
         /* The feet of the end, so that slip and the contact forces are
          * judged there, as the scalar step does; the bodies' kinematics
          * are not written back: the next scalar step computes them. */
         w->o[0] = c->o1[2 * l];
         w->o[1] = c->o1[2 * l + 1];
-        memcpy(w->footp, c->fp1 + l * 2 * nf, 2 * (size_t)nf * sizeof *w->footp);
-        memcpy(w->footv, c->fv1 + l * 2 * nf, 2 * (size_t)nf * sizeof *w->footv);
+        gait__copy(w->footp, c->fp1 + l * 2 * nf, 2 * nf);
+        gait__copy(w->footv, c->fv1 + l * 2 * nf, 2 * nf);
         if (c->fend_ok && !isfinite(dl->ground.friction)) {
             /* gait__ground_forces at the end from the lanes' forces: no
              * Coulomb bound, no slip to move an anchor first; the
@@ -402,7 +402,7 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         /* finish wrote a controlled lane's kinematics (of x1), whole
          * unless poses only */
         const int whole = c->kout[l] && !(c->poses_only && c->energy_ok);
-        if (whole) memcpy(w->kq, x1, 2 * (size_t)nq * sizeof *x1);
+        if (whole) gait__copy(w->kq, x1, 2 * nq);
         w->kin_valid = whole;
         rc[l] = GAIT_OK;
         b->batched++;

@@ -5,11 +5,34 @@
 #ifndef GAIT_BATCH_TYPES_H
 #define GAIT_BATCH_TYPES_H
 
+#include <string.h>
+
 #include "engine/gait_engine.h"
 #include "engine/internal.h"
 #include "engine/lanes.h"
 
 #define GAIT__BATCH_MAX 8
+
+/* A few doubles copied, and compared bit for bit, lane by lane each step:
+ * loops the compiler keeps inline, where a call to the library's memcpy
+ * or memcmp for a lane's 13 coordinates was 2 % of a batched search. */
+static inline void gait__copy(double *restrict dst, const double *restrict src, int n)
+{
+    for (int i = 0; i < n; i++) dst[i] = src[i];
+}
+
+static inline int gait__same_bits(const void *a, const void *b, size_t words)
+{
+    const unsigned char *x = a, *y = b;
+    unsigned long long diff = 0;
+    for (size_t i = 0; i < words; i++) {
+        unsigned long long u, v;
+        memcpy(&u, x + 8 * i, 8);
+        memcpy(&v, y + 8 * i, 8);
+        diff |= u ^ v;
+    }
+    return diff == 0;
+}
 
 /* One group of lanes in flight: what the arithmetic reads and writes. */
 typedef struct gait__bctx {
@@ -63,6 +86,8 @@ typedef struct {
     double dt, hc;
     gait_ground ground;
 } step_limit;
+/* compared word by word (gait__same_bits): no padding at its end */
+_Static_assert(sizeof(gait_ground) % 8 == 0, "gait_ground: a whole number of 8-byte words");
 
 /* The ground's force is taken over lanes where the code outside the hot
  * clones rounds every product on its own, as the lane arithmetic then
