@@ -557,10 +557,10 @@ int gait_batch_report(const gait_batch *b, int i, double *v)
     return 1;
 }
 
-int gait__batch_poses_only(gait_batch *b, int on)
+const unsigned char *gait__batch_poses_only(gait_batch *b, const unsigned char *bodies)
 {
-    const int was = b->c.poses_only;
-    b->c.poses_only = on != 0;
+    const unsigned char *was = b->c.poses_only;
+    b->c.poses_only = bodies;
     return was;
 }
 

@@ -494,13 +494,14 @@ BOUT void BN(eval)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, co
  * as kinematics (dynamics.c) leaves them: what a controlled run reads
  * after the step (gait_eval_*, the energy); with poses, the bodies' poses
  * alone (gait__batch_poses_only). */
-BIN void BN(kin_out)(const gait_model *m, const BN(lwork) *w, int l, gait_data *d, int poses)
+BIN void BN(kin_out)(const gait_model *m, const BN(lwork) *w, int l, gait_data *d, const unsigned char *poses)
 {
     gait__work *dw = GAIT__W(d);
     dw->kin_valid = 0;
     dw->o[0] = w->o[0][l];
     dw->o[1] = w->o[1][l];
     for (int i = 0; i < m->nbody; i++) {
+        if (poses && !poses[i]) continue;
         const BN(lbody) *lb = &w->b[i];
         gait__bodywork *bw = &dw->b[i];
         const gait_joint j = m->body[i].joint;
@@ -629,7 +630,7 @@ BFN void BN(finish)(gait__bctx *c)
         }
         c->o1[2 * l] = w.o[0][l];
         c->o1[2 * l + 1] = w.o[1][l];
-        if (c->kout[l]) BN(kin_out)(m, &w, l, c->lane[l], c->poses_only && c->energy_ok);
+        if (c->kout[l]) BN(kin_out)(m, &w, l, c->lane[l], c->energy_ok ? c->poses_only : NULL);
     }
 }
 

@@ -68,7 +68,7 @@ typedef struct gait__bctx {
     double energy[GAIT__BATCH_MAX];  /* gait__motion_energy there, if energy_ok, */
     double com[2][GAIT__BATCH_MAX];  /* and gait_eval_com */
     int energy_ok;
-    int poses_only;                  /* gait__batch_poses_only */
+    const unsigned char *poses_only; /* gait__batch_poses_only's bodies */
     /* the ground of each lane (gnd: stiffness, damping, dissipation,
      * stiffness_x, damping_x, friction), which law and whether friction
      * bounds; each foot's anchor and contact (nfoot x 8), for the force

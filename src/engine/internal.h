@@ -242,15 +242,17 @@ double gait__motion_energy(const gait_model *m, const gait_data *d);
  * and computed them there (where the build rounds those functions'
  * products on their own); else 0. */
 int gait__batch_energy(const gait_batch *b, int i, double *e, double com[2]);
-/* on = 1: from the next gait_batch_step, a controlled lane whose energy
- * gait__batch_energy hands over gets back the bodies' poses alone (angle,
- * cosine and sine, origin, centre of mass; the feet as always), not their
- * velocities, which only gait__motion_energy reads after a step: for a
- * caller that takes that energy from the batch (gait_run_batch).  Writing
- * every body's velocities into each lane's own workspace, a third of
- * what a step writes back, cost 3 % of a batched search.  The next scalar
- * step of such a lane computes its kinematics again.  Returns the setting
- * it replaces. */
-int gait__batch_poses_only(gait_batch *b, int on);
+/* bodies (nbody flags) not NULL: from the next gait_batch_step, a
+ * controlled lane whose energy gait__batch_energy hands over gets back
+ * the poses (angle, cosine and sine, origin, centre of mass) of the
+ * flagged bodies alone, the feet as always, and no velocities, which only
+ * gait__motion_energy reads after a step: for a caller that takes that
+ * energy from the batch and reads no other body (gait_run_batch: the
+ * trunk, back, head and upper legs its checks look at).  Writing every
+ * body's velocities into each lane's own workspace cost 3 % of a batched
+ * search.  The next scalar step of such a lane computes its kinematics
+ * again.  NULL: the whole kinematics, as the scalar step leaves them.
+ * bodies must outlive the setting; returns the one it replaces. */
+const unsigned char *gait__batch_poses_only(gait_batch *b, const unsigned char *bodies);
 
 #endif

@@ -478,12 +478,18 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
     for (int i = 0; i < n; i++)
         if (!d[i] || d[i]->m != m) return GAIT_EINVAL;
     const int W = gait_batch_width(b);
-    /* every velocity read after a step is the energy the batch hands over */
-    const int poses_was = gait__batch_poses_only(b, 1);
     gait_run_state *s = malloc((size_t)n * sizeof *s);
     gait_data **live = malloc((size_t)W * sizeof *live);
     int *idx = malloc(2 * (size_t)W * sizeof *idx), rc = GAIT_OK;
-    if (!s || !live || !idx) { rc = GAIT_ENOMEM; goto out; }
+    /* After a step the checks read these bodies' poses (gait__fall_reason_at,
+     * the watch's legs), every velocity they need is the energy the batch
+     * hands over; every run's layout is the model's. */
+    unsigned char *read = calloc((size_t)m->nbody, 1);
+    const unsigned char *poses_was = read ? gait__batch_poses_only(b, read) : NULL;
+    if (!s || !live || !idx || !read) { rc = GAIT_ENOMEM; goto out; }
+    const gait_quad_layout *L = &c[0]->lay;
+    read[L->trunk] = read[L->front] = read[L->head] = 1;
+    for (int l = 0; l < GAIT_NLEG; l++) read[L->upper[l]] = 1;
     int *src = idx + W, k = 0, next = 0;
     for (;;) {
         while (k < W && next < n) {
@@ -511,7 +517,8 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
         k = kk;
     }
 out:
-    gait__batch_poses_only(b, poses_was);
+    if (read) gait__batch_poses_only(b, poses_was);
+    free(read);
     free(s);
     free(live);
     free(idx);
