@@ -534,7 +534,8 @@ BFN void BN(begin)(gait__bctx *c)
     int same = c->kin_x1 && c->nl == c->kin_nl;
     for (int l = 0; same && l < c->nl; l++) {
         const double *x1 = c->x1 + l * 2 * nq;
-        same = gait__same_bits(c->lane[l]->q, x1, (size_t)nq) && gait__same_bits(c->lane[l]->qd, x1 + nq, (size_t)nq);
+        same = memcmp(c->lane[l]->q, x1, (size_t)nq * sizeof *x1) == 0 &&
+               memcmp(c->lane[l]->qd, x1 + nq, (size_t)nq * sizeof *x1) == 0;
     }
     if (same) {
         for (int i = 0; i < 2 * nq; i++) w.x0[i] = w.x1[i];
