@@ -558,6 +558,10 @@ end)
 -- whole call's CPU time, which adds the rerun of the best (one scalar run,
 -- a twentieth of a twenty-generation search's), is noted.  The two must
 -- find the same best candidate and cost (tests/batch.lua checks it too).
+-- Each side is rated by its fastest repetition: on this shared machine
+-- the same search's CPU time ranged 1.60-3.00 s within one run, the
+-- neighbours' load adding to it, never taking from it, so the least is
+-- the code's own time; the medians' ratio is printed beside it.
 section("9. Batched search: 30-stride horse_small trots per second, one thread, with and without the batch", function()
   local a = gait.animal "horse_small"
   local params = { gain = { 0.9 * a.trot.gain, 1.1 * a.trot.gain }, hip_target = { 0.9 * a.trot.hip_target, 1.1 * a.trot.hip_target } }
@@ -571,7 +575,7 @@ section("9. Batched search: 30-stride horse_small trots per second, one thread, 
     return s.cpu_time, B.cpu() - c0, s
   end
   local ts, tb, ws, wb, ss, sb = {}, {}, {}, {}, nil, nil
-  for r = 1, math.max(1, reps // 2) do
+  for r = 1, reps do
     ts[r], ws[r], ss = one(false)
     tb[r], wb[r], sb = one(true)
   end
@@ -579,7 +583,7 @@ section("9. Batched search: 30-stride horse_small trots per second, one thread, 
   local same = ss.cost == sb.cost
   for k, v in pairs(ss.params) do same = same and sb.params[k] == v end
   if not same then results.deterministic = false end
-  local rs, rb = P / median(ts), P / median(tb)
+  local rs, rb = P / math.min(table.unpack(ts)), P / math.min(table.unpack(tb))
   results.lines = {
     string.format("batched search evaluations/s on one thread  %.3g", rb),
     string.format("batched search speed-up over one by one  %.2fx", rb / rs),
@@ -589,7 +593,8 @@ section("9. Batched search: 30-stride horse_small trots per second, one thread, 
       string.format("CPU time %s s; with the best's rerun %s s", spread(ts, 1), spread(ws, 1)) },
     { "in a batch's lanes", fmt_si(rb, 3), "eval/s",
       string.format("%d lanes; CPU time %s s; with the best's rerun %s s", B.widths()[1], spread(tb, 1), spread(wb, 1)) },
-    { "  whole calls, rerun included", string.format("%.2f", median(ws) / median(wb)), "x", "" },
+    { "  whole calls, rerun included", string.format("%.2f", math.min(table.unpack(ws)) / math.min(table.unpack(wb))), "x", "" },
+    { "  medians' ratio", string.format("%.2f", median(ts) / median(tb)), "x", "the scoring's CPU time, every repetition's median" },
     { "same best candidate and cost", same and "yes" or "NO", "", string.format("cost %.6g", sb.cost) },
     { "target: 2.5x one by one", rb / rs >= 2.5 and "met" or "NOT met", "",
       string.format("%.3gx; %s", rb / rs, pinned and ("pinned to CPU " .. cpus[1]) or "not pinned") },
