@@ -110,6 +110,31 @@ T.test("lanes on different grounds (Hunt-Crossley, sliding friction, none) equal
   end
 end)
 
+-- The feet's forces a batched step leaves in the contacts (over lanes where
+-- the ground has no Coulomb bound, per lane by ground.c where it has) are
+-- what gait__ground_forces gives at the state reached, on every ground
+-- above, after every step; the state's hash does not see them.
+T.test("after every batched step each lane's contact forces are ground.c's at its state", function()
+  local g0 = gait.animal("horse_large").ground
+  local kinds = {
+    { model = "hunt-crossley", stiffness = g0.stiffness, dissipation = 0.8, friction = 0.7 },
+    { stiffness = g0.stiffness, damping = g0.damping, friction = 0.15 },
+    { stiffness = 0.6 * g0.stiffness, damping = 1.3 * g0.damping, stiffness_x = 0.3 * g0.stiffness },
+    { model = "hunt-crossley", stiffness = 1.5 * g0.stiffness, dissipation = 0.3 },
+    true,
+  }
+  local st, gr = {}, {}
+  for k = 1, 10 do
+    st[k] = states[k]
+    gr[k] = kinds[(k - 1) % #kinds + 1]
+  end
+  for _, w in ipairs(widths) do
+    local r = B.batch(m, { states = st, grounds = gr, steps = 4000, width = w, check_forces = true })
+    T.equal(r.forces_checked, 4000 * 10 * 4, "every lane's four feet after every step")
+    T.equal(r.forces_differ, 0, string.format("width %d: forces that differ from ground.c's", w))
+  end
+end)
+
 T.test("the trajectories, hashed every 0.1 s, do not depend on the width", function()
   local r1 = B.batch(m, { states = states, grounds = grounds, duration = 3, checkpoints = 30, width = 1 })
   for _, w in ipairs(widths) do

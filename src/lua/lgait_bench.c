@@ -53,6 +53,7 @@
 #include <time.h>
 
 #include "lua/lgait.h"
+#include "engine/internal.h"   /* gait__ground_forces: the check_forces comparison */
 
 static double clock_s(clockid_t id)
 {
@@ -286,12 +287,28 @@ static int b_batch(lua_State *L)
         rc[i] = GAIT_OK;
         traj[i] = FNV_OFFSET;
     }
+    lua_getfield(L, 2, "check_forces");
+    const int check_forces = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    long forces_checked = 0, forces_differ = 0;
+    double *fsave = lua_newuserdatauv(L, 2 * (size_t)(m->nfoot ? m->nfoot : 1) * sizeof *fsave, 0);
     double s = 0, c = 0;
     if (nstep > 0) {
-        /* gait_step on each, nstep times, through the batch */
+        /* gait_step on each, nstep times, through the batch; with
+         * check_forces (untimed use), every lane's contact forces after
+         * each step against gait__ground_forces at the state it reached */
         double c1 = cpu(), t1 = now();
-        for (lua_Integer k = 0; k < nstep && !lgait_interrupted; k++)
+        for (lua_Integer k = 0; k < nstep && !lgait_interrupted; k++) {
             if (gait_batch_step(batch, d, n, rc) != GAIT_OK) break;
+            for (int i = 0; check_forces && i < n; i++) {
+                const int nf = m->nfoot;
+                for (int j = 0; j < nf; j++) memcpy(fsave + 2 * j, d[i]->contact[j].force, 2 * sizeof *fsave);
+                gait__ground_forces(m, d[i]);
+                for (int j = 0; j < nf; j++)
+                    forces_differ += memcmp(fsave + 2 * j, d[i]->contact[j].force, 2 * sizeof *fsave) != 0;
+                forces_checked += nf;
+            }
+        }
         s = now() - t1;
         c = cpu() - c1;
         chunks = 0;
@@ -320,6 +337,10 @@ static int b_batch(lua_State *L)
     lua_pushinteger(L, nb); lua_setfield(L, -2, "batched");
     lua_pushinteger(L, ns); lua_setfield(L, -2, "scalar");
     lua_pushinteger(L, nm); lua_setfield(L, -2, "mixed");
+    if (check_forces) {
+        lua_pushinteger(L, forces_checked); lua_setfield(L, -2, "forces_checked");
+        lua_pushinteger(L, forces_differ); lua_setfield(L, -2, "forces_differ");
+    }
     const char *keys[6] = {"hashes", "steps", "events", "evaluations", "status", "trajectories"};
     for (int k = 0; k < 6; k++) {
         lua_createtable(L, n, 0);
