@@ -46,8 +46,14 @@ typedef struct {
     /* The run whose numbers each lane holds and the step it was at
      * (prepare_runs): a run's parameters and layout stay as they are
      * from its start to its end, so a lane that goes on with the same run
-     * one step on has only its discrete state written again.  NULL: the
-     * lane was written for a bare controller, or never. */
+     * one step on has only its discrete state written again.  A run
+     * state's address may come back for another run in a later call of
+     * gait_run_batch: the lanes its runs take are all written whole at
+     * that call's first step (every run at step 0, which no kept step
+     * precedes), and from then on each lane's key is its run's of the
+     * step before, so only a padding lane (lane 0 repeated, its results
+     * never read) can keep an older call's key.  NULL: the lane was
+     * written for a bare controller, or never. */
     const gait_run_state *run[LW];
     long step[LW];
 } lane_block;
