@@ -76,22 +76,31 @@ T.test("each lane's 10 s of a dropped quadruped equals the scalar run's, bit for
   T.less(N, events, "the lanes on the ground have contact events")
 end)
 
--- The ground's force over lanes (batch_lanes.h, where the build rounds
--- ground.c's products on their own): lanes on the Hunt-Crossley law, on
--- friction low enough to slide, and on the plain ground, in one batch.
-T.test("lanes on different grounds (Hunt-Crossley, sliding friction, none) equal their scalar runs", function()
+-- Ten of the dropped starts on five grounds: the Hunt-Crossley law with
+-- friction and without, friction low enough to slide, a soft ground with
+-- its own horizontal spring, and the model's (true).
+local function mixed_grounds()
   local g0 = gait.animal("horse_large").ground
   local kinds = {
     { model = "hunt-crossley", stiffness = g0.stiffness, dissipation = 0.8, friction = 0.7 },
     { stiffness = g0.stiffness, damping = g0.damping, friction = 0.15 },
     { stiffness = 0.6 * g0.stiffness, damping = 1.3 * g0.damping, stiffness_x = 0.3 * g0.stiffness },
     { model = "hunt-crossley", stiffness = 1.5 * g0.stiffness, dissipation = 0.3 },
+    true,
   }
   local st, gr = {}, {}
   for k = 1, 10 do
     st[k] = states[k]
-    gr[k] = k % 5 == 0 or kinds[(k - 1) % 5 + 1]
+    gr[k] = kinds[(k - 1) % #kinds + 1]
   end
+  return st, gr
+end
+
+-- The ground's force over lanes (batch_lanes.h, where the build rounds
+-- ground.c's products on their own): lanes on the Hunt-Crossley law, on
+-- friction low enough to slide, and on the plain ground, in one batch.
+T.test("lanes on different grounds (Hunt-Crossley, sliding friction, none) equal their scalar runs", function()
+  local st, gr = mixed_grounds()
   local ref = {}
   for k = 1, #st do
     local o = { state = st[k], duration = 3 }
@@ -115,19 +124,7 @@ end)
 -- what gait__ground_forces gives at the state reached, on every ground
 -- above, after every step; the state's hash does not see them.
 T.test("after every batched step each lane's contact forces are ground.c's at its state", function()
-  local g0 = gait.animal("horse_large").ground
-  local kinds = {
-    { model = "hunt-crossley", stiffness = g0.stiffness, dissipation = 0.8, friction = 0.7 },
-    { stiffness = g0.stiffness, damping = g0.damping, friction = 0.15 },
-    { stiffness = 0.6 * g0.stiffness, damping = 1.3 * g0.damping, stiffness_x = 0.3 * g0.stiffness },
-    { model = "hunt-crossley", stiffness = 1.5 * g0.stiffness, dissipation = 0.3 },
-    true,
-  }
-  local st, gr = {}, {}
-  for k = 1, 10 do
-    st[k] = states[k]
-    gr[k] = kinds[(k - 1) % #kinds + 1]
-  end
+  local st, gr = mixed_grounds()
   for _, w in ipairs(widths) do
     local r = B.batch(m, { states = st, grounds = gr, steps = 4000, width = w, check_forces = true })
     T.equal(r.forces_checked, 4000 * 10 * 4, "every lane's four feet after every step")
