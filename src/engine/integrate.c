@@ -139,7 +139,7 @@ typedef struct {
     int which;
 } locate_ctx;
 
-/* The event location's trials keep none but the step's own (RK4): */
+/* A step's event location starts with no trial kept. */
 static void trials_begin(gait__work *w)
 {
     w->ntrial = w->trial_next = 0;
