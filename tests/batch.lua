@@ -216,6 +216,28 @@ T.test("controlled runs on a batch equal gait_run alone, bit for bit, at every w
   end
 end)
 
+-- gait_run_batch gives its lanes to the runs that have taken the fewest
+-- steps, so that runs of like length end together: one run more than the
+-- width, all alike, take about (W + 1) / W of a run's steps in group
+-- steps, where filling the lanes in the runs' order took two runs'
+-- lengths (the last run alone after the first W).  Each is still
+-- gait_run's to the last bit.
+T.test("a batch's runs are kept level: one run more than its lanes takes not two runs' length", function()
+  local ref = B.runs(gm, "trot", P, { starts = { starts[1] }, strides = 5, dt = goat.dt, batch = false }).lanes[1]
+  T.equal(ref.status, "ok", "the goat's trot runs its 5 strides")
+  for _, w in ipairs(widths) do
+    if w > 1 then
+      local like = {}
+      for k = 1, w + 1 do like[k] = starts[1] end
+      local r = B.runs(gm, "trot", P, { starts = like, strides = 5, dt = goat.dt, width = w })
+      for k = 1, w + 1 do T.equal(r.lanes[k].hash, ref.hash, "width " .. w .. ", run " .. k .. ": gait_run's") end
+      T.less(r.groups, 1.75 * ref.steps, string.format("width %d: %d group steps for %d runs of %d steps",
+        w, r.groups, w + 1, ref.steps))
+      T.less((w + 1) * ref.steps, r.groups * w + 1, "width " .. w .. ": no more lanes a group step than the width")
+    end
+  end
+end)
+
 -- gait.search evaluates a generation's candidates in the lanes of a batch
 -- per thread (gait_evaluator_group): the same costs to the last bit as
 -- one by one (batch = false), so the same best candidate, cost and

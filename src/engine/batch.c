@@ -122,7 +122,7 @@ struct gait_batch {
     int gcap;
     size_t lawcap;                 /* bytes of c.law_block */
     step_limit lim[GAIT__BATCH_MAX];
-    long batched, scalar, mixed;
+    long batched, scalar, mixed, groups;
 };
 
 void gait_batch_free(gait_batch *b)
@@ -215,11 +215,12 @@ int gait_batch_width(const gait_batch *b) { return b->im->width; }
 const char *gait_batch_isa(const gait_batch *b) { return b->im->isa; }
 gait_lanes_isa gait_batch_lane_set(const gait_batch *b) { return b->im->id; }
 
-void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *mixed)
+void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *mixed, long *groups)
 {
     if (batched) *batched = b->batched;
     if (scalar) *scalar = b->scalar;
     if (mixed) *mixed = b->mixed;
+    if (groups) *groups = b->groups;
 }
 
 static int guarded(const gait_data *d) { return d->control.guard && d->control.nguard > 0; }
@@ -261,6 +262,7 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
         c->kin_x1 = 0;   /* the end kinematics are in the other set's workspace */
     }
     c->nl = n;
+    b->groups++;
     c->anydown = 0;
     c->anyforce = 0;
     c->law = d[0]->control.force ? d[0]->control.lanes : NULL;

@@ -345,9 +345,10 @@ int gait_batch_width(const gait_batch *b);
  * set (what a gait_lane_force is called with). */
 const char *gait_batch_isa(const gait_batch *b);
 gait_lanes_isa gait_batch_lane_set(const gait_batch *b);
-/* Lane steps taken by the vectors and by the scalar step so far, and the
- * group steps in which some lanes went each way (any may be NULL). */
-void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *mixed);
+/* Lane steps taken by the vectors and by the scalar step so far, the
+ * group steps in which some lanes went each way, and the group steps (one
+ * step of the lane arithmetic, up to a width of lanes); any may be NULL. */
+void gait_batch_counts(const gait_batch *b, long *batched, long *scalar, long *mixed, long *groups);
 
 /* gait_step on each of d[0..n-1] (distinct data of the batch's model, else
  * GAIT_EINVAL and nothing stepped); rc (may be NULL) gets each one's

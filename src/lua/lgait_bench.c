@@ -226,7 +226,8 @@ static int b_run(lua_State *L)
  * that many gait_batch_step calls instead), dt, width
  * (0: the widest).  Every state is advanced to duration by one batch (a
  * passive run, as run's).  Returns { width =, isa =, seconds =,
- * cpu_seconds =, batched =, scalar =, hashes = {...}, steps = {...},
+ * cpu_seconds =, batched =, scalar =, mixed =, groups = (gait_batch_counts),
+ * hashes = {...}, steps = {...},
  * events = {...}, evaluations = {...}, status = {...} }. */
 static int b_batch(lua_State *L)
 {
@@ -327,8 +328,8 @@ static int b_batch(lua_State *L)
         }
         if (bad) break;  /* a failed lane would be stepped again */
     }
-    long nb, ns, nm;
-    gait_batch_counts(batch, &nb, &ns, &nm);
+    long nb, ns, nm, ng;
+    gait_batch_counts(batch, &nb, &ns, &nm, &ng);
     lua_createtable(L, 0, 12);
     lua_pushinteger(L, gait_batch_width(batch)); lua_setfield(L, -2, "width");
     lua_pushstring(L, gait_batch_isa(batch)); lua_setfield(L, -2, "isa");
@@ -337,6 +338,7 @@ static int b_batch(lua_State *L)
     lua_pushinteger(L, nb); lua_setfield(L, -2, "batched");
     lua_pushinteger(L, ns); lua_setfield(L, -2, "scalar");
     lua_pushinteger(L, nm); lua_setfield(L, -2, "mixed");
+    lua_pushinteger(L, ng); lua_setfield(L, -2, "groups");
     if (check_forces) {
         lua_pushinteger(L, forces_checked); lua_setfield(L, -2, "forces_checked");
         lua_pushinteger(L, forces_differ); lua_setfield(L, -2, "forces_differ");
@@ -362,7 +364,8 @@ static int b_batch(lua_State *L)
  * {speed =, height =, vy =}: one run each, from gait_controller_start),
  * strides, settle, dt, width (0: the widest), batch (false: gait_run on
  * each in turn instead of gait_run_batch).  Returns { width =, isa =,
- * seconds =, cpu_seconds =, batched =, scalar =, mixed =, lanes = { {
+ * seconds =, cpu_seconds =, batched =, scalar =, mixed =, groups = (gait_batch_counts),
+ * lanes = { {
  * hash =, status =, reason =, strides =, steps =, events =, time = }, ... } }. */
 static int b_runs(lua_State *L)
 {
@@ -422,8 +425,8 @@ static int b_runs(lua_State *L)
     for (int i = 0; !batched && i < n && rc == GAIT_OK; i++) rc = gait_run(m, d[i], &c[i], &o, &r[i]);
     const double s = now() - t1, cs = cpu() - c1;
     if (rc != GAIT_OK) return luaL_error(L, "gait._bench.runs: run failed (%d)", rc);
-    long nb, ns, nm;
-    gait_batch_counts(batch, &nb, &ns, &nm);
+    long nb, ns, nm, ng;
+    gait_batch_counts(batch, &nb, &ns, &nm, &ng);
     lua_createtable(L, 0, 8);
     lua_pushinteger(L, batched ? gait_batch_width(batch) : 1); lua_setfield(L, -2, "width");
     lua_pushstring(L, batched ? gait_batch_isa(batch) : "gait_run"); lua_setfield(L, -2, "isa");
@@ -432,6 +435,7 @@ static int b_runs(lua_State *L)
     lua_pushinteger(L, nb); lua_setfield(L, -2, "batched");
     lua_pushinteger(L, ns); lua_setfield(L, -2, "scalar");
     lua_pushinteger(L, nm); lua_setfield(L, -2, "mixed");
+    lua_pushinteger(L, ng); lua_setfield(L, -2, "groups");
     lua_createtable(L, n, 0);
     for (int i = 0; i < n; i++) {
         uint64_t h = state_hash(m, d[i]);
