@@ -143,36 +143,32 @@ int gait_run_to_section(const gait_model *m, gait_data *d, gait_controller *c, g
     }
 }
 
-/* gait_run_to_section on each of r[0..n-1], stepped together on b a batch
- * width at a time (a finished run's lane goes to the next waiting): res[i]
- * its result.  live, slot, rc: scratch of b's width.  GAIT_OK, or
- * GAIT_EINVAL when the batch refuses the data. */
-static int sections_batch(gait_batch *b, section_run *r, int n, int *res, gait_data **live, int *slot, int *rc)
+/* gait_run_to_section on each of r[0..n-1], stepped together on b, the
+ * lanes given by plan (n runs, b's width): res[i] its result.  live, rc:
+ * scratch of b's width.  GAIT_OK, or GAIT_EINVAL when the batch refuses
+ * the data. */
+static int sections_batch(gait_batch *b, gait__batch_plan *plan, section_run *r, int n, int *res, gait_data **live,
+                          int *rc)
 {
-    const int W = gait_batch_width(b);
-    int next = 0, k = 0;
-    for (;;) {
-        while (k < W && next < n) {
-            if (r[next].hits >= r[next].returns) res[next] = 0;
-            else slot[k++] = next;
-            next++;
-        }
-        if (!k) return GAIT_OK;
+    gait__plan_start(plan);
+    for (int i = 0; i < n; i++) {
+        if (r[i].hits >= r[i].returns) res[i] = 0;
+        else gait__plan_add(plan, i, r[i].d);
+    }
+    for (int k; (k = gait__plan_group(plan)) > 0;) {
         for (int j = 0; j < k; j++) {
-            section_run *rj = &r[slot[j]];
+            section_run *rj = &r[plan->slot[j]];
             gait_controller_prestep(rj->c, rj->m, rj->d);
             live[j] = rj->d;
             rc[j] = GAIT_ENOMEM;   /* unless the batch steps it */
         }
         if (gait_batch_step(b, live, k, rc) == GAIT_EINVAL) return GAIT_EINVAL;
-        int kk = 0;
         for (int j = 0; j < k; j++) {
-            const int v = section_after(&r[slot[j]], rc[j]);
-            if (v >= 0) res[slot[j]] = v;
-            else slot[kk++] = slot[j];
+            const int v = section_after(&r[plan->slot[j]], rc[j]);
+            if (v >= 0) { res[plan->slot[j]] = v; gait__plan_end(plan, j); }
         }
-        k = kk;
     }
+    return GAIT_OK;
 }
 
 static const char *const leg_name[GAIT_NLEG] = {"hind_left", "hind_right", "fore_left", "fore_right"};
@@ -274,8 +270,9 @@ typedef struct {
     gait_data **d;
     gait_controller *c;
     section_run *r;
-    int *res, *slot, *rc;
+    int *res, *rc;
     gait_data **live;
+    gait__batch_plan plan;
 } quad_many;
 
 static void quad_many_free(quad_many *q)
@@ -286,6 +283,7 @@ static void quad_many_free(quad_many *q)
     free(q->r);
     free(q->res);
     free(q->live);
+    gait__plan_free(&q->plan);
     gait_batch_free(q->b);
     memset(q, 0, sizeof *q);
 }
@@ -299,12 +297,13 @@ static int quad_many_new(quad_many *q, const quad_worker *w, const gait_cycle_op
     q->d = calloc(k, sizeof *q->d);
     q->c = calloc(k, sizeof *q->c);
     q->r = calloc(k, sizeof *q->r);
-    q->res = malloc(3 * k * sizeof *q->res);
+    q->res = malloc(2 * k * sizeof *q->res);
     q->live = malloc(k * sizeof *q->live);
     char why[160];
-    if (!q->d || !q->c || !q->r || !q->res || !q->live || !(q->b = gait_batch_new(w->m, 0, why, sizeof why))) return 1;
-    q->slot = q->res + k;
-    q->rc = q->slot + k;
+    if (!q->d || !q->c || !q->r || !q->res || !q->live || !(q->b = gait_batch_new(w->m, 0, why, sizeof why)) ||
+        gait__plan_init(&q->plan, cap, gait_batch_width(q->b)))
+        return 1;
+    q->rc = q->res + k;
     for (int i = 0; i < cap; i++) {
         if (!(q->d[i] = gait_data_new(w->m))) return 1;
         q->d[i]->interrupt = w->d->interrupt;
@@ -333,7 +332,7 @@ static int quad_map_many(void *ctx, int count, const double *x, double *px, int 
         section_begin(&q->r[i], m, d, c, s->section, w->returns, tmax, w->pitch_limit,
                       reason + (size_t)i * reasonlen, reasonlen);
     }
-    int rc = sections_batch(q->b, q->r, count, q->res, q->live, q->slot, q->rc);
+    int rc = sections_batch(q->b, &q->plan, q->r, count, q->res, q->live, q->rc);
     if (rc) return rc;
     for (int i = 0; i < count; i++) {
         char *why = reason + (size_t)i * reasonlen;

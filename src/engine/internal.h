@@ -255,4 +255,32 @@ int gait__batch_energy(const gait_batch *b, int i, double *e, double com[2]);
  * bodies must outlive the setting; returns the one it replaces. */
 const unsigned char *gait__batch_poses_only(gait_batch *b, const unsigned char *bodies);
 
+/* Which runs a batch's lanes step when runs of unlike length share them
+ * (batch_plan.c): the runs under way that have taken the fewest steps,
+ * chosen again every GAIT__PLAN_SLICE group steps and when a run ends; a
+ * run that stays keeps its lane.  Use: init (cap runs, the batch's width),
+ * start, add each run that is under way with its data, then while
+ * gait__plan_group gives k > 0 lanes, step the data of slot[0..k-1] as
+ * lanes 0..k-1 and after the step end (gait__plan_end) each lane whose
+ * run is done. */
+#define GAIT__PLAN_SLICE 1024
+
+typedef struct gait__batch_plan {
+    int cap, width;
+    int *slot, k;                /* the group: the run in each lane */
+    int *live, nlive;            /* the runs under way (added, not ended) */
+    long *base;                  /* cap: each run's d->steps when added */
+    const gait_data **d;         /* cap */
+    unsigned char *state;        /* cap: waiting, in the group, ended */
+    long since;                  /* group steps given */
+    int ended;                   /* some run ended since the last group */
+} gait__batch_plan;
+
+int gait__plan_init(gait__batch_plan *p, int cap, int width);
+void gait__plan_free(gait__batch_plan *p);
+void gait__plan_start(gait__batch_plan *p);
+void gait__plan_add(gait__batch_plan *p, int i, const gait_data *d);
+int gait__plan_group(gait__batch_plan *p);
+void gait__plan_end(gait__batch_plan *p, int j);
+
 #endif

@@ -466,62 +466,9 @@ int gait_run(const gait_model *m, gait_data *d, gait_controller *c,
     return GAIT_OK;
 }
 
-/* gait_run_batch's lanes go to the runs under way that have taken the
- * fewest steps, chosen again every RUN_SLICE steps and when a run ends.
- * Filled in the runs' order, the lanes left a generation's last runs
- * alone in a narrow lane set for a whole run's length (19 long runs of 24
- * on 8 lanes: the last 3); kept level, runs of like length end together.
- * Within a slice the group keeps its lanes, so that its end kinematics
- * serve its next step; the change of group, one step that takes its
- * start kinematics again, comes once in a thousand. */
-enum { RUN_SLICE = 1024 };
-
-/* The run under way and not in the group that has taken the fewest steps
- * (of equals the first in live), or -1. */
-static int least_stepped(const gait_run_state *s, const int *live, int nlive, const unsigned char *in)
-{
-    int best = -1;
-    for (int j = 0; j < nlive; j++) {
-        const int i = live[j];
-        if (!in[i] && (best < 0 || s[i].n < s[best].n)) best = i;
-    }
-    return best;
-}
-
-/* Whether run i is among the first `size` of the runs under way by steps
- * taken, in least_stepped's order. */
-static int among_least(const gait_run_state *s, const int *live, int nlive, int i, int size)
-{
-    int before = 0, past = 0;
-    for (int j = 0; j < nlive; j++) {
-        const int o = live[j];
-        if (o == i) past = 1;
-        else before += past ? s[o].n < s[i].n : s[o].n <= s[i].n;
-    }
-    return before < size;
-}
-
-/* The group slot[0..*k-1] (in[] marks its runs) filled to min(W, nlive):
- * empty lanes (slot -1) and then new ones take the least stepped of the
- * others; with every run under way in it, its empty lanes close up. */
-static void fill_group(const gait_run_state *s, const int *live, int nlive, int *slot, int *k, int W,
-                       unsigned char *in)
-{
-    for (int j = 0; j < W; j++) {
-        if (j < *k && slot[j] >= 0) continue;
-        const int i = least_stepped(s, live, nlive, in);
-        if (i < 0) break;
-        slot[j] = i;
-        in[i] = 1;
-        if (j >= *k) *k = j + 1;
-    }
-    int kk = 0;
-    for (int j = 0; j < *k; j++)
-        if (slot[j] >= 0) slot[kk++] = slot[j];
-    *k = kk;
-}
-
-/* Each run sees the steps gait_run would take, and no more. */
+/* The lanes go to the runs that have taken the fewest steps (batch_plan.c),
+ * so that a generation's runs of like length end together.  Each run sees
+ * the steps gait_run would take, and no more. */
 int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait_controller *const *c,
                    const gait_run_opts *o, gait_run_result *const *r, int n)
 {
@@ -529,63 +476,48 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
     for (int i = 0; i < n; i++)
         if (!d[i] || d[i]->m != m) return GAIT_EINVAL;
     const int W = gait_batch_width(b);
+    gait__batch_plan plan;
+    if (gait__plan_init(&plan, n, W)) return GAIT_ENOMEM;
     gait_run_state *s = malloc((size_t)n * sizeof *s);
     gait_data **lane = malloc((size_t)W * sizeof *lane);
-    int *slot = malloc((2 * (size_t)W + (size_t)n) * sizeof *slot), rc = GAIT_OK;
-    unsigned char *in = calloc((size_t)n, 1);
+    int *src = malloc((size_t)W * sizeof *src), rc = GAIT_OK;
     /* After a step the checks read these bodies' poses (gait__fall_reason_at,
      * the watch's legs), every velocity they need is the energy the batch
      * hands over; every run's layout is the model's. */
     unsigned char *read = calloc((size_t)m->nbody, 1);
     const unsigned char *poses_was = read ? gait__batch_poses_only(b, read) : NULL;
-    if (!s || !lane || !slot || !in || !read) { rc = GAIT_ENOMEM; goto out; }
+    if (!s || !lane || !src || !read) { rc = GAIT_ENOMEM; goto out; }
     const gait_quad_layout *L = &c[0]->lay;
     read[L->trunk] = read[L->front] = read[L->head] = 1;
     for (int l = 0; l < GAIT_NLEG; l++) read[L->upper[l]] = 1;
-    int *src = slot + W, *live = src + W, nlive = 0, k = 0;
+    gait__plan_start(&plan);
     for (int i = 0; i < n; i++) {
         if (gait_run_begin(&s[i], m, d[i], c[i], o, r[i])) gait_run_end(&s[i]);
-        else live[nlive++] = i;
+        else gait__plan_add(&plan, i, d[i]);
     }
-    for (long since = 0; nlive > 0; since++) {
-        if (since % RUN_SLICE == 0 && nlive > W) {
-            for (int j = 0; j < k; j++)
-                if (!among_least(s, live, nlive, slot[j], W)) { in[slot[j]] = 0; slot[j] = -1; }
-        }
-        fill_group(s, live, nlive, slot, &k, W, in);
+    for (int k; (k = gait__plan_group(&plan)) > 0;) {
         for (int j = 0; j < k; j++) {
-            gait_run_before_step(&s[slot[j]]);
-            lane[j] = d[slot[j]];
+            gait_run_before_step(&s[plan.slot[j]]);
+            lane[j] = d[plan.slot[j]];
             src[j] = GAIT_ENOMEM;   /* unless the batch steps it */
         }
         if (gait_batch_step(b, lane, k, src) == GAIT_EINVAL) { rc = GAIT_EINVAL; break; }
-        int ended = 0;
         for (int j = 0; j < k; j++) {
-            gait_run_state *x = &s[slot[j]];
+            gait_run_state *x = &s[plan.slot[j]];
             int done;
             /* the lane law's report is gait_controller_positive_power's */
             x->power_given = gait_batch_report(b, j, &x->power_next);
             x->energy_given = gait__batch_energy(b, j, &x->energy_next, x->com_next);
             if (gait_run_after_step(x, src[j], &done) != GAIT_OK) { rc = GAIT_ENOMEM; goto out; }
-            if (!done) continue;
-            gait_run_end(x);
-            in[slot[j]] = 0;
-            slot[j] = -1;
-            ended = 1;
-        }
-        if (ended) {
-            int kept = 0;
-            for (int j = 0; j < nlive; j++)
-                if (!s[live[j]].done) live[kept++] = live[j];
-            nlive = kept;
+            if (done) { gait_run_end(x); gait__plan_end(&plan, j); }
         }
     }
 out:
     if (read) gait__batch_poses_only(b, poses_was);
     free(read);
-    free(in);
     free(s);
     free(lane);
-    free(slot);
+    free(src);
+    gait__plan_free(&plan);
     return rc;
 }
