@@ -216,6 +216,22 @@ T.test("controlled runs on a batch equal gait_run alone, bit for bit, at every w
   end
 end)
 
+-- A sampler after each step (gait_run_opts.sample) may read any body's
+-- kinematics (gait_eval_*): a batched run's must be gait_run's, every
+-- body's, though without a sampler the lanes hand back only the bodies
+-- the run's checks read.
+T.test("a sampler sees every body's kinematics after each batched step as after gait_run's", function()
+  local few = { starts[1], starts[4], starts[7] }
+  local ref = B.runs(gm, "trot", P, { starts = few, strides = 3, dt = goat.dt, batch = false, sample = true })
+  for _, w in ipairs(widths) do
+    local r = B.runs(gm, "trot", P, { starts = few, strides = 3, dt = goat.dt, width = w, sample = true })
+    for k = 1, #few do
+      T.equal(r.lanes[k].hash, ref.lanes[k].hash, "width " .. w .. ", lane " .. k .. ": state and strides")
+      T.equal(r.lanes[k].sample_hash, ref.lanes[k].sample_hash, "width " .. w .. ", lane " .. k .. ": what the sampler read")
+    end
+  end
+end)
+
 -- gait_run_batch gives its lanes to the runs that have taken the fewest
 -- steps, so that runs of like length end together: one run more than the
 -- width, all alike, take about (W + 1) / W of a run's steps in group

@@ -360,10 +360,40 @@ static int b_batch(lua_State *L)
     return 1;
 }
 
+/* The sampler of gait._bench.runs' sample option: every body's pose and
+ * centre of mass and every foot, as gait_eval_* read them after each
+ * step, into the run's hash (the run found by its data). */
+typedef struct sample_hashes {
+    gait_data *const *d;
+    uint64_t *h;
+    int n;
+} sample_hashes;
+
+static void hash_sample(void *ctx, const gait_model *m, gait_data *d)
+{
+    sample_hashes *sh = ctx;
+    int i = 0;
+    while (i < sh->n && sh->d[i] != d) i++;
+    if (i == sh->n) return;
+    for (int b = 0; b < m->nbody; b++) {
+        double v[6];
+        gait_eval_body(d, b, v, v + 2, v + 3);
+        gait_eval_body_com(d, b, v + 4);
+        sh->h[i] = fnv1a(sh->h[i], v, sizeof v);
+    }
+    for (int f = 0; f < m->nfoot; f++) {
+        double v[4];
+        gait_eval_foot(d, f, v, v + 2);
+        sh->h[i] = fnv1a(sh->h[i], v, sizeof v);
+    }
+}
+
 /* gait._bench.runs(m, gname, params, opts): opts.starts (a list of
  * {speed =, height =, vy =}: one run each, from gait_controller_start),
  * strides, settle, dt, width (0: the widest), batch (false: gait_run on
- * each in turn instead of gait_run_batch).  Returns { width =, isa =,
+ * each in turn instead of gait_run_batch), sample (true: a sampler after
+ * every step hashes the kinematics gait_eval_* read into each lane's
+ * sample_hash).  Returns { width =, isa =,
  * seconds =, cpu_seconds =, batched =, scalar =, mixed =, groups = (gait_batch_counts),
  * lanes = { {
  * hash =, status =, reason =, strides =, steps =, events =, time = }, ... } }. */
@@ -383,6 +413,8 @@ static int b_runs(lua_State *L)
     const int width = (int)lgait_number_field(L, 4, "runs", "width", 0, 0);
     lua_getfield(L, 4, "batch");
     const int batched = lua_isnil(L, -1) || lua_toboolean(L, -1);
+    lua_getfield(L, 4, "sample");
+    const int sampled = lua_toboolean(L, -1);
     lua_getfield(L, 4, "starts");
     const int si = lua_gettop(L);
     luaL_argcheck(L, lua_istable(L, si), 4, "starts: expected a list of starts");
@@ -398,6 +430,14 @@ static int b_runs(lua_State *L)
     gait_run_result *r = lua_newuserdatauv(L, (size_t)n * sizeof *r, 0);
     gait_run_result **rp = lua_newuserdatauv(L, (size_t)n * sizeof *rp, 0);
     gait_stride *st = lua_newuserdatauv(L, (size_t)n * (size_t)cap * sizeof *st, 0);
+    uint64_t *sh = lua_newuserdatauv(L, (size_t)n * sizeof *sh, 0);
+    for (int i = 0; i < n; i++) sh[i] = FNV_OFFSET;
+    sample_hashes samples = {d, sh, n};
+    if (sampled) {
+        o.sample = hash_sample;
+        o.sample_ctx = &samples;
+        o.sample_dt = 0;
+    }
     lua_createtable(L, n, 0);
     const int keep = lua_gettop(L);
     for (int i = 0; i < n; i++) {
@@ -449,6 +489,7 @@ static int b_runs(lua_State *L)
         lua_pushinteger(L, d[i]->events); lua_setfield(L, -2, "events");
         lua_pushnumber(L, r[i].time); lua_setfield(L, -2, "time");
         lua_pushnumber(L, r[i].energy_error); lua_setfield(L, -2, "energy_error");
+        if (sampled) { push_hash(L, sh[i]); lua_setfield(L, -2, "sample_hash"); }
         lua_rawseti(L, -2, i + 1);
     }
     lua_setfield(L, -2, "lanes");

@@ -483,9 +483,11 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
     int *src = malloc((size_t)W * sizeof *src), rc = GAIT_OK;
     /* After a step the checks read these bodies' poses (gait__fall_reason_at,
      * the watch's legs), every velocity they need is the energy the batch
-     * hands over; every run's layout is the model's. */
+     * hands over; every run's layout is the model's.  A sample callback
+     * may read any body (gait_eval_body), so with one the lanes hand back
+     * the whole kinematics. */
     unsigned char *read = calloc((size_t)m->nbody, 1);
-    const unsigned char *poses_was = read ? gait__batch_poses_only(b, read) : NULL;
+    const unsigned char *poses_was = read && !o->sample ? gait__batch_poses_only(b, read) : NULL;
     if (!s || !lane || !src || !read) { rc = GAIT_ENOMEM; goto out; }
     const gait_quad_layout *L = &c[0]->lay;
     read[L->trunk] = read[L->front] = read[L->head] = 1;
@@ -513,7 +515,7 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
         }
     }
 out:
-    if (read) gait__batch_poses_only(b, poses_was);
+    if (read && !o->sample) gait__batch_poses_only(b, poses_was);
     free(read);
     free(s);
     free(lane);
