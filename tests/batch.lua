@@ -384,7 +384,8 @@ end)
 -- lane law, the motion energy and the centre of mass from the vector
 -- kinematics, each the run's own number (gait_controller_positive_power,
 -- gait__motion_energy, gait_eval_com at the lane's state) to the last bit,
--- at every step the vectors took.
+-- and so are the largest speeds the runaway check reads
+-- (gait__runaway_speeds), at every step the vectors took.
 T.test("a batch's power and energy at a step's end are the run's own, bit for bit", function()
   local r = B.batch_reports(gm, "trot", P, starts, 3000)
   local probe = B.lane_force(gm, "trot", P, { { state = gm:state(), phases = { "stance", "swing", "swing", "stance" } } })
@@ -395,4 +396,5 @@ T.test("a batch's power and energy at a step's end are the run's own, bit for bi
   T.less(3000 * #starts * 0.9, r.compared, "most lane steps compared")
   T.equal(r.energy_differ, 0, "motion energy and centre of mass")
   T.equal(r.power_differ, 0, "positive power")
+  T.equal(r.speeds_differ, 0, "the runaway check's largest speeds")
 end)

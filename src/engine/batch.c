@@ -114,7 +114,7 @@ struct gait_batch {
      * the lanes' places in the caller's list and their results there */
     gait_data **todo, **seen;      /* seen: the last list bad_lanes passed */
     int nseen;
-    double *hs, *stops, *rep, *en; /* rep, en (3 each): gait_batch_report's, gait__batch_energy's, */
+    double *hs, *stops, *rep, *en; /* rep (1), en (GAIT__BATCH_EN) each: gait_batch_report's, gait__batch_energy's, */
     unsigned char *repok, *enok;   /* per caller's lane */
     int *rk, *idx, *r;
     int cap;
@@ -367,9 +367,11 @@ static void group_step(gait_batch *b, gait_data **d, int n, const double *h, con
             repok[l] = 1;
         }
         if (c->energy_ok && c->kout[l]) {
-            en[3 * l] = c->energy[l];
-            en[3 * l + 1] = c->com[0][l];
-            en[3 * l + 2] = c->com[1][l];
+            en[GAIT__BATCH_EN * l] = c->energy[l];
+            en[GAIT__BATCH_EN * l + 1] = c->com[0][l];
+            en[GAIT__BATCH_EN * l + 2] = c->com[1][l];
+            en[GAIT__BATCH_EN * l + 3] = c->top[0][l];
+            en[GAIT__BATCH_EN * l + 4] = c->top[1][l];
             enok[l] = 1;
         }
         gait__copy(dl->q, x1, nq);
@@ -417,7 +419,7 @@ static void round_step(gait_batch *b, gait_data **d, int n, const double *h, con
 {
     const int W = b->im->width;
     gait_data *g[GAIT__BATCH_MAX];
-    double gh[GAIT__BATCH_MAX], gs[GAIT__BATCH_MAX], grep[GAIT__BATCH_MAX], gen[3 * GAIT__BATCH_MAX];
+    double gh[GAIT__BATCH_MAX], gs[GAIT__BATCH_MAX], grep[GAIT__BATCH_MAX], gen[GAIT__BATCH_EN * GAIT__BATCH_MAX];
     int gi[GAIT__BATCH_MAX], grc[GAIT__BATCH_MAX], k = 0;
     unsigned char gok[GAIT__BATCH_MAX], genok[GAIT__BATCH_MAX];
     for (int i = 0; i <= n; i++) {
@@ -435,7 +437,7 @@ static void round_step(gait_batch *b, gait_data **d, int n, const double *h, con
                 b->repok[gi[j]] = gok[j];
                 b->rep[gi[j]] = grep[j];
                 b->enok[gi[j]] = genok[j];
-                memcpy(b->en + 3 * gi[j], gen + 3 * j, 3 * sizeof *gen);
+                memcpy(b->en + GAIT__BATCH_EN * gi[j], gen + GAIT__BATCH_EN * j, GAIT__BATCH_EN * sizeof *gen);
             }
             k = 0;
         }
@@ -486,7 +488,7 @@ static int grow(gait_batch *b, int n)
     b->todo = malloc(k * sizeof *b->todo);
     b->seen = malloc(k * sizeof *b->seen);
     b->nseen = 0;
-    b->hs = malloc(6 * k * sizeof *b->hs);
+    b->hs = malloc((3 + GAIT__BATCH_EN) * k * sizeof *b->hs);
     b->rk = malloc(3 * k * sizeof *b->rk);
     b->repok = calloc(k, 1);
     b->enok = calloc(k, 1);
@@ -566,12 +568,14 @@ const unsigned char *gait__batch_poses_only(gait_batch *b, const unsigned char *
     return was;
 }
 
-int gait__batch_energy(const gait_batch *b, int i, double *e, double com[2])
+int gait__batch_energy(const gait_batch *b, int i, double *e, double com[2], double top[2])
 {
     if (i < 0 || i >= b->cap || !b->enok || !b->enok[i]) return 0;
-    *e = b->en[3 * i];
-    com[0] = b->en[3 * i + 1];
-    com[1] = b->en[3 * i + 2];
+    const double *en = b->en + GAIT__BATCH_EN * i;
+    *e = en[0];
+    com[0] = en[1];
+    com[1] = en[2];
+    if (top) { top[0] = en[3]; top[1] = en[4]; }
     return 1;
 }
 
@@ -621,7 +625,7 @@ int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, 
             advance_step(d[slot[j]], t_end, &b->hs[j], &b->stops[j]);
         }
         unsigned char ok[GAIT__BATCH_MAX], eok[GAIT__BATCH_MAX];
-        double rep[GAIT__BATCH_MAX], en[3 * GAIT__BATCH_MAX];
+        double rep[GAIT__BATCH_MAX], en[GAIT__BATCH_EN * GAIT__BATCH_MAX];
         group_step(b, b->todo, k, b->hs, b->stops, rk, rep, ok, en, eok);
         for (int j = 0; j < k; j++) r[slot[j]] = rk[j];
         /* every lane not done whose flag is raised, waiting ones too */

@@ -610,7 +610,20 @@ BFN void BN(finish)(gait__bctx *c)
         }
     }
     c->energy_ok = GAIT_LANES_GROUND && c->anyforce;
-    if (c->energy_ok) BN(energy)(m, &w, c->energy, c->com[0], c->com[1]);
+    if (c->energy_ok) {
+        BN(energy)(m, &w, c->energy, c->com[0], c->com[1]);
+        /* gait__runaway_reason_at's largest speeds, over the lanes */
+        BN(vm) top[2] = {{0}, {0}};
+        for (int i = 0; i < n; i++) {
+            const BN(vm) a = (BN(vm))out[n + i] & INT64_MAX, was = top[m->qangle[i]];
+            const BN(vm) up = (VD)a > (VD)was;
+            top[m->qangle[i]] = (a & up) | (was & ~up);
+        }
+        for (int l = 0; l < c->nl; l++) {
+            c->top[0][l] = ((VD)top[0])[l];
+            c->top[1][l] = ((VD)top[1])[l];
+        }
+    }
     if (c->law) {
         /* the law's report at the end state (tau is out, act free) */
         double *rep = (double *)w.pw;

@@ -12,6 +12,9 @@
 #include "engine/lanes.h"
 
 #define GAIT__BATCH_MAX 8
+/* What a lane hands its run after a step (gait__batch_energy): the motion
+ * energy, the centre of mass (2) and the largest speeds (2). */
+#define GAIT__BATCH_EN 5
 
 /* A few doubles copied, and compared bit for bit, lane by lane each step:
  * loops the compiler keeps inline, where a call to the library's memcpy
@@ -66,7 +69,8 @@ typedef struct gait__bctx {
     gait_lanes_isa isa;
     double report[GAIT__BATCH_MAX];  /* the law's report at the end state */
     double energy[GAIT__BATCH_MAX];  /* gait__motion_energy there, if energy_ok, */
-    double com[2][GAIT__BATCH_MAX];  /* and gait_eval_com */
+    double com[2][GAIT__BATCH_MAX];  /* and gait_eval_com, */
+    double top[2][GAIT__BATCH_MAX];  /* and the largest |qd| of a length, of an angle */
     int energy_ok;
     const unsigned char *poses_only; /* gait__batch_poses_only's bodies */
     /* the ground of each lane (gnd: stiffness, damping, dissipation,

@@ -240,8 +240,9 @@ double gait__motion_energy(const gait_model *m, const gait_data *d);
 /* After gait_batch_step: 1, *e gait__motion_energy and com gait_eval_com
  * of d[i]'s new state if the vectors took its step under a controller
  * and computed them there (where the build rounds those functions'
- * products on their own); else 0. */
-int gait__batch_energy(const gait_batch *b, int i, double *e, double com[2]);
+ * products on their own), and top (may be NULL) the largest |qd| of a
+ * length and of an angle (gait__runaway_speeds); else 0. */
+int gait__batch_energy(const gait_batch *b, int i, double *e, double com[2], double top[2]);
 /* bodies (nbody flags) not NULL: from the next gait_batch_step, a
  * controlled lane whose energy gait__batch_energy hands over gets back
  * the poses (angle, cosine and sine, origin, centre of mass) of the

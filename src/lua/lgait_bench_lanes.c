@@ -181,13 +181,13 @@ int lgait_bench_lane_force(lua_State *L)
 }
 
 /* gait._bench.batch_reports(m, "trot" | "gallop", params, starts, steps)
- *   -> { compared =, energy_differ =, power_differ = }
+ *   -> { compared =, energy_differ =, power_differ =, speeds_differ = }
  * Controlled lanes (gait_controller_start from each start) stepped
  * together by gait_batch_step for steps steps; after each step, every
  * lane whose step the vectors took has its batch energy and report
  * (gait__batch_energy, gait_batch_report) compared bit for bit with
- * gait__motion_energy (with gait_eval_com) and gait_controller_positive_power
- * at its state. */
+ * gait__motion_energy (with gait_eval_com), gait__runaway_speeds and
+ * gait_controller_positive_power at its state. */
 int lgait_bench_batch_reports(lua_State *L)
 {
     const gait_model *m = lgait_checkmodel(L, 1);
@@ -218,12 +218,12 @@ int lgait_bench_batch_reports(lua_State *L)
     }
     gait_batch *b = gait_batch_new(m, 0, err, sizeof err);
     if (!b) return luaL_error(L, "gait._bench.batch_reports: %s", err);
-    long compared = 0, de = 0, dp = 0;
+    long compared = 0, de = 0, dp = 0, ds = 0;
     for (int k = 0; k < steps; k++) {
         if (gait_batch_step(b, u->d, n, NULL) != GAIT_OK) break;
         for (int i = 0; i < n; i++) {
-            double e, pw, com[2], com0[2];
-            const int he = gait__batch_energy(b, i, &e, com), hp = gait_batch_report(b, i, &pw);
+            double e, pw, com[2], com0[2], top[2], top0[2];
+            const int he = gait__batch_energy(b, i, &e, com, top), hp = gait_batch_report(b, i, &pw);
             if (!he && !hp) continue;
             compared++;
             const double e0 = gait__motion_energy(m, u->d[i]);
@@ -231,12 +231,15 @@ int lgait_bench_batch_reports(lua_State *L)
             gait_eval_com(m, u->d[i], com0);
             de += !he || memcmp(&e, &e0, sizeof e) != 0 || memcmp(com, com0, sizeof com) != 0;
             dp += !hp || memcmp(&pw, &p0, sizeof pw) != 0;
+            gait__runaway_speeds(m, u->d[i]->qd, top0);
+            ds += !he || memcmp(top, top0, sizeof top) != 0;
         }
     }
     gait_batch_free(b);
-    lua_createtable(L, 0, 3);
+    lua_createtable(L, 0, 4);
     lua_pushinteger(L, compared); lua_setfield(L, -2, "compared");
     lua_pushinteger(L, de); lua_setfield(L, -2, "energy_differ");
     lua_pushinteger(L, dp); lua_setfield(L, -2, "power_differ");
+    lua_pushinteger(L, ds); lua_setfield(L, -2, "speeds_differ");
     return 1;
 }

@@ -44,9 +44,10 @@ typedef struct gait_run_state {
     long n;
     double next_sample, power, t_prev;
     double tscale, v_max, w_max;      /* the run's constants of its checks */
-    int power_given, energy_given;    /* power_next, energy_next, com_next: the batch's */
+    int power_given, energy_given;    /* power_next; energy_next, com_next, top_next: the batch's */
     double power_next, energy_next;   /* positive power, motion energy and centre of */
-    double com_next[2];               /* mass at the step's end */
+    double com_next[2];               /* mass at the step's end, and the runaway */
+    double top_next[2];               /* check's speeds (gait__runaway_speeds) */
 } gait_run_state;
 
 /* gait_run is gait_run_begin, then while the run is not done
@@ -78,6 +79,12 @@ const char *gait__energy_reason_at(gait_energy_watch *ew, const gait_model *m, c
                                    double tol, const double *given, char *buf, size_t n);
 void gait__runaway_limits(const gait_model *m, const gait_controller *c, double *v, double *w);
 const char *gait__runaway_reason_at(const gait_model *m, const gait_data *d, int step_rc, double v, double w);
+/* The runaway check's speeds, the largest |qd| of a length (top[0]) and
+ * of an angle (top[1]) coordinate (gait_model.qangle; a NaN is no speed:
+ * a state not finite is the step's own failure), which a batch's lanes
+ * hand over too (gait__batch_energy); and the check on them. */
+void gait__runaway_speeds(const gait_model *m, const double *qd, double top[2]);
+const char *gait__runaway_reason_of(const double top[2], double v, double w);
 
 /* The built-in controllers' force over a batch's lanes (control_lanes.c):
  * for data whose control context is the controller (gait_controller_hook)

@@ -91,15 +91,28 @@ const char *gait_runaway_reason(const gait_model *m, const gait_data *d, const g
     return gait__runaway_reason_at(m, d, step_rc, v, w);
 }
 
+void gait__runaway_speeds(const gait_model *m, const double *qd, double top[2])
+{
+    /* every step of every run: the coordinates in one pass, not body by body */
+    const unsigned char *angle = m->qangle;
+    top[0] = top[1] = 0;
+    for (int i = 0, n = m->nq; i < n; i++) {
+        const double a = fabs(qd[i]);
+        if (a > top[angle[i]]) top[angle[i]] = a;
+    }
+}
+
+const char *gait__runaway_reason_of(const double top[2], double v, double w)
+{
+    return top[0] > v || top[1] > w ? "speeds beyond any running" : NULL;
+}
+
 const char *gait__runaway_reason_at(const gait_model *m, const gait_data *d, int step_rc, double v, double w)
 {
     if (step_rc == GAIT_EDIVERGED) return "state not finite";
-    /* every step of every run: the coordinates in one pass, not body by body */
-    const double *qd = d->qd, limit[2] = {v, w};   /* a length's, an angle's */
-    const unsigned char *angle = m->qangle;
-    int beyond = 0;
-    for (int i = 0, n = m->nq; i < n; i++) beyond |= fabs(qd[i]) > limit[angle[i]];
-    return beyond ? "speeds beyond any running" : NULL;
+    double top[2];
+    gait__runaway_speeds(m, d->qd, top);
+    return gait__runaway_reason_of(top, v, w);
 }
 
 void gait_energy_watch_start(gait_energy_watch *ew, const gait_model *m, gait_data *d)

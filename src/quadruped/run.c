@@ -404,7 +404,9 @@ static int after_step(run_ctx *x, int rc)
     char broken[200];
     const char *runaway = gait__energy_reason_at(&x->ew, m, d, rc, o->energy_tolerance,
                                                  x->energy_given ? &x->energy_next : NULL, broken, sizeof broken);
-    if (!runaway) runaway = gait__runaway_reason_at(m, d, rc, x->v_max, x->w_max);
+    if (!runaway)
+        runaway = x->energy_given ? gait__runaway_reason_of(x->top_next, x->v_max, x->w_max)
+                                  : gait__runaway_reason_at(m, d, rc, x->v_max, x->w_max);
     if (runaway) {
         r->status = GAIT_RUN_DIVERGED;
         snprintf(r->reason, sizeof r->reason, "%s at t = %.6g s", runaway, d->t);
@@ -509,7 +511,7 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
             int done;
             /* the lane law's report is gait_controller_positive_power's */
             x->power_given = gait_batch_report(b, j, &x->power_next);
-            x->energy_given = gait__batch_energy(b, j, &x->energy_next, x->com_next);
+            x->energy_given = gait__batch_energy(b, j, &x->energy_next, x->com_next, x->top_next);
             if (gait_run_after_step(x, src[j], &done) != GAIT_OK) { rc = GAIT_ENOMEM; goto out; }
             if (done) { gait_run_end(x); gait__plan_end(&plan, j); }
         }
