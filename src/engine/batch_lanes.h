@@ -490,34 +490,7 @@ BOUT void BN(eval)(const gait__bctx *c, BN(lwork) *w, int stage, const VD *q, co
     *power = p;
 }
 
-/* Lane l's kinematics in w (of its end state) into its data's workspace,
- * as kinematics (dynamics.c) leaves them: what a controlled run reads
- * after the step (gait_eval_*, the energy); with poses, the bodies' poses
- * alone (gait__batch_poses_only). */
-BIN void BN(kin_out)(const gait_model *m, const BN(lwork) *w, int l, gait_data *d, const unsigned char *poses)
-{
-    gait__work *dw = GAIT__W(d);
-    dw->kin_valid = 0;
-    dw->o[0] = w->o[0][l];
-    dw->o[1] = w->o[1][l];
-    for (int i = 0; i < m->nbody; i++) {
-        if (poses && !poses[i]) continue;
-        const BN(lbody) *lb = &w->b[i];
-        gait__bodywork *bw = &dw->b[i];
-        const gait_joint j = m->body[i].joint;
-        bw->th = lb->th[l];
-        bw->cs[0] = lb->c[l]; bw->cs[1] = lb->s[l];
-        bw->p[0] = lb->px[l]; bw->p[1] = lb->py[l];
-        bw->cw[0] = lb->cx[l]; bw->cw[1] = lb->cy[l];
-        if (poses) continue;
-        bw->v[0] = lb->v0[l]; bw->v[1] = lb->v1[l]; bw->v[2] = lb->v2[l];
-        bw->c[1] = lb->c1[l]; bw->c[2] = lb->c2[l];
-        if (j != GAIT_JOINT_FIXED) {
-            const int r = j == GAIT_JOINT_FREE ? 2 : 0;
-            bw->S[r][1] = lb->S1[l]; bw->S[r][2] = lb->S2[l];
-        }
-    }
-}
+#include "engine/batch_out.h"
 
 /* The lanes' states, stiffnesses and contacts in; the kinematics of x0
  * with every foot; each lane's foot positions out into c->fp0. */
@@ -612,17 +585,7 @@ BFN void BN(finish)(gait__bctx *c)
     c->energy_ok = GAIT_LANES_GROUND && c->anyforce;
     if (c->energy_ok) {
         BN(energy)(m, &w, c->energy, c->com[0], c->com[1]);
-        /* gait__runaway_reason_at's largest speeds, over the lanes */
-        BN(vm) top[2] = {{0}, {0}};
-        for (int i = 0; i < n; i++) {
-            const BN(vm) a = (BN(vm))out[n + i] & INT64_MAX, was = top[m->qangle[i]];
-            const BN(vm) up = (VD)a > (VD)was;
-            top[m->qangle[i]] = (a & up) | (was & ~up);
-        }
-        for (int l = 0; l < c->nl; l++) {
-            c->top[0][l] = ((VD)top[0])[l];
-            c->top[1][l] = ((VD)top[1])[l];
-        }
+        BN(speeds)(c, out + n);
     }
     if (c->law) {
         /* the law's report at the end state (tau is out, act free) */
