@@ -232,6 +232,20 @@ T.test("a sampler sees every body's kinematics after each batched step as after 
   end
 end)
 
+-- A batch that refuses its data partway (here one data given to two runs)
+-- stops every run under way as an error, and hands each data back to its
+-- controller, not to the run states it frees: every data then steps again
+-- (under the sanitizers a callback into a freed run state would be caught).
+T.test("runs a batch refuses end as errors, their data their controllers' again", function()
+  if widths[1] == 1 then T.skip("no batch width above 1: one lane at a time never holds the data twice") end
+  local r = B.runs(gm, "trot", P, { starts = { starts[1], starts[2], starts[3] }, strides = 2, dt = goat.dt, twice = true })
+  T.equal(r.rc, "einval", "gait_run_batch refuses one data twice")
+  for k = 1, 3 do
+    T.equal(r.lanes[k].status, "error", "run " .. k)
+    T.truthy(r.lanes[k].reason:find("the batch refused the data", 1, true), "run " .. k .. ": " .. r.lanes[k].reason)
+  end
+end)
+
 -- gait_run_batch gives its lanes to the runs that have taken the fewest
 -- steps, so that runs of like length end together: one run more than the
 -- width, all alike, take about (W + 1) / W of a run's steps in group

@@ -51,6 +51,7 @@ void gait__plan_start(gait__batch_plan *p)
     p->k = p->nlive = 0;
     p->since = 0;
     p->ended = 0;
+    memset(p->state, ENDED, p->cap > 0 ? (size_t)p->cap : 1);   /* none under way yet */
 }
 
 void gait__plan_add(gait__batch_plan *p, int i, const gait_data *d)
@@ -123,6 +124,8 @@ int gait__plan_group(gait__batch_plan *p)
         if (p->slot[j] >= 0) p->slot[kk++] = p->slot[j];
     return p->k = kk;
 }
+
+int gait__plan_under_way(const gait__batch_plan *p, int i) { return p->state[i] != ENDED; }
 
 void gait__plan_end(gait__batch_plan *p, int j)
 {

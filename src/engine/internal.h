@@ -263,7 +263,8 @@ const unsigned char *gait__batch_poses_only(gait_batch *b, const unsigned char *
  * start, add each run that is under way with its data, then while
  * gait__plan_group gives k > 0 lanes, step the data of slot[0..k-1] as
  * lanes 0..k-1 and after the step end (gait__plan_end) each lane whose
- * run is done. */
+ * run is done.  gait__plan_under_way: run i was added and has not ended
+ * (a caller that stops early ends those itself). */
 #define GAIT__PLAN_SLICE 1024
 
 typedef struct gait__batch_plan {
@@ -283,5 +284,6 @@ void gait__plan_start(gait__batch_plan *p);
 void gait__plan_add(gait__batch_plan *p, int i, const gait_data *d);
 int gait__plan_group(gait__batch_plan *p);
 void gait__plan_end(gait__batch_plan *p, int j);
+int gait__plan_under_way(const gait__batch_plan *p, int i);
 
 #endif

@@ -393,9 +393,11 @@ static void hash_sample(void *ctx, const gait_model *m, gait_data *d)
  * strides, settle, dt, width (0: the widest), batch (false: gait_run on
  * each in turn instead of gait_run_batch), sample (true: a sampler after
  * every step hashes the kinematics gait_eval_* read into each lane's
- * sample_hash).  Returns { width =, isa =,
+ * sample_hash), twice (true: the second run is given the first one's data
+ * too, which the batch refuses; then every data takes one more step, under
+ * whatever callbacks the refused runs left it).  Returns { width =, isa =,
  * seconds =, cpu_seconds =, batched =, scalar =, mixed =, groups = (gait_batch_counts),
- * lanes = { {
+ * rc = ("ok", "einval" or "enomem": gait_run_batch's), lanes = { {
  * hash =, status =, reason =, strides =, steps =, events =, time = }, ... } }. */
 static int b_runs(lua_State *L)
 {
@@ -415,11 +417,14 @@ static int b_runs(lua_State *L)
     const int batched = lua_isnil(L, -1) || lua_toboolean(L, -1);
     lua_getfield(L, 4, "sample");
     const int sampled = lua_toboolean(L, -1);
+    lua_getfield(L, 4, "twice");
+    const int twice = lua_toboolean(L, -1);
     lua_getfield(L, 4, "starts");
     const int si = lua_gettop(L);
     luaL_argcheck(L, lua_istable(L, si), 4, "starts: expected a list of starts");
     const int n = (int)luaL_len(L, si);
     luaL_argcheck(L, n > 0 && n <= 1024, 4, "starts: expected 1 to 1024 starts");
+    luaL_argcheck(L, !twice || (n >= 2 && batched), 4, "twice: expected 2 or more batched starts");
     char err[200];
     if (gait_run_validate(&o, err, sizeof err)) return luaL_error(L, "gait._bench.runs: %s", err);
     gait_batch *batch = lgait_push_batch(L, m, width, "gait._bench.runs");
@@ -459,12 +464,18 @@ static int b_runs(lua_State *L)
         r[i].strides = st + (size_t)i * (size_t)cap;
         rp[i] = &r[i];
     }
+    gait_data **given = d;
+    if (twice) {
+        given = lua_newuserdatauv(L, (size_t)n * sizeof *given, 0);
+        for (int i = 0; i < n; i++) given[i] = i == 1 ? d[0] : d[i];
+    }
     int rc = GAIT_OK;
     double c1 = cpu(), t1 = now();
-    if (batched) rc = gait_run_batch(batch, m, d, cp, &o, rp, n);
+    if (batched) rc = gait_run_batch(batch, m, given, cp, &o, rp, n);
     for (int i = 0; !batched && i < n && rc == GAIT_OK; i++) rc = gait_run(m, d[i], &c[i], &o, &r[i]);
     const double s = now() - t1, cs = cpu() - c1;
-    if (rc != GAIT_OK) return luaL_error(L, "gait._bench.runs: run failed (%d)", rc);
+    if (rc != GAIT_OK && !twice) return luaL_error(L, "gait._bench.runs: run failed (%d)", rc);
+    for (int i = 0; twice && i < n; i++) gait_step(m, d[i]);
     long nb, ns, nm, ng;
     gait_batch_counts(batch, &nb, &ns, &nm, &ng);
     lua_createtable(L, 0, 8);
@@ -476,6 +487,7 @@ static int b_runs(lua_State *L)
     lua_pushinteger(L, ns); lua_setfield(L, -2, "scalar");
     lua_pushinteger(L, nm); lua_setfield(L, -2, "mixed");
     lua_pushinteger(L, ng); lua_setfield(L, -2, "groups");
+    lua_pushstring(L, rc == GAIT_OK ? "ok" : rc == GAIT_EINVAL ? "einval" : "enomem"); lua_setfield(L, -2, "rc");
     lua_createtable(L, n, 0);
     for (int i = 0; i < n; i++) {
         uint64_t h = state_hash(m, d[i]);

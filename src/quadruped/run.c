@@ -482,7 +482,7 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
     if (gait__plan_init(&plan, n, W)) return GAIT_ENOMEM;
     gait_run_state *s = malloc((size_t)n * sizeof *s);
     gait_data **lane = malloc((size_t)W * sizeof *lane);
-    int *src = malloc((size_t)W * sizeof *src), rc = GAIT_OK;
+    int *src = malloc((size_t)W * sizeof *src), rc = GAIT_OK, begun = 0;
     /* After a step the checks read these bodies' poses (gait__fall_reason_at,
      * the watch's legs), every velocity they need is the energy the batch
      * hands over; every run's layout is the model's.  A sample callback
@@ -498,6 +498,7 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
     for (int i = 0; i < n; i++) {
         if (gait_run_begin(&s[i], m, d[i], c[i], o, r[i])) gait_run_end(&s[i]);
         else gait__plan_add(&plan, i, d[i]);
+        begun = i + 1;
     }
     for (int k; (k = gait__plan_group(&plan)) > 0;) {
         for (int j = 0; j < k; j++) {
@@ -517,6 +518,15 @@ int gait_run_batch(gait_batch *b, const gait_model *m, gait_data *const *d, gait
         }
     }
 out:
+    /* Stopped early: the runs under way end as errors, their data handed
+     * back to their controllers (not to the run states freed here). */
+    for (int i = 0; i < begun; i++) {
+        if (!gait__plan_under_way(&plan, i)) continue;
+        r[i]->status = GAIT_RUN_ERROR;
+        snprintf(r[i]->reason, sizeof r[i]->reason, "run stopped at t = %.4g s: %s", d[i]->t,
+                 rc == GAIT_EINVAL ? "the batch refused the data (one data twice?)" : "out of memory");
+        gait_run_end(&s[i]);
+    }
     if (read && !o->sample) gait__batch_poses_only(b, poses_was);
     free(read);
     free(s);
