@@ -87,6 +87,9 @@ void lgait_open_bench(lua_State *L);
 /* gait._bench.lane_force and batch_reports (lgait_bench_lanes.c). */
 int lgait_bench_lane_force(lua_State *L);
 int lgait_bench_batch_reports(lua_State *L);
+/* gait._bench.cpus and pin (lgait_bench_cpus.c). */
+int lgait_bench_cpus(lua_State *L);
+int lgait_bench_pin(lua_State *L);
 /* gait._cycle, gait._cycle_hopper: limit cycles (lgait_cycle.c). */
 void lgait_open_cycle(lua_State *L);
 /* gait._jobs_threads and friends: gait.jobs' thread pool (lgait_jobs.c). */

@@ -27,13 +27,8 @@
  *       (lgait_bench_lanes.c); batch_reports(m, gait, params, starts,
  *       steps): a batch's energy and power after each step against the
  *       run's own (lgait_bench_lanes.c).
- *   gait._bench.cpus() -> { k, ... }: the CPUs this process may run on
- *       (empty where the system does not say).
- *   gait._bench.pin(k | nil) -> true if the calling thread now runs on CPU
- *       k only (nil: on all of cpus() again).  The two virtual CPUs of the
- *       machine the README measures on differ by up to a third in speed,
- *       and which is the slower changes by the hour, so a timing names its
- *       CPU.
+ *   gait._bench.cpus(), pin(k | nil): the CPUs this process may run on,
+ *       and the calling thread pinned to one (lgait_bench_cpus.c).
  *   gait._bench.probe(n) -> wall s, CPU s
  *       n rounds of a fixed kernel that is not gait's: twelve independent
  *       multiply-add recurrences in registers, bound by the core's
@@ -42,10 +37,6 @@
  *       physical core's sibling is busy) from code that got slower: on
  *       such a core both slow down alike.
  */
-#if defined(__linux__)
-#define _GNU_SOURCE  /* sched_getaffinity, sched_setaffinity: the bench's per-CPU timings */
-#include <sched.h>
-#endif
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -574,59 +565,6 @@ static int b_now(lua_State *L)
     return 1;
 }
 
-#if defined(__linux__)
-/* The mask the process started with, for pin(nil). */
-static int start_mask(cpu_set_t *set)
-{
-    CPU_ZERO(set);
-    return sched_getaffinity(0, sizeof *set, set) == 0;
-}
-#endif
-
-static int b_cpus(lua_State *L)
-{
-    lua_newtable(L);
-#if defined(__linux__)
-    cpu_set_t set;
-    if (start_mask(&set)) {
-        int n = 0;
-        for (int k = 0; k < CPU_SETSIZE; k++)
-            if (CPU_ISSET(k, &set)) { lua_pushinteger(L, k); lua_rawseti(L, -2, ++n); }
-    }
-#endif
-    return 1;
-}
-
-static int b_pin(lua_State *L)
-{
-#if defined(__linux__)
-    /* The process's own mask is kept in the Lua registry the first time, so
-     * pin(nil) can give it back after pins have narrowed it. */
-    cpu_set_t set;
-    lua_getfield(L, LUA_REGISTRYINDEX, "gait.bench.mask");
-    if (lua_isnil(L, -1)) {
-        lua_pop(L, 1);
-        if (!start_mask(&set)) { lua_pushboolean(L, 0); return 1; }
-        cpu_set_t *keep = lua_newuserdatauv(L, sizeof set, 0);
-        *keep = set;
-        lua_setfield(L, LUA_REGISTRYINDEX, "gait.bench.mask");
-    } else {
-        set = *(cpu_set_t *)lua_touserdata(L, -1);
-        lua_pop(L, 1);
-    }
-    if (!lua_isnoneornil(L, 1)) {
-        lua_Integer k = luaL_checkinteger(L, 1);
-        if (k < 0 || k >= CPU_SETSIZE || !CPU_ISSET((int)k, &set)) { lua_pushboolean(L, 0); return 1; }
-        CPU_ZERO(&set);
-        CPU_SET((int)k, &set);
-    }
-    lua_pushboolean(L, sched_setaffinity(0, sizeof set, &set) == 0);
-#else
-    lua_pushboolean(L, 0);
-#endif
-    return 1;
-}
-
 /* CPU time of the calling thread, s: for timing runs made through gait.run
  * (the controllers' section), where the machine may be shared. */
 static int b_cpu(lua_State *L)
@@ -638,8 +576,8 @@ static int b_cpu(lua_State *L)
 void lgait_open_bench(lua_State *L)
 {
     static const luaL_Reg fns[] = {
-        {"cpus", b_cpus},
-        {"pin", b_pin},
+        {"cpus", lgait_bench_cpus},
+        {"pin", lgait_bench_pin},
         {"probe", b_probe},
         {"now", b_now},
         {"cpu", b_cpu},
