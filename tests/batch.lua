@@ -70,6 +70,13 @@ T.test("each lane's 10 s of a dropped quadruped equals the scalar run's, bit for
       T.equal(r.evaluations[k], ref[k].evaluations, what .. ": evaluations")
     end
     mostly_batched(r, w)
+    -- the lanes kept level (batch_plan.c): not ceil(N / w) groups each a
+    -- run's length, the last one short, but the lane steps over w
+    local total = 0
+    for k = 1, N do total = total + r.steps[k] end
+    if w > 1 then
+      T.less(r.groups, total / w + 1024, string.format("width %d: %d group steps for %d lane steps", w, r.groups, total))
+    end
   end
   local events = 0
   for k = 1, N do events = events + ref[k].events end

@@ -110,13 +110,13 @@ struct gait_batch {
     const batch_impl *cur;         /* the set whose workspace c.ws is */
     gait_data *proto;              /* holds the model's lists */
     gait__bctx c;
-    /* one round of gait_batch_advance: its lanes, steps, stops, results,
-     * the lanes' places in the caller's list and their results there */
+    /* one call's lanes, steps and stops, the group's results (rk) and
+     * each lane's in the caller's list (r) */
     gait_data **todo, **seen;      /* seen: the last list bad_lanes passed */
     int nseen;
     double *hs, *stops, *rep, *en; /* rep (1), en (GAIT__BATCH_EN) each: gait_batch_report's, gait__batch_energy's, */
     unsigned char *repok, *enok;   /* per caller's lane */
-    int *rk, *idx, *r;
+    int *rk, *r;
     int cap;
     double *g0, *g1;               /* nfoot + gcap: a lane's guards */
     int gcap;
@@ -489,7 +489,7 @@ static int grow(gait_batch *b, int n)
     b->seen = malloc(k * sizeof *b->seen);
     b->nseen = 0;
     b->hs = malloc((3 + GAIT__BATCH_EN) * k * sizeof *b->hs);
-    b->rk = malloc(3 * k * sizeof *b->rk);
+    b->rk = malloc(2 * k * sizeof *b->rk);
     b->repok = calloc(k, 1);
     b->enok = calloc(k, 1);
     if (!b->todo || !b->seen || !b->hs || !b->rk || !b->repok || !b->enok) {
@@ -500,8 +500,7 @@ static int grow(gait_batch *b, int n)
     b->rep = b->hs + 2 * k;
     b->en = b->hs + 3 * k;
     b->stops = b->hs + k;
-    b->idx = b->rk + k;
-    b->r = b->idx + k;
+    b->r = b->rk + k;
     b->cap = n;
     return GAIT_OK;
 }
@@ -588,52 +587,48 @@ static void advance_step(const gait_data *d, double t_end, double *h, double *st
     if (*h > d->dt * (1 + 1e-9)) { *h = d->dt; *stop = -1; }
 }
 
-/* The passive lanes go through one group at a time, each group stepped
- * until its lanes are done and a finished lane's slot refilled from the
- * lanes waiting: the group's workspace stays in the cache, and its end
- * kinematics serve its next step.  The others are advanced alone. */
+/* The passive lanes share the lanes by the plan (batch_plan.c), a group
+ * stepped together so that its workspace stays in the cache and its end
+ * kinematics serve its next step; the others are advanced alone. */
 int gait_batch_advance(gait_batch *b, gait_data *const *d, int n, double t_end, int *rc)
 {
     if (n <= 0) return n == 0 ? GAIT_OK : GAIT_EINVAL;
     if (grow(b, n)) return GAIT_ENOMEM;
     if (bad_lanes(b, d, n)) return GAIT_EINVAL;
     if (grow_guards(b, d, n)) return GAIT_ENOMEM;
-    int *r = b->r, *slot = b->idx, *rk = b->rk;
+    gait__batch_plan plan;
     const int W = b->im->width;
-    int next = 0, k = 0;
+    if (gait__plan_init(&plan, n, W)) return GAIT_ENOMEM;
+    int *r = b->r, *rk = b->rk;
+    gait__plan_start(&plan);
+    for (int i = 0; i < n; i++) {
+        r[i] = GAIT_OK;
+        if (W == 1 || !passive(b, d[i])) r[i] = gait_advance(b->m, d[i], t_end);
+        else if (d[i]->t < t_end) gait__plan_add(&plan, i, d[i]);
+    }
     long steps = 0;
-    for (int i = 0; i < n; i++) r[i] = GAIT_OK;
-    for (;;) {
-        /* fill the group, in the lanes' order */
-        while (k < W && next < n) {
-            gait_data *di = d[next];
-            if (W > 1 && passive(b, di)) slot[k++] = next;
-            else r[next] = gait_advance(b->m, di, t_end);
-            next++;
-        }
-        /* lanes done (or failed) leave, the others keep their order */
-        int kk = 0;
+    for (int k; (k = gait__plan_group(&plan)) > 0;) {
         for (int j = 0; j < k; j++) {
-            const int i = slot[j];
-            if (r[i] == GAIT_OK && d[i]->t < t_end) slot[kk++] = i;
-        }
-        if (kk < k && next < n) { k = kk; continue; }
-        k = kk;
-        if (!k) break;
-        for (int j = 0; j < k; j++) {
-            b->todo[j] = d[slot[j]];
-            advance_step(d[slot[j]], t_end, &b->hs[j], &b->stops[j]);
+            b->todo[j] = d[plan.slot[j]];
+            advance_step(b->todo[j], t_end, &b->hs[j], &b->stops[j]);
         }
         unsigned char ok[GAIT__BATCH_MAX], eok[GAIT__BATCH_MAX];
         double rep[GAIT__BATCH_MAX], en[GAIT__BATCH_EN * GAIT__BATCH_MAX];
         group_step(b, b->todo, k, b->hs, b->stops, rk, rep, ok, en, eok);
-        for (int j = 0; j < k; j++) r[slot[j]] = rk[j];
-        /* every lane not done whose flag is raised, waiting ones too */
+        for (int j = 0; j < k; j++) {
+            const int i = plan.slot[j];
+            r[i] = rk[j];
+            if (r[i] != GAIT_OK || d[i]->t >= t_end) gait__plan_end(&plan, j);
+        }
+        /* every lane under way whose flag is raised, waiting ones too */
         if (++steps % 256 == 0)
             for (int i = 0; i < n; i++)
-                if (r[i] == GAIT_OK && d[i]->t < t_end && d[i]->interrupt && *d[i]->interrupt)
+                if (gait__plan_under_way(&plan, i) && d[i]->interrupt && *d[i]->interrupt) {
                     r[i] = GAIT_EINTERRUPTED;
+                    gait__plan_stop(&plan, i);
+                }
     }
+    gait__plan_free(&plan);
     if (rc) memcpy(rc, r, (size_t)n * sizeof *rc);
     return first_error(r, n);
 }

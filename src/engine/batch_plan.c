@@ -1,6 +1,7 @@
 /*
- * batch_plan.c: which runs a batch's lanes step, when runs of unlike
- * length share them (gait_run_batch, the certificate's return maps).
+ * batch_plan.c: which runs a batch's lanes step, when more runs than
+ * lanes share them (gait_batch_advance, gait_run_batch, the certificate's
+ * return maps).
  *
  * The lanes go to the runs under way that have taken the fewest steps,
  * chosen again every GAIT__PLAN_SLICE group steps and when a run ends.
@@ -131,5 +132,13 @@ void gait__plan_end(gait__batch_plan *p, int j)
 {
     p->state[p->slot[j]] = ENDED;
     p->slot[j] = -1;
+    p->ended = 1;
+}
+
+void gait__plan_stop(gait__batch_plan *p, int i)
+{
+    for (int j = 0; j < p->k; j++)
+        if (p->slot[j] == i) p->slot[j] = -1;
+    p->state[i] = ENDED;
     p->ended = 1;
 }

@@ -257,7 +257,8 @@ int gait__batch_energy(const gait_batch *b, int i, double *e, double com[2], dou
 const unsigned char *gait__batch_poses_only(gait_batch *b, const unsigned char *bodies);
 
 /* Which runs a batch's lanes step when runs of unlike length share them
- * (batch_plan.c): the runs under way that have taken the fewest steps,
+ * (batch_plan.c; gait_batch_advance's lanes, gait_run_batch's runs, the
+ * certificate's maps): the runs under way that have taken the fewest steps,
  * chosen again every GAIT__PLAN_SLICE group steps and when a run ends; a
  * run that stays keeps its lane.  Use: init (cap runs, the batch's width),
  * start, add each run that is under way with its data, then while
@@ -284,6 +285,7 @@ void gait__plan_start(gait__batch_plan *p);
 void gait__plan_add(gait__batch_plan *p, int i, const gait_data *d);
 int gait__plan_group(gait__batch_plan *p);
 void gait__plan_end(gait__batch_plan *p, int j);
+void gait__plan_stop(gait__batch_plan *p, int i);   /* run i ends, in a lane or waiting */
 int gait__plan_under_way(const gait__batch_plan *p, int i);
 
 #endif
